@@ -1,0 +1,88 @@
+"""Check results: a verdict from a closed vocabulary, and how it was reached."""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+
+import numpy as np
+
+__all__ = ["Verdict", "CheckResult", "jsonable"]
+
+
+class Verdict(str, enum.Enum):
+    """DESIGN.md's vocabulary; "passed" is never "proved"."""
+
+    PROVED = "proved"            # a sound argument covers the whole claimed region
+    PASSED = "passed"            # no counterexample after the stated search effort
+    FALSIFIED = "falsified"      # a re-evaluated witness violates the condition
+    INCONCLUSIVE = "inconclusive"  # the search could not decide
+
+
+def jsonable(value):
+    """Plain JSON types: numpy → lists/floats, NaN/inf → None, arb → [lower, upper]."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, enum.Enum):
+        return value.value
+    if hasattr(value, "lower") and hasattr(value, "upper") and hasattr(value, "mid"):
+        return [float(value.lower()), float(value.upper())]
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class CheckResult:
+    """One condition's verdict with its evidence.
+
+    Attributes
+    ----------
+    condition : str
+        ``C1 C2 C3 Ψ C4 A1 T S``.
+    status : Verdict
+    margin : float or None
+        How far the condition holds (> 0) or fails (< 0), in the condition's own units.
+    witness : dict or None
+        The point attaining the worst margin, by coordinate name.
+    method : str
+        How the verdict was reached (backends and arguments).
+    message : str
+        One sentence for a person.
+    effort : dict
+        Samples, optimizer starts, hypothesis examples, region covered.
+    seconds : float
+    details : dict
+        Condition-specific numbers (gap, critical points, c_κ, …).
+    """
+
+    condition: str
+    status: Verdict
+    margin: float | None
+    witness: dict | None
+    method: str
+    message: str
+    effort: dict = dataclasses.field(default_factory=dict)
+    seconds: float = 0.0
+    details: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status in (Verdict.PROVED, Verdict.PASSED)
+
+    def to_json(self) -> dict:
+        return jsonable({"status": self.status, "margin": self.margin, "witness": self.witness,
+                         "method": self.method, "message": self.message, "effort": self.effort,
+                         "seconds": round(self.seconds, 4), **self.details})
+
+    def __repr__(self):
+        margin = "—" if self.margin is None else f"{self.margin:.6g}"
+        return (f"{self.condition}: {self.status.value} (margin {margin}) — {self.message}\n"
+                f"  method: {self.method}")

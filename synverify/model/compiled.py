@@ -1,0 +1,166 @@
+"""numpy backend: every expression of a quadruple compiled once, vectorized over points.
+
+Arrays of points have shape (N, n + r) in the order of :attr:`Quadruple.coordinates`.
+Outside the region where an expression is defined (e.g. inside the obstacle) values are NaN
+or ±inf; callers treat those as "no evidence", never as a pass.
+"""
+
+from __future__ import annotations
+
+import weakref
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from .quadruple import Quadruple, gradient
+
+__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize"]
+
+
+def vectorize(exprs, symbols, parameters):
+    """Compile a list of sympy expressions into ``fn(Z) -> (N, len(exprs))`` float arrays.
+
+    ``Z`` has one column per symbol; parameter values are bound at compile time.
+    """
+    exprs = [sp.sympify(e) for e in exprs]
+    params = list(parameters)
+    raw = sp.lambdify(list(symbols) + params, exprs, modules="numpy", cse=True)
+    values = [float(parameters[p]) for p in params]
+
+    def fn(Z):
+        Z = np.atleast_2d(np.asarray(Z, dtype=float))
+        with np.errstate(all="ignore"):
+            out = raw(*Z.T, *values)
+        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
+                        axis=-1)
+
+    return fn
+
+
+_CACHE: "weakref.WeakKeyDictionary[Quadruple, CompiledQuadruple]" = weakref.WeakKeyDictionary()
+
+
+def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
+    """The (cached) :class:`CompiledQuadruple` of ``q``."""
+    if q not in _CACHE:
+        _CACHE[q] = CompiledQuadruple(q)
+    return _CACHE[q]
+
+
+class CompiledQuadruple:
+    """Vectorized evaluators of V, ∇V, F, V̇, μ_{V,Θ}, κ, σ and the domain constraints."""
+
+    def __init__(self, q: Quadruple):
+        self.q = q
+        self.theta_values = np.asarray(q.Theta, dtype=float)          # (L, r)
+        self.desired = np.asarray(q.desired, dtype=float).reshape(-1, q.n + q.r)
+
+    def _fn(self, exprs):
+        return vectorize(exprs, self.q.coordinates, self.q.parameters)
+
+    @cached_property
+    def _V(self):
+        return self._fn([self.q.V])
+
+    @cached_property
+    def _grad_V(self):
+        return self._fn(list(self.q.grad_V))
+
+    @cached_property
+    def _F(self):
+        return self._fn(list(self.q.closed_loop))
+
+    @cached_property
+    def _jac_F(self):
+        F = self.q.closed_loop
+        return self._fn(list(F.jacobian(sp.Matrix(self.q.coordinates))))
+
+    @cached_property
+    def _kappa(self):
+        return self._fn(list(self.q.kappa))
+
+    @cached_property
+    def _sigma(self):
+        return self._fn(list(self.q.decomposition.sigma))
+
+    @cached_property
+    def _h(self):
+        return self._fn(list(self.q.domain))
+
+    @cached_property
+    def _grad_h(self):
+        return self._fn([d for h in self.q.domain for d in gradient(h, self.q.x)])
+
+    @cached_property
+    def _w(self):
+        return self._fn(list(self.q.dissipation.w))
+
+    def V(self, Z):
+        """V at each point, shape (N,)."""
+        return self._V(Z)[:, 0]
+
+    def grad_V(self, Z):
+        return self._grad_V(Z)
+
+    def F(self, Z):
+        """Closed-loop flow (f + g κ, ϖ), shape (N, n + r)."""
+        return self._F(Z)
+
+    def jac_F(self, Z):
+        """𝒟F, shape (N, n + r, n + r)."""
+        d = self.q.n + self.q.r
+        return self._jac_F(Z).reshape(-1, d, d)
+
+    def V_dot(self, Z):
+        """⟨∇V, F⟩ at each point (`eqn:prop_kappa`), shape (N,)."""
+        return np.einsum("ij,ij->i", self._grad_V(Z), self._F(Z))
+
+    def kappa(self, Z):
+        return self._kappa(Z)
+
+    def sigma(self, Z):
+        return self._sigma(Z)
+
+    def w(self, Z):
+        return self._w(Z)
+
+    def with_theta(self, Z, theta):
+        """Copies of the points with θ replaced by ``theta`` (r,)."""
+        Z = np.array(Z, dtype=float, copy=True)
+        Z[:, self.q.n:] = theta
+        return Z
+
+    def V_over_Theta(self, Z):
+        """V(x, θ̄) for every θ̄ ∈ Θ, shape (N, L)."""
+        Z = np.atleast_2d(Z)
+        N, L = len(Z), len(self.theta_values)
+        stacked = np.repeat(Z[None], L, axis=0)
+        stacked[:, :, self.q.n:] = self.theta_values[:, None, :]
+        return self.V(stacked.reshape(L * N, -1)).reshape(L, N).T
+
+    def mu(self, Z):
+        """μ_{V,Θ}(x, θ) = V(x, θ) − min_{θ̄∈Θ} V(x, θ̄) (`eqn:mu_V`), shape (N,)."""
+        return self.V(Z) - self.V_over_Theta(Z).min(axis=1)
+
+    def h(self, Z):
+        """Domain constraint values h_i(x), shape (N, k); 𝒳 = {h ≥ 0}."""
+        return self._h(Z)
+
+    def grad_h(self, Z):
+        """∇ₓ h_i, shape (N, k, n)."""
+        return self._grad_h(Z).reshape(len(np.atleast_2d(Z)), len(self.q.domain), self.q.n)
+
+    def in_domain(self, Z):
+        """True where x ∈ 𝒳 and every coordinate is finite."""
+        Z = np.atleast_2d(Z)
+        ok = np.all(np.isfinite(Z), axis=1)
+        if self.q.domain:
+            h = self.h(Z)
+            ok &= np.all(np.isfinite(h) & (h >= 0), axis=1)
+        return ok
+
+    def distance_to_desired(self, Z):
+        """Euclidean distance from each point to the finite set 𝒜, shape (N,)."""
+        Z = np.atleast_2d(Z)
+        return np.min(np.linalg.norm(Z[:, None, :] - self.desired[None], axis=2), axis=1)

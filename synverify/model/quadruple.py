@@ -1,0 +1,188 @@
+"""The symbolic model: one definition of a synergistic feedback quadruple (Definition 1).
+
+A :class:`Quadruple` holds sympy expressions in the state symbols ``x`` (x ∈ 𝒳 ⊂ ℝⁿ), the
+switching symbols ``theta`` (θ ∈ ℝʳ) and free parameter symbols whose values live in
+``parameters``. Everything numeric (sampling, optimisation, simulation) is compiled from it
+(:mod:`synverify.model.compiled`); derivatives are taken by sympy, never copied by hand.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError
+
+__all__ = ["Quadruple", "Decomposition", "Dissipation", "gradient", "jacobian"]
+
+
+def gradient(expr, symbols) -> sp.Matrix:
+    """Column vector ∇ expr with respect to ``symbols``."""
+    return sp.Matrix([sp.diff(expr, s) for s in symbols])
+
+
+def jacobian(vector: sp.Matrix, symbols) -> sp.Matrix:
+    """𝒟 vector = ∂vector/∂symbolsᵀ (the paper's Jacobian convention)."""
+    return vector.jacobian(sp.Matrix(list(symbols))) if symbols else sp.zeros(vector.rows, 0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Decomposition:
+    """κ(x, θ) = ς(x) + Υ(x) σ(x, θ) (`eqn:kappa_decomp`)."""
+
+    varsigma: sp.Matrix  # m × 1
+    Upsilon: sp.Matrix   # m × s
+    sigma: sp.Matrix     # s × 1
+
+
+@dataclasses.dataclass(frozen=True)
+class Dissipation:
+    """A claimed identity V̇ ≡ wᵀ Q w with Q constant in the state.
+
+    If the identity holds symbolically and Q ⪯ 0 for the parameter values, C3 is proved and
+    𝓔 = {w = 0} when Q ≺ 0. The constructions of Prop. 1/2 extend (w, Q) block-wise, exactly
+    as in the proofs `eqn:prop_kappa_s` and `eqn:prop_kappa_b`.
+    """
+
+    w: sp.Matrix
+    Q: sp.Matrix
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Quadruple:
+    """A candidate synergistic feedback quadruple (V, κ, ϖ, Θ) for `eqn:new_affine_system`.
+
+    Parameters
+    ----------
+    name : str
+        Short label (``hybrid``, ``smooth``, ``backstepping`` …).
+    x, theta : tuple of sympy.Symbol
+        State symbols (n of them) and switching symbols (r ≥ 1).
+    f, g : sympy.Matrix
+        Drift (n × 1) and input gain (n × m) of ẋ = f(x) + g(x) u.
+    V, kappa, varpi : sympy expressions
+        V (scalar), κ (m × 1), ϖ (r × 1).
+    Theta : tuple of tuple of float
+        The finite set Θ ⊂ ℝʳ.
+    delta : float
+        The hysteresis δ of the flow and jump sets (`eqn:def_F_set`, `eqn:def_J_set`).
+    desired : tuple of tuple of float
+        The points of the compact desired set 𝒜 in (x, θ) coordinates.
+    domain : tuple of sympy expressions
+        𝒳 = {x : h_i(x) ≥ 0 for every i}; each h_i depends on ``x`` only.
+    parameters : mapping Symbol → float
+        Values of the free symbols.
+    search_box : (lower, upper) arrays over (x, θ)
+        The region that sampling covers; checks say so and argue beyond it separately.
+    decomposition, dissipation : optional
+        See :class:`Decomposition` and :class:`Dissipation`.
+    proofs : mapping str → callable, optional
+        Analytic arguments for this quadruple, keyed by condition id (see ``checks``).
+    base : Quadruple, optional
+        The quadruple this one was constructed from (Prop. 1/2).
+    lift : sympy.Matrix, optional
+        This quadruple's coordinates as expressions in the base coordinates: how the points
+        of the base's 𝒜 and Ψ_V lift (η = σ(x, θ), u = κ̄(x, η)).
+    """
+
+    name: str
+    x: tuple
+    theta: tuple
+    f: sp.Matrix
+    g: sp.Matrix
+    V: sp.Expr
+    kappa: sp.Matrix
+    varpi: sp.Matrix
+    Theta: tuple
+    delta: float
+    desired: tuple
+    domain: tuple
+    parameters: Mapping
+    search_box: tuple
+    decomposition: Decomposition | None = None
+    dissipation: Dissipation | None = None
+    proofs: Mapping = dataclasses.field(default_factory=dict)
+    base: "Quadruple | None" = None
+    lift: sp.Matrix | None = None
+
+    def __post_init__(self):
+        n, r, m = len(self.x), len(self.theta), self.g.cols
+        if r < 1:
+            raise ModelError("theta: a quadruple needs at least one switching variable (r ≥ 1)")
+        shapes = {"f": (self.f, (n, 1)), "g": (self.g, (n, m)), "kappa": (self.kappa, (m, 1)),
+                  "varpi": (self.varpi, (r, 1))}
+        for label, (mat, shape) in shapes.items():
+            if mat.shape != shape:
+                raise ModelError(f"{label}: shape {mat.shape}, expected {shape}")
+        if not self.Theta or any(len(t) != r for t in self.Theta):
+            raise ModelError(f"Theta: must be a non-empty set of {r}-vectors")
+        if not (np.isfinite(self.delta) and self.delta > 0):
+            raise ModelError(f"delta: must be a finite number > 0 (got {self.delta!r})")
+        allowed = set(self.x) | set(self.theta) | set(self.parameters)
+        for label, expr in (("V", self.V), ("kappa", self.kappa), ("varpi", self.varpi),
+                            ("f", self.f), ("g", self.g)):
+            stray = sp.sympify(expr).free_symbols - allowed
+            if stray:
+                raise ModelError(f"{label}: unknown symbols {sorted(map(str, stray))}; "
+                                 "add them to parameters or to the state")
+        lo, hi = (np.asarray(b, float) for b in self.search_box)
+        if lo.shape != (n + r,) or hi.shape != (n + r,) or not np.all(lo < hi):
+            raise ModelError("search_box: needs lower < upper, one entry per coordinate of (x, θ)")
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def r(self) -> int:
+        return len(self.theta)
+
+    @property
+    def m(self) -> int:
+        return self.g.cols
+
+    @property
+    def coordinates(self) -> tuple:
+        """All coordinates z = (x, θ), in the order of every numeric array."""
+        return tuple(self.x) + tuple(self.theta)
+
+    @cached_property
+    def grad_V(self) -> sp.Matrix:
+        """∇V over (x, θ)."""
+        return gradient(self.V, self.coordinates)
+
+    @cached_property
+    def closed_loop(self) -> sp.Matrix:
+        """F = (f + g κ, ϖ): the flow of `eqn:hybrid_closed_F`."""
+        return (self.f + self.g * self.kappa).col_join(self.varpi)
+
+    @cached_property
+    def V_dot(self) -> sp.Expr:
+        """⟨∇V, f_c + g_c κ⟩ of `eqn:prop_kappa`."""
+        return (self.grad_V.T * self.closed_loop)[0, 0]
+
+    def with_changes(self, **changes) -> "Quadruple":
+        """A copy with some fields replaced (for deliberately broken designs, tuning)."""
+        return dataclasses.replace(self, **changes)
+
+    def lift_points(self, Z):
+        """Base points (N, n₀ + r) in this quadruple's coordinates (identity without a base)."""
+        if self.base is None:
+            return np.atleast_2d(np.asarray(Z, float))
+        from .compiled import vectorize
+
+        return vectorize(list(self.lift), self.base.coordinates, self.base.parameters)(Z)
+
+    def compiled(self):
+        """The numpy backend of this quadruple (cached)."""
+        from .compiled import compile_quadruple
+
+        return compile_quadruple(self)
+
+    def __repr__(self):
+        return (f"Quadruple({self.name!r}, n={self.n}, r={self.r}, m={self.m}, "
+                f"|Θ|={len(self.Theta)}, δ={self.delta:g})")

@@ -1,0 +1,34 @@
+"""Search effort: how many samples, optimizer starts and hypothesis examples a check may spend."""
+
+from __future__ import annotations
+
+import dataclasses
+
+__all__ = ["Budget", "BUDGETS", "budget"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Budget:
+    """Effort per check. ``samples`` quasi-random points in the search box, ``radial`` far
+    points beyond it, ``starts`` local optimizations, ``examples`` hypothesis examples."""
+
+    name: str
+    samples: int
+    radial: int
+    starts: int
+    examples: int
+
+
+BUDGETS = {
+    "quick": Budget("quick", samples=2 ** 13, radial=2 ** 10, starts=6, examples=40),
+    "standard": Budget("standard", samples=2 ** 16, radial=2 ** 13, starts=16, examples=200),
+    "thorough": Budget("thorough", samples=2 ** 19, radial=2 ** 16, starts=48, examples=1000),
+}
+
+
+def budget(name: str) -> Budget:
+    """The named budget; ValueError naming the choices otherwise."""
+    try:
+        return BUDGETS[name]
+    except KeyError:
+        raise ValueError(f"budget: unknown {name!r}; choose one of {', '.join(BUDGETS)}") from None

@@ -1,0 +1,27 @@
+"""Convex programs (cvxpy + Clarabel): the growth bound of C1 as a linear program."""
+
+from __future__ import annotations
+
+import cvxpy as cp
+import numpy as np
+
+__all__ = ["fit_growth_bound"]
+
+
+def fit_growth_bound(values, radii_squared, scale):
+    """Fit V(z) ≥ α‖z − z_𝒜‖² − β over samples: maximize α − β/scale², α, β ≥ 0 (an LP).
+
+    Returns (α, β, solver status string).
+    """
+    alpha, beta = cp.Variable(nonneg=True), cp.Variable(nonneg=True)
+    weight = 1.0 / (1.0 + radii_squared)  # row scaling: every coefficient in [0, 1]
+    constraints = [cp.multiply(weight, values) >= cp.multiply(weight * radii_squared, alpha)
+                   - cp.multiply(weight, beta), alpha <= 1e6]
+    problem = cp.Problem(cp.Maximize(alpha - beta / scale ** 2), constraints)
+    try:
+        problem.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as exc:
+        return np.nan, np.nan, f"solver error: {exc}"
+    if alpha.value is None:
+        return np.nan, np.nan, problem.status
+    return float(alpha.value), float(beta.value), problem.status

@@ -1,0 +1,80 @@
+"""Local optimization from the best samples (scipy.optimize); NaN or 𝒳ᶜ counts as +∞."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import least_squares, minimize
+
+__all__ = ["refine_minimum", "find_equilibria"]
+
+
+def _pattern_search(objective, starts, cq, free, step, iterations):
+    """Vectorized compass search from all starts at once: one objective call per iteration."""
+    Z = starts.copy()
+    values = _safe(objective, Z, cq)
+    d = np.flatnonzero(free)
+    directions = np.zeros((2 * len(d), Z.shape[1]))
+    directions[np.arange(len(d)), d] = 1.0
+    directions[len(d) + np.arange(len(d)), d] = -1.0
+    steps = np.full(len(Z), step)
+    for _ in range(iterations):
+        trial = Z[:, None, :] + steps[:, None, None] * directions[None]
+        trial_values = _safe(objective, trial.reshape(-1, Z.shape[1]), cq).reshape(len(Z), -1)
+        best = np.argmin(trial_values, axis=1)
+        improved = trial_values[np.arange(len(Z)), best] < values
+        Z[improved] = trial[improved, best[improved]]
+        values[improved] = trial_values[improved, best[improved]]
+        steps[~improved] /= 2
+    return Z, values, iterations * len(Z) * len(directions)
+
+
+def _safe(objective, Z, cq):
+    """Objective with NaN and points outside 𝒳 mapped to +∞."""
+    values = np.where(cq.in_domain(Z), objective(Z), np.inf)
+    return np.where(np.isfinite(values), values, np.inf)
+
+
+def refine_minimum(objective, starts, cq, fixed=None, iterations=40):
+    """Minimize ``objective(Z) -> (N,)`` locally from each start.
+
+    A vectorized compass search moves all starts together; scipy's Nelder–Mead then polishes
+    the best of them. ``fixed`` (bool mask over coordinates) keeps coordinates at their start.
+    Returns (best point, best value, number of evaluations).
+    """
+    starts = np.array(np.atleast_2d(starts), dtype=float)
+    free = np.ones(starts.shape[1], bool) if fixed is None else ~np.asarray(fixed)
+    step = 0.05 * (1.0 + np.abs(starts[:, free]).max())
+    Z, values, evaluations = _pattern_search(objective, starts, cq, free, step, iterations)
+    start = Z[int(np.argmin(values))]
+
+    def f(y):
+        z = start.copy()
+        z[free] = y
+        return _safe(objective, z[None], cq)[0]
+
+    res = minimize(f, start[free], method="Nelder-Mead",
+                   options={"maxfev": 100 * int(free.sum()), "xatol": 1e-12, "fatol": 1e-15})
+    best = start.copy()
+    if res.fun <= values.min():
+        best[free] = res.x
+    return best, float(min(res.fun, values.min())), evaluations + res.nfev
+
+
+def find_equilibria(cq, starts, tol=1e-10):
+    """Zeros of the closed-loop flow F (points of 𝓔 that are equilibria) by Levenberg–Marquardt.
+
+    Returns the converged, in-domain, de-duplicated points, shape (K, n + r).
+    """
+    found = []
+    for start in np.atleast_2d(starts):
+        res = least_squares(lambda z: np.nan_to_num(cq.F(z[None])[0], nan=1e12, posinf=1e12,
+                                                    neginf=-1e12),
+                            start, jac=lambda z: np.nan_to_num(cq.jac_F(z[None])[0]),
+                            method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+        z = res.x
+        scale = 1.0 + np.linalg.norm(z)
+        if (cq.in_domain(z[None])[0] and np.all(np.isfinite(res.fun))
+                and np.linalg.norm(cq.F(z[None])[0]) <= tol * scale):
+            if not any(np.linalg.norm(z - other) <= 1e-6 * scale for other in found):
+                found.append(z)
+    return np.array(found).reshape(-1, cq.q.n + cq.q.r)

@@ -1,0 +1,76 @@
+"""The driver that every check uses: sampling → hypothesis → local refinement → re-evaluation."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .hypothesis_search import hypothesis_minimum
+from .optimize import refine_minimum
+from .sampling import domain_points, radial_points
+
+__all__ = ["WorstCase", "worst_case", "box_scale", "describe_box"]
+
+
+def box_scale(q) -> float:
+    """Half the diagonal of the search box: the length scale of "far away"."""
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    return float(np.linalg.norm(hi - lo) / 2)
+
+
+def describe_box(q) -> str:
+    lo, hi = q.search_box
+    return "box " + " × ".join(f"{name}∈[{a:.4g}, {b:.4g}]" for name, a, b in zip(q.coordinates, lo, hi))
+
+
+@dataclasses.dataclass(frozen=True)
+class WorstCase:
+    """The smallest margin found, where, and the effort spent (points are in 𝒳, values finite)."""
+
+    point: np.ndarray | None
+    value: float
+    effort: dict
+
+
+def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixed=None, box=None):
+    """Minimize ``margin(Z) -> (N,)`` over 𝒳 × ℝʳ with every backend; NaN points are discarded.
+
+    Parameters
+    ----------
+    margin : callable
+        Vectorized; the condition holds where it is ≥ 0.
+    extra : array, optional
+        More candidate points (e.g. near 𝒜, on ∂𝒳).
+    radial : bool
+        Also sample beyond the box, out to 10⁶ × its scale.
+    fixed : bool mask, optional
+        Coordinates the local optimizer must not move.
+    """
+    q = cq.q
+    scale = box_scale(q)
+    Z = domain_points(cq, budget.samples, seed, box=box)
+    region = describe_box(q) if box is None else "given box"
+    if radial:
+        Z = np.vstack([Z, radial_points(cq, budget.radial, seed + 1, scale, 1e6 * scale)])
+        region += f", plus {budget.radial} radial points out to radius {1e6 * scale:.3g}"
+    if extra is not None and len(extra):
+        Z = np.vstack([Z, extra[cq.in_domain(extra)]])
+    values = margin(Z)
+    finite = np.isfinite(values)
+    Z, values = Z[finite], values[finite]
+    effort = {"samples": int(finite.sum()), "discarded_non_finite": int((~finite).sum()),
+              "region": region}
+    if not len(Z):
+        return WorstCase(None, np.nan, effort)
+    order = np.argsort(values)[: budget.starts]
+    z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed)
+    z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box)
+    effort.update(optimizer_starts=len(order), optimizer_evaluations=nfev, hypothesis_examples=n_hyp)
+    candidates = [Z[order[0]]] + [z for z in (z_opt, z_hyp) if z is not None]
+    candidates = np.array(candidates)
+    ok = cq.in_domain(candidates)
+    again = np.where(ok, margin(candidates), np.inf)
+    again[~np.isfinite(again)] = np.inf
+    best = int(np.argmin(again))
+    return WorstCase(candidates[best], float(again[best]), effort)

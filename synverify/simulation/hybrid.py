@@ -1,0 +1,825 @@
+"""Hybrid-equation solver with HyEQ Toolbox semantics, built on `scipy.integrate.solve_ivp`.
+
+A hybrid system (paper, ``eqn:hybrid_closed_loop1``) is the data ``(f, C, g, D)``::
+
+    x' = f(x)   for x in C = {x : flow_set(x) >= 0}
+    x+ = g(x)   for x in D = {x : jump_set(x) >= 0}
+
+`solve_hybrid` computes one solution on a hybrid time domain ``(t, j)``. Flows are integrated by
+`solve_ivp`; jumps are located by its event machinery on the *signed* guards ``jump_set`` (upward
+crossing of 0) and ``flow_set`` (downward crossing of 0), so jump times are accurate to solver
+tolerance without restricting the step size.
+
+Examples
+--------
+A bouncing ball with restitution 0.5 dropped from height 1:
+
+>>> import numpy as np
+>>> ball = HybridSystem(
+...     flow_map=lambda x: np.array([x[1], -9.81]),
+...     jump_map=lambda x: np.array([x[0], -0.5 * x[1]]),
+...     flow_set=lambda x: x[0],
+...     jump_set=lambda x: min(-x[0], -x[1]),
+... )
+>>> sol = solve_hybrid(ball, [1.0, 0.0], T=1.0, J=10)
+>>> sol.termination_cause, sol.arc.jump_count
+(<TerminationCause.TIME_REACHED: 'the flow time reached T'>, 2)
+>>> round(float(sol.arc.jump_times[0]), 6)  # sqrt(2 / 9.81)
+0.451524
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import operator
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = [
+    "ArcCheck",
+    "ArcRule",
+    "Finding",
+    "FlowSegment",
+    "HybridArc",
+    "HybridSolution",
+    "HybridSystem",
+    "Priority",
+    "TerminationCause",
+    "check_against_data",
+    "check_hybrid_time_domain",
+    "solve_hybrid",
+]
+
+
+class Priority(enum.Enum):
+    """Which of flowing and jumping wins where C and D overlap."""
+
+    JUMP = "jump"
+    """Jump whenever x is in D (the HyEQ Toolbox default)."""
+    FLOW = "flow"
+    """Flow while x is in C; jump only from D \\ C or when the flow leaves C inside D."""
+
+
+class TerminationCause(enum.Enum):
+    """Why a hybrid solution ended; the value is a short human description."""
+
+    TIME_REACHED = "the flow time reached T"
+    JUMPS_REACHED = "the jump count reached J"
+    ZENO = "Zeno behaviour: many jumps in almost no flow time"
+    LEFT_FLOW_AND_JUMP_SETS = "the state left C and D: the solution cannot be continued"
+    NON_FINITE_STATE = "the flow map or the jump map produced a non-finite value"
+    SOLVER_FAILED = "solve_ivp failed"
+
+    @property
+    def success(self) -> bool:
+        """True when the solution ended at a requested limit (T or J)."""
+        return self in (TerminationCause.TIME_REACHED, TerminationCause.JUMPS_REACHED)
+
+
+@dataclass(frozen=True)
+class HybridSystem:
+    """Data ``(f, C, g, D)`` of an autonomous hybrid system with signed set functions.
+
+    Parameters
+    ----------
+    flow_map : callable
+        ``flow_map(x) -> dx/dt``, 1-D array of the same shape as ``x``.
+    jump_map : callable
+        ``jump_map(x) -> x+``, 1-D array of the same shape as ``x``.
+    flow_set : callable
+        ``flow_set(x) -> float``; the flow set is C = {x : flow_set(x) >= 0}. Must be continuous
+        along flows: its downward zero crossing is located as "leaving C".
+    jump_set : callable
+        ``jump_set(x) -> float``; the jump set is D = {x : jump_set(x) >= 0}. Must be continuous
+        along flows: its upward zero crossing is located as a jump.
+    priority : Priority, optional
+        Rule on C ∩ D, `Priority.JUMP` by default (as in the HyEQ Toolbox).
+    """
+
+    flow_map: Callable[[np.ndarray], Any]
+    jump_map: Callable[[np.ndarray], Any]
+    flow_set: Callable[[np.ndarray], Any]
+    jump_set: Callable[[np.ndarray], Any]
+    priority: Priority = Priority.JUMP
+
+    def __post_init__(self):
+        for name in ("flow_map", "jump_map", "flow_set", "jump_set"):
+            if not callable(getattr(self, name)):
+                raise TypeError(f"{name} must be callable x -> value, got {getattr(self, name)!r}.")
+        if not isinstance(self.priority, Priority):
+            raise TypeError(
+                f"priority must be a Priority, got {self.priority!r}; use Priority.JUMP or Priority.FLOW."
+            )
+
+
+def _guard_value(fun, x, name: str) -> float:
+    """Evaluate a set function and return its value as a float."""
+    value = fun(x)
+    if np.ndim(value) != 0:
+        raise ValueError(f"system.{name} must return a scalar, got an array of shape {np.shape(value)}.")
+    return float(value)
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class FlowSegment:
+    """The part of a hybrid arc with one jump counter ``j``.
+
+    Attributes
+    ----------
+    j : int
+        Jump counter of the segment.
+    t, x : ndarray
+        Samples, shapes ``(m,)`` and ``(m, n)``; ``m == 1`` for a segment without flow.
+    interpolant : callable or None
+        ``solve_ivp``'s dense output on ``[t[0], t[-1]]``, or None (then `state_at` interpolates
+        the samples linearly).
+    """
+
+    j: int
+    t: np.ndarray
+    x: np.ndarray
+    interpolant: Callable | None = None
+
+    @property
+    def length(self) -> float:
+        """Flow time spent in the segment, ``t[-1] - t[0]``."""
+        return float(self.t[-1] - self.t[0])
+
+    def state_at(self, t) -> np.ndarray:
+        """State at time(s) ``t`` in ``[t[0], t[-1]]``, shape ``np.shape(t) + (n,)`` (not range-checked)."""
+        tq = np.asarray(t, dtype=float)
+        if self.interpolant is not None:
+            return self.interpolant(tq).T
+        if self.t.size == 1:
+            return np.broadcast_to(self.x[0], tq.shape + self.x.shape[1:]).copy()
+        k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, self.t.size - 2)
+        w = (tq - self.t[k]) / (self.t[k + 1] - self.t[k])
+        return self.x[k] + w[..., None] * (self.x[k + 1] - self.x[k])
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class HybridArc:
+    """Samples of a hybrid arc on a hybrid time domain, in order.
+
+    At a jump both states are recorded: the pre-jump sample ``(t_k, j)`` and the post-jump sample
+    ``(t_k, j + 1)``, at the same time. Construction checks shapes only; use
+    `check_hybrid_time_domain` to validate the domain.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Flow times.
+    j : array_like of int, shape (N,)
+        Jump counters.
+    x : array_like, shape (N, n)
+        States.
+    interpolants : tuple, optional
+        One dense interpolant (or None) per segment of constant ``j``; empty for none at all.
+
+    Examples
+    --------
+    >>> arc = HybridArc(t=[0.0, 1.0, 1.0, 2.0], j=[0, 0, 1, 1], x=[[0.0], [1.0], [0.0], [1.0]])
+    >>> arc.jump_count, arc.jump_times.tolist(), arc.flow_lengths.tolist()
+    (1, [1.0], [1.0, 1.0])
+    >>> arc.at(0.25, 0).tolist()
+    [0.25]
+    """
+
+    t: np.ndarray
+    j: np.ndarray
+    x: np.ndarray
+    interpolants: tuple = ()
+
+    def __post_init__(self):
+        t = np.array(self.t, dtype=float)
+        j = np.array(self.j)
+        x = np.array(self.x, dtype=float)
+        if t.ndim != 1 or t.size == 0:
+            raise ValueError(f"t must be a non-empty 1-D array, got shape {t.shape}.")
+        if j.shape != t.shape or not np.issubdtype(j.dtype, np.integer):
+            raise ValueError(
+                f"j must be an integer array of the same shape as t {t.shape}, "
+                f"got {j.dtype} of shape {j.shape}."
+            )
+        if x.ndim != 2 or x.shape[0] != t.size:
+            raise ValueError(f"x must have shape (N, n) with N = len(t) = {t.size}, got {x.shape}.")
+        interpolants = tuple(self.interpolants)
+        n_segments = int(np.count_nonzero(np.diff(j))) + 1
+        if interpolants and len(interpolants) != n_segments:
+            raise ValueError(
+                f"interpolants must hold one entry per segment of constant j ({n_segments}), "
+                f"got {len(interpolants)}; pass () for none."
+            )
+        object.__setattr__(self, "t", _read_only(t))
+        object.__setattr__(self, "j", _read_only(j.astype(np.int64)))
+        object.__setattr__(self, "x", _read_only(x))
+        object.__setattr__(self, "interpolants", interpolants)
+
+    @cached_property
+    def jumps(self) -> np.ndarray:
+        """Indices ``k`` of the pre-jump samples; the post-jump sample of each is ``k + 1``."""
+        return _read_only(np.flatnonzero(np.diff(self.j)))
+
+    @property
+    def jump_count(self) -> int:
+        """Number of jumps."""
+        return int(self.jumps.size)
+
+    @property
+    def jump_times(self) -> np.ndarray:
+        """Flow times of the jumps, shape ``(jump_count,)``."""
+        return self.t[self.jumps]
+
+    @cached_property
+    def _segment_starts(self) -> np.ndarray:
+        return np.r_[0, self.jumps + 1]
+
+    @cached_property
+    def segments(self) -> tuple[FlowSegment, ...]:
+        """The segments of constant ``j``, in order (views of the arc's arrays)."""
+        starts = self._segment_starts
+        ends = np.r_[starts[1:], self.t.size]
+        interpolants = self.interpolants or (None,) * starts.size
+        return tuple(
+            FlowSegment(int(self.j[a]), self.t[a:b], self.x[a:b], interp)
+            for a, b, interp in zip(starts, ends, interpolants)
+        )
+
+    @property
+    def flow_lengths(self) -> np.ndarray:
+        """Flow time of each segment, shape ``(jump_count + 1,)``."""
+        return np.array([segment.length for segment in self.segments])
+
+    def at(self, t, j) -> np.ndarray:
+        """State at hybrid time ``(t, j)``.
+
+        Parameters
+        ----------
+        t : float or array_like of float, shape (m,)
+            Flow time(s) within the interval of segment ``j``.
+        j : int
+            Jump counter.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (m, n)
+            From the segment's dense interpolant when there is one, else linear interpolation.
+
+        Raises
+        ------
+        ValueError
+            If ``j`` is not in the domain or ``t`` is outside the flow interval of segment ``j``.
+        """
+        j = operator.index(j)
+        matches = np.flatnonzero(self.j[self._segment_starts] == j)
+        if not matches.size:
+            raise ValueError(
+                f"j={j} is not in the arc's domain: j takes the values {self.j[0]}..{self.j[-1]}."
+            )
+        segment = self.segments[matches[0]]
+        tq = np.asarray(t, dtype=float)
+        if tq.ndim > 1:
+            raise ValueError(f"t must be a scalar or a 1-D array, got shape {tq.shape}.")
+        lo, hi = float(segment.t[0]), float(segment.t[-1])
+        outside = ~((tq >= lo) & (tq <= hi))
+        if np.any(outside):
+            bad = float(np.atleast_1d(tq)[np.atleast_1d(outside)][0])
+            raise ValueError(
+                f"t={bad!r} is outside [{lo!r}, {hi!r}], the flow interval of j={j}; "
+                "(t, j) must lie in the arc's hybrid time domain."
+            )
+        return segment.state_at(tq)
+
+    def __repr__(self) -> str:
+        return (
+            f"HybridArc: {self.t.size} samples of dimension {self.x.shape[1]}, "
+            f"t in [{self.t[0]:.6g}, {self.t[-1]:.6g}], j in {self.j[0]}..{self.j[-1]} "
+            f"({self.jump_count} jumps)"
+        )
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class HybridSolution:
+    """A hybrid arc computed by `solve_hybrid`, with why it ended.
+
+    Attributes
+    ----------
+    arc : HybridArc
+        The computed samples.
+    termination_cause : TerminationCause
+        Why the solution ended.
+    message : str
+        Human-readable account of the termination, with time, jump counter and values.
+    nfev : int
+        Flow-map evaluations summed over all `solve_ivp` calls.
+    """
+
+    arc: HybridArc
+    termination_cause: TerminationCause
+    message: str
+    nfev: int = 0
+
+    @property
+    def success(self) -> bool:
+        """True when the solution ended at T or J."""
+        return self.termination_cause.success
+
+    @property
+    def final_state(self) -> np.ndarray:
+        """Last recorded state."""
+        return self.arc.x[-1]
+
+    def __repr__(self) -> str:
+        return "\n".join(
+            [
+                f"HybridSolution: {self.termination_cause.name}: {self.message}",
+                f"     success: {self.success}",
+                f"         arc: {self.arc!r}",
+                f"        nfev: {self.nfev}",
+                f" final_state: {np.array2string(self.final_state, precision=6)}",
+            ]
+        )
+
+
+# ----------------------------------------------------------------------------------------------
+# Solver
+# ----------------------------------------------------------------------------------------------
+
+
+class _Action(enum.Enum):
+    FLOW = "flow"
+    JUMP = "jump"
+
+
+class _Stop(NamedTuple):
+    cause: TerminationCause
+    message: str
+
+
+class _Guard:
+    """A set function as a `solve_ivp` event: ``fun(x) - offset`` crossing 0 in ``direction``."""
+
+    terminal = True
+
+    def __init__(self, fun, direction: float, offset: float = 0.0):
+        self.fun = fun
+        self.direction = direction
+        self.offset = offset
+
+    def __call__(self, t, x):
+        return self.fun(x) - self.offset
+
+
+class _FlowField:
+    """``flow_map`` as a `solve_ivp` right-hand side that records the last non-finite value."""
+
+    def __init__(self, flow_map, shape: tuple[int, ...]):
+        self.flow_map = flow_map
+        self.shape = shape
+        self.non_finite = None
+
+    def __call__(self, t, x):
+        dx = self.flow_map(x)
+        if np.shape(dx) != self.shape:
+            raise ValueError(
+                f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}."
+            )
+        if not np.isfinite(dx).all():
+            self.non_finite = np.asarray(dx)
+        return dx
+
+
+def _checked_state(x0) -> np.ndarray:
+    try:
+        x = np.array(x0, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"x0 must be a 1-D array of real numbers, got {x0!r}.") from error
+    if x.ndim != 1 or x.size == 0:
+        raise ValueError(
+            f"x0 must be a non-empty 1-D array (one entry per state), got shape {x.shape}; "
+            "flatten it with np.ravel if it holds a single state."
+        )
+    if not np.isfinite(x).all():
+        raise ValueError(f"x0 must be finite, got {x}.")
+    return x
+
+
+def _checked_number(value, name: str, *, minimum: float) -> float:
+    message = f"{name} must be a finite number >= {minimum:g}, got {value!r}."
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as error:
+        raise ValueError(message) from error
+    if not math.isfinite(number) or number < minimum:
+        raise ValueError(message)
+    return number
+
+
+def _checked_count(value, name: str, *, minimum: int, allow_inf: bool = False) -> int | float:
+    if allow_inf and value == math.inf:
+        return math.inf
+    try:
+        count = operator.index(value)
+    except TypeError as error:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}.") from error
+    if count < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}.")
+    return count
+
+
+class _Run:
+    """State of one `solve_hybrid` computation: the current point, the segments so far, counts."""
+
+    def __init__(self, system, x0, T, J, solver_options, zeno_jumps, zeno_time, set_tol):
+        self.system = system
+        self.T, self.J = T, J
+        self.solver_options = solver_options
+        self.zeno_jumps, self.zeno_time, self.set_tol = zeno_jumps, zeno_time, set_tol
+        self.t, self.j, self.x = 0.0, 0, x0
+        self.segments = [(np.array([0.0]), x0[None, :], None)]
+        self.jump_times = []
+        self.nfev = 0
+
+    def run(self) -> _Stop:
+        action = self.classify("initial state")
+        while not isinstance(action, _Stop):
+            if self.t >= self.T:
+                return _Stop(
+                    TerminationCause.TIME_REACHED, f"The flow time reached T = {self.T:g} at j = {self.j}."
+                )
+            if self.j >= self.J:
+                return _Stop(
+                    TerminationCause.JUMPS_REACHED, f"The jump count reached J = {self.J} at {self.where()}."
+                )
+            action = self.jump() if action is _Action.JUMP else self.flow()
+        return action
+
+    def where(self) -> str:
+        return f"t = {self.t:.10g}, j = {self.j}"
+
+    def classify(self, what: str) -> _Action | _Stop:
+        """What to do from the current state, by the priority rule on the tolerant sets."""
+        gc = _guard_value(self.system.flow_set, self.x, "flow_set")
+        gd = _guard_value(self.system.jump_set, self.x, "jump_set")
+        in_c, in_d = gc >= -self.set_tol, gd >= -self.set_tol
+        if self.system.priority is Priority.JUMP:
+            options = ((in_d, _Action.JUMP), (in_c, _Action.FLOW))
+        else:
+            options = ((in_c, _Action.FLOW), (in_d, _Action.JUMP))
+        for holds, action in options:
+            if holds:
+                return action
+        return _Stop(
+            TerminationCause.LEFT_FLOW_AND_JUMP_SETS,
+            f"The {what} at {self.where()} is in neither C nor D: flow_set = {gc:.6g}, "
+            f"jump_set = {gd:.6g} (set_tol = {self.set_tol:g}).",
+        )
+
+    def jump(self) -> _Action | _Stop:
+        x_new = np.asarray(self.system.jump_map(self.x), dtype=float)
+        if x_new.shape != self.x.shape:
+            raise ValueError(
+                f"system.jump_map must return an array of shape {self.x.shape}, got {x_new.shape}."
+            )
+        if not np.isfinite(x_new).all():
+            return _Stop(
+                TerminationCause.NON_FINITE_STATE,
+                f"The jump map returned the non-finite state {x_new} at {self.where()} "
+                "(the arc ends at the pre-jump state).",
+            )
+        self.jump_times.append(self.t)
+        self.j += 1
+        self.x = x_new
+        self.segments.append((np.array([self.t]), x_new[None, :], None))
+        if len(self.jump_times) >= self.zeno_jumps:
+            span = self.jump_times[-1] - self.jump_times[-self.zeno_jumps]
+            if span <= self.zeno_time:
+                return _Stop(
+                    TerminationCause.ZENO,
+                    f"Zeno behaviour: the last {self.zeno_jumps} jumps took {span:.3g} flow time "
+                    f"(zeno_time = {self.zeno_time:g}); stopped at {self.where()}.",
+                )
+        return self.classify(f"state after jump {self.j}")
+
+    def flow(self) -> _Action | _Stop:
+        system = self.system
+        # Starting inside the tolerance band below C, shift the leaving-C guard so it starts at 0:
+        # scipy then detects a flow that heads out of C at once instead of missing the crossing.
+        start_gap = min(_guard_value(system.flow_set, self.x, "flow_set"), 0.0)
+        events = [_Guard(system.flow_set, direction=-1.0, offset=start_gap)]
+        if system.priority is Priority.JUMP:
+            events.append(_Guard(system.jump_set, direction=1.0))
+        field = _FlowField(system.flow_map, self.x.shape)
+        sol = solve_ivp(field, (self.t, self.T), self.x, events=events, **self.solver_options)
+        self.nfev += sol.nfev
+
+        finite = np.logical_and.accumulate(np.isfinite(sol.y).all(axis=0))
+        keep = finite & np.r_[True, np.diff(sol.t) > 0]
+        t, x = sol.t[keep], sol.y[:, keep].T
+        self.segments[-1] = (t, x, sol.sol if t.size > 1 else None)
+        self.t, self.x = float(t[-1]), x[-1]
+
+        if not finite.all() or (sol.status == -1 and field.non_finite is not None):
+            detail = "" if field.non_finite is None else f": flow_map(x) = {field.non_finite}"
+            return _Stop(
+                TerminationCause.NON_FINITE_STATE,
+                f"The flow map returned a non-finite value after {self.where()}{detail}.",
+            )
+        if sol.status == -1:
+            return _Stop(TerminationCause.SOLVER_FAILED, f"solve_ivp failed at {self.where()}: {sol.message}")
+        if sol.status == 0:  # t == T: run() reports TIME_REACHED
+            return _Action.FLOW
+        if len(events) == 2 and sol.t_events[1].size:
+            return _Action.JUMP
+        gd = _guard_value(system.jump_set, self.x, "jump_set")
+        if gd >= -self.set_tol:
+            return _Action.JUMP
+        return _Stop(
+            TerminationCause.LEFT_FLOW_AND_JUMP_SETS,
+            f"The flow left C at {self.where()} at a state not in D: jump_set = {gd:.6g} "
+            f"(set_tol = {self.set_tol:g}).",
+        )
+
+    def arc(self) -> HybridArc:
+        ts, xs, interpolants = zip(*self.segments)
+        js = [np.full(t.size, j) for j, t in enumerate(ts)]
+        return HybridArc(np.concatenate(ts), np.concatenate(js), np.vstack(xs), interpolants)
+
+
+def solve_hybrid(
+    system: HybridSystem,
+    x0,
+    T: float,
+    J: int,
+    *,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    method="RK45",
+    max_step: float = np.inf,
+    zeno_jumps: int = 10,
+    zeno_time: float = 1e-10,
+    set_tol: float = 1e-9,
+    dense_output: bool = True,
+) -> HybridSolution:
+    """Compute a solution of a hybrid system from ``x0`` at ``(t, j) = (0, 0)``.
+
+    Semantics (HyEQ Toolbox): under `Priority.JUMP` the state jumps whenever it is in D,
+    including at ``t = 0``; while flowing, a jump happens where ``jump_set`` crosses 0 upward. Under
+    `Priority.FLOW` the state flows while in C and jumps only from D \\ C or where the flow leaves C
+    (``flow_set`` crosses 0 downward) inside D. Where the flow leaves C outside D, or a state is in
+    neither set, the solution ends with `TerminationCause.LEFT_FLOW_AND_JUMP_SETS`.
+
+    Parameters
+    ----------
+    system : HybridSystem
+        The data ``(f, C, g, D)`` and priority.
+    x0 : array_like, shape (n,)
+        Finite initial state.
+    T : float
+        Largest flow time, finite and >= 0.
+    J : int or math.inf
+        Largest jump count, >= 0.
+    rtol, atol : float, optional
+        Passed to `solve_ivp`.
+    method : str or OdeSolver, optional
+        Integration method, passed to `solve_ivp`.
+    max_step : float, optional
+        Passed to `solve_ivp`; not needed for locating jumps.
+    zeno_jumps : int, optional
+        Zeno rule: stop with `TerminationCause.ZENO` once the last ``zeno_jumps`` jumps (>= 2)
+        occurred within a flow-time window of length ``zeno_time``; this also catches jumps that
+        repeat without any flow.
+    zeno_time : float, optional
+        Window of the Zeno rule, in flow time.
+    set_tol : float, optional
+        Tolerance on membership decisions: at the start of every flow segment (``t = 0`` and after
+        each jump) and where the flow leaves C, x counts as in C when ``flow_set(x) >= -set_tol``
+        and in D when ``jump_set(x) >= -set_tol``. Event locations are not shifted by it.
+    dense_output : bool, optional
+        Keep `solve_ivp`'s interpolant of each flow for `HybridArc.at`.
+
+    Returns
+    -------
+    HybridSolution
+        The arc, the termination cause and message, and ``nfev``. The arc ends as soon as
+        ``t >= T`` or ``j >= J`` (HyEQ's rule; T is checked first, so no jump happens at t = T).
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of range, or a map returns an array of the wrong shape.
+
+    Examples
+    --------
+    A timer that resets at 1:
+
+    >>> import numpy as np
+    >>> timer = HybridSystem(flow_map=lambda x: np.ones(1), jump_map=lambda x: np.zeros(1),
+    ...                      flow_set=lambda x: 1.0 - x[0], jump_set=lambda x: x[0] - 1.0)
+    >>> sol = solve_hybrid(timer, [0.0], T=10.0, J=3)
+    >>> sol.termination_cause.name, np.round(sol.arc.jump_times, 12).tolist()
+    ('JUMPS_REACHED', [1.0, 2.0, 3.0])
+    """
+    if not isinstance(system, HybridSystem):
+        raise TypeError(f"system must be a HybridSystem, got {type(system).__name__}.")
+    run = _Run(
+        system,
+        _checked_state(x0),
+        _checked_number(T, "T", minimum=0.0),
+        _checked_count(J, "J", minimum=0, allow_inf=True),
+        dict(method=method, rtol=rtol, atol=atol, max_step=max_step, dense_output=dense_output),
+        zeno_jumps=_checked_count(zeno_jumps, "zeno_jumps", minimum=2),
+        zeno_time=_checked_number(zeno_time, "zeno_time", minimum=0.0),
+        set_tol=_checked_number(set_tol, "set_tol", minimum=0.0),
+    )
+    stop = run.run()
+    return HybridSolution(run.arc(), stop.cause, stop.message, run.nfev)
+
+
+# ----------------------------------------------------------------------------------------------
+# Checks of an arc (independent of the solver)
+# ----------------------------------------------------------------------------------------------
+
+
+class ArcRule(enum.Enum):
+    """Rules a hybrid arc is checked against; the value states the rule."""
+
+    JUMP_STEP = "j increases by 0 or 1 between consecutive samples"
+    FLOW_TIME = "t increases between consecutive samples with the same j"
+    JUMP_TIME = "t is repeated where j increases"
+    FINITE = "every state is finite"
+    JUMP_MAP = "x+ = jump_map(x) at every jump"
+    JUMP_SET = "every pre-jump state is in D"
+    FLOW_SET = "every flowed sample is in C"
+
+
+@dataclass(frozen=True)
+class Finding:
+    """The worst case of one rule over an arc.
+
+    Attributes
+    ----------
+    rule : ArcRule
+        The rule.
+    ok : bool
+        Whether the rule holds everywhere.
+    value : float or None
+        The worst measured quantity (None when the rule applies to no sample): the deviation of
+        the j step (JUMP_STEP), the smallest time step (FLOW_TIME), the largest |time step|
+        across a jump (JUMP_TIME), the number of non-finite states (FINITE), the largest
+        ``max|x+ - jump_map(x)|`` (JUMP_MAP), the smallest ``jump_set`` (JUMP_SET) or
+        ``flow_set`` (FLOW_SET).
+    index : int or None
+        Sample index of the worst case (for a rule on consecutive pairs, the first of the pair).
+    """
+
+    rule: ArcRule
+    ok: bool
+    value: float | None = None
+    index: int | None = None
+
+    def __str__(self) -> str:
+        if self.value is None:
+            return f"{self.rule.name}: not applicable ({self.rule.value})"
+        verdict = "holds" if self.ok else "FAILS"
+        where = "" if self.index is None else f" at sample {self.index}"
+        return f"{self.rule.name}: {verdict}, worst {self.value:.3g}{where} ({self.rule.value})"
+
+
+@dataclass(frozen=True, repr=False)
+class ArcCheck:
+    """Verdict of checking an arc: ``ok`` and the worst case of every rule.
+
+    Attributes
+    ----------
+    ok : bool
+        Whether every rule holds.
+    message : str
+        Summary naming the failed rules.
+    findings : tuple of Finding
+        One per rule checked.
+    """
+
+    ok: bool
+    message: str
+    findings: tuple[Finding, ...] = field(default_factory=tuple)
+
+    def __repr__(self) -> str:
+        return "\n".join([f"ArcCheck(ok={self.ok}): {self.message}"] + [f"  {f}" for f in self.findings])
+
+
+def _finding(rule: ArcRule, values, indices, bound: float, *, lower: bool, strict: bool = False) -> Finding:
+    """Worst case of ``values`` (at sample ``indices``) against a lower or upper ``bound``; NaN fails."""
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return Finding(rule, True)
+    signed = values if lower else -values
+    limit = bound if lower else -bound
+    holds = signed > limit if strict else signed >= limit
+    nan = np.isnan(values)
+    k = int(np.argmax(nan)) if nan.any() else int(np.argmin(signed))
+    return Finding(rule, bool(holds.all()), float(values[k]), int(indices[k]))
+
+
+def _verdict(findings: list[Finding]) -> ArcCheck:
+    failed = [f.rule.name for f in findings if not f.ok]
+    message = f"all {len(findings)} rules hold" if not failed else "fails " + ", ".join(failed)
+    return ArcCheck(not failed, message, tuple(findings))
+
+
+def check_hybrid_time_domain(arc: HybridArc) -> ArcCheck:
+    """Check that an arc's samples lie on a hybrid time domain, in order.
+
+    Between consecutive samples either j is unchanged and t increases (a flow), or j increases
+    by exactly 1 and t is repeated (a jump).
+
+    Parameters
+    ----------
+    arc : HybridArc
+        The arc to check.
+
+    Returns
+    -------
+    ArcCheck
+        With findings for `ArcRule.JUMP_STEP`, `ArcRule.FLOW_TIME` and `ArcRule.JUMP_TIME`.
+
+    Examples
+    --------
+    >>> check_hybrid_time_domain(HybridArc([0.0, 1.0, 0.5], [0, 0, 1], [[0.0], [1.0], [0.0]])).message
+    'fails JUMP_TIME'
+    """
+    dt, dj = np.diff(arc.t), np.diff(arc.j)
+    pairs = np.arange(dt.size)
+    flow, jump = dj == 0, dj != 0
+    return _verdict(
+        [
+            _finding(ArcRule.JUMP_STEP, np.abs(dj - np.clip(dj, 0, 1)), pairs, 0.0, lower=False),
+            _finding(ArcRule.FLOW_TIME, dt[flow], pairs[flow], 0.0, lower=True, strict=True),
+            _finding(ArcRule.JUMP_TIME, np.abs(dt[jump]), pairs[jump], 0.0, lower=False),
+        ]
+    )
+
+
+def check_against_data(system: HybridSystem, arc: HybridArc, tol: float = 1e-8) -> ArcCheck:
+    """Re-check an arc against the system's data, independently of how it was computed.
+
+    Every state is finite; every jump satisfies ``max|x+ - jump_map(x)| <= tol`` and
+    ``jump_set(x) >= -tol`` at the pre-jump state; every sample of a segment that flowed (more
+    than one sample) has ``flow_set(x) >= -tol``. The set functions take one state, so they are
+    evaluated sample by sample.
+
+    Parameters
+    ----------
+    system : HybridSystem
+        The data the arc should satisfy.
+    arc : HybridArc
+        The arc to check.
+    tol : float, optional
+        Absolute tolerance of all three rules.
+
+    Returns
+    -------
+    ArcCheck
+        With findings for `ArcRule.FINITE`, `ArcRule.JUMP_MAP`, `ArcRule.JUMP_SET` and
+        `ArcRule.FLOW_SET`.
+
+    Examples
+    --------
+    >>> timer = HybridSystem(flow_map=lambda x: np.ones(1), jump_map=lambda x: np.zeros(1),
+    ...                      flow_set=lambda x: 1.0 - x[0], jump_set=lambda x: x[0] - 1.0)
+    >>> check_against_data(timer, solve_hybrid(timer, [0.0], T=5.0, J=10).arc).ok
+    True
+    >>> check_against_data(timer, HybridArc([0.0, 0.0], [0, 1], [[0.5], [0.0]])).message
+    'fails JUMP_SET'
+    """
+    tol = _checked_number(tol, "tol", minimum=0.0)
+    pre = arc.jumps
+    finite = np.isfinite(arc.x).all(axis=1)
+    first_bad = np.flatnonzero(~finite)[:1]
+    jump_errors = [
+        np.max(np.abs(arc.x[k + 1] - np.asarray(system.jump_map(arc.x[k]), dtype=float)), initial=0.0)
+        for k in pre
+    ]
+    sizes = np.diff(np.r_[0, pre + 1, arc.t.size])
+    flowed = np.flatnonzero(np.repeat(sizes > 1, sizes))
+    return _verdict(
+        [
+            Finding(ArcRule.FINITE, bool(finite.all()), float(np.count_nonzero(~finite)),
+                    int(first_bad[0]) if first_bad.size else None),
+            _finding(ArcRule.JUMP_MAP, jump_errors, pre, tol, lower=False),
+            _finding(ArcRule.JUMP_SET, [_guard_value(system.jump_set, arc.x[k], "jump_set") for k in pre],
+                     pre, -tol, lower=True),
+            _finding(ArcRule.FLOW_SET, [_guard_value(system.flow_set, arc.x[k], "flow_set") for k in flowed],
+                     flowed, -tol, lower=True),
+        ]
+    )

@@ -1,0 +1,350 @@
+"""Tests of the hybrid-equation solver against closed-form answers and HyEQ semantics."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import RK45
+
+from synverify.simulation import (
+    ArcRule,
+    HybridArc,
+    HybridSystem,
+    Priority,
+    TerminationCause,
+    check_against_data,
+    check_hybrid_time_domain,
+    solve_hybrid,
+)
+
+G = 9.81
+# RK45 happens to be exact on the ball's quadratic flights, so tight tolerances make the 1e-9
+# bounds a statement about solver accuracy in general rather than that coincidence: the jump
+# times come from root finding on the dense output (to ~4 eps), not from the step size, so no
+# max_step is needed, and rtol = atol = 1e-12 keeps the integration error of ten flights far
+# below 1e-9.
+TIGHT = dict(rtol=1e-12, atol=1e-12)
+
+
+def bouncing_ball(e, priority=Priority.JUMP):
+    """h'' = -g on C = {h >= 0}; v+ = -e v on D = {h <= 0, v <= 0}."""
+    return HybridSystem(
+        flow_map=lambda x: np.array([x[1], -G]),
+        jump_map=lambda x: np.array([x[0], -e * x[1]]),
+        flow_set=lambda x: x[0],
+        jump_set=lambda x: min(-x[0], -x[1]),
+        priority=priority,
+    )
+
+
+def ball_jump_times(e, h0, k):
+    """Closed-form times of the first k bounces from rest at height h0."""
+    t1 = math.sqrt(2 * h0 / G)
+    i = np.arange(k)
+    return t1 + 2 * t1 * e * (1 - e**i) / (1 - e)
+
+
+def ball_post_jump_speeds(e, h0, k):
+    return math.sqrt(2 * G * h0) * e ** np.arange(1, k + 1)
+
+
+def timer(priority=Priority.JUMP, *, flow_top=1.0, jump_from=1.0):
+    """x' = 1 on C = {x <= flow_top}; x+ = 0 on D = {x >= jump_from}."""
+    return HybridSystem(
+        flow_map=lambda x: np.ones(1),
+        jump_map=lambda x: np.zeros(1),
+        flow_set=lambda x: flow_top - x[0],
+        jump_set=lambda x: x[0] - jump_from,
+        priority=priority,
+    )
+
+
+def solve_checked(system, x0, T, J, **options):
+    """solve_hybrid, asserting that the arc lies on a hybrid time domain and matches the data."""
+    sol = solve_hybrid(system, x0, T, J, **options)
+    domain = check_hybrid_time_domain(sol.arc)
+    assert domain.ok, repr(domain)
+    data = check_against_data(system, sol.arc, tol=1e-8)
+    assert data.ok, repr(data)
+    return sol
+
+
+# --- closed forms -------------------------------------------------------------------------------
+
+
+def test_ball_jump_times_and_speeds_match_closed_form():
+    e, k = 0.8, 10
+    sol = solve_checked(bouncing_ball(e), [1.0, 0.0], T=100.0, J=k, **TIGHT)
+    arc = sol.arc
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED and sol.success
+    assert arc.jump_count == k
+    np.testing.assert_allclose(arc.jump_times, ball_jump_times(e, 1.0, k), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(arc.x[arc.jumps + 1, 1], ball_post_jump_speeds(e, 1.0, k), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(arc.x[arc.jumps, 0], 0.0, atol=1e-9)
+    np.testing.assert_array_equal(arc.j[arc.jumps + 1], np.arange(1, k + 1))
+
+
+def test_reflected_oscillator_jump_times_are_accurate_to_tolerance():
+    # x = cos t reflected at x = 0 (v+ = -v): jumps at pi/2 + k pi; RK45 is not exact here.
+    system = HybridSystem(
+        flow_map=lambda x: np.array([x[1], -x[0]]),
+        jump_map=lambda x: np.array([x[0], -x[1]]),
+        flow_set=lambda x: x[0],
+        jump_set=lambda x: min(-x[0], -x[1]),
+    )
+    sol = solve_checked(system, [1.0, 0.0], T=100.0, J=10, **TIGHT)
+    np.testing.assert_allclose(sol.arc.jump_times, np.pi / 2 + np.pi * np.arange(10), rtol=0, atol=1e-9)
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(e=st.floats(0.3, 0.95), h0=st.floats(0.1, 10.0))
+def test_ball_matches_closed_form_for_any_restitution_and_height(e, h0):
+    sol = solve_checked(bouncing_ball(e), [h0, 0.0], T=1e3, J=8, **TIGHT)
+    np.testing.assert_allclose(sol.arc.jump_times, ball_jump_times(e, h0, 8), rtol=0, atol=1e-9)
+
+
+def test_zeno_ball_stops_near_the_zeno_time():
+    e = 0.5
+    t_zeno = math.sqrt(2 / G) * (1 + e) / (1 - e)
+    sol = solve_checked(bouncing_ball(e), [1.0, 0.0], T=10.0, J=math.inf, **TIGHT)
+    assert sol.termination_cause is TerminationCause.ZENO and not sol.success
+    assert sol.arc.t[-1] == pytest.approx(t_zeno, abs=1e-6)
+    assert "Zeno" in sol.message
+
+
+def test_jumps_without_flow_are_zeno_at_once():
+    always_jump = HybridSystem(lambda x: x, lambda x: x, lambda x: 1.0, lambda x: 1.0)
+    sol = solve_checked(always_jump, [1.0], T=1.0, J=1000, zeno_jumps=5)
+    assert sol.termination_cause is TerminationCause.ZENO
+    assert sol.arc.jump_count == 5 and sol.arc.t[-1] == 0.0
+
+
+# --- priority, initial state, sets --------------------------------------------------------------
+
+
+def test_overlap_under_jump_priority_jumps_at_once():
+    # C = {x <= 2} and D = {x >= 1} overlap on [1, 2]; x0 = 1.5 lies in both.
+    sol = solve_checked(timer(Priority.JUMP, flow_top=2.0), [1.5], T=10.0, J=3)
+    np.testing.assert_allclose(sol.arc.jump_times, [0.0, 1.0, 2.0], atol=1e-9)
+
+
+def test_overlap_under_flow_priority_flows_until_leaving_c():
+    sol = solve_checked(timer(Priority.FLOW, flow_top=2.0), [1.5], T=10.0, J=3)
+    np.testing.assert_allclose(sol.arc.jump_times, [0.5, 2.5, 4.5], atol=1e-9)
+    np.testing.assert_allclose(sol.arc.x[sol.arc.jumps, 0], 2.0, atol=1e-9)
+
+
+def test_flow_priority_ball_matches_jump_priority():
+    sol = solve_checked(bouncing_ball(0.8, Priority.FLOW), [1.0, 0.0], T=100.0, J=10, **TIGHT)
+    np.testing.assert_allclose(sol.arc.jump_times, ball_jump_times(0.8, 1.0, 10), rtol=0, atol=1e-9)
+
+
+def test_initial_state_in_d_jumps_at_time_zero():
+    sol = solve_checked(bouncing_ball(0.5), [0.0, -2.0], T=1.0, J=1)
+    arc = sol.arc
+    assert arc.jump_times.tolist() == [0.0]
+    np.testing.assert_array_equal(arc.x[:2], [[0.0, -2.0], [0.0, 1.0]])
+    np.testing.assert_array_equal(arc.j[:2], [0, 1])
+
+
+def test_start_on_the_boundary_of_c_inside_the_tolerance_band():
+    # After a jump to h = -1e-12 (within set_tol) the ball rises: it must flow, not stop.
+    nudged = HybridSystem(
+        flow_map=lambda x: np.array([x[1], -G]),
+        jump_map=lambda x: np.array([-1e-12, -0.8 * x[1]]),
+        flow_set=lambda x: x[0],
+        jump_set=lambda x: min(-x[0], -x[1]),
+    )
+    sol = solve_checked(nudged, [1.0, 0.0], T=100.0, J=5, **TIGHT)
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED
+    np.testing.assert_allclose(sol.arc.jump_times, ball_jump_times(0.8, 1.0, 5), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("x0", [0.0, -1e-12])
+def test_flow_heading_out_of_c_from_its_boundary_stops_at_once(x0):
+    falling = HybridSystem(lambda x: -np.ones(1), lambda x: x, lambda x: x[0], lambda x: -1.0)
+    sol = solve_checked(falling, [x0], T=5.0, J=5)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert sol.arc.t.tolist() == [0.0]
+
+
+def test_leaving_c_outside_d_is_reported():
+    sol = solve_checked(timer(jump_from=5.0), [0.0], T=10.0, J=5)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert sol.arc.t[-1] == pytest.approx(1.0, abs=1e-9)
+    assert "left C" in sol.message
+
+
+def test_initial_state_outside_c_and_d_is_reported():
+    sol = solve_checked(timer(jump_from=5.0), [2.0], T=10.0, J=5)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert "neither C nor D" in sol.message and sol.arc.t.size == 1
+
+
+def test_jump_outside_c_and_d_is_reported():
+    # C = {x <= 1}, D = [1, 2]; the jump from x = 1 lands at 11, in neither.
+    escape = HybridSystem(
+        lambda x: np.ones(1), lambda x: x + 10.0, lambda x: 1.0 - x[0], lambda x: min(x[0] - 1.0, 2.0 - x[0])
+    )
+    sol = solve_checked(escape, [0.0], T=10.0, J=5)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert "after jump 1" in sol.message and sol.arc.jump_count == 1
+
+
+# --- limits and failures ------------------------------------------------------------------------
+
+
+def test_time_limit():
+    sol = solve_checked(timer(), [0.0], T=2.5, J=100)
+    assert sol.termination_cause is TerminationCause.TIME_REACHED and sol.success
+    assert sol.arc.t[-1] == 2.5 and sol.final_state[0] == pytest.approx(0.5)
+    np.testing.assert_allclose(sol.arc.jump_times, [1.0, 2.0], atol=1e-9)
+
+
+def test_jump_limit_ends_right_after_the_last_jump():
+    sol = solve_checked(timer(), [0.0], T=100.0, J=3)
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED
+    assert sol.arc.jump_count == 3 and sol.arc.t[-1] == pytest.approx(3.0) and sol.final_state[0] == 0.0
+
+
+def test_many_jumps():
+    sol = solve_checked(timer(), [0.0], T=1e4, J=300, dense_output=False)
+    np.testing.assert_allclose(sol.arc.jump_times, np.arange(1, 301), rtol=0, atol=1e-9)
+
+
+def test_non_finite_flow_is_detected():
+    blow_up = HybridSystem(
+        flow_map=lambda x: np.array([1.0 if x[0] < 1.0 else np.nan]),
+        jump_map=lambda x: x,
+        flow_set=lambda x: 1.0,
+        jump_set=lambda x: -1.0,
+    )
+    sol = solve_checked(blow_up, [0.0], T=5.0, J=5)
+    assert sol.termination_cause is TerminationCause.NON_FINITE_STATE
+    assert np.isfinite(sol.arc.x).all() and sol.arc.t[-1] <= 1.0 + 1e-9
+    assert "flow map" in sol.message
+
+
+def test_non_finite_jump_is_detected_and_not_recorded():
+    system = HybridSystem(
+        lambda x: np.ones(1), lambda x: np.full(1, np.inf), lambda x: 1.0 - x[0], lambda x: x[0] - 1.0
+    )
+    sol = solve_checked(system, [0.0], T=5.0, J=5)
+    assert sol.termination_cause is TerminationCause.NON_FINITE_STATE
+    assert sol.arc.jump_count == 0 and sol.final_state[0] == pytest.approx(1.0)
+    assert "jump map" in sol.message
+
+
+def test_solver_failure_is_reported_with_its_message():
+    class FailingRK45(RK45):
+        def _step_impl(self):
+            return False, "forced step failure"
+
+    sol = solve_checked(timer(), [0.0], T=5.0, J=5, method=FailingRK45)
+    assert sol.termination_cause is TerminationCause.SOLVER_FAILED
+    assert "forced step failure" in sol.message
+
+
+def test_solution_repr_starts_with_cause_and_message():
+    sol = solve_hybrid(timer(), [0.0], T=2.5, J=100)
+    first = repr(sol).splitlines()[0]
+    assert first.startswith("HybridSolution: TIME_REACHED") and sol.message in first
+
+
+# --- the arc ------------------------------------------------------------------------------------
+
+
+def test_at_interpolates_the_ball_mid_flight():
+    e = 0.8
+    sol = solve_checked(bouncing_ball(e), [1.0, 0.0], T=100.0, J=4, **TIGHT)
+    arc = sol.arc
+    times = ball_jump_times(e, 1.0, 4)
+    speeds = ball_post_jump_speeds(e, 1.0, 4)
+    for j in (1, 2, 3):
+        s = np.linspace(times[j - 1], times[j], 7)[1:-1]
+        tau = s - times[j - 1]
+        expected = np.column_stack([speeds[j - 1] * tau - G / 2 * tau**2, speeds[j - 1] - G * tau])
+        np.testing.assert_allclose(arc.at(s, j), expected, rtol=0, atol=1e-9)
+    # Both sides of a jump, at the same t.
+    t1 = arc.jump_times[0]
+    assert arc.at(t1, 0)[1] == pytest.approx(-math.sqrt(2 * G), abs=1e-9)
+    assert arc.at(t1, 1)[1] == pytest.approx(e * math.sqrt(2 * G), abs=1e-9)
+
+
+def test_at_without_dense_output_interpolates_samples_linearly():
+    sol = solve_checked(timer(), [0.0], T=2.5, J=100, dense_output=False)
+    assert all(segment.interpolant is None for segment in sol.arc.segments)
+    np.testing.assert_allclose(sol.arc.at([2.25, 2.5], 2), [[0.25], [0.5]], atol=1e-12)
+    np.testing.assert_allclose(sol.arc.at(1.5, 1), [0.5], atol=1e-12)
+
+
+def test_at_outside_the_domain_raises():
+    arc = solve_checked(timer(), [0.0], T=2.5, J=100).arc
+    with pytest.raises(ValueError, match=r"t=1\.5 is outside"):
+        arc.at(1.5, 0)
+    with pytest.raises(ValueError, match=r"j=7 is not in the arc's domain"):
+        arc.at(0.5, 7)
+
+
+def test_arc_derived_quantities_and_immutability():
+    arc = solve_checked(timer(), [0.0], T=2.5, J=100).arc
+    np.testing.assert_allclose(arc.flow_lengths, [1.0, 1.0, 0.5], atol=1e-9)
+    assert [segment.j for segment in arc.segments] == [0, 1, 2]
+    with pytest.raises(ValueError):
+        arc.x[0, 0] = 1.0
+
+
+def test_domain_check_catches_each_rule():
+    x = np.zeros((3, 1))
+    cases = {
+        ArcRule.JUMP_STEP: ([0.0, 1.0, 1.0], [0, 0, 2]),
+        ArcRule.FLOW_TIME: ([0.0, 1.0, 0.5], [0, 0, 0]),
+        ArcRule.JUMP_TIME: ([0.0, 1.0, 1.5], [0, 0, 1]),
+    }
+    for rule, (t, j) in cases.items():
+        check = check_hybrid_time_domain(HybridArc(t, j, x))
+        failed = [finding.rule for finding in check.findings if not finding.ok]
+        assert not check.ok and failed == [rule], repr(check)
+
+
+def test_data_check_catches_a_wrong_jump_and_a_jump_outside_d():
+    arc = HybridArc(t=[0.0, 0.5, 0.5], j=[0, 0, 1], x=[[0.0], [0.5], [0.3]])
+    check = check_against_data(timer(), arc, tol=1e-8)
+    worst = {finding.rule: finding for finding in check.findings}
+    assert not check.ok
+    assert not worst[ArcRule.JUMP_MAP].ok and worst[ArcRule.JUMP_MAP].value == pytest.approx(0.3)
+    assert not worst[ArcRule.JUMP_SET].ok and worst[ArcRule.JUMP_SET].index == 1
+    assert worst[ArcRule.FLOW_SET].ok
+
+
+# --- arguments ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(T=-1.0), "T must be"),
+        (dict(T=np.nan), "T must be"),
+        (dict(J=-1), "J must be"),
+        (dict(J=2.5), "J must be"),
+        (dict(x0=[[0.0]]), "x0 must be a non-empty 1-D array"),
+        (dict(x0=[np.nan]), "x0 must be finite"),
+        (dict(x0=["a"]), "x0 must be a 1-D array of real numbers"),
+        (dict(zeno_jumps=1), "zeno_jumps must be"),
+        (dict(set_tol=-1e-9), "set_tol must be"),
+    ],
+)
+def test_bad_arguments_raise_value_error_naming_them(kwargs, match):
+    arguments = dict(x0=[0.0], T=1.0, J=1) | kwargs
+    with pytest.raises(ValueError, match=match):
+        solve_hybrid(timer(), **arguments)
+
+
+def test_bad_system_data_raise_naming_the_map():
+    with pytest.raises(TypeError, match="priority must be a Priority"):
+        HybridSystem(lambda x: x, lambda x: x, lambda x: 1.0, lambda x: 1.0, priority="jump")
+    wrong_shape = HybridSystem(lambda x: np.ones(2), lambda x: x, lambda x: 1.0, lambda x: -1.0)
+    with pytest.raises(ValueError, match="system.flow_map must return an array of shape"):
+        solve_hybrid(wrong_shape, [0.0], T=1.0, J=1)
