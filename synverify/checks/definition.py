@@ -183,7 +183,7 @@ def check_c3(q, budget, seed, context):
             return CheckResult("C3", Verdict.INCONCLUSIVE, None, None, method, "no finite sample",
                                worst.effort, elapsed(), details)
         z = worst.point
-        v_dot = float(cq.V_dot(z[None])[0])
+        v_dot = float(cq.V_dot(z[None])[0]) + 0.0  # + 0.0 turns −0 into 0
         details["max_V_dot"] = v_dot
         if worst.value < -1e-9:
             confirmed = _flow_difference(cq, z)
@@ -195,10 +195,10 @@ def check_c3(q, budget, seed, context):
                 return CheckResult("C3", status, -v_dot, named(q, z), method, message, worst.effort,
                                    elapsed(), details)
         if valid:
-            return CheckResult("C3", Verdict.PROVED, -v_dot, named(q, z),
+            return CheckResult("C3", Verdict.PROVED, 0.0 - v_dot, named(q, z),
                                "dissipation certificate (sympy); cross-check: " + method,
                                cert_message, worst.effort, elapsed(), details)
-        return CheckResult("C3", Verdict.PASSED, -v_dot, named(q, z), method,
+        return CheckResult("C3", Verdict.PASSED, 0.0 - v_dot, named(q, z), method,
                            f"max V̇ found {v_dot:.4g} ≤ 0 ({cert_message})", worst.effort, elapsed(),
                            details)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import cvxpy as cp
 import numpy as np
 
@@ -19,7 +21,9 @@ def fit_growth_bound(values, radii_squared, scale):
                    - cp.multiply(weight, beta), alpha <= 1e6]
     problem = cp.Problem(cp.Maximize(alpha - beta / scale ** 2), constraints)
     try:
-        problem.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():  # an inaccurate solve is reported through the status
+            warnings.simplefilter("ignore")
+            problem.solve(solver=cp.CLARABEL)
     except cp.error.SolverError as exc:
         return np.nan, np.nan, f"solver error: {exc}"
     if alpha.value is None:

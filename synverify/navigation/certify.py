@@ -1,0 +1,116 @@
+"""Verify a navigation design: the generic checks on each quadruple, plus the instance's own
+sufficient conditions (S), the exact region where T holds, and what it means for collisions.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..checks.result import Verdict
+from ..checks.critical import check_a1, check_critical_set
+from ..checks.definition import check_c3
+from ..verify import Certificate, verify_quadruple
+from . import analysis
+from .model import NavigationDesign
+from .params import preset
+from .sufficient import check_sufficient
+
+__all__ = ["certify_design", "reference_starts"]
+
+
+def reference_starts(params):
+    """Starts whose guaranteed clearance is reported: the paper's stated §IV-C start (12, 0),
+    and the start its Fig. 4a evidently shows, behind the obstacle on the ray from p_d through
+    p_o at distance ‖p_o − p_d‖ + 7 from p_d ((0, 12) for the paper preset)."""
+    po, pd = params.obstacle_center, params.destination
+    d = math.dist(po, pd)
+    return {"paper_stated_start": (12.0, 0.0),
+            "behind_obstacle_on_ray": tuple(po[i] + (po[i] - pd[i]) / d * 7.0 for i in range(2))}
+
+
+def _clearance(design):
+    """What the sublevel sets guarantee: V_* ≥ V ≥ ϱφ(d_o(p)) for every quadruple here, and
+    V_* = V at a start with θ = 0, η = σ(0) = 0 (and u = κ̄)."""
+    params = design.params
+    starts = {}
+    for label, p in reference_starts(params).items():
+        level = float(design.hybrid.compiled().V([[p[0], p[1], 0.0]])[0])
+        starts[label] = {"p0": list(p), "V0": level,
+                         "guaranteed_clearance": analysis.clearance_from_level(params, level)}
+    return {"level_keeping_epsilon": analysis.level_keeping_epsilon(params), "starts": starts}
+
+
+def _tangent_summary(params, name, result, clearance):
+    if result.status == Verdict.PROVED:
+        return (f"{name}: Theorem {'1' if name == 'hybrid' else '2/3'}'s tangent-cone hypothesis holds on "
+                "all of ∂𝒳, so 𝒳 is forward invariant: no collision, clearance ≥ ε from every start.")
+    if result.status != Verdict.FALSIFIED:
+        return f"{name}: the tangent-cone hypothesis is {result.status.value}."
+    theorem = {"smooth": "Theorem 2 (for every η)", "backstepping": "Theorem 3 (for every u)"}.get(name, "Theorem 1")
+    return (f"{name}: {theorem}'s tangent-cone hypothesis fails, so the theorem as stated does not apply; "
+            f"collision avoidance then rests on the sublevel set alone: a start with V ≤ c_ε = "
+            f"{clearance['level_keeping_epsilon']:.4g} keeps clearance ≥ ε = {params.epsilon:g}, a higher "
+            f"level only d_o ≥ φ⁻¹(V/ϱ) > 0 (no contact, margin not kept).")
+
+
+def _paper_notes():
+    fig2 = analysis.critical_point_on_ray(preset("fig2"))
+    notes = [
+        f"Fig. 2 states the saddle p* = (5.6865, 0); eqn:gradient_V_nav with the caption's data "
+        f"(r_s = 1, ϱ = 16, p_o = (4,0), r_o = 1, p_d = 0) gives p* = ({fig2[1][0]:.4f}, {fig2[1][1]:.4f}) "
+        "(1-D root, certified in arb). We trust the formula.",
+        "Lemma 3's proof writes |sin²(θ̄/2)| ≥ |θ̄|/π; the inequality used is |sin(θ̄/2)| ≥ |θ̄|/π "
+        "(Jordan), squared. The lemma's bound is unaffected but conservative: it replaces ‖p* − p_o‖ by r_o.",
+        "§IV-C says the Non-Hybrid robot started at p(0) = (12, 0) ends at the undesired equilibrium; with "
+        "p_o = (0, 5), p_d = 0 the gradient flow from (12, 0) runs straight to p_d (the segment misses the "
+        "obstacle), so the stated start and the stated outcome disagree; a start behind the obstacle on the "
+        "ray from p_d through p_o, e.g. (0, 12), shows the stall.",
+        "Theorems 2 and 3 ask the tangent-cone condition for every η (every u); for the navigation "
+        "instance it fails for large η (any outward u), so the paper's collision-free claim for the "
+        "smooth controller follows from the bounded Lyapunov function, not from Theorem 2's hypothesis.",
+        "Prop. 2's κ_s keeps 𝒟_tσ evaluated along f + gκ̄, while the backstepping state moves along "
+        "f + gu; the proof's cancellation needs 𝒟_xσ = 0, which holds here (σ depends on θ only).",
+    ]
+    return notes
+
+
+def certify_design(design: NavigationDesign, controllers, budget, seed, progress=None) -> Certificate:
+    """Verify the named quadruples (``hybrid``, ``smooth``, ``backstepping``) of a design."""
+    params = design.params
+    timings, results = {}, {}
+    start = time.perf_counter()
+    a1 = None
+    for name in controllers:
+        q = design.quadruple(name)
+        t0 = time.perf_counter()
+        results[name] = verify_quadruple(q, budget, seed, a1=a1, progress=progress,
+                                         smoothing=(params.gamma_s, params.delta_s))
+        if a1 is None and name == "hybrid":
+            a1 = results[name]["A1"]
+        timings[name] = time.perf_counter() - t0
+    if a1 is None:  # the nominal quadruple was not verified: A1 needs its critical set
+        if progress is not None:
+            progress("hybrid Ψ (for A1)")
+        context: dict = {}
+        check_c3(design.hybrid, budget, seed, context)
+        check_critical_set(design.hybrid, budget, seed, context)
+        a1 = check_a1(design.hybrid, budget, seed, context, (params.gamma_s, params.delta_s))
+        for name in results:
+            results[name]["A1"] = a1
+    clearance = _clearance(design)
+    direct = {"c_kappa": a1.details.get("c_kappa")}
+    for name, key in (("hybrid", "gap"), ("smooth", "gap_smooth"), ("backstepping", "gap_backstepping")):
+        if name in results:
+            direct[key] = results[name]["C4"].details.get("gap")
+    sufficient = check_sufficient(params, direct)
+    summary = []
+    for name, res in results.items():
+        T = res["T"]
+        exact = {"hybrid": None, "smooth": analysis.smooth_tangent_radius(params), "backstepping": 0.0}[name]
+        T.details.update(clearance=clearance, holds_within_exact=exact)
+        summary.append(_tangent_summary(params, name, T, clearance))
+    timings["total"] = time.perf_counter() - start
+    return Certificate(parameters=params.to_toml_dict(), seed=seed, budget=budget.name,
+                       results=results, sufficient=sufficient, summary=summary,
+                       paper_notes=_paper_notes(), timings=timings)
