@@ -6,7 +6,7 @@ import numpy as np
 import sympy as sp
 from scipy.spatial import cKDTree
 
-from ..search.sampling import domain_points
+from ..search.sampling import domain_points, near_boundary_points
 from ..search.optimize import find_equilibria
 from ..search.worst import box_scale, describe_box
 from .common import named, proof_for, timer
@@ -33,12 +33,19 @@ def _local_minima(Z, values, q, count, neighbours=12):
     return Z[minima[np.argsort(values[minima])][:count]]
 
 
-def _base_starts(q, budget, seed):
-    cq = q.compiled()
-    Z = domain_points(cq, budget.samples, seed)
+def _samples_with_flow_norm(cq, budget, seed):
+    """Box samples and a layer next to ∂𝒳 (where barriers act), with ‖F‖ at each (finite only)."""
+    Z = np.vstack([domain_points(cq, budget.samples, seed),
+                   near_boundary_points(cq, budget.samples // 4, seed + 7, 0.1 * box_scale(cq.q))])
     norm_F = np.linalg.norm(cq.F(Z), axis=1)
     finite = np.isfinite(norm_F)
-    return np.vstack([_local_minima(Z[finite], norm_F[finite], q, budget.starts * 4), cq.desired])
+    return Z[finite], norm_F[finite]
+
+
+def _base_starts(q, budget, seed):
+    cq = q.compiled()
+    Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
+    return np.vstack([_local_minima(Z, norm_F, q, budget.starts * 32), cq.desired])
 
 
 def check_critical_set(q, budget, seed, context):
@@ -50,11 +57,8 @@ def check_critical_set(q, budget, seed, context):
     """
     with timer() as elapsed:
         cq = q.compiled()
-        Z = domain_points(cq, budget.samples, seed)
-        norm_F = np.linalg.norm(cq.F(Z), axis=1)
-        finite = np.isfinite(norm_F)
-        Z, norm_F = Z[finite], norm_F[finite]
-        starts = [_local_minima(Z, norm_F, q, budget.starts * 4), cq.desired]
+        Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
+        starts = [_local_minima(Z, norm_F, q, budget.starts * 32), cq.desired]
         if q.base is not None:  # the base's critical points, lifted and nudged (see Prop. 1/2 proofs)
             base_points = find_equilibria(q.base.compiled(), _base_starts(q.base, budget, seed))
             lifted = q.lift_points(base_points) if len(base_points) else np.zeros((0, q.n + q.r))
@@ -122,6 +126,9 @@ def check_c4(q, budget, seed, context):
         elif proof is not None and proof.holds:
             status, message = Verdict.PROVED, proof.argument + f" > δ = {q.delta:g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
+        elif proof is not None:
+            status = Verdict.INCONCLUSIVE
+            message = f"the enclosure {proof.argument} does not exceed δ = {q.delta:g}; the search does"
         elif context.get("critical_status") == Verdict.INCONCLUSIVE:
             status, message = Verdict.INCONCLUSIVE, "the critical set is unresolved"
         else:

@@ -166,7 +166,13 @@ class Quadruple:
         return (self.grad_V.T * self.closed_loop)[0, 0]
 
     def with_changes(self, **changes) -> "Quadruple":
-        """A copy with some fields replaced (for deliberately broken designs, tuning)."""
+        """A copy with some fields replaced (for deliberately broken designs, tuning).
+
+        Analytic arguments and the dissipation certificate were made for the original
+        quadruple, so they are dropped unless ``proofs``/``dissipation`` are given again.
+        """
+        changes.setdefault("proofs", {})
+        changes.setdefault("dissipation", None)
         return dataclasses.replace(self, **changes)
 
     def lift_points(self, Z):

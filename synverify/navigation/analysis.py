@@ -263,8 +263,8 @@ def attach_proofs(q, params: NavigationParameters):
                      "−k_p[‖p_o − p_d‖ + r_o + ε + ϱφ'(ε)] for every θ ∈ ℝ "
                      f"(evaluated in arb: {bound.str(5)}).", {"normal_velocity_min": bound})
 
-    return q.with_changes(proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4, "A1": a1,
-                                  "T": tangent})
+    return dataclasses.replace(q, proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4,
+                                          "A1": a1, "T": tangent})
 
 
 def _mu_enclosure_proof(q, context, delta):
@@ -321,4 +321,4 @@ def attach_construction_proofs(q, params: NavigationParameters):
     def c4(q, context):
         return _mu_enclosure_proof(q, context, q.delta)
 
-    return q.with_changes(proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4})
+    return dataclasses.replace(q, proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4})

@@ -60,17 +60,33 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40):
     return best, float(min(res.fun, values.min())), evaluations + res.nfev
 
 
-def find_equilibria(cq, starts, tol=1e-10):
-    """Zeros of the closed-loop flow F (points of 𝓔 that are equilibria) by Levenberg–Marquardt.
+def find_equilibria(cq, starts, tol=1e-10, keep=32):
+    """Zeros of the closed-loop flow F (points of 𝓔 that are equilibria).
 
-    Returns the converged, in-domain, de-duplicated points, shape (K, n + r).
+    All starts first descend ‖F‖ together (vectorized compass search); the ``keep`` distinct
+    end points with the smallest ‖F‖ are polished by Levenberg–Marquardt. Returns the
+    converged, in-domain, de-duplicated points, shape (K, n + r).
     """
+    starts = np.array(np.atleast_2d(starts), dtype=float)
+    norm_F = lambda Z: np.linalg.norm(cq.F(Z), axis=1)
+    free = np.ones(starts.shape[1], bool)
+    step = 0.01 * (1.0 + np.abs(starts).max())
+    Z, values, _ = _pattern_search(norm_F, starts, cq, free, step, iterations=60)
+    order = np.argsort(values)
+    distinct = []
+    for i in order:
+        if np.isfinite(values[i]) and all(np.linalg.norm(Z[i] - Z[j]) > 1e-3 * (1 + np.linalg.norm(Z[i]))
+                                          for j in distinct):
+            distinct.append(i)
+        if len(distinct) >= keep:
+            break
     found = []
-    for start in np.atleast_2d(starts):
+    for start in Z[distinct]:
         res = least_squares(lambda z: np.nan_to_num(cq.F(z[None])[0], nan=1e12, posinf=1e12,
                                                     neginf=-1e12),
                             start, jac=lambda z: np.nan_to_num(cq.jac_F(z[None])[0]),
-                            method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+                            method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                            max_nfev=500)
         z = res.x
         scale = 1.0 + np.linalg.norm(z)
         if (cq.in_domain(z[None])[0] and np.all(np.isfinite(res.fun))

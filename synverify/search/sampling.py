@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import qmc
 
-__all__ = ["sobol_box", "domain_points", "boundary_points", "radial_points"]
+__all__ = ["sobol_box", "domain_points", "boundary_points", "near_boundary_points", "radial_points"]
 
 
 def sobol_box(lower, upper, n, seed):
@@ -43,6 +43,23 @@ def boundary_points(cq, n, seed, index=0, iterations=30):
     others = np.delete(h, index, axis=1)
     ok &= np.all(others >= 0, axis=1) if others.size else True
     return Z[ok]
+
+
+def near_boundary_points(cq, n, seed, depth):
+    """Boundary points moved into 𝒳 along ∇h by log-uniform distances in [10⁻⁴, 1] × depth.
+
+    Barrier terms act in a thin layer next to ∂𝒳; plain box sampling sees it rarely.
+    """
+    rng = np.random.default_rng(seed)
+    layers = []
+    for index in range(len(cq.q.domain)):
+        B = boundary_points(cq, n, seed + index, index)
+        grad = cq.grad_h(B)[:, index, :]
+        unit = grad / np.linalg.norm(grad, axis=1, keepdims=True)
+        B[:, : cq.q.n] += unit * (depth * np.exp(rng.uniform(np.log(1e-4), 0, len(B))))[:, None]
+        layers.append(B)
+    Z = np.vstack(layers) if layers else np.zeros((0, cq.q.n + cq.q.r))
+    return Z[cq.in_domain(Z)]
 
 
 def radial_points(cq, n, seed, r_min, r_max):
