@@ -60,37 +60,73 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40):
     return best, float(min(res.fun, values.min())), evaluations + res.nfev
 
 
-def find_equilibria(cq, starts, tol=1e-10, keep=32):
+def _batched_levenberg_marquardt(cq, Z, iterations):
+    """Damped Gauss–Newton on F(z) = 0 for all points at once (per-point damping λ, scaled by
+    diag(JᵀJ) so that slow coordinates such as θ move as readily as fast ones)."""
+    d = Z.shape[1]
+    lam = np.full(len(Z), 1e-3)
+    residual = np.linalg.norm(np.nan_to_num(cq.F(Z), nan=1e12), axis=1)
+    for _ in range(iterations):
+        F = np.nan_to_num(cq.F(Z), nan=1e12)
+        J = np.nan_to_num(cq.jac_F(Z))
+        JT = np.transpose(J, (0, 2, 1))
+        JTJ = JT @ J
+        diag = np.einsum("kii->ki", JTJ) + 1e-300
+        A = JTJ + lam[:, None, None] * (np.eye(d) * diag[:, None, :])  # Marquardt scaling
+        step = np.linalg.solve(A, (JT @ F[:, :, None]))[:, :, 0]
+        trial = Z - step
+        trial_res = np.where(cq.in_domain(trial),
+                             np.linalg.norm(np.nan_to_num(cq.F(trial), nan=1e12), axis=1), np.inf)
+        better = trial_res < residual
+        Z = np.where(better[:, None], trial, Z)
+        residual = np.where(better, trial_res, residual)
+        lam = np.where(better, lam / 3, lam * 4)
+    return Z, residual
+
+
+def _batched_newton(cq, Z, iterations):
+    """Plain Newton steps z ← z − 𝒟F⁻¹F for all points (no globalization: near a saddle the
+    first step may raise ‖F‖ before quadratic convergence; divergent points are dropped later)."""
+    for _ in range(iterations):
+        F = np.nan_to_num(cq.F(Z), nan=0.0)
+        J = np.nan_to_num(cq.jac_F(Z))
+        step = np.einsum("kij,kj->ki", np.linalg.pinv(J), F)
+        Z = Z - step
+    residual = np.linalg.norm(cq.F(Z), axis=1)
+    return Z, np.where(cq.in_domain(Z) & np.isfinite(residual), residual, np.inf)
+
+
+def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     """Zeros of the closed-loop flow F (points of 𝓔 that are equilibria).
 
-    All starts first descend ‖F‖ together (vectorized compass search); the ``keep`` distinct
-    end points with the smallest ‖F‖ are polished by Levenberg–Marquardt. Returns the
-    converged, in-domain, de-duplicated points, shape (K, n + r).
+    All starts descend ‖F‖ together (vectorized compass search), then take batched
+    Levenberg–Marquardt and, separately, plain Newton steps; the distinct converged points are
+    polished by scipy's ``least_squares``.
+    Returns the converged, in-domain, de-duplicated points, shape (K, n + r).
     """
     starts = np.array(np.atleast_2d(starts), dtype=float)
     norm_F = lambda Z: np.linalg.norm(cq.F(Z), axis=1)
-    free = np.ones(starts.shape[1], bool)
     step = 0.01 * (1.0 + np.abs(starts).max())
-    Z, values, _ = _pattern_search(norm_F, starts, cq, free, step, iterations=60)
-    order = np.argsort(values)
-    distinct = []
-    for i in order:
-        if np.isfinite(values[i]) and all(np.linalg.norm(Z[i] - Z[j]) > 1e-3 * (1 + np.linalg.norm(Z[i]))
-                                          for j in distinct):
-            distinct.append(i)
-        if len(distinct) >= keep:
-            break
+    Z, _, _ = _pattern_search(norm_F, starts, cq, np.ones(starts.shape[1], bool), step, iterations)
+    damped, damped_residual = _batched_levenberg_marquardt(cq, Z, iterations)
+    newton, newton_residual = _batched_newton(cq, Z, 15)
+    Z = np.vstack([damped, newton])
+    residual = np.concatenate([damped_residual, newton_residual])
+    scale = 1.0 + np.linalg.norm(Z, axis=1)
+    candidates = Z[residual <= 1e-6 * scale]
     found = []
-    for start in Z[distinct]:
+    for start in candidates:
+        if any(np.linalg.norm(start - other) <= 1e-6 * (1 + np.linalg.norm(start)) for other in found):
+            continue
         res = least_squares(lambda z: np.nan_to_num(cq.F(z[None])[0], nan=1e12, posinf=1e12,
                                                     neginf=-1e12),
                             start, jac=lambda z: np.nan_to_num(cq.jac_F(z[None])[0]),
                             method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                            max_nfev=500)
+                            max_nfev=100)
         z = res.x
-        scale = 1.0 + np.linalg.norm(z)
+        size = 1.0 + np.linalg.norm(z)
         if (cq.in_domain(z[None])[0] and np.all(np.isfinite(res.fun))
-                and np.linalg.norm(cq.F(z[None])[0]) <= tol * scale):
-            if not any(np.linalg.norm(z - other) <= 1e-6 * scale for other in found):
-                found.append(z)
+                and np.linalg.norm(cq.F(z[None])[0]) <= tol * size
+                and not any(np.linalg.norm(z - other) <= 1e-6 * size for other in found)):
+            found.append(z)
     return np.array(found).reshape(-1, cq.q.n + cq.q.r)
