@@ -72,6 +72,10 @@ class CompiledQuadruple:
         return self._fn(list(self.q.closed_loop))
 
     @cached_property
+    def _V_dot(self):
+        return self._fn([self.q.V_dot])
+
+    @cached_property
     def _jac_F(self):
         F = self.q.closed_loop
         return self._fn(list(F.jacobian(sp.Matrix(self.q.coordinates))))
@@ -113,8 +117,8 @@ class CompiledQuadruple:
         return self._jac_F(Z).reshape(-1, d, d)
 
     def V_dot(self, Z):
-        """⟨∇V, F⟩ at each point (`eqn:prop_kappa`), shape (N,)."""
-        return np.einsum("ij,ij->i", self._grad_V(Z), self._F(Z))
+        """⟨∇V, F⟩ at each point (`eqn:prop_kappa`), shape (N,); one fused expression."""
+        return self._V_dot(Z)[:, 0]
 
     def kappa(self, Z):
         return self._kappa(Z)

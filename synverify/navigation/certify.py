@@ -51,7 +51,9 @@ def _tangent_summary(params, name, result, clearance):
     return (f"{name}: {theorem}'s tangent-cone hypothesis fails, so the theorem as stated does not apply; "
             f"collision avoidance then rests on the sublevel set alone: a start with V ≤ c_ε = "
             f"{clearance['level_keeping_epsilon']:.4g} keeps clearance ≥ ε = {params.epsilon:g}, a higher "
-            f"level only d_o ≥ φ⁻¹(V/ϱ) > 0 (no contact, margin not kept).")
+            f"level only d_o ≥ φ⁻¹(V/ϱ) > 0 (no contact, margin not kept)" + "".join(
+                f"; from p₀ = ({c['p0'][0]:g}, {c['p0'][1]:g}) (V = {c['V0']:.4g}): d_o ≥ "
+                f"{c['guaranteed_clearance']:.3g}" for c in clearance["starts"].values()) + ".")
 
 
 def _paper_notes():

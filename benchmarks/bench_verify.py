@@ -1,0 +1,73 @@
+"""Benchmarks of verification (numbers printed, nothing asserted).
+
+1. V̇ evaluations per second: the vectorized compiled model vs two per-point Python loops,
+   one calling the same compiled function per point, one with a scalar ``math`` lambdify (the
+   fastest loop we know) (targets: ≥ 1e6 points/s on one core, ≥ 100× the loop).
+2. Wall time of ``synverify verify --preset paper`` for each budget (targets: quick ≤ 5 s,
+   standard ≤ 30 s on the 2-core machine).
+
+Run: ``python benchmarks/bench_verify.py [--skip-cli]``.
+"""
+
+import math
+import subprocess
+import sys
+import time
+
+import numpy as np
+import sympy as sp
+
+from synverify.navigation.model import build_design
+from synverify.navigation.params import preset
+
+
+def vdot_rates(n_vectorized=1_000_000, n_loop=20_000, repeats=3):
+    q = build_design(preset("paper")).hybrid
+    cq = q.compiled()
+    rng = np.random.default_rng(0)
+    lo, hi = q.search_box
+    Z = rng.uniform(lo, hi, size=(n_vectorized, 3))
+    cq.V_dot(Z[:8])
+    vec = min(_timed(lambda: cq.V_dot(Z)) for _ in range(repeats))
+    scalar = sp.lambdify(list(q.coordinates) + list(q.parameters), q.V_dot, modules="math")
+    values = [float(v) for v in q.parameters.values()]
+
+    def loop():
+        out = []
+        for z in Z[:n_loop]:
+            try:
+                out.append(scalar(*z, *values))
+            except ValueError:  # math.log of a negative number inside the obstacle
+                out.append(math.nan)
+        return out
+
+    looped = min(_timed(loop) for _ in range(repeats))
+    per_point = min(_timed(lambda: [cq.V_dot(z[None]) for z in Z[: n_loop // 4]]) for _ in range(repeats))
+    return n_vectorized / vec, n_loop / looped, (n_loop // 4) / per_point
+
+
+def _timed(fn):
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def cli_times(budgets=("quick", "standard")):
+    out = {}
+    for name in budgets:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper",
+                        "--budget", name], check=False, capture_output=True)
+        out[name] = time.perf_counter() - start
+    return out
+
+
+if __name__ == "__main__":
+    vec, loop, per_point = vdot_rates()
+    print(f"V̇ evaluations/s, one core: vectorized {vec:,.0f}")
+    print(f"  loop over points calling the compiled numpy function: {per_point:,.0f} ({vec / per_point:,.0f}×)")
+    print(f"  loop over points with a scalar math-module lambdify:   {loop:,.0f} ({vec / loop:,.0f}×)")
+    if "--skip-cli" not in sys.argv:
+        for name, seconds in cli_times(("quick", "standard", "thorough") if "--thorough" in sys.argv
+                                       else ("quick", "standard")).items():
+            print(f"synverify verify --preset paper --budget {name}: {seconds:.1f} s wall")
