@@ -1,0 +1,1 @@
+"""pytest plugin (placeholder until the property suite lands): registered via ``pytest11``."""
