@@ -36,9 +36,11 @@ def verify_quadruple(q, budget, seed, *, a1=None, smoothing=None, progress=None)
     return results
 
 
-def exit_code(results_by_quadruple) -> int:
-    """0 all passed/proved, 1 any falsified, 3 none falsified but some inconclusive."""
+def exit_code(results_by_quadruple, confirmations=None) -> int:
+    """0 all passed/proved, 1 any falsified (by a check or by a simulation), 3 none falsified
+    but some inconclusive."""
     statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS]
+    statuses += [c.status for c in (confirmations or {}).values()]
     if Verdict.FALSIFIED in statuses:
         return 1
     if Verdict.INCONCLUSIVE in statuses:
@@ -58,11 +60,11 @@ class Certificate:
     summary: list
     paper_notes: list
     timings: dict
-    extra: dict = dataclasses.field(default_factory=dict)
+    confirmations: dict = dataclasses.field(default_factory=dict)  # name → Confirmation
 
     @property
     def exit_code(self) -> int:
-        return exit_code(self.results)
+        return exit_code(self.results, self.confirmations)
 
     def to_json(self) -> dict:
         quadruples = {}
@@ -74,5 +76,6 @@ class Certificate:
             "seed": self.seed, "budget": self.budget, "parameters": self.parameters,
             "quadruples": quadruples,
             "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
+            "confirmations": {name: c.to_json() for name, c in self.confirmations.items()},
             "summary": self.summary, "paper_notes": self.paper_notes, "timings": self.timings,
-            "exit_code": self.exit_code, **self.extra})
+            "exit_code": self.exit_code})

@@ -15,7 +15,7 @@ import sympy as sp
 
 from .quadruple import Quadruple, gradient
 
-__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize"]
+__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize"]
 
 
 def vectorize(exprs, symbols, parameters):
@@ -34,6 +34,23 @@ def vectorize(exprs, symbols, parameters):
             out = raw(*Z.T, *values)
         return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
                         axis=-1)
+
+    return fn
+
+
+def scalarize(exprs, symbols, parameters):
+    """Compile expressions into ``fn(z) -> ndarray`` for one point (``math`` module: no array
+    overhead, for ODE right-hand sides and event functions). Domain errors give NaN."""
+    exprs = [sp.sympify(e) for e in exprs]
+    params = list(parameters)
+    raw = sp.lambdify(list(symbols) + params, exprs, modules="math", cse=True)
+    values = [float(parameters[p]) for p in params]
+
+    def fn(z):
+        try:
+            return np.array(raw(*z, *values), dtype=float)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return np.full(len(exprs), np.nan)
 
     return fn
 
@@ -99,6 +116,26 @@ class CompiledQuadruple:
     @cached_property
     def _w(self):
         return self._fn(list(self.q.dissipation.w))
+
+    @cached_property
+    def F_point(self):
+        """F at one point z (1-D), for ODE solvers."""
+        return scalarize(list(self.q.closed_loop), self.q.coordinates, self.q.parameters)
+
+    @cached_property
+    def V_point(self):
+        """V at one point z (1-D), returned as a 1-element array."""
+        return scalarize([self.q.V], self.q.coordinates, self.q.parameters)
+
+    def mu_point(self, z):
+        """μ_{V,Θ} at one point (event functions of the simulation)."""
+        z = np.array(z, dtype=float)
+        here = self.V_point(z)[0]
+        others = []
+        for theta in self.theta_values:
+            z[self.q.n:] = theta
+            others.append(self.V_point(z)[0])
+        return here - min(others)
 
     def V(self, Z):
         """V at each point, shape (N,)."""

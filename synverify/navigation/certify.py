@@ -12,21 +12,13 @@ from ..checks.critical import check_a1, check_critical_set
 from ..checks.definition import check_c3
 from ..verify import Certificate, verify_quadruple
 from . import analysis
+from ..simulation.confirm import confirm
 from .model import NavigationDesign
 from .params import preset
+from .scenarios import confirmation_starts, reference_starts
 from .sufficient import check_sufficient
 
-__all__ = ["certify_design", "reference_starts"]
-
-
-def reference_starts(params):
-    """Starts whose guaranteed clearance is reported: the paper's stated §IV-C start (12, 0),
-    and the start its Fig. 4a evidently shows, behind the obstacle on the ray from p_d through
-    p_o at distance ‖p_o − p_d‖ + 7 from p_d ((0, 12) for the paper preset)."""
-    po, pd = params.obstacle_center, params.destination
-    d = math.dist(po, pd)
-    return {"paper_stated_start": (12.0, 0.0),
-            "behind_obstacle_on_ray": tuple(po[i] + (po[i] - pd[i]) / d * 7.0 for i in range(2))}
+__all__ = ["certify_design"]
 
 
 def _clearance(design):
@@ -77,8 +69,10 @@ def _paper_notes():
     return notes
 
 
-def certify_design(design: NavigationDesign, controllers, budget, seed, progress=None) -> Certificate:
-    """Verify the named quadruples (``hybrid``, ``smooth``, ``backstepping``) of a design."""
+def certify_design(design: NavigationDesign, controllers, budget, seed, progress=None,
+                   simulate=True) -> Certificate:
+    """Verify the named quadruples (``hybrid``, ``smooth``, ``backstepping``) of a design, then
+    (``simulate=True``) confirm by simulating each closed loop from ``budget.arcs`` starts."""
     params = design.params
     timings, results = {}, {}
     start = time.perf_counter()
@@ -112,7 +106,17 @@ def certify_design(design: NavigationDesign, controllers, budget, seed, progress
         exact = {"hybrid": None, "smooth": analysis.smooth_tangent_radius(params), "backstepping": 0.0}[name]
         T.details.update(clearance=clearance, holds_within_exact=exact)
         summary.append(_tangent_summary(params, name, T, clearance))
+    confirmations = {}
+    if simulate:
+        t0 = time.perf_counter()
+        for name in results:
+            q = design.quadruple(name)
+            confirmations[name] = confirm(q, confirmation_starts(q, params, budget.arcs),
+                                          budget.horizon, progress=progress)
+            summary.append(f"{name}: simulation {confirmations[name].status.value}: "
+                           f"{confirmations[name].message}.")
+        timings["simulation"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - start
     return Certificate(parameters=params.to_toml_dict(), seed=seed, budget=budget.name,
                        results=results, sufficient=sufficient, summary=summary,
-                       paper_notes=_paper_notes(), timings=timings)
+                       paper_notes=_paper_notes(), timings=timings, confirmations=confirmations)

@@ -10,19 +10,25 @@ __all__ = ["Budget", "BUDGETS", "budget"]
 @dataclasses.dataclass(frozen=True)
 class Budget:
     """Effort per check. ``samples`` quasi-random points in the search box, ``radial`` far
-    points beyond it, ``starts`` local optimizations, ``examples`` hypothesis examples."""
+    points beyond it, ``starts`` local optimizations, ``examples`` hypothesis examples;
+    ``arcs`` simulations of ``horizon`` seconds confirm the verdicts."""
 
     name: str
     samples: int
     radial: int
     starts: int
     examples: int
+    arcs: int
+    horizon: float
 
 
 BUDGETS = {
-    "quick": Budget("quick", samples=2 ** 13, radial=2 ** 10, starts=6, examples=40),
-    "standard": Budget("standard", samples=2 ** 16, radial=2 ** 13, starts=16, examples=200),
-    "thorough": Budget("thorough", samples=2 ** 19, radial=2 ** 16, starts=48, examples=1000),
+    "quick": Budget("quick", samples=2 ** 13, radial=2 ** 10, starts=6, examples=40, arcs=3,
+                    horizon=100.0),
+    "standard": Budget("standard", samples=2 ** 16, radial=2 ** 13, starts=16, examples=200,
+                       arcs=8, horizon=200.0),
+    "thorough": Budget("thorough", samples=2 ** 19, radial=2 ** 16, starts=48, examples=1000,
+                       arcs=14, horizon=300.0),
 }
 
 

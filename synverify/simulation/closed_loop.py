@@ -25,22 +25,22 @@ def hybrid_closed_loop(q, priority=Priority.JUMP) -> HybridSystem:
         z[n:] = cq.theta_values[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
         return z
 
-    return HybridSystem(flow_map=lambda z: cq.F(z[None])[0], jump_map=jump_map,
-                        flow_set=lambda z: q.delta - cq.mu(z[None])[0],
-                        jump_set=lambda z: cq.mu(z[None])[0] - q.delta, priority=priority)
+    return HybridSystem(flow_map=cq.F_point, jump_map=jump_map,
+                        flow_set=lambda z: q.delta - cq.mu_point(z),
+                        jump_set=lambda z: cq.mu_point(z) - q.delta, priority=priority)
 
 
 def nonhybrid_closed_loop(q) -> HybridSystem:
     """u = κ_o(x) = ς(x) (the decomposition's θ-free part, `eqn:kappa_decomp2`): a plain ODE on
     z = (x, θ) with θ frozen and no jumps."""
-    from ..model.compiled import vectorize
+    from ..model.compiled import scalarize
 
     if q.decomposition is None:
         raise ValueError("nonhybrid: the quadruple has no decomposition κ = ς + Υσ")
-    x_dot = vectorize(list(q.f + q.g * q.decomposition.varsigma), q.coordinates, q.parameters)
+    x_dot = scalarize(list(q.f + q.g * q.decomposition.varsigma), q.coordinates, q.parameters)
 
     def flow_map(z):
-        return np.concatenate([x_dot(z[None])[0], np.zeros(q.r)])
+        return np.concatenate([x_dot(z), np.zeros(q.r)])
 
     return HybridSystem(flow_map=flow_map, jump_map=lambda z: z, flow_set=lambda z: 1.0,
                         jump_set=lambda z: -1.0)
