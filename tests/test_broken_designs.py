@@ -82,3 +82,18 @@ def test_search_alone_catches_the_gap_failure(paper, quick):
 def test_broken_design_never_keeps_proofs(paper_design):
     q = paper_design.hybrid
     assert q.proofs and not q.with_changes(kappa=-q.kappa).proofs
+
+
+def test_nan_inside_the_domain_is_never_a_pass(paper_design, quick):
+    """V̇ undefined on part of 𝒳 (a √p1 term) must leave C2 and C3 inconclusive, not passed."""
+    import sympy as sp
+
+    from synverify.checks.definition import check_c2
+
+    q = paper_design.hybrid
+    p1 = q.coordinates[0]
+    broken = q.with_changes(V=q.V + sp.sqrt(p1 + 10) - sp.sqrt(10))  # NaN for p1 < −10: inside the box
+    for check in (check_c2, check_c3):
+        result = check(broken, quick, 0, {})
+        assert result.status == Verdict.INCONCLUSIVE, result
+        assert "not finite" in result.message

@@ -1,7 +1,6 @@
 """The paper's closed forms against independent computations (mpmath at 50 digits, the
 generic search on the sympy model, arb enclosures), to 1e-8 or better."""
 
-import math
 
 import mpmath as mp
 import numpy as np

@@ -91,15 +91,16 @@ def check_c2(q, budget, seed, context):
         near = cq.desired[rng.integers(len(cq.desired), size=len(dirs))] + dirs * radii[:, None]
 
         def margin(Z):
-            d2 = cq.distance_to_desired(Z) ** 2
             with np.errstate(all="ignore"):
-                return np.where(d2 > (1e-9 * scale) ** 2, cq.V(Z) / d2, np.nan)
+                return cq.V(Z) / cq.distance_to_desired(Z) ** 2
 
         worst = worst_case(margin, cq, budget, seed, "C2", extra=near)
         method = "sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²"
         proof = proof_for(q, "C2", context)
         if worst.point is None:
             status, message = Verdict.INCONCLUSIVE, "no finite sample of V in 𝒳"
+        elif worst.non_finite is not None:
+            status, message = Verdict.INCONCLUSIVE, _undefined_message("V", q, worst)
         elif worst.value <= 0:
             status, message = Verdict.FALSIFIED, f"V = {cq.V(worst.point[None])[0]:.6g} ≤ 0 off 𝒜"
         elif proof is not None and proof.holds:
@@ -179,9 +180,10 @@ def check_c3(q, budget, seed, context):
         context["C3_certificate"] = valid and definite
         method = "sampling + Nelder–Mead + hypothesis target() on −V̇/(1 + ‖∇V‖‖F‖)"
         details = {"certificate": cert_message}
-        if worst.point is None:
-            return CheckResult("C3", Verdict.INCONCLUSIVE, None, None, method, "no finite sample",
-                               worst.effort, elapsed(), details)
+        if worst.point is None or worst.non_finite is not None:
+            message = "no finite sample" if worst.point is None else _undefined_message("V̇", q, worst)
+            return CheckResult("C3", Verdict.INCONCLUSIVE, None, named(q, worst.non_finite), method,
+                               message, worst.effort, elapsed(), details)
         z = worst.point
         v_dot = float(cq.V_dot(z[None])[0]) + 0.0  # + 0.0 turns −0 into 0
         details["max_V_dot"] = v_dot
@@ -201,6 +203,11 @@ def check_c3(q, budget, seed, context):
         return CheckResult("C3", Verdict.PASSED, 0.0 - v_dot, named(q, z), method,
                            f"max V̇ found {v_dot:.4g} ≤ 0 ({cert_message})", worst.effort, elapsed(),
                            details)
+
+
+def _undefined_message(what, q, worst):
+    return (f"{what} is not finite at {worst.effort['non_finite_in_domain']} sampled points of 𝒳, "
+            f"e.g. {named(q, worst.non_finite)}: the condition is undefined there")
 
 
 def _flow_difference(cq, z, step=1e-6):

@@ -57,6 +57,7 @@ def check_tangent(q, budget, seed, context):
         radii = scale * np.logspace(-3, 6, 37)
         lo, hi = (np.asarray(b, float) for b in q.search_box)
         worst_point, worst_value, worst_index, rho, samples = None, np.inf, 0, np.inf, 0
+        non_finite = 0
         for index in range(len(q.domain)):
             B = boundary_points(cq, max(64, budget.samples // 4), seed + index, index)
             if not len(B):
@@ -67,6 +68,7 @@ def check_tangent(q, budget, seed, context):
                 return np.where(inside, normal_velocity(cq, Z, index), np.inf)
 
             values = normal_velocity(cq, B, index)
+            non_finite += int((~np.isfinite(values)).sum())
             order = np.argsort(np.where(np.isfinite(values), values, np.inf))[: budget.starts]
             z, v, _ = refine_minimum(in_box, B[order], cq, fixed=constrained)
             samples += len(B)
@@ -81,6 +83,7 @@ def check_tangent(q, budget, seed, context):
             rays[:, :, free] += directions[:, None, :] * radii[None, :, None]
             ray_values = normal_velocity(cq, rays.reshape(-1, q.n + q.r), index).reshape(K, -1)
             samples += ray_values.size
+            non_finite += int((~np.isfinite(ray_values)).sum())
             crossing = ray_values < 0
             if crossing.any() and worst_value >= 0:
                 first = np.where(crossing.any(axis=1), np.argmax(crossing, axis=1), len(radii))
@@ -88,6 +91,7 @@ def check_tangent(q, budget, seed, context):
                 rho = min(rho, float(radii[first[k]]))
                 worst_point, worst_value, worst_index = rays[k, first[k]], float(ray_values[k, first[k]]), index
         effort = {"boundary_samples_and_ray_points": samples, "ray_radius_max": float(radii[-1]),
+                  "non_finite_in_domain": non_finite,
                   "region": "∂𝒳 (Newton-projected box samples) × free coordinates in the box and "
                             f"along rays to radius {radii[-1]:.3g}"}
         details = {"holds_within": None if not np.isfinite(rho) else rho,
@@ -108,6 +112,10 @@ def check_tangent(q, budget, seed, context):
                               "T holds in the box)" if np.isfinite(rho) else " inside the box"))
                 return CheckResult("T", status, worst_value, named(q, worst_point), method, message,
                                    effort, elapsed(), details)
+        if non_finite:
+            return CheckResult("T", Verdict.INCONCLUSIVE, worst_value, named(q, worst_point), method,
+                               f"the normal velocity is not finite at {non_finite} points of ∂𝒳",
+                               effort, elapsed(), details)
         if proof is not None and proof.holds:
             return CheckResult("T", Verdict.PROVED, worst_value, named(q, worst_point),
                                "analytic argument (arb); cross-check: " + method, proof.argument,

@@ -234,7 +234,7 @@ def attach_proofs(q, params: NavigationParameters):
                      "p − p_d ∥ p − p_o, i.e. p on the line through p_d and p_o; off the barrier band "
                      "only p_d solves it, inside it h(z) = ϱφ'(z) + ‖p_o − p_d‖ + r_o + z has a unique "
                      f"root z* = {z:.15g} (φ'' > 0, sign change certified in arb)"
-                     + ("" if inside else f", which lies inside the margin ε (z* < ε): Ψ_V ∖ 𝒜 = ∅") + ".",
+                     + ("" if inside else ", which lies inside the margin ε (z* < ε): Ψ_V ∖ 𝒜 = ∅") + ".",
                      {"points": points, "z_star": z})
 
     def c4(q, context):

@@ -4,7 +4,6 @@ sufficient conditions (S), the exact region where T holds, and what it means for
 
 from __future__ import annotations
 
-import math
 import time
 
 from ..checks.result import Verdict

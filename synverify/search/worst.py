@@ -26,11 +26,16 @@ def describe_box(q) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class WorstCase:
-    """The smallest margin found, where, and the effort spent (points are in 𝒳, values finite)."""
+    """The smallest margin found, where, and the effort spent (points are in 𝒳, values finite).
+
+    ``non_finite`` is a point of 𝒳 where the margin was NaN/±∞ (None if there was none): the
+    condition is not defined there, so no check may call such a search a pass.
+    """
 
     point: np.ndarray | None
     value: float
     effort: dict
+    non_finite: np.ndarray | None = None
 
 
 def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixed=None, box=None):
@@ -58,11 +63,12 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
         Z = np.vstack([Z, extra[cq.in_domain(extra)]])
     values = margin(Z)
     finite = np.isfinite(values)
+    non_finite = Z[~finite][0] if (~finite).any() else None
     Z, values = Z[finite], values[finite]
-    effort = {"samples": int(finite.sum()), "discarded_non_finite": int((~finite).sum()),
+    effort = {"samples": int(finite.sum()), "non_finite_in_domain": int((~finite).sum()),
               "region": region}
     if not len(Z):
-        return WorstCase(None, np.nan, effort)
+        return WorstCase(None, np.nan, effort, non_finite)
     order = np.argsort(values)[: budget.starts]
     z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed)
     z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box)
@@ -73,4 +79,4 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     again = np.where(ok, margin(candidates), np.inf)
     again[~np.isfinite(again)] = np.inf
     best = int(np.argmin(again))
-    return WorstCase(candidates[best], float(again[best]), effort)
+    return WorstCase(candidates[best], float(again[best]), effort, non_finite)

@@ -1,0 +1,487 @@
+"""Figures of simulated closed loops (paper §IV, Fig. 4 style), written as PNG files.
+
+Every function draws on its own `matplotlib.figure.Figure` with an Agg canvas — no pyplot, no
+global state, safe in threads and without a display — saves a PNG to ``path`` and returns
+``path`` as a `pathlib.Path`.
+
+A *run* is a tuple ``(label, controller, solution)``: a legend label, the controller that
+produced it (one of `CONTROLLER_COLORS`; the color is fixed per controller so figures can be
+compared) and a `HybridSolution` (or `HybridArc`) whose state starts with the position
+``p = x[:, :2]`` and ends with θ ``x[:, -1]``, as every navigation quadruple's does.
+
+Jumps are drawn as in the HyEQ Toolbox: flows are lines broken at every jump, and the pre-jump
+(open marker) and post-jump (filled marker) states of a jump are joined by a vertical connector.
+
+Examples
+--------
+>>> import os, tempfile
+>>> from synverify.simulation import HybridArc
+>>> arc = HybridArc(t=[0.0, 1.0, 1.0, 2.0], j=[0, 0, 1, 1], x=[[0.0], [1.0], [0.0], [1.0]])
+>>> out = plot_hybrid_arc(arc, 0, "s", os.path.join(tempfile.mkdtemp(), "arc.png"))
+>>> out.read_bytes()[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+True
+"""
+
+from __future__ import annotations
+
+import operator
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle
+from matplotlib.ticker import MaxNLocator
+
+from ..simulation.hybrid import HybridArc, HybridSolution
+
+__all__ = [
+    "CONTROLLER_COLORS",
+    "plot_paths",
+    "plot_distance_and_theta",
+    "plot_lyapunov",
+    "plot_hybrid_arc",
+]
+
+CONTROLLER_COLORS = {
+    "hybrid": "#1f77b4",        # blue
+    "smooth": "#ff7f0e",        # orange
+    "nonhybrid": "#9467bd",     # purple
+    "backstepping": "#2ca02c",  # green
+}
+"""Fixed line color of each controller's runs."""
+
+# Backstepping is dashed: its arcs nearly coincide with the smooth controller's it is built on.
+_BASE_LINESTYLE = {"hybrid": "-", "smooth": "-", "nonhybrid": "-", "backstepping": "--"}
+_LINESTYLES = ("-", "--", "-.", ":")  # the next ones for a second, third, ... run of a controller
+_DPI = 130
+_CRITICAL_MARKER = (6, 2, 0)          # a six-armed asterisk
+
+
+# ----------------------------------------------------------------------------------------------
+# Validation
+# ----------------------------------------------------------------------------------------------
+
+
+def _arc_of(solution, name: str) -> HybridArc:
+    if isinstance(solution, HybridSolution):
+        return solution.arc
+    if isinstance(solution, HybridArc):
+        return solution
+    raise ValueError(
+        f"{name} must be a HybridSolution or a HybridArc, got {type(solution).__name__}; "
+        "pass the result of simulate or solve_hybrid."
+    )
+
+
+def _checked_runs(runs, *, min_dim: int) -> list[tuple[str, str, HybridArc]]:
+    """Runs as ``(label, controller, arc)``, each arc with at least ``min_dim`` coordinates."""
+    if isinstance(runs, (str, bytes, dict)) or not hasattr(runs, "__iter__"):
+        raise ValueError(f"runs must be a list of (label, controller, solution) tuples, got {type(runs).__name__}.")
+    checked = []
+    for i, run in enumerate(runs):
+        if not isinstance(run, (tuple, list)) or len(run) != 3:
+            raise ValueError(f"runs[{i}] must be a (label, controller, solution) tuple, got {run!r:.80}.")
+        label, controller, solution = run
+        if controller not in CONTROLLER_COLORS:
+            raise ValueError(
+                f"runs[{i}]: controller must be one of {sorted(CONTROLLER_COLORS)}, got {controller!r}."
+            )
+        arc = _arc_of(solution, f"runs[{i}] solution")
+        if arc.x.shape[1] < min_dim:
+            raise ValueError(
+                f"runs[{i}]: the state must have at least {min_dim} coordinates "
+                f"(position p first, θ last), got {arc.x.shape[1]}."
+            )
+        checked.append((str(label), controller, arc))
+    if not checked:
+        raise ValueError("runs must hold at least one (label, controller, solution) tuple, got none.")
+    return checked
+
+
+def _styles(runs):
+    """(color, linestyle) per run: the controller's color, a new dash pattern per repeat."""
+    seen: dict[str, int] = {}
+    styles = []
+    for _, controller, _ in runs:
+        k = seen.get(controller, 0)
+        seen[controller] = k + 1
+        first = _LINESTYLES.index(_BASE_LINESTYLE[controller])
+        styles.append((CONTROLLER_COLORS[controller], _LINESTYLES[(first + k) % len(_LINESTYLES)]))
+    return styles
+
+
+# ----------------------------------------------------------------------------------------------
+# Drawing helpers
+# ----------------------------------------------------------------------------------------------
+
+
+def _figure(nrows: int, size, *, sharex=False):
+    figure = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(nrows, 1, sharex=sharex, squeeze=False)[:, 0]
+    return figure, axes
+
+
+def _save(figure: Figure, path) -> Path:
+    path = Path(path)
+    figure.savefig(path, format="png", dpi=_DPI)
+    return path
+
+
+def _broken_at_jumps(arc: HybridArc, s: np.ndarray, y: np.ndarray):
+    """``(s, y)`` with a NaN after every pre-jump sample, so one line shows every flow separately."""
+    at = arc.jumps + 1
+    return np.insert(s.astype(float), at, np.nan), np.insert(y.astype(float), at, np.nan)
+
+
+def _draw_flows_and_jumps(ax, arc: HybridArc, y, *, color, linestyle="-", label=None,
+                          connector=":", markersize=5.0):
+    """y along the arc against t: flows broken at jumps; each jump a vertical ``connector``
+    from its pre-jump value (open marker) to its post-jump value (filled marker)."""
+    y = np.asarray(y, dtype=float)
+    ax.plot(*_broken_at_jumps(arc, arc.t, y), color=color, linestyle=linestyle, label=label)
+    if arc.t.size == 1:
+        ax.plot(arc.t, y, "o", color=color, markersize=markersize)
+    pre = arc.jumps
+    if not pre.size:
+        return
+    post = pre + 1
+    tj = np.repeat(arc.t[pre], 3)
+    tj[2::3] = np.nan
+    yj = np.column_stack([y[pre], y[post], np.full(pre.size, np.nan)]).ravel()
+    ax.plot(tj, yj, linestyle=connector, color=color, linewidth=1.0)
+    ax.plot(arc.t[pre], y[pre], "o", markerfacecolor="white", markeredgecolor=color,
+            markersize=markersize, linestyle="none")
+    ax.plot(arc.t[post], y[post], "o", color=color, markersize=markersize, linestyle="none")
+
+
+def _jump_legend_handles(connector=":"):
+    return [
+        Line2D([], [], color="black", linestyle=connector, marker="o", markerfacecolor="white",
+               markersize=5, label="jump: pre-jump (open) → post-jump (filled)"),
+    ]
+
+
+def _legend_below(figure: Figure, handles, ncols: int = 2) -> None:
+    figure.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize=8, frameon=False)
+
+
+def _any_jump(arcs) -> bool:
+    return any(arc.jump_count for arc in arcs)
+
+
+def _finite_or_none(values: np.ndarray):
+    values = values[np.isfinite(values)]
+    return values if values.size else None
+
+
+def _title_from(solution) -> str:
+    if isinstance(solution, HybridSolution):
+        return f"{solution.termination_cause.name}: {solution.message}"
+    return ""
+
+
+# ----------------------------------------------------------------------------------------------
+# Figures
+# ----------------------------------------------------------------------------------------------
+
+
+def plot_paths(params, runs, path) -> Path:
+    """Robot paths in the plane around the obstacle (paper Fig. 4a).
+
+    Draws the obstacle disc (center ``p_o``, radius ``r_o``, filled), the safety margin
+    ``‖p − p_o‖ = r_o + ε`` (dashed: the boundary of 𝒳), the circle ``r_o + r_s`` where the
+    barrier becomes active (dotted), the destination ``p_d`` (star), the undesired critical point
+    ``p*`` of the navigation function (red asterisk, `critical_point_on_ray`), and one path per
+    run in its controller's color, from its start (open circle); jump locations are crosses.
+
+    Parameters
+    ----------
+    params : NavigationParameters
+        The parameter set the runs were simulated with.
+    runs : list of (str, str, HybridSolution)
+        ``(label, controller, solution)``; the position is ``solution.arc.x[:, :2]``.
+    path : str or os.PathLike
+        Destination PNG file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        If a run is malformed or names an unknown controller (the message names ``runs[i]``).
+    """
+    from ..navigation.analysis import critical_point_on_ray
+
+    runs = _checked_runs(runs, min_dim=2)
+    p_o = np.asarray(params.obstacle_center, dtype=float)
+    p_d = np.asarray(params.destination, dtype=float)
+    r_o, eps, r_s = params.obstacle_radius, params.epsilon, params.r_s
+    _, p_star, p_star_in_domain = critical_point_on_ray(params)
+
+    figure, (ax,) = _figure(1, (7.5, 7.0))
+    ax.add_patch(Circle(p_o, r_o, facecolor="0.55", edgecolor="0.25", linewidth=1.0, zorder=1,
+                        label=f"obstacle ($r_o$ = {r_o:g})"))
+    ax.add_patch(Circle(p_o, r_o + eps, fill=False, edgecolor="0.25", linestyle="--", linewidth=1.0,
+                        zorder=1, label=rf"safety margin $r_o + \varepsilon$ = {r_o + eps:g} ($\partial\mathcal{{X}}$)"))
+    ax.add_patch(Circle(p_o, r_o + r_s, fill=False, edgecolor="0.4", linestyle=":", linewidth=1.2,
+                        zorder=1, label=f"barrier active: $r_o + r_s$ = {r_o + r_s:g}"))
+
+    points = [p_o - (r_o + r_s), p_o + (r_o + r_s), p_d, np.asarray(p_star)]
+    for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):
+        p = arc.x[:, :2]
+        ax.plot(p[:, 0], p[:, 1], color=color, linestyle=linestyle, linewidth=1.6, label=label, zorder=3)
+        ax.plot(*p[0], "o", markerfacecolor="white", markeredgecolor=color, markeredgewidth=1.5,
+                markersize=8, zorder=4)
+        if arc.jump_count:
+            ax.plot(p[arc.jumps, 0], p[arc.jumps, 1], "x", color=color, markersize=7,
+                    markeredgewidth=1.5, zorder=4)
+        finite = p[np.isfinite(p).all(axis=1)]
+        if finite.size:
+            points += [finite.min(axis=0), finite.max(axis=0)]
+
+    ax.plot(*p_d, "*", color="gold", markeredgecolor="black", markersize=16, zorder=5,
+            linestyle="none", label=f"destination $p_d$ = ({p_d[0]:g}, {p_d[1]:g})")
+    where = "" if p_star_in_domain else r", outside $\mathcal{X}$"
+    ax.plot(*p_star, marker=_CRITICAL_MARKER, color="red", markersize=13, markeredgewidth=2.0,
+            zorder=5, linestyle="none",
+            label=f"undesired critical point $p^*$ = ({p_star[0]:.4g}, {p_star[1]:.4g}){where}")
+
+    low, high = np.min(points, axis=0), np.max(points, axis=0)
+    centre, half = (low + high) / 2, 0.53 * max(float(np.max(high - low)), 1.0)
+    ax.set_xlim(centre[0] - half, centre[0] + half)  # a square box: equal aspect without
+    ax.set_ylim(centre[1] - half, centre[1] + half)  # matplotlib overriding the limits
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("$p_1$")
+    ax.set_ylabel("$p_2$")
+    ax.set_title("Robot paths around the obstacle")
+    ax.grid(True, alpha=0.3)
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], marker="o", markerfacecolor="white", markeredgecolor="black",
+                          linestyle="none", markersize=8, label="start"))
+    if _any_jump(arc for _, _, arc in runs):
+        handles.append(Line2D([], [], marker="x", color="black", linestyle="none", markersize=7,
+                              label="jump (θ switches)"))
+    _legend_below(figure, handles)
+    return _save(figure, path)
+
+
+def plot_distance_and_theta(runs, params, path) -> Path:
+    """Distance to the destination ``‖p − p_d‖`` and the switching variable θ against t
+    (paper Fig. 4b), one line per run, jumps marked.
+
+    The distance axis also shows ``‖p* − p_d‖`` (where a robot stalled at the undesired critical
+    point stays); the θ axis shows the values of Θ.
+
+    Parameters
+    ----------
+    runs : list of (str, str, HybridSolution)
+        ``(label, controller, solution)``; p is ``x[:, :2]`` and θ the last coordinate
+        ``x[:, -1]`` (it stays 0 for the nonhybrid controller).
+    params : NavigationParameters
+        The parameter set the runs were simulated with.
+    path : str or os.PathLike
+        Destination PNG file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        If a run is malformed, names an unknown controller, or its state has fewer than 3
+        coordinates (the message names ``runs[i]``).
+    """
+    from ..navigation.analysis import critical_point_on_ray
+
+    runs = _checked_runs(runs, min_dim=3)
+    p_d = np.asarray(params.destination, dtype=float)
+    p_star = np.asarray(critical_point_on_ray(params)[1])
+
+    figure, (ax_d, ax_theta) = _figure(2, (8.0, 6.5), sharex=True)
+    for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):
+        distance = np.linalg.norm(arc.x[:, :2] - p_d, axis=1)
+        _draw_flows_and_jumps(ax_d, arc, distance, color=color, linestyle=linestyle, label=label)
+        _draw_flows_and_jumps(ax_theta, arc, arc.x[:, -1], color=color, linestyle=linestyle, label=label)
+
+    ax_d.axhline(float(np.linalg.norm(p_star - p_d)), color="red", linestyle=":", linewidth=1.0,
+                 label=r"$\|p^* - p_d\|$ (stalled at the undesired critical point)")
+    for k, value in enumerate(params.theta_set):
+        ax_theta.axhline(value, color="0.5", linestyle="--", linewidth=0.8,
+                         label=r"$\theta \in \Theta$" if k == 0 else None)
+    ax_theta.axhline(0.0, color="0.7", linewidth=0.6)
+
+    ax_d.set_ylabel(r"$\|p - p_d\|$")
+    ax_d.set_ylim(bottom=0.0)
+    ax_d.set_title("Distance to the destination and switching variable")
+    ax_theta.set_ylabel(r"$\theta$")
+    ax_theta.set_xlabel("t")
+    for ax in (ax_d, ax_theta):
+        ax.grid(True, alpha=0.3)
+    handles, _ = ax_d.get_legend_handles_labels()
+    extra, _ = ax_theta.get_legend_handles_labels()
+    handles += [h for h in extra if "Theta" in h.get_label()]
+    if _any_jump(arc for _, _, arc in runs):
+        handles += _jump_legend_handles()
+    _legend_below(figure, handles)
+    return _save(figure, path)
+
+
+def plot_lyapunov(runs, V_functions, path) -> Path:
+    """The Lyapunov function V along each arc against t: non-increasing during flows
+    (`eqn:dot_V`) and dropping at every jump (`eqn:V^+`).
+
+    Flows are lines broken at the jumps; at each jump the pre-jump value (open marker) and the
+    post-jump value (filled marker) are joined by a vertical dotted segment. The V axis is
+    logarithmic when every finite value is positive.
+
+    Parameters
+    ----------
+    runs : list of (str, str, HybridSolution)
+        ``(label, controller, solution)``.
+    V_functions : dict
+        Controller → callable ``V(Z)`` taking the states ``Z`` of shape ``(N, dim)`` and returning
+        ``(N,)`` values, e.g. ``{"hybrid": design.hybrid.compiled().V}``; every run's controller
+        must have one.
+    path : str or os.PathLike
+        Destination PNG file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        If a run is malformed, ``V_functions`` lacks a run's controller or is not callable, or a
+        V returns an array of the wrong shape.
+    """
+    runs = _checked_runs(runs, min_dim=1)
+    if not isinstance(V_functions, dict):
+        raise ValueError(f"V_functions must be a dict controller -> V(Z), got {type(V_functions).__name__}.")
+    values = []
+    for i, (_, controller, arc) in enumerate(runs):
+        if controller not in V_functions:
+            raise ValueError(
+                f"V_functions has no entry for runs[{i}]'s controller {controller!r}; "
+                f"it has {sorted(V_functions)}."
+            )
+        V = V_functions[controller]
+        if not callable(V):
+            raise ValueError(f"V_functions[{controller!r}] must be callable Z (N, dim) -> (N,), got {V!r:.80}.")
+        v = np.asarray(V(arc.x), dtype=float)
+        if v.shape != arc.t.shape:
+            raise ValueError(
+                f"V_functions[{controller!r}] returned shape {v.shape} for runs[{i}]'s {arc.x.shape} "
+                f"states; it must return one value per state, shape {arc.t.shape}."
+            )
+        values.append(v)
+
+    figure, (ax,) = _figure(1, (8.0, 4.8))
+    for (label, _, arc), v, (color, linestyle) in zip(runs, values, _styles(runs)):
+        _draw_flows_and_jumps(ax, arc, v, color=color, linestyle=linestyle, label=label)
+    finite = _finite_or_none(np.concatenate(values))
+    if finite is not None and np.all(finite > 0):
+        ax.set_yscale("log")
+    ax.set_xlabel("t")
+    ax.set_ylabel("V")
+    ax.set_title("Lyapunov function along each arc")
+    ax.grid(True, which="both", alpha=0.3)
+    handles, _ = ax.get_legend_handles_labels()
+    if _any_jump(arc for _, _, arc in runs):
+        handles += _jump_legend_handles()
+    _legend_below(figure, handles)
+    return _save(figure, path)
+
+
+def plot_hybrid_arc(solution, index, name, path) -> Path:
+    """One state coordinate along a hybrid arc, HyEQ-style: against t and against j.
+
+    Top, against t (HyEQ ``plotFlows``): the flows, one line per segment of constant j, and
+    every jump as a dashed vertical connector from the pre-jump value (open marker) to the
+    post-jump value (filled marker). Bottom, against j (HyEQ ``plotJumps``): each segment is
+    the vertical line its samples make at its j, with a point at its start and at its end, and
+    each jump a dashed connector from ``(j, x⁻)`` to ``(j + 1, x⁺)``.
+
+    Parameters
+    ----------
+    solution : HybridSolution or HybridArc
+        The arc.
+    index : int
+        The state coordinate to plot, ``-n <= index < n`` (negative counts from the end, so
+        ``-1`` is θ for a navigation quadruple).
+    name : str
+        Its name, for the axis labels (e.g. ``"θ"``).
+    path : str or os.PathLike
+        Destination PNG file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        If ``index`` is not an integer or is out of range, or ``solution`` is not an arc.
+    """
+    arc = _arc_of(solution, "solution")
+    n = arc.x.shape[1]
+    if isinstance(index, bool):
+        raise ValueError(f"index must be an integer coordinate index, got {index!r}.")
+    try:
+        index = operator.index(index)
+    except TypeError as error:
+        raise ValueError(f"index must be an integer coordinate index, got {index!r}.") from error
+    if not -n <= index < n:
+        raise ValueError(
+            f"index {index} is out of range for a state with {n} coordinates; use 0..{n - 1} "
+            f"(or -{n}..-1 from the end)."
+        )
+    name = str(name)
+    y = arc.x[:, index]
+    color = CONTROLLER_COLORS["hybrid"]
+
+    figure, (ax_t, ax_j) = _figure(2, (8.0, 6.5))
+    _draw_flows_and_jumps(ax_t, arc, y, color=color, connector="--", label="flow")
+    ax_t.set_xlabel("t")
+    ax_t.set_ylabel(name)
+    ax_t.set_title(f"{name} against flow time t")
+
+    starts = np.r_[0, arc.jumps + 1]
+    ends = np.r_[arc.jumps, arc.t.size - 1]
+    ax_j.plot(*_broken_at_jumps(arc, arc.j, y), color=color, linewidth=2.0)
+    ax_j.plot(arc.j[starts], y[starts], "o", color=color, markersize=5, linestyle="none")
+    ax_j.plot(arc.j[ends], y[ends], "o", markerfacecolor="white", markeredgecolor=color,
+              markersize=5, linestyle="none")
+    if arc.jump_count:
+        pre = arc.jumps
+        jj = np.column_stack([arc.j[pre], arc.j[pre + 1], np.full(pre.size, np.nan)]).ravel()
+        yj = np.column_stack([y[pre], y[pre + 1], np.full(pre.size, np.nan)]).ravel()
+        ax_j.plot(jj, yj, "--", color=color, linewidth=1.0)
+    j_low, j_high = int(arc.j[0]), int(arc.j[-1])
+    ax_j.set_xlim(j_low - 0.5, j_high + 0.5)
+    ax_j.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax_j.set_xlabel("j")
+    ax_j.set_ylabel(name)
+    ax_j.set_title(f"{name} against jump counter j")
+
+    for ax in (ax_t, ax_j):
+        ax.grid(True, alpha=0.3)
+    handles = [Line2D([], [], color=color, label="flow")]
+    if arc.jump_count:
+        handles += _jump_legend_handles("--")
+    ax_t.legend(handles=handles, fontsize=8, loc="best")
+    caption = _title_from(solution)
+    if caption:
+        figure.suptitle(caption if len(caption) <= 110 else caption[:107] + "…", fontsize=9)
+    return _save(figure, path)
