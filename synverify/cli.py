@@ -241,12 +241,14 @@ def _write_runs(design, runs, out):
     for run in runs:
         stem = f"{run.controller}_{run.p0[0]:g}_{run.p0[1]:g}"
         write_arc_csv(run.solution, run.coordinates, out / f"{stem}.csv")
-        write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=run.summary())
+        extra = {k: v for k, v in run.summary().items()
+                 if k not in ("jump_times", "message", "termination_cause")}
+        write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=extra)
         figure_runs.append((f"{run.controller} from {run.p0}", run.controller, run.solution))
         if run.solution.arc.jump_count:
             plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png")
     plot_paths(design.params, figure_runs, out / "paths.png")
-    plot_distance_and_theta(figure_runs, design.params, out / "distance_theta.png")
+    plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png")
     V = {name: design.quadruple(name).compiled().V for name in ("hybrid", "smooth", "backstepping")
          if design.quadruple(name) is not None}
     V["nonhybrid"] = design.hybrid.compiled().V

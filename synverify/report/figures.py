@@ -38,10 +38,10 @@ from ..simulation.hybrid import HybridArc, HybridSolution
 
 __all__ = [
     "CONTROLLER_COLORS",
-    "plot_paths",
     "plot_distance_and_theta",
-    "plot_lyapunov",
     "plot_hybrid_arc",
+    "plot_lyapunov",
+    "plot_paths",
 ]
 
 CONTROLLER_COLORS = {
@@ -69,7 +69,7 @@ def _arc_of(solution, name: str) -> HybridArc:
         return solution.arc
     if isinstance(solution, HybridArc):
         return solution
-    raise ValueError(
+    raise TypeError(
         f"{name} must be a HybridSolution or a HybridArc, got {type(solution).__name__}; "
         "pass the result of simulate or solve_hybrid."
     )
@@ -215,6 +215,8 @@ def plot_paths(params, runs, path) -> Path:
     ------
     ValueError
         If a run is malformed or names an unknown controller (the message names ``runs[i]``).
+    TypeError
+        If a run's solution is not a `HybridSolution` or `HybridArc`.
     """
     from ..navigation.analysis import critical_point_on_ray
 
@@ -272,7 +274,7 @@ def plot_paths(params, runs, path) -> Path:
     return _save(figure, path)
 
 
-def plot_distance_and_theta(runs, params, path) -> Path:
+def plot_distance_and_theta(params, runs, path) -> Path:
     """Distance to the destination ``‖p − p_d‖`` and the switching variable θ against t
     (paper Fig. 4b), one line per run, jumps marked.
 
@@ -362,12 +364,15 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
     Raises
     ------
     ValueError
-        If a run is malformed, ``V_functions`` lacks a run's controller or is not callable, or a
-        V returns an array of the wrong shape.
+        If a run is malformed, ``V_functions`` lacks a run's controller, or a V returns an array
+        of the wrong shape.
+    TypeError
+        If a solution is not an arc, ``V_functions`` is not a dict or one of its values is not
+        callable.
     """
     runs = _checked_runs(runs, min_dim=1)
     if not isinstance(V_functions, dict):
-        raise ValueError(f"V_functions must be a dict controller -> V(Z), got {type(V_functions).__name__}.")
+        raise TypeError(f"V_functions must be a dict controller -> V(Z), got {type(V_functions).__name__}.")
     values = []
     for i, (_, controller, arc) in enumerate(runs):
         if controller not in V_functions:
@@ -377,7 +382,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
             )
         V = V_functions[controller]
         if not callable(V):
-            raise ValueError(f"V_functions[{controller!r}] must be callable Z (N, dim) -> (N,), got {V!r:.80}.")
+            raise TypeError(f"V_functions[{controller!r}] must be callable Z (N, dim) -> (N,), got {V!r:.80}.")
         v = np.asarray(V(arc.x), dtype=float)
         if v.shape != arc.t.shape:
             raise ValueError(
@@ -395,7 +400,8 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
     ax.set_xlabel("t")
     ax.set_ylabel("V")
     ax.set_title("Lyapunov function along each arc")
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which="major", alpha=0.3)
+    ax.grid(True, which="minor", alpha=0.1)
     handles, _ = ax.get_legend_handles_labels()
     if _any_jump(arc for _, _, arc in runs):
         handles += _jump_legend_handles()
@@ -432,16 +438,18 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     Raises
     ------
     ValueError
-        If ``index`` is not an integer or is out of range, or ``solution`` is not an arc.
+        If ``index`` is out of range.
+    TypeError
+        If ``index`` is not an integer, or ``solution`` is not an arc.
     """
     arc = _arc_of(solution, "solution")
     n = arc.x.shape[1]
     if isinstance(index, bool):
-        raise ValueError(f"index must be an integer coordinate index, got {index!r}.")
+        raise TypeError(f"index must be an integer coordinate index, got {index!r}.")
     try:
         index = operator.index(index)
     except TypeError as error:
-        raise ValueError(f"index must be an integer coordinate index, got {index!r}.") from error
+        raise TypeError(f"index must be an integer coordinate index, got {index!r}.") from error
     if not -n <= index < n:
         raise ValueError(
             f"index {index} is out of range for a state with {n} coordinates; use 0..{n - 1} "

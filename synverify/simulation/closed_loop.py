@@ -68,6 +68,13 @@ def initial_state(q, x0, theta0=None):
 
 
 def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, method="LSODA"):
-    """Solve the closed loop of ``q`` from the full state z₀ (see :func:`initial_state`)."""
+    """Solve the closed loop of ``q`` from the full state z₀ (see :func:`initial_state`).
+
+    ``controller`` is ``"hybrid"`` (the quadruple's own hybrid closed loop, whichever
+    quadruple ``q`` is) or ``"nonhybrid"`` (u = κ_o(x), :func:`nonhybrid_closed_loop`).
+    """
+    if controller not in ("hybrid", "nonhybrid"):
+        raise ValueError(f"controller: {controller!r} is not 'hybrid' or 'nonhybrid'; pass the "
+                         "smooth or backstepping quadruple itself as q")
     system = nonhybrid_closed_loop(q) if controller == "nonhybrid" else hybrid_closed_loop(q)
     return solve_hybrid(system, z0, T, J, rtol=rtol, atol=atol, method=method)

@@ -32,7 +32,7 @@ import numpy as np
 from ..checks.result import jsonable
 from .hybrid import HybridArc, HybridSolution
 
-__all__ = ["arc_to_records", "write_arc_csv", "write_arc_json", "read_arc_csv"]
+__all__ = ["arc_to_records", "read_arc_csv", "write_arc_csv", "write_arc_json"]
 
 _RESERVED = ("t", "j")
 _JSON_KEYS = ("coordinates", "t", "j", "x", "termination_cause", "message", "jump_times")
@@ -53,14 +53,14 @@ def _arc_of(solution) -> HybridArc:
 def _checked_names(coordinate_names, arc: HybridArc) -> list[str]:
     """One distinct, non-empty name per state coordinate; sympy symbols are accepted as names."""
     if isinstance(coordinate_names, (str, bytes)):
-        raise ValueError(
+        raise TypeError(
             f"coordinate_names must be a sequence of names, got the string {coordinate_names!r}; "
             "wrap a single name in a list."
         )
     try:
         names = [str(name) for name in coordinate_names]
     except TypeError as error:
-        raise ValueError(f"coordinate_names must be a sequence of names, got {coordinate_names!r}.") from error
+        raise TypeError(f"coordinate_names must be a sequence of names, got {coordinate_names!r}.") from error
     n = arc.x.shape[1]
     if len(names) != n:
         raise ValueError(
@@ -108,6 +108,8 @@ def arc_to_records(solution, coordinate_names) -> list[dict]:
     ------
     ValueError
         If ``coordinate_names`` does not name every coordinate exactly once.
+    TypeError
+        If ``coordinate_names`` is a string or not a sequence, or ``solution`` is not an arc.
 
     Examples
     --------
@@ -230,15 +232,16 @@ def write_arc_json(solution, coordinate_names, path, extra=None) -> Path:
     Raises
     ------
     ValueError
-        If ``coordinate_names`` is wrong, or ``extra`` is not a dict or reuses a reserved key.
+        If ``coordinate_names`` is wrong, or ``extra`` reuses a reserved key.
     TypeError
-        If a value of ``extra`` cannot be written as JSON (the message names its key).
+        If ``extra`` is not a dict, or one of its values cannot be written as JSON (the message
+        names its key).
     """
     arc = _arc_of(solution)
     names = _checked_names(coordinate_names, arc)
     extra = {} if extra is None else extra
     if not isinstance(extra, dict):
-        raise ValueError(f"extra must be a dict of top-level entries, got {type(extra).__name__}.")
+        raise TypeError(f"extra must be a dict of top-level entries, got {type(extra).__name__}.")
     clash = sorted(str(key) for key in extra if key in _JSON_KEYS)
     if clash:
         raise ValueError(f"extra must not reuse the keys {clash}: they are written from the arc itself.")
