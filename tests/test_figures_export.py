@@ -216,7 +216,7 @@ def test_plots_reject_bad_runs(paper, hybrid_solution, tmp_path):
     with pytest.raises(ValueError, match=r"runs\[0\] must be a \(label, controller, solution\)"):
         plot_paths(paper, [("x", hybrid_solution)], tmp_path / "p.png")
     with pytest.raises(ValueError, match="at least one"):
-        plot_distance_and_theta([], paper, tmp_path / "p.png")
+        plot_distance_and_theta(paper, [], tmp_path / "p.png")
     with pytest.raises(TypeError, match=r"runs\[0\] solution must be a HybridSolution"):
         plot_paths(paper, [("x", "hybrid", np.zeros((3, 3)))], tmp_path / "p.png")
 

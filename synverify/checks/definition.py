@@ -72,7 +72,8 @@ def check_c2(q, budget, seed, context):
     """C2: V positive definite w.r.t. 𝒜: V = 0 on 𝒜 and V > 0 elsewhere.
 
     The margin is min V/‖z − z_𝒜‖² over the samples, including a cloud of points at
-    log-uniform distances 10⁻⁶…1 × scale from 𝒜 (a point of 𝒜 itself is excluded).
+    log-uniform distances 10⁻⁶…1 × scale from 𝒜; the region searched excludes the ball of
+    radius 10⁻⁷ × scale around 𝒜, where V underflows and proves nothing either way.
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -94,7 +95,8 @@ def check_c2(q, budget, seed, context):
             with np.errstate(all="ignore"):
                 return cq.V(Z) / cq.distance_to_desired(Z) ** 2
 
-        worst = worst_case(margin, cq, budget, seed, "C2", extra=near)
+        outside_ball = lambda Z: cq.distance_to_desired(Z) >= 1e-7 * scale
+        worst = worst_case(margin, cq, budget, seed, "C2", extra=near, keep=outside_ball)
         method = "sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²"
         proof = proof_for(q, "C2", context)
         if worst.point is None:

@@ -14,7 +14,7 @@ def box_points(lower, upper):
                        for a, b in zip(lower, upper)]).map(np.array)
 
 
-def hypothesis_minimum(margin, cq, examples, seed, label, box=None):
+def hypothesis_minimum(margin, cq, examples, seed, label, box=None, keep=None):
     """Smallest ``margin(Z) -> (N,)`` seen over ``examples`` hypothesis points of 𝒳 in the box.
 
     Returns (best point or None, best value, number of valid examples).
@@ -27,7 +27,7 @@ def hypothesis_minimum(margin, cq, examples, seed, label, box=None):
               suppress_health_check=list(HealthCheck))
     @given(box_points(lo, hi))
     def search(z):
-        assume(cq.in_domain(z[None])[0])
+        assume(cq.in_domain(z[None])[0] and (keep is None or keep(z[None])[0]))
         value = float(margin(z[None])[0])
         assume(np.isfinite(value))
         record["count"] += 1

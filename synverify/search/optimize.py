@@ -8,10 +8,10 @@ from scipy.optimize import least_squares, minimize
 __all__ = ["refine_minimum", "find_equilibria"]
 
 
-def _pattern_search(objective, starts, cq, free, step, iterations):
+def _pattern_search(objective, starts, cq, free, step, iterations, keep=None):
     """Vectorized compass search from all starts at once: one objective call per iteration."""
     Z = starts.copy()
-    values = _safe(objective, Z, cq)
+    values = _safe(objective, Z, cq, keep)
     d = np.flatnonzero(free)
     directions = np.zeros((2 * len(d), Z.shape[1]))
     directions[np.arange(len(d)), d] = 1.0
@@ -19,7 +19,7 @@ def _pattern_search(objective, starts, cq, free, step, iterations):
     steps = np.full(len(Z), step)
     for _ in range(iterations):
         trial = Z[:, None, :] + steps[:, None, None] * directions[None]
-        trial_values = _safe(objective, trial.reshape(-1, Z.shape[1]), cq).reshape(len(Z), -1)
+        trial_values = _safe(objective, trial.reshape(-1, Z.shape[1]), cq, keep).reshape(len(Z), -1)
         best = np.argmin(trial_values, axis=1)
         improved = trial_values[np.arange(len(Z)), best] < values
         Z[improved] = trial[improved, best[improved]]
@@ -28,13 +28,14 @@ def _pattern_search(objective, starts, cq, free, step, iterations):
     return Z, values, iterations * len(Z) * len(directions)
 
 
-def _safe(objective, Z, cq):
-    """Objective with NaN and points outside 𝒳 mapped to +∞."""
-    values = np.where(cq.in_domain(Z), objective(Z), np.inf)
+def _safe(objective, Z, cq, keep=None):
+    """Objective with NaN, points outside 𝒳 and points outside ``keep`` mapped to +∞."""
+    inside = cq.in_domain(Z) if keep is None else cq.in_domain(Z) & keep(Z)
+    values = np.where(inside, objective(Z), np.inf)
     return np.where(np.isfinite(values), values, np.inf)
 
 
-def refine_minimum(objective, starts, cq, fixed=None, iterations=40):
+def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     """Minimize ``objective(Z) -> (N,)`` locally from each start.
 
     A vectorized compass search moves all starts together; scipy's Nelder–Mead then polishes
@@ -44,13 +45,13 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40):
     starts = np.array(np.atleast_2d(starts), dtype=float)
     free = np.ones(starts.shape[1], bool) if fixed is None else ~np.asarray(fixed)
     step = 0.05 * (1.0 + np.abs(starts[:, free]).max())
-    Z, values, evaluations = _pattern_search(objective, starts, cq, free, step, iterations)
+    Z, values, evaluations = _pattern_search(objective, starts, cq, free, step, iterations, keep)
     start = Z[int(np.argmin(values))]
 
     def f(y):
         z = start.copy()
         z[free] = y
-        return _safe(objective, z[None], cq)[0]
+        return _safe(objective, z[None], cq, keep)[0]
 
     res = minimize(f, start[free], method="Nelder-Mead",
                    options={"maxfev": 100 * int(free.sum()), "xatol": 1e-12, "fatol": 1e-15})

@@ -38,7 +38,8 @@ class WorstCase:
     non_finite: np.ndarray | None = None
 
 
-def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixed=None, box=None):
+def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixed=None, box=None,
+               keep=None):
     """Minimize ``margin(Z) -> (N,)`` over 𝒳 × ℝʳ with every backend; NaN points are discarded.
 
     Parameters
@@ -51,6 +52,9 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
         Also sample beyond the box, out to 10⁶ × its scale.
     fixed : bool mask, optional
         Coordinates the local optimizer must not move.
+    keep : callable, optional
+        ``keep(Z) -> bool mask``: the claimed region within 𝒳 (e.g. outside a ball around 𝒜);
+        points outside it are neither searched nor counted.
     """
     q = cq.q
     scale = box_scale(q)
@@ -61,6 +65,8 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
         region += f", plus {budget.radial} radial points out to radius {1e6 * scale:.3g}"
     if extra is not None and len(extra):
         Z = np.vstack([Z, extra[cq.in_domain(extra)]])
+    if keep is not None:
+        Z = Z[keep(Z)]
     values = margin(Z)
     finite = np.isfinite(values)
     non_finite = Z[~finite][0] if (~finite).any() else None
@@ -70,12 +76,12 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     if not len(Z):
         return WorstCase(None, np.nan, effort, non_finite)
     order = np.argsort(values)[: budget.starts]
-    z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed)
-    z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box)
+    z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed, keep=keep)
+    z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box, keep=keep)
     effort.update(optimizer_starts=len(order), optimizer_evaluations=nfev, hypothesis_examples=n_hyp)
     candidates = [Z[order[0]]] + [z for z in (z_opt, z_hyp) if z is not None]
     candidates = np.array(candidates)
-    ok = cq.in_domain(candidates)
+    ok = cq.in_domain(candidates) & (True if keep is None else keep(candidates))
     again = np.where(ok, margin(candidates), np.inf)
     again[~np.isfinite(again)] = np.inf
     best = int(np.argmin(again))
