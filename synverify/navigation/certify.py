@@ -4,6 +4,7 @@ sufficient conditions (S), the exact region where T holds, and what it means for
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 from ..checks.result import Verdict
@@ -45,6 +46,16 @@ def _tangent_summary(params, name, result, clearance):
             f"level only d_o ≥ φ⁻¹(V/ϱ) > 0 (no contact, margin not kept)" + "".join(
                 f"; from p₀ = ({c['p0'][0]:g}, {c['p0'][1]:g}) (V = {c['V0']:.4g}): d_o ≥ "
                 f"{c['guaranteed_clearance']:.3g}" for c in clearance["starts"].values()) + ".")
+
+
+def _with_clearance(params, confirmation):
+    """Per arc: the smallest distance d_o to the obstacle seen, against ε and against what the
+    sublevel set {V ≤ V(z₀)} guarantees (φ⁻¹(V(z₀)/ϱ))."""
+    notes = {arc.label: {"min_distance_to_obstacle": arc.min_constraint + params.epsilon,
+                         "epsilon": params.epsilon,
+                         "guaranteed_by_V": analysis.clearance_from_level(params, arc.V0)}
+             for arc in confirmation.arcs}
+    return dataclasses.replace(confirmation, notes=notes)
 
 
 def _paper_notes():
@@ -110,8 +121,9 @@ def certify_design(design: NavigationDesign, controllers, budget, seed, progress
         t0 = time.perf_counter()
         for name in results:
             q = design.quadruple(name)
-            confirmations[name] = confirm(q, confirmation_starts(q, params, budget.arcs),
-                                          budget.horizon, progress=progress)
+            confirmations[name] = _with_clearance(
+                params, confirm(q, confirmation_starts(q, params, budget.arcs), budget.horizon,
+                                progress=progress))
             summary.append(f"{name}: simulation {confirmations[name].status.value}: "
                            f"{confirmations[name].message}.")
         timings["simulation"] = time.perf_counter() - t0

@@ -38,6 +38,7 @@ class ArcReport:
     jump_bound: float              # V(z₀)/δ
     min_constraint: float          # min of h over the dense arc (≥ 0: stayed in 𝒳)
     final_distance: float          # to 𝒜
+    converged: bool                # final_distance ≤ 10⁻²(1 + distance at the start)
     domain_ok: bool                # hybrid time domain and jump data checks
     failures: tuple
 
@@ -57,13 +58,14 @@ class Confirmation:
     status: Verdict
     message: str
     arcs: tuple
+    notes: dict = dataclasses.field(default_factory=dict)  # instance-specific readings per arc label
 
     def to_json(self):
-        arcs = [a.to_json() for a in self.arcs]
+        arcs = [a.to_json() | ({"notes": self.notes[a.label]} if a.label in self.notes else {})
+                for a in self.arcs]
         return jsonable({
             "status": self.status, "message": self.message, "arcs_run": len(arcs),
-            "arcs_converged": sum(a["final_distance"] is not None and "did not converge" not in
-                                  " ".join(a["failures"]) for a in arcs),
+            "arcs_converged": sum(a.converged for a in self.arcs),
             "jumps": sum(a["jumps"] for a in arcs),
             "worst_flow_increase": max(a.max_flow_increase for a in self.arcs),
             "worst_jump_drop_margin": min(a.min_jump_drop_margin for a in self.arcs),
@@ -112,7 +114,8 @@ def confirm_arc(q, solution, label, z0) -> ArcReport:
         failures.append(f"{arc.jump_count} jumps > V(z₀)/δ = {V0 / q.delta:.3g}")
     if min_h < -1e-9:
         failures.append(f"the arc leaves 𝒳 (min constraint {min_h:.3g})")
-    if final > 1e-2 * (1.0 + d0):
+    converged = final <= 1e-2 * (1.0 + d0)
+    if not converged:
         failures.append(f"did not converge: ends at distance {final:.3g} from 𝒜")
     if not solution.success:
         failures.append(f"the solver stopped: {solution.message}")
@@ -120,7 +123,7 @@ def confirm_arc(q, solution, label, z0) -> ArcReport:
         failures.append(f"hybrid-arc check failed: {domain.message if not domain.ok else data.message}")
     return ArcReport(label, np.asarray(z0), solution.termination_cause.name, solution.final_state,
                      arc.jump_count, arc.jump_times, V0, max_rise, float(drops.min()),
-                     float(mu_after.max()), V0 / q.delta, min_h, final, domain.ok and data.ok,
+                     float(mu_after.max()), V0 / q.delta, min_h, final, converged, domain.ok and data.ok,
                      tuple(failures))
 
 
