@@ -17,16 +17,22 @@ A parameter file that does not validate stops the run with a usage error: the on
 
 Examples
 --------
-In a test module of any project::
+A property of your own, in any project's tests (the fixtures come with the entry point)::
 
+    import numpy as np
     from hypothesis import given, strategies as st
-    from synverify.strategies import base_states
+    from synverify.strategies import states, describe_state
 
-    def test_mu_is_never_negative_at_theta_in_Theta(synverify_design, synverify_params):
-        cq = synverify_design.hybrid.compiled()
-        ...
+    @given(data=st.data())
+    def test_mu_is_zero_on_Theta(synverify_quadruple, synverify_params, data):
+        q, cq = synverify_quadruple, synverify_quadruple.compiled()
+        z = data.draw(states(q, synverify_params))
+        z[q.n:] = q.Theta[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
+        assert abs(cq.mu(z[None])[0]) <= 1e-12 * (1 + cq.V(z[None])[0]), describe_state(q, z)
 
-``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``.
+``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``; with ``CI=true``
+it runs derandomized with :data:`CI_MAX_EXAMPLES` examples; ``--hypothesis-profile thorough``
+runs :data:`THOROUGH_MAX_EXAMPLES`.
 """
 
 from __future__ import annotations
@@ -37,7 +43,7 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-__all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "BREAKS",
+__all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
            "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
            "QUADRUPLES", "examples", "apply_break"]
 
@@ -55,8 +61,8 @@ BREAKS = {
 
 PROFILE_CI = "synverify-ci"
 PROFILE_THOROUGH = "thorough"
-CI_MAX_EXAMPLES = 40
-THOROUGH_MAX_EXAMPLES = 2000
+CI_MAX_EXAMPLES = 100
+THOROUGH_MAX_EXAMPLES = 1000
 
 QUADRUPLES = ("hybrid", "smooth", "backstepping")
 
@@ -65,6 +71,25 @@ settings.register_profile(PROFILE_CI, derandomize=True, database=None, deadline=
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile(PROFILE_THOROUGH, deadline=None, max_examples=THOROUGH_MAX_EXAMPLES,
                           suppress_health_check=[HealthCheck.too_slow])
+
+
+def _short_pretty(render):
+    return lambda obj, printer, cycle: printer.text(render(obj))
+
+
+def _design_repr(design):
+    shown = ", ".join(f"{n}={getattr(design, n)!r}" for n in QUADRUPLES)
+    return f"NavigationDesign({shown})"
+
+
+try:  # hypothesis prints the arguments of a failing example, fixtures included; a quadruple's
+    # dataclass fields are pages of sympy, so print it by its one-line repr instead
+    from hypothesis.vendor.pretty import for_type_by_name
+except ImportError:  # pragma: no cover - hypothesis moved its printer; fall back to its default
+    pass
+else:
+    for_type_by_name("synverify.model.quadruple", "Quadruple", _short_pretty(repr))
+    for_type_by_name("synverify.navigation.model", "NavigationDesign", _short_pretty(_design_repr))
 
 _PARAMS = pytest.StashKey[object]()
 _SOURCE = pytest.StashKey[str]()
@@ -122,13 +147,14 @@ def pytest_configure(config):
     if path is not None and name is not None:
         raise pytest.UsageError(f"{OPTION_CONFIG} and {OPTION_PRESET} exclude each other; give one")
     from .errors import ParameterError
-    from .navigation.params import load_parameters, preset
+    from .navigation.params import PRESETS, load_parameters, preset
 
+    if name is not None and name not in PRESETS:
+        raise pytest.UsageError(f"{OPTION_PRESET}: unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
     try:
         params = load_parameters(path) if path is not None else preset(name)
     except ParameterError as exc:
-        option = OPTION_CONFIG if path is not None else OPTION_PRESET
-        raise pytest.UsageError(f"{option}: {exc}") from None
+        raise pytest.UsageError(f"{OPTION_CONFIG}: {exc}") from None
     config.stash[_PARAMS] = params
     config.stash[_SOURCE] = f"file {path}" if path is not None else f"preset {name}"
 

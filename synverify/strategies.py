@@ -176,10 +176,12 @@ def positions(params: NavigationParameters, regions=REGIONS, theta=0.0):
 
 @st.composite
 def _base_state(draw, params, region):
-    theta = draw(switching_values(params, far=region == "far"))
     if region == "critical":
-        # the critical points themselves have θ = 0 (eqn:def_V'_critical_set); keep them frequent
-        theta = draw(st.one_of(st.just(0.0), _signed(_log_uniform(1e-12, 1e-6)), st.just(theta)))
+        # the critical points themselves have θ = 0 (eqn:def_V'_critical_set); for θ ≠ 0 the
+        # points drawn are those where ∇_p𝒱(·, θ) = 0, where only ϖ moves the state
+        theta = draw(st.one_of(st.just(0.0), _signed(_log_uniform(1e-12, 1e-6)), switching_values(params)))
+    else:
+        theta = draw(switching_values(params, far=region == "far"))
     p = draw(_position(params, region, theta))
     return np.array([p[0], p[1], theta])
 
@@ -215,16 +217,21 @@ def _lift(q):
 
 
 def _unit(draw, k):
-    v = np.array([draw(st.floats(-1.0, 1.0)) for _ in range(k)])
-    norm = float(np.linalg.norm(v))
-    return v / norm if norm > 0 else np.eye(k)[0]
+    """A direction in ℝᵏ from a single drawn integer: one choice whatever k is. (Branches whose
+    draws differ a lot in length make hypothesis's capped early test cases overrun, and
+    hypothesis 6.170 then replays the same prefix thousands of times.)"""
+    v = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1))).normal(size=k)
+    return v / np.linalg.norm(v)
 
 
 @st.composite
 def _full_state(draw, q, params, regions, offsets):
-    base = draw(base_states(params, regions))
+    region = draw(st.sampled_from(regions))
+    base = draw(_base_state(params, region))
     if q.base is None:
         return base
+    if region == "critical":  # next to the lifted critical points, i.e. on or near the manifold
+        offsets = tuple(o for o in offsets if o in ("on", "near")) or offsets
     z = _lift(q)(base[None])[0]
     extra = slice(q.base.n, q.n)
     k = q.n - q.base.n
@@ -252,7 +259,8 @@ def states(q, params: NavigationParameters, regions=REGIONS, offsets=OFFSETS):
     regions : sequence of str, optional
         Where (p, θ) is drawn (see :func:`base_states`).
     offsets : sequence of str, optional
-        How η (and u) are drawn, a subset of :data:`OFFSETS`; ignored for the nominal quadruple.
+        How η (and u) are drawn, a subset of :data:`OFFSETS` (only ``on`` and ``near`` of them
+        next to the critical points); ignored for the nominal quadruple.
 
     Returns
     -------
@@ -260,7 +268,11 @@ def states(q, params: NavigationParameters, regions=REGIONS, offsets=OFFSETS):
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from hypothesis import given, settings
     >>> from synverify.navigation.model import build_design
+    >>> from synverify.navigation.params import preset
+    >>> params = preset("paper")
     >>> design = build_design(params)
     >>> @settings(max_examples=5, database=None)
     ... @given(states(design.smooth, params, offsets=("on",)))
@@ -334,6 +346,7 @@ def parameter_sets(lemma3=False, backstepping=None):
 
     Examples
     --------
+    >>> from hypothesis import given, settings
     >>> from synverify.navigation.analysis import lemma3
     >>> @settings(max_examples=20, database=None)
     ... @given(parameter_sets(lemma3=True))
