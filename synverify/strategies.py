@@ -240,7 +240,7 @@ def _full_state(draw, q, params, regions, offsets):
     if how == "near":
         z[extra] += draw(_log_uniform(1e-9, 1e-1)) * (1.0 + np.abs(z[extra]).max()) * _unit(draw, k)
     elif how == "box":
-        z[extra] = [draw(st.floats(float(a), float(b))) for a, b in zip(lo, hi)]
+        z[extra] = [draw(st.floats(float(a), float(b))) for a, b in zip(lo, hi, strict=True)]
     elif how == "far":
         z[extra] += draw(_log_uniform(10.0, 1e4)) * float(np.max(hi - lo)) * _unit(draw, k)
     return z
@@ -374,7 +374,7 @@ def describe_state(q, z) -> str:
     """
     z = np.asarray(z, float).ravel()
     groups: dict[str, list[float]] = {}
-    for symbol, value in zip(q.coordinates, z):
+    for symbol, value in zip(q.coordinates, z, strict=True):
         stem = re.sub(r"\d+$", "", str(symbol))
         groups.setdefault(_GLYPHS.get(stem, stem), []).append(float(value))
     order = sorted(groups, key=lambda g: (g == "θ", list(groups).index(g)))
