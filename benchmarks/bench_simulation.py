@@ -15,7 +15,7 @@ from synverify.navigation.params import preset
 from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state
 from synverify.simulation.hybrid import solve_hybrid
 
-T, RTOL, ATOL, METHOD = 200.0, 1e-8, 1e-10, "LSODA"
+T, RTOL, ATOL, METHOD = 200.0, 1e-8, 1e-10, "DOP853"
 
 
 def baseline(q, z0, dense_output):

@@ -8,8 +8,8 @@ What it adds to any pytest run where synverify is installed:
 - session fixtures ``synverify_params``, ``synverify_design`` and ``synverify_quadruple``
   (parametrized over the quadruples of the design);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
-  examples; loaded automatically when the environment variable ``CI`` is set, unless a profile
-  was chosen already) and :data:`PROFILE_THOROUGH` (many examples), which
+  examples; loaded automatically unless a profile was chosen already, so every run — CI or
+  local — is reproducible) and :data:`PROFILE_THOROUGH` (many examples, random), which
   ``--hypothesis-profile thorough`` selects.
 
 A parameter file that does not validate stops the run with a usage error: the one-line
@@ -30,15 +30,13 @@ A property of your own, in any project's tests (the fixtures come with the entry
         z[q.n:] = q.Theta[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
         assert abs(cq.mu(z[None])[0]) <= 1e-12 * (1 + cq.V(z[None])[0]), describe_state(q, z)
 
-``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``; with ``CI=true``
-it runs derandomized with :data:`CI_MAX_EXAMPLES` examples; ``--hypothesis-profile thorough``
+``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``, derandomized with :data:`CI_MAX_EXAMPLES` examples; ``--hypothesis-profile thorough``
 runs :data:`THOROUGH_MAX_EXAMPLES`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import os
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -128,17 +126,13 @@ def pytest_addoption(parser):
                     help="testing aid: break the design on purpose, to check that the properties "
                          "catch it: " + "; ".join(f"{k}: {v}" for k, v in BREAKS.items()))
     parser.addini(INI_AUTO_CI, type="bool", default=True,
-                  help=f"load the hypothesis profile {PROFILE_CI!r} when the environment variable "
-                       "CI is set and no profile was chosen (default true)")
-
-
-def _in_ci() -> bool:
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+                  help=f"load the hypothesis profile {PROFILE_CI!r} when no profile was chosen, so "
+                       "every run is reproducible (default true)")
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
-    if (_in_ci() and config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
+    if (config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
             and settings.get_current_profile_name() in ("default", "ci")):
         settings.load_profile(PROFILE_CI)
     path, name = config.getoption("synverify_config"), config.getoption("synverify_preset")

@@ -118,7 +118,7 @@ def _arb_max(balls):
     """A ball containing the maximum of the values the balls contain."""
     out = balls[0]
     for b in balls[1:]:
-        out = out if out > b else b if b > out else arb.union(out, b) if False else _hull_max(out, b)
+        out = _hull_max(out, b)
     return out
 
 

@@ -123,7 +123,8 @@ def parse_parameters(data: dict) -> NavigationParameters:
     known = {"obstacle", "barrier", "target", "hybrid", "smooth", "backstepping"}
     for section in data:
         if section not in known:
-            raise ParameterError(section, f"unknown section; expected one of {sorted(known)}")
+            raise ParameterError(section or "<empty name>",
+                                 f"unknown section; expected one of {sorted(known)}")
     obstacle, barrier = _section(data, "obstacle"), _section(data, "barrier")
     target, hybrid, smooth = _section(data, "target"), _section(data, "hybrid"), _section(data, "smooth")
     back = _section(data, "backstepping", required=False)
@@ -161,7 +162,8 @@ def parse_parameters(data: dict) -> NavigationParameters:
                                  ("backstepping", back or {}, {"gamma_b", "k_b", "delta_b"})):
         for key in table:
             if key not in keys:
-                raise ParameterError(f"{section}.{key}", f"unknown key; expected one of {sorted(keys)}")
+                raise ParameterError(f"{section}.{key or '<empty name>'}",
+                                     f"unknown key; expected one of {sorted(keys)}")
     result = NavigationParameters(**params)
     r_bar = result.obstacle_radius + result.epsilon
     if math.dist(result.destination, result.obstacle_center) < r_bar:

@@ -67,11 +67,13 @@ def initial_state(q, x0, theta0=None):
     return q.lift_points(np.concatenate([x0, theta0])[None])[0]
 
 
-def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, method="LSODA"):
+def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, method="DOP853"):
     """Solve the closed loop of ``q`` from the full state z₀ (see :func:`initial_state`).
 
     ``controller`` is ``"hybrid"`` (the quadruple's own hybrid closed loop, whichever
     quadruple ``q`` is) or ``"nonhybrid"`` (u = κ_o(x), :func:`nonhybrid_closed_loop`).
+    The default method is DOP853: LSODA's trial steps can land inside the obstacle, where V is
+    undefined, and end the run as non-finite (e.g. from (0, 16) on the paper preset).
     """
     if controller not in ("hybrid", "nonhybrid"):
         raise ValueError(f"controller: {controller!r} is not 'hybrid' or 'nonhybrid'; pass the "
