@@ -283,11 +283,11 @@ def plot_distance_and_theta(params, runs, path) -> Path:
 
     Parameters
     ----------
+    params : NavigationParameters
+        The parameter set the runs were simulated with.
     runs : list of (str, str, HybridSolution)
         ``(label, controller, solution)``; p is ``x[:, :2]`` and θ the last coordinate
         ``x[:, -1]`` (it stays 0 for the nonhybrid controller).
-    params : NavigationParameters
-        The parameter set the runs were simulated with.
     path : str or os.PathLike
         Destination PNG file.
 
