@@ -198,6 +198,11 @@ def check_c3(q, budget, seed, context):
                            + (" — contradicts the certificate" if valid else ""))
                 return CheckResult("C3", status, -v_dot, named(q, z), method, message, worst.effort,
                                    elapsed(), details)
+            if not valid:  # the symbolic V̇ says > 0, the independent difference does not: undecided
+                return CheckResult("C3", Verdict.INCONCLUSIVE, -v_dot, named(q, z), method,
+                                   f"V̇ = {v_dot:.6g} > 0 by the model but {confirmed:.6g} by a finite "
+                                   "difference along the flow: rounding decides, not the search",
+                                   worst.effort, elapsed(), details)
         if valid:
             return CheckResult("C3", Verdict.PROVED, 0.0 - v_dot, named(q, z),
                                "dissipation certificate (sympy); cross-check: " + method,

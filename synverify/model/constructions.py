@@ -28,10 +28,6 @@ def _box_halfwidth(fn, q, seed=0, n=4096):
     return max(1.0, 2.0 * float(np.percentile(vals, 95))) if vals.size else 1.0
 
 
-def _block(Q, extra):
-    return sp.diag(Q, extra) if Q is not None else None
-
-
 def _extended_box(q, halfwidth, count):
     lo, hi = (np.asarray(b, float) for b in q.search_box)
     n = q.n
@@ -60,7 +56,7 @@ def smooth(q: Quadruple, gamma_s: float, k_eta: float, delta_s: float) -> Quadru
     dissipation = None
     if q.dissipation is not None:
         dissipation = Dissipation(q.dissipation.w.col_join(eta_tilde),
-                                  _block(q.dissipation.Q, -GAMMA_S * K_ETA * sp.eye(s)))
+                                  sp.diag(q.dissipation.Q, -GAMMA_S * K_ETA * sp.eye(s)))
     parameters = {**q.parameters, GAMMA_S: float(gamma_s), K_ETA: float(k_eta)}
     sigma_fn = vectorize(list(dec.sigma), q.coordinates, q.parameters)
     # (x, θ) ↦ (x, η = σ(x, θ), θ): how 𝒜 and Ψ_V lift to 𝒜_s, Ψ_{V_s} (eqn:def_A_s)
@@ -94,7 +90,7 @@ def backstepping(qs: Quadruple, gamma_b: float, k_b: float, delta_b: float) -> Q
     dissipation = None
     if qs.dissipation is not None:
         dissipation = Dissipation(qs.dissipation.w.col_join(u - kbar),
-                                  _block(qs.dissipation.Q, -GAMMA_B * K_B * sp.eye(m)))
+                                  sp.diag(qs.dissipation.Q, -GAMMA_B * K_B * sp.eye(m)))
     parameters = {**qs.parameters, GAMMA_B: float(gamma_b), K_B: float(k_b)}
     kbar_fn = vectorize(list(kbar), qs.coordinates, qs.parameters)
     ns = qs.n

@@ -282,7 +282,7 @@ def _mu_enclosure_proof(q, context, delta):
     if not mus:
         return Proof(True, "Ψ_V ∖ 𝒜 is empty: C4 holds vacuously.", {"gap": None})
     gap = _arb_min(mus)
-    return Proof(bool(gap > to_arb(delta)) if not (gap <= to_arb(delta)) else False,
+    return Proof(bool(gap > to_arb(delta)),  # True only if certain in arb
                  f"μ enclosed in arb at every point of Ψ_V ∖ 𝒜: gap ∈ {gap.str(12)}", {"gap": gap})
 
 
