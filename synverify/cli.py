@@ -15,7 +15,6 @@ from pathlib import Path
 
 from . import __version__
 from .errors import SynverifyError
-from .verify import CONDITIONS
 
 __all__ = ["main"]
 
@@ -81,56 +80,6 @@ def _load(args):
     return preset(args.preset) if args.preset else load_parameters(args.file)
 
 
-def _short(value, digits=4):
-    return "—" if value is None else f"{value:.{digits}g}"
-
-
-def _witness(witness):
-    if not witness:
-        return "—"
-    return "(" + ", ".join(f"{k}={v:.4g}" for k, v in witness.items()) + ")"
-
-
-def _how(result):
-    method = result.method
-    if result.status.value == "proved":
-        return method.split(";")[0]
-    return method.split(";")[-1].strip()[:60]
-
-
-def render_table(certificate) -> str:
-    """The ten-second summary: condition, verdict, margin, witness, how."""
-    lines = []
-    for name, results in certificate.results.items():
-        lines.append(f"── {name} quadruple " + "─" * 50)
-        lines.append(f"{'cond':<5}{'verdict':<14}{'margin':>12}  witness / how")
-        for condition in CONDITIONS + ("Ψ",):
-            r = results[condition]
-            extra = ""
-            if condition == "C4":
-                extra = f"gap {_short(r.details.get('gap'), 6)} vs δ {r.details['delta']:g}; "
-            if condition == "A1":
-                extra = f"c_κ {_short(r.details.get('c_kappa'), 6)}; "
-            if condition == "Ψ":
-                points = r.details["critical_points"]
-                extra = f"{sum(not p['desired'] for p in points)} undesired, {sum(p['desired'] for p in points)} desired; "
-            lines.append(f"{condition:<5}{r.status.value:<14}{_short(r.margin):>12}  {extra}"
-                         f"{_witness(r.witness) if condition not in ('Ψ',) else ''}")
-            lines.append(f"{'':<31}{_how(r)}")
-    if certificate.sufficient is not None:
-        s = certificate.sufficient
-        lines.append("── paper's sufficient conditions (S) " + "─" * 33)
-        for row in s.details["rows"]:
-            mark = {True: "holds", False: "FAILS", None: "undecided"}[row["holds"]]
-            direct = "" if row["direct"] is None or row["direct"]["value"] is None else f"   direct {row['direct']['name']} = {_short(row['direct']['value'], 6)}"
-            bound = row["paper_bound"]
-            bound = _short(bound, 6) if isinstance(bound, float) else bound
-            lines.append(f"  {mark:<10}{row['condition']}  [bound {bound}]{direct}")
-    lines.append("── what it means " + "─" * 53)
-    lines.extend("  " + s for s in certificate.summary)
-    return "\n".join(lines)
-
-
 def _verify(args) -> int:
     from .navigation.certify import certify_design
     from .navigation.model import build_design
@@ -144,6 +93,8 @@ def _verify(args) -> int:
                                      args.seed, progress, simulate=not args.no_simulate)
     finally:
         progress.close()
+    from .report.table import render_table
+
     print(render_table(certificate))
     verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
                3: "no condition falsified, some inconclusive"}[certificate.exit_code]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from synverify.report import (
+from synverify.report.figures import (
     plot_distance_and_theta,
     plot_hybrid_arc,
     plot_lyapunov,

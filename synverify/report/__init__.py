@@ -1,20 +1,5 @@
-"""Reports of simulated closed loops: PNG figures of paths, distance and θ, V, and hybrid arcs.
+"""Reports: the terminal table of a certificate (`table`) and figures of simulated closed loops
+(`figures`: paths, distance and θ, V, hybrid arcs). Arcs are written by `synverify.simulation.export`.
 
-Arcs themselves are written to CSV/JSON by `synverify.simulation.export`.
+Import the submodules directly; importing this package loads nothing heavy.
 """
-
-from .figures import (
-    CONTROLLER_COLORS,
-    plot_distance_and_theta,
-    plot_hybrid_arc,
-    plot_lyapunov,
-    plot_paths,
-)
-
-__all__ = [
-    "CONTROLLER_COLORS",
-    "plot_distance_and_theta",
-    "plot_hybrid_arc",
-    "plot_lyapunov",
-    "plot_paths",
-]
