@@ -3,6 +3,77 @@
 Give it a candidate quadruple (V, κ, ϖ, Θ) — or a parameter set of the paper's navigation
 instance — and it certifies or falsifies each condition of Definition 1 and Assumption 1,
 says how each verdict was reached, and simulates the hybrid closed loop to confirm.
+
+The names below are the public face of the package. They are loaded on first use (PEP 562), so
+``import synverify`` itself stays cheap: it imports neither numpy, sympy, scipy nor matplotlib.
+
+Model (:mod:`synverify.model`)
+    :class:`Quadruple`, :class:`Decomposition`, :class:`Dissipation`; the constructions
+    :func:`smooth` (Prop. 1) and :func:`backstepping` (Prop. 2).
+Verification (:mod:`synverify.verify`, :mod:`synverify.checks`, :mod:`synverify.search`)
+    :func:`verify_quadruple`, :class:`Certificate`, :class:`Verdict`, :class:`CheckResult`,
+    :class:`Budget` and :func:`budget` (``"quick"``, ``"standard"``, ``"thorough"``).
+Simulation (:mod:`synverify.simulation`)
+    :func:`simulate` (the closed loop of a quadruple), :class:`HybridSystem`,
+    :func:`solve_hybrid`, :class:`Priority`, :class:`TerminationCause`.
+Navigation instance of §IV (:mod:`synverify.navigation`)
+    :func:`load_parameters`, :func:`preset`, :func:`build_design`.
+Errors (:mod:`synverify.errors`)
+    :class:`SynverifyError`, :class:`ParameterError`, :class:`ModelError`.
+
+Examples
+--------
+>>> import synverify
+>>> q = synverify.build_design(synverify.preset("paper")).hybrid
+>>> q
+Quadruple('hybrid', n=2, r=1, m=2, |Θ|=1, δ=0.0365)
+
+The documentation is in the repository's ``docs/`` folder (``format.md``, ``verdicts.md``,
+``checks.md``, ``simulation.md``, ``architecture.md``).
 """
 
+from importlib import import_module as _import_module
+
 __version__ = "0.1.0"
+
+# public name → module that defines it (imported on first access)
+_EXPORTS = {
+    "Quadruple": "synverify.model.quadruple",
+    "Decomposition": "synverify.model.quadruple",
+    "Dissipation": "synverify.model.quadruple",
+    "smooth": "synverify.model.constructions",
+    "backstepping": "synverify.model.constructions",
+    "verify_quadruple": "synverify.verify",
+    "Certificate": "synverify.verify",
+    "Verdict": "synverify.checks.result",
+    "CheckResult": "synverify.checks.result",
+    "Budget": "synverify.search.budget",
+    "budget": "synverify.search.budget",
+    "simulate": "synverify.simulation.closed_loop",
+    "HybridSystem": "synverify.simulation.hybrid",
+    "solve_hybrid": "synverify.simulation.hybrid",
+    "Priority": "synverify.simulation.hybrid",
+    "TerminationCause": "synverify.simulation.hybrid",
+    "load_parameters": "synverify.navigation.params",
+    "preset": "synverify.navigation.params",
+    "build_design": "synverify.navigation.model",
+    "SynverifyError": "synverify.errors",
+    "ParameterError": "synverify.errors",
+    "ModelError": "synverify.errors",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name):
+    """Load a public name from its module on first access, then keep it here."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'synverify' has no attribute {name!r}")
+    value = getattr(_import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
