@@ -20,7 +20,7 @@ POSITIVE = {("obstacle", "radius"), ("barrier", "epsilon"), ("barrier", "r_s"), 
             ("smooth", "gamma_s"), ("smooth", "k_eta"), ("smooth", "delta_s"),
             ("backstepping", "gamma_b"), ("backstepping", "k_b"), ("backstepping", "delta_b")}
 POINTS = {("obstacle", "center"), ("target", "destination")}
-REQUIRED_SECTIONS = ("obstacle", "barrier", "target", "hybrid", "smooth")
+REQUIRED_SECTIONS = ("obstacle", "barrier", "target", "hybrid")  # [smooth], [backstepping] optional
 
 _words = st.text(st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")), max_size=8)
 _not_numbers = st.one_of(_words, st.booleans(), st.lists(st.floats(0, 1), max_size=2),
@@ -40,13 +40,15 @@ def broken_tables(draw, valid):
     section, key = draw(st.sampled_from(_keys(data)))
     name = f"{section}.{key}"
     kind = draw(st.sampled_from(["missing key", "missing section", "not a table", "unknown key",
-                                 "unknown section", "wrong type", "non-finite", "out of range"]))
+                                 "unknown section", "wrong type", "non-finite", "too large",
+                                 "out of range"]))
     if kind == "missing key":
         del data[section][key]
     elif kind == "missing section":
-        section = draw(st.sampled_from(REQUIRED_SECTIONS))
+        required = REQUIRED_SECTIONS + (("smooth",) if "backstepping" in data else ())
+        section = draw(st.sampled_from(required))
         del data[section]
-        name = section
+        name = section if section != "smooth" else "backstepping"  # [backstepping] needs [smooth]
     elif kind == "not a table":
         data[section] = draw(st.one_of(st.integers(-5, 5), _words, st.lists(st.integers(0, 3), max_size=2)))
         name = section
@@ -74,6 +76,12 @@ def broken_tables(draw, valid):
             data[section][key][draw(st.integers(0, len(data[section][key]) - 1))] = draw(_non_finite)
         else:
             data[section][key] = draw(_non_finite)
+    elif kind == "too large":
+        huge = draw(st.one_of(st.floats(1.000001e12, 1e308), st.integers(10 ** 12 + 1, 10 ** 400)))
+        if isinstance(data[section][key], list):
+            data[section][key][draw(st.integers(0, len(data[section][key]) - 1))] = huge
+        else:
+            data[section][key] = huge
     else:
         name = _out_of_range(draw, data, section, key)
     return data, name
@@ -150,7 +158,8 @@ def _error(call):
 
 @given(data=st.data())
 def test_broken_tables_name_the_key(synverify_params, data):
-    """`parse_parameters`: a missing or ill-typed key, NaN/inf, a broken standing assumption
+    """`parse_parameters`: a missing or ill-typed key, NaN/inf, a number beyond 10¹² in
+    magnitude, a broken standing assumption
     (r_s ∉ (ε, r_d), p_d in the obstacle, Θ empty or repeated, a gain ≤ 0), an unknown key or
     section: a ParameterError naming the key."""
     broken, key = data.draw(broken_tables(synverify_params.to_toml_dict()), label="broken table")

@@ -1,6 +1,7 @@
 """Parameter files: presets, round trips, and every bad input ends in a ParameterError naming the key."""
 
 import math
+import os
 import tomllib
 
 import pytest
@@ -83,13 +84,88 @@ def test_garbage_file_is_a_parameter_error(tmp_path):
 
 def test_missing_section_and_unknown_section():
     data = paper_dict()
-    del data["smooth"]
-    with pytest.raises(ParameterError, match=r"^smooth: missing section"):
+    del data["hybrid"]
+    with pytest.raises(ParameterError, match=r"^hybrid: missing section"):
         parse_parameters(data)
     data = paper_dict()
     data["extra"] = {}
     with pytest.raises(ParameterError, match=r"^extra: unknown section"):
         parse_parameters(data)
+
+
+def test_smooth_section_is_optional():
+    data = paper_dict()
+    del data["smooth"], data["backstepping"]
+    p = parse_parameters(data)
+    assert not p.has_smooth and not p.has_backstepping
+    assert (p.gamma_s, p.k_eta, p.delta_s) == (None, None, None)
+    assert "smooth" not in p.to_toml_dict() and "backstepping" not in p.to_toml_dict()
+    assert parse_parameters(p.to_toml_dict()) == p
+    assert preset("paper").has_smooth and preset("paper").has_section("smooth")
+    assert not p.has_section("smooth") and p.has_section("hybrid")
+
+
+def test_backstepping_needs_smooth():
+    data = paper_dict()
+    del data["smooth"]
+    with pytest.raises(ParameterError, match=r"^backstepping: needs a \[smooth\] section"):
+        parse_parameters(data)
+
+
+def test_misspelled_key_is_unknown_not_missing():
+    data = paper_dict()
+    data["hybrid"]["thetaset"] = data["hybrid"].pop("theta_set")
+    with pytest.raises(ParameterError) as info:
+        parse_parameters(data)
+    assert str(info.value) == "hybrid.thetaset: unknown key; did you mean theta_set?"
+    data = paper_dict()
+    data["hybird"] = data.pop("hybrid")
+    with pytest.raises(ParameterError, match=r"^hybird: unknown section; did you mean hybrid\?$"):
+        parse_parameters(data)
+    data = paper_dict()
+    data["hybrid"]["gamma_s"] = 1.0
+    with pytest.raises(ParameterError, match=r"^hybrid\.gamma_s: unknown key; gamma_s belongs in \[smooth\]$"):
+        parse_parameters(data)
+
+
+@pytest.mark.parametrize("section,key,value", [
+    ("hybrid", "k_p", 10 ** 400),
+    ("hybrid", "k_p", 1e308),
+    ("hybrid", "k_p", 1e13),
+    ("hybrid", "theta_set", [0.2, 1e308]),
+    ("obstacle", "center", [0.0, -1e308]),
+    ("target", "destination", [-10 ** 30, 0]),
+])
+def test_numbers_beyond_1e12_name_the_key(section, key, value):
+    with pytest.raises(ParameterError, match=rf"^{section}\.{key}: (every entry )?must be at most 1e12 "
+                                             r"in magnitude .*\(got .{1,80}\)$"):
+        parse_parameters(broken(section, key, value))
+
+
+def test_extreme_but_valid_values_are_accepted():
+    assert parse_parameters(broken("hybrid", "k_p", 10 ** 12)).k_p == 1e12
+    assert parse_parameters(broken("obstacle", "radius", 1e-3)).obstacle_radius == 1e-3
+    assert parse_parameters(broken("barrier", "r_s", 0.1 * (1 + 1e-6))).r_s > 0.1
+    assert parse_parameters(broken("obstacle", "center", [0, 500])).obstacle_center == (0.0, 500.0)
+
+
+def test_file_rules(tmp_path):
+    with pytest.raises(ParameterError, match=r"^file: must not contain a NUL byte"):
+        load_parameters("a\x00b.toml")
+    with pytest.raises(ParameterError, match=r"^file: must be a regular file"):
+        load_parameters(tmp_path)
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ParameterError, match=r"^file: must be a regular file"):
+        load_parameters(fifo)  # a FIFO with no writer: refused at once, never a hang
+    deep = tmp_path / "deep.toml"
+    deep.write_text("[hybrid]\ntheta_set = " + "[" * 500 + "0.2" + "]" * 500 + "\n")
+    with pytest.raises(ParameterError, match=r"^file: .*nested too deeply"):
+        load_parameters(deep)
+    huge = tmp_path / "huge.toml"
+    huge.write_text("[hybrid]\nk_p = 1" + "0" * 5000 + "\n")
+    with pytest.raises(ParameterError, match=r"^file: "):
+        load_parameters(huge)
 
 
 def test_unknown_preset():

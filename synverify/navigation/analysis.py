@@ -33,21 +33,62 @@ class Proof:
 
 
 def phi_value(z, r_s):
-    """φ(z) of `eqn:Phi_def` (float or arb), z > 0."""
-    return (z - r_s) ** 2 * (r_s / z).log() if isinstance(z, arb) else (
-        (z - r_s) ** 2 * math.log(r_s / z) if z <= r_s else 0.0)
+    """φ(z) = (z − r_s)² ln(r_s/z) of `eqn:Phi_def` for z ≤ r_s, 0 beyond (float or arb), z > 0.
+
+    Floats: never a ZeroDivisionError or OverflowError. ln(r_s/z) is log1p((r_s − z)/z) for
+    z ≥ r_s/2 (r_s − z is exact there, so φ keeps its relative accuracy as z → r_s) and
+    ln r_s − ln z once r_s/z overflows (z tiny), so φ is finite for every positive float z;
+    φ(0) = +∞ (the limit), NaN for z < 0 or z NaN.
+    """
+    if isinstance(z, arb):
+        return (z - r_s) ** 2 * (r_s / z).log()
+    if not z <= r_s:
+        return 0.0 if z > r_s else math.nan
+    if z <= 0:
+        return math.inf if z == 0 else math.nan
+    if z >= r_s / 2:
+        log = math.log1p((r_s - z) / z)
+    else:
+        quotient = r_s / z  # float division overflows to inf, it does not raise
+        log = math.log(quotient) if math.isfinite(quotient) else math.log(r_s) - math.log(z)
+    return (z - r_s) * (z - r_s) * log
 
 
 def dphi(z, r_s):
-    """∇φ(z) of `eqn:DPhi_def` (float or arb), z ∈ (0, r_s]."""
-    log = (r_s / z).log() if isinstance(z, arb) else math.log(r_s / z)
-    return 2 * (z - r_s) * log - (z - r_s) ** 2 / z
+    """∇φ(z) = 2(z − r_s) ln(r_s/z) − (z − r_s)²/z of `eqn:DPhi_def` (float or arb), z ∈ (0, r_s].
+
+    Floats: ln(r_s/z) as in :func:`phi_value`; −∞ at z = 0 (the limit), never a
+    ZeroDivisionError or OverflowError.
+    """
+    if isinstance(z, arb):
+        return 2 * (z - r_s) * (r_s / z).log() - (z - r_s) ** 2 / z
+    if z == 0:
+        return -math.inf
+    if z >= r_s / 2:
+        log = math.log1p((r_s - z) / z)
+    else:
+        quotient = r_s / z
+        log = math.log(quotient) if math.isfinite(quotient) else math.log(r_s) - math.log(z)
+    return 2 * (z - r_s) * log - (z - r_s) * ((z - r_s) / z)
 
 
 def ddphi(z, r_s):
-    """φ''(z) = 2 ln(r_s/z) + 4(r_s − z)/z + (r_s − z)²/z², every term > 0 on (0, r_s)."""
-    log = (r_s / z).log() if isinstance(z, arb) else math.log(r_s / z)
-    return 2 * log + 4 * (r_s - z) / z + (r_s - z) ** 2 / z ** 2
+    """φ''(z) = 2 ln(r_s/z) + 4(r_s − z)/z + (r_s − z)²/z², every term > 0 on (0, r_s).
+
+    Floats: ln(r_s/z) as in :func:`phi_value`; +∞ at z = 0 (the limit), never a
+    ZeroDivisionError or OverflowError.
+    """
+    if isinstance(z, arb):
+        return 2 * (r_s / z).log() + 4 * (r_s - z) / z + (r_s - z) ** 2 / z ** 2
+    if z == 0:
+        return math.inf
+    ratio = (r_s - z) / z
+    if z >= r_s / 2:
+        log = math.log1p(ratio)
+    else:
+        quotient = r_s / z
+        log = math.log(quotient) if math.isfinite(quotient) else math.log(r_s) - math.log(z)
+    return 2 * log + 4 * ratio + ratio * ratio
 
 
 def _ray_equation(z, params, num=float):
@@ -172,25 +213,50 @@ def smooth_tangent_radius(params: NavigationParameters, num=float):
 
 
 def level_keeping_epsilon(params: NavigationParameters, num=float):
-    """c_ε = ϱ φ(ε): every V of the family is ≥ ϱ φ(d_o(p)), so V(z₀) ≤ c_ε keeps d_o ≥ ε."""
+    """c_ε = ϱ φ(ε): every V of the family is ≥ ϱ φ(d_o(p)), so V(z₀) ≤ c_ε keeps d_o ≥ ε.
+
+    ε < r_s for every validated parameter set, so φ(ε) > 0 is finite (also for ε ≈ r_s, where
+    it is tiny but keeps its relative accuracy).
+    """
     return num(params.rho) * phi_value(num(params.epsilon), num(params.r_s))
 
 
 def clearance_from_level(params: NavigationParameters, level: float) -> float:
-    """The distance to the obstacle guaranteed on {V ≤ level}: φ⁻¹(level/ϱ) (or r_s if level ≤ 0)."""
+    """The distance to the obstacle guaranteed on {V ≤ level}: φ⁻¹(level/ϱ) ∈ (0, r_s].
+
+    φ decreases strictly on (0, r_s] (φ' < 0 there) from +∞ to 0, so the inverse is unique.
+    The result is the largest float z ≤ r_s with φ(z) ≥ level/ϱ (within the rounding of φ),
+    a lower bound on the clearance: r_s if level ≤ 0; 0.0 only when φ⁻¹(level/ϱ) lies below
+    the smallest positive float (or level/ϱ = +∞); NaN for a NaN level (no information).
+
+    The bisection runs on the IEEE-754 bit patterns of [5e-324, r_s] (monotone in the value),
+    so it takes at most 64 steps and never forms a product or quotient that underflows to 0.
+    """
+    import struct
+
+    def bits(x):
+        return struct.unpack("<q", struct.pack("<d", x))[0]
+
+    def value(b):
+        return struct.unpack("<d", struct.pack("<q", b))[0]
+
+    level = float(level)
+    if math.isnan(level):
+        return math.nan
     target = level / params.rho
     if target <= 0:
         return params.r_s
-    lo, hi = 1e-300, params.r_s
-    for _ in range(2000):
-        mid = math.sqrt(lo * hi) if hi / lo > 4 else (lo + hi) / 2
-        if phi_value(mid, params.r_s) > target:
+    lo, hi = bits(5e-324), bits(params.r_s)
+    if not phi_value(value(lo), params.r_s) >= target:  # also target = +∞
+        return 0.0
+    # invariant: φ(value(lo)) ≥ target > φ(value(hi)) (φ(r_s) = 0 < target)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if phi_value(value(mid), params.r_s) >= target:
             lo = mid
         else:
             hi = mid
-        if hi - lo <= 1e-15 * hi:
-            break
-    return lo
+    return value(lo)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..errors import ParameterError
+
 __all__ = ["Budget", "BUDGETS", "budget"]
 
 
@@ -33,8 +35,13 @@ BUDGETS = {
 
 
 def budget(name: str) -> Budget:
-    """The named budget; ValueError naming the choices otherwise."""
-    try:
+    """The named budget.
+
+    Raises
+    ------
+    ParameterError
+        (a ``ValueError``) naming ``budget`` and the choices, for any other name.
+    """
+    if isinstance(name, str) and name in BUDGETS:
         return BUDGETS[name]
-    except KeyError:
-        raise ValueError(f"budget: unknown {name!r}; choose one of {', '.join(BUDGETS)}") from None
+    raise ParameterError("budget", f"unknown budget; choose one of {', '.join(BUDGETS)}", name)
