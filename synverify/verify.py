@@ -1,4 +1,5 @@
-"""The verification driver: every check of DESIGN.md on one quadruple, in dependency order."""
+"""The verification driver: every check of docs/checks.md on one quadruple, in dependency order,
+and what the verdicts mean for the quadruple's theorem."""
 
 from __future__ import annotations
 
@@ -11,35 +12,100 @@ from .checks.definition import check_c1, check_c2, check_c3
 from .checks.result import CheckResult, Verdict, jsonable
 from .checks.tangent import check_tangent
 
-__all__ = ["CONDITIONS", "verify_quadruple", "Certificate", "exit_code"]
+__all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "Certificate",
+           "exit_code"]
 
 CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
 
 
-def verify_quadruple(q, budget, seed, *, a1=None, smoothing=None, progress=None):
-    """Run C3, C1, C2, Ψ, C4, A1, T on ``q``; returns {condition: CheckResult} including "Ψ".
+def conditions_of(q) -> tuple:
+    """The conditions that decide the theorem for ``q``: Definition 1 and T (Theorem 1), plus
+    Assumption 1 for a construction of Prop. 1/2 (Theorems 2/3), which needs its base's
+    decomposition κ = ς + Υσ."""
+    if q.base is not None and q.base.decomposition is not None:
+        return CONDITIONS
+    return tuple(c for c in CONDITIONS if c != "A1")
 
-    ``a1`` reuses an Assumption-1 result (computed on the nominal quadruple); otherwise it is
-    computed here with ``smoothing = (γ_s, δ_s)`` setting its margin.
+
+def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None):
+    """Run C3, C1, C2, Ψ, C4, (A1,) T on ``q``; returns {condition: CheckResult} including "Ψ".
+
+    For a constructed quadruple (``q.base`` set) the lifted arguments hold only if the base's
+    do: ``base = (results, context)`` of the base when it was verified already (pass a dict
+    as ``context`` to keep a quadruple's); otherwise the base's C1 and C2 are checked first.
     """
-    context: dict = {}
-    steps = [("C3", check_c3), ("C1", check_c1), ("C2", check_c2), ("Ψ", check_critical_set),
-             ("C4", check_c4), ("A1", None), ("T", check_tangent)]
+    context = {} if context is None else context
+    if q.base is not None:
+        if base is None:
+            base = ({name: check(q.base, budget, seed, {})
+                     for name, check in (("C1", check_c1), ("C2", check_c2))}, {})
+        context["base_results"] = base[0]
+        if "undesired" in base[1]:
+            context["base"] = base[1]
+    steps = {"C3": check_c3, "C1": check_c1, "C2": check_c2, "Ψ": check_critical_set,
+             "C4": check_c4, "A1": check_a1, "T": check_tangent}
+    wanted = conditions_of(q)
     results = {}
-    for condition, check in steps:
+    for condition, check in steps.items():
+        if condition != "Ψ" and condition not in wanted:
+            continue
         if progress is not None:
             progress(f"{q.name} {condition}")
-        if condition == "A1":
-            results["A1"] = a1 if a1 is not None else check_a1(q, budget, seed, context, smoothing)
-        else:
-            results[condition] = check(q, budget, seed, context)
+        results[condition] = check(q, budget, seed, context)
     return results
+
+
+def theorem_of(q) -> str:
+    """The theorem a quadruple's verdicts decide: 1 (nominal), 2 (Prop. 1), 3 (Prop. 2)."""
+    if q.base is None:
+        return "Theorem 1"
+    return "Theorem 3" if q.name == "backstepping" else "Theorem 2"
+
+
+def _advice(condition, r) -> str:
+    """One plain sentence for a condition that is not passed or proved, with what to change."""
+    d, status = r.details, r.status.value
+    if condition == "C4" and r.status == Verdict.FALSIFIED:
+        return (f"C4 falsified: δ = {d['delta']:g} is not below the gap {d['gap']:.6g} at an undesired "
+                "critical point — lower δ, or enlarge the gap (larger elements of Θ, a smaller weight "
+                "on θ in V).")
+    if condition == "A1" and r.status == Verdict.FALSIFIED and d.get("c_kappa_affordable") is not None:
+        return (f"A1 falsified: the smallest c_κ = {d['c_kappa']:.6g} exceeds (δ − δ_*)/γ_s = "
+                f"{d['c_kappa_affordable']:.6g} — lower γ_s or the construction's δ_*, or raise δ.")
+    if condition == "C3" and r.status == Verdict.FALSIFIED:
+        return (f"C3 falsified: V increases along the flow at {r.witness} — check the signs and "
+                "gains of κ and ϖ (V̇ = ⟨∇V, f + gκ⟩ + ⟨∇_θV, ϖ⟩ must be ≤ 0).")
+    if condition == "C2" and r.status == Verdict.FALSIFIED:
+        return f"C2 falsified: V is not positive definite w.r.t. 𝒜 ({r.message}) — fix V or 𝒜."
+    if condition == "T" and r.status == Verdict.FALSIFIED:
+        return (f"T falsified: {r.message} — the theorem's forward invariance of 𝒳 does not follow "
+                "from its hypothesis; only a sublevel set of V can keep solutions in 𝒳.")
+    return f"{condition} {status}: {r.message}."
+
+
+def explain(q, results) -> list:
+    """What the verdicts mean for ``q``'s theorem, one sentence per condition that is not
+    passed or proved (with what to change), never claiming more than the verdicts do."""
+    wanted = conditions_of(q)
+    theorem = theorem_of(q)
+    bad = [c for c in wanted if not results[c].ok]
+    if not bad:
+        proved = all(results[c].status == Verdict.PROVED for c in wanted + ("Ψ",))
+        head = (f"{q.name}: every hypothesis of {theorem} is proved, so 𝒜 is globally asymptotically "
+                "stable for the hybrid closed loop and 𝒳 is forward invariant." if proved else
+                f"{q.name}: every hypothesis of {theorem} holds, some only by search (passed, not "
+                "proved): the theorem's conclusion is as strong as those searches.")
+        return [head]
+    lines = [f"{q.name}: {theorem} does not apply as stated: " + ", ".join(
+        f"{c} {results[c].status.value}" for c in bad) + "."]
+    lines += [f"  {_advice(c, results[c])}" for c in bad]
+    return lines
 
 
 def exit_code(results_by_quadruple, confirmations=None) -> int:
     """0 all passed/proved, 1 any falsified (by a check or by a simulation), 3 none falsified
     but some inconclusive."""
-    statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS]
+    statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS if c in r]
     statuses += [c.status for c in (confirmations or {}).values()]
     if Verdict.FALSIFIED in statuses:
         return 1
@@ -69,7 +135,7 @@ class Certificate:
     def to_json(self) -> dict:
         quadruples = {}
         for name, results in self.results.items():
-            quadruples[name] = {"conditions": {c: results[c].to_json() for c in CONDITIONS},
+            quadruples[name] = {"conditions": {c: results[c].to_json() for c in CONDITIONS if c in results},
                                 "critical_set": results["Ψ"].to_json()}
         return jsonable({
             "synverify_version": __version__, "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),

@@ -38,7 +38,7 @@ def test_a_stale_certificate_is_not_accepted(paper_design, quick):
     broken = q.with_changes(varpi=-q.varpi, dissipation=q.dissipation)
     result = check_c3(broken, quick, 0, {})
     assert result.status == Verdict.FALSIFIED
-    assert "does not simplify" in result.details["certificate"]
+    assert "the two sides differ" in result.details["certificate"]
 
 
 def certify(params, quick, controllers=("hybrid",)):
@@ -85,7 +85,12 @@ def test_broken_design_never_keeps_proofs(paper_design):
 
 
 def test_nan_inside_the_domain_is_never_a_pass(paper_design, quick):
-    """V̇ undefined on part of 𝒳 (a √p1 term) must leave C2 and C3 inconclusive, not passed."""
+    """V, V̇ undefined on part of 𝒳 (a √(p1 + 10) term) must never give passed.
+
+    The added term is also linear near 𝒜 (≈ p1/(2√10)), so V < 0 just left of p_d: C2 is
+    falsified there by a witness that V re-evaluated confirms; where no violation is confirmed,
+    the NaN region makes the verdict inconclusive.
+    """
     import sympy as sp
 
     from synverify.checks.definition import check_c2
@@ -93,7 +98,14 @@ def test_nan_inside_the_domain_is_never_a_pass(paper_design, quick):
     q = paper_design.hybrid
     p1 = q.coordinates[0]
     broken = q.with_changes(V=q.V + sp.sqrt(p1 + 10) - sp.sqrt(10))  # NaN for p1 < −10: inside the box
+    c2 = check_c2(broken, quick, 0, {})
+    assert c2.status == Verdict.FALSIFIED, c2
+    assert broken.compiled().V(point(broken, c2.witness)[None])[0] < 0
+    c3 = check_c3(broken, quick, 0, {})
+    assert c3.status == Verdict.FALSIFIED and c3.details["confirmed_margin"] < 0, c3
+    root = sp.sqrt(p1 + 10)
+    flat = q.with_changes(V=q.V + root - sp.Abs(root))  # 0 where defined, NaN for p1 < −10
     for check in (check_c2, check_c3):
-        result = check(broken, quick, 0, {})
+        result = check(flat, quick, 0, {})
         assert result.status == Verdict.INCONCLUSIVE, result
         assert "not finite" in result.message

@@ -74,7 +74,7 @@ def test_lemma_bounds_against_hand_values(paper):
 
 def test_c_kappa_direct_equals_lemma4(paper_certificate, paper):
     """Lemma 4 is tight here: σ(0) = 0 and ½‖σ(θ̄)‖² = (1 − cos θ̄)‖p_d − p_o‖²."""
-    a1 = paper_certificate.results["hybrid"]["A1"]
+    a1 = paper_certificate.results["smooth"]["A1"]
     assert a1.details["c_kappa"] == pytest.approx(analysis.lemma4_c_k(paper), abs=1e-12)
 
 

@@ -10,9 +10,11 @@ P, F = Verdict.PROVED, Verdict.FALSIFIED
 
 @pytest.mark.parametrize("name", ["hybrid", "smooth", "backstepping"])
 def test_definition_1_and_assumption_1_are_proved(paper_certificate, name):
+    """Definition 1 for all three; Assumption 1 belongs to the constructions (Thms 2/3) only."""
     results = paper_certificate.results[name]
-    for condition in ("C1", "C2", "C3", "C4", "A1", "Ψ"):
+    for condition in ("C1", "C2", "C3", "C4", "Ψ") + (("A1",) if name != "hybrid" else ()):
         assert results[condition].status == P, (name, results[condition])
+    assert ("A1" in results) == (name != "hybrid")
 
 
 def test_tangent_cone_verdicts(paper_certificate):
@@ -42,7 +44,7 @@ def test_gaps_and_margins(paper_certificate):
     assert hybrid["C4"].details["gap"] == pytest.approx(0.1856195910748, abs=1e-10)
     assert hybrid["C4"].margin == pytest.approx(0.1856195910748 - 0.0365, abs=1e-10)
     # Prop. 1's bound: gap_s ≥ gap − γ_s c_κ; here the direct value is far above δ_s
-    assert smooth["C4"].details["gap"] >= hybrid["C4"].details["gap"] - 0.0659 * hybrid["A1"].details["c_kappa"] - 1e-12
+    assert smooth["C4"].details["gap"] >= hybrid["C4"].details["gap"] - 0.0659 * smooth["A1"].details["c_kappa"] - 1e-12
     assert smooth["C4"].details["gap"] > 0.0036
 
 
@@ -61,11 +63,12 @@ def test_certificate_json_shape(paper_certificate):
     assert data["seed"] == 0 and data["synverify_version"]
     for name in ("hybrid", "smooth"):
         conditions = data["quadruples"][name]["conditions"]
-        assert set(CONDITIONS) <= set(conditions)
-        for c in CONDITIONS:
+        expected = set(CONDITIONS) - ({"A1"} if name == "hybrid" else set())
+        assert set(conditions) == expected
+        for c in expected:
             assert {"status", "margin", "witness"} <= set(conditions[c])
         assert "gap" in conditions["C4"] and "critical_points" in conditions["C4"]
-        assert "c_kappa" in conditions["A1"]
+    assert "c_kappa" in data["quadruples"]["smooth"]["conditions"]["A1"]
     assert data["parameters"]["hybrid"]["theta_set"] == [0.2]
     assert data["timings"]["total"] > 0
     assert any("5.6865" in note for note in data["paper_notes"])

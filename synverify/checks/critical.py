@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 from scipy.spatial import cKDTree
 
-from ..search.sampling import domain_points, near_boundary_points
+from ..model.identity import check_identity
 from ..search.optimize import find_equilibria
+from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
 from .common import named, proof_for, timer
-from .definition import _is_zero
 from .result import CheckResult, Verdict
 
-__all__ = ["check_critical_set", "check_c4", "check_a1"]
+__all__ = ["check_critical_set", "check_c4", "check_a1", "base_context"]
 
 
 def _match(points, reference, tol):
@@ -42,27 +41,35 @@ def _samples_with_flow_norm(cq, budget, seed):
     return Z[finite], norm_F[finite]
 
 
-def _base_starts(q, budget, seed):
-    cq = q.compiled()
-    Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
-    return np.vstack([_local_minima(Z, norm_F, q, budget.starts * 32), cq.desired])
+def _far_starts(cq, budget, seed):
+    """Far points (out to ``FAR`` × the box scale) where ‖F‖ is smallest relative to ‖z‖."""
+    scale = box_scale(cq.q)
+    Z = radial_points(cq, budget.radial, seed + 11, scale, FAR * scale)
+    with np.errstate(all="ignore"):
+        rel = np.linalg.norm(cq.F(Z), axis=1) / (1 + np.linalg.norm(Z, axis=1))
+    keep = np.isfinite(rel)
+    return Z[keep][np.argsort(rel[keep])[: budget.starts * 4]]
 
 
 def check_critical_set(q, budget, seed, context):
     """Ψ_V: every equilibrium of the closed loop inside 𝓔 = {V̇ = 0}, desired vs undesired.
 
-    Search: Levenberg–Marquardt on F(z) = 0 from the local minima of ‖F‖ over the samples
-    (and, for a constructed quadruple, from its base's critical points lifted and nudged). Proof (``proofs['critical']``): an analytic description of Ψ_V ∖ 𝒜,
-    accepted only if every proved point is found by the search and nothing else is.
+    Search: Levenberg–Marquardt on F(z) = 0 from the local minima of ‖F‖ over the samples,
+    from far points (out to ``FAR`` × the box scale) and, for a constructed quadruple, from
+    its base's critical points lifted and nudged. Proof (``proofs['critical']``): an analytic
+    description of Ψ_V ∖ 𝒜, accepted only if every proved point is found by the search and
+    nothing else is. Records ``undesired``, ``critical_status`` and ``critical_proof`` in
+    ``context`` for C4 and A1.
     """
     with timer() as elapsed:
         cq = q.compiled()
         Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
-        starts = [_local_minima(Z, norm_F, q, budget.starts * 32), cq.desired]
+        starts = [_local_minima(Z, norm_F, q, budget.starts * 32) if len(Z) else Z, cq.desired,
+                  _far_starts(cq, budget, seed)]
         if q.base is not None:  # the base's critical points, lifted and nudged (see Prop. 1/2 proofs)
-            base_points = find_equilibria(q.base.compiled(), _base_starts(q.base, budget, seed))
-            lifted = q.lift_points(base_points) if len(base_points) else np.zeros((0, q.n + q.r))
-            starts.append(lifted * (1 + 1e-3) + 1e-3)
+            base = base_context(q, budget, seed, context)
+            base_points = np.vstack([base["undesired"], q.base.compiled().desired])
+            starts.append(q.lift_points(base_points) * (1 + 1e-3) + 1e-3)
         starts = np.vstack(starts)
         found = find_equilibria(cq, starts)
         scale = box_scale(q)
@@ -70,12 +77,15 @@ def check_critical_set(q, budget, seed, context):
         desired = cq.distance_to_desired(found) <= tol if len(found) else np.zeros(0, bool)
         undesired = found[~desired]
         effort = {"samples": int(len(Z)), "root_finder_starts": int(len(starts)),
-                  "region": describe_box(q)}
+                  "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
         proof = proof_for(q, "critical", context)
         context["critical_proof"] = None
         status, message = Verdict.PASSED, (f"{len(undesired)} undesired and {int(desired.sum())} desired "
-                                           f"critical point(s) found; completeness not proved")
+                                           "critical point(s) found by search; completeness not proved")
+        if not len(Z):
+            status, message = Verdict.INCONCLUSIVE, ("no point of 𝒳 with a finite flow was found by "
+                                                     "sampling: the critical set was not searched")
         if proof is not None:
             proved = np.array([[float(c.mid()) for c in point] for point in proof.values["points"]])
             proved = q.lift_points(proved) if len(proved) else proved.reshape(0, q.n + q.r)
@@ -98,11 +108,32 @@ def check_critical_set(q, budget, seed, context):
                            {"critical_points": points})
 
 
+def base_context(q, budget, seed, context):
+    """The context of q's base quadruple: C3's certificate and Ψ (computed once, then shared)."""
+    if "base" not in context:
+        from .definition import check_c3
+
+        base: dict = {}
+        check_c3(q.base, budget, seed, base)
+        check_critical_set(q.base, budget, seed, base)
+        context["base"] = base
+    return context["base"]
+
+
+def _confirm_gap(cq, z):
+    """μ at z by the one-point (``math`` module) evaluator, and ‖F(z)‖ by the same route."""
+    V = cq.V_point
+    here = V(z)[0]
+    others = [V(np.concatenate([z[: cq.q.n], t]))[0] for t in cq.theta_values]
+    return here - min(others), float(np.linalg.norm(cq.F_point(z)))
+
+
 def check_c4(q, budget, seed, context):
     """C4: the synergy gap δ_{V,Θ} = inf over Ψ_V ∖ 𝒜 of μ_{V,Θ} exceeds δ (`eqn:mu_V_delta`).
 
     Uses the points of :func:`check_critical_set` (run first); an interval enclosure of μ
-    (``proofs['C4']``) upgrades the verdict to proved when Ψ_V was proved too.
+    (``proofs['C4']``) upgrades the verdict to proved when Ψ_V was proved too. A point with
+    μ ≤ δ falsifies only once μ and F = 0 are confirmed by the one-point evaluator.
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -112,7 +143,7 @@ def check_c4(q, budget, seed, context):
             gap, witness, margin = np.inf, None, np.inf
         else:
             mu = cq.mu(undesired)
-            worst = int(np.argmin(mu))
+            worst = int(np.argmin(np.where(np.isfinite(mu), mu, np.inf)))
             gap, witness = float(mu[worst]), undesired[worst]
             margin = gap - q.delta
         details.update(gap=gap, critical_points=[named(q, z) for z in undesired])
@@ -120,9 +151,20 @@ def check_c4(q, budget, seed, context):
         proof = proof_for(q, "C4", context) if context.get("critical_proof") else None
         if proof is not None:
             details["gap_enclosure"] = proof.values.get("gap")
+        status = None
         if np.isfinite(margin) and margin <= 0:
-            status = Verdict.FALSIFIED
-            message = f"gap {gap:.6g} ≤ δ = {q.delta:g} at an undesired critical point"
+            mu_again, residual = _confirm_gap(cq, witness)
+            details.update(confirmed_mu=mu_again, confirmed_residual_F=residual)
+            if mu_again - q.delta <= 0 and residual <= 1e-8 * (1 + np.linalg.norm(witness)):
+                status = Verdict.FALSIFIED
+                message = (f"gap {gap:.6g} ≤ δ = {q.delta:g} at an undesired critical point "
+                           f"(re-evaluated: μ = {mu_again:.6g}, ‖F‖ = {residual:.2g})")
+            else:
+                status = Verdict.INCONCLUSIVE
+                message = (f"μ = {gap:.6g} ≤ δ at a critical point found, but the re-evaluation gives "
+                           f"μ = {mu_again:.6g}, ‖F‖ = {residual:.2g}")
+        elif not np.isfinite(gap) and len(undesired):
+            status, message = Verdict.INCONCLUSIVE, "μ is not finite at the undesired critical points"
         elif proof is not None and proof.holds:
             status, message = Verdict.PROVED, proof.argument + f" > δ = {q.delta:g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
@@ -134,61 +176,61 @@ def check_c4(q, budget, seed, context):
         else:
             status = Verdict.PASSED
             message = (f"gap {gap:.6g} > δ = {q.delta:g} over the critical points found"
-                       if np.isfinite(gap) else "no undesired critical point found")
+                       if np.isfinite(gap) else "no undesired critical point found by the search")
         return CheckResult("C4", status, None if not np.isfinite(margin) else margin,
                            named(q, witness), method, message, {}, elapsed(), details)
 
 
-def check_a1(q, budget, seed, context, smoothing=None):
-    """Assumption 1: max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖² ≤ 2c_κ on Ψ_V ∖ 𝒜; reports the smallest c_κ.
-
-    ``smoothing = (γ_s, δ_s)`` sets the margin: Prop. 1 needs δ_s ≤ δ − γ_s c_κ, so the
-    design affords c_κ up to (δ − δ_s)/γ_s; margin = that − smallest c_κ.
+def check_a1(q, budget, seed, context):
+    """Assumption 1 for a constructed quadruple (Prop. 1/2): on its base's Ψ_V ∖ 𝒜,
+    max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖² ≤ 2c_κ, with c_κ small enough for the construction's gap:
+    Prop. 1/2 need δ_* ≤ δ − γ_s c_κ, so the design affords c_κ up to (δ − δ_*)/γ_s and the
+    margin is that minus the smallest c_κ. The decomposition κ ≡ ς + Υσ it rests on is checked
+    first (:func:`~synverify.model.identity.check_identity`).
     """
+    from ..model.constructions import GAMMA_S
+
     with timer() as elapsed:
-        if q.decomposition is None:
-            return CheckResult("A1", Verdict.INCONCLUSIVE, None, None, "—",
-                               "the quadruple has no decomposition κ = ς + Υσ", {}, elapsed())
-        dec = q.decomposition
-        identity, residual = _is_zero_matrix(q.kappa - dec.varsigma - dec.Upsilon * dec.sigma)
-        if not identity:
-            return CheckResult("A1", Verdict.FALSIFIED, None, None, "symbolic identity (sympy)",
-                               f"κ ≠ ς + Υσ (eqn:kappa_decomp): residual {residual}", {}, elapsed())
-        cq = q.compiled()
-        undesired = context["undesired"]
+        base_q = q.base
+        dec = base_q.decomposition
+        identity = check_identity(base_q, "κ ≡ ς + Υσ (eqn:kappa_decomp)", base_q.kappa,
+                                  dec.varsigma + dec.Upsilon * dec.sigma)
+        details = {"decomposition": identity.message}
+        if identity.status == "fails":
+            return CheckResult("A1", Verdict.FALSIFIED, None, identity.witness,
+                               "κ and ς + Υσ compared in 40-digit arithmetic (mpmath)",
+                               identity.message, {}, elapsed(), details)
+        base = base_context(q, budget, seed, context)
+        bq = base_q.compiled()
+        undesired = base["undesired"]
         c_kappa, witness = 0.0, None
         if len(undesired):
-            here = cq.sigma(undesired)
-            jumps = np.stack([((here - cq.sigma(cq.with_theta(undesired, t))) ** 2).sum(axis=1)
-                              for t in cq.theta_values], axis=1) / 2
+            here = bq.sigma(undesired)
+            jumps = np.stack([((here - bq.sigma(bq.with_theta(undesired, t))) ** 2).sum(axis=1)
+                              for t in bq.theta_values], axis=1) / 2
             worst = np.unravel_index(np.argmax(jumps), jumps.shape)
             c_kappa, witness = float(jumps[worst]), undesired[worst[0]]
-        affordable = None if smoothing is None else (q.delta - smoothing[1]) / smoothing[0]
-        margin = None if affordable is None else affordable - c_kappa
-        details = {"c_kappa": c_kappa, "c_kappa_affordable": affordable}
-        proof = proof_for(q, "A1", context) if context.get("critical_proof") else None
-        method = "σ evaluated at every undesired critical point and every θ̄ ∈ Θ; κ ≡ ς + Υσ verified (sympy)"
+        gamma_s = q.parameters[GAMMA_S]
+        affordable = (base_q.delta - q.delta) / gamma_s
+        margin = affordable - c_kappa
+        details.update(c_kappa=c_kappa, c_kappa_affordable=affordable)
+        proof = proof_for(base_q, "A1", base) if base.get("critical_proof") else None
+        method = "σ evaluated at every undesired critical point of the base and every θ̄ ∈ Θ"
         if proof is not None:
             details["c_kappa_enclosure"] = proof.values["c_kappa"]
-        if margin is not None and margin < 0:
+        if margin < 0:
             status = Verdict.FALSIFIED
-            message = (f"smallest c_κ = {c_kappa:.6g} exceeds what (γ_s, δ_s) afford, "
-                       f"(δ − δ_s)/γ_s = {affordable:.6g}")
-        elif proof is not None and (affordable is None or proof.values["c_kappa"] < affordable):
+            message = (f"smallest c_κ = {c_kappa:.6g} exceeds what the construction affords, "
+                       f"(δ − δ_*)/γ_s = {affordable:.6g}")
+        elif proof is not None and identity.holds and proof.values["c_kappa"] < affordable:
             status = Verdict.PROVED
-            message = f"smallest c_κ ∈ {proof.values['c_kappa'].str(10)} (arb)"
+            message = f"smallest c_κ ∈ {proof.values['c_kappa'].str(10)} (arb) < {affordable:.6g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
-        elif context.get("critical_status") == Verdict.INCONCLUSIVE:
-            status, message = Verdict.INCONCLUSIVE, "the critical set is unresolved"
+        elif base.get("critical_status") == Verdict.INCONCLUSIVE:
+            status, message = Verdict.INCONCLUSIVE, "the base's critical set is unresolved"
         else:
-            status, message = Verdict.PASSED, f"smallest c_κ = {c_kappa:.6g} over the critical points found"
-        return CheckResult("A1", status, margin, named(q, witness), method, message, {}, elapsed(),
-                           details)
-
-
-def _is_zero_matrix(M):
-    for entry in M:
-        ok, residual = _is_zero(sp.sympify(entry))
-        if not ok:
-            return False, residual
-    return True, "0"
+            status = Verdict.PASSED
+            message = (f"smallest c_κ = {c_kappa:.6g} ≤ {affordable:.6g} over the critical points found"
+                       + ("" if identity.holds else f"; {identity.message}"))
+        return CheckResult("A1", status, margin, named(base_q, witness), method, message, {},
+                           elapsed(), details)

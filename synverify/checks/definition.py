@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
-import sympy as sp
 
+from ..model.domain import bounded_x_box
+from ..model.identity import check_identity
 from ..search.convex import fit_growth_bound
-from ..search.sampling import domain_points, radial_points
+from ..search.sampling import FAR, domain_points, radial_points
 from ..search.worst import box_scale, describe_box, worst_case
 from .common import named, proof_for, timer
+from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
 __all__ = ["check_c1", "check_c2", "check_c3", "verify_dissipation"]
@@ -20,29 +20,51 @@ def check_c1(q, budget, seed, context):
     """C1: every sublevel set {V ≤ c} is compact.
 
     A growth bound V ≥ α‖z − z_𝒜‖² − β is fitted as an LP (cvxpy/Clarabel) on one half of the
-    samples (box and radial, out to 10⁶ × the box scale) and checked on the other half.
-    Beyond the sampled radius only an analytic argument (``proofs['C1']``) can speak.
+    samples (box and radial, out to ``FAR`` × the box scale; only along the coordinates 𝒳
+    leaves unbounded) and checked on the other half. Only an analytic argument
+    (``proofs['C1']``) can say *proved*.
     """
     with timer() as elapsed:
         cq = q.compiled()
         scale = box_scale(q)
         Z = np.vstack([domain_points(cq, budget.samples, seed),
-                       radial_points(cq, budget.radial, seed + 1, scale, 1e6 * scale)])
-        V = cq.V(Z)
-        keep = np.isfinite(V)
-        Z, V = Z[keep], V[keep]
+                       radial_points(cq, budget.radial, seed + 1, scale, FAR * scale)])
+        with np.errstate(all="ignore"):
+            V = cq.V(Z)
+        finite = np.isfinite(V)
+        region = describe_box(q) + f" plus radial points out to radius {FAR * scale:.3g}"
+        bounded = bounded_x_box(q)
+        if bounded is not None:
+            region += " (the x-part of 𝒳 is bounded, so only θ and free coordinates go far)"
+        effort = {"samples": int(finite.sum()), "non_finite_in_domain": int((~finite).sum()),
+                  "region": region}
+        if not finite.any():
+            return CheckResult("C1", Verdict.INCONCLUSIVE, None, None, "sampling of 𝒳",
+                               "no point of 𝒳 with a finite V was found by sampling the box (𝒳 may have "
+                               "an empty interior, e.g. a curve written as two inequalities)", effort,
+                               elapsed())
+        if not finite.all():
+            bad = Z[~finite][0]
+            return CheckResult("C1", Verdict.INCONCLUSIVE, None, named(q, bad), "sampling of 𝒳",
+                               f"V is not finite at {int((~finite).sum())} sampled point(s) of 𝒳, e.g. "
+                               f"{named(q, bad)}", effort, elapsed())
         r2 = cq.distance_to_desired(Z) ** 2
         fit, fresh = slice(0, None, 2), slice(1, None, 2)
         alpha, beta, status = fit_growth_bound(V[fit], r2[fit], scale)
-        slack = V - (alpha * r2 - beta)
+        # back off from the fit by more than the LP's accuracy (~1e-8) in α, and by 10 % in β so
+        # that fresh samples near the fit half's worst point do not count as violations
+        alpha, beta = alpha * (1 - 1e-6), beta * 1.1 + 1e-9
         tol = 1e-9 * (1 + np.abs(V))
-        violations = int(np.sum(slack[fresh] < -tol[fresh])) if np.isfinite(alpha) else -1
-        tight = int(np.argmin(slack)) if np.isfinite(alpha) else int(np.argmin(V))
+        fitted = bool(np.isfinite(alpha))
+        slack = V - (alpha * r2 - beta) if fitted else V
+        violations = int(np.sum(slack[fresh] < -tol[fresh])) if fitted else -1
+        tight = int(np.argmin(slack))
         radius = float(np.sqrt(r2.max()))
         method = (f"LP growth fit (cvxpy/Clarabel, status {status}) on {len(V[fit])} points, "
                   f"checked on {len(V[fresh])} fresh points up to radius {radius:.3g}")
         details = {"alpha": alpha, "beta": beta, "solver_status": status,
-                   "fresh_violations": violations, "sampled_radius": radius}
+                   "fresh_violations": violations, "sampled_radius": radius,
+                   "bounded_x_box": None if bounded is None else bounded.tolist()}
         proof = proof_for(q, "C1", context)
         if proof is not None and proof.holds:
             a, b = proof.values.get("alpha"), proof.values.get("beta")
@@ -55,7 +77,7 @@ def check_c1(q, budget, seed, context):
         elif status == "optimal" and alpha > 1e-9 and violations == 0:
             status = Verdict.PASSED
             message = (f"V ≥ {alpha:.4g}‖z − z_𝒜‖² − {beta:.4g} on every sample up to radius "
-                       f"{radius:.3g}; beyond that radius nothing is claimed")
+                       f"{radius:.3g} (a growth bound found by search, not a proof)")
         else:
             shell = r2 >= np.quantile(r2, 0.99)
             level = float(V[shell].min())
@@ -63,9 +85,10 @@ def check_c1(q, budget, seed, context):
             message = (f"no quadratic growth found: V stays ≤ {level:.4g} at radius "
                        f"≥ {np.sqrt(np.quantile(r2, 0.99)):.3g}, so {{V ≤ {level:.4g}}} may be unbounded")
             details["unbounded_level"] = level
-        return CheckResult("C1", status, alpha if np.isfinite(alpha) else None, named(q, Z[tight]),
-                           method, message, {"samples": int(len(V)), "region": describe_box(q)
-                                             + " plus radial points"}, elapsed(), details)
+        if proof is not None and not proof.holds:
+            details["argument"] = proof.argument
+        return CheckResult("C1", status, alpha if fitted else None, named(q, Z[tight]), method,
+                           message, effort, elapsed(), details)
 
 
 def check_c2(q, budget, seed, context):
@@ -73,7 +96,8 @@ def check_c2(q, budget, seed, context):
 
     The margin is min V/‖z − z_𝒜‖² over the samples, including a cloud of points at
     log-uniform distances 10⁻⁶…1 × scale from 𝒜; the region searched excludes the ball of
-    radius 10⁻⁷ × scale around 𝒜, where V underflows and proves nothing either way.
+    radius 10⁻⁷ × scale around 𝒜, where V underflows and proves nothing either way. A
+    witness is re-evaluated by the one-point (``math`` module) evaluator of V.
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -95,68 +119,32 @@ def check_c2(q, budget, seed, context):
             with np.errstate(all="ignore"):
                 return cq.V(Z) / cq.distance_to_desired(Z) ** 2
 
+        def confirm(z):
+            return float(cq.V_point(z)[0] / cq.distance_to_desired(z[None])[0] ** 2)
+
         outside_ball = lambda Z: cq.distance_to_desired(Z) >= 1e-7 * scale
         worst = worst_case(margin, cq, budget, seed, "C2", extra=near, keep=outside_ball)
-        method = "sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²"
         proof = proof_for(q, "C2", context)
-        if worst.point is None:
-            status, message = Verdict.INCONCLUSIVE, "no finite sample of V in 𝒳"
-        elif worst.non_finite is not None:
-            status, message = Verdict.INCONCLUSIVE, _undefined_message("V", q, worst)
-        elif worst.value <= 0:
-            status, message = Verdict.FALSIFIED, f"V = {cq.V(worst.point[None])[0]:.6g} ≤ 0 off 𝒜"
-        elif proof is not None and proof.holds:
-            status, message, method = Verdict.PROVED, proof.argument, "analytic argument; cross-check: " + method
-        else:
-            status = Verdict.PASSED
-            message = f"V ≥ {worst.value:.4g}‖z − z_𝒜‖² on every point searched"
-        return CheckResult("C2", status, worst.value, named(q, worst.point), method, message,
-                           worst.effort, elapsed())
-
-
-def _opaque(expr):
-    """Replace Piecewise and fractional powers by fresh symbols (sound for proving ≡ 0)."""
-    expr = expr.xreplace({a: sp.Dummy() for a in expr.atoms(sp.Piecewise)})
-    return expr.xreplace({a: sp.Dummy() for a in expr.atoms(sp.Pow) if not a.exp.is_Integer})
-
-
-def _is_zero(expr):
-    """Sound zero test: expand with opaque atoms, then reduce modulo sin² + cos² = 1."""
-    expr = _opaque(expr)
-    angles = {a.args[0] for a in expr.atoms(sp.sin, sp.cos)}
-    pairs = [(sp.Dummy(), sp.Dummy(), a) for a in angles]
-    expr = sp.expand(expr.xreplace({f(a): v for s_, c_, a in pairs for f, v in ((sp.sin, s_), (sp.cos, c_))}))
-    for s_, c_, _ in pairs:
-        expr = sp.expand(expr.subs(s_ ** 2, 1 - c_ ** 2))
-    if expr == 0:
-        return True, "0"
-    if pairs:
-        gens = [v for s_, c_, _ in pairs for v in (s_, c_)]
-        poly = sp.Poly(expr, *gens)
-        for s_, c_, _ in pairs:
-            poly = sp.rem(poly, sp.Poly(s_ ** 2 + c_ ** 2 - 1, *gens))
-        if poly.is_zero:
-            return True, "0"
-    return False, str(expr)[:200]
-
-
-@lru_cache(maxsize=None)
-def _dissipation_identity(q):
-    """(identity holds, residual text): V̇ − wᵀQw reduces to 0 symbolically, Q state-free."""
-    diss = q.dissipation
-    if diss.Q.free_symbols & set(q.coordinates):
-        return False, "Q depends on the state; only constant Q is accepted"
-    return _is_zero(q.V_dot - (diss.w.T * diss.Q * diss.w)[0, 0])
+        argument = None if proof is None else Argument(proof.holds, proof.argument)
+        # V > 0 is strict: a margin of exactly 0 off 𝒜 already violates it (tol < 0)
+        return decide("C2", q, worst, confirm=confirm, tol=-np.finfo(float).tiny,
+                      method="sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²",
+                      holds_message=f"V ≥ {worst.value:.4g}‖z − z_𝒜‖² off a 1e-7 ball around 𝒜",
+                      argument=argument, seconds=elapsed())
 
 
 def verify_dissipation(q):
-    """Is the certificate V̇ ≡ wᵀQw, Q ≺ 0 valid? Returns (valid, negative definite, message)."""
+    """Is the certificate V̇ ≡ wᵀQw, Q ⪯ 0 valid? Returns (valid, negative definite, message)."""
     if q.dissipation is None:
         return False, False, "no dissipation certificate"
-    holds, residual = _dissipation_identity(q)
-    if not holds:
-        return False, False, f"V̇ − wᵀQw does not simplify to 0 (residual {residual} …)"
-    Q = np.array(q.dissipation.Q.subs(q.parameters), dtype=float)
+    diss = q.dissipation
+    if diss.Q.free_symbols & set(q.coordinates):
+        return False, False, "Q depends on the state; only constant Q is accepted"
+    identity = check_identity(q, "V̇ ≡ wᵀQw", q.V_dot, (diss.w.T * diss.Q * diss.w)[0, 0])
+    if not identity.holds:
+        where = "" if identity.witness is None else f" at {identity.witness}"
+        return False, False, f"certificate not usable: {identity.message}{where}"
+    Q = np.array(diss.Q.subs(q.parameters), dtype=float)
     eig = np.linalg.eigvalsh((Q + Q.T) / 2)
     if eig.max() > 0:
         return False, False, f"Q has a positive eigenvalue {eig.max():.3g}"
@@ -173,48 +161,25 @@ def check_c3(q, budget, seed, context):
     with timer() as elapsed:
         cq = q.compiled()
 
+        def scale(Z):
+            return 1 + np.linalg.norm(cq.grad_V(Z), axis=1) * np.linalg.norm(cq.F(Z), axis=1)
+
         def margin(Z):
-            scale = 1 + np.linalg.norm(cq.grad_V(Z), axis=1) * np.linalg.norm(cq.F(Z), axis=1)
-            return -cq.V_dot(Z) / scale
+            with np.errstate(all="ignore"):
+                return -cq.V_dot(Z) / scale(Z)
 
         worst = worst_case(margin, cq, budget, seed, "C3")
         valid, definite, cert_message = verify_dissipation(q)
         context["C3_certificate"] = valid and definite
-        method = "sampling + Nelder–Mead + hypothesis target() on −V̇/(1 + ‖∇V‖‖F‖)"
+        argument = Argument(True, cert_message) if valid else None
         details = {"certificate": cert_message}
-        if worst.point is None or worst.non_finite is not None:
-            message = "no finite sample" if worst.point is None else _undefined_message("V̇", q, worst)
-            return CheckResult("C3", Verdict.INCONCLUSIVE, None, named(q, worst.non_finite), method,
-                               message, worst.effort, elapsed(), details)
-        z = worst.point
-        v_dot = float(cq.V_dot(z[None])[0]) + 0.0  # + 0.0 turns −0 into 0
-        details["max_V_dot"] = v_dot
-        if worst.value < -1e-9:
-            confirmed = _flow_difference(cq, z)
-            details["V_dot_by_finite_difference"] = confirmed
-            if confirmed > 0:
-                status = Verdict.INCONCLUSIVE if valid else Verdict.FALSIFIED
-                message = (f"V̇ = {v_dot:.6g} > 0 (finite difference along the flow: {confirmed:.6g})"
-                           + (" — contradicts the certificate" if valid else ""))
-                return CheckResult("C3", status, -v_dot, named(q, z), method, message, worst.effort,
-                                   elapsed(), details)
-            if not valid:  # the symbolic V̇ says > 0, the independent difference does not: undecided
-                return CheckResult("C3", Verdict.INCONCLUSIVE, -v_dot, named(q, z), method,
-                                   f"V̇ = {v_dot:.6g} > 0 by the model but {confirmed:.6g} by a finite "
-                                   "difference along the flow: rounding decides, not the search",
-                                   worst.effort, elapsed(), details)
-        if valid:
-            return CheckResult("C3", Verdict.PROVED, 0.0 - v_dot, named(q, z),
-                               "dissipation certificate (sympy); cross-check: " + method,
-                               cert_message, worst.effort, elapsed(), details)
-        return CheckResult("C3", Verdict.PASSED, 0.0 - v_dot, named(q, z), method,
-                           f"max V̇ found {v_dot:.4g} ≤ 0 ({cert_message})", worst.effort, elapsed(),
-                           details)
-
-
-def _undefined_message(what, q, worst):
-    return (f"{what} is not finite at {worst.effort['non_finite_in_domain']} sampled points of 𝒳, "
-            f"e.g. {named(q, worst.non_finite)}: the condition is undefined there")
+        if worst.point is not None:
+            details["max_V_dot"] = float(cq.V_dot(worst.point[None])[0]) + 0.0  # −0 → 0
+        return decide("C3", q, worst, confirm=lambda z: -_flow_difference(cq, z) / scale(z[None])[0],
+                      tol=1e-9, method="sampling + Nelder–Mead + hypothesis target() on −V̇/(1 + ‖∇V‖‖F‖)",
+                      holds_message=f"max V̇ found {details.get('max_V_dot', 0):.4g} ≤ 0",
+                      argument=argument, argument_method="dissipation certificate (sympy)",
+                      details=details, seconds=elapsed())
 
 
 def _flow_difference(cq, z, step=1e-6):

@@ -1,19 +1,27 @@
 """T: the tangent-cone hypothesis f + gκ ∈ T_𝒳(x) of Theorems 1–3 (forward invariance of 𝒳).
 
 For 𝒳 = {h ≥ 0} with ∇h ≠ 0 on ∂𝒳, T_𝒳(x) at a boundary point is the half-space
-{v : ∇h·v ≥ 0} (Nagumo). The theorem quantifies over every value of the coordinates that 𝒳
-does not constrain (θ for Thm 1, θ and η for Thm 2, θ, η and u for Thm 3), so the check
-searches those over the box *and* along rays out to 10⁶ × the box scale.
+{v : ∇h·v ≥ 0} (Nagumo). The theorem quantifies over every value of the coordinates w that 𝒳
+does not constrain (θ for Thm 1, θ and η for Thm 2, θ, η and u for Thm 3). How the normal
+speed N(x, w) depends on w decides how w is covered, for each component h_i of ∂𝒳:
+
+- not at all, or only through sin/cos of integer multiples (one period covers ℝ): sampled;
+- affinely, N = a(x) + b(x)·w: exact — T holds for every w iff b = 0 and a ≥ 0, and where
+  b ≠ 0 it fails exactly for ‖w‖ > a/‖b‖ (witness: w = −(a/‖b‖ + 10⁻³(1 + a/‖b‖)) b/‖b‖);
+- otherwise: sampled in the box and along rays out to ``FAR`` × the box scale.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..model.domain import free_dependence
+from ..model.quadruple import gradient
 from ..search.optimize import refine_minimum
-from ..search.sampling import boundary_points
-from ..search.worst import box_scale
-from .common import named, proof_for, timer
+from ..search.sampling import FAR, boundary_points
+from ..search.worst import WorstCase, box_scale
+from .common import proof_for, timer
+from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
 __all__ = ["check_tangent", "normal_velocity"]
@@ -23,11 +31,12 @@ def normal_velocity(cq, Z, index):
     """∇h_index·ẋ / ‖∇h_index‖ at each point: the speed into 𝒳 (< 0 leaves 𝒳)."""
     grad = cq.grad_h(Z)[:, index, :]
     x_dot = cq.F(Z)[:, : cq.q.n]
-    return np.einsum("ij,ij->i", grad, x_dot) / np.linalg.norm(grad, axis=1)
+    with np.errstate(all="ignore"):
+        return np.einsum("ij,ij->i", grad, x_dot) / np.linalg.norm(grad, axis=1)
 
 
 def _by_difference(cq, z, index, step=1e-7):
-    """d/dτ h(x + τẋ) at τ = 0 by a central difference (independent of ∇h)."""
+    """d/dτ h(x + τẋ) at τ = 0 by a central difference (independent of ∇h), per ‖∇h‖."""
     n = cq.q.n
     x_dot = cq.F(z[None])[0, :n]
     tau = step / max(1.0, float(np.linalg.norm(x_dot)))
@@ -38,12 +47,83 @@ def _by_difference(cq, z, index, step=1e-7):
     return float((cq.h(plus[None])[0, index] - cq.h(minus[None])[0, index]) / (2 * tau) / grad_norm)
 
 
-def check_tangent(q, budget, seed, context):
-    """T on every constraint of 𝒳; margin = the smallest normal velocity found (units of ẋ).
+def _affine_parts(cq, B, index, free):
+    """N = a(x) + b(x)·w at boundary points: a at w = 0, b from unit steps (N is affine in w)."""
+    base = B.copy()
+    base[:, free] = 0.0
+    a = normal_velocity(cq, base, index)
+    columns = []
+    for j in np.flatnonzero(free):
+        step = base.copy()
+        step[:, j] = 1.0
+        columns.append(normal_velocity(cq, step, index) - a)
+    return base, a, np.stack(columns, axis=1)
 
-    The witness is the worst point in the box, or, if T holds there, the first failing point
-    on the sampled rays; ``holds_within`` is that ray's radius: an upper estimate of the
-    radius (around 𝒜's free coordinates) within which T holds (None: no failure seen).
+
+def _component(cq, index, free, budget, seed, rng):
+    """Search one component {h_index = 0}: (worst point, value, samples, failure witness, ρ̂, notes)."""
+    q = cq.q
+    x_speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    dependence = free_dependence(x_speed, [c for c, f in zip(q.coordinates, free) if f])
+    B = boundary_points(cq, max(64, budget.samples // 4), seed + index, index,
+                        far=max(16, budget.radial // 8))
+    info = {"component": index, "dependence_on_free_coordinates": dependence, "boundary_samples": len(B)}
+    if not len(B):
+        return None, np.inf, 0, None, np.inf, info
+    if dependence == "affine":
+        base, a, b = _affine_parts(cq, B, index, free)
+        size = np.linalg.norm(b, axis=1)
+        leaves = size > 1e-12 * (1 + np.abs(a))
+        with np.errstate(all="ignore"):
+            radius = np.where(leaves, np.maximum(a, 0) / size, np.inf)
+        witness = None
+        if leaves.any():
+            k = int(np.argmin(radius))
+            witness = base[k].copy()
+            # beyond the threshold by 10⁻³ relative: a violation well above rounding
+            witness[free] = -(radius[k] + 1e-3 * (1 + radius[k])) * b[k] / size[k]
+        worst = int(np.argmin(np.where(np.isfinite(a), a, np.inf)))
+        info["holds_within"] = float(radius.min())
+        return base[worst], float(a[worst]), len(B), witness, float(radius.min()), info
+    candidates = B.copy()
+    if dependence == "periodic":
+        candidates[:, free] = rng.uniform(-np.pi, np.pi, size=(len(B), int(free.sum())))
+    elif dependence == "other":
+        scale = box_scale(q)
+        K = min(len(B), 256)
+        radii = scale * np.logspace(-3, np.log10(FAR), 49)
+        rays = np.repeat(B[:K, None, :], len(radii), axis=1)
+        rays[:, :, free] = cq.desired[0, free]
+        directions = rng.normal(size=(K, int(free.sum())))
+        directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+        rays[:, :, free] += directions[:, None, :] * radii[None, :, None]
+        candidates = np.vstack([candidates, rays.reshape(-1, q.n + q.r)])
+    values = normal_velocity(cq, candidates, index)
+    finite = np.isfinite(values)
+    info["non_finite"] = int((~finite).sum())
+    if not finite.any():
+        return candidates[0], np.nan, len(candidates), None, np.inf, info
+    order = np.argsort(np.where(finite, values, np.inf))[: budget.starts]
+    if dependence == "none" or not free.any():
+        return candidates[order[0]], float(values[order[0]]), len(candidates), None, np.inf, info
+    z, v, _ = refine_minimum(lambda Z: normal_velocity(cq, Z, index), candidates[order], cq,
+                             fixed=~free)
+    return z, v, len(candidates), None, np.inf, info
+
+
+def _confirm(cq, z):
+    """The normal speed at z by central differences, on every component z lies on."""
+    h = cq.h(z[None])[0]
+    on = np.flatnonzero(np.abs(h) <= 1e-9 * (1 + np.abs(z[: cq.q.n]).max()))
+    return min((_by_difference(cq, z, i) for i in on), default=np.nan)
+
+
+def check_tangent(q, budget, seed, context):
+    """T on every component of ∂𝒳; margin = the smallest normal velocity found (units of ẋ).
+
+    ``details['components']`` reports each component's search; ``holds_within`` is, when the
+    normal speed is affine in the free coordinates w, the largest ‖w‖ for which T holds at the
+    sampled boundary points (an upper estimate of the exact threshold).
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -52,74 +132,52 @@ def check_tangent(q, budget, seed, context):
                                {}, elapsed())
         constrained = np.array([any(c in h.free_symbols for h in q.domain) for c in q.coordinates])
         free = ~constrained
-        scale = box_scale(q)
         rng = np.random.default_rng(seed)
-        radii = scale * np.logspace(-3, 6, 37)
-        lo, hi = (np.asarray(b, float) for b in q.search_box)
-        worst_point, worst_value, worst_index, rho, samples = None, np.inf, 0, np.inf, 0
-        non_finite = 0
+        worst = (None, np.inf, 0)
+        witness, rho, samples, components, unsampled, non_finite = None, np.inf, 0, [], [], 0
         for index in range(len(q.domain)):
-            B = boundary_points(cq, max(64, budget.samples // 4), seed + index, index)
-            if not len(B):
+            z, v, count, fails, radius, info = _component(cq, index, free, budget, seed, rng)
+            components.append({**info, "min_normal_velocity": v if np.isfinite(v) else None})
+            samples += count
+            non_finite += info.get("non_finite", 0)
+            if count == 0:
+                unsampled.append(index)
                 continue
-
-            def in_box(Z, index=index):
-                inside = np.all((Z >= lo) & (Z <= hi), axis=1)
-                return np.where(inside, normal_velocity(cq, Z, index), np.inf)
-
-            values = normal_velocity(cq, B, index)
-            non_finite += int((~np.isfinite(values)).sum())
-            order = np.argsort(np.where(np.isfinite(values), values, np.inf))[: budget.starts]
-            z, v, _ = refine_minimum(in_box, B[order], cq, fixed=constrained)
-            samples += len(B)
-            if v < worst_value:
-                worst_point, worst_value, worst_index = z, v, index
-            # rays from 𝒜's free-coordinate values, out to 10⁶ × the box scale
-            K = min(len(B), 256)
-            rays = np.repeat(B[:K, None, :], len(radii), axis=1)
-            rays[:, :, free] = cq.desired[0, free]
-            directions = rng.normal(size=(K, int(free.sum())))
-            directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-            rays[:, :, free] += directions[:, None, :] * radii[None, :, None]
-            ray_values = normal_velocity(cq, rays.reshape(-1, q.n + q.r), index).reshape(K, -1)
-            samples += ray_values.size
-            non_finite += int((~np.isfinite(ray_values)).sum())
-            crossing = ray_values < 0
-            if crossing.any() and worst_value >= 0:
-                first = np.where(crossing.any(axis=1), np.argmax(crossing, axis=1), len(radii))
-                k = int(np.argmin(first))
-                rho = min(rho, float(radii[first[k]]))
-                worst_point, worst_value, worst_index = rays[k, first[k]], float(ray_values[k, first[k]]), index
-        effort = {"boundary_samples_and_ray_points": samples, "ray_radius_max": float(radii[-1]),
-                  "non_finite_in_domain": non_finite,
-                  "region": "∂𝒳 (Newton-projected box samples) × free coordinates in the box and "
-                            f"along rays to radius {radii[-1]:.3g}"}
-        details = {"holds_within": None if not np.isfinite(rho) else rho,
-                   "free_coordinates": [str(c) for c, f in zip(q.coordinates, free) if f]}
-        method = "boundary sampling + rays in the free coordinates + compass/Nelder–Mead refinement"
-        if worst_point is None:
-            return CheckResult("T", Verdict.INCONCLUSIVE, None, None, method,
-                               "no finite boundary sample", effort, elapsed(), details)
+            if not np.isfinite(v):
+                worst = worst if worst[0] is not None else (z, v, index)
+            elif v < worst[1] or worst[0] is None or not np.isfinite(worst[1]):
+                worst = (z, v, index)
+            if fails is not None and radius < rho:
+                witness, rho = fails, radius
+        free_names = [str(c) for c, f in zip(q.coordinates, free) if f]
+        speeds = [(gradient(h, q.x).T * q.closed_loop[: q.n, :])[0, 0] for h in q.domain]
+        acting = [str(c) for c, f in zip(q.coordinates, free)
+                  if f and any(c in s.free_symbols for s in speeds)]
+        details = {"components": components, "holds_within": None if not np.isfinite(rho) else rho,
+                   "free_coordinates": free_names}
+        region = (f"every component of ∂𝒳 ({len(q.domain)}; Newton-projected samples of the box and "
+                  f"out to radius {FAR * box_scale(q):.3g}) × the free coordinates "
+                  f"({', '.join(free_names) or 'none'}) as each component's dependence requires")
+        uncovered = (f"component(s) {unsampled} of ∂𝒳 could not be sampled (Newton projection found "
+                     "no point)") if unsampled else None
+        point, value, _ = worst
+        search = WorstCase(point, value if np.isfinite(value) else np.nan, {"samples": samples,
+                           "non_finite_in_domain": non_finite}, region,
+                           non_finite=point if point is not None and not np.isfinite(value) else None,
+                           uncovered=uncovered)
         proof = proof_for(q, "T", context)
-        tol = 1e-9 * (1 + abs(worst_value))
-        if worst_value < -tol:
-            confirmed = _by_difference(cq, worst_point, worst_index)
-            details["normal_velocity_by_difference"] = confirmed
-            if confirmed < 0:
-                status = Verdict.INCONCLUSIVE if proof is not None and proof.holds else Verdict.FALSIFIED
-                message = (f"the flow leaves 𝒳 at a boundary point: normal velocity {worst_value:.6g}"
-                           + (f" (found on a ray at radius {rho:.4g} from 𝒜's free coordinates; "
-                              "T holds in the box)" if np.isfinite(rho) else " inside the box"))
-                return CheckResult("T", status, worst_value, named(q, worst_point), method, message,
-                                   effort, elapsed(), details)
-        if non_finite:
-            return CheckResult("T", Verdict.INCONCLUSIVE, worst_value, named(q, worst_point), method,
-                               f"the normal velocity is not finite at {non_finite} points of ∂𝒳",
-                               effort, elapsed(), details)
-        if proof is not None and proof.holds:
-            return CheckResult("T", Verdict.PROVED, worst_value, named(q, worst_point),
-                               "analytic argument (arb); cross-check: " + method, proof.argument,
-                               effort, elapsed(), details)
-        return CheckResult("T", Verdict.PASSED, worst_value, named(q, worst_point), method,
-                           f"smallest normal velocity on ∂𝒳 found {worst_value:.4g} ≥ 0", effort,
-                           elapsed(), details)
+        argument = None if proof is None else Argument(proof.holds, proof.argument)
+        argument_method = "analytic argument (arb)"
+        if witness is not None and (argument is None or not argument.holds):
+            w = ", ".join(acting)
+            argument = Argument(False, f"the flow leaves 𝒳: on ∂𝒳 the normal speed is affine in ({w}) "
+                                f"with a non-zero coefficient, so T holds only for ‖({w})‖ ≤ {rho:.6g} "
+                                "and fails beyond", witness)
+            argument_method = "exact threshold of the affine normal speed"
+        return decide("T", q, search, confirm=lambda z: _confirm(cq, z),
+                      tol=1e-9 * (1 + abs(value if np.isfinite(value) else 0)),
+                      method="boundary sampling (every component) + free coordinates by their "
+                             "dependence + compass/Nelder–Mead refinement",
+                      holds_message=f"smallest normal velocity found {value:.4g} ≥ 0",
+                      argument=argument, argument_method=argument_method, details=details,
+                      seconds=elapsed())

@@ -14,6 +14,7 @@ import numpy as np
 from flint import arb
 from scipy.optimize import brentq
 
+from ..checks.result import Verdict
 from ..search.intervals import enclose, to_arb
 from .params import NavigationParameters
 
@@ -293,7 +294,10 @@ def attach_proofs(q, params: NavigationParameters):
     def critical(q, context):
         if not context.get("C3_certificate"):
             return None
-        points = _critical_enclosures(q, params)
+        try:
+            points = _critical_enclosures(q, params)
+        except ArithmeticError:  # the enclosure could not be certified: no argument, not a crash
+            return None
         z, p_star, inside = critical_point_on_ray(params)
         return Proof(True, "V̇ = −k_p‖∇_p𝒱‖² − k_θ|∇_θ𝒱|² (certificate), so 𝓔 = C_𝒱 = C_V_nav × {0} "
                      "(Lemma 2) and every point is an equilibrium, hence Ψ_V = C_𝒱. ∇V_nav = 0 forces "
@@ -339,12 +343,15 @@ def _mu_enclosure_proof(q, context, delta):
     if crit is None:
         return None
     mus = []
-    for base_point in crit.values["points"]:
-        point = _lift_enclosure(q, base_point)
-        at = {**q.parameters, **dict(zip(q.coordinates, point))}
-        here = enclose(q.V, at)
-        others = [enclose(q.V, {**at, **dict(zip(q.theta, t))}) for t in q.Theta]
-        mus.append(here - _arb_min(others))
+    try:
+        for base_point in crit.values["points"]:
+            point = _lift_enclosure(q, base_point)
+            at = {**q.parameters, **dict(zip(q.coordinates, point))}
+            here = enclose(q.V, at)
+            others = [enclose(q.V, {**at, **dict(zip(q.theta, t))}) for t in q.Theta]
+            mus.append(here - _arb_min(others))
+    except ArithmeticError:  # an undecidable Piecewise branch: no argument, not a crash
+        return None
     if not mus:
         return Proof(True, "Ψ_V ∖ 𝒜 is empty: C4 holds vacuously.", {"gap": None})
     gap = _arb_min(mus)
@@ -367,14 +374,21 @@ def attach_construction_proofs(q, params: NavigationParameters):
     """Prop. 4 / Prop. 2 quadruples: C1, C2, Ψ and C4 follow from the nominal ones (lifted)."""
     base = q.base
 
-    def c1(q, context):
-        return Proof(True, "{V_* ≤ c} projects into the compact {V ≤ c} of the nominal quadruple "
-                     "(the added terms are squares); on it σ and κ̄ are continuous, hence bounded, so "
-                     "η and u are bounded too; V_* is continuous, so the set is closed.")
+    def lifted(condition, text):
+        """A construction's argument holds only if the base's condition was proved."""
+        def argument(q, context):
+            status = context["base_results"][condition].status
+            if status == Verdict.PROVED:
+                return Proof(True, text)
+            return Proof(False, f"the lifted argument needs the base's {condition}, which is "
+                         f"{status.value} for the {base.name} quadruple")
+        return argument
 
-    def c2(q, context):
-        return Proof(True, "V_* = 0 ⟺ V = 0, η = σ(x, θ) (and u = κ̄(x, η)) ⟺ the point is in the "
-                     "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the nominal V is positive definite.")
+    c1 = lifted("C1", "{V_* ≤ c} projects into the compact {V ≤ c} of the nominal quadruple "
+                "(the added terms are squares); on it σ and κ̄ are continuous, hence bounded, so "
+                "η and u are bounded too; V_* is continuous, so the set is closed.")
+    c2 = lifted("C2", "V_* = 0 ⟺ V = 0, η = σ(x, θ) (and u = κ̄(x, η)) ⟺ the point is in the "
+                "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the nominal V is positive definite.")
 
     def critical(q, context):
         if not context.get("C3_certificate"):

@@ -8,9 +8,7 @@ import dataclasses
 import time
 
 from ..checks.result import Verdict
-from ..checks.critical import check_a1, check_critical_set
-from ..checks.definition import check_c3
-from ..verify import Certificate, verify_quadruple
+from ..verify import Certificate, explain, verify_quadruple
 from . import analysis
 from ..simulation.confirm import confirm
 from .model import NavigationDesign
@@ -33,17 +31,18 @@ def _clearance(design):
     return {"level_keeping_epsilon": analysis.level_keeping_epsilon(params), "starts": starts}
 
 
-def _tangent_summary(params, name, result, clearance):
+def _safety_summary(params, name, result, clearance):
+    """What keeps the robot out of the ε-margin, given T's verdict."""
     if result.status == Verdict.PROVED:
-        return (f"{name}: Theorem {'1' if name == 'hybrid' else '2/3'}'s tangent-cone hypothesis holds on "
-                "all of ∂𝒳, so 𝒳 is forward invariant: no collision, clearance ≥ ε from every start.")
-    if result.status != Verdict.FALSIFIED:
-        return f"{name}: the tangent-cone hypothesis is {result.status.value}."
-    theorem = {"smooth": "Theorem 2 (for every η)", "backstepping": "Theorem 3 (for every u)"}.get(name, "Theorem 1")
-    return (f"{name}: {theorem}'s tangent-cone hypothesis fails, so the theorem as stated does not apply; "
-            f"collision avoidance then rests on the sublevel set alone: a start with V ≤ c_ε = "
-            f"{clearance['level_keeping_epsilon']:.4g} keeps clearance ≥ ε = {params.epsilon:g}, a higher "
-            f"level only d_o ≥ φ⁻¹(V/ϱ) > 0 (no contact, margin not kept)" + "".join(
+        return (f"{name}: the tangent-cone hypothesis holds on all of ∂𝒳, so 𝒳 is forward invariant: "
+                f"no collision, clearance ≥ ε = {params.epsilon:g} from every start.")
+    exact = result.details.get("holds_within_exact")
+    within = "" if exact is None else (
+        f" (it holds exactly for ‖η‖ ≤ ρ* = {exact:.6g} and fails beyond)" if name == "smooth" and exact > 0
+        else " (ẋ = u: it fails for every outward u)" if name == "backstepping" else "")
+    return (f"{name}: T is {result.status.value}{within}, so collision avoidance rests on the "
+            f"sublevel set alone: a start with V ≤ c_ε = {clearance['level_keeping_epsilon']:.4g} keeps "
+            f"clearance ≥ ε = {params.epsilon:g}, a higher level only d_o ≥ φ⁻¹(V/ϱ) > 0" + "".join(
                 f"; from p₀ = ({c['p0'][0]:g}, {c['p0'][1]:g}) (V = {c['V0']:.4g}): d_o ≥ "
                 f"{c['guaranteed_clearance']:.3g}" for c in clearance["starts"].values()) + ".")
 
@@ -84,28 +83,21 @@ def certify_design(design: NavigationDesign, controllers, budget, seed, progress
     """Verify the named quadruples (``hybrid``, ``smooth``, ``backstepping``) of a design, then
     (``simulate=True``) confirm by simulating each closed loop from ``budget.arcs`` starts."""
     params = design.params
-    timings, results = {}, {}
+    quadruples = {name: design.quadruple(name) for name in controllers}  # missing sections: now
+    timings, results, contexts = {}, {}, {}
     start = time.perf_counter()
-    a1 = None
-    for name in controllers:
-        q = design.quadruple(name)
+    for name, q in quadruples.items():
         t0 = time.perf_counter()
-        results[name] = verify_quadruple(q, budget, seed, a1=a1, progress=progress,
-                                         smoothing=(params.gamma_s, params.delta_s))
-        if a1 is None and name == "hybrid":
-            a1 = results[name]["A1"]
+        base = None
+        if q.base is design.hybrid and "hybrid" in results:
+            base = (results["hybrid"], contexts["hybrid"])
+        contexts[name] = {}
+        results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
+                                         progress=progress)
         timings[name] = time.perf_counter() - t0
-    if a1 is None:  # the nominal quadruple was not verified: A1 needs its critical set
-        if progress is not None:
-            progress("hybrid Ψ (for A1)")
-        context: dict = {}
-        check_c3(design.hybrid, budget, seed, context)
-        check_critical_set(design.hybrid, budget, seed, context)
-        a1 = check_a1(design.hybrid, budget, seed, context, (params.gamma_s, params.delta_s))
-        for name in results:
-            results[name]["A1"] = a1
     clearance = _clearance(design)
-    direct = {"c_kappa": a1.details.get("c_kappa")}
+    a1 = next((results[name]["A1"] for name in ("smooth", "backstepping") if name in results), None)
+    direct = {"c_kappa": None if a1 is None else a1.details.get("c_kappa")}
     for name, key in (("hybrid", "gap"), ("smooth", "gap_smooth"), ("backstepping", "gap_backstepping")):
         if name in results:
             direct[key] = results[name]["C4"].details.get("gap")
@@ -115,17 +107,18 @@ def certify_design(design: NavigationDesign, controllers, budget, seed, progress
         T = res["T"]
         exact = {"hybrid": None, "smooth": analysis.smooth_tangent_radius(params), "backstepping": 0.0}[name]
         T.details.update(clearance=clearance, holds_within_exact=exact)
-        summary.append(_tangent_summary(params, name, T, clearance))
+        summary += explain(quadruples[name], res)
+        summary.append(_safety_summary(params, name, T, clearance))
     confirmations = {}
     if simulate:
         t0 = time.perf_counter()
-        for name in results:
-            q = design.quadruple(name)
+        for name, q in quadruples.items():
             confirmations[name] = _with_clearance(
                 params, confirm(q, confirmation_starts(q, params, budget.arcs), budget.horizon,
                                 progress=progress))
             summary.append(f"{name}: simulation {confirmations[name].status.value}: "
-                           f"{confirmations[name].message}.")
+                           f"{confirmations[name].message} (a simulation confirms or contradicts; "
+                           "it proves nothing beyond its arcs).")
         timings["simulation"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - start
     return Certificate(parameters=params.to_toml_dict(), seed=seed, budget=budget.name,

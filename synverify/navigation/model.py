@@ -15,6 +15,7 @@ import sympy as sp
 
 from ..model.constructions import backstepping, smooth
 from ..model.quadruple import Decomposition, Dissipation, Quadruple, gradient
+from ..errors import ParameterError
 from .params import NavigationParameters
 
 __all__ = ["NavigationDesign", "build_design", "SYMBOLS", "phi", "rotation"]
@@ -54,13 +55,17 @@ class NavigationDesign:
 
     params: NavigationParameters
     hybrid: Quadruple
-    smooth: Quadruple
+    smooth: Quadruple | None
     backstepping: Quadruple | None
 
     def quadruple(self, name: str) -> Quadruple:
+        """The quadruple of controller ``name``; ParameterError naming the missing section."""
+        if name not in ("hybrid", "smooth", "backstepping"):
+            raise ParameterError("--controller", "must be one of hybrid, smooth, backstepping", name)
         q = getattr(self, name)
         if q is None:
-            raise ValueError(f"controller {name!r}: the parameter set has no [backstepping] section")
+            raise ParameterError(name, f"missing section: the {name} controller needs a [{name}] "
+                                 "table in the parameter file")
         return q
 
 
@@ -103,11 +108,10 @@ def build_design(params: NavigationParameters, proofs=True) -> NavigationDesign:
     if proofs:
         from .analysis import attach_proofs
         hybrid = attach_proofs(hybrid, params)
-    q_s = smooth(hybrid, params.gamma_s, params.k_eta, params.delta_s)
+    q_s = smooth(hybrid, params.gamma_s, params.k_eta, params.delta_s) if params.has_smooth else None
     q_b = (backstepping(q_s, params.gamma_b, params.k_b, params.delta_b)
            if params.has_backstepping else None)
     if proofs:
         from .analysis import attach_construction_proofs
-        q_s = attach_construction_proofs(q_s, params)
-        q_b = attach_construction_proofs(q_b, params) if q_b is not None else None
+        q_s, q_b = (None if q is None else attach_construction_proofs(q, params) for q in (q_s, q_b))
     return NavigationDesign(params, hybrid, q_s, q_b)

@@ -34,7 +34,6 @@ def check_sufficient(params: NavigationParameters, direct: dict) -> CheckResult:
     """
     gamma_max, delta_star = lemma3(params, num=to_arb)
     c_k = lemma4_c_k(params, num=to_arb)
-    slack = to_arb(params.delta) - to_arb(params.gamma_s) * c_k
     theta_ok = all(0 < abs(t) < math.pi for t in params.theta_set)
     rows = [
         ("Lemma 3: |θ̄| ∈ (0, π) for θ̄ ∈ Θ", "(0, π)", list(params.theta_set), theta_ok, None),
@@ -44,11 +43,16 @@ def check_sufficient(params: NavigationParameters, direct: dict) -> CheckResult:
          _compare(params.delta, delta_star, False), ("gap δ_{V,Θ}", direct.get("gap"))),
         ("Lemma 4: c_k = (1 − cos θ̄_M)‖p_d − p_o‖² bounds ½‖Δσ‖²", c_k, None, True,
          ("smallest c_κ", direct.get("c_kappa"))),
-        ("Prop. 4: γ_s < δ/c_k", to_arb(params.delta) / c_k, params.gamma_s,
-         _compare(params.gamma_s, to_arb(params.delta) / c_k, True), None),
-        ("Prop. 4: δ_s ≤ δ − γ_s c_k", slack, params.delta_s, _compare(params.delta_s, slack, False),
-         ("gap δ_{V_s,Θ}", direct.get("gap_smooth"))),
     ]
+    slack = None
+    if params.has_smooth:
+        slack = to_arb(params.delta) - to_arb(params.gamma_s) * c_k
+        rows += [
+            ("Prop. 4: γ_s < δ/c_k", to_arb(params.delta) / c_k, params.gamma_s,
+             _compare(params.gamma_s, to_arb(params.delta) / c_k, True), None),
+            ("Prop. 4: δ_s ≤ δ − γ_s c_k", slack, params.delta_s,
+             _compare(params.delta_s, slack, False), ("gap δ_{V_s,Θ}", direct.get("gap_smooth"))),
+        ]
     if params.has_backstepping:
         rows.append(("Prop. 2: δ_b ≤ δ − γ_s c_k", slack, params.delta_b,
                      _compare(params.delta_b, slack, False),
@@ -67,7 +71,7 @@ def check_sufficient(params: NavigationParameters, direct: dict) -> CheckResult:
     else:
         status = Verdict.PROVED
         message = "every sufficient condition of Lemma 3/4 and Prop. 4 (and Prop. 2) holds"
-    margin = float((to_arb(params.delta_s) - slack).mid()) * -1
+    margin = None if slack is None else float((slack - to_arb(params.delta_s)).mid())
     return CheckResult("S", status, margin, None, "closed forms compared in arb (python-flint)",
                        message, {}, 0.0, {"rows": table})
 

@@ -30,7 +30,7 @@ def render_table(certificate) -> str:
     for name, results in certificate.results.items():
         lines.append(f"── {name} quadruple " + "─" * 50)
         lines.append(f"{'cond':<5}{'verdict':<14}{'margin':>12}  witness / how")
-        for condition in CONDITIONS + ("Ψ",):
+        for condition in [c for c in CONDITIONS if c in results] + ["Ψ"]:
             r = results[condition]
             extra = ""
             if condition == "C4":
@@ -43,6 +43,10 @@ def render_table(certificate) -> str:
             lines.append(f"{condition:<5}{r.status.value:<14}{_short(r.margin):>12}  {extra}"
                          f"{_witness(r.witness) if condition not in ('Ψ',) else ''}")
             lines.append(f"{'':<31}{_how(r)}")
+            if condition == "T" and r.details.get("holds_within") is not None:
+                exact = r.details.get("holds_within_exact")
+                lines.append(f"{'':<31}holds for ‖free coordinates‖ ≤ {r.details['holds_within']:.6g}"
+                             + ("" if exact is None else f" (exact ρ* = {exact:.6g})") + ", fails beyond")
     if certificate.sufficient is not None:
         s = certificate.sufficient
         lines.append("── paper's sufficient conditions (S) " + "─" * 33)

@@ -61,6 +61,15 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     return best, float(min(res.fun, values.min())), evaluations + res.nfev
 
 
+def _solve(A, b):
+    """Batched A⁻¹b; a singular A (a flow that is flat in some direction) takes the least-squares
+    solution instead of stopping the search."""
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(A) @ b
+
+
 def _batched_levenberg_marquardt(cq, Z, iterations):
     """Damped Gauss–Newton on F(z) = 0 for all points at once (per-point damping λ, scaled by
     diag(JᵀJ) so that slow coordinates such as θ move as readily as fast ones)."""
@@ -74,7 +83,7 @@ def _batched_levenberg_marquardt(cq, Z, iterations):
         JTJ = JT @ J
         diag = np.einsum("kii->ki", JTJ) + 1e-300
         A = JTJ + lam[:, None, None] * (np.eye(d) * diag[:, None, :])  # Marquardt scaling
-        step = np.linalg.solve(A, (JT @ F[:, :, None]))[:, :, 0]
+        step = _solve(A, JT @ F[:, :, None])[:, :, 0]
         trial = Z - step
         trial_res = np.where(cq.in_domain(trial),
                              np.linalg.norm(np.nan_to_num(cq.F(trial), nan=1e12), axis=1), np.inf)
@@ -107,7 +116,7 @@ def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     """
     starts = np.array(np.atleast_2d(starts), dtype=float)
     norm_F = lambda Z: np.linalg.norm(cq.F(Z), axis=1)
-    step = 0.01 * (1.0 + np.abs(starts).max())
+    step = 0.01 * (1.0 + np.abs(starts).max(axis=1))  # per start: far starts take far steps
     Z, _, _ = _pattern_search(norm_F, starts, cq, np.ones(starts.shape[1], bool), step, iterations)
     damped, damped_residual = _batched_levenberg_marquardt(cq, Z, iterations)
     newton, newton_residual = _batched_newton(cq, Z, 15)

@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import qmc
 
-__all__ = ["sobol_box", "domain_points", "boundary_points", "near_boundary_points", "radial_points"]
+__all__ = ["FAR", "sobol_box", "domain_points", "boundary_points", "near_boundary_points",
+           "radial_points"]
+
+FAR = 1e12
+"""How far the searches go, as a multiple of the box scale: twelve decades beyond the box,
+log-uniformly (a compactified sample of the unbounded directions)."""
 
 
 def sobol_box(lower, upper, n, seed):
@@ -23,14 +28,32 @@ def domain_points(cq, n, seed, box=None):
     return Z[cq.in_domain(Z)]
 
 
-def boundary_points(cq, n, seed, index=0, iterations=30):
-    """Points of the box projected onto {h_index = 0} by Newton steps along ∇h (vectorized).
+def boundary_points(cq, n, seed, index=0, iterations=60, far=0):
+    """Points projected onto {h_index = 0} by Newton steps along ∇h (vectorized).
 
-    Returns only points that converged (|h| ≤ 1e-12 scale) and satisfy the other constraints.
+    Starts: ``n`` Sobol points of the search box (widened to contain 𝒳's x-part when that is
+    bounded) and ``far`` points at log-uniform distances out to ``FAR`` × the box scale, so
+    that a boundary reaching far out is sampled there too. Returns only points that
+    converged (|h| ≤ 1e-12 scale) and satisfy the other constraints.
     """
-    lo, hi = cq.q.search_box
+    from ..model.domain import bounded_x_box
+
+    q = cq.q
+    nx = q.n
+    lo, hi = (np.array(b, float) for b in q.search_box)
+    bounded = bounded_x_box(q)
+    if bounded is not None:
+        lo[:nx], hi[:nx] = np.minimum(lo[:nx], bounded[0]), np.maximum(hi[:nx], bounded[1])
     Z = sobol_box(lo, hi, n, seed)
-    nx = cq.q.n
+    if far:
+        rng = np.random.default_rng(seed + 1)
+        scale = float(np.linalg.norm(hi - lo) / 2)
+        direction = rng.normal(size=(far, nx))
+        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+        start = sobol_box(lo, hi, far, seed + 2)[:far]
+        start[:, :nx] = (lo[:nx] + hi[:nx]) / 2 + direction * scale * np.exp(
+            rng.uniform(0, np.log(FAR), far))[:, None]
+        Z = np.vstack([Z, start])
     for _ in range(iterations):
         h = cq.h(Z)[:, index]
         grad = cq.grad_h(Z)[:, index, :]
@@ -63,11 +86,25 @@ def near_boundary_points(cq, n, seed, depth):
 
 
 def radial_points(cq, n, seed, r_min, r_max):
-    """Points far from the box centre: random directions, log-uniform radii in [r_min, r_max]."""
-    lo, hi = (np.asarray(b, float) for b in cq.q.search_box)
+    """Points far out: log-uniform radii in [r_min, r_max] along random directions of the
+    coordinates in which 𝒳 × ℝʳ is unbounded, from random points of 𝒳 in the box (so the
+    bounded part stays inside 𝒳). Only points of 𝒳 are returned."""
+    from ..model.domain import unbounded_mask
+
+    q = cq.q
+    mask = unbounded_mask(q)
     rng = np.random.default_rng(seed)
-    directions = rng.normal(size=(n, len(lo)))
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    if mask.all():
+        base = np.repeat(((lo + hi) / 2)[None], n, axis=0)
+    else:
+        inside = domain_points(cq, n, seed)
+        if not len(inside) or not mask.any():
+            return np.zeros((0, len(lo)))
+        base = inside[rng.integers(len(inside), size=n)]
+    directions = rng.normal(size=(n, int(mask.sum())))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     radii = np.exp(rng.uniform(np.log(r_min), np.log(r_max), size=n))
-    Z = (lo + hi) / 2 + directions * radii[:, None]
+    Z = base.copy()
+    Z[:, mask] += directions * radii[:, None]
     return Z[cq.in_domain(Z)]

@@ -8,7 +8,7 @@ import numpy as np
 
 from .hypothesis_search import hypothesis_minimum
 from .optimize import refine_minimum
-from .sampling import domain_points, radial_points
+from .sampling import FAR, domain_points, radial_points
 
 __all__ = ["WorstCase", "worst_case", "box_scale", "describe_box"]
 
@@ -26,16 +26,20 @@ def describe_box(q) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class WorstCase:
-    """The smallest margin found, where, and the effort spent (points are in 𝒳, values finite).
+    """The smallest margin found, where, the effort spent and the region covered (points are
+    in 𝒳, values finite).
 
     ``non_finite`` is a point of 𝒳 where the margin was NaN/±∞ (None if there was none): the
-    condition is not defined there, so no check may call such a search a pass.
+    condition is not defined there, so no check may call such a search a pass. ``uncovered``
+    says what part of the claimed region the search did not reach (None: it reached all).
     """
 
     point: np.ndarray | None
     value: float
     effort: dict
+    region: str = ""
     non_finite: np.ndarray | None = None
+    uncovered: str | None = None
 
 
 def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixed=None, box=None,
@@ -49,7 +53,7 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     extra : array, optional
         More candidate points (e.g. near 𝒜, on ∂𝒳).
     radial : bool
-        Also sample beyond the box, out to 10⁶ × its scale.
+        Also sample beyond the box, out to ``FAR`` × its scale (see :func:`radial_points`).
     fixed : bool mask, optional
         Coordinates the local optimizer must not move.
     keep : callable, optional
@@ -61,8 +65,8 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     Z = domain_points(cq, budget.samples, seed, box=box)
     region = describe_box(q) if box is None else "given box"
     if radial:
-        Z = np.vstack([Z, radial_points(cq, budget.radial, seed + 1, scale, 1e6 * scale)])
-        region += f", plus {budget.radial} radial points out to radius {1e6 * scale:.3g}"
+        Z = np.vstack([Z, radial_points(cq, budget.radial, seed + 1, scale, FAR * scale)])
+        region += f", plus {budget.radial} radial points out to radius {FAR * scale:.3g}"
     if extra is not None and len(extra):
         Z = np.vstack([Z, extra[cq.in_domain(extra)]])
     if keep is not None:
@@ -71,10 +75,10 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     finite = np.isfinite(values)
     non_finite = Z[~finite][0] if (~finite).any() else None
     Z, values = Z[finite], values[finite]
-    effort = {"samples": int(finite.sum()), "non_finite_in_domain": int((~finite).sum()),
-              "region": region}
+    effort = {"samples": int(finite.sum()), "non_finite_in_domain": int((~finite).sum())}
+    uncovered = None if radial else "nothing outside the box was searched"
     if not len(Z):
-        return WorstCase(None, np.nan, effort, non_finite)
+        return WorstCase(None, np.nan, effort, region, non_finite, uncovered)
     order = np.argsort(values)[: budget.starts]
     z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed, keep=keep)
     z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box, keep=keep)
@@ -85,4 +89,4 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     again = np.where(ok, margin(candidates), np.inf)
     again[~np.isfinite(again)] = np.inf
     best = int(np.argmin(again))
-    return WorstCase(candidates[best], float(again[best]), effort, non_finite)
+    return WorstCase(candidates[best], float(again[best]), effort, region, non_finite, uncovered)

@@ -1,0 +1,86 @@
+"""What the definition of 𝒳 = {h ≥ 0} tells about the region a check must cover.
+
+Searches sample the box and go far out along rays; when 𝒳's x-part is bounded, going far is
+only needed in the coordinates that 𝒳 leaves free (θ, and η, u of the constructions).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["bounded_x_box", "unbounded_mask", "free_dependence"]
+
+
+def _ellipsoid_box(h, x):
+    """A box containing {h ≥ 0} when h is a quadratic with negative definite Hessian (else None).
+
+    h = c + bᵀx + ½xᵀHx with H ≺ 0 has its maximum h* at x₀ = −H⁻¹b, and {h ≥ 0} is the
+    ellipsoid (x − x₀)ᵀ(−H)(x − x₀) ≤ 2h*, whose half-widths are √(2h*·[(−H)⁻¹]_ii).
+    """
+    try:
+        poly = sp.Poly(h, *x)
+    except sp.PolynomialError:
+        return None
+    if poly.total_degree() != 2 or any(not c.is_number for c in poly.coeffs()):
+        return None
+    H = np.array(sp.hessian(h, x), dtype=float)
+    b = np.array([float(sp.diff(h, v).subs({s: 0 for s in x})) for v in x])
+    if np.linalg.eigvalsh(H).max() >= 0:
+        return None
+    x0 = -np.linalg.solve(H, b)
+    top = float(h.subs(dict(zip(x, x0))))
+    if top < 0:
+        return np.zeros((2, len(x)))  # empty set: any box contains it
+    half = np.sqrt(2 * top * np.diag(np.linalg.inv(-H))) * (1 + 1e-9) + 1e-12
+    return np.array([x0 - half, x0 + half])
+
+
+def bounded_x_box(q):
+    """A box (2, n) containing the x-part of 𝒳, or None if no constraint shows it bounded.
+
+    Only constraints with parameter values bound are examined (symbols → q.parameters).
+    """
+    boxes = [_ellipsoid_box(sp.sympify(h).subs(q.parameters), q.x) for h in q.domain]
+    boxes = [b for b in boxes if b is not None]
+    if not boxes:
+        return None
+    return np.array([np.max([b[0] for b in boxes], axis=0), np.min([b[1] for b in boxes], axis=0)])
+
+
+def unbounded_mask(q):
+    """Coordinates of (x, θ) along which 𝒳 × ℝʳ is unbounded (all of them unless x is bounded)."""
+    mask = np.ones(q.n + q.r, bool)
+    if bounded_x_box(q) is not None:
+        mask[: q.n] = False
+    return mask
+
+
+def free_dependence(expr, free):
+    """How ``expr`` depends on the symbols ``free``: ``none``, ``periodic`` (only through
+    sin/cos of integer multiples of each, so one period 2π covers ℝ), ``affine`` (degree ≤ 1
+    jointly), or ``other``."""
+    expr = sp.sympify(expr)
+    if not expr.free_symbols & set(free):
+        return "none"
+    trig = [a for a in expr.atoms(sp.sin, sp.cos) if a.args[0].free_symbols & set(free)]
+    if trig and all(_integer_multiple(a.args[0], free) for a in trig):
+        stripped = expr.xreplace({a: sp.Dummy() for a in trig})
+        if not stripped.free_symbols & set(free):
+            return "periodic"
+    try:
+        if sp.Poly(expr, *free).total_degree() <= 1:
+            return "affine"
+    except sp.PolynomialError:
+        pass
+    return "other"
+
+
+def _integer_multiple(arg, free):
+    """arg = k·s for one free symbol s and a non-zero integer k."""
+    symbols = arg.free_symbols & set(free)
+    if len(symbols) != 1 or arg.free_symbols - symbols:
+        return False
+    (s,) = symbols
+    k = sp.simplify(arg / s)
+    return k.is_Integer and k != 0
