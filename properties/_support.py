@@ -43,7 +43,9 @@ def parts(q, Z):
 
 def symbol_values(params):
     """Symbol → value of every parameter symbol of the navigation quadruples, for ``params``."""
-    values = {**parameter_values(params), GAMMA_S: params.gamma_s, K_ETA: params.k_eta}
+    values = dict(parameter_values(params))
+    if params.has_smooth:
+        values.update({GAMMA_S: params.gamma_s, K_ETA: params.k_eta})
     if params.has_backstepping:
         values.update({GAMMA_B: params.gamma_b, K_B: params.k_b})
     return values

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from synverify.navigation.analysis import critical_point_on_ray
+from synverify.pytest_plugin import quadruple_or_skip
 from synverify.strategies import parameter_sets, switching_values
 
 from . import _paper
@@ -75,8 +76,9 @@ def test_lemma4_sigma_differences(synverify_design, params, data):
 @given(params=parameter_sets(lemma3=True, backstepping=True))
 def test_constructed_gap_loses_at_most_gamma_s_c_k(synverify_design, name, params):
     """Props. 1/2 with Lemma 4: μ_{V_*}(lifted (p*, 0)) ≥ μ_V(p*, 0) − γ_s c_k (`eqn:V-minV`,
-    `eqn:V-minV2`) > δ_* (`eqn:delta_V_s`, `eqn:delta_V_b`) when γ_s < δ/c_k, δ_* ≤ δ − γ_s c_k."""
-    q, base = synverify_design.quadruple(name), synverify_design.hybrid
+    `eqn:V-minV2`) > δ_* (`eqn:delta_V_s`, `eqn:delta_V_b`) when γ_s < δ/c_k, δ_* ≤ δ − γ_s c_k.
+    Skipped when the design under test has no such section (the model comes from it)."""
+    q, base = quadruple_or_skip(synverify_design, name), synverify_design.hybrid
     Z = _at_critical_point(params)
     mu = _gap(evaluate(base, "V", params, Z)[:, 0])
     p, theta = Z[:, :2], Z[:, 2]

@@ -1,7 +1,14 @@
 """Command line: ``synverify verify`` and ``synverify simulate``.
 
-Exit codes: 0 every condition passed or proved, 1 some condition falsified, 3 none falsified
-but some inconclusive, 2 bad input.
+One exit code means one thing (``docs/verdicts.md``): 0 every condition passed or proved, 1 some
+condition falsified, 3 none falsified but some inconclusive, 2 a user mistake (exactly one line
+on stderr, ``synverify: error: <key or option>: <rule> (got <value>)``, nothing else), 4 an
+internal error, which is a bug in synverify (a line saying so, then the traceback).
+
+Every input is checked before any work starts: the parameter file, each option, that every
+requested controller's section exists, and that ``--json`` and ``--out`` can be written. This
+module imports nothing heavy (numpy, scipy, sympy, matplotlib, flint) before the arguments are
+parsed, so ``--help`` and ``--version`` are fast.
 """
 
 from __future__ import annotations
@@ -9,25 +16,54 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
+import stat
 import sys
 import time
 from pathlib import Path
 
 from . import __version__
-from .errors import SynverifyError
+from .errors import OptionError, OutputError, SynverifyError, _one_line, shown
 
-__all__ = ["main"]
+__all__ = ["main", "EXIT_PASSED", "EXIT_FALSIFIED", "EXIT_USAGE", "EXIT_INCONCLUSIVE", "EXIT_BUG",
+           "INTERNAL_ERROR"]
 
+EXIT_PASSED, EXIT_FALSIFIED, EXIT_USAGE, EXIT_INCONCLUSIVE, EXIT_BUG = 0, 1, 2, 3, 4
+EXIT_INTERRUPTED = 130
+INTERNAL_ERROR = "synverify: internal error — this is a bug in synverify, please report it"
+
+PRESETS = ("paper", "fig2")          # synverify.navigation.params.PRESETS (not imported: speed)
 CONTROLLERS = {"hybrid": ("hybrid",), "smooth": ("smooth",), "backstepping": ("backstepping",),
                "both": ("hybrid", "smooth"), "all": ("hybrid", "smooth", "backstepping")}
+SIMULATED = ("hybrid", "smooth", "nonhybrid", "backstepping", "all")
+SECTION_OF = {"hybrid": None, "nonhybrid": None, "smooth": "smooth", "backstepping": "backstepping"}
+"""The optional section of the parameter file each controller needs (None: always there)."""
+
+MAX_VALUE = 1e12         # |X|, |Y| of --x0 and --T: the parameter files' magnitude rule
+MAX_JUMPS = 10 ** 9
+MAX_SEED = 2 ** 32 - 1
+
+EPILOG = """\
+exit codes:
+  0  every condition passed or proved (simulate: every run done)
+  1  some condition falsified (verify; its certificate says which and why)
+  2  bad input: one line "synverify: error: <key or option>: <rule> (got <value>)"
+  3  no condition falsified, some inconclusive
+  4  internal error: a bug in synverify (a line saying so, then the traceback)
+parameter files: docs/format.md; verdicts and exit codes: docs/verdicts.md"""
+
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+_INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
 
 
 class Progress:
     """One status line on a terminal (stderr), shown once a run has taken more than ~2 s."""
 
-    def __init__(self, stream=sys.stderr, after=2.0):
+    def __init__(self, stream=None, after=2.0):
+        stream = sys.stderr if stream is None else stream
         self.stream, self.after, self.start = stream, after, time.perf_counter()
-        self.live = stream.isatty()
+        self.live = bool(getattr(stream, "isatty", lambda: False)())
         self.shown = False
 
     def __call__(self, text):
@@ -43,54 +79,318 @@ class Progress:
             self.stream.flush()
 
 
+# ---------------------------------------------------------------------------------------------
+# Option values: ASCII only (float("１２") and int("1_000") are Python's, not a command line's)
+
+def _ascii_number(text):
+    """The float of an ASCII decimal literal, or None (no 'inf', 'nan', '_', full-width digits)."""
+    if not isinstance(text, str) or not _NUMBER.fullmatch(text):
+        return None
+    value = float(text)
+    return value if math.isfinite(value) else None
+
+
+def _flow_time(text):
+    value = _ascii_number(text)
+    if value is None or not 0 < value <= MAX_VALUE:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds in (0, 1e12], ASCII digits "
+                                         f"(got {shown(text)})")
+    return value
+
+
+def _integer(name, lo, hi, what):
+    def parse(text):
+        if isinstance(text, str) and _INTEGER.fullmatch(text):
+            value = int(text)
+            if lo <= value <= hi:
+                return value
+        raise argparse.ArgumentTypeError(f"must be {what}, ASCII digits (got {shown(text)})")
+    parse.__name__ = name
+    return parse
+
+
+def _close_match(text, choices):
+    import difflib
+
+    close = difflib.get_close_matches(str(text), list(choices), n=1, cutoff=0.6)
+    return close[0] if close and close[0] != text else None
+
+
+def _choice(choices, what="one of"):
+    def parse(text):
+        if text in choices:
+            return text
+        close = _close_match(text, choices)
+        hint = f"; did you mean {close}?" if close else ""
+        raise argparse.ArgumentTypeError(f"must be {what} {', '.join(choices)}{hint} (got {shown(text)})")
+    parse.__name__ = "choice"
+    return parse
+
+
+def _position_text(text):
+    parts = text.split(",") if isinstance(text, str) else []
+    values = [_ascii_number(part.strip(" \t")) for part in parts]
+    if len(values) != 2 or None in values or max(map(abs, values)) > MAX_VALUE:
+        raise argparse.ArgumentTypeError("must be two finite numbers X,Y of at most 1e12 in "
+                                         f"magnitude, ASCII digits (got {shown(text)})")
+    return text, tuple(values)
+
+
+def _path_text(text):
+    if not isinstance(text, str) or text == "":
+        raise argparse.ArgumentTypeError(f"must be a non-empty path (got {shown(text)})")
+    if "\x00" in text:
+        raise argparse.ArgumentTypeError(f"must not contain a NUL byte (got {shown(text)})")
+    return text
+
+
+# ---------------------------------------------------------------------------------------------
+# argparse, one line per mistake
+
+_REQUIRED = re.compile(r"the following arguments are required: (.+)")
+_ONE_OF = re.compile(r"one of the arguments (.+) is required")
+_ARGUMENT = re.compile(r"argument (\S+?): (.*)", re.DOTALL)
+_INVALID_CHOICE = re.compile(r"invalid choice: (.+?) \(choose from (.+)\)", re.DOTALL)
+_NOT_ALLOWED = re.compile(r"not allowed with argument (.+)")
+_AMBIGUOUS = re.compile(r"ambiguous option: (\S+?) could match (.+)")
+
+
+def _usage_error(message) -> OptionError:
+    """argparse's message as an :class:`OptionError` naming the option (one line)."""
+    if m := _REQUIRED.fullmatch(message):
+        name = m.group(1).split(", ")[0]
+        if name in ("COMMAND", "command"):
+            return OptionError("command", "missing; give verify or simulate (see synverify --help)")
+        return OptionError(name, "missing; see --help")
+    if m := _ONE_OF.fullmatch(message):
+        return OptionError("file", "missing; give a parameter file (TOML) or --preset "
+                           + "|".join(PRESETS))
+    if m := _AMBIGUOUS.fullmatch(message):
+        return OptionError(m.group(1).split("=")[0], f"ambiguous option; could be {m.group(2)}")
+    if m := _ARGUMENT.fullmatch(message):
+        name, rest = m.group(1), m.group(2)
+        if name in ("COMMAND", "command"):
+            name = "command"
+        if c := _INVALID_CHOICE.fullmatch(rest):
+            choices = [s.strip("'\"") for s in c.group(2).split(", ")]
+            value = c.group(1).strip("'\"")
+            close = _close_match(value, choices)
+            hint = f"; did you mean {close}?" if close else ""
+            return OptionError(name, f"must be one of {', '.join(choices)}{hint}", value)
+        if n := _NOT_ALLOWED.fullmatch(rest):
+            other = n.group(1)
+            other = "a parameter file" if other == "file" else other
+            return OptionError(name, f"not allowed together with {other}; give one of them")
+        if rest in ("expected one argument", "expected at least one argument"):
+            return OptionError(name, f"expects a value (write {name}=VALUE for a value starting with -)")
+        return OptionError(name, rest)
+    return OptionError("command line", message)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one-line :class:`OptionError` s (no usage block)."""
+
+    def error(self, message):
+        raise _usage_error(message)
+
+
 def _parser():
-    parser = argparse.ArgumentParser(prog="synverify", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="synverify", description="Check synergistic hybrid feedback designs "
+                     "(Wang & Tayebi, IEEE TAC 2024): verify certifies or falsifies conditions "
+                     "C1–C4, A1 and T of a design, simulate runs its closed loops.", epilog=EPILOG,
+                     formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False)
     parser.add_argument("--version", action="version", version=f"synverify {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True)
-    verify = commands.add_parser("verify", help="certify or falsify a design's conditions")
-    source = verify.add_mutually_exclusive_group(required=True)
-    source.add_argument("file", nargs="?", help="parameter file (TOML, format of DESIGN.md)")
-    source.add_argument("--preset", help="built-in parameter set: paper or fig2")
-    verify.add_argument("--json", metavar="PATH", help="write the JSON certificate here")
-    verify.add_argument("--seed", type=int, default=0, help="seed of every search (default 0)")
-    verify.add_argument("--budget", choices=("quick", "standard", "thorough"), default="standard")
-    verify.add_argument("--controller", choices=tuple(CONTROLLERS), default="both",
-                        help="which quadruples to verify (default both = hybrid and smooth)")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                     parser_class=_Parser)
+    common = dict(epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+                  allow_abbrev=False)
+    verify = commands.add_parser("verify", help="certify or falsify a design's conditions",
+                                 description="Certify or falsify C1–C4, A1 and T of a design of the "
+                                 "navigation instance, then simulate to confirm.", **common)
+    _source(verify)
+    verify.add_argument("--json", metavar="PATH", type=_path_text,
+                        help="write the JSON certificate here (checked writable before any work)")
+    verify.add_argument("--seed", type=_integer("seed", 0, MAX_SEED, "an integer in [0, 2^32 − 1]"),
+                        default=0, help="seed of every search (default 0): same seed, same verdicts")
+    from .search.budget import BUDGETS as efforts  # light: dataclasses only
+
+    verify.add_argument("--budget", type=_choice(tuple(efforts)), default="standard", metavar="NAME",
+                        help="search effort of every check: " + ", ".join(
+                            f"{b.name} ({b.samples} samples, {b.starts} optimizer starts, {b.arcs} "
+                            "confirming arcs" + (", the default)" if b.name == "standard" else ")")
+                            for b in efforts.values()))
+    verify.add_argument("--controller", type=_choice(tuple(CONTROLLERS)), default=None, metavar="NAME",
+                        help="which quadruples to verify: hybrid (Prop. 3), smooth (Prop. 4, needs "
+                             "[smooth]), backstepping (Prop. 2, needs [backstepping]), both (hybrid "
+                             "and smooth) or all three; default: hybrid, and smooth if the file has "
+                             "a [smooth] section")
     verify.add_argument("--no-simulate", action="store_true",
                         help="skip the confirming simulations")
-    simulate = commands.add_parser("simulate", help="simulate the closed loops (§IV-C)")
-    source = simulate.add_mutually_exclusive_group(required=True)
-    source.add_argument("file", nargs="?", help="parameter file (TOML)")
-    source.add_argument("--preset", help="built-in parameter set: paper or fig2")
-    simulate.add_argument("--controller", default="all",
-                          choices=("hybrid", "smooth", "nonhybrid", "backstepping", "all"))
-    simulate.add_argument("--x0", action="append", metavar="X,Y",
-                          help="initial position (repeatable); default: the paper's stated start "
-                               "(12, 0) and the start its Fig. 4a shows")
-    simulate.add_argument("--T", type=float, default=200.0, help="flow time limit (default 200 s)")
-    simulate.add_argument("--J", type=int, default=1000, help="jump limit (default 1000)")
-    simulate.add_argument("--out", metavar="DIR", help="write arcs (CSV, JSON) and PNG figures here")
-    simulate.add_argument("--json", metavar="PATH", help="write a summary of every run here")
+    simulate = commands.add_parser("simulate", help="simulate the closed loops (§IV-C)",
+                                   description="Simulate the closed loops of §IV-C (Hybrid, "
+                                   "Smooth-Hybrid, Non-Hybrid) and Backstepping.", **common)
+    _source(simulate)
+    simulate.add_argument("--controller", type=_choice(SIMULATED), default="all", metavar="NAME",
+                          help="hybrid, smooth (needs [smooth]), nonhybrid, backstepping (needs "
+                               "[backstepping]) or all (default: every controller the file defines)")
+    simulate.add_argument("--x0", action="append", metavar="X,Y", type=_position_text,
+                          help="initial position (repeatable), in the free space; default: the "
+                               "paper's stated start (12, 0) and the start its Fig. 4a shows")
+    simulate.add_argument("--T", type=_flow_time, default=200.0,
+                          help="flow time limit in seconds, in (0, 1e12] (default 200)")
+    simulate.add_argument("--J", type=_integer("J", 0, MAX_JUMPS, "an integer in [0, 1e9]"),
+                          default=1000, help="jump limit (default 1000)")
+    simulate.add_argument("--out", metavar="DIR", type=_path_text,
+                          help="write arcs (CSV, JSON) and PNG figures here (checked writable first)")
+    simulate.add_argument("--json", metavar="PATH", type=_path_text,
+                          help="write a summary of every run here (checked writable first)")
     return parser
 
+
+def _source(command):
+    source = command.add_mutually_exclusive_group(required=True)
+    source.add_argument("file", nargs="?", type=_path_text,
+                        help="parameter file (TOML, format of docs/format.md)")
+    source.add_argument("--preset", type=_choice(PRESETS, "one of the presets"), metavar="NAME",
+                        help="built-in parameter set: " + " or ".join(PRESETS))
+
+
+def _unknown_option(parser, argv):
+    """An OptionError for the first option that ``argv``'s command does not have, if any.
+
+    Looked for before argparse runs: argparse would take the value after an unknown option for
+    the parameter file and report a conflict with --preset instead of naming the typo.
+    """
+    commands = parser._subparsers._group_actions[0].choices  # noqa: SLF001 - argparse has no API
+    current, name = parser, "synverify"
+    tokens = iter(argv)
+    for token in tokens:
+        if token == "--":
+            return None
+        if not token.startswith("-") or token == "-" or _NUMBER.fullmatch(token.split(",")[0]):
+            if current is parser:
+                if token not in commands:
+                    return None  # argparse names the bad command
+                current, name = commands[token], f"synverify {token}"
+            continue
+        option = token.split("=", 1)[0]
+        actions = {s: a for a in current._actions for s in a.option_strings}  # noqa: SLF001
+        if option not in actions:
+            close = _close_match(option, actions)
+            hint = f"; did you mean {close}?" if close else f"; see {name} --help"
+            return OptionError(option, f"unknown option of {name}{hint}")
+        if actions[option].nargs is None and "=" not in token:
+            next(tokens, None)  # the option's value
+    return None
+
+
+def _parse(parser, argv):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    unknown = _unknown_option(parser, argv)
+    if unknown is not None:
+        raise unknown
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        raise OptionError(args.command, "unexpected extra argument; give one parameter file", extras[0])
+    return args
+
+
+# ---------------------------------------------------------------------------------------------
+# Checks made before any work
 
 def _load(args):
     from .navigation.params import load_parameters, preset
 
-    return preset(args.preset) if args.preset else load_parameters(args.file)
+    return preset(args.preset) if args.preset is not None else load_parameters(args.file)
 
+
+def _require_sections(params, controllers, chosen):
+    """Every requested controller's section exists (else one line naming --controller)."""
+    for name in controllers:
+        section = SECTION_OF[name]
+        if section is not None and not params.has_section(section):
+            raise OptionError("--controller", f"the parameter file has no [{section}] section, which "
+                              f"the {name} controller needs; add one or choose another controller",
+                              chosen)
+
+
+def _nearest_existing(path: Path):
+    """The nearest ancestor of ``path`` that exists, and its stat."""
+    for candidate in (path, *path.parents):
+        try:
+            return candidate, os.stat(candidate)
+        except (FileNotFoundError, NotADirectoryError):
+            continue
+    raise FileNotFoundError(f"no ancestor of {path} exists")  # pragma: no cover - "." exists
+
+
+def _probe_directory(option, directory, text):
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as exc:
+        raise OutputError(option, f"cannot write in {directory}: {exc.strerror or exc}", text) from None
+
+
+def _check_output(option, text, directory):
+    """``text`` can be written as a file (``directory=False``) or a directory of files, without
+    writing anything yet: a run must not fail only after all its work."""
+    path = Path(text)
+    try:
+        existing, info = _nearest_existing(path)
+        if existing == path:
+            if directory:
+                if not stat.S_ISDIR(info.st_mode):
+                    raise OutputError(option, "must be a directory (it is an existing file)", text)
+                _probe_directory(option, path, text)
+            else:
+                if stat.S_ISDIR(info.st_mode):
+                    raise OutputError(option, "must be a file path (it is a directory)", text)
+                if not (stat.S_ISREG(info.st_mode) or stat.S_ISCHR(info.st_mode)):
+                    raise OutputError(option, "must be a regular file (not a FIFO, socket or "
+                                      "block device)", text)
+                with open(path, "ab"):  # opens for writing without changing the file
+                    pass
+        else:
+            if not stat.S_ISDIR(info.st_mode):
+                raise OutputError(option, f"cannot create it: {existing} is not a directory", text)
+            _probe_directory(option, existing, text)
+    except OutputError:
+        raise
+    except OSError as exc:
+        raise OutputError(option, f"cannot write here: {exc.strerror or exc}", text) from None
+
+
+def _write_text(option, path, text):
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise OutputError(option, f"cannot write here: {exc.strerror or exc}", str(path)) from None
+
+
+# ---------------------------------------------------------------------------------------------
+# The commands
 
 def _verify(args) -> int:
+    params = _load(args)
+    chosen = args.controller or ("both" if params.has_smooth else "hybrid")
+    controllers = CONTROLLERS[chosen]
+    _require_sections(params, controllers, args.controller)
+    if args.json is not None:
+        _check_output("--json", args.json, directory=False)
+
     from .navigation.certify import certify_design
     from .navigation.model import build_design
     from .search.budget import budget
 
-    params = _load(args)
     progress = Progress()
     try:
         design = build_design(params)
-        certificate = certify_design(design, CONTROLLERS[args.controller], budget(args.budget),
-                                     args.seed, progress, simulate=not args.no_simulate)
+        certificate = certify_design(design, controllers, budget(args.budget), args.seed, progress,
+                                     simulate=not args.no_simulate)
     finally:
         progress.close()
     from .report.table import render_table
@@ -100,46 +400,58 @@ def _verify(args) -> int:
                3: "no condition falsified, some inconclusive"}[certificate.exit_code]
     print(f"\nresult: {verdict} (exit {certificate.exit_code}); budget {args.budget}, seed {args.seed}, "
           f"{certificate.timings['total']:.1f} s")
-    if args.json:
+    if args.json is not None:
         path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(certificate.to_json(), indent=2, ensure_ascii=False), encoding="utf-8")
+        _write_text("--json", path, json.dumps(certificate.to_json(), indent=2, ensure_ascii=False))
         print(f"certificate written to {path}")
     return certificate.exit_code
 
 
 def _positions(values, params):
-    from .errors import ParameterError
     from .navigation.scenarios import reference_starts
 
     if not values:
         return list(reference_starts(params).values())
-    out = []
-    for text in values:
-        parts = text.split(",")
-        try:
-            point = tuple(float(v) for v in parts)
-        except ValueError:
-            point = ()
-        if len(point) != 2 or not all(map(math.isfinite, point)):
-            raise ParameterError("--x0", "must be two finite numbers X,Y", text)
-        out.append(point)
-    return out
+    return [point for _, point in values]
+
+
+def _check_starts(design, controllers, values, starts):
+    """Every --x0 lies in the free space, judged exactly as the runs will judge it."""
+    import numpy as np
+
+    from .simulation.closed_loop import initial_state
+
+    texts = [text for text, _ in values] if values else [None] * len(starts)
+    for text, p0 in zip(texts, starts):
+        for controller in controllers:
+            q = design.hybrid if controller == "nonhybrid" else design.quadruple(controller)
+            z0 = initial_state(q, np.asarray(p0, dtype=float))
+            if not bool(q.compiled().in_domain(z0[None])[0]):
+                params = design.params
+                raise OptionError("--x0", "must lie in the free space 𝒳: at least r_o + ε = "
+                                  f"{params.obstacle_radius + params.epsilon:g} from the obstacle "
+                                  f"centre {params.obstacle_center}", text if text is not None else p0)
 
 
 def _simulate(args) -> int:
+    params = _load(args)
+    if args.controller == "all":
+        controllers = tuple(c for c in ("hybrid", "smooth", "nonhybrid", "backstepping")
+                            if SECTION_OF[c] is None or params.has_section(SECTION_OF[c]))
+    else:
+        controllers = (args.controller,)
+        _require_sections(params, controllers, args.controller)
+    starts = _positions(args.x0, params)
+    if args.out is not None:
+        _check_output("--out", args.out, directory=True)
+    if args.json is not None:
+        _check_output("--json", args.json, directory=False)
+
     from .navigation.model import build_design
     from .navigation.runs import LABELS, run_controller
 
-    params = _load(args)
-    if args.T <= 0 or not math.isfinite(args.T):
-        raise ValueError(f"--T: must be a finite number > 0 (got {args.T})")
-    if args.J < 0:
-        raise ValueError(f"--J: must be ≥ 0 (got {args.J})")
-    starts = _positions(args.x0, params)
-    controllers = (("hybrid", "smooth", "nonhybrid") + (("backstepping",) if params.has_backstepping else ())
-                   if args.controller == "all" else (args.controller,))
     design = build_design(params, proofs=False)
+    _check_starts(design, controllers, args.x0, starts)
     progress = Progress()
     runs = []
     try:
@@ -157,17 +469,16 @@ def _simulate(args) -> int:
               f"{run.outcome} ({run.solution.termination_cause.name})")
     for note in _reproduction_notes(runs):
         print("note: " + note)
-    if args.out:
+    if args.out is not None:
         _write_runs(design, runs, Path(args.out))
         print(f"arcs and figures written to {args.out}")
-    if args.json:
-        path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
+    if args.json is not None:
         from .checks.result import jsonable
 
+        path = Path(args.json)
         data = {"parameters": params.to_toml_dict(), "T": args.T, "J": args.J,
                 "runs": [run.summary() for run in runs], "notes": _reproduction_notes(runs)}
-        path.write_text(json.dumps(jsonable(data), indent=2, ensure_ascii=False), encoding="utf-8")
+        _write_text("--json", path, json.dumps(jsonable(data), indent=2, ensure_ascii=False))
         print(f"summary written to {path}")
     return 0
 
@@ -187,40 +498,56 @@ def _write_runs(design, runs, out):
     from .report.figures import plot_distance_and_theta, plot_hybrid_arc, plot_lyapunov, plot_paths
     from .simulation.export import write_arc_csv, write_arc_json
 
-    out.mkdir(parents=True, exist_ok=True)
-    figure_runs = []
-    for run in runs:
-        stem = f"{run.controller}_{run.p0[0]:g}_{run.p0[1]:g}"
-        write_arc_csv(run.solution, run.coordinates, out / f"{stem}.csv")
-        extra = {k: v for k, v in run.summary().items()
-                 if k not in ("jump_times", "message", "termination_cause")}
-        write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=extra)
-        figure_runs.append((f"{run.controller} from {run.p0}", run.controller, run.solution))
-        if run.solution.arc.jump_count:
-            plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png")
-    plot_paths(design.params, figure_runs, out / "paths.png")
-    plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png")
-    V = {name: design.quadruple(name).compiled().V for name in ("hybrid", "smooth", "backstepping")
-         if design.quadruple(name) is not None}
-    V["nonhybrid"] = design.hybrid.compiled().V
-    plot_lyapunov(figure_runs, V, out / "lyapunov.png")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        figure_runs = []
+        for run in runs:
+            stem = f"{run.controller}_{run.p0[0]:g}_{run.p0[1]:g}"
+            write_arc_csv(run.solution, run.coordinates, out / f"{stem}.csv")
+            extra = {k: v for k, v in run.summary().items()
+                     if k not in ("jump_times", "message", "termination_cause")}
+            write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=extra)
+            figure_runs.append((f"{run.controller} from {run.p0}", run.controller, run.solution))
+            if run.solution.arc.jump_count:
+                plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png")
+        plot_paths(design.params, figure_runs, out / "paths.png")
+        plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png")
+        simulated = {run.controller for run in runs}
+        V = {name: design.quadruple(name).compiled().V for name in ("hybrid", "smooth", "backstepping")
+             if name in simulated}
+        if "nonhybrid" in simulated:
+            V["nonhybrid"] = design.hybrid.compiled().V
+        plot_lyapunov(figure_runs, V, out / "lyapunov.png")
+    except OSError as exc:  # checked writable before the runs; the disk can still fill up
+        raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
 
 
 def main(argv=None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``); returns the exit code.
+
+    User mistakes (:class:`~synverify.errors.SynverifyError`) print one line and return 2; any
+    other exception is a bug: a line saying so and the traceback on stderr, exit code 4.
+    """
     try:
+        try:
+            args = _parse(_parser(), argv)
+        except SystemExit as exc:  # --help, --version
+            return exc.code if isinstance(exc.code, int) else 0
         if args.command == "verify":
             return _verify(args)
-        if args.command == "simulate":
-            return _simulate(args)
+        return _simulate(args)
     except SynverifyError as exc:
-        print(f"synverify: error: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # bad option values that are not parameter errors (e.g. controller)
-        print(f"synverify: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+        print(f"synverify: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("synverify: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception:  # noqa: BLE001 - anything else is a bug, reported as one
+        import traceback
+
+        print(INTERNAL_ERROR, file=sys.stderr)
+        traceback.print_exc()
+        return EXIT_BUG
 
 
 if __name__ == "__main__":

@@ -6,7 +6,11 @@ What it adds to any pytest run where synverify is installed:
   :data:`OPTION_PRESET` (a built-in set; ``paper`` by default), and :data:`OPTION_BREAK`, a
   testing aid that breaks the design on purpose (see :data:`BREAKS`);
 - session fixtures ``synverify_params``, ``synverify_design`` and ``synverify_quadruple``
-  (parametrized over the quadruples of the design);
+  (parametrized over the quadruples of the design; a quadruple whose section the parameter
+  set lacks is skipped, with the reason);
+- :func:`quadruple_or_skip` and the marker ``synverify_needs("smooth")`` (or
+  ``"backstepping"``), which skip a test, with the reason, when the design has no such
+  section (both constructions are optional in a parameter file);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
   examples; loaded automatically unless a profile was chosen already, so every run — CI or
   local — is reproducible) and :data:`PROFILE_THOROUGH` (many examples, random), which
@@ -43,7 +47,7 @@ from hypothesis import HealthCheck, settings
 
 __all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
            "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
-           "QUADRUPLES", "examples", "apply_break"]
+           "QUADRUPLES", "MARKER_NEEDS", "examples", "apply_break", "quadruple_or_skip"]
 
 OPTION_CONFIG = "--synverify-config"
 OPTION_PRESET = "--synverify-preset"
@@ -63,6 +67,7 @@ CI_MAX_EXAMPLES = 100
 THOROUGH_MAX_EXAMPLES = 1000
 
 QUADRUPLES = ("hybrid", "smooth", "backstepping")
+MARKER_NEEDS = "synverify_needs"
 
 settings.register_profile(PROFILE_CI, derandomize=True, database=None, deadline=None,
                           print_blob=True, max_examples=CI_MAX_EXAMPLES,
@@ -102,6 +107,22 @@ def examples(fraction, minimum=3) -> int:
     return max(int(minimum), int(settings.default.max_examples * fraction))
 
 
+def _missing_reason(name):
+    return (f"the parameter set has no [{name}] section, so the design has no {name} quadruple "
+            f"(the section is optional)")
+
+
+def quadruple_or_skip(design, name):
+    """``design``'s quadruple ``name``, or skip the running test (with the reason) when the
+    parameter set has no such section (``[smooth]`` and ``[backstepping]`` are optional)."""
+    q = getattr(design, name, None)
+    if q is None:
+        if name not in QUADRUPLES:
+            raise ValueError(f"quadruple: unknown {name!r}; choose one of {', '.join(QUADRUPLES)}")
+        pytest.skip(_missing_reason(name))
+    return q
+
+
 def apply_break(design, name):
     """The design with every quadruple broken as :data:`BREAKS` says (a testing aid).
 
@@ -132,6 +153,8 @@ def pytest_addoption(parser):
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
+    config.addinivalue_line("markers", f"{MARKER_NEEDS}(*sections): skip the test when the design "
+                            "under test has no such section (smooth, backstepping)")
     if (config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
             and settings.get_current_profile_name() in ("default", "ci")):
         settings.load_profile(PROFILE_CI)
@@ -140,15 +163,15 @@ def pytest_configure(config):
         return  # the preset is loaded lazily, by the first fixture that needs it
     if path is not None and name is not None:
         raise pytest.UsageError(f"{OPTION_CONFIG} and {OPTION_PRESET} exclude each other; give one")
-    from .errors import ParameterError
+    from .errors import SynverifyError
     from .navigation.params import PRESETS, load_parameters, preset
 
     if name is not None and name not in PRESETS:
         raise pytest.UsageError(f"{OPTION_PRESET}: unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
     try:
         params = load_parameters(path) if path is not None else preset(name)
-    except ParameterError as exc:
-        raise pytest.UsageError(f"{OPTION_CONFIG}: {exc}") from None
+    except SynverifyError as exc:
+        raise pytest.UsageError(f"{OPTION_CONFIG if path is not None else OPTION_PRESET}: {exc}") from None
     config.stash[_PARAMS] = params
     config.stash[_SOURCE] = f"file {path}" if path is not None else f"preset {name}"
 
@@ -160,6 +183,16 @@ def _parameters(config):
         config.stash[_PARAMS] = preset(DEFAULT_PRESET)
         config.stash[_SOURCE] = f"preset {DEFAULT_PRESET} (default)"
     return config.stash[_PARAMS]
+
+
+def pytest_runtest_setup(item):
+    for marker in item.iter_markers(MARKER_NEEDS):
+        for section in marker.args:
+            if section not in ("smooth", "backstepping"):
+                raise pytest.UsageError(f"{MARKER_NEEDS}: unknown section {section!r}; "
+                                        "choose smooth or backstepping")
+            if not _parameters(item.config).has_section(section):
+                pytest.skip(_missing_reason(section))
 
 
 def pytest_report_header(config):
@@ -205,7 +238,4 @@ def synverify_design(pytestconfig, synverify_params):
 @pytest.fixture(scope="session", params=QUADRUPLES)
 def synverify_quadruple(request, synverify_design):
     """Each quadruple of the design in turn (hybrid, smooth, backstepping); skips a missing one."""
-    q = getattr(synverify_design, request.param)
-    if q is None:
-        pytest.skip(f"the parameter set has no [{request.param}] section")
-    return q
+    return quadruple_or_skip(synverify_design, request.param)

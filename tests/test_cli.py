@@ -1,10 +1,55 @@
-"""The command line: exit codes, one-line errors, the JSON certificate."""
+"""The command line: exit codes, one-line errors, the JSON certificate.
+
+One exit code means one thing: 0 passed/proved, 1 falsified, 3 inconclusive, 2 a user mistake
+(exactly one stderr line naming the key or option, checked before any work), 4 a bug in
+synverify (a line saying so and the traceback).
+"""
 
 import json
+import os
+import subprocess
+import sys
+import time
 
 import pytest
 
-from synverify.cli import main
+from synverify.cli import INTERNAL_ERROR, main
+from synverify.navigation.params import preset
+
+
+def toml_text(data):
+    """TOML text of a parameter dict (as ``NavigationParameters.to_toml_dict`` gives it)."""
+    def value(v):
+        return "[" + ", ".join(map(value, v)) + "]" if isinstance(v, (list, tuple)) else repr(v)
+    return "\n".join(f"[{s}]\n" + "\n".join(f"{k} = {value(v)}" for k, v in t.items())
+                     for s, t in data.items()) + "\n"
+
+
+def design_file(tmp_path, name="design.toml", drop=(), **changes):
+    """The paper preset as a file, without the sections ``drop``, with ``section__key=value``."""
+    data = preset("paper").to_toml_dict()
+    for section in drop:
+        del data[section]
+    for dotted, v in changes.items():
+        section, key = dotted.split("__")
+        data[section][key] = v
+    path = tmp_path / name
+    path.write_text(toml_text(data))
+    return path
+
+
+def run(capsys, argv):
+    code = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def assert_usage_error(code, out, err, name):
+    """Exit 2, nothing on stdout, one stderr line ``synverify: error: <name>: …``."""
+    assert code == 2, (code, err)
+    assert err.count("\n") == 1 and err.endswith("\n"), repr(err)
+    assert err.startswith(f"synverify: error: {name}: "), repr(err)
+    assert "Traceback" not in err and "usage:" not in err and out == "", (out, err)
 
 
 def test_verify_paper_hybrid_only_exits_0(tmp_path, capsys):
@@ -33,18 +78,242 @@ def test_bad_file_exits_2_with_one_line(tmp_path, capsys, content, pattern):
 
 
 def test_unknown_preset_exits_2(capsys):
-    assert main(["verify", "--preset", "moon"]) == 2
-    assert "unknown preset" in capsys.readouterr().err
+    code, out, err = run(capsys, ["verify", "--preset", "moon"])
+    assert_usage_error(code, out, err, "--preset")
+    assert "paper, fig2" in err and "(got 'moon')" in err
 
 
 def test_backstepping_needs_its_section(tmp_path, capsys):
-    from synverify.navigation.params import preset
+    path = design_file(tmp_path, "nob.toml", drop=("backstepping",))
+    code, out, err = run(capsys, ["verify", path, "--controller", "backstepping", "--budget", "quick"])
+    assert_usage_error(code, out, err, "--controller")
+    assert "no [backstepping] section" in err
 
-    data = preset("paper").to_toml_dict()
-    del data["backstepping"]
-    text = "\n".join(f"[{s}]\n" + "\n".join(f"{k} = {list(v) if isinstance(v, (list, tuple)) else v}"
-                                            for k, v in t.items()) for s, t in data.items())
-    path = tmp_path / "nob.toml"
-    path.write_text(text)
-    assert main(["verify", str(path), "--controller", "backstepping", "--budget", "quick"]) == 2
-    assert "no [backstepping] section" in capsys.readouterr().err
+
+# --- errors tree: user mistakes exit 2, bugs exit 4 ----------------------------------------
+
+def test_an_internal_failure_is_a_bug_not_a_user_error(monkeypatch, capsys):
+    import synverify.navigation.certify as certify
+
+    def broken(*args, **kwargs):
+        raise ValueError("a bug deep inside")
+
+    monkeypatch.setattr(certify, "certify_design", broken)
+    code, out, err = run(capsys, ["verify", "--preset", "paper", "--budget", "quick"])
+    assert code == 4
+    assert err.splitlines()[0] == INTERNAL_ERROR
+    assert "Traceback (most recent call last)" in err and "ValueError: a bug deep inside" in err
+
+
+def test_a_bug_in_simulate_is_exit_4(monkeypatch, capsys):
+    import synverify.navigation.runs as runs
+
+    monkeypatch.setattr(runs, "run_controller", lambda *a, **k: 1 / 0)
+    code, out, err = run(capsys, ["simulate", "--preset", "paper", "--x0", "12,0", "--T", "1"])
+    assert code == 4 and err.splitlines()[0] == INTERNAL_ERROR and "ZeroDivisionError" in err
+
+
+def test_budget_error_is_the_projects_own_type():
+    from synverify.errors import ParameterError, SynverifyError
+    from synverify.search.budget import budget
+
+    with pytest.raises(ParameterError, match=r"^budget: unknown budget; choose one of quick") as info:
+        budget("fast")
+    assert isinstance(info.value, SynverifyError) and isinstance(info.value, ValueError)
+
+
+# --- optional sections: checked before any work ----------------------------------------------
+
+@pytest.mark.parametrize("command,controller,drop", [
+    ("verify", "smooth", ("smooth", "backstepping")),
+    ("verify", "both", ("smooth", "backstepping")),
+    ("verify", "all", ("smooth", "backstepping")),
+    ("verify", "all", ("backstepping",)),
+    ("simulate", "smooth", ("smooth", "backstepping")),
+    ("simulate", "backstepping", ("backstepping",)),
+])
+def test_missing_section_is_refused_before_any_work(tmp_path, capsys, monkeypatch, command, controller, drop):
+    import synverify.navigation.model as model
+
+    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    path = design_file(tmp_path, drop=drop)
+    out_dir = tmp_path / "sim"
+    extra = ["--out", out_dir] if command == "simulate" else ["--budget", "quick"]
+    code, out, err = run(capsys, [command, path, "--controller", controller, *extra])
+    assert_usage_error(code, out, err, "--controller")
+    assert f"(got '{controller}')" in err and not out_dir.exists()
+
+
+def test_simulate_all_runs_the_controllers_the_file_defines(tmp_path, capsys):
+    path = design_file(tmp_path, drop=("backstepping",))
+    out_dir, summary = tmp_path / "sim", tmp_path / "sim.json"
+    code, out, err = run(capsys, ["simulate", path, "--x0", "12,0", "--T", "2", "--out", out_dir,
+                                  "--json", summary])
+    assert code == 0, err
+    runs = json.loads(summary.read_text())["runs"]
+    assert [r["controller"] for r in runs] == ["hybrid", "smooth", "nonhybrid"]
+    assert (out_dir / "hybrid_12_0.csv").exists() and "Backstepping" not in out
+
+
+def test_verify_hybrid_does_not_need_the_smooth_section(tmp_path, capsys):
+    path = design_file(tmp_path, drop=("smooth", "backstepping"))
+    code, out, err = run(capsys, ["verify", path, "--budget", "quick", "--no-simulate"])
+    assert code == 0, err
+    assert "hybrid quadruple" in out and "smooth quadruple" not in out
+
+
+# --- designs the loader accepts do not crash ---------------------------------------------------
+
+@pytest.mark.parametrize("change", [
+    {"obstacle__radius": 1e-3},
+    {"barrier__rho": 1e-3},
+    {"barrier__r_s": 0.1 * (1 + 1e-6)},
+    {"obstacle__center": [0.0, 500.0]},
+], ids=["tiny-radius", "tiny-rho", "r_s-just-above-epsilon", "far-obstacle"])
+def test_extreme_but_valid_designs_get_a_verdict(tmp_path, capsys, change):
+    path = design_file(tmp_path, **change)
+    code, out, err = run(capsys, ["verify", path, "--budget", "quick", "--no-simulate",
+                                  "--controller", "hybrid"])
+    assert code in (0, 1, 3), err
+    assert "Traceback" not in err and "result:" in out
+
+
+# --- bad input: one line, exit 2, before any work -------------------------------------------
+
+@pytest.mark.parametrize("argv,name", [
+    (["verify", "--preset", ""], "--preset"),
+    (["verify", "a\x00b.toml"], "file"),
+    (["verify", "--preset", "paper", "--budget", "fast"], "--budget"),
+    (["verify", "--preset", "paper", "--seed", "-1"], "--seed"),
+    (["verify", "--preset", "paper", "--seed", "１"], "--seed"),
+    (["verify", "--preset", "paper", "--frobnicate"], "--frobnicate"),
+    (["verify", "--preset", "paper", "--jsn", "x.json"], "--jsn"),
+    (["verify"], "file"),
+    ([], "command"),
+    (["verfy"], "command"),
+    (["simulate", "--preset", "paper", "--x0", "１２,0"], "--x0"),
+    (["simulate", "--preset", "paper", "--x0", "12,0,1"], "--x0"),
+    (["simulate", "--preset", "paper", "--x0", "nan,0"], "--x0"),
+    (["simulate", "--preset", "paper", "--T", "0"], "--T"),
+    (["simulate", "--preset", "paper", "--T", "inf"], "--T"),
+    (["simulate", "--preset", "paper", "--T", "２００"], "--T"),
+    (["simulate", "--preset", "paper", "--J", "-1"], "--J"),
+    (["simulate", "--preset", "paper", "--J", "1.5"], "--J"),
+    (["simulate", "--preset", "paper", "--T"], "--T"),
+])
+def test_bad_options_are_one_line(capsys, monkeypatch, argv, name):
+    import synverify.navigation.model as model
+
+    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    code, out, err = run(capsys, argv)
+    assert_usage_error(code, out, err, name)
+
+
+def test_x0_in_the_obstacle_is_refused_before_any_run(capsys, monkeypatch):
+    import synverify.navigation.runs as runs
+
+    monkeypatch.setattr(runs, "run_controller", lambda *a, **k: pytest.fail("a run started"))
+    code, out, err = run(capsys, ["simulate", "--preset", "paper", "--x0", "12,0", "--x0", "0,5"])
+    assert_usage_error(code, out, err, "--x0")
+    assert "free space" in err and "(got '0,5')" in err
+
+
+@pytest.mark.parametrize("mutate,name", [
+    (lambda t: t.replace("k_p = 12.0", "k_p = 1" + "0" * 400), "hybrid.k_p"),
+    (lambda t: t.replace("k_p = 12.0", "k_p = 1e308"), "hybrid.k_p"),
+    (lambda t: t.replace("theta_set = [0.2]", "theta_set = [1e308]"), "hybrid.theta_set"),
+    (lambda t: t.replace("center = [0.0, 5.0]", "center = [0.0, 1e308]"), "obstacle.center"),
+    (lambda t: t.replace("theta_set = [0.2]", "theta_set = " + "[" * 500 + "0.2" + "]" * 500), "file"),
+    (lambda t: t.replace("theta_set", "thetaset"), "hybrid.thetaset"),
+])
+def test_bad_files_are_one_line(tmp_path, capsys, mutate, name):
+    path = tmp_path / "bad.toml"
+    path.write_text(mutate(toml_text(preset("paper").to_toml_dict())))
+    code, out, err = run(capsys, ["verify", path, "--budget", "quick", "--no-simulate"])
+    assert_usage_error(code, out, err, name)
+    if name == "hybrid.thetaset":
+        assert err == "synverify: error: hybrid.thetaset: unknown key; did you mean theta_set?\n"
+
+
+def test_outputs_are_checked_writable_before_any_work(tmp_path, capsys, monkeypatch):
+    import synverify.navigation.model as model
+
+    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for argv, name in [
+        (["verify", "--preset", "paper", "--json", a_file / "cert.json"], "--json"),
+        (["verify", "--preset", "paper", "--json", tmp_path], "--json"),
+        (["verify", "--preset", "paper", "--json", fifo], "--json"),
+        (["verify", "--preset", "paper", "--json", "/proc/synverify-no-such-dir/cert.json"], "--json"),
+        (["simulate", "--preset", "paper", "--out", a_file], "--out"),
+        (["simulate", "--preset", "paper", "--out", a_file / "sub"], "--out"),
+        (["simulate", "--preset", "paper", "--json", a_file / "x" / "sim.json"], "--json"),
+    ]:
+        code, out, err = run(capsys, argv)
+        assert_usage_error(code, out, err, name)
+    assert a_file.read_text() == "x"
+
+
+def test_a_fifo_is_refused_not_read(tmp_path, capsys):
+    fifo = tmp_path / "design.toml"
+    os.mkfifo(fifo)  # no writer: opening it for reading the ordinary way would block forever
+    code, out, err = run(capsys, ["verify", fifo, "--budget", "quick"])
+    assert_usage_error(code, out, err, "file")
+    assert "regular file" in err
+
+
+# --- help and version --------------------------------------------------------------------------
+
+def test_help_documents_exit_codes_budget_and_controller(capsys):
+    assert main(["--help"]) == 0
+    top = capsys.readouterr().out
+    assert "exit codes:" in top and "4  internal error" in top and "2  bad input" in top
+    assert main(["verify", "--help"]) == 0
+    text = capsys.readouterr().out.split("options:")[1]
+    budget_help = text.split("--budget NAME")[1].split("--controller")[0]
+    controller_help = text.split("--controller NAME")[1].split("--no-simulate")[0]
+    assert "quick" in budget_help and "thorough" in budget_help and "samples" in budget_help
+    assert "backstepping" in controller_help and "[smooth]" in controller_help
+    assert main(["simulate", "--help"]) == 0
+    assert "nonhybrid" in capsys.readouterr().out
+
+
+HEAVY = ("numpy", "scipy", "sympy", "matplotlib", "flint", "hypothesis")
+
+
+@pytest.mark.parametrize("flag", ["--version", "--help"])
+def test_version_and_help_are_fast_and_import_nothing_heavy(flag):
+    code = (f"import sys; from synverify.cli import main; code = main([{flag!r}]); "
+            f"heavy = [m for m in {HEAVY!r} if m in sys.modules]; "
+            "assert code == 0 and not heavy, heavy")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "synverify.cli", flag], capture_output=True, timeout=60,
+                       check=True)
+        best = min(best, time.perf_counter() - t0)
+    assert best <= 0.3, f"synverify {flag} took {best:.3f} s (whole process, best of 5)"
+
+
+def test_one_line_contract_in_a_real_process(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(toml_text(preset("paper").to_toml_dict()).replace("k_p = 12.0", "k_p = 1e308"))
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    for argv, name in [
+        (["verify", bad], "hybrid.k_p"),
+        (["verify", fifo], "file"),
+        (["verify", "--preset", "paper", "--budget", "fast"], "--budget"),
+        (["simulate", "--preset", "paper", "--x0", "１２,0"], "--x0"),
+        (["verify", "--preset", "paper", "--what"], "--what"),
+    ]:
+        done = subprocess.run([sys.executable, "-m", "synverify.cli", *map(str, argv)],
+                              capture_output=True, text=True, timeout=30)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"synverify: error: {name}: ")
+        assert done.stdout == ""
