@@ -19,7 +19,8 @@ Simulation (:mod:`synverify.simulation`)
 Navigation instance of §IV (:mod:`synverify.navigation`)
     :func:`load_parameters`, :func:`preset`, :func:`build_design`.
 Errors (:mod:`synverify.errors`)
-    :class:`SynverifyError`, :class:`ParameterError`, :class:`ModelError`.
+    :class:`SynverifyError` and its subclasses :class:`ParameterError`, :class:`OptionError`,
+    :class:`OutputError`, :class:`ModelError`: a user's mistake, never a bug.
 
 Examples
 --------
@@ -60,6 +61,8 @@ _EXPORTS = {
     "SynverifyError": "synverify.errors",
     "ParameterError": "synverify.errors",
     "ModelError": "synverify.errors",
+    "OptionError": "synverify.errors",
+    "OutputError": "synverify.errors",
 }
 
 __all__ = ["__version__", *_EXPORTS]
