@@ -181,3 +181,32 @@ def test_nan_literal_in_toml_is_rejected(tmp_path):
     assert tomllib.loads(text.read_text())["barrier"]["rho"] != 15.0
     with pytest.raises(ParameterError, match=r"barrier\.rho: must be finite"):
         load_parameters(text)
+
+
+def test_plugin_skips_a_construction_whose_section_is_absent(tmp_path):
+    """`pytest properties --synverify-config FILE` on a file without [backstepping]: the
+    backstepping case of a construction property is skipped with the reason, not failed."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from synverify.pytest_plugin import quadruple_or_skip
+    from synverify.navigation.model import build_design
+
+    data = paper_dict()
+    del data["backstepping"]
+    body = "\n".join(f"[{s}]\n" + "\n".join(f"{k} = {list(v) if isinstance(v, (list, tuple)) else v!r}"
+                                            for k, v in t.items()) for s, t in data.items())
+    path = tmp_path / "nob.toml"
+    path.write_text(body + "\n")
+    design = build_design(parse_parameters(data), proofs=False)
+    assert quadruple_or_skip(design, "smooth") is design.smooth
+    with pytest.raises(pytest.skip.Exception, match=r"no \[backstepping\] section"):
+        quadruple_or_skip(design, "backstepping")
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
+                           "properties/test_lemmas.py::test_constructed_gap_loses_at_most_gamma_s_c_k",
+                           "--synverify-config", str(path)], cwd=root, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert "1 passed, 1 skipped" in done.stdout and "no [backstepping] section" in done.stdout
