@@ -25,7 +25,6 @@ from __future__ import annotations
 import functools
 import math
 import re
-import weakref
 
 import numpy as np
 from hypothesis import strategies as st
@@ -204,18 +203,6 @@ def base_states(params: NavigationParameters, regions=REGIONS):
     return st.one_of(*[_base_state(params, region) for region in regions])
 
 
-_LIFTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _lift(q):
-    """Compiled (x, θ) ↦ this quadruple's coordinates (η = σ, u = κ̄), cached per quadruple."""
-    if q not in _LIFTS:
-        from .model.compiled import vectorize
-
-        _LIFTS[q] = vectorize(list(q.lift), q.base.coordinates, q.base.parameters)
-    return _LIFTS[q]
-
-
 def _unit(draw, k):
     """A direction in ℝᵏ from a single drawn integer: one choice whatever k is. (Branches whose
     draws differ a lot in length make hypothesis's capped early test cases overrun, and
@@ -232,7 +219,7 @@ def _full_state(draw, q, params, regions, offsets):
         return base
     if region == "critical":  # next to the lifted critical points, i.e. on or near the manifold
         offsets = tuple(o for o in offsets if o in ("on", "near")) or offsets
-    z = _lift(q)(base[None])[0]
+    z = q.lift_points(base[None])[0]
     extra = slice(q.base.n, q.n)
     k = q.n - q.base.n
     lo, hi = (np.asarray(b, float)[extra] for b in q.search_box)

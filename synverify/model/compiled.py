@@ -7,7 +7,6 @@ or ±inf; callers treat those as "no evidence", never as a pass.
 
 from __future__ import annotations
 
-import weakref
 from functools import cached_property
 
 import numpy as np
@@ -55,14 +54,12 @@ def scalarize(exprs, symbols, parameters):
     return fn
 
 
-_CACHE: "weakref.WeakKeyDictionary[Quadruple, CompiledQuadruple]" = weakref.WeakKeyDictionary()
-
-
 def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
-    """The (cached) :class:`CompiledQuadruple` of ``q``."""
-    if q not in _CACHE:
-        _CACHE[q] = CompiledQuadruple(q)
-    return _CACHE[q]
+    """The :class:`CompiledQuadruple` of ``q``, kept in ``q.cache`` (it lives as long as q does:
+    a module-level cache would keep every checked quadruple alive)."""
+    if "compiled" not in q.cache:
+        q.cache["compiled"] = CompiledQuadruple(q)
+    return q.cache["compiled"]
 
 
 class CompiledQuadruple:

@@ -13,7 +13,6 @@ ends in one of three outcomes (:class:`Identity`):
 from __future__ import annotations
 
 import dataclasses
-import weakref
 
 import numpy as np
 import sympy as sp
@@ -113,15 +112,12 @@ def _mp_values(exprs, q, Z, digits):
     return out
 
 
-_RESULTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def check_identity(q, label, lhs, rhs) -> Identity:
     """Is ``lhs ≡ rhs`` (sympy matrices or scalars over q's coordinates and parameters)?
 
-    Cached per quadruple (weakly: a checked quadruple is not kept alive by the cache).
+    Cached in ``q.cache``, so a checked quadruple is not kept alive by a module-level cache.
     """
-    cache = _RESULTS.setdefault(q, {})
+    cache = q.cache.setdefault("identities", {})
     if label not in cache:
         cache[label] = _decide(q, label, sp.Matrix([lhs]) if not hasattr(lhs, "shape") else lhs,
                                sp.Matrix([rhs]) if not hasattr(rhs, "shape") else rhs)

@@ -151,6 +151,11 @@ class Quadruple:
         return tuple(self.x) + tuple(self.theta)
 
     @cached_property
+    def cache(self) -> dict:
+        """Results derived from this quadruple (compiled code, identities), owned by it."""
+        return {}
+
+    @cached_property
     def grad_V(self) -> sp.Matrix:
         """∇V over (x, θ)."""
         return gradient(self.V, self.coordinates)

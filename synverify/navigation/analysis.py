@@ -391,9 +391,11 @@ def attach_construction_proofs(q, params: NavigationParameters):
                 "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the nominal V is positive definite.")
 
     def critical(q, context):
-        if not context.get("C3_certificate"):
-            return None
+        if not context.get("C3_certificate") or "critical" not in base.proofs:
+            return None  # the lifted argument needs the base's
         base_proof = base.proofs["critical"](base, {"C3_certificate": True})
+        if base_proof is None:
+            return None
         return Proof(True, "The certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 gives "
                      "𝓔_* = {w = 0, η = σ[, u = κ̄]}: the nominal critical set lifted (proofs of "
                      "Prop. 1/2). " + base_proof.argument, base_proof.values)
