@@ -173,3 +173,21 @@ def test_checked_quadruples_are_not_kept_alive(paper_design):
     del q
     gc.collect()
     assert ref() is None
+
+
+def _every_result(certificate):
+    for results in certificate.results.values():
+        yield from results.values()
+
+
+@pytest.mark.parametrize("change", [{}, {"delta": 0.2}, {"gamma_theta": 10.0}, {"epsilon": 1e-9}])
+def test_falsified_has_a_confirmed_witness_and_passed_states_its_region(paper, quick, change):
+    design = build_design(paper.replace(**change), proofs=False)
+    cert = certify_design(design, ("hybrid", "smooth"), quick, 0, simulate=False)
+    for r in _every_result(cert):
+        if r.status == Verdict.FALSIFIED:
+            assert r.witness, r
+            confirmed = r.details.get("confirmed_margin", r.details.get("confirmed_mu"))
+            assert confirmed is not None or r.condition == "A1", r
+        if r.status == Verdict.PASSED:
+            assert r.effort.get("region"), r

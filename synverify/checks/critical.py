@@ -104,6 +104,7 @@ def check_critical_set(q, budget, seed, context):
                   for z, d in zip(found, desired)]
         context["undesired"] = undesired
         context["critical_status"] = status
+        context["critical_effort"] = effort
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
                            {"critical_points": points})
 
@@ -178,7 +179,8 @@ def check_c4(q, budget, seed, context):
             message = (f"gap {gap:.6g} > δ = {q.delta:g} over the critical points found"
                        if np.isfinite(gap) else "no undesired critical point found by the search")
         return CheckResult("C4", status, None if not np.isfinite(margin) else margin,
-                           named(q, witness), method, message, {}, elapsed(), details)
+                           named(q, witness), method, message, context.get("critical_effort", {}),
+                           elapsed(), details)
 
 
 def check_a1(q, budget, seed, context):
@@ -232,5 +234,5 @@ def check_a1(q, budget, seed, context):
             status = Verdict.PASSED
             message = (f"smallest c_κ = {c_kappa:.6g} ≤ {affordable:.6g} over the critical points found"
                        + ("" if identity.holds else f"; {identity.message}"))
-        return CheckResult("A1", status, margin, named(base_q, witness), method, message, {},
-                           elapsed(), details)
+        return CheckResult("A1", status, margin, named(base_q, witness), method, message,
+                           base.get("critical_effort", {}), elapsed(), details)

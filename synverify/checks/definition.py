@@ -51,9 +51,11 @@ def check_c1(q, budget, seed, context):
         r2 = cq.distance_to_desired(Z) ** 2
         fit, fresh = slice(0, None, 2), slice(1, None, 2)
         alpha, beta, status = fit_growth_bound(V[fit], r2[fit], scale)
-        # back off from the fit by more than the LP's accuracy (~1e-8) in α, and by 10 % in β so
-        # that fresh samples near the fit half's worst point do not count as violations
-        alpha, beta = alpha * (1 - 1e-6), beta * 1.1 + 1e-9
+        # back off from the LP's α by far more than its accuracy, recompute β exactly on the fit
+        # half, and allow 10 % more on the fresh half (samples near the fit half's worst point)
+        alpha = alpha * (1 - 1e-3)
+        if np.isfinite(alpha):
+            beta = 1.1 * max(0.0, float(np.max(alpha * r2[fit] - V[fit]))) + 1e-9
         tol = 1e-9 * (1 + np.abs(V))
         fitted = bool(np.isfinite(alpha))
         slack = V - (alpha * r2 - beta) if fitted else V
@@ -101,13 +103,21 @@ def check_c2(q, budget, seed, context):
     """
     with timer() as elapsed:
         cq = q.compiled()
-        at_A = cq.V(cq.desired)
+        at_A = np.array([cq.V_point(z)[0] for z in cq.desired])  # one-point evaluator
         tol = 1e-12 * (1 + np.abs(cq.desired).max())
-        if not np.all(np.isfinite(at_A)) or np.any(np.abs(at_A) > tol):
-            bad = int(np.argmax(np.where(np.isfinite(at_A), np.abs(at_A), np.inf)))
-            return CheckResult("C2", Verdict.FALSIFIED, -float(abs(at_A[bad])), named(q, cq.desired[bad]),
-                               "evaluation at the points of 𝒜", f"V = {at_A[bad]:.6g} ≠ 0 on 𝒜",
-                               {}, elapsed())
+        if not np.all(np.isfinite(at_A)):
+            bad = int(np.argmin(np.isfinite(at_A)))
+            return CheckResult("C2", Verdict.INCONCLUSIVE, None, named(q, cq.desired[bad]),
+                               "evaluation at the points of 𝒜", "V is not finite at a point of 𝒜: "
+                               "C2 is undefined there", {"region": "the points of 𝒜"}, elapsed())
+        if np.any(np.abs(at_A) > tol):
+            bad = int(np.argmax(np.abs(at_A)))
+            again = float(cq.V(cq.desired[bad][None])[0])
+            status = Verdict.FALSIFIED if abs(again) > tol else Verdict.INCONCLUSIVE
+            return CheckResult("C2", status, -float(abs(at_A[bad])), named(q, cq.desired[bad]),
+                               "evaluation at the points of 𝒜 (one-point and vectorized evaluators)",
+                               f"V = {at_A[bad]:.6g} ≠ 0 on 𝒜 (again: {again:.6g})",
+                               {"region": "the points of 𝒜"}, elapsed(), {"confirmed_margin": -abs(again)})
         rng = np.random.default_rng(seed)
         scale = box_scale(q)
         dirs = rng.normal(size=(budget.radial, q.n + q.r))

@@ -45,7 +45,7 @@ def decide(condition, q, search, *, confirm, tol, method, holds_message, argumen
     if search.uncovered:
         effort["not_covered"] = search.uncovered
     def result(status, message, point, how, value=search.value):
-        shown = None if value is None or not math.isfinite(value) else value
+        shown = None if value is None or not math.isfinite(value) else value + 0.0  # −0 → 0
         return CheckResult(condition, status, shown, named(q, point), how, message, effort, seconds,
                            details)
 

@@ -12,9 +12,12 @@ def _short(value, digits=4):
 
 
 def _witness(witness):
+    """Coordinates to 4 digits; rounding-level ones (below 1e-12 of the largest) print as 0."""
     if not witness:
         return "—"
-    return "(" + ", ".join(f"{k}={v:.4g}" for k, v in witness.items()) + ")"
+    size = max(abs(v) for v in witness.values())
+    return "(" + ", ".join(f"{k}={0.0 if abs(v) <= 1e-12 * size else v + 0.0:.4g}"
+                           for k, v in witness.items()) + ")"
 
 
 def _how(result):

@@ -16,8 +16,11 @@ def fit_growth_bound(values, radii_squared, scale):
     Returns (α, β, solver status string).
     """
     alpha, beta = cp.Variable(nonneg=True), cp.Variable(nonneg=True)
-    weight = 1.0 / (1.0 + radii_squared)  # row scaling: every coefficient in [0, 1]
-    constraints = [cp.multiply(weight, values) >= cp.multiply(weight * radii_squared, alpha)
+    weight = 1.0 / (1.0 + radii_squared)  # row scaling: every coefficient in [0, 1] …
+    # … but V/(1 + r²): with α ≤ 10⁶ a row with V/(1 + r²) > 2·10⁶ can never bind, so clipping
+    # it there keeps the program well scaled for V growing faster than r² (no effect on the optimum)
+    scaled = np.minimum(weight * values, 2e6)
+    constraints = [scaled >= cp.multiply(weight * radii_squared, alpha)
                    - cp.multiply(weight, beta), alpha <= 1e6]
     problem = cp.Problem(cp.Maximize(alpha - beta / scale ** 2), constraints)
     try:

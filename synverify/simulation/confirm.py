@@ -40,11 +40,12 @@ class ArcReport:
     final_distance: float          # to 𝒜
     converged: bool                # final_distance ≤ 10⁻²(1 + distance at the start)
     domain_ok: bool                # hybrid time domain and jump data checks
-    failures: tuple
+    failures: tuple                # what the arc contradicts
+    trouble: tuple = ()            # numerical trouble: the arc can neither confirm nor contradict
 
     @property
     def ok(self) -> bool:
-        return not self.failures
+        return not self.failures and not self.trouble
 
     def to_json(self):
         return jsonable(dataclasses.asdict(self) | {"ok": self.ok})
@@ -101,9 +102,9 @@ def confirm_arc(q, solution, label, z0) -> ArcReport:
     final = float(cq.distance_to_desired(solution.final_state[None])[0])
     domain = check_hybrid_time_domain(arc)
     data = check_against_data(_system_for(q), arc, tol=1e-8)
-    failures = []
+    failures, trouble = [], []
     if not np.all(np.isfinite(V)):
-        failures.append("V is not finite along the arc")
+        trouble.append("V is not finite along the arc")
     if max_rise > FLOW_TOLERANCE * max(1.0, V0):
         failures.append(f"V rises by {max_rise:.3g} during a flow (C3 contradicted)")
     if drops.min() < -1e-9 * max(1.0, V0):
@@ -118,13 +119,15 @@ def confirm_arc(q, solution, label, z0) -> ArcReport:
     if not converged:
         failures.append(f"did not converge: ends at distance {final:.3g} from 𝒜")
     if not solution.success:
-        failures.append(f"the solver stopped: {solution.message}")
+        trouble.append(f"the solver stopped: {solution.message}")
     if not (domain.ok and data.ok):
-        failures.append(f"hybrid-arc check failed: {domain.message if not domain.ok else data.message}")
+        trouble.append(f"hybrid-arc check failed: {domain.message if not domain.ok else data.message}")
+    if trouble and not converged:  # a run cut short proves nothing about convergence
+        failures.remove(f"did not converge: ends at distance {final:.3g} from 𝒜")
     return ArcReport(label, np.asarray(z0), solution.termination_cause.name, solution.final_state,
                      arc.jump_count, arc.jump_times, V0, max_rise, float(drops.min()),
                      float(mu_after.max()), V0 / q.delta, min_h, final, converged, domain.ok and data.ok,
-                     tuple(failures))
+                     tuple(failures), tuple(trouble))
 
 
 def _system_for(q):
@@ -140,10 +143,15 @@ def confirm(q, starts: dict, T: float, J: int = 10_000, progress=None) -> Confir
         if progress is not None:
             progress(f"{q.name} simulation from {label}")
         reports.append(confirm_arc(q, simulate(q, z0, T, J), label, z0))
-    bad = [r for r in reports if not r.ok]
+    bad = [r for r in reports if r.failures]
+    stuck = [r for r in reports if r.trouble and not r.failures]
     if bad:
         status = Verdict.FALSIFIED
         message = f"{len(bad)} of {len(reports)} arcs contradict the certificate: {bad[0].label}: {bad[0].failures[0]}"
+    elif stuck:
+        status = Verdict.INCONCLUSIVE
+        message = (f"{len(stuck)} of {len(reports)} arcs could not be checked to the end: "
+                   f"{stuck[0].label}: {stuck[0].trouble[0]}")
     else:
         status = Verdict.PASSED
         message = (f"{len(reports)} arcs: V non-increasing in flows, drops ≥ δ at jumps, stay in 𝒳, "
