@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 
 
 def write_parameters(path, params):
-    """A parameter file of ``params`` (TOML of DESIGN.md)."""
+    """A parameter file of ``params`` (TOML, docs/format.md)."""
     text = "".join(f"[{section}]\n" + "".join(f"{k} = {v!r}\n" for k, v in table.items())
                    for section, table in params.to_toml_dict().items())
     path.write_text(text, encoding="utf-8")

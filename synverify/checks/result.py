@@ -12,7 +12,7 @@ __all__ = ["Verdict", "CheckResult", "jsonable"]
 
 
 class Verdict(str, enum.Enum):
-    """DESIGN.md's vocabulary; "passed" is never "proved"."""
+    """The verdict vocabulary of docs/verdicts.md; "passed" is never "proved"."""
 
     PROVED = "proved"            # a sound argument covers the whole claimed region
     PASSED = "passed"            # no counterexample after the stated search effort

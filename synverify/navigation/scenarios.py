@@ -21,7 +21,7 @@ def reference_starts(params):
 
 
 def confirmation_starts(q, params, count):
-    """Up to ``count`` full initial states of ``q``, interleaving the kinds DESIGN.md asks for:
+    """Up to ``count`` full initial states of ``q``, interleaving the kinds docs/checks.md names:
     ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D."""
     po, pd = np.asarray(params.obstacle_center), np.asarray(params.destination)
     u = (po - pd) / np.linalg.norm(po - pd)
