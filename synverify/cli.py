@@ -194,7 +194,17 @@ class _Parser(argparse.ArgumentParser):
         raise _usage_error(message)
 
 
+_PARSER = []
+
+
 def _parser():
+    """The parser, built once per process (argparse parsers keep no state between parses)."""
+    if not _PARSER:
+        _PARSER.append(_build_parser())
+    return _PARSER[0]
+
+
+def _build_parser():
     parser = _Parser(prog="synverify", description="Check synergistic hybrid feedback designs "
                      "(Wang & Tayebi, IEEE TAC 2024): verify certifies or falsifies conditions "
                      "C1–C4, A1 and T of a design, simulate runs its closed loops.", epilog=EPILOG,
