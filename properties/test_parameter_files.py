@@ -1,5 +1,5 @@
 """Bad parameter input, by property: every broken file or table ends in a ParameterError whose
-one-line message names the key (DESIGN.md, "Parameter files"), never another exception; the
+one-line message names the key (docs/format.md), never another exception; the
 CLI turns it into exit code 2 and one line on stderr."""
 
 import contextlib

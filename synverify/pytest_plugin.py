@@ -140,7 +140,7 @@ def apply_break(design, name):
 def pytest_addoption(parser):
     group = parser.getgroup("synverify", "synverify: properties of a synergistic hybrid feedback design")
     group.addoption(OPTION_CONFIG, metavar="FILE.toml", default=None, dest="synverify_config",
-                    help="run the properties on this parameter file (TOML, the format of DESIGN.md)")
+                    help="run the properties on this parameter file (TOML, the format of docs/format.md)")
     group.addoption(OPTION_PRESET, metavar="NAME", default=None, dest="synverify_preset",
                     help=f"run the properties on a built-in parameter set (default {DEFAULT_PRESET})")
     group.addoption(OPTION_BREAK, choices=tuple(BREAKS), default=None, dest="synverify_break",
