@@ -425,22 +425,37 @@ def _positions(values, params):
     return [point for _, point in values]
 
 
-def _check_starts(design, controllers, values, starts):
-    """Every --x0 lies in the free space, judged exactly as the runs will judge it."""
+def _free_starts(design, controllers, values, starts):
+    """The starts to run, each in the free space as the runs will judge it (``in_domain`` of
+    every controller's closed loop). A given --x0 outside it is a user error; a default start
+    outside it (a large obstacle can cover (12, 0)) is left out with a note, and an error asks
+    for --x0 only when no default start is left."""
     import numpy as np
 
     from .simulation.closed_loop import initial_state
 
-    texts = [text for text, _ in values] if values else [None] * len(starts)
-    for text, p0 in zip(texts, starts):
+    def free(p0):
         for controller in controllers:
             q = design.hybrid if controller == "nonhybrid" else design.quadruple(controller)
-            z0 = initial_state(q, np.asarray(p0, dtype=float))
-            if not bool(q.compiled().in_domain(z0[None])[0]):
-                params = design.params
-                raise OptionError("--x0", "must lie in the free space 𝒳: at least r_o + ε = "
-                                  f"{params.obstacle_radius + params.epsilon:g} from the obstacle "
-                                  f"centre {params.obstacle_center}", text if text is not None else p0)
+            if not bool(q.compiled().in_domain(initial_state(q, np.asarray(p0, dtype=float))[None])[0]):
+                return False
+        return True
+
+    params = design.params
+    rule = (f"must lie in the free space 𝒳: at least r_o + ε = {params.obstacle_radius + params.epsilon:g} "
+            f"from the obstacle centre {params.obstacle_center}")
+    if values:
+        for text, p0 in values:
+            if not free(p0):
+                raise OptionError("--x0", rule, text)
+        return starts, []
+    kept = [p0 for p0 in starts if free(p0)]
+    if not kept:
+        raise OptionError("--x0", "missing: no default start lies in the free space of this design "
+                          f"(starts {rule}); give one or more --x0 X,Y", [list(p) for p in starts])
+    notes = [f"default start ({p0[0]:g}, {p0[1]:g}) lies in the obstacle or its ε-margin; left out "
+             "(give --x0 X,Y to choose starts)" for p0 in starts if p0 not in kept]
+    return kept, notes
 
 
 def _simulate(args) -> int:
@@ -461,7 +476,7 @@ def _simulate(args) -> int:
     from .navigation.runs import LABELS, run_controller
 
     design = build_design(params, proofs=False)
-    _check_starts(design, controllers, args.x0, starts)
+    starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     progress = Progress()
     runs = []
     try:
@@ -477,7 +492,7 @@ def _simulate(args) -> int:
         print(f"{LABELS[run.controller]:<15}{str(run.p0):<16}{run.solution.arc.jump_count:>6}"
               f"{run.final_distance:>13.3g}{run.final_theta:>11.3g}{run.min_clearance:>10.4g}  "
               f"{run.outcome} ({run.solution.termination_cause.name})")
-    for note in _reproduction_notes(runs):
+    for note in start_notes + _reproduction_notes(runs):
         print("note: " + note)
     if args.out is not None:
         _write_runs(design, runs, Path(args.out))
@@ -487,7 +502,7 @@ def _simulate(args) -> int:
 
         path = Path(args.json)
         data = {"parameters": params.to_toml_dict(), "T": args.T, "J": args.J,
-                "runs": [run.summary() for run in runs], "notes": _reproduction_notes(runs)}
+                "runs": [run.summary() for run in runs], "notes": start_notes + _reproduction_notes(runs)}
         _write_text("--json", path, json.dumps(jsonable(data), indent=2, ensure_ascii=False))
         print(f"summary written to {path}")
     return 0

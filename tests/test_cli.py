@@ -317,3 +317,14 @@ def test_one_line_contract_in_a_real_process(tmp_path):
         assert done.returncode == 2, done.stderr
         assert done.stderr.count("\n") == 1 and done.stderr.startswith(f"synverify: error: {name}: ")
         assert done.stdout == ""
+
+
+def test_default_starts_inside_a_large_obstacle_are_left_out(tmp_path, capsys):
+    path = design_file(tmp_path, obstacle__center=[0.0, 25.0], obstacle__radius=20.0)
+    code, out, err = run(capsys, ["simulate", path, "--controller", "hybrid", "--T", "1"])
+    assert code == 0, err
+    assert "note: default start (0, 32) lies in the obstacle" in out and "(12.0, 0.0)" in out
+    path = design_file(tmp_path, "huge.toml", obstacle__center=[10.0, 0.0], obstacle__radius=8.0)
+    code, out, err = run(capsys, ["simulate", path, "--controller", "hybrid", "--T", "1"])
+    assert_usage_error(code, out, err, "--x0")
+    assert "no default start lies in the free space" in err
