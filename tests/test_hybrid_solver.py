@@ -149,8 +149,9 @@ def test_initial_state_in_d_jumps_at_time_zero():
     np.testing.assert_array_equal(arc.j[:2], [0, 1])
 
 
-def test_start_on_the_boundary_of_c_inside_the_tolerance_band():
-    # After a jump to h = -1e-12 (within set_tol) the ball rises: it must flow, not stop.
+def test_a_state_from_the_jump_map_just_outside_c_and_d_ends_the_solution():
+    # Membership of a post-jump state is exact: h = -1e-12 is below C = {h >= 0} and (v > 0)
+    # outside D, so the solution cannot be continued (it used to flow on within set_tol = 1e-9).
     nudged = HybridSystem(
         flow_map=lambda x: np.array([x[1], -G]),
         jump_map=lambda x: np.array([-1e-12, -0.8 * x[1]]),
@@ -158,8 +159,65 @@ def test_start_on_the_boundary_of_c_inside_the_tolerance_band():
         jump_set=lambda x: min(-x[0], -x[1]),
     )
     sol = solve_checked(nudged, [1.0, 0.0], T=100.0, J=5, **TIGHT)
-    assert sol.termination_cause is TerminationCause.JUMPS_REACHED
-    np.testing.assert_allclose(sol.arc.jump_times, ball_jump_times(0.8, 1.0, 5), rtol=0, atol=1e-9)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert sol.arc.jump_count == 1 and "after jump 1" in sol.message
+    assert sol.arc.jump_times[0] == pytest.approx(ball_jump_times(0.8, 1.0, 1)[0], abs=1e-9)
+
+
+def test_no_jump_from_a_post_jump_state_outside_d_by_a_tiny_amount():
+    # C is empty, D = {x >= 0}; the jump map lands 1e-12 below D: one jump, then the end. With the
+    # old absolute set_tol = 1e-9 the solver kept jumping from outside D until the Zeno rule fired.
+    creeping = HybridSystem(lambda x: np.zeros(1), lambda x: x - 1e-12, lambda x: -1.0, lambda x: x[0])
+    sol = solve_checked(creeping, [0.0], T=1.0, J=100)
+    assert sol.termination_cause is TerminationCause.LEFT_FLOW_AND_JUMP_SETS
+    assert sol.arc.jump_count == 1 and sol.final_state[0] == -1e-12
+
+
+def hyeq_ball(e=0.9):
+    """The HyEQ Toolbox's ball: C = {h >= 0 or v >= 0}, D = {h <= 0 and v <= 0}."""
+    return HybridSystem(
+        flow_map=lambda x: np.array([x[1], -9.8]),
+        jump_map=lambda x: np.array([x[0], -e * x[1]]),
+        flow_set=lambda x: max(x[0], x[1]),
+        jump_set=lambda x: min(-x[0], -x[1]),
+    )
+
+
+def test_ball_at_rounding_level_state_jumps_only_from_d():
+    # HyEQ's testBouncingBallStaysAboveGround. x0 is in D; after the jump at t = 0 the state
+    # (-1.45e-37, +2.95e-18) is in C and outside D, so the ball flows before bouncing again.
+    system = hyeq_ball()
+    sol = solve_checked(system, [-1.4492455619629799e-37, -3.2736386525349252e-18], T=1.0, J=10)
+    arc = sol.arc
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED and arc.jump_count == 10
+    assert arc.jump_times[0] == 0.0 and np.all(arc.jump_times[1:] > 0.0)
+    assert all(system.jump_set(arc.x[k]) >= 0.0 for k in arc.jumps)          # every jump from D
+    assert all(system.flow_set(arc.x[k + 1]) >= 0.0 for k in arc.jumps)      # every landing in C
+    assert np.all(arc.x[:, 0] >= -1e-7)
+
+
+@pytest.mark.parametrize("priority", list(Priority))
+@pytest.mark.parametrize("delta", [0.3, 0.35, 0.5 + 1e-3, 0.55, 0.7, 0.85])
+def test_set_functions_that_cancel_large_terms_still_cover_everything(priority, delta):
+    # mu = (B + x^2) - B with B = 1e13 is known to ~1e-3 only, C = {mu <= delta} and
+    # D = {mu >= delta} still cover every state: the flow must never end outside C and D (the
+    # old absolute set_tol = 1e-9 ended such runs LEFT_FLOW_AND_JUMP_SETS at the first crossing).
+    big = 1e13
+
+    def mu(x):
+        return (big + x[0] ** 2) - big
+
+    system = HybridSystem(lambda x: np.ones(1), lambda x: np.zeros(1),
+                          lambda x: delta - mu(x), lambda x: mu(x) - delta, priority=priority)
+    sol = solve_hybrid(system, [0.0], T=50.0, J=5)
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED, sol.message
+    arc = sol.arc
+    assert check_hybrid_time_domain(arc).ok
+    # The set functions are known to ~1e-3 here, so is the pre-jump state's distance to C; D
+    # membership is exact.
+    assert check_against_data(system, arc, tol=1e-2).ok
+    assert all(system.jump_set(arc.x[k]) >= 0.0 for k in arc.jumps)
+    np.testing.assert_allclose(np.diff(np.r_[0.0, arc.jump_times]), math.sqrt(delta), atol=1e-3)
 
 
 @pytest.mark.parametrize("x0", [0.0, -1e-12])
@@ -203,6 +261,27 @@ def test_time_limit():
     np.testing.assert_allclose(sol.arc.jump_times, [1.0, 2.0], atol=1e-9)
 
 
+def test_reaching_j_takes_precedence_over_the_zeno_rule():
+    # C empty, D everything, x+ = -x (HyEQ's testOnlyJumps): the tenth jump reaches J = 10 and is
+    # also the tenth in zero flow time; the arc ends because it reached J.
+    only_jumps = HybridSystem(lambda x: np.zeros(1), lambda x: -x, lambda x: -1.0, lambda x: 1.0)
+    for J in (9, 10):
+        sol = solve_checked(only_jumps, [1.0], T=1.0, J=J)
+        assert sol.termination_cause is TerminationCause.JUMPS_REACHED and sol.success, J
+        assert sol.arc.jump_count == J
+    sol = solve_checked(only_jumps, [1.0], T=1.0, J=11)
+    assert sol.termination_cause is TerminationCause.ZENO and sol.arc.jump_count == 10
+
+
+def test_reaching_j_takes_precedence_over_a_landing_outside_c_and_d():
+    # C = {x <= 1}, D = [1, 2]: the jump from x = 1 lands at 11, in neither set, and reaches J = 1.
+    escape = HybridSystem(
+        lambda x: np.ones(1), lambda x: x + 10.0, lambda x: 1.0 - x[0], lambda x: min(x[0] - 1.0, 2.0 - x[0])
+    )
+    sol = solve_checked(escape, [0.0], T=10.0, J=1)
+    assert sol.termination_cause is TerminationCause.JUMPS_REACHED and sol.final_state[0] == pytest.approx(11.0)
+
+
 def test_jump_limit_ends_right_after_the_last_jump():
     sol = solve_checked(timer(), [0.0], T=100.0, J=3)
     assert sol.termination_cause is TerminationCause.JUMPS_REACHED
@@ -235,6 +314,15 @@ def test_non_finite_jump_is_detected_and_not_recorded():
     assert sol.termination_cause is TerminationCause.NON_FINITE_STATE
     assert sol.arc.jump_count == 0 and sol.final_state[0] == pytest.approx(1.0)
     assert "jump map" in sol.message
+
+
+def test_finite_escape_is_reported_as_such():
+    # x' = x^2 from 1 escapes at t = 1; solve_ivp's step collapses there.
+    blow_up = HybridSystem(lambda x: x**2, lambda x: x, lambda x: 1.0, lambda x: -1.0)
+    sol = solve_checked(blow_up, [1.0], T=2.0, J=1)
+    assert sol.termination_cause is TerminationCause.FINITE_ESCAPE and not sol.success
+    assert sol.arc.t[-1] == pytest.approx(1.0, abs=1e-6) and sol.final_state[0] > 1e6
+    assert "finite time" in sol.message
 
 
 def test_solver_failure_is_reported_with_its_message():
@@ -333,7 +421,6 @@ def test_data_check_catches_a_wrong_jump_and_a_jump_outside_d():
         (dict(x0=[np.nan]), "x0 must be finite"),
         (dict(x0=["a"]), "x0 must be a 1-D array of real numbers"),
         (dict(zeno_jumps=1), "zeno_jumps must be"),
-        (dict(set_tol=-1e-9), "set_tol must be"),
     ],
 )
 def test_bad_arguments_raise_value_error_naming_them(kwargs, match):

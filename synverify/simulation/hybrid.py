@@ -73,6 +73,7 @@ class TerminationCause(enum.Enum):
     ZENO = "Zeno behaviour: many jumps in almost no flow time"
     LEFT_FLOW_AND_JUMP_SETS = "the state left C and D: the solution cannot be continued"
     NON_FINITE_STATE = "the flow map or the jump map produced a non-finite value"
+    FINITE_ESCAPE = "the state blew up in finite flow time"
     SOLVER_FAILED = "solve_ivp failed"
 
     @property
@@ -366,18 +367,56 @@ class _Stop(NamedTuple):
     message: str
 
 
+# solve_ivp locates an event by brentq with xtol = rtol = 4 eps: the ends of its last bracket lie
+# within 4 eps (1 + |t|) of each other. Evaluations farther than twice that from the located time
+# are not part of the crossing's bracket.
+_BRACKET = 8.0 * np.finfo(float).eps
+
+# Finite escape (see solve_hybrid): solve_ivp gave up at a state _ESCAPE_GROWTH times larger than
+# at the start of the flow, whose own time scale |x| / |f(x)| is at most _ESCAPE_TIME * max(1, |t|).
+_ESCAPE_GROWTH = 1e6
+_ESCAPE_TIME = 1e-6
+
+
 class _Guard:
-    """A set function as a `solve_ivp` event: ``fun(x) - offset`` crossing 0 in ``direction``."""
+    """A set function as a terminal `solve_ivp` event crossing 0 in ``direction``.
+
+    The flow starts on one side of the set's boundary: inside C for the flow-set guard
+    (``direction = -1``), outside D for the jump-set guard (``direction = +1``). The guard keeps the
+    latest evaluation on each side, by exact membership: ``before`` on the starting side, ``after``
+    on the other. Every step end before the event is on the starting side (a step end on the other
+    side fires the event), and the root finder keeps its iterates inside its shrinking bracket, so
+    when the event fires these are the two ends of its last bracket (one of them the located
+    point). The states are kept by reference: solve_ivp passes a new array at every step and every
+    dense-output evaluation, and keeps references to them itself.
+    """
 
     terminal = True
 
-    def __init__(self, fun, direction: float, offset: float = 0.0):
+    def __init__(self, fun, direction: float):
         self.fun = fun
         self.direction = direction
-        self.offset = offset
+        self.starts_inside = direction < 0
+        self.before: tuple[float, np.ndarray] | None = None
+        self.after: tuple[float, np.ndarray] | None = None
 
     def __call__(self, t, x):
-        return self.fun(x) - self.offset
+        value = self.fun(x)
+        if value >= 0:  # (no comparison of numpy booleans here: this runs at every step)
+            if self.starts_inside:
+                self.before = (t, x)
+            else:
+                self.after = (t, x)
+        elif self.starts_inside:
+            self.after = (t, x)
+        else:
+            self.before = (t, x)
+        return value
+
+    def bracket(self, t: float) -> list[tuple[float, np.ndarray]]:
+        """The recorded ends within the root finder's resolution of ``t``: ``after`` first."""
+        width = _BRACKET * (1.0 + abs(t))
+        return [end for end in (self.after, self.before) if end is not None and abs(end[0] - t) <= width]
 
 
 class _FlowField:
@@ -440,57 +479,63 @@ def _checked_count(value, name: str, *, minimum: int, allow_inf: bool = False) -
 class _Run:
     """State of one `solve_hybrid` computation: the current point, the segments so far, counts."""
 
-    def __init__(self, system, x0, T, J, solver_options, zeno_jumps, zeno_time, set_tol):
+    def __init__(self, system, x0, T, J, solver_options, zeno_jumps, zeno_time):
         self.system = system
         self.T, self.J = T, J
         self.solver_options = solver_options
-        self.zeno_jumps, self.zeno_time, self.set_tol = zeno_jumps, zeno_time, set_tol
+        self.zeno_jumps, self.zeno_time = zeno_jumps, zeno_time
         self.t, self.j, self.x = 0.0, 0, x0
         self.segments = [(np.array([0.0]), x0[None, :], None)]
         self.jump_times = []
         self.nfev = 0
+        self.image = None  # (jump_map(x), flow_set, jump_set there) when end_of_flow computed them
 
     def run(self) -> _Stop:
-        action = self.classify("initial state")
+        # HyEQ's order: reaching T or J ends the arc before any other cause is looked at.
+        action = self.limit() or self.classify("initial state")
         while not isinstance(action, _Stop):
-            if self.t >= self.T:
-                return _Stop(
-                    TerminationCause.TIME_REACHED, f"The flow time reached T = {self.T:g} at j = {self.j}."
-                )
-            if self.j >= self.J:
-                return _Stop(
-                    TerminationCause.JUMPS_REACHED, f"The jump count reached J = {self.J} at {self.where()}."
-                )
-            action = self.jump() if action is _Action.JUMP else self.flow()
+            action = self.limit() or (self.jump() if action is _Action.JUMP else self.flow())
         return action
+
+    def limit(self) -> _Stop | None:
+        if self.t >= self.T:
+            return _Stop(TerminationCause.TIME_REACHED, f"The flow time reached T = {self.T:g} at j = {self.j}.")
+        if self.j >= self.J:
+            return _Stop(TerminationCause.JUMPS_REACHED, f"The jump count reached J = {self.J} at {self.where()}.")
+        return None
 
     def where(self) -> str:
         return f"t = {self.t:.10g}, j = {self.j}"
 
-    def classify(self, what: str) -> _Action | _Stop:
-        """What to do from the current state, by the priority rule on the tolerant sets."""
-        gc = _guard_value(self.system.flow_set, self.x, "flow_set")
-        gd = _guard_value(self.system.jump_set, self.x, "jump_set")
-        in_c, in_d = gc >= -self.set_tol, gd >= -self.set_tol
+    def values(self, x) -> tuple[float, float]:
+        """``(flow_set(x), jump_set(x))``."""
+        return (_guard_value(self.system.flow_set, x, "flow_set"),
+                _guard_value(self.system.jump_set, x, "jump_set"))
+
+    def classify(self, what: str, values=None) -> _Action | _Stop:
+        """What to do from the current state: exact membership and the priority rule."""
+        gc, gd = self.values(self.x) if values is None else values
         if self.system.priority is Priority.JUMP:
-            options = ((in_d, _Action.JUMP), (in_c, _Action.FLOW))
+            options = ((gd >= 0.0, _Action.JUMP), (gc >= 0.0, _Action.FLOW))
         else:
-            options = ((in_c, _Action.FLOW), (in_d, _Action.JUMP))
+            options = ((gc >= 0.0, _Action.FLOW), (gd >= 0.0, _Action.JUMP))
         for holds, action in options:
             if holds:
                 return action
         return _Stop(
             TerminationCause.LEFT_FLOW_AND_JUMP_SETS,
-            f"The {what} at {self.where()} is in neither C nor D: flow_set = {gc:.6g}, "
-            f"jump_set = {gd:.6g} (set_tol = {self.set_tol:g}).",
+            f"The {what} at {self.where()} is in neither C nor D: flow_set = {gc:.6g}, jump_set = {gd:.6g}.",
         )
 
+    def jump_image(self, x) -> np.ndarray:
+        x_new = np.asarray(self.system.jump_map(x), dtype=float)
+        if x_new.shape != x.shape:
+            raise ValueError(f"system.jump_map must return an array of shape {x.shape}, got {x_new.shape}.")
+        return x_new
+
     def jump(self) -> _Action | _Stop:
-        x_new = np.asarray(self.system.jump_map(self.x), dtype=float)
-        if x_new.shape != self.x.shape:
-            raise ValueError(
-                f"system.jump_map must return an array of shape {self.x.shape}, got {x_new.shape}."
-            )
+        x_new, values = self.image if self.image is not None else (self.jump_image(self.x), None)
+        self.image = None
         if not np.isfinite(x_new).all():
             return _Stop(
                 TerminationCause.NON_FINITE_STATE,
@@ -501,6 +546,9 @@ class _Run:
         self.j += 1
         self.x = x_new
         self.segments.append((np.array([self.t]), x_new[None, :], None))
+        stop = self.limit()  # reaching J ends the arc, even if this jump also completes a Zeno run
+        if stop is not None:
+            return stop
         if len(self.jump_times) >= self.zeno_jumps:
             span = self.jump_times[-1] - self.jump_times[-self.zeno_jumps]
             if span <= self.zeno_time:
@@ -509,23 +557,27 @@ class _Run:
                     f"Zeno behaviour: the last {self.zeno_jumps} jumps took {span:.3g} flow time "
                     f"(zeno_time = {self.zeno_time:g}); stopped at {self.where()}.",
                 )
-        return self.classify(f"state after jump {self.j}")
+        return self.classify(f"state after jump {self.j}", values)
 
     def flow(self) -> _Action | _Stop:
         system = self.system
-        # Starting inside the tolerance band below C, shift the leaving-C guard so it starts at 0:
-        # scipy then detects a flow that heads out of C at once instead of missing the crossing.
-        start_gap = min(_guard_value(system.flow_set, self.x, "flow_set"), 0.0)
-        events = [_Guard(system.flow_set, direction=-1.0, offset=start_gap)]
+        leave_c = _Guard(system.flow_set, direction=-1.0)
+        events = [leave_c]
         if system.priority is Priority.JUMP:
             events.append(_Guard(system.jump_set, direction=1.0))
         field = _FlowField(system.flow_map, self.x.shape)
+        x_start = self.x
         sol = solve_ivp(field, (self.t, self.T), self.x, events=events, **self.solver_options)
         self.nfev += sol.nfev
 
-        finite = np.logical_and.accumulate(np.isfinite(sol.y).all(axis=0))
-        keep = finite & np.r_[True, np.diff(sol.t) > 0]
-        t, x = sol.t[keep], sol.y[:, keep].T
+        finite = np.isfinite(sol.y).all(axis=0)
+        increasing = np.diff(sol.t) > 0
+        if finite.all() and increasing.all():
+            t, x = sol.t, sol.y.T
+        else:  # up to the first non-finite sample, without repeated times
+            keep = np.logical_and.accumulate(finite)
+            keep[1:] &= increasing
+            t, x = sol.t[keep], sol.y[:, keep].T
         self.segments[-1] = (t, x, sol.sol if t.size > 1 else None)
         self.t, self.x = float(t[-1]), x[-1]
 
@@ -536,18 +588,75 @@ class _Run:
                 f"The flow map returned a non-finite value after {self.where()}{detail}.",
             )
         if sol.status == -1:
-            return _Stop(TerminationCause.SOLVER_FAILED, f"solve_ivp failed at {self.where()}: {sol.message}")
+            return self.escape(x_start, sol.message) or _Stop(
+                TerminationCause.SOLVER_FAILED, f"solve_ivp failed at {self.where()}: {sol.message}"
+            )
         if sol.status == 0:  # t == T: run() reports TIME_REACHED
             return _Action.FLOW
-        if len(events) == 2 and sol.t_events[1].size:
-            return _Action.JUMP
-        gd = _guard_value(system.jump_set, self.x, "jump_set")
-        if gd >= -self.set_tol:
-            return _Action.JUMP
+        entered_d = len(events) == 2 and sol.t_events[1].size > 0
+        return self.end_of_flow(events[1] if entered_d else leave_c, entered_d)
+
+    def end_segment_at(self, t_end: float, x_end: np.ndarray) -> None:
+        """Make ``(t_end, x_end)`` the last sample of the current flow segment."""
+        t, x, interpolant = self.segments[-1]
+        if t_end != t[-1]:  # else x_end is the located state x[-1], evaluated at the same time
+            k = int(np.searchsorted(t, t_end, side="left"))
+            t, x = np.append(t[:k], t_end), np.concatenate([x[:k], x_end[None, :]])
+            self.segments[-1] = (t, x, interpolant if t.size > 1 else None)
+        self.t, self.x = float(t_end), x_end
+
+    def end_of_flow(self, guard: _Guard, entered_d: bool) -> _Action | _Stop:
+        """Jump or stop where the flow reached the boundary of D (``entered_d``) or left C.
+
+        The crossing lies between the two ends of the root finder's bracket, both within its
+        resolution of the located time. The jump starts from an end that is exactly in D and whose
+        image is in C ∪ D; failing that, from the other end if its image is (the crossing point
+        is in D up to the location error: one end is in D, or the flow crossed into D); failing
+        that, from the first end, and the post-jump state ends the solution. If neither end is in
+        D where the flow left C, the solution ends at the last state in C.
+        """
+        ends = guard.bracket(self.t) or [(self.t, self.x)]
+        if entered_d:  # the end after the crossing is in D, the one before it is not
+            in_d = [end is guard.after for end in ends]
+        else:
+            in_d = [_guard_value(self.system.jump_set, x, "jump_set") >= 0.0 for _, x in ends]
+            if not any(in_d):
+                t_last, x_last = ends[-1]  # the end still in C when there are two
+                self.end_segment_at(t_last, x_last)
+                gd = _guard_value(self.system.jump_set, x_last, "jump_set")
+                return _Stop(
+                    TerminationCause.LEFT_FLOW_AND_JUMP_SETS,
+                    f"The flow left C at {self.where()} at a state not in D: jump_set = {gd:.6g}.",
+                )
+        candidates = [end for end, d in zip(ends, in_d) if d] + [end for end, d in zip(ends, in_d) if not d]
+        chosen = None
+        for end in candidates:
+            image = self.jump_image(end[1])
+            values = self.values(image) if np.isfinite(image).all() else None
+            if chosen is None or (values is not None and max(values) >= 0.0):
+                chosen = (end, (image, values))
+            if values is not None and max(values) >= 0.0:  # the image is in C or in D
+                break
+        end, self.image = chosen
+        self.end_segment_at(*end)
+        return _Action.JUMP
+
+    def escape(self, x_start: np.ndarray, message: str) -> _Stop | None:
+        """A finite escape, if the failed flow blew up (criterion in `solve_hybrid`), else None."""
+        start, size = float(np.max(np.abs(x_start))), float(np.max(np.abs(self.x)))
+        if size < _ESCAPE_GROWTH * max(1.0, start):
+            return None
+        with np.errstate(all="ignore"):
+            speed = float(np.max(np.abs(np.asarray(self.system.flow_map(self.x), dtype=float))))
+            self.nfev += 1
+            time_scale = size / speed if np.isfinite(speed) else 0.0
+        if not time_scale <= _ESCAPE_TIME * max(1.0, abs(self.t)):
+            return None
         return _Stop(
-            TerminationCause.LEFT_FLOW_AND_JUMP_SETS,
-            f"The flow left C at {self.where()} at a state not in D: jump_set = {gd:.6g} "
-            f"(set_tol = {self.set_tol:g}).",
+            TerminationCause.FINITE_ESCAPE,
+            f"The state blew up in finite time: max|x| grew from {start:.3g} to {size:.3g} during the "
+            f"flow ending at {self.where()}, where |x| / |flow_map(x)| = {time_scale:.3g} "
+            f"(solve_ivp: {message}).",
         )
 
     def arc(self) -> HybridArc:
@@ -568,7 +677,6 @@ def solve_hybrid(
     max_step: float = np.inf,
     zeno_jumps: int = 10,
     zeno_time: float = 1e-10,
-    set_tol: float = 1e-9,
     dense_output: bool = True,
 ) -> HybridSolution:
     """Compute a solution of a hybrid system from ``x0`` at ``(t, j) = (0, 0)``.
@@ -578,6 +686,27 @@ def solve_hybrid(
     `Priority.FLOW` the state flows while in C and jumps only from D \\ C or where the flow leaves C
     (``flow_set`` crosses 0 downward) inside D. Where the flow leaves C outside D, or a state is in
     neither set, the solution ends with `TerminationCause.LEFT_FLOW_AND_JUMP_SETS`.
+
+    Membership is exact, with no tolerance: the initial state and every state the jump map
+    returns are in C when ``flow_set(x) >= 0`` and in D when ``jump_set(x) >= 0``; from such a
+    state a jump happens only if it is in D and a flow only if it is in C. Where a flow ends at
+    an event, the crossing is known to the root finder's resolution only (a few ulps of t): it
+    lies between two located states, the last on the side the flow came from and the first on the
+    other side. It counts as in D when the flow crossed into D or one of the two states is exactly
+    in D. The jump then starts from the state that is exactly in D, unless that state's image is
+    in neither C nor D and the other state's image is (e.g. C = {h >= 0}, D = {h <= 0} and a jump
+    map that keeps h: the pre-jump state is then the last one in C, in D up to the root finder's
+    resolution). No tolerance on the values of the set functions is involved, whatever their scale.
+
+    Reaching T or J takes precedence over every other cause (the arc ends as soon as ``t >= T`` or
+    ``j >= J``, HyEQ's rule): no jump happens at ``t = T``, ``T = 0`` or ``J = 0`` returns the
+    initial state alone, and the jump that reaches J ends the arc even if it also completes a Zeno
+    run or lands outside C ∪ D. `TerminationCause.FINITE_ESCAPE` is reported instead of
+    `TerminationCause.SOLVER_FAILED` when `solve_ivp` gives up (its step size collapses) at a
+    state whose largest component has grown at least ``1e6``-fold during the flow (from
+    ``max(1, max|x|)`` at its start) and whose own time scale ``max|x| / max|f(x)|`` is at most
+    ``1e-6 * max(1, |t|)``: the solution heads for infinity within a time the integrator cannot
+    resolve, as ``x' = x**2`` does at ``t = 1 / x(0)``.
 
     Parameters
     ----------
@@ -601,18 +730,13 @@ def solve_hybrid(
         repeat without any flow.
     zeno_time : float, optional
         Window of the Zeno rule, in flow time.
-    set_tol : float, optional
-        Tolerance on membership decisions: at the start of every flow segment (``t = 0`` and after
-        each jump) and where the flow leaves C, x counts as in C when ``flow_set(x) >= -set_tol``
-        and in D when ``jump_set(x) >= -set_tol``. Event locations are not shifted by it.
     dense_output : bool, optional
         Keep `solve_ivp`'s interpolant of each flow for `HybridArc.at`.
 
     Returns
     -------
     HybridSolution
-        The arc, the termination cause and message, and ``nfev``. The arc ends as soon as
-        ``t >= T`` or ``j >= J`` (HyEQ's rule; T is checked first, so no jump happens at t = T).
+        The arc, the termination cause and message, and ``nfev``.
 
     Raises
     ------
@@ -640,7 +764,6 @@ def solve_hybrid(
         dict(method=method, rtol=rtol, atol=atol, max_step=max_step, dense_output=dense_output),
         zeno_jumps=_checked_count(zeno_jumps, "zeno_jumps", minimum=2),
         zeno_time=_checked_number(zeno_time, "zeno_time", minimum=0.0),
-        set_tol=_checked_number(set_tol, "set_tol", minimum=0.0),
     )
     stop = run.run()
     return HybridSolution(run.arc(), stop.cause, stop.message, run.nfev)
