@@ -147,37 +147,38 @@ def _path_text(text):
 # ---------------------------------------------------------------------------------------------
 # argparse, one line per mistake
 
-_REQUIRED = re.compile(r"the following arguments are required: (.+)")
-_ONE_OF = re.compile(r"one of the arguments (.+) is required")
-_ARGUMENT = re.compile(r"argument (\S+?): (.*)", re.DOTALL)
-_INVALID_CHOICE = re.compile(r"invalid choice: (.+?) \(choose from (.+)\)", re.DOTALL)
-_NOT_ALLOWED = re.compile(r"not allowed with argument (.+)")
-_AMBIGUOUS = re.compile(r"ambiguous option: (\S+?) could match (.+)")
+# argparse's messages (Python 3.11–3.13), matched only when there is an error to translate
+_REQUIRED = r"the following arguments are required: (.+)"
+_ONE_OF = r"one of the arguments (.+) is required"
+_ARGUMENT = r"(?s)argument (\S+?): (.*)"
+_INVALID_CHOICE = r"(?s)invalid choice: (.+?) \(choose from (.+)\)"
+_NOT_ALLOWED = r"not allowed with argument (.+)"
+_AMBIGUOUS = r"ambiguous option: (\S+?) could match (.+)"
 
 
 def _usage_error(message) -> OptionError:
     """argparse's message as an :class:`OptionError` naming the option (one line)."""
-    if m := _REQUIRED.fullmatch(message):
+    if m := re.fullmatch(_REQUIRED, message):
         name = m.group(1).split(", ")[0]
         if name in ("COMMAND", "command"):
             return OptionError("command", "missing; give verify or simulate (see synverify --help)")
         return OptionError(name, "missing; see --help")
-    if m := _ONE_OF.fullmatch(message):
+    if m := re.fullmatch(_ONE_OF, message):
         return OptionError("file", "missing; give a parameter file (TOML) or --preset "
                            + "|".join(PRESETS))
-    if m := _AMBIGUOUS.fullmatch(message):
+    if m := re.fullmatch(_AMBIGUOUS, message):
         return OptionError(m.group(1).split("=")[0], f"ambiguous option; could be {m.group(2)}")
-    if m := _ARGUMENT.fullmatch(message):
+    if m := re.fullmatch(_ARGUMENT, message):
         name, rest = m.group(1), m.group(2)
         if name in ("COMMAND", "command"):
             name = "command"
-        if c := _INVALID_CHOICE.fullmatch(rest):
+        if c := re.fullmatch(_INVALID_CHOICE, rest):
             choices = [s.strip("'\"") for s in c.group(2).split(", ")]
             value = c.group(1).strip("'\"")
             close = _close_match(value, choices)
             hint = f"; did you mean {close}?" if close else ""
             return OptionError(name, f"must be one of {', '.join(choices)}{hint}", value)
-        if n := _NOT_ALLOWED.fullmatch(rest):
+        if n := re.fullmatch(_NOT_ALLOWED, rest):
             other = n.group(1)
             other = "a parameter file" if other == "file" else other
             return OptionError(name, f"not allowed together with {other}; give one of them")
