@@ -345,10 +345,19 @@ def _probe_directory(option, directory, text):
         raise OutputError(option, f"cannot write in {directory}: {exc.strerror or exc}", text) from None
 
 
-def _check_output(option, text, directory):
+def _check_output(option, text, directory, source=None):
     """``text`` can be written as a file (``directory=False``) or a directory of files, without
-    writing anything yet: a run must not fail only after all its work."""
+    writing anything yet: a run must not fail only after all its work. It must not be the
+    parameter file ``source`` (which writing would destroy)."""
     path = Path(text)
+    if source is not None and not directory:
+        try:
+            same = os.path.samefile(path, source)
+        except (OSError, ValueError):
+            same = False
+        if same:
+            raise OutputError(option, "must not be the parameter file itself (writing would "
+                              "overwrite the design)", text)
     try:
         existing, info = _nearest_existing(path)
         if existing == path:
@@ -391,7 +400,7 @@ def _verify(args) -> int:
     controllers = CONTROLLERS[chosen]
     _require_sections(params, controllers, args.controller)
     if args.json is not None:
-        _check_output("--json", args.json, directory=False)
+        _check_output("--json", args.json, directory=False, source=args.file)
 
     from .navigation.certify import certify_design
     from .navigation.model import build_design
@@ -471,7 +480,7 @@ def _simulate(args) -> int:
     if args.out is not None:
         _check_output("--out", args.out, directory=True)
     if args.json is not None:
-        _check_output("--json", args.json, directory=False)
+        _check_output("--json", args.json, directory=False, source=args.file)
 
     from .navigation.model import build_design
     from .navigation.runs import LABELS, run_controller

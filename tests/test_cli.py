@@ -243,6 +243,8 @@ def test_outputs_are_checked_writable_before_any_work(tmp_path, capsys, monkeypa
     a_file.write_text("x")
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
+    design = design_file(tmp_path)
+    before = design.read_text()
     for argv, name in [
         (["verify", "--preset", "paper", "--json", a_file / "cert.json"], "--json"),
         (["verify", "--preset", "paper", "--json", tmp_path], "--json"),
@@ -251,10 +253,12 @@ def test_outputs_are_checked_writable_before_any_work(tmp_path, capsys, monkeypa
         (["simulate", "--preset", "paper", "--out", a_file], "--out"),
         (["simulate", "--preset", "paper", "--out", a_file / "sub"], "--out"),
         (["simulate", "--preset", "paper", "--json", a_file / "x" / "sim.json"], "--json"),
+        (["verify", design, "--json", design], "--json"),
+        (["simulate", design, "--json", design.parent / "." / design.name], "--json"),
     ]:
         code, out, err = run(capsys, argv)
         assert_usage_error(code, out, err, name)
-    assert a_file.read_text() == "x"
+    assert a_file.read_text() == "x" and design.read_text() == before
 
 
 def test_a_fifo_is_refused_not_read(tmp_path, capsys):
