@@ -23,8 +23,8 @@ from pathlib import Path
 
 from ..errors import ParameterError
 
-__all__ = ["NavigationParameters", "load_parameters", "parse_parameters", "parse_toml", "preset", "PRESETS",
-           "SECTIONS", "MAX_MAGNITUDE", "MAX_FILE_BYTES"]
+__all__ = ["NavigationParameters", "load_parameters", "parse_parameters", "parse_toml", "preset",
+           "PRESETS", "SECTIONS", "MAX_MAGNITUDE", "MAX_FILE_BYTES"]
 
 PRESETS = ("paper", "fig2")
 
