@@ -3,17 +3,15 @@ and what the verdicts mean for the quadruple's theorem."""
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
-from . import __version__
 from .checks.critical import check_a1, check_c4, check_critical_set
 from .checks.definition import check_c1, check_c2, check_c3
-from .checks.result import CheckResult, Verdict, jsonable
+from .checks.result import Verdict
 from .checks.tangent import check_tangent
 
-__all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "Certificate",
-           "exit_code"]
+__all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "exit_code",
+           "certify", "Certificate"]
 
 CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
 
@@ -114,34 +112,54 @@ def exit_code(results_by_quadruple, confirmations=None) -> int:
     return 0
 
 
-@dataclasses.dataclass
-class Certificate:
-    """Everything a verification established, ready for JSON and the report."""
+def certify(design, controllers=None, budget=None, seed=0, progress=None, simulate=True):
+    """Verify the named quadruples of a :class:`~synverify.design.Design` (default: all it
+    defines), add what the design knows (its hooks), then (``simulate=True``) confirm by
+    simulating each closed loop from ``budget.arcs`` starts. Returns a Certificate."""
+    from .certificate import Certificate
+    from .search.budget import budget as named_budget
+    from .simulation.confirm import confirm
 
-    parameters: dict
-    seed: int
-    budget: str
-    results: dict            # quadruple name → {condition: CheckResult}
-    sufficient: CheckResult | None
-    summary: list
-    paper_notes: list
-    timings: dict
-    confirmations: dict = dataclasses.field(default_factory=dict)  # name → Confirmation
+    budget = named_budget("standard") if budget is None else budget
+    controllers = design.controllers if controllers is None else tuple(controllers)
+    quadruples = {name: design.quadruple(name) for name in controllers}  # missing ones: now
+    timings, results, contexts = {}, {}, {}
+    start = time.perf_counter()
+    for name, q in quadruples.items():
+        t0 = time.perf_counter()
+        base = None
+        if q.base is design.hybrid and "hybrid" in results:
+            base = (results["hybrid"], contexts["hybrid"])
+        contexts[name] = {}
+        results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
+                                         progress=progress)
+        design.annotate(name, results[name])
+        timings[name] = time.perf_counter() - t0
+    summary = []
+    for name, res in results.items():
+        summary += explain(quadruples[name], res) + design.summary(name, res)
+    confirmations = {}
+    if simulate:
+        t0 = time.perf_counter()
+        for name, q in quadruples.items():
+            undesired = contexts[name].get("undesired")
+            starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
+            confirmations[name] = design.annotate_confirmation(
+                name, confirm(q, starts, budget.horizon, progress=progress))
+            summary.append(f"{name}: simulation {confirmations[name].status.value}: "
+                           f"{confirmations[name].message} (a simulation confirms or contradicts; "
+                           "it proves nothing beyond its arcs).")
+        timings["simulation"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - start
+    return Certificate(design=design.name, parameters=design.parameters, seed=seed,
+                       budget=budget.name, results=results, sufficient=design.sufficient(results),
+                       summary=summary, paper_notes=design.paper_notes(), timings=timings,
+                       confirmations=confirmations)
 
-    @property
-    def exit_code(self) -> int:
-        return exit_code(self.results, self.confirmations)
 
-    def to_json(self) -> dict:
-        quadruples = {}
-        for name, results in self.results.items():
-            quadruples[name] = {"conditions": {c: results[c].to_json() for c in CONDITIONS if c in results},
-                                "critical_set": results["Ψ"].to_json()}
-        return jsonable({
-            "synverify_version": __version__, "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            "seed": self.seed, "budget": self.budget, "parameters": self.parameters,
-            "quadruples": quadruples,
-            "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
-            "confirmations": {name: c.to_json() for name, c in self.confirmations.items()},
-            "summary": self.summary, "paper_notes": self.paper_notes, "timings": self.timings,
-            "exit_code": self.exit_code})
+def __getattr__(name):  # Certificate lives in synverify.certificate; kept importable from here
+    if name == "Certificate":
+        from .certificate import Certificate
+
+        return Certificate
+    raise AttributeError(name)

@@ -118,6 +118,54 @@ def _confirm(cq, z):
     return min((_by_difference(cq, z, i) for i in on), default=np.nan)
 
 
+def _manifold_invariance(q):
+    """(True, text) if ∇e_j·ẋ ≡ 0 for every equality e_j (the manifold is invariant for every
+    value of the free coordinates), (False, text) if not shown, (None, "") without a manifold."""
+    from ..model.identity import reduces_to_zero
+
+    if not q.manifold:
+        return None, ""
+    x_dot = q.closed_loop[: q.n, :]
+    for j, e in enumerate(q.manifold):
+        if not reduces_to_zero((gradient(e, q.x).T * x_dot)[0, 0]):
+            return False, f"∇e_{j}·ẋ does not reduce to 0 symbolically"
+    return True, "every equality e_j of 𝒳 has ∇e_j·ẋ ≡ 0 (symbolic): the flow is tangent to 𝒳"
+
+
+def _manifold_violation(q, cq, budget, seed, text, elapsed):
+    """T on a manifold whose invariance is not shown symbolically: the largest |∇e·ẋ|/‖∇e‖
+    over samples of 𝒳 (margin −|·|), confirmed by a central difference of e along ẋ."""
+    from ..search.sampling import domain_points
+
+    Z = domain_points(cq, max(64, budget.samples // 4), seed)
+
+    def speed(Z):
+        G, x_dot = cq.grad_e(Z), cq.F(Z)[:, : q.n]
+        with np.errstate(all="ignore"):
+            return np.abs(np.einsum("nkj,nj->nk", G, x_dot) / np.linalg.norm(G, axis=2)).max(axis=1)
+
+    def confirm(z):
+        x_dot = cq.F(z[None])[0, : q.n]
+        tau = 1e-7 / max(1.0, float(np.linalg.norm(x_dot)))
+        plus, minus = z.copy(), z.copy()
+        plus[: q.n] += tau * x_dot
+        minus[: q.n] -= tau * x_dot
+        G = cq.grad_e(z[None])[0]
+        rate = (cq.e(plus[None])[0] - cq.e(minus[None])[0]) / (2 * tau) / np.linalg.norm(G, axis=1)
+        return -float(np.abs(rate).max())
+
+    values = -speed(Z) if len(Z) else np.zeros(0)
+    finite = np.isfinite(values)
+    k = int(np.argmin(np.where(finite, values, np.inf))) if finite.any() else None
+    search = WorstCase(None if k is None else Z[k], float(values[k]) if k is not None else np.nan,
+                       {"samples": int(finite.sum()), "non_finite_in_domain": int((~finite).sum())},
+                       "samples of the manifold 𝒳 in the box",
+                       uncovered="the manifold outside the box (its invariance was not shown symbolically)")
+    return decide("T", q, search, confirm=confirm, tol=1e-9, method=f"{text}; sampled |∇e·ẋ|",
+                  holds_message="∇e·ẋ = 0 at every sample (the flow is tangent to 𝒳)",
+                  seconds=elapsed())
+
+
 def check_tangent(q, budget, seed, context):
     """T on every component of ∂𝒳; margin = the smallest normal velocity found (units of ẋ).
 
@@ -127,9 +175,13 @@ def check_tangent(q, budget, seed, context):
     """
     with timer() as elapsed:
         cq = q.compiled()
+        invariant, manifold_text = _manifold_invariance(q)
+        if invariant is False:
+            return _manifold_violation(q, cq, budget, seed, manifold_text, elapsed)
         if not q.domain:
-            return CheckResult("T", Verdict.PROVED, None, None, "—", "𝒳 = ℝⁿ: nothing to check",
-                               {}, elapsed())
+            text = "𝒳 = ℝⁿ: nothing to check" if not q.manifold else manifold_text
+            return CheckResult("T", Verdict.PROVED, None, None, "symbolic identity (sympy)" if q.manifold
+                               else "—", text, {"region": "𝒳"}, elapsed())
         constrained = np.array([any(c in h.free_symbols for h in q.domain) for c in q.coordinates])
         free = ~constrained
         rng = np.random.default_rng(seed)

@@ -111,6 +111,14 @@ class CompiledQuadruple:
         return self._fn([d for h in self.q.domain for d in gradient(h, self.q.x)])
 
     @cached_property
+    def _e(self):
+        return self._fn(list(self.q.manifold))
+
+    @cached_property
+    def _grad_e(self):
+        return self._fn([d for e in self.q.manifold for d in gradient(e, self.q.x)])
+
+    @cached_property
     def _w(self):
         return self._fn(list(self.q.dissipation.w))
 
@@ -189,13 +197,44 @@ class CompiledQuadruple:
         """∇ₓ h_i, shape (N, k, n)."""
         return self._grad_h(Z).reshape(len(np.atleast_2d(Z)), len(self.q.domain), self.q.n)
 
+    def e(self, Z):
+        """Equality constraint values e_j(x), shape (N, k); on the manifold e = 0."""
+        return self._e(Z)
+
+    def grad_e(self, Z):
+        """∇ₓ e_j, shape (N, k, n)."""
+        return self._grad_e(Z).reshape(len(np.atleast_2d(Z)), len(self.q.manifold), self.q.n)
+
+    MANIFOLD_TOL = 1e-10
+    """|e_j(x)| ≤ MANIFOLD_TOL·(1 + ‖x‖_∞) counts as on the manifold (projection reaches ~1e-15)."""
+
+    def project(self, Z, iterations=30):
+        """Points moved onto {e = 0} by Gauss–Newton steps x ← x − ∇eᵀ(∇e∇eᵀ)⁻¹e (θ untouched);
+        the identity without equality constraints."""
+        Z = np.array(np.atleast_2d(Z), dtype=float, copy=True)
+        if not self.q.manifold:
+            return Z
+        n = self.q.n
+        for _ in range(iterations):
+            e = self.e(Z)
+            G = self.grad_e(Z)
+            with np.errstate(all="ignore"):
+                step = np.einsum("nkj,nk->nj", G, np.linalg.solve(
+                    G @ np.transpose(G, (0, 2, 1)) + 1e-300 * np.eye(len(self.q.manifold)), e[:, :, None])[:, :, 0])
+            Z[:, :n] -= step
+        return Z
+
     def in_domain(self, Z):
-        """True where x ∈ 𝒳 and every coordinate is finite."""
+        """True where x ∈ 𝒳 (h ≥ 0, and e = 0 to MANIFOLD_TOL) and every coordinate is finite."""
         Z = np.atleast_2d(Z)
         ok = np.all(np.isfinite(Z), axis=1)
         if self.q.domain:
             h = self.h(Z)
             ok &= np.all(np.isfinite(h) & (h >= 0), axis=1)
+        if self.q.manifold:
+            e = self.e(Z)
+            size = 1 + np.abs(Z[:, : self.q.n]).max(axis=1, initial=0)
+            ok &= np.all(np.isfinite(e) & (np.abs(e) <= self.MANIFOLD_TOL * size[:, None]), axis=1)
         return ok
 
     def distance_to_desired(self, Z):

@@ -39,9 +39,11 @@ def _ellipsoid_box(h, x):
 def bounded_x_box(q):
     """A box (2, n) containing the x-part of 𝒳, or None if no constraint shows it bounded.
 
-    Only constraints with parameter values bound are examined (symbols → q.parameters).
+    Only constraints with parameter values bound are examined (symbols → q.parameters); an
+    equality e = 0 bounds x when {e ≥ 0} or {−e ≥ 0} does.
     """
-    boxes = [_ellipsoid_box(sp.sympify(h).subs(q.parameters), q.x) for h in q.domain]
+    constraints = list(q.domain) + [s * e for e in q.manifold for s in (1, -1)]
+    boxes = [_ellipsoid_box(sp.sympify(h).subs(q.parameters), q.x) for h in constraints]
     boxes = [b for b in boxes if b is not None]
     if not boxes:
         return None

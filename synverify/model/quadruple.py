@@ -74,6 +74,9 @@ class Quadruple:
         The points of the compact desired set 𝒜 in (x, θ) coordinates.
     domain : tuple of sympy expressions
         𝒳 = {x : h_i(x) ≥ 0 for every i}; each h_i depends on ``x`` only.
+    manifold : tuple of sympy expressions, optional
+        Equality constraints e_j(x) = 0 (e.g. 1 − ‖x‖² for the circle S¹ ⊂ ℝ²): 𝒳 is then the
+        set {h ≥ 0, e = 0}, searched by projecting samples onto it.
     parameters : mapping Symbol → float
         Values of the free symbols.
     search_box : (lower, upper) arrays over (x, θ)
@@ -105,6 +108,7 @@ class Quadruple:
     search_box: tuple
     decomposition: Decomposition | None = None
     dissipation: Dissipation | None = None
+    manifold: tuple = ()
     proofs: Mapping = dataclasses.field(default_factory=dict)
     base: "Quadruple | None" = None
     lift: sp.Matrix | None = None
@@ -123,6 +127,13 @@ class Quadruple:
         if not (np.isfinite(self.delta) and self.delta > 0):
             raise ModelError(f"delta: must be a finite number > 0 (got {self.delta!r})")
         allowed = set(self.x) | set(self.theta) | set(self.parameters)
+        state = set(self.x) | set(self.parameters)
+        for label, exprs in (("domain", self.domain), ("manifold", self.manifold)):
+            for expr in exprs:
+                stray = sp.sympify(expr).free_symbols - state
+                if stray:
+                    raise ModelError(f"{label}: constraints depend on x only; unknown or θ symbols "
+                                     f"{sorted(map(str, stray))}")
         for label, expr in (("V", self.V), ("kappa", self.kappa), ("varpi", self.varpi),
                             ("f", self.f), ("g", self.g)):
             stray = sp.sympify(expr).free_symbols - allowed

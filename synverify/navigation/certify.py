@@ -8,7 +8,8 @@ import dataclasses
 import time
 
 from ..checks.result import Verdict
-from ..verify import Certificate, explain, verify_quadruple
+from ..certificate import Certificate
+from ..verify import explain, verify_quadruple
 from . import analysis
 from ..simulation.confirm import confirm
 from .model import NavigationDesign
@@ -121,6 +122,6 @@ def certify_design(design: NavigationDesign, controllers, budget, seed, progress
                            "it proves nothing beyond its arcs).")
         timings["simulation"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - start
-    return Certificate(parameters=params.to_toml_dict(), seed=seed, budget=budget.name,
+    return Certificate(design="navigation", parameters=params.to_toml_dict(), seed=seed, budget=budget.name,
                        results=results, sufficient=sufficient, summary=summary,
                        paper_notes=_paper_notes(), timings=timings, confirmations=confirmations)

@@ -27,6 +27,7 @@ def hypothesis_minimum(margin, cq, examples, seed, label, box=None, keep=None):
               suppress_health_check=list(HealthCheck))
     @given(box_points(lo, hi))
     def search(z):
+        z = cq.project(z[None])[0]
         assume(cq.in_domain(z[None])[0] and (keep is None or keep(z[None])[0]))
         value = float(margin(z[None])[0])
         assume(np.isfinite(value))

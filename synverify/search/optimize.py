@@ -19,6 +19,7 @@ def _pattern_search(objective, starts, cq, free, step, iterations, keep=None):
     steps = np.full(len(Z), step)
     for _ in range(iterations):
         trial = Z[:, None, :] + steps[:, None, None] * directions[None]
+        trial = cq.project(trial.reshape(-1, Z.shape[1])).reshape(trial.shape)
         trial_values = _safe(objective, trial.reshape(-1, Z.shape[1]), cq, keep).reshape(len(Z), -1)
         best = np.argmin(trial_values, axis=1)
         improved = trial_values[np.arange(len(Z)), best] < values
@@ -51,13 +52,14 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     def f(y):
         z = start.copy()
         z[free] = y
-        return _safe(objective, z[None], cq, keep)[0]
+        return _safe(objective, cq.project(z[None]), cq, keep)[0]
 
     res = minimize(f, start[free], method="Nelder-Mead",
                    options={"maxfev": 100 * int(free.sum()), "xatol": 1e-12, "fatol": 1e-15})
     best = start.copy()
     if res.fun <= values.min():
         best[free] = res.x
+        best = cq.project(best[None])[0]
     return best, float(min(res.fun, values.min())), evaluations + res.nfev
 
 
@@ -84,7 +86,7 @@ def _batched_levenberg_marquardt(cq, Z, iterations):
         diag = np.einsum("kii->ki", JTJ) + 1e-300
         A = JTJ + lam[:, None, None] * (np.eye(d) * diag[:, None, :])  # Marquardt scaling
         step = _solve(A, JT @ F[:, :, None])[:, :, 0]
-        trial = Z - step
+        trial = cq.project(Z - step)
         trial_res = np.where(cq.in_domain(trial),
                              np.linalg.norm(np.nan_to_num(cq.F(trial), nan=1e12), axis=1), np.inf)
         better = trial_res < residual
@@ -101,9 +103,23 @@ def _batched_newton(cq, Z, iterations):
         F = np.nan_to_num(cq.F(Z), nan=0.0)
         J = np.nan_to_num(cq.jac_F(Z))
         step = np.einsum("kij,kj->ki", np.linalg.pinv(J), F)
-        Z = Z - step
+        Z = cq.project(Z - step)
     residual = np.linalg.norm(cq.F(Z), axis=1)
     return Z, np.where(cq.in_domain(Z) & np.isfinite(residual), residual, np.inf)
+
+
+def _residual(cq, z):
+    """F(z), and e(x) on a manifold 𝒳 (the zeros sought lie on it), NaN/inf mapped to ±1e12."""
+    parts = [cq.F(z[None])[0]] + ([cq.e(z[None])[0]] if cq.q.manifold else [])
+    return np.nan_to_num(np.concatenate(parts), nan=1e12, posinf=1e12, neginf=-1e12)
+
+
+def _residual_jac(cq, z):
+    J = np.nan_to_num(cq.jac_F(z[None])[0])
+    if not cq.q.manifold:
+        return J
+    G = np.nan_to_num(cq.grad_e(z[None])[0])
+    return np.vstack([J, np.hstack([G, np.zeros((len(G), cq.q.r))])])
 
 
 def find_equilibria(cq, starts, tol=1e-10, iterations=100):
@@ -114,7 +130,7 @@ def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     polished by scipy's ``least_squares``.
     Returns the converged, in-domain, de-duplicated points, shape (K, n + r).
     """
-    starts = np.array(np.atleast_2d(starts), dtype=float)
+    starts = cq.project(np.array(np.atleast_2d(starts), dtype=float))
     norm_F = lambda Z: np.linalg.norm(cq.F(Z), axis=1)
     step = 0.01 * (1.0 + np.abs(starts).max(axis=1))  # per start: far starts take far steps
     Z, _, _ = _pattern_search(norm_F, starts, cq, np.ones(starts.shape[1], bool), step, iterations)
@@ -128,9 +144,7 @@ def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     for start in candidates:
         if any(np.linalg.norm(start - other) <= 1e-6 * (1 + np.linalg.norm(start)) for other in found):
             continue
-        res = least_squares(lambda z: np.nan_to_num(cq.F(z[None])[0], nan=1e12, posinf=1e12,
-                                                    neginf=-1e12),
-                            start, jac=lambda z: np.nan_to_num(cq.jac_F(z[None])[0]),
+        res = least_squares(lambda z: _residual(cq, z), start, jac=lambda z: _residual_jac(cq, z),
                             method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                             max_nfev=100)
         z = res.x

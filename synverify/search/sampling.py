@@ -24,7 +24,7 @@ def sobol_box(lower, upper, n, seed):
 def domain_points(cq, n, seed, box=None):
     """Sobol points of the search box that lie in 𝒳 (finite, all h ≥ 0)."""
     lo, hi = box if box is not None else cq.q.search_box
-    Z = sobol_box(lo, hi, n, seed)
+    Z = cq.project(sobol_box(lo, hi, n, seed))
     return Z[cq.in_domain(Z)]
 
 
@@ -60,6 +60,7 @@ def boundary_points(cq, n, seed, index=0, iterations=60, far=0):
         norm2 = np.einsum("ij,ij->i", grad, grad)
         with np.errstate(all="ignore"):
             Z[:, :nx] -= (h / norm2)[:, None] * grad
+        Z = cq.project(Z, iterations=3)
     h = cq.h(Z)
     scale = 1.0 + np.abs(Z[:, :nx]).max(axis=1)
     ok = np.all(np.isfinite(Z), axis=1) & (np.abs(h[:, index]) <= 1e-12 * scale)
@@ -80,7 +81,7 @@ def near_boundary_points(cq, n, seed, depth):
         grad = cq.grad_h(B)[:, index, :]
         unit = grad / np.linalg.norm(grad, axis=1, keepdims=True)
         B[:, : cq.q.n] += unit * (depth * np.exp(rng.uniform(np.log(1e-4), 0, len(B))))[:, None]
-        layers.append(B)
+        layers.append(cq.project(B))
     Z = np.vstack(layers) if layers else np.zeros((0, cq.q.n + cq.q.r))
     return Z[cq.in_domain(Z)]
 
@@ -107,4 +108,5 @@ def radial_points(cq, n, seed, r_min, r_max):
     radii = np.exp(rng.uniform(np.log(r_min), np.log(r_max), size=n))
     Z = base.copy()
     Z[:, mask] += directions * radii[:, None]
+    Z = cq.project(Z)
     return Z[cq.in_domain(Z)]

@@ -68,6 +68,7 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
         Z = np.vstack([Z, radial_points(cq, budget.radial, seed + 1, scale, FAR * scale)])
         region += f", plus {budget.radial} radial points out to radius {FAR * scale:.3g}"
     if extra is not None and len(extra):
+        extra = cq.project(extra)
         Z = np.vstack([Z, extra[cq.in_domain(extra)]])
     if keep is not None:
         Z = Z[keep(Z)]

@@ -1,0 +1,86 @@
+"""Certificates: everything a verification established, as an object and as versioned JSON.
+
+The JSON form (``schema`` = :data:`SCHEMA`) records the design's name and plain parameters,
+so a certificate rebuilds its design (:func:`design_of`), and every verdict with its evidence.
+:func:`load_certificate` reads one back and refuses a file that is not a certificate of this
+schema with one :class:`~synverify.errors.ParameterError` line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+
+from . import __version__
+from .checks.result import CheckResult, jsonable
+from .errors import ParameterError
+
+__all__ = ["SCHEMA", "Certificate", "load_certificate", "design_of"]
+
+SCHEMA = "synverify-certificate/1"
+
+
+@dataclasses.dataclass
+class Certificate:
+    """One design's verification: verdicts per quadruple, the instance's sufficient conditions,
+    the summary, the confirming simulations and the timings."""
+
+    design: str
+    parameters: dict
+    seed: int
+    budget: str
+    results: dict            # quadruple name → {condition: CheckResult}
+    sufficient: CheckResult | None
+    summary: list
+    paper_notes: list
+    timings: dict
+    confirmations: dict = dataclasses.field(default_factory=dict)  # name → Confirmation
+
+    @property
+    def exit_code(self) -> int:
+        from .verify import exit_code
+
+        return exit_code(self.results, self.confirmations)
+
+    def to_json(self) -> dict:
+        quadruples = {}
+        for name, results in self.results.items():
+            quadruples[name] = {"conditions": {c: r.to_json() for c, r in results.items() if c != "Ψ"},
+                                "critical_set": results["Ψ"].to_json()}
+        return jsonable({
+            "schema": SCHEMA, "synverify_version": __version__,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            "design": self.design, "seed": self.seed, "budget": self.budget,
+            "parameters": self.parameters, "quadruples": quadruples,
+            "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
+            "confirmations": {name: c.to_json() for name, c in self.confirmations.items()},
+            "summary": self.summary, "paper_notes": self.paper_notes, "timings": self.timings,
+            "exit_code": self.exit_code})
+
+
+def load_certificate(path) -> dict:
+    """The JSON data of a certificate file, checked to be one of :data:`SCHEMA`."""
+    from .tomlfile import read_text
+
+    try:
+        data = json.loads(read_text(path, what="certificate"))
+    except json.JSONDecodeError as exc:
+        raise ParameterError("certificate", f"is not JSON: {exc}", str(path)) from None
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+        found = data.get("schema") if isinstance(data, dict) else None
+        raise ParameterError("certificate", f"is not a synverify certificate of schema {SCHEMA}",
+                             found)
+    for key in ("design", "parameters", "quadruples"):
+        if key not in data:
+            raise ParameterError(f"certificate.{key}", "missing: the file is not a complete certificate")
+    return data
+
+
+def design_of(data: dict):
+    """Rebuild the design a certificate's data records (same name, same parameters)."""
+    from .registry import design_from_data
+
+    parameters = dict(data["parameters"])
+    parameters.setdefault("design", {"name": data["design"]})
+    return design_from_data(parameters)

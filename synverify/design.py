@@ -1,0 +1,178 @@
+"""The Design protocol: a named set of quadruples built from plain parameter data.
+
+A design is what a user brings: the nominal quadruple (V, κ, ϖ, Θ) of Theorem 1 and, when it
+has a decomposition κ = ς + Υσ and smoothing parameters, the quadruples of Prop. 1
+(``smooth``) and Prop. 2 (``backstepping``). It is rebuilt from its parameters alone, so it
+pickles as (class, parameters) and ships to worker processes.
+
+To add a design (see docs/designs.md):
+
+1. subclass :class:`Design`, set ``name``, implement :meth:`build` (parameters → quadruples),
+   and validate the parameters there (raise :class:`~synverify.errors.ParameterError`);
+2. optionally override the hooks — :meth:`confirmation_starts`, :meth:`summary`,
+   :meth:`sufficient`, :meth:`paper_notes`, :meth:`annotate` — with what the instance knows;
+3. register it: a built-in name in :mod:`synverify.registry`, an entry point in the group
+   ``synverify.designs``, or a ``[design] module = "pkg.mod:build"`` line in a design file.
+"""
+
+from __future__ import annotations
+
+import abc
+import copy
+from collections.abc import Mapping
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["Design", "QuadrupleDesign", "CONTROLLERS"]
+
+CONTROLLERS = ("hybrid", "smooth", "backstepping")
+"""Quadruple names: the nominal one (Theorem 1) and the constructions of Prop. 1 and Prop. 2."""
+
+
+class Design(abc.ABC):
+    """A design: plain ``parameters`` → the quadruples named in :data:`CONTROLLERS`.
+
+    Subclasses implement :meth:`build`; everything else has a generic default.
+    """
+
+    name: str = "design"
+
+    def __init__(self, parameters: Mapping):
+        self.parameters = copy.deepcopy(dict(parameters))
+        self.quadruples = dict(self.build(self.parameters))
+        if "hybrid" not in self.quadruples:
+            raise ParameterError("design", "a design must define its nominal quadruple 'hybrid'")
+
+    @abc.abstractmethod
+    def build(self, parameters: dict) -> Mapping:
+        """{name: Quadruple} from the parameters (validate them here)."""
+
+    def __reduce__(self):
+        return type(self), (self.parameters,)
+
+    def __repr__(self):
+        return f"{type(self).__name__}({', '.join(self.controllers)})"
+
+    @property
+    def controllers(self) -> tuple:
+        """The quadruples this design defines, in verification order."""
+        return tuple(c for c in CONTROLLERS if self.quadruples.get(c) is not None)
+
+    @property
+    def hybrid(self):
+        return self.quadruples["hybrid"]
+
+    def quadruple(self, name: str):
+        """The quadruple ``name``; ParameterError naming what is missing otherwise."""
+        if name not in CONTROLLERS:
+            raise ParameterError("--controller", f"must be one of {', '.join(CONTROLLERS)}", name)
+        q = self.quadruples.get(name)
+        if q is None:
+            raise ParameterError(name, f"missing section: the {name} controller needs a [{name}] "
+                                 "table in the design file")
+        return q
+
+    # ----------------------------------------------------------------- hooks (optional)
+
+    def confirmation_starts(self, q, count: int, critical_points, seed: int = 0) -> dict:
+        """Up to ``count`` initial states {label: z₀} for the confirming simulations: next to
+        each undesired critical point, in the jump set D, on ∂𝒳 and ordinary points of 𝒳."""
+        from .simulation.starts import generic_starts
+
+        return generic_starts(q, count, critical_points, seed)
+
+    def summary(self, name: str, results: dict) -> list:
+        """Instance-specific sentences for the summary (e.g. what keeps a robot safe)."""
+        return []
+
+    def annotate(self, name: str, results: dict) -> None:
+        """Add instance knowledge (exact thresholds …) to the results' details, in place."""
+
+    def annotate_confirmation(self, name: str, confirmation):
+        """The confirmation of quadruple ``name``, with instance readings added (default: as is)."""
+        return confirmation
+
+    def sufficient(self, results: dict):
+        """The paper's sufficient conditions for this instance as a CheckResult, or None."""
+        return None
+
+    def paper_notes(self) -> list:
+        """Where the paper's data and its formulas disagree for this instance."""
+        return []
+
+
+class QuadrupleDesign(Design):
+    """A design given by a user's builder: ``builder(parameters)`` returns a Quadruple (the
+    nominal one) or a mapping {name: Quadruple}; a ``[smooth]`` (and ``[backstepping]``)
+    table then adds Prop. 1 (and Prop. 2) quadruples by :mod:`synverify.model.constructions`."""
+
+    name = "user"
+
+    def __init__(self, parameters: Mapping, builder=None, source: str = ""):
+        self.builder, self.source = builder, source
+        super().__init__(parameters)
+
+    def __reduce__(self):
+        return _rebuild_user_design, (self.source, self.parameters)
+
+    def build(self, parameters):
+        from .model.quadruple import Quadruple
+
+        own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
+        built = self.builder(own)
+        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else dict(built)
+        if not all(isinstance(q, Quadruple) for q in quadruples.values()):
+            raise ParameterError(f"design.module ({self.source})",
+                                 "the builder must return a Quadruple or a mapping of Quadruples")
+        return _with_constructions(quadruples, parameters)
+
+
+def _rebuild_user_design(source, parameters):
+    from .registry import design_from_data
+
+    return design_from_data({"design": {"module": source}, **parameters})
+
+
+def _with_constructions(quadruples: dict, parameters: Mapping) -> dict:
+    """Add Prop. 1's smooth quadruple for a ``[smooth]`` table and Prop. 2's for
+    ``[backstepping]``, unless the builder gave them itself."""
+    from .model.constructions import backstepping, smooth
+
+    section = _section(parameters, "smooth", ("gamma_s", "k_eta", "delta_s"))
+    if section and "smooth" not in quadruples:
+        q = quadruples["hybrid"]
+        if q.decomposition is None:
+            raise ParameterError("smooth", "Prop. 1 needs the decomposition κ = ς + Υσ of the nominal "
+                                 "quadruple (Quadruple(decomposition=...))")
+        quadruples["smooth"] = smooth(q, section["gamma_s"], section["k_eta"], section["delta_s"])
+    section_b = _section(parameters, "backstepping", ("gamma_b", "k_b", "delta_b"))
+    if section_b and "backstepping" not in quadruples:
+        if "smooth" not in quadruples:
+            raise ParameterError("backstepping", "Prop. 2 is applied to the smooth quadruple: add a "
+                                 "[smooth] table")
+        quadruples["backstepping"] = backstepping(quadruples["smooth"], section_b["gamma_b"],
+                                                  section_b["k_b"], section_b["delta_b"])
+    return quadruples
+
+
+def _section(parameters, name, keys):
+    """A construction's table of positive numbers, validated (None when absent)."""
+    table = parameters.get(name)
+    if table is None:
+        return None
+    if not isinstance(table, Mapping):
+        raise ParameterError(name, "must be a table")
+    out = {}
+    for key in keys:
+        value = table.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{name}.{key}", "missing or not a number", value)
+        if not (np.isfinite(value) and 0 < value <= 1e12):
+            raise ParameterError(f"{name}.{key}", "must be a number in (0, 1e12]", value)
+        out[key] = float(value)
+    unknown = set(table) - set(keys)
+    if unknown:
+        raise ParameterError(f"{name}.{sorted(unknown)[0]}", f"unknown key; expected one of {list(keys)}")
+    return out
