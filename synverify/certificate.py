@@ -26,7 +26,7 @@ class Certificate:
     """One design's verification: verdicts per quadruple, the instance's sufficient conditions,
     the summary, the confirming simulations and the timings."""
 
-    design: str
+    design: dict             # the [design] table: {"name": …} or {"module": …}
     parameters: dict
     seed: int
     budget: str
@@ -81,6 +81,7 @@ def design_of(data: dict):
     """Rebuild the design a certificate's data records (same name, same parameters)."""
     from .registry import design_from_data
 
-    parameters = dict(data["parameters"])
-    parameters.setdefault("design", {"name": data["design"]})
-    return design_from_data(parameters)
+    if not isinstance(data.get("design"), dict):
+        raise ParameterError("certificate.design", "must be the [design] table of the verified design",
+                             data.get("design"))
+    return design_from_data({**data["parameters"], "design": data["design"]})

@@ -40,6 +40,7 @@ class Design(abc.ABC):
     name: str = "design"
 
     def __init__(self, parameters: Mapping):
+        self.spec = {"name": self.name}   # the [design] table that names it (the registry sets it)
         self.parameters = copy.deepcopy(dict(parameters))
         self.quadruples = dict(self.build(self.parameters))
         if "hybrid" not in self.quadruples:
@@ -54,6 +55,12 @@ class Design(abc.ABC):
 
     def __repr__(self):
         return f"{type(self).__name__}({', '.join(self.controllers)})"
+
+    def with_quadruples(self, **changes) -> "Design":
+        """A copy whose named quadruples are replaced (broken variants for testing, tuning)."""
+        other = copy.copy(self)
+        other.quadruples = {**self.quadruples, **changes}
+        return other
 
     @property
     def controllers(self) -> tuple:
@@ -113,6 +120,7 @@ class QuadrupleDesign(Design):
     def __init__(self, parameters: Mapping, builder=None, source: str = ""):
         self.builder, self.source = builder, source
         super().__init__(parameters)
+        self.spec = {"module": source}
 
     def __reduce__(self):
         return _rebuild_user_design, (self.source, self.parameters)

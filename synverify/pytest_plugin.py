@@ -40,8 +40,6 @@ runs :data:`THOROUGH_MAX_EXAMPLES`.
 
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 from hypothesis import HealthCheck, settings
 
@@ -134,7 +132,7 @@ def apply_break(design, name):
     field = {"varpi-sign": "varpi", "kappa-sign": "kappa"}[name]
     flipped = {n: getattr(design, n).with_changes(**{field: -getattr(getattr(design, n), field)})
                for n in QUADRUPLES if getattr(design, n) is not None}
-    return dataclasses.replace(design, **flipped)
+    return design.with_quadruples(**flipped)
 
 
 def pytest_addoption(parser):

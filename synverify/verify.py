@@ -151,7 +151,7 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
                            "it proves nothing beyond its arcs).")
         timings["simulation"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - start
-    return Certificate(design=design.name, parameters=design.parameters, seed=seed,
+    return Certificate(design=design.spec, parameters=design.parameters, seed=seed,
                        budget=budget.name, results=results, sufficient=design.sufficient(results),
                        summary=summary, paper_notes=design.paper_notes(), timings=timings,
                        confirmations=confirmations)

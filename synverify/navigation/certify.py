@@ -5,22 +5,17 @@ sufficient conditions (S), the exact region where T holds, and what it means for
 from __future__ import annotations
 
 import dataclasses
-import time
 
 from ..checks.result import Verdict
-from ..certificate import Certificate
-from ..verify import explain, verify_quadruple
+from ..verify import certify
 from . import analysis
-from ..simulation.confirm import confirm
-from .model import NavigationDesign
 from .params import preset
-from .scenarios import confirmation_starts, reference_starts
-from .sufficient import check_sufficient
+from .scenarios import reference_starts
 
-__all__ = ["certify_design"]
+__all__ = ["certify_design", "clearance", "safety_summary", "with_clearance", "paper_notes"]
 
 
-def _clearance(design):
+def clearance(design):
     """What the sublevel sets guarantee: V_* ≥ V ≥ ϱφ(d_o(p)) for every quadruple here, and
     V_* = V at a start with θ = 0, η = σ(0) = 0 (and u = κ̄)."""
     params = design.params
@@ -32,7 +27,7 @@ def _clearance(design):
     return {"level_keeping_epsilon": analysis.level_keeping_epsilon(params), "starts": starts}
 
 
-def _safety_summary(params, name, result, clearance):
+def safety_summary(params, name, result, clearance):
     """What keeps the robot out of the ε-margin, given T's verdict."""
     if result.status == Verdict.PROVED:
         return (f"{name}: the tangent-cone hypothesis holds on all of ∂𝒳, so 𝒳 is forward invariant: "
@@ -48,7 +43,7 @@ def _safety_summary(params, name, result, clearance):
                 f"{c['guaranteed_clearance']:.3g}" for c in clearance["starts"].values()) + ".")
 
 
-def _with_clearance(params, confirmation):
+def with_clearance(params, confirmation):
     """Per arc: the smallest distance d_o to the obstacle seen, against ε and against what the
     sublevel set {V ≤ V(z₀)} guarantees (φ⁻¹(V(z₀)/ϱ))."""
     notes = {arc.label: {"min_distance_to_obstacle": arc.min_constraint + params.epsilon,
@@ -58,7 +53,7 @@ def _with_clearance(params, confirmation):
     return dataclasses.replace(confirmation, notes=notes)
 
 
-def _paper_notes():
+def paper_notes():
     fig2 = analysis.critical_point_on_ray(preset("fig2"))
     notes = [
         f"Fig. 2 states the saddle p* = (5.6865, 0); eqn:gradient_V_nav with the caption's data "
@@ -79,49 +74,6 @@ def _paper_notes():
     return notes
 
 
-def certify_design(design: NavigationDesign, controllers, budget, seed, progress=None,
-                   simulate=True) -> Certificate:
-    """Verify the named quadruples (``hybrid``, ``smooth``, ``backstepping``) of a design, then
-    (``simulate=True``) confirm by simulating each closed loop from ``budget.arcs`` starts."""
-    params = design.params
-    quadruples = {name: design.quadruple(name) for name in controllers}  # missing sections: now
-    timings, results, contexts = {}, {}, {}
-    start = time.perf_counter()
-    for name, q in quadruples.items():
-        t0 = time.perf_counter()
-        base = None
-        if q.base is design.hybrid and "hybrid" in results:
-            base = (results["hybrid"], contexts["hybrid"])
-        contexts[name] = {}
-        results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
-                                         progress=progress)
-        timings[name] = time.perf_counter() - t0
-    clearance = _clearance(design)
-    a1 = next((results[name]["A1"] for name in ("smooth", "backstepping") if name in results), None)
-    direct = {"c_kappa": None if a1 is None else a1.details.get("c_kappa")}
-    for name, key in (("hybrid", "gap"), ("smooth", "gap_smooth"), ("backstepping", "gap_backstepping")):
-        if name in results:
-            direct[key] = results[name]["C4"].details.get("gap")
-    sufficient = check_sufficient(params, direct)
-    summary = []
-    for name, res in results.items():
-        T = res["T"]
-        exact = {"hybrid": None, "smooth": analysis.smooth_tangent_radius(params), "backstepping": 0.0}[name]
-        T.details.update(clearance=clearance, holds_within_exact=exact)
-        summary += explain(quadruples[name], res)
-        summary.append(_safety_summary(params, name, T, clearance))
-    confirmations = {}
-    if simulate:
-        t0 = time.perf_counter()
-        for name, q in quadruples.items():
-            confirmations[name] = _with_clearance(
-                params, confirm(q, confirmation_starts(q, params, budget.arcs), budget.horizon,
-                                progress=progress))
-            summary.append(f"{name}: simulation {confirmations[name].status.value}: "
-                           f"{confirmations[name].message} (a simulation confirms or contradicts; "
-                           "it proves nothing beyond its arcs).")
-        timings["simulation"] = time.perf_counter() - t0
-    timings["total"] = time.perf_counter() - start
-    return Certificate(design="navigation", parameters=params.to_toml_dict(), seed=seed, budget=budget.name,
-                       results=results, sufficient=sufficient, summary=summary,
-                       paper_notes=_paper_notes(), timings=timings, confirmations=confirmations)
+def certify_design(design, controllers, budget, seed, progress=None, simulate=True):
+    """:func:`synverify.verify.certify` for a navigation design (kept for its callers)."""
+    return certify(design, controllers, budget, seed, progress, simulate)

@@ -7,7 +7,6 @@ symbolic model hold for every parameter set.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -15,10 +14,9 @@ import sympy as sp
 
 from ..model.constructions import backstepping, smooth
 from ..model.quadruple import Decomposition, Dissipation, Quadruple, gradient
-from ..errors import ParameterError
 from .params import NavigationParameters
 
-__all__ = ["NavigationDesign", "build_design", "SYMBOLS", "phi", "rotation"]
+__all__ = ["build_design", "build_quadruples", "SYMBOLS", "phi", "rotation"]
 
 p1, p2, theta = sp.symbols("p1 p2 theta", real=True)
 po1, po2, pd1, pd2 = sp.symbols("po1 po2 pd1 pd2", real=True)
@@ -49,26 +47,6 @@ V_nav_synergistic = ((T_rot - p_d).T * (T_rot - p_d))[0, 0] / 2 + rho * phi(d_o)
 sigma_theta = (sp.eye(2) - rotation(theta)).T * (p_o - p_d)          # σ(θ) of eqn:kappa_decomp2
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class NavigationDesign:
-    """A parameter set and the quadruples it defines."""
-
-    params: NavigationParameters
-    hybrid: Quadruple
-    smooth: Quadruple | None
-    backstepping: Quadruple | None
-
-    def quadruple(self, name: str) -> Quadruple:
-        """The quadruple of controller ``name``; ParameterError naming the missing section."""
-        if name not in ("hybrid", "smooth", "backstepping"):
-            raise ParameterError("--controller", "must be one of hybrid, smooth, backstepping", name)
-        q = getattr(self, name)
-        if q is None:
-            raise ParameterError(name, f"missing section: the {name} controller needs a [{name}] "
-                                 "table in the parameter file")
-        return q
-
-
 def parameter_values(params: NavigationParameters) -> dict:
     """Symbol → value for the navigation model."""
     return {po1: params.obstacle_center[0], po2: params.obstacle_center[1],
@@ -86,7 +64,14 @@ def search_box(params: NavigationParameters):
     return (np.array([*(centre - half), -theta_half]), np.array([*(centre + half), theta_half]))
 
 
-def build_design(params: NavigationParameters, proofs=True) -> NavigationDesign:
+def build_design(params: NavigationParameters, proofs=True):
+    """The :class:`~synverify.navigation.design.NavigationDesign` of a parameter set."""
+    from .design import NavigationDesign
+
+    return NavigationDesign(params.to_toml_dict(), proofs=proofs)
+
+
+def build_quadruples(params: NavigationParameters, proofs=True) -> dict:
     """The nominal quadruple of Prop. 3, the smooth one of Prop. 4, and Prop. 2's backstepping one.
 
     ``proofs=False`` leaves out the analytic arguments of :mod:`synverify.navigation.analysis`
@@ -114,4 +99,4 @@ def build_design(params: NavigationParameters, proofs=True) -> NavigationDesign:
     if proofs:
         from .analysis import attach_construction_proofs
         q_s, q_b = (None if q is None else attach_construction_proofs(q, params) for q in (q_s, q_b))
-    return NavigationDesign(params, hybrid, q_s, q_b)
+    return {"hybrid": hybrid, "smooth": q_s, "backstepping": q_b}
