@@ -1,0 +1,102 @@
+"""Navigation in the plane among two disjoint circular obstacles, θ = (θ₁, θ₂) ∈ ℝ².
+
+Robot ṗ = u, p ∈ 𝒳 = {p : dᵢ(p) = ‖p − cᵢ‖ − rᵢ ≥ ε, i = 1, 2}. With ℛ the rotation of
+eqn:def_R and 𝒯ᵢ(p, t) = cᵢ + ℛ(t)(p − cᵢ) the rotation about obstacle i's centre
+(eqn:def_mathcal_T),
+
+    𝒯(p, θ) = 𝒯₂(𝒯₁(p, θ₁), θ₂),
+    V(p, θ) = ½‖𝒯(p, θ) − p_d‖² + ϱ₁φ(d₁(p)) + ϱ₂φ(d₂(p)) + ½γ₁θ₁² + ½γ₂θ₂²,
+    κ = −k_p∇_pV,  ϖ = −k_θ∇_θV,  𝒜 = {(p_d, 0, 0)},
+
+φ the barrier of eqn:Phi_def, kept in the true distances dᵢ(p) (a rotation about one centre
+does not preserve the distance to the other obstacle). 𝒯 is a rigid motion, 𝒯(p, θ) − p_d =
+ℛ(θ₁ + θ₂)(p − q(θ)) with the virtual destination q(θ) = 𝒯⁻¹(p_d, θ) (p_d rotated about c₂ by
+−θ₂, then about c₁ by −θ₁), so V = ½‖p − q(θ)‖² + barriers + ½θᵀΓθ, and
+
+    κ = −k_p∇V_nav(p) + k_p σ(θ),  σ(θ) = q(θ) − p_d,  V_nav = V(·, 0)
+
+is a decomposition κ = ς + Υσ (eqn:kappa_decomp) with Υ = k_p I; V̇ = wᵀQw with w = ∇V and
+Q = −diag(k_p, k_p, k_θ, k_θ).
+
+Parameter file (keys: docs/two-obstacles.md; preset: ``synverify/presets/two-obstacles.toml``)::
+
+    [design]
+    name = "two-obstacles"
+    [obstacles]
+    centers = [[x₁, y₁], [x₂, y₂]]   # c₁, c₂
+    radii = [r₁, r₂]                  # > 0; ‖c₁ − c₂‖ − r₁ − r₂ > 2ε
+    [barrier]
+    epsilon = ε                       # > 0
+    r_s = r_s                         # ε < r_s < min dᵢ(p_d)
+    rho = ϱ                           # > 0, or [ϱ₁, ϱ₂]
+    [target]
+    destination = [x, y]              # p_d, dᵢ(p_d) > ε
+    [hybrid]
+    theta_set = [[a, b], …]           # Θ ⊂ ℝ², non-empty, no repeated pair
+    gamma_theta = γ                   # > 0, or [γ₁, γ₂]
+    k_p = …                           # > 0
+    k_theta = …                       # > 0
+    delta = δ                         # > 0
+
+optionally with ``[smooth] gamma_s k_eta delta_s`` and ``[backstepping] gamma_b k_b delta_b``
+(Prop. 1 and Prop. 2 on the decomposition above).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..design import Design, _with_constructions
+from .analysis import attach_proofs, nominal_critical_point, nominal_gap, normal_speed_min
+from .model import build_quadruple, c4_level, theta_radius
+from .params import TwoObstacleParameters, parse
+
+__all__ = ["TwoObstaclesDesign", "TwoObstacleParameters", "parse", "c4_level", "theta_radius",
+           "nominal_critical_point", "nominal_gap", "normal_speed_min"]
+
+
+class TwoObstaclesDesign(Design):
+    """The two-obstacle navigation design from ``[obstacles] [barrier] [target] [hybrid]`` (and
+    ``[blend]`` for the blended transform)."""
+
+    name = "two-obstacles"
+
+    def build(self, parameters):
+        self.values = values = parse(parameters)
+        own = {k: v for k, v in parameters.items() if k != "design"}
+        return _with_constructions({"hybrid": attach_proofs(build_quadruple(values), values)}, own)
+
+    def annotate(self, name, results):
+        if name != "hybrid":
+            return
+        v, c4 = self.values, results["C4"]
+        c4.details["theta_radius"] = theta_radius(v).tolist()
+        c4.details["c4_level"] = c4_level(v)
+        if v.transform == "blend":
+            points = [nominal_critical_point(v, i) for i in range(2)]
+            c4.details["nominal_points"] = [None if p is None else p[0].tolist() for p in points]
+            c4.details["gap_closed_form"] = [nominal_gap(v, i) for i in range(2)]
+
+    def summary(self, name, results):
+        if name != "hybrid":
+            return []
+        v = self.values
+        radius = theta_radius(v)
+        lines = [f"{name}: beyond |θ₁| ≤ {radius[0]:.4g}, |θ₂| ≤ {radius[1]:.4g} (inside the search box) "
+                 "no critical point can have μ ≤ δ (μ ≥ ½θᵀΓθ − M, M = "
+                 f"{c4_level(v):.4g}); within it C4 is as complete as the search for Ψ."]
+        if v.transform == "blend":
+            gaps = [nominal_gap(v, i) for i in range(2)]
+            found = results["Ψ"].details["critical_points"]
+            undesired = np.array([list(p["point"].values()) for p in found if not p["desired"]])
+            for i, gap in enumerate(gaps):
+                point = nominal_critical_point(v, i)
+                if point is None:
+                    lines.append(f"{name}: the critical point behind obstacle {i + 1} lies closer than ε "
+                                 "to it, outside 𝒳.")
+                    continue
+                seen = len(undesired) and np.min(np.linalg.norm(undesired - point[0], axis=1)) < 1e-6
+                lines.append(f"{name}: behind obstacle {i + 1} the critical point p* = "
+                             f"({point[0][0]:.6g}, {point[0][1]:.6g}), θ = 0 has μ = {gap:.6g} in closed "
+                             f"form ({'found' if seen else 'NOT found'} by the search).")
+        return lines
