@@ -15,13 +15,10 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import os
-import stat
-import tomllib
 from importlib import resources
-from pathlib import Path
 
 from ..errors import ParameterError
+from ..tomlfile import MAX_FILE_BYTES, parse_toml, read_toml
 
 __all__ = ["NavigationParameters", "load_parameters", "parse_parameters", "parse_toml", "preset",
            "PRESETS", "SECTIONS", "MAX_MAGNITUDE", "MAX_FILE_BYTES"]
@@ -30,9 +27,6 @@ PRESETS = ("paper", "fig2")
 
 MAX_MAGNITUDE = 1e12
 """Largest magnitude accepted for any number of a parameter file (lengths, angles, gains, δ)."""
-
-MAX_FILE_BYTES = 1 << 20
-"""Largest parameter file read (1 MiB; a parameter file is a few hundred bytes)."""
 
 SECTIONS = {
     "obstacle": ("center", "radius"),
@@ -244,49 +238,6 @@ def parse_parameters(data: dict) -> NavigationParameters:
     return result
 
 
-def _read_regular_file(path) -> bytes:
-    """The bytes of a regular file, without ever blocking: the file is opened non-blocking and
-    refused unless it is a regular file (a FIFO with no writer would hang a plain open)."""
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
-    except OSError as exc:
-        raise ParameterError("file", f"cannot read the parameter file: {exc.strerror}", str(path)) from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise ParameterError("file", "must be a regular file (not a directory, FIFO or device)",
-                                 str(path))
-        if info.st_size > MAX_FILE_BYTES:
-            raise ParameterError("file", f"is larger than {MAX_FILE_BYTES >> 20} MiB; a parameter "
-                                 "file is a few hundred bytes of TOML", str(path))
-    except BaseException:
-        os.close(fd)
-        raise
-    with os.fdopen(fd, "rb") as handle:
-        try:
-            raw = handle.read(MAX_FILE_BYTES + 1)
-        except OSError as exc:
-            raise ParameterError("file", f"cannot read the parameter file: {exc.strerror}",
-                                 str(path)) from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise ParameterError("file", f"is larger than {MAX_FILE_BYTES >> 20} MiB; a parameter "
-                             "file is a few hundred bytes of TOML", str(path))
-    return raw
-
-
-def parse_toml(text: str) -> dict:
-    """``tomllib.loads`` with every failure a one-line :class:`ParameterError` (``file``)."""
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("file", f"is not valid TOML: {exc}") from None
-    except RecursionError:
-        raise ParameterError("file", "is not valid TOML for synverify: arrays or tables nested "
-                             "too deeply") from None
-    except ValueError as exc:  # e.g. an integer literal beyond Python's 4300-digit limit
-        raise ParameterError("file", f"is not valid TOML for synverify: {exc}") from None
-
-
 def load_parameters(path) -> NavigationParameters:
     """Read and validate a TOML parameter file (format of ``docs/format.md``).
 
@@ -294,24 +245,13 @@ def load_parameters(path) -> NavigationParameters:
     ------
     ParameterError
         Naming ``file`` for a path that cannot be read, is not a regular file, is larger than
-        :data:`MAX_FILE_BYTES`, is not UTF-8 or not TOML; naming the key otherwise (see
-        :func:`parse_parameters`).
+        :data:`~synverify.tomlfile.MAX_FILE_BYTES`, is not UTF-8 or not TOML; naming the key
+        otherwise (see :func:`parse_parameters`).
     """
-    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
-        raise ParameterError("file", "must be a path (str or os.PathLike)", path)
-    text = os.fspath(path)
-    if not isinstance(text, str):
-        raise ParameterError("file", "must be a path (str or os.PathLike)", path)
-    if "\x00" in text:
-        raise ParameterError("file", "must not contain a NUL byte", text)
-    if text == "":
-        raise ParameterError("file", "must not be empty", text)
-    raw = _read_regular_file(Path(text))
-    try:
-        decoded = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ParameterError("file", "is not UTF-8 text; a parameter file is TOML", text) from None
-    return parse_parameters(parse_toml(decoded))
+    data = read_toml(path)
+    if data.get("design") == {"name": "navigation"}:
+        del data["design"]
+    return parse_parameters(data)
 
 
 def preset(name: str) -> NavigationParameters:
@@ -319,4 +259,4 @@ def preset(name: str) -> NavigationParameters:
     if not isinstance(name, str) or name not in PRESETS:
         raise ParameterError("preset", f"unknown preset; choose one of {', '.join(PRESETS)}", name)
     text = resources.files("synverify").joinpath("presets").joinpath(f"{name}.toml").read_text(encoding="utf-8")
-    return parse_parameters(tomllib.loads(text))
+    return parse_parameters(parse_toml(text))
