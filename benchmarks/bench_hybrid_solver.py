@@ -33,13 +33,16 @@ def ball_jump_time_error(e=0.8, bounces=10):
 
 
 def timed(function):
-    """Result of ``function()`` and its best wall time over REPEATS runs."""
-    seconds = []
+    """Result of ``function()`` and its best wall and CPU times over REPEATS runs.
+
+    The CPU time (of this process) is the steadier figure on a shared machine."""
+    wall, cpu = [], []
     for _ in range(REPEATS):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = function()
-        seconds.append(time.perf_counter() - start)
-    return result, min(seconds)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return result, min(wall), min(cpu)
 
 
 def timer_with_solve_hybrid(dense_output):
@@ -79,10 +82,10 @@ def main():
         ("solve_hybrid, dense_output=False", lambda: timer_with_solve_hybrid(False)),
         ("plain solve_ivp loop (baseline) ", timer_with_plain_loop),
     ]:
-        jump_times, seconds = timed(run)
+        jump_times, seconds, cpu = timed(run)
         error = np.max(np.abs(jump_times - exact))
-        print(f"  {label}: {seconds:6.3f} s, {jump_times.size} jumps, "
-              f"{1e6 * seconds / jump_times.size:6.1f} us/jump, max jump-time error {error:.1e}")
+        print(f"  {label}: {seconds:6.3f} s ({cpu:6.3f} s CPU), {jump_times.size} jumps, "
+              f"{1e6 * cpu / jump_times.size:6.1f} us/jump CPU, max jump-time error {error:.1e}")
 
 
 if __name__ == "__main__":

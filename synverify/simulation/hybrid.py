@@ -429,6 +429,12 @@ class _FlowField:
 
     def __call__(self, t, x):
         dx = self.flow_map(x)
+        if isinstance(dx, np.ndarray) and dx.dtype.kind == "f" and dx.shape == self.shape:
+            # This runs at every stage of every step: dx . dx is finite when every entry is (one
+            # fast call); only when it is not (a non-finite entry, or an overflow) look closer.
+            if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
+                self.non_finite = dx
+            return dx
         if np.shape(dx) != self.shape:
             raise ValueError(
                 f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}."
