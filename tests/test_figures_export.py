@@ -1,4 +1,4 @@
-"""Tests of writing hybrid arcs to disk (CSV/JSON) and of the PNG figures of closed-loop runs."""
+"""Tests of writing hybrid arcs to disk (CSV/JSON) and of the figures of closed-loop runs (PNG, SVG, PDF)."""
 
 import json
 
@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from synverify.errors import ParameterError
 from synverify.report.figures import (
     plot_distance_and_theta,
     plot_hybrid_arc,
@@ -229,3 +230,51 @@ def test_plot_lyapunov_rejects_bad_V_functions(paper_design, hybrid_solution, tm
         plot_lyapunov(runs, {"hybrid": lambda Z: Z}, tmp_path / "V.png")
     with pytest.raises(TypeError, match=r"V_functions\['hybrid'\] must be callable"):
         plot_lyapunov(runs, {"hybrid": 1.0}, tmp_path / "V.png")
+
+
+# ----------------------------------------------------------------------------------------------
+# Figure formats: the suffix picks the format
+# ----------------------------------------------------------------------------------------------
+
+
+def _figure_calls(paper, paper_design, runs):
+    V = {"hybrid": paper_design.hybrid.compiled().V, "smooth": paper_design.smooth.compiled().V,
+         "nonhybrid": paper_design.hybrid.compiled().V}
+    return {
+        "paths": lambda path: plot_paths(paper, runs, path),
+        "distance": lambda path: plot_distance_and_theta(paper, runs, path),
+        "lyapunov": lambda path: plot_lyapunov(runs, V, path),
+        "arc": lambda path: plot_hybrid_arc(runs[0][2], -1, "θ", path),
+    }
+
+
+def assert_format(path, suffix):
+    data = path.read_bytes()
+    fmt = suffix.lower()
+    if fmt == ".png":
+        assert data[:8] == PNG_SIGNATURE, data[:16]
+    elif fmt == ".pdf":
+        assert data[:5] == b"%PDF-" and b"%%EOF" in data[-32:], data[:16]
+    else:
+        assert data.lstrip()[:5] in (b"<?xml", b"<svg "), data[:16]
+        assert b"<svg" in data[:2000] and data.rstrip().endswith(b"</svg>")
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf", ".PDF", ".Svg"])
+@pytest.mark.parametrize("figure", ["paths", "distance", "lyapunov", "arc"])
+def test_the_suffix_picks_the_figure_format(paper, paper_design, runs, tmp_path, figure, suffix):
+    path = tmp_path / f"figure{suffix}"
+    out = _figure_calls(paper, paper_design, runs)[figure](path)
+    assert out == path
+    assert_format(path, suffix)
+
+
+@pytest.mark.parametrize("name", ["figure.jpg", "figure", "figure.png.txt", "figure.eps"])
+@pytest.mark.parametrize("figure", ["paths", "distance", "lyapunov", "arc"])
+def test_an_unknown_figure_suffix_is_a_parameter_error(paper, paper_design, runs, tmp_path, figure, name):
+    path = tmp_path / name
+    with pytest.raises(ParameterError) as error:
+        _figure_calls(paper, paper_design, runs)[figure](path)
+    message = str(error.value)
+    assert str(path) in message and ".png, .svg, .pdf" in message
+    assert not path.exists()

@@ -1,8 +1,10 @@
-"""Figures of simulated closed loops (paper §IV, Fig. 4 style), written as PNG files.
+"""Figures of simulated closed loops (paper §IV, Fig. 4 style), written as PNG, SVG or PDF files.
 
 Every function draws on its own `matplotlib.figure.Figure` with an Agg canvas — no pyplot, no
-global state, safe in threads and without a display — saves a PNG to ``path`` and returns
-``path`` as a `pathlib.Path`.
+global state, safe in threads and without a display — saves it to ``path`` in the format its
+suffix names (``.png``, ``.svg`` or ``.pdf``, any case; see `FIGURE_FORMATS`) and returns ``path``
+as a `pathlib.Path`. Any other suffix raises `~synverify.errors.ParameterError` before anything is
+drawn or written.
 
 A *run* is a tuple ``(label, controller, solution)``: a legend label, the controller that
 produced it (one of `CONTROLLER_COLORS`; the color is fixed per controller so figures can be
@@ -34,10 +36,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 from matplotlib.ticker import MaxNLocator
 
+from ..errors import ParameterError
 from ..simulation.hybrid import HybridArc, HybridSolution
 
 __all__ = [
     "CONTROLLER_COLORS",
+    "FIGURE_FORMATS",
     "plot_distance_and_theta",
     "plot_hybrid_arc",
     "plot_lyapunov",
@@ -51,6 +55,9 @@ CONTROLLER_COLORS = {
     "backstepping": "#2ca02c",  # green
 }
 """Fixed line color of each controller's runs."""
+
+FIGURE_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+"""File suffix (lower case) → the matplotlib format written for it."""
 
 # Backstepping is dashed: its arcs nearly coincide with the smooth controller's it is built on.
 _BASE_LINESTYLE = {"hybrid": "-", "smooth": "-", "nonhybrid": "-", "backstepping": "--"}
@@ -124,9 +131,20 @@ def _figure(nrows: int, size, *, sharex=False):
     return figure, axes
 
 
-def _save(figure: Figure, path) -> Path:
+def _checked_path(path) -> tuple[Path, str]:
+    """``path`` as a `Path` and the format its suffix names; ParameterError for any other suffix."""
     path = Path(path)
-    figure.savefig(path, format="png", dpi=_DPI)
+    fmt = FIGURE_FORMATS.get(path.suffix.lower())
+    if fmt is None:
+        allowed = ", ".join(FIGURE_FORMATS)
+        raise ParameterError(str(path), f"a figure file must end in one of {allowed} (the suffix picks the "
+                             f"format), not {path.suffix or 'no suffix'!r}")
+    return path, fmt
+
+
+def _save(figure: Figure, target: tuple[Path, str]) -> Path:
+    path, fmt = target
+    figure.savefig(path, format=fmt, dpi=_DPI)
     return path
 
 
@@ -204,7 +222,7 @@ def plot_paths(params, runs, path) -> Path:
     runs : list of (str, str, HybridSolution)
         ``(label, controller, solution)``; the position is ``solution.arc.x[:, :2]``.
     path : str or os.PathLike
-        Destination PNG file.
+        Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
 
     Returns
     -------
@@ -213,6 +231,8 @@ def plot_paths(params, runs, path) -> Path:
 
     Raises
     ------
+    ParameterError
+        If the suffix of ``path`` is not ``.png``, ``.svg`` or ``.pdf`` (checked first).
     ValueError
         If a run is malformed or names an unknown controller (the message names ``runs[i]``).
     TypeError
@@ -220,6 +240,7 @@ def plot_paths(params, runs, path) -> Path:
     """
     from ..navigation.analysis import critical_point_on_ray
 
+    target = _checked_path(path)
     runs = _checked_runs(runs, min_dim=2)
     p_o = np.asarray(params.obstacle_center, dtype=float)
     p_d = np.asarray(params.destination, dtype=float)
@@ -271,7 +292,7 @@ def plot_paths(params, runs, path) -> Path:
         handles.append(Line2D([], [], marker="x", color="black", linestyle="none", markersize=7,
                               label="jump (θ switches)"))
     _legend_below(figure, handles)
-    return _save(figure, path)
+    return _save(figure, target)
 
 
 def plot_distance_and_theta(params, runs, path) -> Path:
@@ -289,7 +310,7 @@ def plot_distance_and_theta(params, runs, path) -> Path:
         ``(label, controller, solution)``; p is ``x[:, :2]`` and θ the last coordinate
         ``x[:, -1]`` (it stays 0 for the nonhybrid controller).
     path : str or os.PathLike
-        Destination PNG file.
+        Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
 
     Returns
     -------
@@ -298,12 +319,15 @@ def plot_distance_and_theta(params, runs, path) -> Path:
 
     Raises
     ------
+    ParameterError
+        If the suffix of ``path`` is not ``.png``, ``.svg`` or ``.pdf`` (checked first).
     ValueError
         If a run is malformed, names an unknown controller, or its state has fewer than 3
         coordinates (the message names ``runs[i]``).
     """
     from ..navigation.analysis import critical_point_on_ray
 
+    target = _checked_path(path)
     runs = _checked_runs(runs, min_dim=3)
     p_d = np.asarray(params.destination, dtype=float)
     p_star = np.asarray(critical_point_on_ray(params)[1])
@@ -334,7 +358,7 @@ def plot_distance_and_theta(params, runs, path) -> Path:
     if _any_jump(arc for _, _, arc in runs):
         handles += _jump_legend_handles()
     _legend_below(figure, handles)
-    return _save(figure, path)
+    return _save(figure, target)
 
 
 def plot_lyapunov(runs, V_functions, path) -> Path:
@@ -354,7 +378,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
         ``(N,)`` values, e.g. ``{"hybrid": design.hybrid.compiled().V}``; every run's controller
         must have one.
     path : str or os.PathLike
-        Destination PNG file.
+        Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
 
     Returns
     -------
@@ -363,6 +387,8 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
 
     Raises
     ------
+    ParameterError
+        If the suffix of ``path`` is not ``.png``, ``.svg`` or ``.pdf`` (checked first).
     ValueError
         If a run is malformed, ``V_functions`` lacks a run's controller, or a V returns an array
         of the wrong shape.
@@ -370,6 +396,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
         If a solution is not an arc, ``V_functions`` is not a dict or one of its values is not
         callable.
     """
+    target = _checked_path(path)
     runs = _checked_runs(runs, min_dim=1)
     if not isinstance(V_functions, dict):
         raise TypeError(f"V_functions must be a dict controller -> V(Z), got {type(V_functions).__name__}.")
@@ -406,7 +433,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
     if _any_jump(arc for _, _, arc in runs):
         handles += _jump_legend_handles()
     _legend_below(figure, handles)
-    return _save(figure, path)
+    return _save(figure, target)
 
 
 def plot_hybrid_arc(solution, index, name, path) -> Path:
@@ -428,7 +455,7 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     name : str
         Its name, for the axis labels (e.g. ``"θ"``).
     path : str or os.PathLike
-        Destination PNG file.
+        Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
 
     Returns
     -------
@@ -437,11 +464,14 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
 
     Raises
     ------
+    ParameterError
+        If the suffix of ``path`` is not ``.png``, ``.svg`` or ``.pdf`` (checked first).
     ValueError
         If ``index`` is out of range.
     TypeError
         If ``index`` is not an integer, or ``solution`` is not an arc.
     """
+    target = _checked_path(path)
     arc = _arc_of(solution, "solution")
     n = arc.x.shape[1]
     if isinstance(index, bool):
@@ -492,4 +522,4 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     caption = _title_from(solution)
     if caption:
         figure.suptitle(caption if len(caption) <= 110 else caption[:107] + "…", fontsize=9)
-    return _save(figure, path)
+    return _save(figure, target)
