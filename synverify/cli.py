@@ -33,7 +33,7 @@ EXIT_PASSED, EXIT_FALSIFIED, EXIT_USAGE, EXIT_INCONCLUSIVE, EXIT_BUG = 0, 1, 2, 
 EXIT_INTERRUPTED = 130
 INTERNAL_ERROR = "synverify: internal error — this is a bug in synverify, please report it"
 
-PRESETS = ("paper", "fig2")          # synverify.navigation.params.PRESETS (not imported: speed)
+from .registry import PRESETS  # noqa: E402 - stdlib only, cheap
 CONTROLLERS = {"hybrid": ("hybrid",), "smooth": ("smooth",), "backstepping": ("backstepping",),
                "both": ("hybrid", "smooth"), "all": ("hybrid", "smooth", "backstepping")}
 SIMULATED = ("hybrid", "smooth", "nonhybrid", "backstepping", "all")
@@ -130,8 +130,8 @@ def _choice(choices, what="one of"):
 def _position_text(text):
     parts = text.split(",") if isinstance(text, str) else []
     values = [_ascii_number(part.strip(" \t")) for part in parts]
-    if len(values) != 2 or None in values or max(map(abs, values)) > MAX_VALUE:
-        raise argparse.ArgumentTypeError("must be two finite numbers X,Y of at most 1e12 in "
+    if not values or None in values or max(map(abs, values)) > MAX_VALUE:
+        raise argparse.ArgumentTypeError("must be finite numbers X,Y[,…] of at most 1e12 in "
                                          f"magnitude, ASCII digits (got {shown(text)})")
     return text, tuple(values)
 
@@ -245,8 +245,10 @@ def _build_parser():
                           help="hybrid, smooth (needs [smooth]), nonhybrid, backstepping (needs "
                                "[backstepping]) or all (default: every controller the file defines)")
     simulate.add_argument("--x0", action="append", metavar="X,Y", type=_position_text,
-                          help="initial position (repeatable), in the free space; default: the "
-                               "paper's stated start (12, 0) and the start its Fig. 4a shows")
+                          help="initial state (repeatable), in 𝒳: navigation X,Y (default: the "
+                               "paper's stated start (12, 0) and the start its Fig. 4a shows); "
+                               "another design its x (θ = 0) or x and θ (default: starts the "
+                               "design chooses)")
     simulate.add_argument("--T", type=_flow_time, default=200.0,
                           help="flow time limit in seconds, in (0, 1e12] (default 200)")
     simulate.add_argument("--J", type=_integer("J", 0, MAX_JUMPS, "an integer in [0, 1e9]"),
@@ -261,9 +263,10 @@ def _build_parser():
 def _source(command):
     source = command.add_mutually_exclusive_group(required=True)
     source.add_argument("file", nargs="?", type=_path_text,
-                        help="parameter file (TOML, format of docs/format.md)")
+                        help="design file (TOML, docs/format.md; its [design] table names the "
+                             "design, none means the paper's navigation instance)")
     source.add_argument("--preset", type=_choice(PRESETS, "one of the presets"), metavar="NAME",
-                        help="built-in parameter set: " + " or ".join(PRESETS))
+                        help="built-in design file: " + ", ".join(PRESETS))
 
 
 def _unknown_option(parser, argv):
@@ -309,18 +312,22 @@ def _parse(parser, argv):
 # ---------------------------------------------------------------------------------------------
 # Checks made before any work
 
-def _load(args):
-    from .navigation.params import load_parameters, preset
+def _load(args, proofs=True):
+    """The design of the file or preset (built: its parameters are validated here)."""
+    from .registry import load_design, preset_design
 
-    return preset(args.preset) if args.preset is not None else load_parameters(args.file)
+    design = preset_design(args.preset) if args.preset is not None else load_design(args.file)
+    if not proofs and hasattr(design, "proofs"):
+        design = type(design)(design.parameters, proofs=False)
+    return design
 
 
-def _require_sections(params, controllers, chosen):
-    """Every requested controller's section exists (else one line naming --controller)."""
+def _require_sections(design, controllers, chosen):
+    """Every requested controller's quadruple exists (else one line naming --controller)."""
     for name in controllers:
         section = SECTION_OF[name]
-        if section is not None and not params.has_section(section):
-            raise OptionError("--controller", f"the parameter file has no [{section}] section, which "
+        if section is not None and name not in design.controllers:
+            raise OptionError("--controller", f"the design file has no [{section}] section, which "
                               f"the {name} controller needs; add one or choose another controller",
                               chosen)
 
@@ -395,22 +402,20 @@ def _write_text(option, path, text):
 # The commands
 
 def _verify(args) -> int:
-    params = _load(args)
-    chosen = args.controller or ("both" if params.has_smooth else "hybrid")
+    design = _load(args)
+    chosen = args.controller or ("both" if "smooth" in design.controllers else "hybrid")
     controllers = CONTROLLERS[chosen]
-    _require_sections(params, controllers, args.controller)
+    _require_sections(design, controllers, args.controller)
     if args.json is not None:
         _check_output("--json", args.json, directory=False, source=args.file)
 
-    from .navigation.certify import certify_design
-    from .navigation.model import build_design
     from .search.budget import budget
+    from .verify import certify
 
     progress = Progress()
     try:
-        design = build_design(params)
-        certificate = certify_design(design, controllers, budget(args.budget), args.seed, progress,
-                                     simulate=not args.no_simulate)
+        certificate = certify(design, controllers, budget(args.budget), args.seed, progress,
+                              simulate=not args.no_simulate)
     finally:
         progress.close()
     from .report.table import render_table
@@ -469,23 +474,32 @@ def _free_starts(design, controllers, values, starts):
 
 
 def _simulate(args) -> int:
-    params = _load(args)
+    design = _load(args, proofs=False)
+    navigation = design.name == "navigation"
     if args.controller == "all":
         controllers = tuple(c for c in ("hybrid", "smooth", "nonhybrid", "backstepping")
-                            if SECTION_OF[c] is None or params.has_section(SECTION_OF[c]))
+                            if c in design.controllers or (c == "nonhybrid" and navigation))
     else:
         controllers = (args.controller,)
-        _require_sections(params, controllers, args.controller)
-    starts = _positions(args.x0, params)
+        if args.controller == "nonhybrid" and not navigation:
+            raise OptionError("--controller", "nonhybrid is the paper's comparison controller of the "
+                              "navigation instance; choose hybrid, smooth or backstepping", "nonhybrid")
+        _require_sections(design, controllers, args.controller)
     if args.out is not None:
         _check_output("--out", args.out, directory=True)
     if args.json is not None:
         _check_output("--json", args.json, directory=False, source=args.file)
+    if not navigation:
+        return _simulate_design(design, controllers, args)
+    params = design.params
+    for text, point in args.x0 or ():
+        if len(point) != 2:
+            raise OptionError("--x0", "must be two numbers X,Y (the robot's start) for the navigation "
+                              "instance", text)
+    starts = _positions(args.x0, params)
 
-    from .navigation.model import build_design
     from .navigation.runs import LABELS, run_controller
 
-    design = build_design(params, proofs=False)
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     progress = Progress()
     runs = []
@@ -511,10 +525,76 @@ def _simulate(args) -> int:
         from .checks.result import jsonable
 
         path = Path(args.json)
-        data = {"parameters": params.to_toml_dict(), "T": args.T, "J": args.J,
+        data = {"design": design.spec, "parameters": params.to_toml_dict(), "T": args.T, "J": args.J,
                 "runs": [run.summary() for run in runs], "notes": start_notes + _reproduction_notes(runs)}
         _write_text("--json", path, json.dumps(jsonable(data), indent=2, ensure_ascii=False))
         print(f"summary written to {path}")
+    return 0
+
+
+def _simulate_design(design, controllers, args) -> int:
+    """``simulate`` for a design other than navigation: each controller's hybrid closed loop from
+    each start (the design's own starts unless --x0 gives x or (x, θ)), arcs and V(t) figures."""
+    import numpy as np
+
+    from .simulation.closed_loop import simulate
+    from .simulation.export import write_arc_csv, write_arc_json
+
+    base = design.hybrid
+    if args.x0:
+        starts = {}
+        for text, point in args.x0:
+            if len(point) not in (base.n, base.n + base.r):
+                raise OptionError("--x0", f"must have {base.n} numbers (x; θ = 0) or {base.n + base.r} "
+                                  f"(x, θ) for this design's coordinates {', '.join(map(str, base.coordinates))}",
+                                  text)
+            z = np.concatenate([point, np.zeros(base.n + base.r - len(point))])
+            z = base.compiled().project(z[None])[0]
+            if not base.compiled().in_domain(z[None])[0]:
+                raise OptionError("--x0", "must lie in the design's 𝒳", text)
+            starts[text] = z
+    else:
+        starts = design.confirmation_starts(base, 3, np.zeros((0, base.n + base.r)), 0)
+    progress = Progress()
+    runs = []
+    try:
+        for label, z in starts.items():
+            for controller in controllers:
+                q = design.quadruple(controller)
+                progress(f"{controller} from {label}")
+                runs.append((controller, label, q, simulate(q, q.lift_points(z[None])[0], args.T, args.J)))
+    finally:
+        progress.close()
+    print(f"{'controller':<14}{'start':<28}{'jumps':>6}{'distance to 𝒜':>15}  termination")
+    for controller, label, q, solution in runs:
+        distance = float(q.compiled().distance_to_desired(solution.final_state[None])[0])
+        print(f"{controller:<14}{label[:27]:<28}{solution.arc.jump_count:>6}{distance:>15.3g}  "
+              f"{solution.termination_cause.name}")
+    if args.out is not None:
+        out = Path(args.out)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            for k, (controller, label, q, solution) in enumerate(runs):
+                names = [str(c) for c in q.coordinates]
+                write_arc_csv(solution, names, out / f"{controller}_{k}.csv")
+                write_arc_json(solution, names, out / f"{controller}_{k}.json", extra={"start": label})
+            from .report.figures import plot_lyapunov
+
+            plot_lyapunov([(f"{c} from {label}", c, sol) for c, label, _, sol in runs],
+                          {c: design.quadruple(c).compiled().V for c in controllers}, out / "lyapunov.png")
+        except OSError as exc:
+            raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
+        print(f"arcs and figures written to {args.out}")
+    if args.json is not None:
+        from .checks.result import jsonable
+
+        data = {"design": design.spec, "parameters": design.parameters, "T": args.T, "J": args.J,
+                "runs": [{"controller": c, "start": label, "jumps": sol.arc.jump_count,
+                          "termination_cause": sol.termination_cause.name,
+                          "final_state": dict(zip(map(str, q.coordinates), map(float, sol.final_state)))}
+                         for c, label, q, sol in runs]}
+        _write_text("--json", Path(args.json), json.dumps(jsonable(data), indent=2, ensure_ascii=False))
+        print(f"summary written to {args.json}")
     return 0
 
 

@@ -80,7 +80,7 @@ def test_bad_file_exits_2_with_one_line(tmp_path, capsys, content, pattern):
 def test_unknown_preset_exits_2(capsys):
     code, out, err = run(capsys, ["verify", "--preset", "moon"])
     assert_usage_error(code, out, err, "--preset")
-    assert "paper, fig2" in err and "(got 'moon')" in err
+    assert "circle, fig2, paper, two-obstacles" in err and "(got 'moon')" in err
 
 
 def test_backstepping_needs_its_section(tmp_path, capsys):
@@ -93,12 +93,12 @@ def test_backstepping_needs_its_section(tmp_path, capsys):
 # --- errors tree: user mistakes exit 2, bugs exit 4 ----------------------------------------
 
 def test_an_internal_failure_is_a_bug_not_a_user_error(monkeypatch, capsys):
-    import synverify.navigation.certify as certify
+    import synverify.verify as verify
 
     def broken(*args, **kwargs):
         raise ValueError("a bug deep inside")
 
-    monkeypatch.setattr(certify, "certify_design", broken)
+    monkeypatch.setattr(verify, "certify", broken)
     code, out, err = run(capsys, ["verify", "--preset", "paper", "--budget", "quick"])
     assert code == 4
     assert err.splitlines()[0] == INTERNAL_ERROR
