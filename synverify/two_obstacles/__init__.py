@@ -1,37 +1,44 @@
 """Navigation in the plane among two disjoint circular obstacles, θ = (θ₁, θ₂) ∈ ℝ².
 
-Robot ṗ = u, p ∈ 𝒳 = {p : dᵢ(p) = ‖p − cᵢ‖ − rᵢ ≥ ε, i = 1, 2}. With ℛ the rotation of
-eqn:def_R and 𝒯ᵢ(p, t) = cᵢ + ℛ(t)(p − cᵢ) the rotation about obstacle i's centre
-(eqn:def_mathcal_T),
+Robot ṗ = u, p ∈ 𝒳 = {p : dᵢ(p) = ‖p − cᵢ‖ − rᵢ ≥ ε, i = 1, 2}, 𝒜 = {(p_d, 0, 0)}. With ℛ the
+rotation of eqn:def_R, 𝒯ᵢ(p, t) = cᵢ + ℛ(t)(p − cᵢ) the rotation about obstacle i's centre
+(eqn:def_mathcal_T), φ the barrier of eqn:Phi_def (always in the true distances dᵢ(p)) and
+V_nav(p) = ½‖p − p_d‖² + ϱ₁φ(d₁(p)) + ϱ₂φ(d₂(p)), ``hybrid.transform`` chooses
 
-    𝒯(p, θ) = 𝒯₂(𝒯₁(p, θ₁), θ₂),
-    V(p, θ) = ½‖𝒯(p, θ) − p_d‖² + ϱ₁φ(d₁(p)) + ϱ₂φ(d₂(p)) + ½γ₁θ₁² + ½γ₂θ₂²,
-    κ = −k_p∇_pV,  ϖ = −k_θ∇_θV,  𝒜 = {(p_d, 0, 0)},
+``"blend"`` (default): the paper's one-obstacle attraction near each obstacle, joined by C²
+weights wᵢ(p) = β(dᵢ(p)) (1 for dᵢ ≤ inner, 0 for dᵢ ≥ outer, disjoint supports)::
 
-φ the barrier of eqn:Phi_def, kept in the true distances dᵢ(p) (a rotation about one centre
-does not preserve the distance to the other obstacle). 𝒯 is a rigid motion, 𝒯(p, θ) − p_d =
-ℛ(θ₁ + θ₂)(p − q(θ)) with the virtual destination q(θ) = 𝒯⁻¹(p_d, θ) (p_d rotated about c₂ by
-−θ₂, then about c₁ by −θ₁), so V = ½‖p − q(θ)‖² + barriers + ½θᵀΓθ, and
+    V = V_nav(p) + w₁(p)A₁(p, θ₁) + w₂(p)A₂(p, θ₂) + ½γ₁θ₁² + ½γ₂θ₂²,
+    Aᵢ(p, t) = ½‖𝒯ᵢ(p, t) − p_d‖² − ½‖p − p_d‖² = ⟨p − cᵢ, (I − ℛ(t))ᵀ(p_d − cᵢ)⟩;
 
-    κ = −k_p∇V_nav(p) + k_p σ(θ),  σ(θ) = q(θ) − p_d,  V_nav = V(·, 0)
+``"compose"``: 𝒯(p, θ) = 𝒯₂(𝒯₁(p, θ₁), θ₂) everywhere (a rigid motion; 𝒯(p, θ) − p_d =
+ℛ(θ₁ + θ₂)(p − q(θ)) with the virtual destination q(θ) = 𝒯⁻¹(p_d, θ))::
 
-is a decomposition κ = ς + Υσ (eqn:kappa_decomp) with Υ = k_p I; V̇ = wᵀQw with w = ∇V and
-Q = −diag(k_p, k_p, k_θ, k_θ).
+    V = ½‖𝒯(p, θ) − p_d‖² + ϱ₁φ(d₁(p)) + ϱ₂φ(d₂(p)) + ½γ₁θ₁² + ½γ₂θ₂².
 
-Parameter file (keys: docs/two-obstacles.md; preset: ``synverify/presets/two-obstacles.toml``)::
+Both: κ = −k_p∇_pV, ϖ = −k_θ∇_θV, V̇ = wᵀQw with w = ∇V, Q = −diag(k_p, k_p, k_θ, k_θ), and
+κ = ς + Υσ with ς = −k_p∇V_nav, Υ = k_pI, σ = q(θ) − p_d (compose) or −∇_p(w₁A₁ + w₂A₂) (blend).
+What synverify finds for them, and why the composed rotations fail: docs/two-obstacles.md.
+
+Parameter file (every key and rule: docs/two-obstacles.md; preset
+``synverify/presets/two-obstacles.toml``)::
 
     [design]
     name = "two-obstacles"
     [obstacles]
-    centers = [[x₁, y₁], [x₂, y₂]]   # c₁, c₂
-    radii = [r₁, r₂]                  # > 0; ‖c₁ − c₂‖ − r₁ − r₂ > 2ε
+    centers = [[x₁, y₁], [x₂, y₂]]   # c₁, c₂; ‖c₁ − c₂‖ − r₁ − r₂ > 2ε
+    radii = [r₁, r₂]                  # > 0
     [barrier]
     epsilon = ε                       # > 0
     r_s = r_s                         # ε < r_s < min dᵢ(p_d)
     rho = ϱ                           # > 0, or [ϱ₁, ϱ₂]
     [target]
     destination = [x, y]              # p_d, dᵢ(p_d) > ε
+    [blend]                           # only (and required) with transform = "blend"
+    inner = …                         # r_s ≤ inner
+    outer = …                         # inner < outer ≤ (‖c₁ − c₂‖ − r₁ − r₂)/2
     [hybrid]
+    transform = "blend"               # or "compose"; optional
     theta_set = [[a, b], …]           # Θ ⊂ ℝ², non-empty, no repeated pair
     gamma_theta = γ                   # > 0, or [γ₁, γ₂]
     k_p = …                           # > 0
@@ -39,7 +46,7 @@ Parameter file (keys: docs/two-obstacles.md; preset: ``synverify/presets/two-obs
     delta = δ                         # > 0
 
 optionally with ``[smooth] gamma_s k_eta delta_s`` and ``[backstepping] gamma_b k_b delta_b``
-(Prop. 1 and Prop. 2 on the decomposition above).
+(Prop. 1 and Prop. 2 on the decomposition above). Every number is finite, |x| ≤ 10¹².
 """
 
 from __future__ import annotations
