@@ -402,12 +402,12 @@ def _write_text(option, path, text):
 # The commands
 
 def _verify(args) -> int:
+    if args.json is not None:  # first: cheaper than building the design, and never after the run
+        _check_output("--json", args.json, directory=False, source=args.file)
     design = _load(args)
     chosen = args.controller or ("both" if "smooth" in design.controllers else "hybrid")
     controllers = CONTROLLERS[chosen]
     _require_sections(design, controllers, args.controller)
-    if args.json is not None:
-        _check_output("--json", args.json, directory=False, source=args.file)
 
     from .search.budget import budget
     from .verify import certify
@@ -474,6 +474,10 @@ def _free_starts(design, controllers, values, starts):
 
 
 def _simulate(args) -> int:
+    if args.out is not None:  # first: cheaper than building the design, and never after the runs
+        _check_output("--out", args.out, directory=True)
+    if args.json is not None:
+        _check_output("--json", args.json, directory=False, source=args.file)
     design = _load(args, proofs=False)
     navigation = design.name == "navigation"
     if args.controller == "all":
@@ -485,10 +489,6 @@ def _simulate(args) -> int:
             raise OptionError("--controller", "nonhybrid is the paper's comparison controller of the "
                               "navigation instance; choose hybrid, smooth or backstepping", "nonhybrid")
         _require_sections(design, controllers, args.controller)
-    if args.out is not None:
-        _check_output("--out", args.out, directory=True)
-    if args.json is not None:
-        _check_output("--json", args.json, directory=False, source=args.file)
     if not navigation:
         return _simulate_design(design, controllers, args)
     params = design.params

@@ -38,6 +38,16 @@ def design_file(tmp_path, name="design.toml", drop=(), **changes):
     return path
 
 
+def forbid_work(monkeypatch):
+    """Certifying or simulating fails the test: bad input must be refused before any work."""
+    import synverify.navigation.runs as runs
+    import synverify.simulation.closed_loop as closed_loop
+    import synverify.verify as verify
+
+    for module, name in ((verify, "certify"), (runs, "run_controller"), (closed_loop, "simulate")):
+        monkeypatch.setattr(module, name, lambda *a, **k: pytest.fail("work started"))
+
+
 def run(capsys, argv):
     code = main([str(a) for a in argv])
     captured = capsys.readouterr()
@@ -133,9 +143,7 @@ def test_budget_error_is_the_projects_own_type():
     ("simulate", "backstepping", ("backstepping",)),
 ])
 def test_missing_section_is_refused_before_any_work(tmp_path, capsys, monkeypatch, command, controller, drop):
-    import synverify.navigation.model as model
-
-    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    forbid_work(monkeypatch)
     path = design_file(tmp_path, drop=drop)
     out_dir = tmp_path / "sim"
     extra = ["--out", out_dir] if command == "simulate" else ["--budget", "quick"]
@@ -202,9 +210,7 @@ def test_extreme_but_valid_designs_get_a_verdict(tmp_path, capsys, change):
     (["simulate", "--preset", "paper", "--T"], "--T"),
 ])
 def test_bad_options_are_one_line(capsys, monkeypatch, argv, name):
-    import synverify.navigation.model as model
-
-    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    forbid_work(monkeypatch)
     code, out, err = run(capsys, argv)
     assert_usage_error(code, out, err, name)
 
@@ -236,9 +242,7 @@ def test_bad_files_are_one_line(tmp_path, capsys, mutate, name):
 
 
 def test_outputs_are_checked_writable_before_any_work(tmp_path, capsys, monkeypatch):
-    import synverify.navigation.model as model
-
-    monkeypatch.setattr(model, "build_design", lambda *a, **k: pytest.fail("work started"))
+    forbid_work(monkeypatch)
     a_file = tmp_path / "file.txt"
     a_file.write_text("x")
     fifo = tmp_path / "fifo"

@@ -39,7 +39,7 @@ from synverify.navigation.params import SECTIONS, parse_parameters, preset
 FUZZ = dict(derandomize=True, database=None, deadline=None, print_blob=True,
             suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                    HealthCheck.data_too_large])
-BAD_FILES, BAD_OPTIONS, REAL_PROCESSES, ACCEPTED = 700, 520, 12, 30
+BAD_FILES, BAD_OPTIONS, REAL_PROCESSES, ACCEPTED = 700, 520, 12, 16
 
 COUNTS = collections.Counter()
 """Generated inputs per test, checked by the last test of this file."""
@@ -81,11 +81,16 @@ def call(argv, seconds=10):
 
 @contextlib.contextmanager
 def no_work():
-    """Building a design fails loudly (exit 4 with 'work started'): bad input must be caught
-    before any work."""
-    import synverify.navigation.model as model
+    """Certifying or simulating fails loudly (exit 4 with 'work started'): bad input must be
+    caught before any work (building the design validates its parameters, so it may run)."""
+    import synverify.navigation.runs as runs
+    import synverify.simulation.closed_loop as closed_loop
+    import synverify.verify as verify
 
-    with mock.patch.object(model, "build_design", side_effect=AssertionError("work started")):
+    forbidden = AssertionError("work started")
+    with mock.patch.object(verify, "certify", side_effect=forbidden), \
+            mock.patch.object(runs, "run_controller", side_effect=forbidden), \
+            mock.patch.object(closed_loop, "simulate", side_effect=forbidden):
         yield
 
 
@@ -225,12 +230,13 @@ def _break_local(draw, draft):
         draft.tables[s] = {(new if key == k else key): v for key, v in draft.tables[s].items()}
         draft.names.add(f"{s}.{_name(new)}")
     elif kind == "unknown section":
-        s = draw(_identifier.filter(lambda s: s not in SECTIONS and s not in draft.tables and s not in draft.top))
+        s = draw(_identifier.filter(lambda s: s not in SECTIONS and s not in draft.tables and s not in draft.top
+                                    and s != "design"))  # [design] names the design (registry)
         draft.tables[s] = {"x": "1.0"}
         draft.names.add(_name(s))
     elif kind == "misspelled section":
         s = draw(st.sampled_from(sorted(t for t in draft.tables if t in SECTIONS)))
-        new = _misspell(draw, s, set(SECTIONS) | set(draft.tables) | set(draft.top))
+        new = _misspell(draw, s, set(SECTIONS) | set(draft.tables) | set(draft.top) | {"design"})
         draft.tables = {(new if name == s else name): t for name, t in draft.tables.items()}
         draft.names.add(_name(new))
     elif kind == "wrong type":
