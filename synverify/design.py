@@ -128,8 +128,16 @@ class QuadrupleDesign(Design):
     def build(self, parameters):
         from .model.quadruple import Quadruple
 
+        from .errors import SynverifyError
+
         own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
-        built = self.builder(own)
+        try:
+            built = self.builder(own)
+        except SynverifyError:
+            raise
+        except Exception as exc:  # the user's builder failed: their mistake, said in one line
+            raise ParameterError("design.module", f"the builder {self.source} raised "
+                                 f"{type(exc).__name__}: {exc}") from None
         quadruples = {"hybrid": built} if isinstance(built, Quadruple) else dict(built)
         if not all(isinstance(q, Quadruple) for q in quadruples.values()):
             raise ParameterError(f"design.module ({self.source})",

@@ -79,8 +79,8 @@ def _batched_levenberg_marquardt(cq, Z, iterations):
     lam = np.full(len(Z), 1e-3)
     residual = np.linalg.norm(np.nan_to_num(cq.F(Z), nan=1e12), axis=1)
     for _ in range(iterations):
-        F = np.nan_to_num(cq.F(Z), nan=1e12)
-        J = np.nan_to_num(cq.jac_F(Z))
+        F = np.nan_to_num(_residuals(cq, Z), nan=1e12)
+        J = np.nan_to_num(_residual_jacobians(cq, Z))
         JT = np.transpose(J, (0, 2, 1))
         JTJ = JT @ J
         diag = np.einsum("kii->ki", JTJ) + 1e-300
@@ -100,26 +100,28 @@ def _batched_newton(cq, Z, iterations):
     """Plain Newton steps z ← z − 𝒟F⁻¹F for all points (no globalization: near a saddle the
     first step may raise ‖F‖ before quadratic convergence; divergent points are dropped later)."""
     for _ in range(iterations):
-        F = np.nan_to_num(cq.F(Z), nan=0.0)
-        J = np.nan_to_num(cq.jac_F(Z))
+        F = np.nan_to_num(_residuals(cq, Z), nan=0.0)
+        J = np.nan_to_num(_residual_jacobians(cq, Z))
         step = np.einsum("kij,kj->ki", np.linalg.pinv(J), F)
         Z = cq.project(Z - step)
     residual = np.linalg.norm(cq.F(Z), axis=1)
     return Z, np.where(cq.in_domain(Z) & np.isfinite(residual), residual, np.inf)
 
 
-def _residual(cq, z):
-    """F(z), and e(x) on a manifold 𝒳 (the zeros sought lie on it), NaN/inf mapped to ±1e12."""
-    parts = [cq.F(z[None])[0]] + ([cq.e(z[None])[0]] if cq.q.manifold else [])
-    return np.nan_to_num(np.concatenate(parts), nan=1e12, posinf=1e12, neginf=-1e12)
+def _residuals(cq, Z):
+    """F(z), and e(x) on a manifold 𝒳 (the zeros sought lie on it): shape (N, n + r [+ k])."""
+    if not cq.q.manifold:
+        return cq.F(Z)
+    return np.hstack([cq.F(Z), cq.e(Z)])
 
 
-def _residual_jac(cq, z):
-    J = np.nan_to_num(cq.jac_F(z[None])[0])
+def _residual_jacobians(cq, Z):
+    """𝒟F, with the rows ∇e (zero in θ) below it on a manifold: shape (N, n + r [+ k], n + r)."""
+    J = cq.jac_F(Z)
     if not cq.q.manifold:
         return J
-    G = np.nan_to_num(cq.grad_e(z[None])[0])
-    return np.vstack([J, np.hstack([G, np.zeros((len(G), cq.q.r))])])
+    G = cq.grad_e(Z)
+    return np.concatenate([J, np.concatenate([G, np.zeros(G.shape[:2] + (cq.q.r,))], axis=2)], axis=1)
 
 
 def find_equilibria(cq, starts, tol=1e-10, iterations=100):
@@ -144,7 +146,9 @@ def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     for start in candidates:
         if any(np.linalg.norm(start - other) <= 1e-6 * (1 + np.linalg.norm(start)) for other in found):
             continue
-        res = least_squares(lambda z: _residual(cq, z), start, jac=lambda z: _residual_jac(cq, z),
+        res = least_squares(lambda z: np.nan_to_num(_residuals(cq, z[None])[0], nan=1e12, posinf=1e12,
+                                                    neginf=-1e12),
+                            start, jac=lambda z: np.nan_to_num(_residual_jacobians(cq, z[None])[0]),
                             method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                             max_nfev=100)
         z = res.x
