@@ -42,7 +42,7 @@ d2 = sp.sqrt((p1 - c21) ** 2 + (p2 - c22) ** 2) - r2       # distance to obstacl
 T1 = c1 + rotation(th1) * (p - c1)                         # 𝒯₁(p, θ₁): rotation about c₁
 T = c2 + rotation(th2) * (T1 - c2)                         # 𝒯(p, θ) = 𝒯₂(𝒯₁(p, θ₁), θ₂)
 barrier = rho1 * phi(d1) + rho2 * phi(d2)
-V = ((T - p_d).T * (T - p_d))[0, 0] / 2 + barrier + (gamma1 * th1 ** 2 + gamma2 * th2 ** 2) / 2
+V_compose = ((T - p_d).T * (T - p_d))[0, 0] / 2 + barrier + (gamma1 * th1 ** 2 + gamma2 * th2 ** 2) / 2
 V_nav = ((p - p_d).T * (p - p_d))[0, 0] / 2 + barrier      # V at θ = 0
 # 𝒯 is a rigid motion, 𝒯(p, θ) − p_d = ℛ(θ₁ + θ₂)(p − q(θ)) with the virtual destination
 # q(θ) = 𝒯⁻¹(p_d, θ): p_d rotated about c₂ by −θ₂, then about c₁ by −θ₁. Hence
@@ -54,6 +54,7 @@ sigma = q_virtual - p_d
 # ½‖p − p_d‖² away from both, joined by weights wᵢ(p) = β(dᵢ(p)) with disjoint supports.
 # ½‖𝒯ᵢ(p, θᵢ) − p_d‖² − ½‖p − p_d‖² = Aᵢ(p, θᵢ) = ⟨p − cᵢ, (I − ℛ(θᵢ))ᵀ(p_d − cᵢ)⟩.
 inner, outer = sp.symbols("w_inner w_outer", positive=True)
+SYMBOLS.update(w_inner=inner, w_outer=outer)
 
 
 def smoothstep_down(z):
@@ -134,7 +135,7 @@ def search_box(v: TwoObstacleParameters):
 def build_quadruple(v: TwoObstacleParameters) -> Quadruple:
     """The nominal quadruple (V, κ = −k_p∇_pV, ϖ = −k_θ∇_θV, Θ) relative to 𝒜 = {(p_d, 0)}."""
     coords = (p1, p2, th1, th2)
-    V_used = V_blend if v.transform == "blend" else V
+    V_used = V_blend if v.transform == "blend" else V_compose
     grad = gradient(V_used, coords)
     # κ = −k_p∇V_nav + k_p σ: σ = q(θ) − p_d (composed), σ = −∇_p(w₁A₁ + w₂A₂) (blended)
     sig = -gradient(w1 * A1 + w2 * A2, (p1, p2)) if v.transform == "blend" else sigma
