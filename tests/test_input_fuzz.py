@@ -32,6 +32,7 @@ from unittest import mock
 import pytest
 from hypothesis import HealthCheck, assume, example, given, settings, strategies as st
 
+from synverify import cli
 from synverify.cli import main
 from synverify.navigation import analysis
 from synverify.navigation.params import SECTIONS, parse_parameters, preset
@@ -459,7 +460,7 @@ def bad_invocations(draw, workdir):
         option = draw(st.sampled_from(sorted(options - {"--no-simulate", "-h", "--help"})))
         bad, names = [option], {option}
     elif kind == "bad preset":
-        source, names = ["--preset", draw(_bad_choice(("paper", "fig2")))], {"--preset"}
+        source, names = ["--preset", draw(_bad_choice(cli.PRESETS))], {"--preset"}
     elif kind == "bad file":
         plain, fifo = workdir / "plain.txt", workdir / "fifo"
         source = [draw(st.sampled_from([workdir / "no-such.toml", workdir / "adir", fifo, f"{plain}/x.toml",
