@@ -191,3 +191,18 @@ def test_falsified_has_a_confirmed_witness_and_passed_states_its_region(paper, q
             assert confirmed is not None or r.condition == "A1", r
         if r.status == Verdict.PASSED:
             assert r.effort.get("region"), r
+
+
+def test_c1_fit_and_check_halves_are_not_split_by_position(quick):
+    """Taking Sobol points by parity puts the fit half in one half of the box (coordinate 2 for
+    seed 2): the fresh half then 'violated' a bound that holds. A random split does not."""
+    from synverify.model.quadruple import Quadruple
+
+    y1, y2, t1, t2 = sp.symbols("y1 y2 t1 t2", real=True)
+    V = (y1 ** 2 + y2 ** 2 + t1 ** 2 + t2 ** 2) / 2 - 15 * sp.exp(-((y1 - 2) ** 2 + (y2 - 3) ** 2)) * (1 - sp.cos(t2))
+    q = Quadruple(name="bump", x=(y1, y2), theta=(t1, t2), f=sp.zeros(2, 1), g=sp.eye(2), V=V,
+                  kappa=sp.Matrix([-y1, -y2]), varpi=sp.Matrix([-t1, -t2]), Theta=((1.0, 0.0),),
+                  delta=0.1, desired=((0.0, 0.0, 0.0, 0.0),), domain=(), parameters={},
+                  search_box=(-3 * np.ones(4), 3 * np.ones(4)))
+    result = check_c1(q, quick, 2, {})
+    assert result.status == Verdict.PASSED and result.details["fresh_violations"] == 0, result

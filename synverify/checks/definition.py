@@ -49,7 +49,10 @@ def check_c1(q, budget, seed, context):
                                f"V is not finite at {int((~finite).sum())} sampled point(s) of 𝒳, e.g. "
                                f"{named(q, bad)}", effort, elapsed())
         r2 = cq.distance_to_desired(Z) ** 2
-        fit, fresh = slice(0, None, 2), slice(1, None, 2)
+        # a random half to fit, the other half to check: Sobol points taken by parity would put
+        # each half in one half of the box along some coordinate
+        order = np.random.default_rng(seed).permutation(len(V))
+        fit, fresh = order[: len(V) // 2], order[len(V) // 2:]
         alpha, beta, status = fit_growth_bound(V[fit], r2[fit], scale)
         # back off from the LP's α by far more than its accuracy, recompute β exactly on the fit
         # half, and allow 10 % more on the fresh half (samples near the fit half's worst point)
