@@ -54,9 +54,10 @@ def check_c1(q, budget, seed, context):
         order = np.random.default_rng(seed).permutation(len(V))
         fit, fresh = order[: len(V) // 2], order[len(V) // 2:]
         alpha, beta, status = fit_growth_bound(V[fit], r2[fit], scale)
-        # back off from the LP's α by far more than its accuracy, recompute β exactly on the fit
-        # half, and allow 10 % more on the fresh half (samples near the fit half's worst point)
-        alpha = alpha * (1 - 1e-3)
+        # the fit half's α is an infimum over the directions it sampled; a fresh direction may
+        # be slightly worse, so claim 10 % less growth, recompute β exactly on the fit half and
+        # allow 10 % more β on the fresh half (samples near the fit half's worst point)
+        alpha = alpha * 0.9
         if np.isfinite(alpha):
             beta = 1.1 * max(0.0, float(np.max(alpha * r2[fit] - V[fit]))) + 1e-9
         tol = 1e-9 * (1 + np.abs(V))
