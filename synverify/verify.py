@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 
+from .checks.context import Context
 from .checks.critical import check_a1, check_c4, check_critical_set
 from .checks.definition import check_c1, check_c2, check_c3
 from .checks.result import Verdict
@@ -29,17 +30,16 @@ def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None)
     """Run C3, C1, C2, Ψ, C4, (A1,) T on ``q``; returns {condition: CheckResult} including "Ψ".
 
     For a constructed quadruple (``q.base`` set) the lifted arguments hold only if the base's
-    do: ``base = (results, context)`` of the base when it was verified already (pass a dict
-    as ``context`` to keep a quadruple's); otherwise the base's C1 and C2 are checked first.
+    do: ``base = (results, context)`` of the base when it was verified already (pass a
+    :class:`~synverify.checks.context.Context` as ``context`` to keep this quadruple's);
+    otherwise the base's C1 and C2 are checked first.
     """
-    context = {} if context is None else context
+    context = Context() if context is None else context
     if q.base is not None:
         if base is None:
-            base = ({name: check(q.base, budget, seed, {})
-                     for name, check in (("C1", check_c1), ("C2", check_c2))}, {})
-        context["base_results"] = base[0]
-        if "undesired" in base[1]:
-            context["base"] = base[1]
+            base = ({name: check(q.base, budget, seed) for name, check in
+                     (("C1", check_c1), ("C2", check_c2))}, Context())
+        context.base_results, context.base = base
     steps = {"C3": check_c3, "C1": check_c1, "C2": check_c2, "Ψ": check_critical_set,
              "C4": check_c4, "A1": check_a1, "T": check_tangent}
     wanted = conditions_of(q)
@@ -130,7 +130,7 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
         base = None
         if q.base is design.hybrid and "hybrid" in results:
             base = (results["hybrid"], contexts["hybrid"])
-        contexts[name] = {}
+        contexts[name] = Context()
         results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
                                          progress=progress)
         design.annotate(name, results[name])
@@ -142,7 +142,8 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     if simulate:
         t0 = time.perf_counter()
         for name, q in quadruples.items():
-            undesired = contexts[name].get("undesired")
+            critical = contexts[name].critical
+            undesired = None if critical is None else critical.undesired
             starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
             confirmations[name] = design.annotate_confirmation(
                 name, confirm(q, starts, budget.horizon, progress=progress))

@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from synverify.checks.context import Context
+
 from synverify.checks.critical import check_c4, check_critical_set
 from synverify.checks.definition import check_c3
 from synverify.checks.result import Verdict
@@ -25,7 +27,7 @@ def v_dot_by_finite_difference(q, z, h=1e-6):
 def test_sign_flip_falsifies_c3_with_a_real_witness(paper_design, quick, flip):
     q = paper_design.hybrid
     broken = q.with_changes(**{flip: -getattr(q, flip)})
-    result = check_c3(broken, quick, 0, {})
+    result = check_c3(broken, quick, 0)
     assert result.status == Verdict.FALSIFIED
     z = point(broken, result.witness)
     assert broken.compiled().in_domain(z[None])[0]
@@ -36,7 +38,7 @@ def test_a_stale_certificate_is_not_accepted(paper_design, quick):
     """Keeping the original (w, Q) after flipping ϖ must not prove C3."""
     q = paper_design.hybrid
     broken = q.with_changes(varpi=-q.varpi, dissipation=q.dissipation)
-    result = check_c3(broken, quick, 0, {})
+    result = check_c3(broken, quick, 0)
     assert result.status == Verdict.FALSIFIED
     assert "the two sides differ" in result.details["certificate"]
 
@@ -70,7 +72,7 @@ def test_theta_that_does_not_move_the_critical_point_falsifies_c4(paper, quick, 
 def test_search_alone_catches_the_gap_failure(paper, quick):
     """Without the analytic arguments the generic backends still falsify C4."""
     q = build_design(paper.replace(delta=0.2), proofs=False).hybrid
-    context = {}
+    context = Context()
     check_c3(q, quick, 0, context)
     check_critical_set(q, quick, 0, context)
     result = check_c4(q, quick, 0, context)
@@ -98,14 +100,14 @@ def test_nan_inside_the_domain_is_never_a_pass(paper_design, quick):
     q = paper_design.hybrid
     p1 = q.coordinates[0]
     broken = q.with_changes(V=q.V + sp.sqrt(p1 + 10) - sp.sqrt(10))  # NaN for p1 < −10: inside the box
-    c2 = check_c2(broken, quick, 0, {})
+    c2 = check_c2(broken, quick, 0)
     assert c2.status == Verdict.FALSIFIED, c2
     assert broken.compiled().V(point(broken, c2.witness)[None])[0] < 0
-    c3 = check_c3(broken, quick, 0, {})
+    c3 = check_c3(broken, quick, 0)
     assert c3.status == Verdict.FALSIFIED and c3.details["confirmed_margin"] < 0, c3
     root = sp.sqrt(p1 + 10)
     flat = q.with_changes(V=q.V + root - sp.Abs(root))  # 0 where defined, NaN for p1 < −10
     for check in (check_c2, check_c3):
-        result = check(flat, quick, 0, {})
+        result = check(flat, quick, 0)
         assert result.status == Verdict.INCONCLUSIVE, result
         assert "not finite" in result.message

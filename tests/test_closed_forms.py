@@ -6,6 +6,8 @@ import mpmath as mp
 import numpy as np
 import pytest
 
+from synverify.checks.context import Context
+
 from synverify.checks.critical import check_critical_set
 from synverify.checks.definition import check_c3
 from synverify.navigation import analysis
@@ -35,7 +37,7 @@ def test_critical_point_on_the_ray_three_ways(name, quick):
     assert abs(z_float - float(z_mp)) <= 1e-12
     assert ball.lower() <= z_mp <= ball.upper() and float(ball.rad()) < 1e-12
     q = build_design(p, proofs=False).hybrid  # no analytic help: the search alone
-    context = {}
+    context = Context()
     check_c3(q, quick, 0, context)
     result = check_critical_set(q, quick, 0, context)
     undesired = [c["point"] for c in result.details["critical_points"] if not c["desired"]]

@@ -62,7 +62,7 @@ def test_a_correct_decomposition_is_never_falsified(quick):
     dec = q.decomposition
     identity = check_identity(q, "κ", q.kappa, dec.varsigma + dec.Upsilon * dec.sigma)
     assert identity.status == "holds", identity
-    a1 = check_a1(smooth(q, 0.1, 1.0, 0.05), quick, 0, {})
+    a1 = check_a1(smooth(q, 0.1, 1.0, 0.05), quick, 0)
     assert a1.status != Verdict.FALSIFIED, a1
 
 
@@ -79,7 +79,7 @@ def test_a_wrong_decomposition_is_falsified_with_a_confirmed_witness(quick):
     q = circle()
     dec = q.decomposition
     wrong = q.with_changes(kappa=q.kappa + sp.Matrix([1e-3 * x1 ** 2]))
-    a1 = check_a1(smooth(wrong, 0.1, 1.0, 0.05), quick, 0, {})
+    a1 = check_a1(smooth(wrong, 0.1, 1.0, 0.05), quick, 0)
     assert a1.status == Verdict.FALSIFIED, a1
     z = np.array([a1.witness[str(c)] for c in wrong.coordinates])
     lhs = wrong.compiled().kappa(z[None])[0, 0]
@@ -90,7 +90,7 @@ def test_a_wrong_decomposition_is_falsified_with_a_confirmed_witness(quick):
 @pytest.mark.parametrize("form", ["plain", "sqrt"])
 def test_every_boundary_component_is_searched(quick, form):
     """Annulus 1 ≤ ‖x‖ ≤ 2: normal speed 0.1875 on the inner circle, 48 on the outer one."""
-    T = check_tangent(annulus(form), quick, 0, {})
+    T = check_tangent(annulus(form), quick, 0)
     assert T.status == Verdict.PASSED, T
     assert T.margin == pytest.approx(0.1875, rel=1e-9)
     minima = {c["component"]: c["min_normal_velocity"] for c in T.details["components"]}
@@ -103,7 +103,7 @@ def test_a_component_that_breaks_T_is_found(quick):
     q = annulus()
     r2 = x1 ** 2 + q.x[1] ** 2
     broken = q.with_changes(kappa=q.kappa + sp.Matrix([q.x[0], q.x[1]]) * 20 * (r2 - 1))
-    T = check_tangent(broken, quick, 0, {})
+    T = check_tangent(broken, quick, 0)
     assert T.status == Verdict.FALSIFIED, T
     z = np.array([T.witness[str(c)] for c in broken.coordinates])
     assert np.hypot(z[0], z[1]) == pytest.approx(2.0, abs=1e-9)
@@ -112,7 +112,7 @@ def test_a_component_that_breaks_T_is_found(quick):
 
 def test_c1_uses_a_bounded_domain(quick):
     """x in the annulus (bounded), V ≥ θ²/2: growth is needed, and searched, in θ only."""
-    c1 = check_c1(annulus(), quick, 0, {})
+    c1 = check_c1(annulus(), quick, 0)
     assert c1.status == Verdict.PASSED, c1
     assert c1.details["bounded_x_box"] is not None
 
@@ -125,12 +125,12 @@ def test_hard_designs_end_in_verdicts_not_crashes(quick, design):
 
 
 def test_empty_interior_is_said_and_inconclusive(quick):
-    c1 = check_c1(circle(domain="circle"), quick, 0, {})
+    c1 = check_c1(circle(domain="circle"), quick, 0)
     assert c1.status == Verdict.INCONCLUSIVE and "empty interior" in c1.message
 
 
 def test_saturating_V_is_not_passed_as_compact(quick):
-    assert check_c1(saturating(), quick, 0, {}).status == Verdict.INCONCLUSIVE
+    assert check_c1(saturating(), quick, 0).status == Verdict.INCONCLUSIVE
 
 
 def test_hybrid_alone_needs_no_smooth_section(paper, quick):
@@ -204,5 +204,5 @@ def test_c1_fit_and_check_halves_are_not_split_by_position(quick):
                   kappa=sp.Matrix([-y1, -y2]), varpi=sp.Matrix([-t1, -t2]), Theta=((1.0, 0.0),),
                   delta=0.1, desired=((0.0, 0.0, 0.0, 0.0),), domain=(), parameters={},
                   search_box=(-3 * np.ones(4), 3 * np.ones(4)))
-    result = check_c1(q, quick, 2, {})
+    result = check_c1(q, quick, 2)
     assert result.status == Verdict.PASSED and result.details["fresh_violations"] == 0, result

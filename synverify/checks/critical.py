@@ -10,9 +10,10 @@ from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
 from .common import named, proof_for, timer
+from .context import Context, CriticalSet
 from .result import CheckResult, Verdict
 
-__all__ = ["check_critical_set", "check_c4", "check_a1", "base_context"]
+__all__ = ["check_critical_set", "critical_set", "check_c4", "check_a1", "base_context"]
 
 
 def _match(points, reference, tol):
@@ -51,16 +52,16 @@ def _far_starts(cq, budget, seed):
     return Z[keep][np.argsort(rel[keep])[: budget.starts * 4]]
 
 
-def check_critical_set(q, budget, seed, context):
+def check_critical_set(q, budget, seed, context=None):
     """Ψ_V: every equilibrium of the closed loop inside 𝓔 = {V̇ = 0}, desired vs undesired.
 
     Search: Levenberg–Marquardt on F(z) = 0 from the local minima of ‖F‖ over the samples,
     from far points (out to ``FAR`` × the box scale) and, for a constructed quadruple, from
     its base's critical points lifted and nudged. Proof (``proofs['critical']``): an analytic
     description of Ψ_V ∖ 𝒜, accepted only if every proved point is found by the search and
-    nothing else is. Records ``undesired``, ``critical_status`` and ``critical_proof`` in
-    ``context`` for C4 and A1.
+    nothing else is. Records the outcome as ``context.critical`` for C4 and A1.
     """
+    context = Context() if context is None else context
     with timer() as elapsed:
         cq = q.compiled()
         Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
@@ -68,7 +69,7 @@ def check_critical_set(q, budget, seed, context):
                   _far_starts(cq, budget, seed)]
         if q.base is not None:  # the base's critical points, lifted and nudged (see Prop. 1/2 proofs)
             base = base_context(q, budget, seed, context)
-            base_points = np.vstack([base["undesired"], q.base.compiled().desired])
+            base_points = np.vstack([base.critical.undesired, q.base.compiled().desired])
             starts.append(q.lift_points(base_points) * (1 + 1e-3) + 1e-3)
         starts = np.vstack(starts)
         found = find_equilibria(cq, starts)
@@ -80,7 +81,7 @@ def check_critical_set(q, budget, seed, context):
                   "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
         proof = proof_for(q, "critical", context)
-        context["critical_proof"] = None
+        accepted = None
         status, message = Verdict.PASSED, (f"{len(undesired)} undesired and {int(desired.sum())} desired "
                                            "critical point(s) found by search; completeness not proved")
         if not len(Z):
@@ -94,7 +95,7 @@ def check_critical_set(q, budget, seed, context):
             if seen.all() and not extra.any():
                 status, message = Verdict.PROVED, proof.argument
                 method = "analytic argument; cross-check: " + method
-                context["critical_proof"] = proof
+                accepted = proof
             else:
                 status = Verdict.INCONCLUSIVE
                 message = (f"the analytic critical set and the search disagree "
@@ -102,23 +103,27 @@ def check_critical_set(q, budget, seed, context):
         points = [{"point": named(q, z), "desired": bool(d), "V": float(cq.V(z[None])[0]),
                    "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None])))}
                   for z, d in zip(found, desired)]
-        context["undesired"] = undesired
-        context["critical_status"] = status
-        context["critical_effort"] = effort
+        context.critical = CriticalSet(undesired, status, accepted, effort)
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
                            {"critical_points": points})
 
 
-def base_context(q, budget, seed, context):
-    """The context of q's base quadruple: C3's certificate and Ψ (computed once, then shared)."""
-    if "base" not in context:
+def critical_set(q, budget, seed, context) -> CriticalSet:
+    """Ψ of ``q`` from its context, running C3 (for its certificate) and Ψ if not done yet."""
+    if context.critical is None:
         from .definition import check_c3
 
-        base: dict = {}
-        check_c3(q.base, budget, seed, base)
-        check_critical_set(q.base, budget, seed, base)
-        context["base"] = base
-    return context["base"]
+        check_c3(q, budget, seed, context)
+        check_critical_set(q, budget, seed, context)
+    return context.critical
+
+
+def base_context(q, budget, seed, context) -> Context:
+    """The context of q's base quadruple, with its Ψ (computed once, then shared)."""
+    if context.base is None:
+        context.base = Context()
+    critical_set(q.base, budget, seed, context.base)
+    return context.base
 
 
 def _confirm_gap(cq, z):
@@ -129,16 +134,18 @@ def _confirm_gap(cq, z):
     return here - min(others), float(np.linalg.norm(cq.F_point(z)))
 
 
-def check_c4(q, budget, seed, context):
+def check_c4(q, budget, seed, context=None):
     """C4: the synergy gap δ_{V,Θ} = inf over Ψ_V ∖ 𝒜 of μ_{V,Θ} exceeds δ (`eqn:mu_V_delta`).
 
     Uses the points of :func:`check_critical_set` (run first); an interval enclosure of μ
     (``proofs['C4']``) upgrades the verdict to proved when Ψ_V was proved too. A point with
     μ ≤ δ falsifies only once μ and F = 0 are confirmed by the one-point evaluator.
     """
+    context = Context() if context is None else context
     with timer() as elapsed:
         cq = q.compiled()
-        undesired = context["undesired"]
+        critical = critical_set(q, budget, seed, context)
+        undesired = critical.undesired
         details = {"delta": q.delta}
         if not len(undesired):
             gap, witness, margin = np.inf, None, np.inf
@@ -149,7 +156,7 @@ def check_c4(q, budget, seed, context):
             margin = gap - q.delta
         details.update(gap=gap, critical_points=[named(q, z) for z in undesired])
         method = "μ_{V,Θ} evaluated at every undesired critical point found"
-        proof = proof_for(q, "C4", context) if context.get("critical_proof") else None
+        proof = proof_for(q, "C4", context) if critical.proof is not None else None
         if proof is not None:
             details["gap_enclosure"] = proof.values.get("gap")
         status = None
@@ -172,18 +179,17 @@ def check_c4(q, budget, seed, context):
         elif proof is not None:
             status = Verdict.INCONCLUSIVE
             message = f"the enclosure {proof.argument} does not exceed δ = {q.delta:g}; the search does"
-        elif context.get("critical_status") == Verdict.INCONCLUSIVE:
+        elif critical.status == Verdict.INCONCLUSIVE:
             status, message = Verdict.INCONCLUSIVE, "the critical set is unresolved"
         else:
             status = Verdict.PASSED
             message = (f"gap {gap:.6g} > δ = {q.delta:g} over the critical points found"
                        if np.isfinite(gap) else "no undesired critical point found by the search")
         return CheckResult("C4", status, None if not np.isfinite(margin) else margin,
-                           named(q, witness), method, message, context.get("critical_effort", {}),
-                           elapsed(), details)
+                           named(q, witness), method, message, critical.effort, elapsed(), details)
 
 
-def check_a1(q, budget, seed, context):
+def check_a1(q, budget, seed, context=None):
     """Assumption 1 for a constructed quadruple (Prop. 1/2): on its base's Ψ_V ∖ 𝒜,
     max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖² ≤ 2c_κ, with c_κ small enough for the construction's gap:
     Prop. 1/2 need δ_* ≤ δ − γ_s c_κ, so the design affords c_κ up to (δ − δ_*)/γ_s and the
@@ -192,6 +198,7 @@ def check_a1(q, budget, seed, context):
     """
     from ..model.constructions import GAMMA_S
 
+    context = Context() if context is None else context
     with timer() as elapsed:
         base_q = q.base
         dec = base_q.decomposition
@@ -204,7 +211,7 @@ def check_a1(q, budget, seed, context):
                                identity.message, {}, elapsed(), details)
         base = base_context(q, budget, seed, context)
         bq = base_q.compiled()
-        undesired = base["undesired"]
+        undesired = base.critical.undesired
         c_kappa, witness = 0.0, None
         if len(undesired):
             here = bq.sigma(undesired)
@@ -216,7 +223,7 @@ def check_a1(q, budget, seed, context):
         affordable = (base_q.delta - q.delta) / gamma_s
         margin = affordable - c_kappa
         details.update(c_kappa=c_kappa, c_kappa_affordable=affordable)
-        proof = proof_for(base_q, "A1", base) if base.get("critical_proof") else None
+        proof = proof_for(base_q, "A1", base) if base.critical.proof is not None else None
         method = "σ evaluated at every undesired critical point of the base and every θ̄ ∈ Θ"
         if proof is not None:
             details["c_kappa_enclosure"] = proof.values["c_kappa"]
@@ -228,11 +235,11 @@ def check_a1(q, budget, seed, context):
             status = Verdict.PROVED
             message = f"smallest c_κ ∈ {proof.values['c_kappa'].str(10)} (arb) < {affordable:.6g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
-        elif base.get("critical_status") == Verdict.INCONCLUSIVE:
+        elif base.critical.status == Verdict.INCONCLUSIVE:
             status, message = Verdict.INCONCLUSIVE, "the base's critical set is unresolved"
         else:
             status = Verdict.PASSED
             message = (f"smallest c_κ = {c_kappa:.6g} ≤ {affordable:.6g} over the critical points found"
                        + ("" if identity.holds else f"; {identity.message}"))
         return CheckResult("A1", status, margin, named(base_q, witness), method, message,
-                           base.get("critical_effort", {}), elapsed(), details)
+                           base.critical.effort, elapsed(), details)

@@ -16,7 +16,7 @@ from .result import CheckResult, Verdict
 __all__ = ["check_c1", "check_c2", "check_c3", "verify_dissipation"]
 
 
-def check_c1(q, budget, seed, context):
+def check_c1(q, budget, seed, context=None):
     """C1: every sublevel set {V ≤ c} is compact.
 
     A growth bound V ≥ α‖z − z_𝒜‖² − β is fitted as an LP (cvxpy/Clarabel) on one half of the
@@ -97,7 +97,7 @@ def check_c1(q, budget, seed, context):
                            message, effort, elapsed(), details)
 
 
-def check_c2(q, budget, seed, context):
+def check_c2(q, budget, seed, context=None):
     """C2: V positive definite w.r.t. 𝒜: V = 0 on 𝒜 and V > 0 elsewhere.
 
     The margin is min V/‖z − z_𝒜‖² over the samples, including a cloud of points at
@@ -165,7 +165,7 @@ def verify_dissipation(q):
     return True, bool(eig.max() < 0), f"V̇ ≡ wᵀQw verified symbolically, eig(Q) ≤ {eig.max():.3g}"
 
 
-def check_c3(q, budget, seed, context):
+def check_c3(q, budget, seed, context=None):
     """C3: ⟨∇V, f_c + g_c κ⟩ ≤ 0 on 𝒳 × ℝʳ (`eqn:prop_kappa`).
 
     Proof: the dissipation certificate, verified symbolically for every parameter value.
@@ -184,7 +184,8 @@ def check_c3(q, budget, seed, context):
 
         worst = worst_case(margin, cq, budget, seed, "C3")
         valid, definite, cert_message = verify_dissipation(q)
-        context["C3_certificate"] = valid and definite
+        if context is not None:
+            context.certificate = valid and definite
         argument = Argument(True, cert_message) if valid else None
         details = {"certificate": cert_message}
         if worst.point is not None:

@@ -166,7 +166,7 @@ def _manifold_violation(q, cq, budget, seed, text, elapsed):
                   seconds=elapsed())
 
 
-def check_tangent(q, budget, seed, context):
+def check_tangent(q, budget, seed, context=None):
     """T on every component of ∂𝒳; margin = the smallest normal velocity found (units of ẋ).
 
     ``details['components']`` reports each component's search; ``holds_within`` is, when the

@@ -14,6 +14,7 @@ import numpy as np
 from flint import arb
 from scipy.optimize import brentq
 
+from ..checks.context import Context
 from ..checks.result import Verdict
 from ..search.intervals import enclose, to_arb
 from .params import NavigationParameters
@@ -292,7 +293,7 @@ def attach_proofs(q, params: NavigationParameters):
                      "𝒯(p, 0) = p = p_d; V(p_d, 0) = ϱφ(r_d) = 0 since r_d > r_s (validated input).")
 
     def critical(q, context):
-        if not context.get("C3_certificate"):
+        if not context.certificate:
             return None
         try:
             points = _critical_enclosures(q, params)
@@ -311,7 +312,7 @@ def attach_proofs(q, params: NavigationParameters):
         return _mu_enclosure_proof(q, context, q.delta)
 
     def a1(q, context):
-        crit = context.get("critical_proof")
+        crit = context.critical.proof if context.critical is not None else None
         if crit is None:
             return None
         sigma = q.decomposition.sigma
@@ -339,7 +340,7 @@ def attach_proofs(q, params: NavigationParameters):
 
 def _mu_enclosure_proof(q, context, delta):
     """μ enclosed in arb at each enclosed undesired critical point; holds iff all > δ."""
-    crit = context.get("critical_proof")
+    crit = context.critical.proof if context.critical is not None else None
     if crit is None:
         return None
     mus = []
@@ -377,7 +378,7 @@ def attach_construction_proofs(q, params: NavigationParameters):
     def lifted(condition, text):
         """A construction's argument holds only if the base's condition was proved."""
         def argument(q, context):
-            status = context["base_results"][condition].status
+            status = context.base_results[condition].status
             if status == Verdict.PROVED:
                 return Proof(True, text)
             return Proof(False, f"the lifted argument needs the base's {condition}, which is "
@@ -391,9 +392,9 @@ def attach_construction_proofs(q, params: NavigationParameters):
                 "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the nominal V is positive definite.")
 
     def critical(q, context):
-        if not context.get("C3_certificate") or "critical" not in base.proofs:
+        if not context.certificate or "critical" not in base.proofs:
             return None  # the lifted argument needs the base's
-        base_proof = base.proofs["critical"](base, {"C3_certificate": True})
+        base_proof = base.proofs["critical"](base, Context(certificate=True))
         if base_proof is None:
             return None
         return Proof(True, "The certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 gives "
