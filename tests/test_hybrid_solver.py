@@ -435,3 +435,19 @@ def test_bad_system_data_raise_naming_the_map():
     wrong_shape = HybridSystem(lambda x: np.ones(2), lambda x: x, lambda x: 1.0, lambda x: -1.0)
     with pytest.raises(ValueError, match="system.flow_map must return an array of shape"):
         solve_hybrid(wrong_shape, [0.0], T=1.0, J=1)
+
+
+def test_a_work_limit_ends_a_stiff_flow_instead_of_running_on():
+    """ẋ = −10⁶(x − cos t) under an explicit method needs ~10⁶ steps per unit of time: with a
+    budget of flow-map evaluations the run ends WORK_LIMIT_REACHED, having spent at most it."""
+    import math
+
+    from synverify.simulation.hybrid import HybridSystem, TerminationCause, solve_hybrid
+
+    stiff = HybridSystem(flow_map=lambda x: -1e6 * (x - 1.0), jump_map=lambda x: x,
+                         flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
+    sol = solve_hybrid(stiff, [0.0], T=10.0, J=0 + math.inf, max_nfev=20_000)
+    assert sol.termination_cause is TerminationCause.WORK_LIMIT_REACHED and not sol.success
+    assert sol.nfev <= 20_000
+    free = solve_hybrid(stiff, [0.0], T=1e-3, J=math.inf, max_nfev=20_000)
+    assert free.termination_cause is TerminationCause.TIME_REACHED

@@ -67,7 +67,13 @@ def initial_state(q, x0, theta0=None):
     return q.lift_points(np.concatenate([x0, theta0])[None])[0]
 
 
-def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, method="DOP853"):
+MAX_NFEV = 500_000
+"""Flow-map evaluations one simulation may spend: ~20× what a paper arc of 200 s needs; a stiff
+closed loop (large gains far from the obstacle) ends WORK_LIMIT_REACHED instead of running on."""
+
+
+def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, method="DOP853",
+             max_nfev=MAX_NFEV):
     """Solve the closed loop of ``q`` from the full state z₀ (see :func:`initial_state`).
 
     ``controller`` is ``"hybrid"`` (the quadruple's own hybrid closed loop, whichever
@@ -79,4 +85,4 @@ def simulate(q, z0, T, J=10_000, *, controller="hybrid", rtol=1e-8, atol=1e-10, 
         raise ValueError(f"controller: {controller!r} is not 'hybrid' or 'nonhybrid'; pass the "
                          "smooth or backstepping quadruple itself as q")
     system = nonhybrid_closed_loop(q) if controller == "nonhybrid" else hybrid_closed_loop(q)
-    return solve_hybrid(system, z0, T, J, rtol=rtol, atol=atol, method=method)
+    return solve_hybrid(system, z0, T, J, rtol=rtol, atol=atol, method=method, max_nfev=max_nfev)

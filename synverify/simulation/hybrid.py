@@ -74,6 +74,7 @@ class TerminationCause(enum.Enum):
     LEFT_FLOW_AND_JUMP_SETS = "the state left C and D: the solution cannot be continued"
     NON_FINITE_STATE = "the flow map or the jump map produced a non-finite value"
     FINITE_ESCAPE = "the state blew up in finite flow time"
+    WORK_LIMIT_REACHED = "the limit on flow-map evaluations was reached (a stiff flow?)"
     SOLVER_FAILED = "solve_ivp failed"
 
     @property
@@ -419,15 +420,24 @@ class _Guard:
         return [end for end in (self.after, self.before) if end is not None and abs(end[0] - t) <= width]
 
 
-class _FlowField:
-    """``flow_map`` as a `solve_ivp` right-hand side that records the last non-finite value."""
+class _WorkLimit(Exception):
+    """Raised by the right-hand side when the run's evaluation budget is spent."""
 
-    def __init__(self, flow_map, shape: tuple[int, ...]):
+
+class _FlowField:
+    """``flow_map`` as a `solve_ivp` right-hand side that records the last non-finite value
+    and stops the integration (:class:`_WorkLimit`) after ``budget`` evaluations."""
+
+    def __init__(self, flow_map, shape: tuple[int, ...], budget=math.inf):
         self.flow_map = flow_map
         self.shape = shape
         self.non_finite = None
+        self.budget, self.calls = budget, 0
 
     def __call__(self, t, x):
+        self.calls += 1
+        if self.calls > self.budget:
+            raise _WorkLimit
         dx = self.flow_map(x)
         if isinstance(dx, np.ndarray) and dx.dtype.kind == "f" and dx.shape == self.shape:
             # This runs at every stage of every step: dx . dx is finite when every entry is (one
@@ -485,7 +495,8 @@ def _checked_count(value, name: str, *, minimum: int, allow_inf: bool = False) -
 class _Run:
     """State of one `solve_hybrid` computation: the current point, the segments so far, counts."""
 
-    def __init__(self, system, x0, T, J, solver_options, zeno_jumps, zeno_time):
+    def __init__(self, system, x0, T, J, solver_options, zeno_jumps, zeno_time, max_nfev=math.inf):
+        self.max_nfev = max_nfev
         self.system = system
         self.T, self.J = T, J
         self.solver_options = solver_options
@@ -571,9 +582,15 @@ class _Run:
         events = [leave_c]
         if system.priority is Priority.JUMP:
             events.append(_Guard(system.jump_set, direction=1.0))
-        field = _FlowField(system.flow_map, self.x.shape)
+        field = _FlowField(system.flow_map, self.x.shape, self.max_nfev - self.nfev)
         x_start = self.x
-        sol = solve_ivp(field, (self.t, self.T), self.x, events=events, **self.solver_options)
+        try:
+            sol = solve_ivp(field, (self.t, self.T), self.x, events=events, **self.solver_options)
+        except _WorkLimit:
+            self.nfev += field.calls - 1
+            return _Stop(TerminationCause.WORK_LIMIT_REACHED,
+                         f"{self.nfev} flow-map evaluations (the limit) were spent; this flow, "
+                         f"from {self.where()}, is not kept (a stiff flow: try method='Radau').")
         self.nfev += sol.nfev
 
         finite = np.isfinite(sol.y).all(axis=0)
@@ -684,6 +701,7 @@ def solve_hybrid(
     zeno_jumps: int = 10,
     zeno_time: float = 1e-10,
     dense_output: bool = True,
+    max_nfev: float = math.inf,
 ) -> HybridSolution:
     """Compute a solution of a hybrid system from ``x0`` at ``(t, j) = (0, 0)``.
 
@@ -738,6 +756,10 @@ def solve_hybrid(
         Window of the Zeno rule, in flow time.
     dense_output : bool, optional
         Keep `solve_ivp`'s interpolant of each flow for `HybridArc.at`.
+    max_nfev : int or math.inf, optional
+        Largest number of flow-map evaluations of the whole run; when it is spent the arc ends
+        with `TerminationCause.WORK_LIMIT_REACHED` at the start of the flow under way (a stiff
+        flow under an explicit method would otherwise run for hours).
 
     Returns
     -------
@@ -770,6 +792,7 @@ def solve_hybrid(
         dict(method=method, rtol=rtol, atol=atol, max_step=max_step, dense_output=dense_output),
         zeno_jumps=_checked_count(zeno_jumps, "zeno_jumps", minimum=2),
         zeno_time=_checked_number(zeno_time, "zeno_time", minimum=0.0),
+        max_nfev=_checked_count(max_nfev, "max_nfev", minimum=1, allow_inf=True),
     )
     stop = run.run()
     return HybridSolution(run.arc(), stop.cause, stop.message, run.nfev)
