@@ -70,3 +70,16 @@ def saturating():
                      kappa=sp.Matrix([-x1]), varpi=sp.Matrix([-th]), Theta=((1.0,),), delta=0.1,
                      desired=((0.0, 0.0),), domain=(), parameters={},
                      search_box=(np.array([-3.0, -3.0]), np.array([3.0, 3.0])))
+
+
+def angle(periodic=True):
+    """The circle by its angle φ (declared periodic, or not): φ̇ = u, V = 1 − cos(φ + θ) + γθ²/2,
+    κ = −∂_φV, ϖ = −∂_θV, 𝒜 = {(0, 0)}. V = 0 at φ = 2π too — the same point of S¹, but a
+    counterexample to C2 for a user who forgot to declare φ an angle."""
+    phi = sp.Symbol("phi", real=True)
+    V = 1 - sp.cos(phi + th) + sp.Float(0.2) / 2 * th ** 2
+    return Quadruple(name="angle", x=(phi,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1), V=V,
+                     kappa=sp.Matrix([-sp.diff(V, phi)]), varpi=sp.Matrix([-sp.diff(V, th)]),
+                     Theta=((-np.pi / 2,), (np.pi / 2,)), delta=0.3, desired=((0.0, 0.0),),
+                     domain=(), parameters={}, periodic=(phi,) if periodic else (),
+                     search_box=(np.array([-8.0, -np.pi]), np.array([8.0, np.pi])))

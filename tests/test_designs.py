@@ -149,3 +149,22 @@ def test_certificate_of_another_kind_is_refused(tmp_path):
     path.write_text('{"schema": "something-else"}', encoding="utf-8")
     with pytest.raises(ParameterError, match="certificate"):
         load_certificate(path)
+
+
+def test_an_entry_point_registers_a_design(monkeypatch):
+    """Another package's design, found by name in the entry-point group synverify.designs."""
+    from importlib import metadata
+
+    import synverify.registry as registry
+    from synverify.circle import CircleDesign
+
+    class Renamed(CircleDesign):
+        name = "my-circle"
+
+    point = metadata.EntryPoint("my-circle", "x:y", registry.ENTRY_POINTS)
+    monkeypatch.setattr(metadata.EntryPoint, "load", lambda self: Renamed)
+    monkeypatch.setattr(registry.metadata, "entry_points",
+                        lambda group=None: [point] if group == registry.ENTRY_POINTS else [])
+    circle = preset_design("circle").parameters
+    design = design_from_data({"design": {"name": "my-circle"}, **circle})
+    assert isinstance(design, Renamed) and design.spec == {"name": "my-circle"}

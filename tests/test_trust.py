@@ -206,3 +206,18 @@ def test_c1_fit_and_check_halves_are_not_split_by_position(quick):
                   search_box=(-3 * np.ones(4), 3 * np.ones(4)))
     result = check_c1(q, quick, 2)
     assert result.status == Verdict.PASSED and result.details["fresh_violations"] == 0, result
+
+
+def test_a_periodic_coordinate_is_searched_over_one_period_and_measured_mod_2pi(quick):
+    """φ = 2π is 𝒜 again when φ is declared an angle (C2 passed, the gap is 1 − γπ²/8 at
+    φ = π), and a counterexample to C2 when it is not (V = 0 at distance 2π from 𝒜)."""
+    from designs import angle
+    from synverify.checks.definition import check_c2
+
+    declared = verify_quadruple(angle(), quick, 0)
+    assert declared["C2"].status == Verdict.PASSED, declared["C2"]
+    assert declared["C4"].details["gap"] == pytest.approx(1 - 0.2 * np.pi ** 2 / 8, abs=1e-9)
+    assert tuple(angle().search_box[0]) == (-np.pi, -np.pi)
+    undeclared = check_c2(angle(periodic=False), quick, 0)
+    assert undeclared.status == Verdict.FALSIFIED, undeclared
+    assert abs(abs(undeclared.witness["phi"]) - 2 * np.pi) < 1e-3

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..model.domain import bounded_x_box
@@ -138,6 +140,9 @@ def check_c2(q, budget, seed, context=None):
 
         outside_ball = lambda Z: cq.distance_to_desired(Z) >= 1e-7 * scale
         worst = worst_case(margin, cq, budget, seed, "C2", extra=near, keep=outside_ball)
+        zero = _zero_off_desired(q, cq, budget, seed, scale)
+        if zero is not None:
+            return dataclasses.replace(zero, seconds=elapsed())
         proof = proof_for(q, "C2", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
         # V > 0 is strict: a margin of exactly 0 off 𝒜 already violates it (tol < 0)
@@ -145,6 +150,52 @@ def check_c2(q, budget, seed, context=None):
                       method="sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²",
                       holds_message=f"V ≥ {worst.value:.4g}‖z − z_𝒜‖² off a 1e-7 ball around 𝒜",
                       argument=argument, seconds=elapsed())
+
+
+def _zero_off_desired(q, cq, budget, seed, scale):
+    """A zero of V away from 𝒜 (V periodic in a coordinate not declared periodic, a second
+    minimum at level 0): floats never land on it, so minimize V itself off a ball around 𝒜 and,
+    where V ≈ 0, snap the point to a closed form (rationals and π) and evaluate V there exactly
+    (sympy, then 50-digit mpmath). Returns a CheckResult (falsified, or inconclusive for an
+    unconfirmed near-zero), or None when V stays clearly positive."""
+    import mpmath
+    import sympy as sp
+
+    from ..search.optimize import refine_minimum
+
+    far = lambda Z: cq.distance_to_desired(Z) >= 1e-2 * scale
+    Z = domain_points(cq, budget.samples, seed + 13)
+    Z = Z[far(Z)] if len(Z) else Z
+    with np.errstate(all="ignore"):
+        V = cq.V(Z) if len(Z) else np.zeros(0)
+    finite = np.isfinite(V)
+    if not finite.any():
+        return None
+    typical = float(np.median(np.abs(V[finite]))) + 1.0
+    order = np.argsort(np.where(finite, V, np.inf))[: budget.starts]
+    z, v, _ = refine_minimum(cq.V, Z[order], cq, keep=far)
+    if not np.isfinite(v) or v > 1e-9 * typical:
+        return None
+    exact = [sp.Integer(0) if abs(c) < 1e-6 else sp.nsimplify(float(c), [sp.pi], tolerance=1e-7,
+                                                               rational=False) for c in z]
+    values = {**{s: sp.nsimplify(val) for s, val in q.parameters.items()}, **dict(zip(q.coordinates, exact))}
+    at = sp.sympify(q.V).subs(values)
+    with mpmath.workdps(50):
+        level = sp.N(at, 50)
+    effort = {"samples": int(finite.sum()), "optimizer_starts": len(order),
+              "region": describe_box(q) + " off a 1e-2 ball around 𝒜 (a zero of V)"}
+    witness = named(q, np.array([float(e) for e in exact]))
+    if level.is_number and level.is_real and (sp.simplify(at) == 0 or abs(float(level)) < 1e-40):
+        return CheckResult("C2", Verdict.FALSIFIED, 0.0, witness,
+                           "minimum of V off 𝒜, snapped to a closed form and evaluated exactly",
+                           f"V = 0 at {', '.join(f'{c} = {e}' for c, e in zip(q.coordinates, exact))}, "
+                           f"a point at distance {float(cq.distance_to_desired(z[None])[0]):.4g} from 𝒜 "
+                           "(if a coordinate is an angle, declare it periodic)", effort, 0.0,
+                           {"confirmed_margin": 0.0, "exact_witness": [str(e) for e in exact]})
+    return CheckResult("C2", Verdict.INCONCLUSIVE, float(v), named(q, z),
+                       "minimum of V off 𝒜", f"V = {v:.3g} ≈ 0 at a point at distance "
+                       f"{float(cq.distance_to_desired(z[None])[0]):.4g} from 𝒜: perhaps a zero of V "
+                       "off 𝒜, not confirmed exactly", effort, 0.0)
 
 
 def verify_dissipation(q):

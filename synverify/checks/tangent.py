@@ -65,6 +65,9 @@ def _component(cq, index, free, budget, seed, rng):
     q = cq.q
     x_speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
     dependence = free_dependence(x_speed, [c for c, f in zip(q.coordinates, free) if f])
+    if dependence == "other" and x_speed.free_symbols & set(q.coordinates) & set(q.theta + q.x) <= set(q.periodic) | set(
+            c for c, f in zip(q.coordinates, free) if not f):
+        dependence = "periodic"  # every free coordinate it depends on is declared periodic
     B = boundary_points(cq, max(64, budget.samples // 4), seed + index, index,
                         far=max(16, budget.radial // 8))
     info = {"component": index, "dependence_on_free_coordinates": dependence, "boundary_samples": len(B)}

@@ -238,6 +238,11 @@ class CompiledQuadruple:
         return ok
 
     def distance_to_desired(self, Z):
-        """Euclidean distance from each point to the finite set 𝒜, shape (N,)."""
+        """Euclidean distance from each point to the finite set 𝒜, shape (N,); along periodic
+        coordinates the difference is taken modulo 2π (into [−π, π))."""
         Z = np.atleast_2d(Z)
-        return np.min(np.linalg.norm(Z[:, None, :] - self.desired[None], axis=2), axis=1)
+        difference = Z[:, None, :] - self.desired[None]
+        if self.q.periodic:
+            mask = self.q.periodic_mask
+            difference[..., mask] = (difference[..., mask] + np.pi) % (2 * np.pi) - np.pi
+        return np.min(np.linalg.norm(difference, axis=2), axis=1)

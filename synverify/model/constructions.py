@@ -66,7 +66,8 @@ def smooth(q: Quadruple, gamma_s: float, k_eta: float, delta_s: float) -> Quadru
         name="smooth", x=tuple(q.x) + tuple(eta), theta=q.theta,
         f=x_dot.col_join(sp.zeros(s, 1)), g=sp.zeros(q.n, s).col_join(sp.eye(s)),
         V=V_s, kappa=kappa_s, varpi=q.varpi, Theta=q.Theta, delta=float(delta_s),
-        desired=tuple(tuple(map(float, row)) for row in desired), domain=q.domain, manifold=q.manifold,
+        desired=tuple(tuple(map(float, row)) for row in desired), domain=q.domain,
+        manifold=q.manifold, periodic=q.periodic,
         parameters=parameters, search_box=_extended_box(q, _box_halfwidth(sigma_fn, q), s),
         decomposition=None, dissipation=dissipation, base=q, lift=lift)
 
@@ -104,6 +105,7 @@ def backstepping(qs: Quadruple, gamma_b: float, k_b: float, delta_b: float) -> Q
         f=x_dot.col_join(qs.kappa).col_join(sp.zeros(m, 1)),
         g=sp.zeros(ns, m).col_join(sp.eye(m)),
         V=V_b, kappa=kappa_b, varpi=q.varpi, Theta=q.Theta, delta=float(delta_b),
-        desired=tuple(tuple(map(float, row)) for row in desired), domain=q.domain, manifold=q.manifold,
+        desired=tuple(tuple(map(float, row)) for row in desired), domain=q.domain,
+        manifold=q.manifold, periodic=q.periodic,
         parameters=parameters, search_box=_extended_box(qs, _box_halfwidth(kbar_fn, qs), m),
         decomposition=None, dissipation=dissipation, base=q, lift=lift)

@@ -51,8 +51,9 @@ def bounded_x_box(q):
 
 
 def unbounded_mask(q):
-    """Coordinates of (x, θ) along which 𝒳 × ℝʳ is unbounded (all of them unless x is bounded)."""
-    mask = np.ones(q.n + q.r, bool)
+    """Coordinates of (x, θ) along which 𝒳 × ℝʳ is unbounded: all but the periodic ones, and
+    but x when 𝒳's x-part is bounded."""
+    mask = ~q.periodic_mask
     if bounded_x_box(q) is not None:
         mask[: q.n] = False
     return mask

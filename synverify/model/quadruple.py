@@ -77,6 +77,10 @@ class Quadruple:
     manifold : tuple of sympy expressions, optional
         Equality constraints e_j(x) = 0 (e.g. 1 − ‖x‖² for the circle S¹ ⊂ ℝ²): 𝒳 is then the
         set {h ≥ 0, e = 0}, searched by projecting samples onto it.
+    periodic : tuple of sympy.Symbol, optional
+        Coordinates that are angles (2π-periodic: every expression must be): one period
+        [−π, π] is the search box along them, they are never searched "far away", and
+        distances to 𝒜 are taken modulo 2π.
     parameters : mapping Symbol → float
         Values of the free symbols.
     search_box : (lower, upper) arrays over (x, θ)
@@ -109,6 +113,7 @@ class Quadruple:
     decomposition: Decomposition | None = None
     dissipation: Dissipation | None = None
     manifold: tuple = ()
+    periodic: tuple = ()
     proofs: Mapping = dataclasses.field(default_factory=dict)
     base: "Quadruple | None" = None
     lift: sp.Matrix | None = None
@@ -140,9 +145,16 @@ class Quadruple:
             if stray:
                 raise ModelError(f"{label}: unknown symbols {sorted(map(str, stray))}; "
                                  "add them to parameters or to the state")
-        lo, hi = (np.asarray(b, float) for b in self.search_box)
+        lo, hi = (np.array(b, float) for b in self.search_box)
         if lo.shape != (n + r,) or hi.shape != (n + r,) or not np.all(lo < hi):
             raise ModelError("search_box: needs lower < upper, one entry per coordinate of (x, θ)")
+        stray = set(self.periodic) - set(self.coordinates)
+        if stray:
+            raise ModelError(f"periodic: {sorted(map(str, stray))} are not coordinates of (x, θ)")
+        if self.periodic:  # one period covers a periodic coordinate
+            mask = self.periodic_mask
+            lo[mask], hi[mask] = -np.pi, np.pi
+            object.__setattr__(self, "search_box", (lo, hi))
 
     @property
     def n(self) -> int:
@@ -155,6 +167,11 @@ class Quadruple:
     @property
     def m(self) -> int:
         return self.g.cols
+
+    @property
+    def periodic_mask(self) -> np.ndarray:
+        """True for the coordinates of (x, θ) declared periodic."""
+        return np.array([c in set(self.periodic) for c in self.coordinates], dtype=bool)
 
     @property
     def coordinates(self) -> tuple:
