@@ -174,8 +174,8 @@ def _zero_off_desired(q, cq, budget, seed, scale):
     typical = float(np.median(np.abs(V[finite]))) + 1.0
     order = np.argsort(np.where(finite, V, np.inf))[: budget.starts]
     z, v, _ = refine_minimum(cq.V, Z[order], cq, keep=far)
-    if not np.isfinite(v) or v > 1e-9 * typical:
-        return None
+    if not np.isfinite(v) or abs(v) > 1e-9 * typical:
+        return None  # clearly positive, or clearly negative (the ratio search falsifies that)
     exact = [sp.Integer(0) if abs(c) < 1e-6 else sp.nsimplify(float(c), [sp.pi], tolerance=1e-7,
                                                                rational=False) for c in z]
     values = {**{s: sp.nsimplify(val) for s, val in q.parameters.items()}, **dict(zip(q.coordinates, exact))}
