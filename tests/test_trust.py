@@ -221,3 +221,25 @@ def test_a_periodic_coordinate_is_searched_over_one_period_and_measured_mod_2pi(
     undeclared = check_c2(angle(periodic=False), quick, 0)
     assert undeclared.status == Verdict.FALSIFIED, undeclared
     assert abs(abs(undeclared.witness["phi"]) - 2 * np.pi) < 1e-3
+
+
+def test_backends_are_picked_by_the_expression_class_they_declare(paper_design, quick, monkeypatch):
+    """A backend that declares only polynomial expressions runs on the (polynomial) annulus and
+    not on the paper's piecewise barrier; adding it touched no check."""
+    import synverify.search.backends as backends
+    from synverify.checks.definition import check_c3
+
+    calls = []
+
+    def spy(problem, starts):
+        calls.append(problem.cq.q.name)
+        return starts[:1], {"spy": 1}
+
+    extra = backends.Backend("spy", frozenset({"polynomial"}), False, spy)
+    monkeypatch.setattr(backends, "BACKENDS", backends.BACKENDS + (extra,))
+    assert backends.expression_class(annulus()) == "polynomial"
+    assert backends.expression_class(paper_design.hybrid) == "piecewise"
+    assert backends.expression_class(circle()) == "analytic"
+    assert "spy" in check_c3(annulus(), quick, 0).effort["backends"]
+    assert "spy" not in check_c3(paper_design.hybrid, quick, 0).effort["backends"]
+    assert calls == ["annulus"]

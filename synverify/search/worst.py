@@ -1,4 +1,4 @@
-"""The driver that every check uses: sampling → hypothesis → local refinement → re-evaluation."""
+"""The driver that every check uses: sampling, then every applicable backend, then re-evaluation."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from .hypothesis_search import hypothesis_minimum
-from .optimize import refine_minimum
+from .backends import Problem, applicable
 from .sampling import FAR, domain_points, radial_points
 
 __all__ = ["WorstCase", "worst_case", "box_scale", "describe_box"]
@@ -81,11 +80,14 @@ def worst_case(margin, cq, budget, seed, label, *, extra=None, radial=True, fixe
     if not len(Z):
         return WorstCase(None, np.nan, effort, region, non_finite, uncovered)
     order = np.argsort(values)[: budget.starts]
-    z_opt, v_opt, nfev = refine_minimum(margin, Z[order], cq, fixed=fixed, keep=keep)
-    z_hyp, v_hyp, n_hyp = hypothesis_minimum(margin, cq, budget.examples, seed, label, box=box, keep=keep)
-    effort.update(optimizer_starts=len(order), optimizer_evaluations=nfev, hypothesis_examples=n_hyp)
-    candidates = [Z[order[0]]] + [z for z in (z_opt, z_hyp) if z is not None]
-    candidates = np.array(candidates)
+    problem = Problem(margin, cq, budget, seed, label, fixed=fixed, box=box, keep=keep)
+    candidates = [Z[order[:1]]]
+    for backend in applicable(q):
+        points, used = backend.run(problem, Z[order])
+        candidates.append(points)
+        effort.update(used)
+    effort["backends"] = ["quasi-random sampling"] + [b.name for b in applicable(q)]
+    candidates = np.vstack(candidates)
     ok = cq.in_domain(candidates) & (True if keep is None else keep(candidates))
     again = np.where(ok, margin(candidates), np.inf)
     again[~np.isfinite(again)] = np.inf
