@@ -10,9 +10,12 @@ The names below are the public face of the package. They are loaded on first use
 Model (:mod:`synverify.model`)
     :class:`Quadruple`, :class:`Decomposition`, :class:`Dissipation`; the constructions
     :func:`smooth` (Prop. 1) and :func:`backstepping` (Prop. 2).
+Designs (:mod:`synverify.design`, :mod:`synverify.registry`)
+    :class:`Design`; :func:`load_design` (a design file) and :func:`preset_design` (a preset).
 Verification (:mod:`synverify.verify`, :mod:`synverify.checks`, :mod:`synverify.search`)
-    :func:`verify_quadruple`, :class:`Certificate`, :class:`Verdict`, :class:`CheckResult`,
-    :class:`Budget` and :func:`budget` (``"quick"``, ``"standard"``, ``"thorough"``).
+    :func:`certify` (a design), :func:`verify_quadruple` (one quadruple), :class:`Verdict`,
+    :class:`CheckResult`, :class:`Budget` and :func:`budget` (``"quick"``, ``"standard"``,
+    ``"thorough"``); :class:`Certificate`, :func:`load_certificate`, :func:`design_of`.
 Simulation (:mod:`synverify.simulation`)
     :func:`simulate` (the closed loop of a quadruple), :class:`HybridSystem`,
     :func:`solve_hybrid`, :class:`Priority`, :class:`TerminationCause`.
@@ -30,7 +33,7 @@ Examples
 Quadruple('hybrid', n=2, r=1, m=2, |Θ|=1, δ=0.0365)
 
 The documentation is in the repository's ``docs/`` folder (``format.md``, ``verdicts.md``,
-``checks.md``, ``simulation.md``, ``architecture.md``).
+``checks.md``, ``simulation.md``, ``architecture.md``, ``designs.md``).
 """
 
 from importlib import import_module as _import_module
@@ -45,7 +48,13 @@ _EXPORTS = {
     "smooth": "synverify.model.constructions",
     "backstepping": "synverify.model.constructions",
     "verify_quadruple": "synverify.verify",
-    "Certificate": "synverify.verify",
+    "certify": "synverify.verify",
+    "Certificate": "synverify.certificate",
+    "load_certificate": "synverify.certificate",
+    "design_of": "synverify.certificate",
+    "Design": "synverify.design",
+    "load_design": "synverify.registry",
+    "preset_design": "synverify.registry",
     "Verdict": "synverify.checks.result",
     "CheckResult": "synverify.checks.result",
     "Budget": "synverify.search.budget",

@@ -12,7 +12,7 @@ from .checks.result import Verdict
 from .checks.tangent import check_tangent
 
 __all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "exit_code",
-           "certify", "Certificate"]
+           "certify"]
 
 CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
 
@@ -157,10 +157,3 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
                        summary=summary, paper_notes=design.paper_notes(), timings=timings,
                        confirmations=confirmations)
 
-
-def __getattr__(name):  # Certificate lives in synverify.certificate; kept importable from here
-    if name == "Certificate":
-        from .certificate import Certificate
-
-        return Certificate
-    raise AttributeError(name)
