@@ -42,6 +42,7 @@ from ..simulation.hybrid import HybridArc, HybridSolution
 __all__ = [
     "CONTROLLER_COLORS",
     "FIGURE_FORMATS",
+    "draw_obstacle",
     "plot_distance_and_theta",
     "plot_hybrid_arc",
     "plot_lyapunov",
@@ -142,9 +143,18 @@ def _checked_path(path) -> tuple[Path, str]:
     return path, fmt
 
 
+_METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+             "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
+
+
 def _save(figure: Figure, target: tuple[Path, str]) -> Path:
+    """Write the figure; reproducible bytes: no date or version in the metadata, SVG ids
+    derived from a fixed salt instead of a random one."""
+    import matplotlib
+
     path, fmt = target
-    figure.savefig(path, format=fmt, dpi=_DPI)
+    with matplotlib.rc_context({"svg.hashsalt": "synverify"}):
+        figure.savefig(path, format=fmt, dpi=_DPI, metadata=_METADATA[fmt])
     return path
 
 
@@ -201,6 +211,20 @@ def _title_from(solution) -> str:
     return ""
 
 
+def draw_obstacle(ax, params, unit: str = "") -> None:
+    """The obstacle disc (center ``p_o``, radius ``r_o``, filled), the safety margin
+    ``‖p − p_o‖ = r_o + ε`` (dashed: ∂𝒳) and the circle ``r_o + r_s`` where the barrier becomes
+    active (dotted), each with a legend label (``unit`` appended to the radii, e.g. ``" m"``)."""
+    p_o = np.asarray(params.obstacle_center, dtype=float)
+    r_o, eps, r_s = params.obstacle_radius, params.epsilon, params.r_s
+    ax.add_patch(Circle(p_o, r_o, facecolor="0.55", edgecolor="0.25", linewidth=1.0, zorder=1,
+                        label=f"obstacle ($r_o$ = {r_o:g}{unit})"))
+    ax.add_patch(Circle(p_o, r_o + eps, fill=False, edgecolor="0.25", linestyle="--", linewidth=1.0,
+                        zorder=1, label=rf"safety margin $r_o + \varepsilon$ = {r_o + eps:g}{unit} ($\partial\mathcal{{X}}$)"))
+    ax.add_patch(Circle(p_o, r_o + r_s, fill=False, edgecolor="0.4", linestyle=":", linewidth=1.2,
+                        zorder=1, label=f"barrier active: $r_o + r_s$ = {r_o + r_s:g}{unit}"))
+
+
 # ----------------------------------------------------------------------------------------------
 # Figures
 # ----------------------------------------------------------------------------------------------
@@ -248,12 +272,7 @@ def plot_paths(params, runs, path) -> Path:
     _, p_star, p_star_in_domain = critical_point_on_ray(params)
 
     figure, (ax,) = _figure(1, (7.5, 7.0))
-    ax.add_patch(Circle(p_o, r_o, facecolor="0.55", edgecolor="0.25", linewidth=1.0, zorder=1,
-                        label=f"obstacle ($r_o$ = {r_o:g})"))
-    ax.add_patch(Circle(p_o, r_o + eps, fill=False, edgecolor="0.25", linestyle="--", linewidth=1.0,
-                        zorder=1, label=rf"safety margin $r_o + \varepsilon$ = {r_o + eps:g} ($\partial\mathcal{{X}}$)"))
-    ax.add_patch(Circle(p_o, r_o + r_s, fill=False, edgecolor="0.4", linestyle=":", linewidth=1.2,
-                        zorder=1, label=f"barrier active: $r_o + r_s$ = {r_o + r_s:g}"))
+    draw_obstacle(ax, params)
 
     points = [p_o - (r_o + r_s), p_o + (r_o + r_s), p_d, np.asarray(p_star)]
     for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):
