@@ -1,4 +1,4 @@
-"""Command line: ``synverify verify`` and ``synverify simulate``.
+"""Command line: ``synverify verify``, ``synverify simulate`` and ``synverify report``.
 
 One exit code means one thing (``docs/verdicts.md``): 0 every condition passed or proved, 1 some
 condition falsified, 3 none falsified but some inconclusive, 2 a user mistake (exactly one line
@@ -161,7 +161,7 @@ def _usage_error(message) -> OptionError:
     if m := re.fullmatch(_REQUIRED, message):
         name = m.group(1).split(", ")[0]
         if name in ("COMMAND", "command"):
-            return OptionError("command", "missing; give verify or simulate (see synverify --help)")
+            return OptionError("command", "missing; give verify, simulate or report (see synverify --help)")
         return OptionError(name, "missing; see --help")
     if m := re.fullmatch(_ONE_OF, message):
         return OptionError("file", "missing; give a parameter file (TOML) or --preset "
@@ -257,7 +257,36 @@ def _build_parser():
                           help="write arcs (CSV, JSON) and PNG figures here (checked writable first)")
     simulate.add_argument("--json", metavar="PATH", type=_path_text,
                           help="write a summary of every run here (checked writable first)")
+    report = commands.add_parser("report", help="write a report of a certificate (HTML, Markdown, figures)",
+                                 description="Verify a design (or read its certificate) and write "
+                                 "a report: index.html (self-contained), report.md, certificate.json "
+                                 "and figures/ (SVG and PNG). The exit code is the certificate's.",
+                                 **common)
+    _source(report)
+    report.add_argument("--certificate", metavar="CERT.json", type=_path_text,
+                        help="report this certificate of the design instead of verifying it "
+                             "(refused unless it records the same design and parameters)")
+    report.add_argument("--out", metavar="DIR", type=_path_text, required=True,
+                        help="the report's directory, e.g. reports/NAME (checked writable first)")
+    report.add_argument("--format", type=_formats, default=("html", "md"), metavar="LIST",
+                        help="html, md or html,md (default): index.html and/or report.md")
+    report.add_argument("--seed", type=_integer("seed", 0, MAX_SEED, "an integer in [0, 2^32 − 1]"),
+                        default=None, help="seed of every search (default 0; with --certificate "
+                                           "the certificate's)")
+    report.add_argument("--budget", type=_choice(tuple(efforts)), default=None, metavar="NAME",
+                        help="search effort: " + ", ".join(efforts) + " (default standard; with "
+                             "--certificate the certificate's)")
+    report.add_argument("--controller", type=_choice(tuple(CONTROLLERS)), default=None, metavar="NAME",
+                        help="which quadruples to verify, as for verify (default: hybrid, and smooth "
+                             "if the file has a [smooth] section)")
     return parser
+
+
+def _formats(text):
+    parts = text.split(",") if isinstance(text, str) else []
+    if not parts or any(p not in ("html", "md") for p in parts) or len(set(parts)) != len(parts):
+        raise argparse.ArgumentTypeError(f"must be html, md or html,md (got {shown(text)})")
+    return tuple(parts)
 
 
 def _source(command):
@@ -430,6 +459,118 @@ def _verify(args) -> int:
         _write_text("--json", path, json.dumps(certificate.to_json(), indent=2, ensure_ascii=False))
         print(f"certificate written to {path}")
     return certificate.exit_code
+
+
+def _canonical(value):
+    from .checks.result import jsonable
+
+    return json.loads(json.dumps(jsonable(value)))
+
+
+def _first_difference(a, b, key=""):
+    """The dotted key where two JSON values first differ, with both values, or None."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            found = _first_difference(a.get(k), b.get(k), f"{key}.{k}" if key else k)
+            if found:
+                return found
+        return None
+    return None if a == b else (key, a, b)
+
+
+def _matching_certificate(design, data, path):
+    """The certificate records the design given, with the same parameters (else one line)."""
+    given = _canonical(design.spec)
+    if _canonical(data["design"]) != given:
+        raise OptionError("--certificate", f"is a certificate of another design ({shown(data['design'])}), "
+                          f"not of the design given ({shown(given)})", path)
+    found = _first_difference(_canonical(data["parameters"]), _canonical(design.parameters))
+    if found:
+        key, theirs, ours = found
+        raise OptionError("--certificate", f"records {key} = {shown(theirs)}, the design given has "
+                          f"{shown(ours)}: it is not a certificate of these parameters", path)
+
+
+def _report_command(args, data, default_controllers):
+    """The command that writes this report again (verifying again, with the certificate's seed
+    and budget)."""
+    import shlex
+
+    words = ["synverify", "report"]
+    words += ["--preset", args.preset] if args.preset is not None else [args.file]
+    words += ["--budget", str(data["budget"]), "--seed", str(data["seed"])]
+    verified = tuple(data["quadruples"])
+    if verified != default_controllers:
+        chosen = next((name for name, value in CONTROLLERS.items() if value == verified), None)
+        if chosen is not None:
+            words += ["--controller", chosen]
+    if tuple(args.format) != ("html", "md"):
+        words += ["--format", ",".join(args.format)]
+    words += ["--out", args.out]
+    return " ".join(shlex.quote(w) for w in words)
+
+
+def _report(args) -> int:
+    _check_output("--out", args.out, directory=True)  # first, and never after the run
+    design = _load(args)
+    default = ("hybrid", "smooth") if "smooth" in design.controllers else ("hybrid",)
+    if args.certificate is not None:
+        from .certificate import load_certificate
+
+        data = load_certificate(args.certificate)
+        _matching_certificate(design, data, args.certificate)
+        for option, given, recorded in (("--budget", args.budget, data.get("budget")),
+                                        ("--seed", args.seed, data.get("seed"))):
+            if given is not None and given != recorded:
+                raise OptionError(option, f"the certificate was verified with {option[2:]} "
+                                  f"{shown(recorded)}; drop {option} or give that", given)
+        if args.controller is not None and CONTROLLERS[args.controller] != tuple(data["quadruples"]):
+            raise OptionError("--controller", "the certificate verified "
+                              f"{', '.join(data['quadruples'])}; drop --controller", args.controller)
+        from .search.budget import budget
+
+        budget(data.get("budget"))  # a certificate of an unknown budget: one line, before any work
+        verify_seconds = float((data.get("timings") or {}).get("total") or 0.0)
+        verb = "read"
+    else:
+        controllers = CONTROLLERS[args.controller] if args.controller else default
+        _require_sections(design, controllers, args.controller)
+        from .search.budget import budget
+        from .verify import certify
+
+        seed = 0 if args.seed is None else args.seed
+        progress = Progress()
+        try:
+            certificate = certify(design, controllers, budget(args.budget or "standard"), seed, progress)
+        finally:
+            progress.close()
+        data = certificate.to_json()
+        verify_seconds = certificate.timings["total"]
+        verb = "verified"
+    from .report.page import write_report
+
+    out = Path(args.out)
+    start = time.perf_counter()
+    progress = Progress()
+    try:
+        timings = write_report(design, data, out, args.format, _report_command(args, data, default), progress)
+    except OSError as exc:  # checked writable first; the disk can still fill up
+        raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
+    finally:
+        progress.close()
+    seconds = time.perf_counter() - start
+    code = data["exit_code"]
+    verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
+               3: "no condition falsified, some inconclusive"}.get(code, "unknown")
+    files = [f for f, fmt in (("index.html", "html"), ("report.md", "md")) if fmt in args.format]
+    print(f"result: {verdict} (exit {code}); budget {data['budget']}, seed {data['seed']}")
+    print(f"report written to {out}/: {', '.join(files + ['certificate.json'])}, figures/ "
+          f"({len(list((out / 'figures').glob('*.svg')))} figures, SVG and PNG)")
+    share = f" (+{100 * seconds / verify_seconds:.0f} %)" if verify_seconds > 0 else ""
+    print(f"time: verification {verify_seconds:.1f} s ({verb}), report {seconds:.1f} s{share}: "
+          f"simulation {timings['simulation']:.1f} s, figures {timings['figures']:.1f} s, "
+          f"pages {timings['pages']:.1f} s")
+    return code
 
 
 def _positions(values, params):
@@ -650,6 +791,8 @@ def main(argv=None) -> int:
             return exc.code if isinstance(exc.code, int) else 0
         if args.command == "verify":
             return _verify(args)
+        if args.command == "report":
+            return _report(args)
         return _simulate(args)
     except SynverifyError as exc:
         print(f"synverify: error: {_one_line(exc)}", file=sys.stderr)

@@ -1,0 +1,456 @@
+"""A certificate's report: ``index.html`` (self-contained: every figure inline as a data URI, no
+script, no network), ``report.md`` (renders on GitHub: relative links to ``figures/``),
+``certificate.json`` and ``figures/*.svg`` / ``*.png``.
+
+Everything is rendered from the certificate's JSON data (:meth:`Certificate.to_json`, or a file
+read by :func:`~synverify.certificate.load_certificate`) and the design it certifies: the
+verdict table of every quadruple, what the verdicts mean, what to change for every condition
+that is not passed or proved, the design's sufficient conditions and paper notes, the critical
+points, the figures of :mod:`synverify.report.plots` and the provenance. Values that change
+from run to run (times, dates, versions, the machine) are marked (``<span class="volatile">`` in
+HTML, ``<!--v-->…<!--/v-->`` in Markdown), so two reports of the same design, seed and budget
+can be compared with those parts left out.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import json
+import platform
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..verify import CONDITIONS
+from . import plots
+from .table import _witness
+
+__all__ = ["write_report", "design_digest", "FORMATS", "DEPENDENCIES"]
+
+FORMATS = ("html", "md")
+DEPENDENCIES = ("numpy", "scipy", "sympy", "python-flint", "cvxpy", "clarabel", "hypothesis",
+                "matplotlib")
+STATUS_MARK = {"proved": "✔ proved", "passed": "✓ passed", "falsified": "✘ falsified",
+               "inconclusive": "? inconclusive"}
+RESULT = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
+          3: "no condition falsified, some inconclusive"}
+
+FIGURES = (
+    ("levels", "Level sets of V",
+     "Level sets of the nominal quadruple's V over {plane} of the search box{slice}, with every "
+     "critical point Ψ found and its type (from V's Hessian); the red dashed level passes through "
+     "the undesired critical point."),
+    ("mu", "μ_{V,Θ} and the jump set D",
+     "μ_{V,Θ}(z) = V(z) − min_{θ̄∈Θ} V(x, θ̄) over the same plane; hatched red: the jump set "
+     "D = {μ ≥ δ}, where the hybrid controller switches θ."),
+    ("trajectories", "Trajectories",
+     "The hybrid closed loop from each confirmation start of the certificate (one panel each), "
+     "simulated again for the figure; crosses mark jumps."),
+    ("lyapunov", "V along the runs",
+     "V against t for the same runs: non-increasing in flows, lower by at least δ after every "
+     "jump (open: before, filled: after)."),
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# Numbers and text
+
+def _num(value, digits=4):
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return str(value)
+    if isinstance(value, (int, float)):
+        return f"{value:.{digits}g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_num(v, digits) for v in value) + "]"
+    return str(value)
+
+
+def _effort(effort):
+    parts = []
+    for key, name in (("samples", "samples"), ("optimizer_starts", "optimizer starts"),
+                      ("optimizer_evaluations", "evaluations"), ("hypothesis_examples", "hypothesis examples"),
+                      ("root_finder_starts", "root-finder starts"), ("boundary_samples", "boundary samples")):
+        if effort.get(key):
+            parts.append(f"{effort[key]} {name}")
+    if effort.get("non_finite_in_domain"):
+        parts.append(f"{effort['non_finite_in_domain']} non-finite in 𝒳")
+    return ", ".join(parts) or "—"
+
+
+def _region(effort):
+    region = effort.get("region") or "—"
+    missing = effort.get("not_covered")
+    if missing:
+        region += "; not covered: " + (", ".join(map(str, missing)) if isinstance(missing, list) else str(missing))
+    return region
+
+
+def _margin(condition, r):
+    text = _num(r.get("margin"))
+    if condition == "C4" and r.get("gap") is not None:
+        text += f" (gap {_num(r['gap'], 6)} vs δ {_num(r.get('delta'))})"
+    if condition == "A1" and r.get("c_kappa") is not None:
+        text += f" (c_κ {_num(r['c_kappa'], 6)})"
+    if condition == "T" and r.get("holds_within") is not None:
+        text += f" (holds for ‖free coordinates‖ ≤ {_num(r['holds_within'], 6)})"
+    return text
+
+
+def design_digest(design_table, parameters) -> str:
+    """sha256 of the canonical JSON (sorted keys, no spaces) of the design table and parameters."""
+    from ..checks.result import jsonable
+
+    canonical = json.dumps({"design": jsonable(design_table), "parameters": jsonable(parameters)},
+                           sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+
+def _versions():
+    versions = {"synverify": __version__, "python": platform.python_version()}
+    for name in DEPENDENCIES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def _blocks(summary):
+    """The summary's lines by quadruple: {name: [line, …]} (indented lines: advice)."""
+    blocks, current = {}, None
+    for line in summary:
+        if not line.startswith(" "):
+            current = line.split(":", 1)[0]
+        blocks.setdefault(current, []).append(line)
+    return blocks
+
+
+def _advice(blocks, name, condition, r):
+    for line in blocks.get(name, []):
+        text = line.strip()
+        if line.startswith(" ") and text.startswith(f"{condition} "):
+            return text
+    return f"{condition} {r['status']}: {r.get('message', '')}"
+
+
+# ---------------------------------------------------------------------------------------------
+# The content, once, for both formats
+
+def _content(design, data, figures, runs, provenance):
+    """Sections as (title, anchor, [blocks]); a block is ("p", text), ("list", [text]),
+    ("table", header, rows, row_ids), ("figure", stem, title, caption) or ("code", text)."""
+    quadruples = data["quadruples"]
+    blocks = _blocks(data.get("summary", []))
+    code = data.get("exit_code")
+    sections = []
+    lead = [("p", f"Result: {RESULT.get(code, 'unknown')} (exit code {code}); budget {data['budget']}, "
+                  f"seed {data['seed']}. Verdicts: proved — a sound argument covers the claimed region; "
+                  "passed — no counterexample after the stated search; falsified — a re-evaluated "
+                  "witness violates the condition; inconclusive — the evidence does not decide.")]
+    lead.append(("list", [line for line in data.get("summary", []) if not line.startswith(" ")]))
+    sections.append(("What the verdicts mean", "summary", lead))
+
+    for name, q in quadruples.items():
+        conditions = [c for c in CONDITIONS if c in q["conditions"]]
+        rows, ids = [], []
+        for c in conditions:
+            r = q["conditions"][c]
+            rows.append([c, STATUS_MARK.get(r["status"], r["status"]), _margin(c, r), _witness(r.get("witness")),
+                         r.get("method", ""), _region(r.get("effort", {})), _effort(r.get("effort", {}))])
+            ids.append(c)
+        header = ["condition", "verdict", "margin", "witness", "method", "region covered", "effort"]
+        body = [("table", header, rows, ids)]
+        psi = q["critical_set"]
+        try:
+            points = plots.critical_points(design.quadruple(name), psi)
+        except Exception:  # noqa: BLE001 - a point the quadruple cannot evaluate: list it untyped
+            points = []
+        kinds = [p["kind"] for p in points] if len(points) == len(psi.get("critical_points", [])) else None
+        point_rows = []
+        for k, entry in enumerate(psi.get("critical_points", [])):
+            kind = kinds[k] if kinds else ("desired (𝒜)" if entry["desired"] else "undesired")
+            point_rows.append([_witness(entry["point"]), kind.replace(r"($\mathcal{A}$)", "(𝒜)"),
+                               _num(entry.get("V"), 6), _num(entry.get("mu"), 6)])
+        body.append(("p", f"Critical set Ψ: {STATUS_MARK.get(psi['status'], psi['status'])} — "
+                          f"{psi.get('message', '')} ({psi.get('method', '')})."))
+        if point_rows:
+            body.append(("table", ["critical point", "type", "V", "μ_{V,Θ}"], point_rows, None))
+        confirmation = data.get("confirmations", {}).get(name)
+        if confirmation:
+            body.append(("p", f"Confirming simulations: {STATUS_MARK.get(confirmation['status'], confirmation['status'])} — "
+                              f"{confirmation['message']} ({confirmation['arcs_converged']} of "
+                              f"{confirmation['arcs_run']} arcs converged, {confirmation['jumps']} jumps)."))
+        sections.append((f"{name} quadruple", f"quadruple-{name}", body))
+
+    fixes = []
+    for name, q in quadruples.items():
+        for c in [c for c in CONDITIONS if c in q["conditions"]]:
+            r = q["conditions"][c]
+            if r["status"] in ("falsified", "inconclusive"):
+                fixes.append(f"{name} {c} ({r['status']}): {_advice(blocks, name, c, r)}")
+    for name, confirmation in data.get("confirmations", {}).items():
+        if confirmation["status"] in ("falsified", "inconclusive"):
+            fixes.append(f"{name} simulation ({confirmation['status']}): {confirmation['message']}")
+    sections.append(("What to change", "what-to-change",
+                     [("list", fixes)] if fixes else [("p", "Nothing: no condition is falsified or inconclusive.")]))
+
+    sufficient = data.get("sufficient_conditions")
+    if sufficient:
+        rows = []
+        for row in sufficient.get("rows", []):
+            direct = row.get("direct")
+            rows.append([{True: "holds", False: "FAILS", None: "undecided"}[row["holds"]], row["condition"],
+                         _num(row.get("paper_bound"), 6), _num(row.get("design_value"), 6),
+                         "—" if not direct or direct.get("value") is None else f"{direct['name']} = {_num(direct['value'], 6)}"])
+        sections.append(("The paper's sufficient conditions", "sufficient", [
+            ("p", f"{STATUS_MARK.get(sufficient['status'], sufficient['status'])}: {sufficient['message']} "
+                  f"({sufficient.get('method', '')}). Each bound against the value computed directly:"),
+            ("table", ["", "condition", "paper's bound", "design's value", "computed directly"], rows, None)]))
+    else:
+        sections.append(("The paper's sufficient conditions", "sufficient",
+                         [("p", "This design states no sufficient conditions of its own; the verdicts "
+                                "above are the direct checks.")]))
+    notes = data.get("paper_notes") or []
+    sections.append(("Paper notes", "paper-notes", [("list", notes)] if notes else
+                     [("p", "None for this design.")]))
+
+    figure_blocks = []
+    plane = figures.get("plane", "")
+    for stem, title, caption in FIGURES:
+        if stem in figures:
+            figure_blocks.append(("figure", stem, title, caption.replace("{plane}", plane).replace("{slice}", figures.get("slice", ""))))
+    if runs:
+        figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
+                              [[label.replace("_", " "), _witness(dict(zip(figures["names"], map(float, s.arc.x[0])))),
+                                str(s.arc.jump_count), _witness(dict(zip(figures["names"], map(float, s.final_state)))),
+                                s.termination_cause.name] for label, s in runs], None))
+    sections.append(("Figures", "figures", figure_blocks))
+    sections.append(("Provenance", "provenance", provenance))
+    return sections
+
+
+def _provenance(data, command, timings):
+    versions = _versions()
+    digest = design_digest(data["design"], data["parameters"])
+    rows = [["design table", json.dumps(data["design"], ensure_ascii=False)],
+            ["sha256 of design + parameters (canonical JSON)", digest],
+            ["seed", str(data["seed"])], ["budget", str(data["budget"])],
+            ["exit code", str(data.get("exit_code"))]]
+    volatile = [["certificate created", data.get("created", "—")],
+                ["report written", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())],
+                ["machine", f"{platform.platform()} ({platform.machine()}), Python {platform.python_version()}"],
+                ["versions", ", ".join(f"{k} {v}" for k, v in versions.items())],
+                ["certificate's synverify", str(data.get("synverify_version", "—"))]]
+    times = [[f"{name} {c}", f"{r.get('seconds', 0):.3f} s"] for name, q in data["quadruples"].items()
+             for c, r in list(q["conditions"].items()) + [("Ψ", q["critical_set"])]]
+    times += [[f"{key} (total)", f"{value:.2f} s"] for key, value in data.get("timings", {}).items()]
+    times += [[f"report: {key}", f"{value:.2f} s"] for key, value in timings.items()]
+    return [
+        ("p", "Reproduce this report (same design, seed and budget give the same verdicts and figures):"),
+        ("code", command),
+        ("table", ["", ""], rows, None),
+        ("table", ["", ""], [[k, _Volatile(v)] for k, v in volatile], None),
+        ("p", "Parameters of the design:"),
+        ("code", json.dumps(data["parameters"], indent=2, ensure_ascii=False)),
+        ("p", "Time per check, verification and report:"),
+        ("table", ["step", "seconds"], [[k, _Volatile(v)] for k, v in times], None),
+    ]
+
+
+class _Volatile(str):
+    """Text that differs between two runs of the same report (marked so it can be left out)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# HTML
+
+CSS = """
+body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; color: #222; max-width: 1180px;
+       margin: 0 auto; padding: 1.2em 1.5em 4em; background: #fff; }
+h1 { font-size: 1.6em; margin-bottom: .2em; } h2 { border-bottom: 1px solid #ddd; padding-bottom: .2em; margin-top: 1.8em; }
+nav a { margin-right: 1em; } .result { font-size: 1.1em; padding: .6em .9em; border-radius: 6px; margin: 1em 0; }
+.exit-0 { background: #e8f5e9; } .exit-1 { background: #fdecea; } .exit-3 { background: #fff8e1; }
+table { border-collapse: collapse; margin: .8em 0; font-size: 13px; width: 100%; }
+th, td { border: 1px solid #ccc; padding: 4px 7px; vertical-align: top; text-align: left; }
+th { background: #f3f3f3; } td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+tr.proved td.verdict { background: #c8e6c9; } tr.passed td.verdict { background: #e8f5e9; }
+tr.falsified td.verdict { background: #ffcdd2; font-weight: bold; } tr.inconclusive td.verdict { background: #fff3c4; }
+td.verdict { white-space: nowrap; } td.small { font-size: 12px; color: #444; }
+figure { margin: 1.2em 0; } figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { font-size: 13px; color: #444; } pre { background: #f6f8fa; padding: .7em; overflow-x: auto; font-size: 12.5px; }
+"""
+
+
+def _html_cell(value):
+    text = html.escape(str(value))
+    return f'<span class="volatile">{text}</span>' if isinstance(value, _Volatile) else text
+
+
+def _html(design, data, sections, images, title):
+    code = data.get("exit_code")
+    out = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
+           f"<title>{html.escape(title)}</title>", f"<style>{CSS}</style>", "</head>", "<body>",
+           f"<h1>{html.escape(title)}</h1>",
+           f'<div class="result exit-{code}"><strong>{html.escape(RESULT.get(code, "unknown"))}</strong> '
+           f"(exit code {code}) · budget {html.escape(str(data['budget']))} · seed {data['seed']} · "
+           '<a href="certificate.json">certificate.json</a></div>',
+           "<nav>" + "".join(f'<a href="#{a}">{html.escape(t)}</a>' for t, a, _ in sections) + "</nav>"]
+    for title_, anchor, blocks in sections:
+        out.append(f'<h2 id="{anchor}">{html.escape(title_)}</h2>')
+        for block in blocks:
+            kind = block[0]
+            if kind == "p":
+                out.append(f"<p>{html.escape(block[1])}</p>")
+            elif kind == "list":
+                out.append("<ul>" + "".join(f"<li>{html.escape(x)}</li>" for x in block[1]) + "</ul>")
+            elif kind == "code":
+                out.append(f"<pre><code>{html.escape(block[1])}</code></pre>")
+            elif kind == "table":
+                _, header, rows, ids = block
+                verdicts = ids is not None
+                cls = ' class="verdicts"' if verdicts else ""
+                quad = f' data-quadruple="{html.escape(anchor.removeprefix("quadruple-"))}"' if verdicts else ""
+                out.append(f"<table{cls}{quad}>")
+                if any(header):
+                    out.append("<thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr></thead>")
+                out.append("<tbody>")
+                for k, row in enumerate(rows):
+                    if verdicts:
+                        status = data["quadruples"][anchor.removeprefix("quadruple-")]["conditions"][ids[k]]["status"]
+                        cells = []
+                        for j, cell in enumerate(row):
+                            klass = {1: "verdict", 2: "num", 5: "small", 6: "small", 4: "small"}.get(j)
+                            cells.append(f'<td{f" class={chr(34)}{klass}{chr(34)}" if klass else ""}>{_html_cell(cell)}</td>')
+                        out.append(f'<tr class="{status}" data-condition="{html.escape(ids[k])}">' + "".join(cells) + "</tr>")
+                    else:
+                        out.append("<tr>" + "".join(f"<td>{_html_cell(c)}</td>" for c in row) + "</tr>")
+                out.append("</tbody></table>")
+            elif kind == "figure":
+                _, stem, caption_title, caption = block
+                data_uri = "data:image/svg+xml;base64," + base64.b64encode(images[stem]).decode("ascii")
+                out.append(f'<figure id="figure-{stem}"><img src="{data_uri}" alt="{html.escape(caption_title)}">'
+                           f"<figcaption><strong>{html.escape(caption_title)}.</strong> {html.escape(caption)} "
+                           f'Files: <a href="figures/{stem}.svg">SVG</a>, <a href="figures/{stem}.png">PNG</a>.'
+                           "</figcaption></figure>")
+    out += ["</body>", "</html>", ""]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# Markdown
+
+def _md_cell(value):
+    text = str(value).replace("|", "\\|").replace("\n", " ")
+    return f"<!--v-->{text}<!--/v-->" if isinstance(value, _Volatile) else text
+
+
+def _markdown(data, sections, title):
+    code = data.get("exit_code")
+    out = [f"# {title}", "",
+           f"**{RESULT.get(code, 'unknown')}** (exit code {code}) · budget {data['budget']} · seed "
+           f"{data['seed']} · [certificate.json](certificate.json)", "",
+           " · ".join(f"[{t}](#{a})" for t, a, _ in sections), ""]
+    for title_, anchor, blocks in sections:
+        out += [f'<a id="{anchor}"></a>', "", f"## {title_}", ""]
+        for block in blocks:
+            kind = block[0]
+            if kind == "p":
+                out += [block[1], ""]
+            elif kind == "list":
+                out += [f"- {x}" for x in block[1]] + [""]
+            elif kind == "code":
+                out += ["```text", block[1], "```", ""]
+            elif kind == "table":
+                _, header, rows, _ = block
+                out.append("| " + " | ".join(_md_cell(h) or " " for h in header) + " |")
+                out.append("|" + "|".join("---" for _ in header) + "|")
+                out += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows]
+                out.append("")
+            elif kind == "figure":
+                _, stem, caption_title, caption = block
+                out += [f"![{caption_title}](figures/{stem}.svg)", "",
+                        f"*{caption_title}.* {caption} ([SVG](figures/{stem}.svg), [PNG](figures/{stem}.png))", ""]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# Writing
+
+def _runs(design, q, data, progress):
+    """The hybrid closed loop from the certificate's confirmation starts (else the design's)."""
+    from ..search.budget import budget as named_budget
+    from ..simulation.closed_loop import simulate
+
+    effort = named_budget(data["budget"])
+    arcs = data.get("confirmations", {}).get("hybrid", {}).get("arcs")
+    if arcs:
+        starts = {a["label"]: np.asarray(a["z0"], float) for a in arcs}
+    else:
+        names = [str(c) for c in q.coordinates]
+        undesired = np.array([[p["point"][n] for n in names] for p in
+                              data["quadruples"]["hybrid"]["critical_set"].get("critical_points", [])
+                              if not p["desired"]]).reshape(-1, len(names))
+        starts = design.confirmation_starts(q, effort.arcs, undesired, data["seed"])
+    runs = []
+    for label, z0 in starts.items():
+        if progress is not None:
+            progress(f"report: simulating from {label}")
+        runs.append((label, simulate(q, z0, effort.horizon, 10_000)))
+    return runs
+
+
+def write_report(design, data, out, formats=FORMATS, command="", progress=None) -> dict:
+    """Write the report of certificate ``data`` (JSON form) of ``design`` into the directory
+    ``out``; returns the seconds spent per step ({"simulation", "figures", "pages"})."""
+    out = Path(out)
+    figures_dir = out / "figures"
+    figures_dir.mkdir(parents=True, exist_ok=True)
+    timings = {}
+    t0 = time.perf_counter()
+    q = design.hybrid
+    units = plots.UNITS.get(design.name, {})
+    runs = _runs(design, q, data, progress) if "hybrid" in data["quadruples"] else []
+    timings["simulation"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    figures, images = {}, {}
+    if "hybrid" in data["quadruples"]:
+        points = plots.critical_points(q, data["quadruples"]["hybrid"]["critical_set"])
+        plane = plots.Plane(q, units)
+        figures.update(plane=f"({plane.names[0]}, {plane.names[1]})", names=[str(c) for c in q.coordinates],
+                       slice=f" (slice {plane.slice.replace('$', '')})" if plane.slice else "")
+        jobs = [("levels", plots.plot_level_sets, (design, q, points)),
+                ("mu", plots.plot_mu_map, (design, q, points))]
+        if runs:
+            jobs += [("trajectories", plots.plot_trajectories, (design, q, runs, points)),
+                     ("lyapunov", plots.plot_lyapunov_runs, (q, runs))]
+        for stem, draw, args in jobs:
+            if progress is not None:
+                progress(f"report: figure {stem}")
+            draw(*args, [figures_dir / f"{stem}.svg", figures_dir / f"{stem}.png"], units)
+            figures[stem] = True
+            images[stem] = (figures_dir / f"{stem}.svg").read_bytes()
+    timings["figures"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    name = data["design"].get("name") or Path(str(data["design"].get("module", "design"))).name
+    title = f"synverify report: {name}"
+    (out / "certificate.json").write_text(json.dumps(data, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    provenance = _provenance(data, command, timings)
+    sections = _content(design, data, figures, runs, provenance)
+    if "html" in formats:
+        (out / "index.html").write_text(_html(design, data, sections, images, title), encoding="utf-8")
+    if "md" in formats:
+        (out / "report.md").write_text(_markdown(data, sections, title) + "\n", encoding="utf-8")
+    timings["pages"] = time.perf_counter() - t0
+    return timings
+
+
