@@ -1,23 +1,30 @@
-"""pytest plugin: point property tests at a design (registered as the ``pytest11`` entry point ``synverify``).
+"""pytest plugin: point property tests at any design (registered as the ``pytest11`` entry point ``synverify``).
 
 What it adds to any pytest run where synverify is installed:
 
-- an option group ``synverify``: :data:`OPTION_CONFIG` (a TOML parameter file) or
-  :data:`OPTION_PRESET` (a built-in set; ``paper`` by default), and :data:`OPTION_BREAK`, a
-  testing aid that breaks the design on purpose (see :data:`BREAKS`);
-- session fixtures ``synverify_params``, ``synverify_design`` and ``synverify_quadruple``
-  (parametrized over the quadruples of the design; a quadruple whose section the parameter
-  set lacks is skipped, with the reason);
+- an option group ``synverify``: :data:`OPTION_CONFIG` (a design file: TOML whose ``[design]``
+  table names a built-in design or a builder of your own, see :mod:`synverify.registry`; a
+  file without ``[design]`` is the paper's navigation instance) or :data:`OPTION_PRESET` (a
+  built-in design file, :data:`synverify.registry.PRESETS`; ``paper`` by default), and
+  :data:`OPTION_BREAK`, a testing aid that breaks the design on purpose (see :data:`BREAKS`);
+- session fixtures ``synverify_design`` (the :class:`~synverify.design.Design`),
+  ``synverify_quadruple`` (parametrized over the quadruples hybrid, smooth, backstepping; one
+  the design lacks is skipped, with the reason) and ``synverify_params`` (the
+  :class:`~synverify.navigation.params.NavigationParameters` of the navigation instance; a test
+  that asks for it is skipped, with the reason, on any other design);
 - :func:`quadruple_or_skip` and the marker ``synverify_needs("smooth")`` (or
   ``"backstepping"``), which skip a test, with the reason, when the design has no such
-  section (both constructions are optional in a parameter file);
+  quadruple (both constructions are optional in a design file);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
   examples; loaded automatically unless a profile was chosen already, so every run — CI or
   local — is reproducible) and :data:`PROFILE_THOROUGH` (many examples, random), which
   ``--hypothesis-profile thorough`` selects.
 
-A parameter file that does not validate stops the run with a usage error: the one-line
-:class:`~synverify.errors.ParameterError` message, no traceback.
+A design file that does not load stops the run with a usage error: the one-line
+:class:`~synverify.errors.SynverifyError` message, no traceback.
+
+The generic property suite comes with the package: ``pytest --pyargs synverify.properties
+--synverify-config my_design.toml`` (see :mod:`synverify.properties`).
 
 Examples
 --------
@@ -25,17 +32,18 @@ A property of your own, in any project's tests (the fixtures come with the entry
 
     import numpy as np
     from hypothesis import given, strategies as st
-    from synverify.strategies import states, describe_state
+    from synverify.strategies import quadruple_states, describe_state
 
     @given(data=st.data())
-    def test_mu_is_zero_on_Theta(synverify_quadruple, synverify_params, data):
+    def test_mu_is_zero_on_Theta(synverify_quadruple, data):
         q, cq = synverify_quadruple, synverify_quadruple.compiled()
-        z = data.draw(states(q, synverify_params))
+        z = data.draw(quadruple_states(q))
         z[q.n:] = q.Theta[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
-        assert abs(cq.mu(z[None])[0]) <= 1e-12 * (1 + cq.V(z[None])[0]), describe_state(q, z)
+        assert abs(cq.mu(z[None])[0]) <= 1e-12 * (1 + abs(cq.V(z[None])[0])), describe_state(q, z)
 
-``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``, derandomized with :data:`CI_MAX_EXAMPLES` examples; ``--hypothesis-profile thorough``
-runs :data:`THOROUGH_MAX_EXAMPLES`.
+``pytest --synverify-config my_design.toml`` runs it on ``my_design.toml``, derandomized with
+:data:`CI_MAX_EXAMPLES` examples; ``--hypothesis-profile thorough`` runs
+:data:`THOROUGH_MAX_EXAMPLES`.
 """
 
 from __future__ import annotations
@@ -45,7 +53,8 @@ from hypothesis import HealthCheck, settings
 
 __all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
            "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
-           "QUADRUPLES", "MARKER_NEEDS", "examples", "apply_break", "quadruple_or_skip"]
+           "QUADRUPLES", "MARKER_NEEDS", "examples", "apply_break", "quadruple_or_skip",
+           "design_source", "navigation_parameters_or_skip"]
 
 OPTION_CONFIG = "--synverify-config"
 OPTION_PRESET = "--synverify-preset"
@@ -73,27 +82,21 @@ settings.register_profile(PROFILE_CI, derandomize=True, database=None, deadline=
 settings.register_profile(PROFILE_THOROUGH, deadline=None, max_examples=THOROUGH_MAX_EXAMPLES,
                           suppress_health_check=[HealthCheck.too_slow])
 
-
-def _short_pretty(render):
-    return lambda obj, printer, cycle: printer.text(render(obj))
-
-
-def _design_repr(design):
-    shown = ", ".join(f"{n}={getattr(design, n)!r}" for n in QUADRUPLES)
-    return f"NavigationDesign({shown})"
-
-
 try:  # hypothesis prints the arguments of a failing example, fixtures included; a quadruple's
-    # dataclass fields are pages of sympy, so print it by its one-line repr instead
+    # dataclass fields are pages of sympy, so print it by its one-line repr instead (a Design
+    # has a one-line __repr__ of its own)
     from hypothesis.vendor.pretty import for_type_by_name
 except ImportError:  # pragma: no cover - hypothesis moved its printer; fall back to its default
     pass
 else:
-    for_type_by_name("synverify.model.quadruple", "Quadruple", _short_pretty(repr))
-    for_type_by_name("synverify.navigation.model", "NavigationDesign", _short_pretty(_design_repr))
+    for_type_by_name("synverify.model.quadruple", "Quadruple",
+                     lambda obj, printer, cycle: printer.text(repr(obj)))
 
-_PARAMS = pytest.StashKey[object]()
+_DESIGN = pytest.StashKey[object]()
 _SOURCE = pytest.StashKey[str]()
+
+_CONSTRUCTION_TABLES = {"smooth": "[smooth] table (gamma_s, k_eta, delta_s; Prop. 1)",
+                        "backstepping": "[backstepping] table (gamma_b, k_b, delta_b; Prop. 2)"}
 
 
 def examples(fraction, minimum=3) -> int:
@@ -106,19 +109,40 @@ def examples(fraction, minimum=3) -> int:
 
 
 def _missing_reason(name):
-    return (f"the parameter set has no [{name}] section, so the design has no {name} quadruple "
-            f"(the section is optional)")
+    return (f"the design has no {name} quadruple: its design file has no [{name}] section "
+            f"(optional; a {_CONSTRUCTION_TABLES[name]} adds it)")
 
 
 def quadruple_or_skip(design, name):
     """``design``'s quadruple ``name``, or skip the running test (with the reason) when the
-    parameter set has no such section (``[smooth]`` and ``[backstepping]`` are optional)."""
-    q = getattr(design, name, None)
+    design has none (``[smooth]`` and ``[backstepping]`` are optional in a design file)."""
+    if name not in QUADRUPLES:
+        raise ValueError(f"quadruple: unknown {name!r}; choose one of {', '.join(QUADRUPLES)}")
+    q = design.quadruples.get(name)
     if q is None:
-        if name not in QUADRUPLES:
-            raise ValueError(f"quadruple: unknown {name!r}; choose one of {', '.join(QUADRUPLES)}")
         pytest.skip(_missing_reason(name))
     return q
+
+
+def design_source(design) -> str:
+    """How a design names itself: ``navigation``, ``circle``, ``module my_design.py:build`` …"""
+    spec = getattr(design, "spec", {}) or {}
+    if "name" in spec:
+        return str(spec["name"])
+    if "module" in spec:
+        return f"module {spec['module']}"
+    return type(design).__name__
+
+
+def navigation_parameters_or_skip(design):
+    """The :class:`~synverify.navigation.params.NavigationParameters` of ``design``, or skip the
+    running test (with the reason) when ``design`` is not the paper's navigation instance."""
+    from .navigation.design import NavigationDesign
+
+    if not isinstance(design, NavigationDesign):
+        pytest.skip(f"navigation-only property: it uses the parameters of the paper's navigation "
+                    f"instance, and the design under test is {design_source(design)}")
+    return design.params
 
 
 def apply_break(design, name):
@@ -129,18 +153,25 @@ def apply_break(design, name):
     """
     if name is None:
         return design
+    if name not in BREAKS:
+        raise ValueError(f"break: unknown {name!r}; choose one of {', '.join(BREAKS)}")
     field = {"varpi-sign": "varpi", "kappa-sign": "kappa"}[name]
-    flipped = {n: getattr(design, n).with_changes(**{field: -getattr(getattr(design, n), field)})
-               for n in QUADRUPLES if getattr(design, n) is not None}
+    flipped = {n: q.with_changes(**{field: -getattr(q, field)})
+               for n, q in design.quadruples.items() if q is not None}
     return design.with_quadruples(**flipped)
 
 
 def pytest_addoption(parser):
+    from .registry import PRESETS
+
     group = parser.getgroup("synverify", "synverify: properties of a synergistic hybrid feedback design")
     group.addoption(OPTION_CONFIG, metavar="FILE.toml", default=None, dest="synverify_config",
-                    help="run the properties on this parameter file (TOML, the format of docs/format.md)")
+                    help="run the properties on this design file (TOML; a [design] table names a "
+                         "built-in design or module = 'pkg.mod:build'; without it, the navigation "
+                         "parameter file of docs/format.md)")
     group.addoption(OPTION_PRESET, metavar="NAME", default=None, dest="synverify_preset",
-                    help=f"run the properties on a built-in parameter set (default {DEFAULT_PRESET})")
+                    help=f"run the properties on a built-in design file: {', '.join(PRESETS)} "
+                         f"(default {DEFAULT_PRESET})")
     group.addoption(OPTION_BREAK, choices=tuple(BREAKS), default=None, dest="synverify_break",
                     help="testing aid: break the design on purpose, to check that the properties "
                          "catch it: " + "; ".join(f"{k}: {v}" for k, v in BREAKS.items()))
@@ -149,53 +180,60 @@ def pytest_addoption(parser):
                        "every run is reproducible (default true)")
 
 
+def _load(config, path, name):
+    """Build the design (a usage error in one line when it does not load) and stash it."""
+    from .errors import SynverifyError
+    from .registry import load_design, preset_design
+
+    option = OPTION_CONFIG if path is not None else OPTION_PRESET
+    try:
+        design = load_design(path) if path is not None else preset_design(name)
+    except SynverifyError as exc:
+        raise pytest.UsageError(f"{option}: {exc}") from None
+    config.stash[_DESIGN] = design
+    config.stash[_SOURCE] = (f"file {path}" if path is not None else f"preset {name}") + \
+        f" ({design_source(design)})"
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
-    config.addinivalue_line("markers", f"{MARKER_NEEDS}(*sections): skip the test when the design "
-                            "under test has no such section (smooth, backstepping)")
+    config.addinivalue_line("markers", f"{MARKER_NEEDS}(*quadruples): skip the test when the design "
+                            "under test has no such quadruple (smooth, backstepping)")
     if (config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
             and settings.get_current_profile_name() in ("default", "ci")):
         settings.load_profile(PROFILE_CI)
     path, name = config.getoption("synverify_config"), config.getoption("synverify_preset")
     if path is None and name is None:
-        return  # the preset is loaded lazily, by the first fixture that needs it
+        return  # the default preset is built lazily, by the first fixture that needs it
     if path is not None and name is not None:
         raise pytest.UsageError(f"{OPTION_CONFIG} and {OPTION_PRESET} exclude each other; give one")
-    from .errors import SynverifyError
-    from .navigation.params import PRESETS, load_parameters, preset
+    from .registry import PRESETS
 
     if name is not None and name not in PRESETS:
         raise pytest.UsageError(f"{OPTION_PRESET}: unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
-    try:
-        params = load_parameters(path) if path is not None else preset(name)
-    except SynverifyError as exc:
-        raise pytest.UsageError(f"{OPTION_CONFIG if path is not None else OPTION_PRESET}: {exc}") from None
-    config.stash[_PARAMS] = params
-    config.stash[_SOURCE] = f"file {path}" if path is not None else f"preset {name}"
+    _load(config, path, name)
 
 
-def _parameters(config):
-    if _PARAMS not in config.stash:
-        from .navigation.params import preset
-
-        config.stash[_PARAMS] = preset(DEFAULT_PRESET)
-        config.stash[_SOURCE] = f"preset {DEFAULT_PRESET} (default)"
-    return config.stash[_PARAMS]
+def _design(config):
+    """The design under test as loaded (unbroken), built on first use."""
+    if _DESIGN not in config.stash:
+        _load(config, None, DEFAULT_PRESET)
+    return config.stash[_DESIGN]
 
 
 def pytest_runtest_setup(item):
     for marker in item.iter_markers(MARKER_NEEDS):
         for section in marker.args:
             if section not in ("smooth", "backstepping"):
-                raise pytest.UsageError(f"{MARKER_NEEDS}: unknown section {section!r}; "
+                raise pytest.UsageError(f"{MARKER_NEEDS}: unknown quadruple {section!r}; "
                                         "choose smooth or backstepping")
-            if not _parameters(item.config).has_section(section):
+            if _design(item.config).quadruples.get(section) is None:
                 pytest.skip(_missing_reason(section))
 
 
 def pytest_report_header(config):
     if config.getoption("synverify_config") is None and config.getoption("synverify_preset") is None:
-        source = f"preset {DEFAULT_PRESET} (default)"
+        source = f"preset {DEFAULT_PRESET} (the default)"
     else:
         source = config.stash[_SOURCE]
     broken = config.getoption("synverify_break")
@@ -203,34 +241,40 @@ def pytest_report_header(config):
     return line + (f"; BROKEN on purpose: {broken} ({BREAKS[broken]})" if broken else "")
 
 
-@pytest.fixture(scope="session")
-def synverify_params(pytestconfig):
-    """The :class:`~synverify.navigation.params.NavigationParameters` under test."""
-    return _parameters(pytestconfig)
-
-
-@pytest.fixture(scope="session")
-def synverify_design(pytestconfig, synverify_params):
-    """The :class:`~synverify.navigation.model.NavigationDesign` under test (built once per session).
-
-    Every compiled evaluator is warmed up here, so the first hypothesis example of a property
-    does not pay for sympy's code generation.
-    """
+def _warm_up(design):
+    """Compile every evaluator the properties use, so the first hypothesis example of a
+    property does not pay for sympy's code generation."""
     import numpy as np
 
-    from .navigation.model import build_design
-
-    design = apply_break(build_design(synverify_params), pytestconfig.getoption("synverify_break"))
-    for name in QUADRUPLES:
-        q = getattr(design, name)
+    for q in design.quadruples.values():
         if q is None:
             continue
         cq, z = q.compiled(), np.asarray(q.desired, float)[:1]
-        for evaluate in (cq.V, cq.grad_V, cq.F, cq.V_dot, cq.kappa, cq.h):
+        for evaluate in (cq.V, cq.grad_V, cq.F, cq.V_dot, cq.kappa):
             evaluate(z)
+        if q.domain:
+            cq.h(z)
+        if q.manifold:
+            cq.e(z)
         if q.decomposition is not None:
             cq.sigma(z)
+
+
+@pytest.fixture(scope="session")
+def synverify_design(pytestconfig):
+    """The :class:`~synverify.design.Design` under test (built once per session; broken on
+    purpose with ``--synverify-break``)."""
+    design = apply_break(_design(pytestconfig), pytestconfig.getoption("synverify_break"))
+    _warm_up(design)
     return design
+
+
+@pytest.fixture(scope="session")
+def synverify_params(synverify_design):
+    """The :class:`~synverify.navigation.params.NavigationParameters` of the design under test;
+    a test that asks for them is skipped, with the reason, when the design is not the
+    navigation instance."""
+    return navigation_parameters_or_skip(synverify_design)
 
 
 @pytest.fixture(scope="session", params=QUADRUPLES)
