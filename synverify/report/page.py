@@ -259,7 +259,8 @@ def _provenance(data, command, timings):
         ("table", ["", ""], rows, None),
         ("table", ["", ""], [[k, _Volatile(v)] for k, v in volatile], None),
         ("p", "Parameters of the design:"),
-        ("code", json.dumps(data["parameters"], indent=2, ensure_ascii=False)),
+        ("code", "\n".join(f"[{k}] {json.dumps(v, ensure_ascii=False)}" if isinstance(v, dict) else
+                            f"{k} = {json.dumps(v, ensure_ascii=False)}" for k, v in data["parameters"].items())),
         ("p", "Time per check, verification and report:"),
         ("table", ["step", "seconds"], [[k, _Volatile(v)] for k, v in times], None),
     ]
@@ -426,7 +427,7 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None) 
         points = plots.critical_points(q, data["quadruples"]["hybrid"]["critical_set"])
         plane = plots.Plane(q, units)
         figures.update(plane=f"({plane.names[0]}, {plane.names[1]})", names=[str(c) for c in q.coordinates],
-                       slice=f" (slice {plane.slice.replace('$', '')})" if plane.slice else "")
+                       slice=f" (slice {plane.plain_slice})" if plane.slice else "")
         jobs = [("levels", plots.plot_level_sets, (design, q, points)),
                 ("mu", plots.plot_mu_map, (design, q, points))]
         if runs:

@@ -31,8 +31,9 @@ START_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"
                 "#bcbd22", "#7f7f7f", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5", "#c49c94")
 """One color per confirmation start, the same in every figure (red is for undesired points)."""
 
-_GRID = 201  # points per side of the maps
-_MAP_AXES, _COLORBAR = [0.11, 0.25, 0.68, 0.68], [0.84, 0.3, 0.03, 0.58]
+_GRID = 181  # points per side of the maps
+_MAP_AXES, _COLORBAR = [0.1, 0.2, 0.7, 0.74], [0.84, 0.27, 0.03, 0.6]
+_GREEK = {"theta": "θ", "theta1": "θ1", "theta2": "θ2", "eta1": "η1", "eta2": "η2"}
 _LINESTYLES = ("-", "--", "-.", ":")
 
 
@@ -80,6 +81,7 @@ class Plane:
         self.names = [names[k] for k in self.axes]
         fixed = [names[k] for k in range(len(names)) if k not in self.axes]
         self.slice = ", ".join(f"{_math(name)} = 0" for name in fixed)
+        self.plain_slice = ", ".join(f"{_GREEK.get(name, name)} = 0" for name in fixed)
         lo, hi = (np.asarray(b, float) for b in q.search_box)
         self.lo, self.hi = lo[list(self.axes)], hi[list(self.axes)]
         u = np.linspace(self.lo[0], self.hi[0], _GRID)
@@ -225,7 +227,7 @@ def plot_level_sets(design, q, points, path, units=None):
     units = units or {}
     plane = Plane(q, units)
     V = plane.grid(q.compiled().V(plane.Z))
-    figure, ax = _plain((7.2, 7.6), _MAP_AXES)
+    figure, ax = _plain((7.2, 7.0), _MAP_AXES)
     finite = V.compressed()
     if finite.size:
         levels = np.unique(np.quantile(finite, np.linspace(0.0, 0.97, 16)))
@@ -255,7 +257,7 @@ def plot_mu_map(design, q, points, path, units=None):
     units = units or {}
     plane = Plane(q, units)
     mu = plane.grid(q.compiled().mu(plane.Z))
-    figure, ax = _plain((7.2, 7.6), _MAP_AXES)
+    figure, ax = _plain((7.2, 7.0), _MAP_AXES)
     finite = mu.compressed()
     handles = []
     if finite.size:
