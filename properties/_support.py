@@ -1,34 +1,15 @@
-"""Helpers shared by the property modules: the claim check and the model at any parameter set."""
-
-import math
+"""Helpers shared by the navigation-only property modules: the claim check (the generic suite's
+:func:`synverify.properties._support.require`) and the model at any parameter set."""
 
 import numpy as np
 import sympy as sp
-from hypothesis import currently_in_test_context, target
 from scipy.optimize import root
 
 from synverify.model.constructions import GAMMA_B, GAMMA_S, K_B, K_ETA
 from synverify.navigation.model import parameter_values
-from synverify.strategies import describe_state
+from synverify.properties._support import require  # noqa: F401 - re-exported for the modules here
 
 from . import _paper
-
-
-def require(margin, condition, q, z, detail, scale=1.0, strict=False):
-    """Assert ``margin ≥ 0`` (``> 0`` if ``strict``) for the paper's claim ``condition`` at ``z``.
-
-    A NaN margin fails (no evidence). The failure message names the condition, the margin, the
-    numbers in ``detail`` and the state ``z`` of quadruple ``q`` in the paper's terms. ``target``
-    steers hypothesis toward the smallest ``margin / scale``; pass the tolerance (or the natural
-    size of the margin) as ``scale`` so the score is O(1): a score that only moves in its 13th
-    digit sends hypothesis's optimiser into thousands of fruitless replays.
-    """
-    margin = float(margin)
-    if math.isfinite(margin) and scale > 0 and currently_in_test_context():
-        target(-margin / scale, label=condition)
-    if not (margin > 0 if strict else margin >= 0):
-        raise AssertionError(f"{condition} fails for the {q.name} quadruple at {describe_state(q, z)}: "
-                             f"{detail}; margin {margin:.6g}")
 
 
 def parts(q, Z):

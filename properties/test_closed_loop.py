@@ -1,6 +1,8 @@
-"""Closed-loop claims on short simulations of `eqn:hybrid_closed_loop1` (and `2`, `3` for the
-smooth and backstepping quadruples): no collision and convergence (Theorem 1, Prop. 3), and the
-Lyapunov argument of Theorems 1–3 checked along every computed hybrid arc."""
+"""Closed-loop claims of the navigation instance on short simulations of
+`eqn:hybrid_closed_loop1` (and `2`, `3` for the smooth and backstepping quadruples): no collision
+and convergence (Theorem 1, Prop. 3), and the barrier bound that keeps p off the obstacle. The
+Lyapunov argument itself (V non-increasing during flows, the drop of δ at jumps, J ≤ V(z₀)/δ)
+is checked for any design by ``synverify.properties.test_closed_loop``."""
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
@@ -61,32 +63,15 @@ def test_hybrid_controller_never_enters_the_margin(synverify_design, synverify_p
 
 @SIMULATIONS
 @given(data=st.data())
-def test_lyapunov_argument_holds_along_solutions(synverify_quadruple, synverify_params, data):
-    """Proof of Theorem 1 (Thms 2, 3 alike) along the arc: V does not increase during flows
-    (`eqn:dot_V`), drops by ≥ δ at each jump (`eqn:V^+`), J ≤ V(z₀)/δ, and ϱφ(d_o) ≤ V ≤ V(z₀)
-    keeps p off the obstacle ("bounded by the initial conditions", §IV-B)."""
+def test_barrier_stays_below_V0_along_solutions(synverify_quadruple, synverify_params, data):
+    """Proof of Theorem 1 (Thms 2, 3 alike) for the navigation instance: ϱφ(d_o) ≤ V ≤ V(z₀)
+    along the arc keeps p off the obstacle ("bounded by the initial conditions", §IV-B)."""
     q, params = synverify_quadruple, synverify_params
     z0 = data.draw(states(q, params, regions=START_REGIONS, offsets=("on", "near")), label="start")
     arc = _simulate(q, z0, params).arc
-    V = q.compiled().V(arc.x)
-    V0 = float(V[0])
+    V0 = float(q.compiled().V(arc.x[:1])[0])
     # along flows V is exact up to the integrator's error, ~2·rtol·V (rtol = 1e-8)
     flow_tol = 1e-6 * (1 + V0)
-    same_j = np.diff(arc.j) == 0
-    rise = np.where(same_j, np.diff(V), -np.inf)
-    k = int(np.argmax(rise))
-    if same_j.any():
-        require(flow_tol - rise[k], "V non-increasing during flows (eqn:dot_V)", q, z0,
-                f"V rises by {rise[k]:.3g} at {_at(q, arc, k)}", scale=1 + V0)
-    # a jump is taken where μ ≥ δ − 1e-9 (the solver's set tolerance): V⁺ = V − μ
-    jump_tol = 1e-9 + 1e-13 * (1 + V0)
-    if arc.jump_count:
-        drops = V[arc.jumps] - V[arc.jumps + 1]
-        i = int(np.argmin(drops))
-        require(drops[i] - q.delta + jump_tol, "V drops by δ at a jump (eqn:V^+)", q, z0,
-                f"drop {drops[i]:.6g} < δ = {q.delta:g} at {_at(q, arc, arc.jumps[i])}", scale=q.delta)
-    require(V0 / q.delta + 1e-9 - arc.jump_count, "J ≤ V(z₀)/δ (proof of Theorem 1)", q, z0,
-            f"{arc.jump_count} jumps, V(z₀)/δ = {V0 / q.delta:.4g}")
     barrier = params.rho * _paper.phi(params, _paper.d_o(params, arc.x[:, :2]))
     k = int(np.argmax(barrier))
     require(V0 + flow_tol - barrier[k], "ϱφ(d_o) ≤ V(z₀): no collision (§IV-B)", q, z0,

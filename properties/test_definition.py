@@ -1,20 +1,23 @@
-"""Definition 1 (C1–C4) and Assumption 1 on the quadruples of the design under test.
+"""Definition 1 and Assumption 1 on the navigation quadruples, by the paper's own formulas.
 
 Each property runs on the nominal quadruple of Prop. 3, the smooth one of Prop. 4 and the
-backstepping one of Prop. 2 (fixture ``synverify_quadruple``), each relative to its own 𝒜 and δ.
+backstepping one of Prop. 2 (fixture ``synverify_quadruple``), each relative to its own 𝒜 and δ:
+C1 by the growth bound the formulas give, C3 as the dissipation identity of the proofs with
+Lemma 2's gradients by hand, C4 at the closed-form critical point p*, Assumption 1 with Lemma 4's
+c_k. The generic forms of C1–C4 and Assumption 1 (any design) are in ``synverify.properties``.
 """
 
 import math
 
 import numpy as np
 import pytest
-from hypothesis import event, given, strategies as st
+from hypothesis import given, strategies as st
 
 from synverify.navigation.analysis import critical_point_on_ray
 from synverify.strategies import positions, states
 
 from . import _paper
-from ._support import gradient_scale, parts, refine_root, require
+from ._support import gradient_scale, parts, require
 
 
 def growth_bound(name, params):
@@ -40,7 +43,7 @@ def growth_bound(name, params):
 
 
 @given(data=st.data())
-def test_c1_sublevel_sets_are_compact(synverify_quadruple, synverify_params, data):
+def test_c1_growth_bound_of_the_formulas(synverify_quadruple, synverify_params, data):
     """C1 (Def. 1): V ≥ α‖z − z_𝒜‖² − β (see ``growth_bound``), so every sublevel set is compact."""
     q, cq = synverify_quadruple, synverify_quadruple.compiled()
     z = data.draw(states(q, synverify_params), label="z")
@@ -54,35 +57,9 @@ def test_c1_sublevel_sets_are_compact(synverify_quadruple, synverify_params, dat
             scale=1 + abs(V))
 
 
-@given(data=st.data())
-def test_c2_positive_definite_wrt_A(synverify_quadruple, synverify_params, data):
-    """C2 (Def. 1): V ≥ 0 on 𝒳 × ℝʳ and V > 0 off 𝒜."""
-    q, cq = synverify_quadruple, synverify_quadruple.compiled()
-    z = data.draw(states(q, synverify_params), label="z")
-    V, dist = cq.V(z[None])[0], cq.distance_to_desired(z[None])[0]
-    # V is a sum of squares and ϱφ ≥ 0: it rounds to 0 only when every term does, which for
-    # ‖z − z_𝒜‖ above 1e-10 (V ≳ 1e-20·α) cannot happen; closer to 𝒜 only V ≥ 0 is asked
-    off_A = dist > 1e-10 * (1 + float(np.abs(cq.desired).max()))
-    require(V, "C2 (Def. 1: V positive definite w.r.t. 𝒜)", q, z,
-            f"V = {V:.6g} at distance {dist:.3g} from 𝒜", strict=off_A)
-
-
 def _c3_scale(cq, Z):
     """Σ|∂_iV · F_i|: the size of the terms of ⟨∇V, F⟩, which sets its rounding error."""
     return float(np.abs(cq.grad_V(Z) * cq.F(Z)).sum())
-
-
-@given(data=st.data())
-def test_c3_V_does_not_increase_along_flows(synverify_quadruple, synverify_params, data):
-    """C3 (Def. 1, `eqn:prop_kappa`): ⟨∇V, f_c + g_cκ⟩ ≤ 0 on 𝒳 × ℝʳ."""
-    q, cq = synverify_quadruple, synverify_quadruple.compiled()
-    z = data.draw(states(q, synverify_params), label="z")
-    Z = z[None]
-    v_dot, scale = cq.V_dot(Z)[0], _c3_scale(cq, Z)
-    # the exact value is ≤ 0; in float64 the fused expression is off by ~1e-14·scale at most
-    tol = 1e-10 * scale
-    require(tol - v_dot, "C3 (eqn:prop_kappa)", q, z,
-            f"V̇ = ⟨∇V, F⟩ = {v_dot:.6g} > 0 (rounding tolerance {tol:.2g})", scale=scale or 1.0)
 
 
 @given(data=st.data())
@@ -140,25 +117,6 @@ def test_c4_gap_at_the_undesired_critical_point(synverify_quadruple, synverify_p
     if z is None:
         pytest.skip("Ψ_V ∖ 𝒜 is empty (the critical point lies inside the margin ε): C4 is vacuous")
     _require_gap(q, z, "closed-form root")
-
-
-@given(data=st.data())
-def test_c4_gap_at_every_equilibrium_found(synverify_quadruple, synverify_params, data):
-    """C4 (`eqn:mu_V_delta`) at the equilibria of the flow F the model has (points of Ψ_V),
-    found by a root solve from states drawn at and near the critical points."""
-    q, cq = synverify_quadruple, synverify_quadruple.compiled()
-    start = data.draw(states(q, synverify_params, regions=("critical",), offsets=("on", "near")),
-                      label="start")
-    # F is O(k·V'') near its zeros; a residual of 1e-9 pins the point far below any gap margin
-    z = refine_root(cq.F, start, tol=1e-9)
-    if z is None or not cq.in_domain(z[None])[0]:
-        event("no equilibrium in 𝒳 from this start")
-        return
-    if cq.distance_to_desired(z[None])[0] <= 1e-6:
-        event("converged to 𝒜")
-        return
-    event("converged to a point of Ψ_V ∖ 𝒜")
-    _require_gap(q, z, "root of F from a drawn start")
 
 
 @given(data=st.data())
