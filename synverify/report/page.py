@@ -19,7 +19,7 @@ import hashlib
 import html
 import json
 import platform
-import sys
+import re
 import time
 from importlib import metadata
 from pathlib import Path
@@ -348,8 +348,13 @@ def _html(design, data, sections, images, title):
 # ---------------------------------------------------------------------------------------------
 # Markdown
 
+def _md(text):
+    """Text as literal Markdown: the characters GitHub would read as markup are escaped."""
+    return re.sub(r"([\\`*_\[\]<>#|~])", r"\\\1", str(text))
+
+
 def _md_cell(value):
-    text = str(value).replace("|", "\\|").replace("\n", " ")
+    text = _md(value).replace("\n", " ")
     return f"<!--v-->{text}<!--/v-->" if isinstance(value, _Volatile) else text
 
 
@@ -364,9 +369,9 @@ def _markdown(data, sections, title):
         for block in blocks:
             kind = block[0]
             if kind == "p":
-                out += [block[1], ""]
+                out += [_md(block[1]), ""]
             elif kind == "list":
-                out += [f"- {x}" for x in block[1]] + [""]
+                out += [f"- {_md(x)}" for x in block[1]] + [""]
             elif kind == "code":
                 out += ["```text", block[1], "```", ""]
             elif kind == "table":
@@ -378,7 +383,7 @@ def _markdown(data, sections, title):
             elif kind == "figure":
                 _, stem, caption_title, caption = block
                 out += [f"![{caption_title}](figures/{stem}.svg)", "",
-                        f"*{caption_title}.* {caption} ([SVG](figures/{stem}.svg), [PNG](figures/{stem}.png))", ""]
+                        f"*{_md(caption_title)}.* {_md(caption)} ([SVG](figures/{stem}.svg), [PNG](figures/{stem}.png))", ""]
     return "\n".join(out)
 
 
@@ -408,6 +413,17 @@ def _runs(design, q, data, progress):
     return runs
 
 
+def _draw_group(jobs):
+    for draw, args in jobs:
+        draw(*args)
+
+
+def _draw_all(jobs):
+    """Draw the figures one after the other (forked workers were measured no faster: most of
+    the time is matplotlib's text layout, and a fork copies the whole process)."""
+    _draw_group(jobs)
+
+
 def write_report(design, data, out, formats=FORMATS, command="", progress=None) -> dict:
     """Write the report of certificate ``data`` (JSON form) of ``design`` into the directory
     ``out``; returns the seconds spent per step ({"simulation", "figures", "pages"})."""
@@ -433,10 +449,11 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None) 
         if runs:
             jobs += [("trajectories", plots.plot_trajectories, (design, q, runs, points)),
                      ("lyapunov", plots.plot_lyapunov_runs, (q, runs))]
-        for stem, draw, args in jobs:
-            if progress is not None:
-                progress(f"report: figure {stem}")
-            draw(*args, [figures_dir / f"{stem}.svg", figures_dir / f"{stem}.png"], units)
+        if progress is not None:
+            progress("report: figures")
+        _draw_all([(draw, (*args, [figures_dir / f"{stem}.svg", figures_dir / f"{stem}.png"], units))
+                   for stem, draw, args in jobs])
+        for stem, _, _ in jobs:
             figures[stem] = True
             images[stem] = (figures_dir / f"{stem}.svg").read_bytes()
     timings["figures"] = time.perf_counter() - t0

@@ -330,13 +330,13 @@ def plot_trajectories(design, q, runs, points, path, units=None):
         at = arc.jumps + 1
         ax.plot(np.insert(xy[:, 0], at, np.nan), np.insert(xy[:, 1], at, np.nan), color=color,
                 linewidth=1.6, zorder=4)
-        ax.plot(*xy[0], "o", markerfacecolor="white", markeredgecolor=color, markeredgewidth=1.5,
-                markersize=8, zorder=5)
+        ax.plot(*xy[0], "o", markerfacecolor="none", markeredgecolor=color, markeredgewidth=1.8,
+                markersize=9, zorder=7)  # above a critical point it starts next to
         if arc.jump_count:
             pre = arc.jumps
             for a, b in zip(xy[pre], xy[pre + 1]):
                 ax.plot([a[0], b[0]], [a[1], b[1]], ":", color=color, linewidth=1.2, zorder=4)
-            ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=5)
+            ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=7)
         ax.set_xlim(low[0] - pad[0], high[0] + pad[0])
         ax.set_ylim(low[1] - pad[1], high[1] + pad[1])
         if q.n >= 2:
