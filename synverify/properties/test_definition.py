@@ -15,7 +15,7 @@ from synverify.strategies import describe_state, free_coordinates, quadruple_sta
 
 from ._support import at_A_tolerance, critical_points, equilibria, require, rounding, undesired
 
-__all__ = ["test_c1_V_grows_along_rays", "test_c2_V_vanishes_on_A", "test_c2_positive_definite_wrt_A",
+__all__ = ["test_c1_V_leaves_every_level_along_rays", "test_c2_V_vanishes_on_A", "test_c2_positive_definite_wrt_A",
            "test_c3_V_does_not_increase_along_flows", "test_c4_gap_at_every_equilibrium_found",
            "test_a1_sigma_bound_at_the_critical_points_of_the_base"]
 
@@ -49,11 +49,12 @@ def _level(q):
 
 
 @given(data=st.data())
-def test_c1_V_grows_along_rays(synverify_quadruple, data):
+def test_c1_V_leaves_every_level_along_rays(synverify_quadruple, data):
     """C1 (Def. 1: every sublevel set {V ≤ c} is compact), on samples: along a ray from a state
     of 𝒳 in the coordinates where 𝒳 × ℝʳ is unbounded, V at 10⁴, 10⁵ and 10⁶ box scales is
-    finite or +∞, increases, and exceeds c* = the largest V over Sobol points of 𝒳 in the
-    search box — so {V ≤ c*}, which holds all of them, does not reach out there."""
+    finite or +∞, and at the farthest exceeds c* = the largest V over Sobol points of 𝒳 in the
+    search box — so {V ≤ c*}, which holds all of them, does not reach out there. (V need not
+    increase monotonically along a ray: C1 asks only that it leaves every level.)"""
     from synverify.search.worst import box_scale
     from synverify.strategies import into_domain
 
@@ -83,11 +84,6 @@ def test_c1_V_grows_along_rays(synverify_quadruple, data):
             f"V = {V[-1]:.6g} at {RAY[-1]:g} box scales is not above the box level c* = {level:.6g}, "
             f"so {{V ≤ c*}} reaches out there (ray from {describe_state(q, z)})",
             scale=1 + abs(level), strict=True)
-    for k in range(len(RAY) - 1):
-        require(V[k + 1] - V[k] if np.isfinite(V[k]) else 0.0, "C1 (Def. 1: V grows along rays)",
-                q, points[k + 1], f"V = {V[k]:.6g} at {RAY[k]:g} box scales but {V[k + 1]:.6g} at "
-                f"{RAY[k + 1]:g} (ray from {describe_state(q, z)})", scale=1 + abs(V[k]),
-                label=f"C1 growth from {RAY[k]:g} box scales")
 
 
 def test_c2_V_vanishes_on_A(synverify_quadruple):
