@@ -23,6 +23,8 @@ def vectorize(exprs, symbols, parameters):
     ``Z`` has one column per symbol; parameter values are bound at compile time.
     """
     exprs = [sp.sympify(e) for e in exprs]
+    if not exprs:  # e.g. no domain constraints: an (N, 0) array
+        return lambda Z: np.zeros((len(np.atleast_2d(Z)), 0))
     params = list(parameters)
     raw = sp.lambdify(list(symbols) + params, exprs, modules="numpy", cse=True)
     values = [float(parameters[p]) for p in params]
