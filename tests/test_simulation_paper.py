@@ -58,10 +58,17 @@ def test_gap_below_delta_is_contradicted_by_simulation(paper):
     from synverify.navigation.model import build_design
 
     q = build_design(paper.replace(delta=0.2), proofs=False).hybrid
-    starts = {k: v for k, v in confirmation_starts(q, paper, 3).items() if "critical" in k}
-    result = confirm(q, starts or {"p*": initial_state(q, critical_point_on_ray(paper)[1])}, 60.0)
+    # at p* itself (an equilibrium in C: μ = gap < δ, so no jump) the arc stalls: a contradiction
+    result = confirm(q, {"p*": initial_state(q, critical_point_on_ray(paper)[1])}, 60.0)
     assert result.status == Verdict.FALSIFIED
-    assert any("did not converge" in f for a in result.arcs for f in a.failures)
+    assert any("did not converge: stalls" in f for a in result.arcs for f in a.failures)
+    # next to the saddle the arc drifts off slowly: not at 𝒜 after 60 s, but still moving, which
+    # contradicts nothing (a longer horizon would tell)
+    starts = {k: v for k, v in confirmation_starts(q, paper, 5).items() if k.startswith("next_to")}
+    assert starts
+    drifting = confirm(q, starts, 60.0)
+    assert drifting.status in (Verdict.INCONCLUSIVE, Verdict.PASSED)
+    assert not any(a.failures for a in drifting.arcs)
 
 
 def test_wrong_sign_varpi_is_contradicted_by_simulation(paper_design, paper):

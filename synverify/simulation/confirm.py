@@ -19,6 +19,7 @@ from .hybrid import check_against_data, check_hybrid_time_domain
 __all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm"]
 
 FLOW_TOLERANCE = 1e-6  # relative to max(1, V(z₀)); the solver runs at rtol 1e-8 (100× margin)
+STALL_SPEED = 1e-6     # ‖F‖ ≤ this × (1 + ‖z‖) at the end of an arc that missed 𝒜: it stalled
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,14 +117,19 @@ def confirm_arc(q, solution, label, z0) -> ArcReport:
     if min_h < -1e-9:
         failures.append(f"the arc leaves 𝒳 (min constraint {min_h:.3g})")
     converged = final <= 1e-2 * (1.0 + d0)
-    if not converged:
-        failures.append(f"did not converge: ends at distance {final:.3g} from 𝒜")
     if not solution.success:
         trouble.append(f"the solver stopped: {solution.message}")
     if not (domain.ok and data.ok):
         trouble.append(f"hybrid-arc check failed: {domain.message if not domain.ok else data.message}")
-    if trouble and not converged:  # a run cut short proves nothing about convergence
-        failures.remove(f"did not converge: ends at distance {final:.3g} from 𝒜")
+    if not converged and not trouble:  # a run cut short proves nothing about convergence
+        end = solution.final_state
+        speed = float(np.linalg.norm(cq.F(end[None])[0]))
+        if speed <= STALL_SPEED * (1.0 + float(np.linalg.norm(end))):
+            failures.append(f"did not converge: stalls at distance {final:.3g} from 𝒜 (‖F‖ = {speed:.2g}: "
+                            "an equilibrium outside 𝒜 that no jump leaves)")
+        else:
+            trouble.append(f"did not converge within the horizon: ends at distance {final:.3g} from 𝒜, "
+                           f"still moving (‖F‖ = {speed:.3g}); a longer horizon would tell")
     return ArcReport(label, np.asarray(z0), solution.termination_cause.name, solution.final_state,
                      arc.jump_count, arc.jump_times, V0, max_rise, float(drops.min()),
                      float(mu_after.max()), V0 / q.delta, min_h, final, converged, domain.ok and data.ok,
