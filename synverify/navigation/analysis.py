@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 
 from ..checks.context import Context
 from ..checks.result import Verdict
-from ..search.intervals import enclose, to_arb
+from ..proof.forms import enclose, to_arb
 from .params import NavigationParameters
 
 __all__ = ["dphi", "ddphi", "phi_value", "critical_point_on_ray", "critical_point_enclosure",

@@ -9,7 +9,7 @@ import math
 from flint import arb
 
 from ..checks.result import CheckResult, Verdict
-from ..search.intervals import to_arb
+from ..proof.forms import to_arb
 from .analysis import lemma3, lemma4_c_k
 from .params import NavigationParameters
 

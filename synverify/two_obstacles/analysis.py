@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..navigation.analysis import Proof
-from ..search.intervals import to_arb
+from ..proof.forms import to_arb
 from .params import TwoObstacleParameters
 
 __all__ = ["dphi", "nominal_critical_point", "nominal_gap", "normal_speed_min", "attach_proofs"]

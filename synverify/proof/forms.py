@@ -1,0 +1,405 @@
+"""Interval forms: sympy expressions compiled once into functions of intervals.
+
+Two evaluators share one translation of the expression tree, so a claim proved by one can be
+re-checked by the other (``synverify recheck``):
+
+- :data:`ARB` — python-flint's arb balls (every operation rounds outward), used by the engine;
+- :data:`MPMATH_IV` — mpmath's endpoint intervals (``mpmath.iv``), slower and independent.
+
+The translation makes the enclosures tight and sound where plain operator overloading is not:
+integer powers from the endpoints (arb's ``**`` gives NaN on a ball around 0, and x·x of
+[−1, 2] is [−2, 4] in any interval arithmetic), rationals as exact quotients (never a Python
+float 1/3), Piecewise as the branch its condition certainly selects — or the union of both
+where the condition is undecided on the box — and log/sqrt/fractional powers undefined (NaN,
+or the whole line for mpmath) where their argument may leave their domain. An enclosure that
+is not finite proves nothing; callers split the box or say *undecided*.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import sympy as sp
+from flint import arb
+
+__all__ = ["Evaluator", "ARB", "MPMATH_IV", "IntervalForm", "compile_form", "to_arb", "enclose",
+           "IntervalUndecided", "ball", "point_ball"]
+
+
+class IntervalUndecided(ArithmeticError):
+    """An enclosure is too wide (or undefined) to decide what was asked."""
+
+
+class _ipow(sp.Function):
+    """x**n for an integer n, evaluated from the endpoints."""
+
+
+class _q(sp.Function):
+    """The exact rational p/q."""
+
+
+class _pw(sp.Function):
+    """_pw(condition, a, b): a where the condition holds, b where it does not."""
+
+
+class _sign(sp.Function):
+    """_sign(d, strict): whether d ≥ 0 (d > 0 if strict) on the box: True, False or undecided."""
+
+
+class _nonneg(sp.Function):
+    """An argument sympy proves ≥ 0 (a sum of squares …): its enclosure is clipped at 0, so
+    rounding below 0 does not make sqrt or log undefined."""
+
+
+class _and(sp.Function):
+    pass
+
+
+class _or(sp.Function):
+    pass
+
+
+def _relational(rel):
+    """A sympy relational or boolean as the translated tri-state test."""
+    if rel in (sp.true, True):
+        return sp.Integer(1)
+    if rel in (sp.false, False):
+        return sp.Integer(0)
+    if isinstance(rel, sp.And):
+        return _and(*[_relational(a) for a in rel.args])
+    if isinstance(rel, sp.Or):
+        return _or(*[_relational(a) for a in rel.args])
+    if isinstance(rel, (sp.GreaterThan, sp.StrictGreaterThan)):
+        return _sign(_translate(rel.lhs - rel.rhs), int(isinstance(rel, sp.StrictGreaterThan)))
+    if isinstance(rel, (sp.LessThan, sp.StrictLessThan)):
+        return _sign(_translate(rel.rhs - rel.lhs), int(isinstance(rel, sp.StrictLessThan)))
+    raise TypeError(f"condition {rel} is not supported by the interval engine")
+
+
+def _translate(expr):
+    """The expression with every construct the evaluators treat specially made explicit."""
+    if isinstance(expr, _Rename):
+        return _translate(expr.expr).xreplace(expr.back)
+    expr = sp.sympify(expr)
+    if expr.is_Rational and not expr.is_Integer:
+        return _q(expr.p, expr.q)
+    if not expr.args:
+        return expr
+    if isinstance(expr, sp.Piecewise):
+        (branch, cond), rest = expr.args[0], expr.args[1:]
+        if cond in (sp.true, True) or not rest:
+            return _translate(branch)
+        return _pw(_relational(cond), _translate(branch), _translate(sp.Piecewise(*rest)))
+    if isinstance(expr, (sp.log,)) and expr.args[0].is_nonnegative:
+        return sp.log(_nonneg(_translate(expr.args[0])))
+    if expr.is_Pow:
+        base, exponent = _translate(expr.base), expr.exp
+        if not exponent.is_Integer and expr.base.is_nonnegative:
+            base = _nonneg(base)
+        if exponent.is_Integer:
+            return _ipow(base, exponent)
+        if exponent.is_Rational and exponent.q == 2:
+            return _ipow(sp.Function("sqrt")(base), exponent.p)
+        return sp.Function("exp")(_translate(exponent) * sp.Function("log")(base))
+    return expr.func(*[_translate(a) for a in expr.args])
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Evaluator:
+    """One interval arithmetic: how to make intervals and the functions the translation calls."""
+
+    name: str
+    interval: object        # interval(lo, hi) -> an interval containing [lo, hi]
+    number: object          # number(text or float) -> an interval containing it
+    lower: object           # lower(v) -> float, a lower bound (NaN if v is not finite)
+    upper: object
+    functions: dict
+
+    def box(self, lo, hi):
+        return [self.interval(a, b) for a, b in zip(lo, hi)]
+
+
+# ---- arb ------------------------------------------------------------------------------------
+
+def _arb_lower(v):
+    return float(v.lower()) if v.is_finite() else math.nan
+
+
+def _arb_upper(v):
+    return float(v.upper()) if v.is_finite() else math.nan
+
+
+def _arb_abs(v):
+    if not v.is_finite():
+        return v
+    if v >= 0:
+        return v
+    if v <= 0:
+        return -v
+    return arb(0).union(v.abs_upper()).nonnegative_part()
+
+
+def _arb_ipow(v, n):
+    n = int(n)
+    if n < 0:
+        return 1 / _arb_ipow(v, -n)
+    if n == 0:
+        return arb(1)
+    if not v.is_finite():
+        return arb.nan()
+    if n % 2 == 0:
+        v = _arb_abs(v)
+    low, high = v.lower(), v.upper()
+    result = _arb_power_of_point(low, n).union(_arb_power_of_point(high, n))
+    return result.nonnegative_part() if n % 2 == 0 else result
+
+
+def _arb_power_of_point(v, n):
+    result, square = arb(1), v
+    while n:
+        if n & 1:
+            result = result * square
+        square = square * square
+        n >>= 1
+    return result
+
+
+def _arb_sign(d, strict):
+    if not d.is_finite():
+        return None
+    if d > 0 or (not strict and d >= 0):
+        return True
+    if d < 0 or (strict and d <= 0):
+        return False
+    return None
+
+
+def _arb_pw(condition, a, b):
+    if condition is True or condition == 1:
+        return a
+    if condition is False or condition == 0:
+        return b
+    a, b = arb(a), arb(b)
+    return a.union(b) if a.is_finite() and b.is_finite() else arb.nan()
+
+
+def _tri_and(*parts):
+    parts = [p if p is None else bool(p) for p in parts]
+    if any(p is False for p in parts):
+        return False
+    return None if any(p is None for p in parts) else True
+
+
+def _tri_or(*parts):
+    parts = [p if p is None else bool(p) for p in parts]
+    if any(p is True for p in parts):
+        return True
+    return None if any(p is None for p in parts) else False
+
+
+def _arb_domain(fn, low):
+    """A function defined for arguments > low (≥ low if low is 0 for sqrt): NaN outside."""
+    def guarded(v):
+        return fn(v) if v.is_finite() and v.lower() >= low else arb.nan()
+    return guarded
+
+
+def _arb_minmax(pick):
+    def fn(*args):
+        out = args[0]
+        for a in args[1:]:
+            out = pick(out, a)
+        return out
+    return fn
+
+
+def _arb_interval(lo, hi):
+    return arb(float(lo)).union(arb(float(hi)))
+
+
+ARB = Evaluator(
+    name="arb (python-flint)",
+    interval=_arb_interval,
+    number=lambda value: arb(value if isinstance(value, str) else repr(float(value))),
+    lower=_arb_lower, upper=_arb_upper,
+    functions={"_ipow": _arb_ipow, "_nonneg": lambda v: v.nonnegative_part() if v.is_finite() else v, "_q": lambda p, q: arb(p) / arb(q), "_pw": _arb_pw,
+               "_sign": _arb_sign, "_and": _tri_and, "_or": _tri_or,
+               "sqrt": _arb_domain(lambda v: v.sqrt(), 0), "exp": lambda v: v.exp(),
+               "log": lambda v: v.log() if v.is_finite() and v > 0 else arb.nan(),
+               "cos": lambda v: v.cos(), "sin": lambda v: v.sin(), "tan": lambda v: v.tan(),
+               "atan": lambda v: v.atan(), "tanh": lambda v: v.tanh(),
+               "cosh": lambda v: v.cosh(), "sinh": lambda v: v.sinh(),
+               "min": _arb_minmax(lambda a, b: a.min(b)), "max": _arb_minmax(lambda a, b: a.max(b)),
+               "abs": _arb_abs, "pi": arb.pi(), "e": arb(1).exp()},
+)
+
+
+# ---- mpmath.iv --------------------------------------------------------------------------------
+
+def _mpmath_iv():
+    from mpmath import iv, mpf
+
+    whole = iv.mpf([mpf("-inf"), mpf("inf")])
+
+    def finite(v):
+        return math.isfinite(float(v.a)) and math.isfinite(float(v.b))
+
+    def guarded(fn, low, strict):
+        def g(v):
+            if not finite(v) or v.a < low or (strict and v.a <= low):
+                return whole
+            return fn(v)
+        return g
+
+    def ipow(v, n):
+        n = int(n)
+        if n < 0:
+            return 1 / ipow(v, -n)
+        return v ** n if finite(v) else whole
+
+    def sign(d, strict):
+        if not finite(d):
+            return None
+        if d.a > 0 or (not strict and d.a >= 0):
+            return True
+        if d.b < 0 or (strict and d.b <= 0):
+            return False
+        return None
+
+    def pw(condition, a, b):
+        if condition is True or condition == 1:
+            return a
+        if condition is False or condition == 0:
+            return b
+        a, b = iv.mpf(a), iv.mpf(b)
+        return iv.mpf([min(a.a, b.a), max(a.b, b.b)])
+
+    def minmax(pick):
+        def fn(*args):
+            lows, highs = [a.a for a in args], [a.b for a in args]
+            return iv.mpf([pick(lows), pick(highs)])
+        return fn
+
+    def absolute(v):
+        if v.a >= 0:
+            return v
+        if v.b <= 0:
+            return -v
+        return iv.mpf([0, max(-v.a, v.b)])
+
+    functions = {"_ipow": ipow, "_nonneg": lambda v: iv.mpf([max(v.a, 0), max(v.b, 0)]), "_q": lambda p, q: iv.mpf(p) / iv.mpf(q), "_pw": pw, "_sign": sign,
+                 "_and": _tri_and, "_or": _tri_or,
+                 "sqrt": guarded(iv.sqrt, 0, False), "log": guarded(iv.log, 0, True),
+                 "exp": iv.exp, "cos": iv.cos, "sin": iv.sin, "tan": iv.tan,
+                 "min": minmax(min), "max": minmax(max), "abs": absolute, "pi": iv.pi, "e": iv.e}
+    return Evaluator(
+        name="mpmath.iv",
+        interval=lambda lo, hi: iv.mpf([float(lo), float(hi)]),
+        number=lambda value: iv.mpf(value if isinstance(value, str) else repr(float(value))),
+        lower=lambda v: float(v.a) if finite(v) else math.nan,
+        upper=lambda v: float(v.b) if finite(v) else math.nan,
+        functions=functions)
+
+
+MPMATH_IV = _mpmath_iv()
+
+
+# ---- compiled forms ---------------------------------------------------------------------------
+
+def _with_signs(exprs, symbols, parameters):
+    """The expressions with coordinates declared real and parameters declared by the sign of
+    their value, so sympy can see which arguments are ≥ 0 (then renamed back)."""
+    def declared(symbol, value=None):
+        if value is None:
+            return sp.Dummy(str(symbol), real=True)
+        value = float(value)
+        return sp.Dummy(str(symbol), positive=True) if value > 0 else (
+            sp.Dummy(str(symbol), negative=True) if value < 0 else sp.Dummy(str(symbol), zero=True))
+    forward = {s: declared(s) for s in symbols}
+    forward.update({p: declared(p, v) for p, v in parameters.items()})
+    back = {d: s for s, d in forward.items()}
+    return [_Rename(sp.sympify(e).xreplace(forward), back) for e in exprs]
+
+
+class _Rename:
+    """An expression in declared symbols and the map back (applied after translation)."""
+
+    def __init__(self, expr, back):
+        self.expr, self.back = expr, back
+
+
+class IntervalForm:
+    """Expressions compiled once into ``form(box) -> list of intervals``.
+
+    Parameters
+    ----------
+    exprs : list of sympy expressions
+    symbols : the variables, in the order of a box's intervals
+    parameters : mapping Symbol → value; values enter as the decimal the user wrote
+    evaluator : :data:`ARB` (default) or :data:`MPMATH_IV`
+    """
+
+    def __init__(self, exprs, symbols, parameters=None, evaluator=ARB):
+        parameters = dict(parameters or {})
+        self.evaluator = evaluator
+        self.size = len(exprs)
+        params = list(parameters)
+        translated = [_translate(e) for e in _with_signs(exprs, symbols, parameters)]
+        self._fn = sp.lambdify(list(symbols) + params, translated, modules=[evaluator.functions],
+                               cse=True)
+        self._values = [evaluator.number(parameters[p]) for p in params]
+
+    def __call__(self, box):
+        """Enclosures of every expression over ``box`` (a list of intervals)."""
+        out = self._fn(*box, *self._values)
+        number = self.evaluator.number
+        return [v if not isinstance(v, (int, float)) else number(v) for v in out]
+
+    def bounds(self, box):
+        """(lower, upper) float bounds of every expression (NaN where not finite)."""
+        values = self(box)
+        return ([self.evaluator.lower(v) for v in values], [self.evaluator.upper(v) for v in values])
+
+
+@functools.lru_cache(maxsize=512)
+def _cached_form(exprs, symbols, parameters, evaluator):
+    return IntervalForm(list(exprs), list(symbols), dict(parameters), evaluator)
+
+
+def compile_form(exprs, symbols, parameters=None, evaluator=ARB) -> IntervalForm:
+    """An :class:`IntervalForm`, compiled once per (expressions, symbols, parameters)."""
+    params = tuple(sorted(((k, float(v)) for k, v in dict(parameters or {}).items()), key=str))
+    return _cached_form(tuple(sp.sympify(e) for e in exprs), tuple(symbols), params, evaluator)
+
+
+def to_arb(value) -> arb:
+    """A ball containing the decimal ``value`` (a float is read as its shortest repr)."""
+    return value if isinstance(value, arb) else arb(repr(float(value)))
+
+
+def ball(lo, hi) -> arb:
+    """The arb ball containing [lo, hi]."""
+    return _arb_interval(lo, hi)
+
+
+def point_ball(value) -> arb:
+    """The binary float ``value`` exactly, as an arb ball of radius 0."""
+    return arb(float(value))
+
+
+def enclose(expr, values: dict) -> arb:
+    """A ball containing ``expr`` at the balls/numbers in ``values`` (Symbol → value); the
+    compiled form is cached, so repeated enclosures of one expression compile it once.
+
+    Raises
+    ------
+    IntervalUndecided
+        If the enclosure is not finite (an undecided Piecewise branch, a log near 0 …).
+    """
+    symbols = tuple(values)
+    out = compile_form([expr], symbols)([to_arb(values[s]) for s in symbols])[0]
+    if not out.is_finite():
+        raise IntervalUndecided(f"the enclosure of {expr} is not finite on the given balls")
+    return out

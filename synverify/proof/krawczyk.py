@@ -1,0 +1,175 @@
+"""Every zero of F in a box, enclosed: branch and bound with the Krawczyk operator.
+
+For a box X with midpoint c and Y ≈ 𝒟F(c)⁻¹ (floating point; any matrix is sound),
+K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c) in interval arithmetic. K(X) ⊂ int X proves that F
+has exactly one zero in X (and it lies in K(X)); K(X) ∩ X = ∅, or an enclosure of some Fᵢ
+on X that excludes 0, proves that X has none. Other boxes are contracted to X ∩ K(X) and
+split. A box the budget leaves is *undecided*: a zero may hide there.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+from flint import arb
+
+from .forms import ARB
+from .paving import PavingBudget, _split
+
+__all__ = ["ZeroSearch", "enclose_zeros", "krawczyk_step"]
+
+
+@dataclasses.dataclass
+class ZeroSearch:
+    """Enclosures (lo, hi) of the unique zero in each, excluded and undecided boxes."""
+
+    enclosures: list = dataclasses.field(default_factory=list)
+    undecided: list = dataclasses.field(default_factory=list)
+    excluded: int = 0
+    outside: int = 0
+    boxes: int = 0
+    seconds: float = 0.0
+    stopped: str = ""
+
+    @property
+    def complete(self) -> bool:
+        """True when every box ended enclosed, excluded or outside the region."""
+        return not self.undecided
+
+    def summary(self) -> dict:
+        undecided = float(sum(np.prod(hi - lo) for lo, hi in self.undecided))
+        return {"zeros_enclosed": len(self.enclosures), "boxes_evaluated": self.boxes,
+                "boxes_excluded": self.excluded, "boxes_outside": self.outside,
+                "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
+                "seconds": round(self.seconds, 3), **({"stopped": self.stopped} if self.stopped else {})}
+
+
+def _as_float_box(box):
+    lows = np.array([ARB.lower(v) for v in box])
+    highs = np.array([ARB.upper(v) for v in box])
+    return lows, highs
+
+
+def krawczyk_step(F, J, lo, hi):
+    """K(X) as float bounds (lo, hi), or None when it cannot be formed (singular, not finite)."""
+    d = len(lo)
+    c = (lo + hi) / 2
+    X = ARB.box(lo, hi)
+    C = ARB.box(c, c)
+    Jc = np.array([ARB.upper(v) / 2 + ARB.lower(v) / 2 for v in J(C)]).reshape(d, d)
+    if not np.all(np.isfinite(Jc)):
+        return None
+    try:
+        Y = np.linalg.inv(Jc)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(Y)) or np.linalg.cond(Jc) > 1e14:
+        return None
+    FC, JX = F(C), J(X)
+    if not all(v.is_finite() for v in FC) or not all(v.is_finite() for v in JX):
+        return None
+    Ya = [[arb(float(Y[i, j])) for j in range(d)] for i in range(d)]
+    JX = [JX[i * d:(i + 1) * d] for i in range(d)]
+    delta = [X[j] - C[j] for j in range(d)]
+    out = []
+    for i in range(d):
+        value = C[i] - sum((Ya[i][k] * FC[k] for k in range(d)), arb(0))
+        for j in range(d):
+            m = (arb(1) if i == j else arb(0)) - sum((Ya[i][k] * JX[k][j] for k in range(d)), arb(0))
+            value += m * delta[j]
+        out.append(value)
+    return _as_float_box(out)
+
+
+def _excludes_zero(values):
+    return any(v.is_finite() and not v.contains(0) for v in values)
+
+
+def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget()):
+    """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
+    row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``."""
+    start = time.perf_counter()
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    scale = np.where(hi > lo, hi - lo, 1.0)
+    out = ZeroSearch()
+    queue = [(lo, hi, 0)]
+    while queue:
+        if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
+            out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
+            out.undecided.extend((a, b) for a, b, _ in queue)
+            break
+        a, b, depth = queue.pop()
+        out.boxes += 1
+        box = ARB.box(a, b)
+        if where(box) == "out":
+            out.outside += 1
+            continue
+        if _excludes_zero(F(box)):
+            out.excluded += 1
+            continue
+        K = krawczyk_step(F, J, a, b)
+        if K is not None:
+            k_lo, k_hi = K
+            if np.any(k_hi < a) or np.any(k_lo > b):
+                out.excluded += 1
+                continue
+            if np.all(k_lo > a) and np.all(k_hi < b):
+                out.enclosures.append(_tighten(F, J, k_lo, k_hi))
+                continue
+            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi))
+            if inflated is not None:
+                out.enclosures.append(inflated)
+                continue
+            a, b = np.maximum(a, k_lo), np.minimum(b, k_hi)
+        if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
+            out.undecided.append((a, b))
+            continue
+        queue.extend((*half, depth + 1) for half in _split(a, b, scale))
+    out.enclosures = _merge(F, J, out.enclosures)
+    out.seconds = time.perf_counter() - start
+    return out
+
+
+def _inflate(F, J, lo, hi):
+    """ε-inflation: a contracted box around a zero rarely contains K strictly; its slightly
+    inflated copy usually does (the zero is then unique in the inflated box, which may reach
+    a little beyond the box being searched)."""
+    centre, radius = (lo + hi) / 2, (hi - lo) / 2
+    if np.any(radius > 1e-3 * (1 + np.abs(centre))):
+        return None
+    pad = 1.1 * radius + 1e-12 * (1 + np.abs(centre))
+    lo, hi = centre - pad, centre + pad
+    K = krawczyk_step(F, J, lo, hi)
+    if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
+        return _tighten(F, J, *K)
+    return None
+
+
+def _tighten(F, J, lo, hi, rounds=8):
+    """Iterate X ← K(X) while it stays inside: the enclosure shrinks to rounding width."""
+    for _ in range(rounds):
+        K = krawczyk_step(F, J, lo, hi)
+        if K is None or not (np.all(K[0] >= lo) and np.all(K[1] <= hi)):
+            break
+        lo, hi = K
+    return lo, hi
+
+
+def _merge(F, J, enclosures):
+    """One enclosure per zero: a zero on a split face is found from both sides; two overlapping
+    enclosures are merged when Krawczyk proves a unique zero in their (inflated) hull."""
+    merged = []
+    for lo, hi in enclosures:
+        for index, (m_lo, m_hi) in enumerate(merged):
+            if np.all(lo <= m_hi) and np.all(m_lo <= hi):
+                h_lo, h_hi = np.minimum(lo, m_lo), np.maximum(hi, m_hi)
+                pad = 1e-9 * (1 + np.abs(h_lo) + np.abs(h_hi)) + (h_hi - h_lo)
+                K = krawczyk_step(F, J, h_lo - pad, h_hi + pad)
+                if K is not None and np.all(K[0] > h_lo - pad) and np.all(K[1] < h_hi + pad):
+                    merged[index] = K
+                    break
+        else:
+            merged.append((lo, hi))
+    return merged

@@ -1,0 +1,146 @@
+"""Branch and bound over boxes for "g ≥ 0 on a region" (SIVIA-style paving).
+
+Each box of the region ends in one of four sets:
+
+- *proved*: the interval enclosure of g on the box is ≥ 0 (> 0 if strict);
+- *refuted*: a point of the box, in 𝒳, violates: g < 0 in floating point and, at that exact
+  point, the interval enclosure is < 0 (a witness checked twice);
+- *undecided*: the budget (boxes, depth) ran out before either;
+- *outside*: the box certainly misses the region (𝒳, a boundary component, …).
+
+The caller gives the region as ``where(box) -> "in" | "out" | "partial"``; a partial box is
+never refuted by a point outside the region. Boxes are numpy (lo, hi) pairs; the evaluator's
+intervals are built from them exactly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from .forms import ARB
+
+__all__ = ["Paving", "pave", "PavingBudget"]
+
+
+@dataclasses.dataclass(frozen=True)
+class PavingBudget:
+    """How hard a paving may try: boxes evaluated, halvings per coordinate, seconds."""
+
+    max_boxes: int = 20_000
+    max_depth: int = 40
+    seconds: float = 30.0
+
+
+@dataclasses.dataclass
+class Paving:
+    """The outcome of :func:`pave`: boxes by verdict, volumes, a witness, the effort."""
+
+    proved: list = dataclasses.field(default_factory=list)
+    refuted: list = dataclasses.field(default_factory=list)
+    undecided: list = dataclasses.field(default_factory=list)
+    outside: int = 0
+    witness: np.ndarray | None = None
+    witness_value: float = np.nan
+    boxes: int = 0
+    seconds: float = 0.0
+    stopped: str = ""
+
+    @staticmethod
+    def _volume(boxes):
+        return float(sum(np.prod(hi - lo) for lo, hi in boxes))
+
+    @property
+    def status(self) -> str:
+        """``proved`` (every box of the region), ``refuted`` or ``undecided``."""
+        if self.refuted:
+            return "refuted"
+        return "undecided" if self.undecided else "proved"
+
+    def volumes(self) -> dict:
+        return {"proved": self._volume(self.proved), "refuted": self._volume(self.refuted),
+                "undecided": self._volume(self.undecided)}
+
+    def summary(self) -> dict:
+        """The numbers a check reports (JSON-ready)."""
+        return {"status": self.status, "boxes_evaluated": self.boxes,
+                "boxes": {"proved": len(self.proved), "refuted": len(self.refuted),
+                          "undecided": len(self.undecided), "outside": self.outside},
+                "volume": self.volumes(), "seconds": round(self.seconds, 3),
+                **({"stopped": self.stopped} if self.stopped else {})}
+
+    def boxes_json(self, limit=2000) -> dict:
+        """The proved and undecided boxes (as [lo, hi] lists), for a certificate to re-check."""
+        as_list = lambda boxes: [[lo.tolist(), hi.tolist()] for lo, hi in boxes[:limit]]
+        return {"proved": as_list(self.proved), "undecided": as_list(self.undecided),
+                "truncated": max(len(self.proved), len(self.undecided)) > limit}
+
+
+def _split(lo, hi, scale):
+    """Halve the box along its widest coordinate (relative to ``scale``)."""
+    k = int(np.argmax((hi - lo) / scale))
+    mid = 0.5 * (lo[k] + hi[k])
+    left_hi, right_lo = hi.copy(), lo.copy()
+    left_hi[k], right_lo[k] = mid, mid
+    return (lo, left_hi), (right_lo, hi)
+
+
+def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
+         covered=None, evaluator=ARB):
+    """Pave the box [lo, hi] for ``form(box)[0] ≥ 0`` (> 0 if ``strict``).
+
+    Parameters
+    ----------
+    form : IntervalForm
+        Its first expression is g.
+    where : callable
+        ``where(intervals) -> "in" | "out" | "partial"`` for the region.
+    margin, in_region : callable
+        Vectorized float g(Z) and region membership of points, for refutation at midpoints.
+    covered : callable, optional
+        ``covered(lo, hi) -> bool``: the box lies in a part of the region that another
+        argument covers (it counts as neither proved nor undecided here).
+    """
+    start = time.perf_counter()
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    scale = np.where(hi > lo, hi - lo, 1.0)
+    out = Paving()
+    queue = [(lo, hi, 0)]
+    while queue:
+        if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
+            out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
+            out.undecided.extend((a, b) for a, b, _ in queue)
+            break
+        wave, queue = queue, []
+        mids = np.array([(a + b) / 2 for a, b, _ in wave])
+        with np.errstate(all="ignore"):
+            values = margin(mids)
+            inside = in_region(mids)
+        for (a, b, depth), mid, value, ok in zip(wave, mids, values, inside):
+            if covered is not None and covered(a, b):
+                continue
+            out.boxes += 1
+            box = evaluator.box(a, b)
+            region = where(box)
+            if region == "out":
+                out.outside += 1
+                continue
+            lower = evaluator.lower(form(box)[0])
+            if lower > 0 or (not strict and lower >= 0):
+                out.proved.append((a, b))
+                continue
+            if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
+                upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
+                if upper < 0 or (strict and upper <= 0):
+                    out.refuted.append((a, b))
+                    if out.witness is None or value < out.witness_value:
+                        out.witness, out.witness_value = mid, float(value)
+                    continue
+            if depth >= budget.max_depth * len(a):
+                out.undecided.append((a, b))
+                continue
+            queue.extend((*half, depth + 1) for half in _split(a, b, scale))
+    out.seconds = time.perf_counter() - start
+    return out

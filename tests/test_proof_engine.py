@@ -1,0 +1,88 @@
+"""The interval engine on its own: sound, tight enclosures; paving; Krawczyk zero enclosures."""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from synverify.proof.engine import interval_forms
+from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm
+from synverify.proof.krawczyk import enclose_zeros
+from synverify.proof.paving import PavingBudget, pave
+
+x, y = sp.symbols("x y", real=True)
+EXPRS = [x ** 2, sp.Rational(1, 3) * x, sp.Abs(x), sp.Max(x, y), sp.pi * x,
+         sp.Piecewise((x ** 2 * sp.log(1 / x), x <= 1), (0, True)), x ** 3 - 2 * x * y,
+         sp.sqrt(x ** 2 + y ** 2), sp.exp(-x) * sp.cos(y)]
+
+
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("lo, hi", [((-1.0, 0.0), (2.0, 1.0)), ((0.25, -3.0), (0.5, -2.0)),
+                                    ((1e-3, 1e-3), (2e-3, 5.0))])
+def test_enclosures_contain_every_sampled_value(evaluator, lo, hi):
+    """Soundness on the box: 2,000 random points' float values lie inside the enclosure
+    (to 1 ulp-scale slack: the float evaluation itself rounds)."""
+    form = IntervalForm(EXPRS, (x, y), {}, evaluator)
+    lower, upper = form.bounds(evaluator.box(lo, hi))
+    Z = np.random.default_rng(0).uniform(lo, hi, size=(2000, 2))
+    values = sp.lambdify((x, y), EXPRS, "numpy")(Z[:, 0], Z[:, 1])
+    for k, v in enumerate(values):
+        v = np.broadcast_to(np.asarray(v, float), Z[:, :1].shape[:1])
+        finite = np.isfinite(v)
+        if not np.isfinite(lower[k]):  # undefined somewhere on the box (log of x ≤ 0)
+            assert lo[0] <= 0 and k == 5
+            continue
+        slack = 1e-12 * (1 + np.abs(v[finite]))
+        assert np.all(v[finite] >= lower[k] - slack) and np.all(v[finite] <= upper[k] + slack), EXPRS[k]
+
+
+def test_squares_and_rationals_are_tight():
+    form = IntervalForm([x ** 2, x ** 3, sp.Rational(1, 3) * x], (x,), {})
+    lower, upper = form.bounds(ARB.box([-1.0], [2.0]))
+    assert lower[0] == pytest.approx(0.0, abs=1e-15) and lower[0] >= 0 and upper[0] == pytest.approx(4)
+    assert lower[1] == pytest.approx(-1) and upper[1] == pytest.approx(8)
+    low, high = IntervalForm([sp.Rational(1, 3) * (1 + x)], (x,), {}).bounds(ARB.box([0.0], [0.0]))
+    assert Fraction(low[0]) <= Fraction(1, 3) <= Fraction(high[0])  # exact 1/3, not the float
+
+
+def test_undecided_piecewise_takes_both_branches():
+    form = IntervalForm([sp.Piecewise((5, x <= 0), (-5, True))], (x,), {})
+    (low,), (high,) = form.bounds(ARB.box([-1.0], [1.0]))
+    assert low == pytest.approx(-5, rel=1e-8) and high == pytest.approx(5, rel=1e-8)
+    assert form.bounds(ARB.box([0.5], [1.0])) == ([-5.0], [-5.0])
+
+
+def test_log_of_a_possibly_negative_argument_is_undefined_not_a_number():
+    form = IntervalForm([sp.log(x)], (x,), {})
+    assert np.isnan(form.bounds(ARB.box([-1e-9], [1.0]))[0][0])
+
+
+def test_paving_proves_refutes_and_reports_volumes():
+    g = 1 - x ** 2 - y ** 2 + sp.Rational(3, 2) * sp.exp(-((x - 0.6) ** 2 + y ** 2) / 1e-4)
+    form = IntervalForm([g], (x, y), {})
+    margin = sp.lambdify((x, y), g, "numpy")
+    kwargs = dict(where=lambda box: "in", margin=lambda Z: margin(Z[:, 0], Z[:, 1]),
+                  in_region=lambda Z: np.ones(len(Z), bool), budget=PavingBudget(max_boxes=5000))
+    inside = pave(form, [-0.9, -0.4], [0.4, 0.4], **kwargs)
+    assert inside.status == "proved" and inside.volumes()["proved"] == pytest.approx(1.3 * 0.8)
+    outside = pave(form, [0.9, -1.0], [1.2, 1.0], **kwargs)
+    assert outside.status == "refuted"
+    w = outside.witness
+    assert margin(*w) < 0 and 0.9 <= w[0] <= 1.2
+
+
+def test_krawczyk_encloses_the_paper_critical_set_in_the_box(paper_design):
+    """Exactly two zeros of F in the search box: 𝒜 and p* = (0, 7.26902926…), θ = 0
+    (the closed form of analysis.py, computed independently)."""
+    q = paper_design.hybrid
+    iq = interval_forms(q)
+    lo, hi = q.search_box
+    found = enclose_zeros(iq.F, iq.jac_F, lo, hi, where=iq.where,
+                          budget=PavingBudget(max_boxes=200_000, seconds=120))
+    assert found.complete, found.summary()
+    centres = sorted(((a + b) / 2 for a, b in found.enclosures), key=lambda c: c[1])
+    assert len(centres) == 2
+    assert np.allclose(centres[0], [0, 0, 0], atol=1e-12)
+    assert np.allclose(centres[1], [0, 7.2690292642546, 0], atol=1e-10)
+    assert all(np.all(b - a < 1e-9) for a, b in found.enclosures)
