@@ -1,7 +1,9 @@
 """Certificates: everything a verification established, as an object and as versioned JSON.
 
 The JSON form (``schema`` = :data:`SCHEMA`) records the design's name and plain parameters,
-so a certificate rebuilds its design (:func:`design_of`), and every verdict with its evidence.
+so a certificate rebuilds its design (:func:`design_of`), and every verdict with its evidence;
+``parameters_sha256`` (:func:`parameters_sha256`) lets ``synverify recheck`` tell parameters
+edited after the verification.
 :func:`load_certificate` reads one back and refuses a file that is not a certificate of this
 schema with one :class:`~synverify.errors.ParameterError` line.
 """
@@ -9,6 +11,7 @@ schema with one :class:`~synverify.errors.ParameterError` line.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import time
 
@@ -16,9 +19,18 @@ from . import __version__
 from .checks.result import CheckResult, jsonable
 from .errors import ParameterError
 
-__all__ = ["SCHEMA", "Certificate", "load_certificate", "design_of"]
+__all__ = ["SCHEMA", "Certificate", "load_certificate", "design_of", "parameters_sha256"]
 
 SCHEMA = "synverify-certificate/1"
+
+
+def parameters_sha256(parameters) -> str:
+    """sha256 (hex) of the canonical JSON of ``parameters``: plain JSON types (as the
+    certificate writes them), sorted keys, no spaces, UTF-8. The same for the parameters of a
+    design and for those a certificate file records, as long as nobody edited them."""
+    canonical = json.dumps(json.loads(json.dumps(jsonable(parameters))), sort_keys=True,
+                           separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
 
 
 @dataclasses.dataclass
@@ -52,7 +64,8 @@ class Certificate:
             "schema": SCHEMA, "synverify_version": __version__,
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             "design": self.design, "seed": self.seed, "budget": self.budget,
-            "parameters": self.parameters, "quadruples": quadruples,
+            "parameters": self.parameters,
+            "parameters_sha256": parameters_sha256(self.parameters), "quadruples": quadruples,
             "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
             "confirmations": {name: c.to_json() for name, c in self.confirmations.items()},
             "summary": self.summary, "paper_notes": self.paper_notes, "timings": self.timings,

@@ -1,4 +1,5 @@
-"""Command line: ``synverify verify``, ``synverify simulate`` and ``synverify report``.
+"""Command line: ``synverify verify``, ``synverify simulate``, ``synverify report`` and
+``synverify recheck``.
 
 One exit code means one thing (``docs/verdicts.md``): 0 every condition passed or proved, 1 some
 condition falsified, 3 none falsified but some inconclusive, 2 a user mistake (exactly one line
@@ -46,8 +47,10 @@ MAX_SEED = 2 ** 32 - 1
 
 EPILOG = """\
 exit codes:
-  0  every condition passed or proved (simulate: every run done)
-  1  some condition falsified (verify; its certificate says which and why)
+  0  every condition passed or proved (simulate: every run done; recheck: every
+     proved claim of the certificate re-checks)
+  1  some condition falsified (verify; its certificate says which and why), or
+     some proved claim does not re-check (recheck; one line per claim)
   2  bad input: one line "synverify: error: <key or option>: <rule> (got <value>)"
   3  no condition falsified, some inconclusive
   4  internal error: a bug in synverify (a line saying so, then the traceback)
@@ -161,7 +164,8 @@ def _usage_error(message) -> OptionError:
     if m := re.fullmatch(_REQUIRED, message):
         name = m.group(1).split(", ")[0]
         if name in ("COMMAND", "command"):
-            return OptionError("command", "missing; give verify, simulate or report (see synverify --help)")
+            return OptionError("command", "missing; give verify, simulate, report or recheck (see "
+                               "synverify --help)")
         return OptionError(name, "missing; see --help")
     if m := re.fullmatch(_ONE_OF, message):
         return OptionError("file", "missing; give a parameter file (TOML) or --preset "
@@ -208,7 +212,9 @@ def _parser():
 def _build_parser():
     parser = _Parser(prog="synverify", description="Check synergistic hybrid feedback designs "
                      "(Wang & Tayebi, IEEE TAC 2024): verify certifies or falsifies conditions "
-                     "C1–C4, A1 and T of a design, simulate runs its closed loops.", epilog=EPILOG,
+                     "C1–C4, A1 and T of a design, simulate runs its closed loops, report writes "
+                     "a report, recheck re-validates a certificate's proved claims with a second "
+                     "evaluator.", epilog=EPILOG,
                      formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False)
     parser.add_argument("--version", action="version", version=f"synverify {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
@@ -279,6 +285,19 @@ def _build_parser():
     report.add_argument("--controller", type=_choice(tuple(CONTROLLERS)), default=None, metavar="NAME",
                         help="which quadruples to verify, as for verify (default: hybrid, and smooth "
                              "if the file has a [smooth] section)")
+    recheck = commands.add_parser(
+        "recheck", help="re-validate a certificate's proved claims with a second evaluator",
+        description="Re-check every proved claim of a certificate (synverify verify --json) by "
+        "another route than the one that proved it, on the design rebuilt from the certificate's "
+        "parameters: Krawczyk zero enclosures and μ, c_κ in mpmath.iv (Ψ, C4, A1), Q ⪯ 0 in exact "
+        "rationals and V̇ ≡ wᵀQw on random boxes (C3, a spot check), the design's analytic "
+        "arguments re-run (same evaluator, not independent); and the parameters' sha256. Exit 0 "
+        "when every proved claim re-checks, 1 otherwise (one line per claim).", **common)
+    recheck.add_argument("certificate", metavar="CERT.json", type=_path_text,
+                         help="the certificate (JSON of synverify verify --json)")
+    recheck.add_argument("--json", metavar="PATH", type=_path_text,
+                         help="write every claim and how it was re-checked here (checked writable "
+                              "before any work)")
     return parser
 
 
@@ -573,6 +592,23 @@ def _report(args) -> int:
     return code
 
 
+def _recheck(args) -> int:
+    if args.json is not None:  # first, and never after the work; never over the certificate
+        _check_output("--json", args.json, directory=False, source=args.certificate)
+    from .certificate import load_certificate
+
+    data = load_certificate(args.certificate)
+    from .recheck import recheck_certificate
+
+    result = recheck_certificate(data, args.certificate)
+    print(result.render())
+    if args.json is not None:
+        path = Path(args.json)
+        _write_text("--json", path, json.dumps(result.to_json(), indent=2, ensure_ascii=False))
+        print(f"re-check written to {path}")
+    return result.exit_code
+
+
 def _positions(values, params):
     from .navigation.scenarios import reference_starts
 
@@ -793,6 +829,8 @@ def main(argv=None) -> int:
             return _verify(args)
         if args.command == "report":
             return _report(args)
+        if args.command == "recheck":
+            return _recheck(args)
         return _simulate(args)
     except SynverifyError as exc:
         print(f"synverify: error: {_one_line(exc)}", file=sys.stderr)

@@ -13,7 +13,6 @@ import dataclasses
 import time
 
 import numpy as np
-from flint import arb
 
 from .forms import ARB
 from .paving import PavingBudget, _split
@@ -46,19 +45,31 @@ class ZeroSearch:
                 "seconds": round(self.seconds, 3), **({"stopped": self.stopped} if self.stopped else {})}
 
 
-def _as_float_box(box):
-    lows = np.array([ARB.lower(v) for v in box])
-    highs = np.array([ARB.upper(v) for v in box])
+def _as_float_box(box, evaluator=ARB):
+    lows = np.array([evaluator.lower(v) for v in box])
+    highs = np.array([evaluator.upper(v) for v in box])
     return lows, highs
 
 
-def krawczyk_step(F, J, lo, hi):
-    """K(X) as float bounds (lo, hi), or None when it cannot be formed (singular, not finite)."""
+def _finite(evaluator, values):
+    """Every interval of ``values`` finite (the evaluator's bounds are NaN where they are not)."""
+    if evaluator is ARB:
+        return all(v.is_finite() for v in values)
+    return all(np.isfinite(evaluator.lower(v)) and np.isfinite(evaluator.upper(v)) for v in values)
+
+
+def krawczyk_step(F, J, lo, hi, evaluator=ARB):
+    """K(X) as float bounds (lo, hi), or None when it cannot be formed (singular, not finite).
+
+    ``F`` and ``J`` are interval forms of ``evaluator`` (:data:`~synverify.proof.forms.ARB`, the
+    default, or :data:`~synverify.proof.forms.MPMATH_IV`); every interval operation of K is
+    that evaluator's, so the same step run in the other arithmetic is an independent check.
+    """
     d = len(lo)
     c = (lo + hi) / 2
-    X = ARB.box(lo, hi)
-    C = ARB.box(c, c)
-    Jc = np.array([ARB.upper(v) / 2 + ARB.lower(v) / 2 for v in J(C)]).reshape(d, d)
+    X = evaluator.box(lo, hi)
+    C = evaluator.box(c, c)
+    Jc = np.array([evaluator.upper(v) / 2 + evaluator.lower(v) / 2 for v in J(C)]).reshape(d, d)
     if not np.all(np.isfinite(Jc)):
         return None
     try:
@@ -68,28 +79,32 @@ def krawczyk_step(F, J, lo, hi):
     if not np.all(np.isfinite(Y)) or np.linalg.cond(Jc) > 1e14:
         return None
     FC, JX = F(C), J(X)
-    if not all(v.is_finite() for v in FC) or not all(v.is_finite() for v in JX):
+    if not _finite(evaluator, FC) or not _finite(evaluator, JX):
         return None
-    Ya = [[arb(float(Y[i, j])) for j in range(d)] for i in range(d)]
+    zero, one = evaluator.interval(0.0, 0.0), evaluator.interval(1.0, 1.0)
+    Ya = [[evaluator.interval(float(Y[i, j]), float(Y[i, j])) for j in range(d)] for i in range(d)]
     JX = [JX[i * d:(i + 1) * d] for i in range(d)]
     delta = [X[j] - C[j] for j in range(d)]
     out = []
     for i in range(d):
-        value = C[i] - sum((Ya[i][k] * FC[k] for k in range(d)), arb(0))
+        value = C[i] - sum((Ya[i][k] * FC[k] for k in range(d)), zero)
         for j in range(d):
-            m = (arb(1) if i == j else arb(0)) - sum((Ya[i][k] * JX[k][j] for k in range(d)), arb(0))
+            m = (one if i == j else zero) - sum((Ya[i][k] * JX[k][j] for k in range(d)), zero)
             value += m * delta[j]
         out.append(value)
-    return _as_float_box(out)
+    return _as_float_box(out, evaluator)
 
 
-def _excludes_zero(values):
-    return any(v.is_finite() and not v.contains(0) for v in values)
+def _excludes_zero(values, evaluator=ARB):
+    if evaluator is ARB:
+        return any(v.is_finite() and not v.contains(0) for v in values)
+    return any(evaluator.lower(v) > 0 or evaluator.upper(v) < 0 for v in values)  # NaN: False
 
 
-def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget()):
+def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB):
     """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
-    row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``."""
+    row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``;
+    F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`)."""
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
@@ -102,23 +117,23 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget()):
             break
         a, b, depth = queue.pop()
         out.boxes += 1
-        box = ARB.box(a, b)
+        box = evaluator.box(a, b)
         if where(box) == "out":
             out.outside += 1
             continue
-        if _excludes_zero(F(box)):
+        if _excludes_zero(F(box), evaluator):
             out.excluded += 1
             continue
-        K = krawczyk_step(F, J, a, b)
+        K = krawczyk_step(F, J, a, b, evaluator)
         if K is not None:
             k_lo, k_hi = K
             if np.any(k_hi < a) or np.any(k_lo > b):
                 out.excluded += 1
                 continue
             if np.all(k_lo > a) and np.all(k_hi < b):
-                out.enclosures.append(_tighten(F, J, k_lo, k_hi))
+                out.enclosures.append(_tighten(F, J, k_lo, k_hi, evaluator=evaluator))
                 continue
-            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi))
+            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi), evaluator)
             if inflated is not None:
                 out.enclosures.append(inflated)
                 continue
@@ -127,12 +142,12 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget()):
             out.undecided.append((a, b))
             continue
         queue.extend((*half, depth + 1) for half in _split(a, b, scale))
-    out.enclosures = _merge(F, J, out.enclosures)
+    out.enclosures = _merge(F, J, out.enclosures, evaluator)
     out.seconds = time.perf_counter() - start
     return out
 
 
-def _inflate(F, J, lo, hi):
+def _inflate(F, J, lo, hi, evaluator=ARB):
     """ε-inflation: a contracted box around a zero rarely contains K strictly; its slightly
     inflated copy usually does (the zero is then unique in the inflated box, which may reach
     a little beyond the box being searched)."""
@@ -141,23 +156,23 @@ def _inflate(F, J, lo, hi):
         return None
     pad = 1.1 * radius + 1e-12 * (1 + np.abs(centre))
     lo, hi = centre - pad, centre + pad
-    K = krawczyk_step(F, J, lo, hi)
+    K = krawczyk_step(F, J, lo, hi, evaluator)
     if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
-        return _tighten(F, J, *K)
+        return _tighten(F, J, *K, evaluator=evaluator)
     return None
 
 
-def _tighten(F, J, lo, hi, rounds=8):
+def _tighten(F, J, lo, hi, rounds=8, evaluator=ARB):
     """Iterate X ← K(X) while it stays inside: the enclosure shrinks to rounding width."""
     for _ in range(rounds):
-        K = krawczyk_step(F, J, lo, hi)
+        K = krawczyk_step(F, J, lo, hi, evaluator)
         if K is None or not (np.all(K[0] >= lo) and np.all(K[1] <= hi)):
             break
         lo, hi = K
     return lo, hi
 
 
-def _merge(F, J, enclosures):
+def _merge(F, J, enclosures, evaluator=ARB):
     """One enclosure per zero: a zero on a split face is found from both sides; two overlapping
     enclosures are merged when Krawczyk proves a unique zero in their (inflated) hull."""
     merged = []
@@ -166,7 +181,7 @@ def _merge(F, J, enclosures):
             if np.all(lo <= m_hi) and np.all(m_lo <= hi):
                 h_lo, h_hi = np.minimum(lo, m_lo), np.maximum(hi, m_hi)
                 pad = 1e-9 * (1 + np.abs(h_lo) + np.abs(h_hi)) + (h_hi - h_lo)
-                K = krawczyk_step(F, J, h_lo - pad, h_hi + pad)
+                K = krawczyk_step(F, J, h_lo - pad, h_hi + pad, evaluator)
                 if K is not None and np.all(K[0] > h_lo - pad) and np.all(K[1] < h_hi + pad):
                     merged[index] = K
                     break

@@ -1,0 +1,915 @@
+"""``synverify recheck CERT.json``: every *proved* claim of a certificate, checked again by a
+route other than the one that proved it.
+
+The design is rebuilt from the certificate's own parameters (:func:`~synverify.certificate.design_of`),
+so an edited parameter changes what is recomputed, and the parameters' sha256 is compared with
+the one the certificate recorded. Each claim is re-checked by one or more *steps*, and each
+step says what kind of evidence it is:
+
+``proof``
+    proved again, by a second evaluator: Krawczyk and enclosures in ``mpmath.iv`` (the
+    verification used python-flint's arb), or exact rational arithmetic in sympy;
+``spot check``
+    enclosures on random small boxes that must agree: evidence, not a proof;
+``re-run, same evaluator``
+    the design's own analytic argument run again and its numbers compared with the stored
+    ones: it catches edited numbers and changed parameters, but it is the same code (arb),
+    so it is not independent;
+``consistency``
+    stored numbers compared with recomputed floats (a label, a witness, a ratio);
+``integrity``
+    the parameters' sha256.
+
+Claims and how they are re-checked:
+
+- Ψ, C4, A1 — each undesired critical point the certificate lists: the Krawczyk operator in
+  mpmath.iv on the box z ± 10⁻⁷(1 + |z|) must prove a unique zero of F there (in 𝒳, off 𝒜);
+  μ_{V,Θ} (C4) and c_κ = max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖²/2 (A1) are enclosed in mpmath.iv on the
+  tightened enclosure, must exceed δ (fall below the affordable bound), and the stored gap,
+  c_κ and their enclosures must agree with them. That Ψ lists *every* critical point rests on
+  the design's analytic argument, which is re-run (same evaluator).
+- C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) in exact
+  rationals — a proof — and the identity on random small boxes in mpmath.iv — a spot check.
+- Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import time
+
+import numpy as np
+
+__all__ = ["SCHEMA", "Step", "ClaimRecheck", "Recheck", "recheck_certificate", "BOX_RADIUS"]
+
+SCHEMA = "synverify-recheck/1"
+PROOF, SPOT, RERUN, CONSISTENCY, INTEGRITY = ("proof", "spot check", "re-run, same evaluator",
+                                             "consistency", "integrity")
+IV, EXACT, SAME, FLOAT, SHA, BOOK = ("mpmath.iv", "sympy, exact rationals",
+                                     "the design's own argument (arb)", "floating point", "sha256",
+                                     "the certificate's records")
+ORDER = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")
+BOX_RADIUS = 1e-7
+"""The box around a stored critical point z is z ± BOX_RADIUS·(1 + |z|)."""
+SPOT_BOXES, SPOT_FAR = 160, 40
+"""Random small boxes of a spot check: in the search box, and far out along rays."""
+SPOT_RADIUS = 1e-9
+REL = 1e-9
+"""A stored float and a recomputed enclosure agree when the float is within REL·(1 + |value|)
+of it (the float was evaluated at a rounded point, the enclosure holds the exact value)."""
+
+
+@dataclasses.dataclass
+class Step:
+    """One piece of evidence for a claim."""
+
+    kind: str
+    evaluator: str
+    ok: bool
+    text: str
+
+    def to_json(self):
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass
+class ClaimRecheck:
+    """A proved claim (quadruple, condition) and the steps that re-checked it."""
+
+    quadruple: str
+    condition: str
+    steps: list = dataclasses.field(default_factory=list)
+    details: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.steps) and all(s.ok for s in self.steps)
+
+    @property
+    def label(self) -> str:
+        return f"{self.quadruple} {self.condition}" if self.quadruple else self.condition
+
+    @property
+    def kinds(self) -> list:
+        return list(dict.fromkeys(s.kind for s in self.steps))
+
+    def add(self, kind, evaluator, ok, text):
+        self.steps.append(Step(kind, evaluator, bool(ok), text))
+        return bool(ok)
+
+    def failure(self) -> str:
+        failed = [s.text for s in self.steps if not s.ok]
+        return "; ".join(failed) if failed else "nothing re-checked it"
+
+    def to_json(self):
+        return {"quadruple": self.quadruple, "condition": self.condition, "ok": self.ok,
+                "kinds": self.kinds, "steps": [s.to_json() for s in self.steps],
+                "details": self.details}
+
+
+@dataclasses.dataclass
+class Recheck:
+    """The outcome of ``synverify recheck``: one :class:`ClaimRecheck` per proved claim, the
+    parameter hash first."""
+
+    certificate: str
+    design: dict
+    budget: object
+    seed: object
+    claims: list
+    seconds: float = 0.0
+    not_proved: list = dataclasses.field(default_factory=list)  # "name condition: status", skipped
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if all(c.ok for c in self.claims) else 1
+
+    def to_json(self) -> dict:
+        from .checks.result import jsonable
+
+        return jsonable({"schema": SCHEMA, "certificate": self.certificate, "design": self.design,
+                         "verified_with": {"budget": self.budget, "seed": self.seed},
+                         "claims": [c.to_json() for c in self.claims],
+                         "not_rechecked_because_not_proved": self.not_proved,
+                         "kinds": {PROOF: "proved again with a second evaluator (mpmath.iv) or in "
+                                          "exact rationals",
+                                   SPOT: "enclosures on random small boxes agree: evidence, not a proof",
+                                   RERUN: "the design's own analytic argument run again (arb): "
+                                          "not independent",
+                                   CONSISTENCY: "stored numbers compared with recomputed floats",
+                                   INTEGRITY: "sha256 of the canonical parameters"},
+                         "exit_code": self.exit_code, "seconds": round(self.seconds, 3)})
+
+    def render(self) -> str:
+        width = max([len(c.label) for c in self.claims] + [5]) + 2
+        lines = [f"recheck of {self.certificate} (design {_design_name(self.design)}; verified with "
+                 f"budget {self.budget}, seed {self.seed})",
+                 f"{'claim':<{width}}{'result':<12}re-checked by"]
+        for claim in self.claims:
+            lines.append(f"{claim.label:<{width}}{'ok' if claim.ok else 'FAILED':<12}"
+                         + " + ".join(claim.kinds))
+            for step in claim.steps:
+                mark = "✓" if step.ok else "✗"
+                lines.append(f"{'':<{width}}{mark} [{step.kind}; {step.evaluator}] {step.text}")
+        lines.append("kinds: proof = proved again with a second evaluator (mpmath.iv; the verification "
+                     "used arb) or exact rationals; spot check = random small boxes, evidence only; "
+                     "re-run, same evaluator = the design's own argument run again, not independent")
+        failed = [c for c in self.claims if not c.ok]
+        if failed:
+            lines.append("failed:")
+            lines.extend(f"{c.label}: {c.failure()}" for c in failed)
+        proved = [c for c in self.claims if c.condition != "parameters"]
+        independent = sum(1 for c in proved if PROOF in c.kinds)
+        rerun_only = sum(1 for c in proved if set(c.kinds) <= {RERUN, CONSISTENCY})
+        verdict = ("every proved claim re-checks" if not failed else
+                   f"{len(failed)} of {len(self.claims)} re-check(s) FAILED")
+        lines.append(f"result: {verdict} (exit {self.exit_code}); {len(proved)} proved claim(s): "
+                     f"{independent} with an independent proof step, {rerun_only} by re-running the "
+                     f"design's own argument only"
+                     + (f"; {len(self.not_proved)} claim(s) not proved, so not re-checked"
+                        if self.not_proved else "") + f"; {self.seconds:.1f} s")
+        return "\n".join(lines)
+
+
+def _design_name(design):
+    if isinstance(design, dict):
+        return str(design.get("name") or design.get("module") or design)
+    return str(design)
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading the certificate: a malformed one is a user error (ParameterError, exit 2)
+
+def _error(key, rule, value=None):
+    from .errors import ParameterError
+
+    return ParameterError(f"certificate.{key}", rule, value)
+
+
+def _table(value, key):
+    if not isinstance(value, dict):
+        raise _error(key, "must be a table (JSON object)", value)
+    return value
+
+
+def _number(value, key, *, optional=False):
+    """A stored number as a float (None stays None when ``optional``)."""
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _error(key, "must be a number", value)
+    return float(value)
+
+
+def _point(q, value, key):
+    """A stored point {coordinate: value} as an array in q's coordinate order."""
+    value = _table(value, key)
+    names = [str(c) for c in q.coordinates]
+    missing = [n for n in names if n not in value]
+    if missing:
+        raise _error(key, f"must give every coordinate of the {q.name} quadruple "
+                     f"({', '.join(names)}); missing {', '.join(missing)}", value)
+    return np.array([_number(value[n], f"{key}.{n}") for n in names])
+
+
+def _quadruples(data):
+    quadruples = _table(data["quadruples"], "quadruples")
+    for name, entry in quadruples.items():
+        entry = _table(entry, f"quadruples.{name}")
+        _table(entry.get("conditions"), f"quadruples.{name}.conditions")
+        for condition, result in entry["conditions"].items():
+            _table(result, f"quadruples.{name}.conditions.{condition}")
+        _table(entry.get("critical_set"), f"quadruples.{name}.critical_set")
+    return quadruples
+
+
+def _critical_points(q, psi, key):
+    """(undesired, desired) stored points of a critical set."""
+    points = psi.get("critical_points") or []
+    if not isinstance(points, list):
+        raise _error(f"{key}.critical_points", "must be a list", points)
+    undesired, desired = [], []
+    for k, entry in enumerate(points):
+        entry = _table(entry, f"{key}.critical_points[{k}]")
+        z = _point(q, entry.get("point"), f"{key}.critical_points[{k}].point")
+        (desired if entry.get("desired") else undesired).append((k, z, entry))
+    return undesired, desired
+
+
+# ---------------------------------------------------------------------------------------------
+# Interval helpers (mpmath.iv)
+
+def _iv():
+    from .proof.forms import MPMATH_IV
+
+    return MPMATH_IV
+
+
+def _bounds(value):
+    ev = _iv()
+    return ev.lower(value), ev.upper(value)
+
+
+def _show(lo, hi, digits=15):
+    return f"[{lo:.{digits}g}, {hi:.{digits}g}]"
+
+
+def _near(x, lo, hi):
+    """The float x agrees with the enclosure [lo, hi]: inside it, up to REL·(1 + |x|)."""
+    tol = REL * (1 + abs(x))
+    return lo - tol <= x <= hi + tol
+
+
+def _overlap(stored, lo, hi):
+    """A stored enclosure [a, b] (floats rounded from arb) overlaps [lo, hi]: both contain the
+    exact value, so disjoint intervals mean one of them is wrong."""
+    a, b = stored
+    slack = 4 * np.finfo(float).eps * (1 + max(abs(a), abs(b)))
+    return a - slack <= hi and lo <= b + slack
+
+
+def _pair(value, key):
+    if not isinstance(value, list) or len(value) != 2:
+        raise _error(key, "must be an enclosure [lower, upper]", value)
+    return _number(value[0], f"{key}[0]"), _number(value[1], f"{key}[1]")
+
+
+@dataclasses.dataclass
+class _Zero:
+    """The Krawczyk outcome on the box around one stored critical point."""
+
+    ok: bool
+    text: str
+    lo: np.ndarray | None = None
+    hi: np.ndarray | None = None
+
+
+class _Rechecker:
+    def __init__(self, data, design, quadruples):
+        self.data, self.design, self.quadruples = data, design, quadruples
+        self.done = {}     # (quadruple name, condition) → ClaimRecheck
+        self.zeros = {}    # (quadruple name, point bytes) → _Zero
+        seed = data.get("seed")
+        self.seed = seed if isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0 else 0
+
+    # -- Krawczyk in mpmath.iv ------------------------------------------------------------------
+
+    def zero(self, q, z):
+        key = (q.name, z.tobytes())
+        if key not in self.zeros:
+            self.zeros[key] = self._zero(q, z)
+        return self.zeros[key]
+
+    def _zero(self, q, z):
+        from .proof.engine import interval_forms
+        from .proof.krawczyk import _excludes_zero, krawczyk_step
+
+        ev = _iv()
+        iq = interval_forms(q, ev)
+        radius = BOX_RADIUS * (1 + np.abs(z))
+        lo, hi = z - radius, z + radius
+        if _excludes_zero(iq.F(ev.box(lo, hi)), ev):
+            return _Zero(False, "F has no zero in the box around the stored point (an enclosure "
+                         "of F excludes 0)")
+        K = krawczyk_step(iq.F, iq.jac_F, lo, hi, ev)
+        if K is None:
+            return _Zero(False, "the Krawczyk operator cannot be formed on the box around the stored "
+                         "point (𝒟F singular or not finite there)")
+        k_lo, k_hi = K
+        if np.any(k_hi < lo) or np.any(k_lo > hi):
+            return _Zero(False, "K(X) ∩ X = ∅: F has no zero in the box around the stored point")
+        if not (np.all(k_lo > lo) and np.all(k_hi < hi)):
+            return _Zero(False, "K(X) ⊄ int X: a unique zero of F in the box around the stored point "
+                         "is not proved")
+        for _ in range(8):  # X ← K(X) while it stays inside: the enclosure shrinks
+            again = krawczyk_step(iq.F, iq.jac_F, k_lo, k_hi, ev)
+            if again is None or not (np.all(again[0] >= k_lo) and np.all(again[1] <= k_hi)):
+                break
+            k_lo, k_hi = again
+        region = iq.where(ev.box(k_lo, k_hi))
+        if region != "in":
+            return _Zero(False, "the zero's enclosure is not certainly in 𝒳 "
+                         f"({'outside' if region == 'out' else 'it meets ∂𝒳'})", k_lo, k_hi)
+        for a in q.desired:
+            a = np.asarray(a, float)
+            if np.all(a >= k_lo) and np.all(a <= k_hi):
+                return _Zero(False, "the zero's enclosure contains a point of 𝒜: it is not undesired",
+                             k_lo, k_hi)
+        return _Zero(True, "unique zero of F proved", k_lo, k_hi)
+
+    def zeros_of(self, q, points, claim, what):
+        """Krawczyk on every stored point; one proof step; the tightened boxes (None if any fails)."""
+        boxes, failed = [], []
+        for k, z, _ in points:
+            found = self.zero(q, z)
+            if found.ok:
+                boxes.append((found.lo, found.hi))
+            else:
+                failed.append(f"{what}[{k}] at {_named(q, z)}: {found.text}")
+        if failed:
+            claim.add(PROOF, IV, False, "Krawczyk: " + "; ".join(failed))
+            return None
+        widths = max((float(np.max(hi - lo)) for lo, hi in boxes), default=0.0)
+        claim.add(PROOF, IV, True, f"Krawczyk: a unique zero of F in the box z ± {BOX_RADIUS:g}(1 + |z|) "
+                  f"around each of the {len(points)} undesired point(s), in 𝒳 and off 𝒜 "
+                  f"(enclosures of width ≤ {widths:.2g})")
+        return boxes
+
+    # -- μ and σ in mpmath.iv --------------------------------------------------------------------
+
+    @staticmethod
+    def with_theta(q, box, theta):
+        ev = _iv()
+        return box[: q.n] + [ev.number(float(t)) for t in theta]
+
+    def mu(self, q, lo, hi):
+        from .proof.engine import interval_forms
+
+        ev = _iv()
+        V = interval_forms(q, ev).V
+        box = ev.box(lo, hi)
+        here = V(box)[0]
+        others = [V(self.with_theta(q, box, theta))[0] for theta in q.Theta]
+        return _bounds(here - ev.functions["min"](*others))
+
+    # -- the claims ------------------------------------------------------------------------------
+
+    def claim(self, q, name, condition, stored, entry):
+        claim = ClaimRecheck(name, condition)
+        self.done[(name, condition)] = claim
+        route = {"C3": self.c3, "Ψ": self.psi, "C4": self.c4, "A1": self.a1}.get(condition)
+        if condition == "T" and not q.domain:
+            route = self.tangent_without_boundary
+        if condition == "C3" and not str(stored.get("method", "")).startswith("dissipation certificate"):
+            route = None
+        if route is None:
+            route = self.rerun
+        route(q, name, condition, stored, entry, claim)
+        return claim
+
+    def base_claim_ok(self, q, condition):
+        """The re-check of the base quadruple's ``condition`` (None if it was not re-checked)."""
+        if q.base is None:
+            return None
+        done = self.done.get((q.base.name, condition))
+        return None if done is None else done.ok
+
+    def depends(self, claim, name, condition, what):
+        done = self.done.get((name, condition))
+        if done is None:
+            return claim.add(CONSISTENCY, BOOK, False, f"rests on {what}, which the certificate does "
+                             "not record as proved")
+        return claim.add(CONSISTENCY, BOOK, done.ok, f"rests on {what}: "
+                         + ("re-checked above" if done.ok else "its re-check FAILED"))
+
+    # Ψ --------------------------------------------------------------------------------------------
+
+    def psi(self, q, name, condition, stored, entry, claim):
+        key = f"quadruples.{name}.critical_set"
+        undesired, desired = _critical_points(q, stored, key)
+        if undesired:
+            self.zeros_of(q, undesired, claim, "critical_points")
+        # the stored V and μ of each undesired point against the new enclosures
+        disagree = []
+        for k, z, point in undesired:
+            found = self.zero(q, z)
+            if not found.ok:
+                continue
+            for what in ("V", "mu"):
+                value = _number(point.get(what), f"{key}.critical_points[{k}].{what}", optional=True)
+                if value is None:
+                    continue
+                if what == "V":
+                    from .proof.engine import interval_forms
+
+                    lo, hi = _bounds(interval_forms(q, _iv()).V(_iv().box(found.lo, found.hi))[0])
+                else:
+                    lo, hi = self.mu(q, found.lo, found.hi)
+                if not _near(value, lo, hi):
+                    disagree.append(f"critical_points[{k}].{what} = {value:.12g} ∉ {_show(lo, hi)}")
+        if undesired:
+            claim.add(PROOF, IV, not disagree, "stored V and μ of the undesired points agree with their "
+                      "enclosures" if not disagree else "stored numbers disagree: " + "; ".join(disagree))
+        if desired:
+            cq = q.compiled()
+            Z = np.array([z for _, z, _ in desired])
+            far = cq.distance_to_desired(Z) > 1e-6 * (1 + np.abs(Z).max(axis=1))
+            claim.add(CONSISTENCY, FLOAT, not far.any(), f"the {len(desired)} point(s) labelled desired lie "
+                      "in 𝒜" if not far.any() else "points labelled desired lie off 𝒜: critical_points["
+                      + ", ".join(str(desired[i][0]) for i in np.flatnonzero(far)) + "]")
+        # completeness: the design's argument, re-run
+        argument = q.proofs.get("critical")
+        if argument is None:
+            claim.add(RERUN, SAME, False, "that Ψ lists every critical point is not re-checked: the "
+                      "rebuilt design attaches no analytic argument for it")
+            return
+        from .checks.context import Context
+
+        c3 = self.done.get((name, "C3"))
+        proof = argument(q, Context(certificate=bool(c3 is not None and c3.ok
+                                                     and c3.details.get("definite"))))
+        if proof is None:
+            claim.add(RERUN, SAME, False, "the analytic argument for Ψ does not apply to the rebuilt "
+                      "design (it needs C3's certificate with Q ≺ 0, re-checked)")
+            return
+        points = proof.values.get("points", [])
+        proved = np.array([[float(c.mid()) for c in p] for p in points]).reshape(len(points), -1)
+        proved = q.lift_points(proved) if len(proved) else proved.reshape(0, q.n + q.r)
+        claim.details["argument_points"] = proved
+        matched = [any(np.all(np.abs(z - p) <= 1e-6 * (1 + np.abs(p))) for p in proved)
+                   for _, z, _ in undesired]
+        ok = proof.holds and len(proved) == len(undesired) and all(matched)
+        text = (f"completeness: the design's analytic argument, re-run, gives Ψ_V ∖ 𝒜 = the "
+                f"{len(proved)} point(s) stored" if ok else
+                f"completeness: the analytic argument, re-run, gives {len(proved)} undesired point(s) "
+                f"at {[_named(q, p) for p in proved]}, the certificate lists {len(undesired)}"
+                + ("" if all(matched) else ", not all of them there"))
+        claim.add(RERUN, SAME, ok, text)
+        message = stored.get("message")
+        if ok and message is not None and message != proof.argument:
+            claim.add(RERUN, SAME, False, f"the argument now reads {_quote(proof.argument)}; the "
+                      f"certificate says {_quote(message)}")
+
+    # C4 ------------------------------------------------------------------------------------------
+
+    def c4(self, q, name, condition, stored, entry, claim):
+        key = f"quadruples.{name}.conditions.C4"
+        details = stored
+        self.depends(claim, name, "Ψ", f"the {name} quadruple's Ψ")
+        delta = _number(details.get("delta", q.delta), f"{key}.delta")
+        claim.add(CONSISTENCY, FLOAT, delta == q.delta, f"δ = {q.delta:g} from the parameters"
+                  if delta == q.delta else f"the certificate's δ = {delta:g} is not the parameters' "
+                  f"δ = {q.delta:g}")
+        undesired, _ = _critical_points(q, entry["critical_set"], f"quadruples.{name}.critical_set")
+        listed = details.get("critical_points") or []
+        if not isinstance(listed, list):
+            raise _error(f"{key}.critical_points", "must be a list", listed)
+        extra = []
+        for k, point in enumerate(listed):
+            z = _point(q, point, f"{key}.critical_points[{k}]")
+            if not any(np.array_equal(z, u) for _, u, _ in undesired):
+                extra.append((f"C4[{k}]", z, point))
+        claim.add(CONSISTENCY, BOOK, not extra and len(listed) == len(undesired),
+                  "C4 lists the undesired points of Ψ" if not extra and len(listed) == len(undesired)
+                  else f"C4 lists {len(listed)} point(s), Ψ {len(undesired)} undesired: they differ")
+        points = undesired + [(k, z, p) for k, z, p in extra]
+        gap_value = _number(details.get("gap"), f"{key}.gap", optional=True)
+        if not points:
+            ok = gap_value is None or math.isinf(gap_value)
+            claim.add(PROOF, BOOK, ok, "Ψ_V ∖ 𝒜 is empty (as Ψ claims): C4 holds vacuously" if ok else
+                      f"no undesired point is listed, yet the stored gap is {gap_value:g}")
+            return
+        boxes = self.zeros_of(q, points, claim, "critical_points")
+        if boxes is None:
+            return
+        mus = [self.mu(q, lo, hi) for lo, hi in boxes]
+        if not all(np.isfinite(m).all() for m in mus):
+            claim.add(PROOF, IV, False, "μ_{V,Θ} is not finite on an enclosure (undecided branch)")
+            return
+        lo, hi = min(m[0] for m in mus), min(m[1] for m in mus)
+        claim.details["gap_enclosure_mpmath_iv"] = [lo, hi]
+        claim.add(PROOF, IV, lo > q.delta, f"gap δ_{{V,Θ}} ∈ {_show(lo, hi)} > δ = {q.delta:g}"
+                  if lo > q.delta else f"recomputed gap δ_{{V,Θ}} ∈ {_show(lo, hi)} does not exceed "
+                  f"δ = {q.delta:g}")
+        checks = []
+        if gap_value is not None:
+            checks.append((_near(gap_value, lo, hi), f"gap {gap_value:.12g}"))
+        if details.get("gap_enclosure") is not None:
+            stored_enc = _pair(details["gap_enclosure"], f"{key}.gap_enclosure")
+            checks.append((_overlap(stored_enc, lo, hi), f"gap_enclosure {_show(*stored_enc)}"))
+        if details.get("gap_lower_bound_on_enclosures") is not None:
+            bound = _number(details["gap_lower_bound_on_enclosures"], f"{key}.gap_lower_bound_on_enclosures")
+            checks.append((bound <= hi + REL * (1 + abs(hi)) and bound > q.delta,
+                           f"gap_lower_bound_on_enclosures {bound:.12g}"))
+        margin = _number(stored.get("margin"), f"{key}.margin", optional=True)
+        if margin is not None and gap_value is not None:
+            checks.append((abs(margin - (gap_value - q.delta)) <= REL * (1 + abs(gap_value)),
+                           f"margin {margin:.12g} = gap − δ"))
+        bad = [text for good, text in checks if not good]
+        if checks:
+            claim.add(PROOF, IV, not bad, "stored " + ", ".join(t for _, t in checks) + _agree(checks)
+                      + " with the recomputed enclosure" if not bad else "stored " + ", ".join(bad)
+                      + _agree(bad, "disagree") + f" with the recomputed enclosure {_show(lo, hi)} "
+                      f"(δ = {q.delta:g})")
+
+    # A1 ------------------------------------------------------------------------------------------
+
+    def a1(self, q, name, condition, stored, entry, claim):
+        from .model.constructions import GAMMA_S
+        from .proof.forms import IntervalForm
+
+        key = f"quadruples.{name}.conditions.A1"
+        base = q.base
+        if base is None or base.decomposition is None:
+            claim.add(PROOF, BOOK, False, "the rebuilt quadruple has no base with a decomposition "
+                      "κ = ς + Υσ: A1 does not apply to it")
+            return
+        ev = _iv()
+        base_entry = self.quadruples.get(base.name)
+        if base_entry is not None:
+            undesired, _ = _critical_points(base, base_entry["critical_set"],
+                                            f"quadruples.{base.name}.critical_set")
+            self.depends(claim, base.name, "Ψ", f"the base ({base.name}) quadruple's Ψ")
+        else:
+            witness = stored.get("witness")
+            undesired = [] if witness is None else [(0, _point(base, witness, f"{key}.witness"), {})]
+            claim.add(CONSISTENCY, BOOK, False, f"the certificate has no {base.name} quadruple: the base's "
+                      "critical set is not recorded (only A1's witness is re-checked)")
+        self.identity_spot_check(base, claim, "κ ≡ ς + Υσ", list(base.kappa),
+                                 list(base.decomposition.varsigma
+                                      + base.decomposition.Upsilon * base.decomposition.sigma))
+        gamma_s = q.parameters[GAMMA_S]
+        affordable = (base.delta - q.delta) / gamma_s
+        a_lo, a_hi = _bounds((ev.number(base.delta) - ev.number(q.delta)) / ev.number(gamma_s))
+        c_lo, c_hi = 0.0, 0.0
+        if undesired:
+            boxes = self.zeros_of(base, undesired, claim, f"{base.name} critical_points")
+            if boxes is None:
+                return
+            sigma = IntervalForm(list(base.decomposition.sigma), base.coordinates, base.parameters, ev)
+            values = []
+            for lo, hi in boxes:
+                box = ev.box(lo, hi)
+                here = sigma(box)
+                for theta in base.Theta:
+                    there = sigma(self.with_theta(base, box, theta))
+                    total = ev.number(0.0)
+                    for a, b in zip(here, there):
+                        total = total + (a - b) ** 2
+                    values.append(_bounds(total / 2))
+            if not all(np.isfinite(v).all() for v in values):
+                claim.add(PROOF, IV, False, "σ is not finite on an enclosure")
+                return
+            c_lo, c_hi = max(v[0] for v in values), max(v[1] for v in values)
+        claim.details.update(c_kappa_enclosure_mpmath_iv=[c_lo, c_hi], affordable_enclosure=[a_lo, a_hi])
+        claim.add(PROOF, IV, c_hi < a_lo, f"c_κ ∈ {_show(c_lo, c_hi)} < (δ − δ_*)/γ_s ∈ {_show(a_lo, a_hi)}"
+                  if c_hi < a_lo else f"recomputed c_κ ∈ {_show(c_lo, c_hi)} is not below what the "
+                  f"construction affords, (δ − δ_*)/γ_s ∈ {_show(a_lo, a_hi)}")
+        checks = []
+        c_kappa = _number(stored.get("c_kappa"), f"{key}.c_kappa", optional=True)
+        if c_kappa is not None:
+            checks.append((_near(c_kappa, c_lo, c_hi), f"c_kappa {c_kappa:.12g}"))
+        if stored.get("c_kappa_enclosure") is not None:
+            enc = _pair(stored["c_kappa_enclosure"], f"{key}.c_kappa_enclosure")
+            checks.append((_overlap(enc, c_lo, c_hi), f"c_kappa_enclosure {_show(*enc)}"))
+        stored_affordable = _number(stored.get("c_kappa_affordable"), f"{key}.c_kappa_affordable",
+                                    optional=True)
+        if stored_affordable is not None:
+            checks.append((_near(stored_affordable, a_lo, a_hi), f"c_kappa_affordable {stored_affordable:.12g}"))
+        margin = _number(stored.get("margin"), f"{key}.margin", optional=True)
+        if margin is not None and c_kappa is not None:
+            checks.append((abs(margin - (affordable - c_kappa)) <= REL * (1 + abs(affordable)),
+                           f"margin {margin:.12g} = affordable − c_κ"))
+        bad = [text for good, text in checks if not good]
+        if checks:
+            claim.add(PROOF, IV, not bad, "stored " + ", ".join(t for _, t in checks) + _agree(checks)
+                      + " with the recomputed enclosures" if not bad else "stored " + ", ".join(bad)
+                      + _agree(bad, "disagree") + f" with the recomputed c_κ ∈ {_show(c_lo, c_hi)}, "
+                      f"affordable (δ − δ_*)/γ_s ∈ {_show(a_lo, a_hi)}")
+
+    # C3 ------------------------------------------------------------------------------------------
+
+    def c3(self, q, name, condition, stored, entry, claim):
+        import sympy as sp
+
+        diss = q.dissipation
+        if diss is None:
+            claim.add(PROOF, EXACT, False, "the rebuilt design has no dissipation certificate V̇ ≡ wᵀQw")
+            return
+        if diss.Q.free_symbols & set(q.coordinates):
+            claim.add(PROOF, EXACT, False, "Q depends on the state; only a constant Q is accepted")
+            return
+        S = _rational(diss.Q, q.parameters)
+        S = (S + S.T) / 2
+        if S.free_symbols:
+            claim.add(PROOF, EXACT, False, f"Q has symbols without values: {sorted(map(str, S.free_symbols))}")
+            return
+        semidefinite = _psd(-S)
+        claim.add(PROOF, EXACT, semidefinite, "Q ⪯ 0: every principal minor of −(Q + Qᵀ)/2 is ≥ 0 "
+                  "(exact rationals)" if semidefinite else "Q is not negative semidefinite: a principal "
+                  "minor of −(Q + Qᵀ)/2 is negative (exact rationals)")
+        if semidefinite:
+            top = float(np.linalg.eigvalsh(np.array(S, dtype=float)).max())
+            bound = sp.Rational(repr(top + 1e-12 * (1 + abs(top))))
+            certain = _psd(bound * sp.eye(S.shape[0]) - S)
+            definite = certain and bound < 0
+            claim.details["definite"] = bool(definite)
+            claim.details["max_eigenvalue_bound"] = float(bound)
+            found = re.search(r"eig\(Q\) ≤ (\S+)", str(stored.get("message", "")))
+            said = _float(found.group(1).rstrip(".,;")) if found else None
+            agrees = said is None or abs(said - top) <= 5e-3 * abs(top) + 1e-12
+            text = (f"largest eigenvalue of Q ≤ {float(bound):.6g} (tI − Q ⪰ 0 exactly)"
+                    + (", so Q ≺ 0" if definite else ""))
+            if said is not None:
+                text += f"; the certificate says eig(Q) ≤ {said:g}" + ("" if agrees else ", which disagrees")
+            claim.add(PROOF, EXACT, certain and agrees, text)
+        self.identity_spot_check(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
+
+    def identity_spot_check(self, q, claim, what, lhs, rhs):
+        """Both sides of an identity enclosed in mpmath.iv on random small boxes of 𝒳 (in the
+        search box and far out along rays): the enclosures must overlap on every box."""
+        from .proof.engine import interval_forms
+        from .proof.forms import IntervalForm
+
+        ev = _iv()
+        cq = q.compiled()
+        form = IntervalForm(list(lhs) + list(rhs), q.coordinates, q.parameters, ev)
+        where = interval_forms(q, ev).where
+        rng = np.random.default_rng(self.seed)
+        lo, hi = (np.asarray(b, float) for b in q.search_box)
+        periodic = np.array([c in set(q.periodic) for c in q.coordinates])
+        centre, half = (lo + hi) / 2, (hi - lo) / 2
+        evaluated, far_boxes, undecided, disagree, tries = 0, 0, 0, [], 0
+        wanted = SPOT_BOXES + SPOT_FAR
+        while evaluated + undecided < wanted and tries < 20 * wanted:
+            tries += 1
+            z = centre + half * rng.uniform(-1, 1, len(lo))
+            far = far_boxes < SPOT_FAR and tries % (wanted // SPOT_FAR) == 0
+            if far:  # far out along a ray (the angles stay in their period)
+                u = rng.normal(size=len(lo))
+                z = np.where(periodic, z, centre + np.abs(half).max() * 10.0 ** rng.uniform(1, 6) * u
+                             / np.linalg.norm(u))
+            if q.manifold:  # onto {e = 0}: a box around the projected point meets 𝒳
+                z = cq.project(z[None])[0]
+            with np.errstate(all="ignore"):
+                if not (np.all(np.isfinite(z)) and cq.in_domain(z[None])[0]):
+                    continue
+            r = SPOT_RADIUS * (1 + np.abs(z))
+            box = ev.box(z - r, z + r)
+            if where(box) == "out":  # a box that meets 𝒳 holds a point where the identity holds
+                continue
+            values = [_bounds(v) for v in form(box)]
+            if not all(np.isfinite(v).all() for v in values):
+                undecided += 1
+                continue
+            evaluated += 1
+            far_boxes += far
+            m = len(lhs)
+            for i in range(m):
+                (a, b), (c, d) = values[i], values[m + i]
+                if b < c or d < a:
+                    disagree.append((z, i, (a, b), (c, d)))
+        claim.details.setdefault("spot_checks", {})[what] = {"boxes": evaluated, "not_finite": undecided,
+                                                             "disagree": len(disagree)}
+        if disagree:
+            z, i, left, right = disagree[0]
+            claim.add(SPOT, IV, False, f"{what} fails: on {len(disagree)} of {evaluated} random boxes the "
+                      f"two sides' enclosures are disjoint, e.g. at {_named(q, z)}"
+                      + (f" (component {i})" if len(lhs) > 1 else "")
+                      + f": {_show(*left)} vs {_show(*right)}")
+        elif evaluated == 0:
+            claim.add(SPOT, IV, False, f"{what}: no random box of 𝒳 gave finite enclosures of both sides")
+        else:
+            claim.add(SPOT, IV, True, f"{what}: both sides' enclosures overlap on {evaluated} random boxes "
+                      f"of radius {SPOT_RADIUS:g}(1 + |z|) ({far_boxes} of them "
+                      + ("started far out along rays, then projected onto 𝒳)" if q.manifold else
+                         "far out along rays, up to 10⁶× the search box)")
+                      + (f"; {undecided} box(es) not finite, skipped" if undecided else ""))
+
+    # T without inequality constraints ---------------------------------------------------------------
+
+    def tangent_without_boundary(self, q, name, condition, stored, entry, claim):
+        """𝒳 = ℝⁿ (nothing to check) or a manifold {e = 0} whose invariance ∇e·ẋ ≡ 0 was shown
+        symbolically: re-run that symbolic check and spot-check ∇e·ẋ ∋ 0 in mpmath.iv."""
+        from .checks.tangent import _manifold_invariance
+        from .model.quadruple import gradient
+
+        if not q.manifold:
+            claim.add(CONSISTENCY, BOOK, True, "the rebuilt design's 𝒳 has no constraint: ∂𝒳 = ∅ and T "
+                      "holds trivially")
+            return
+        invariant, text = _manifold_invariance(q)
+        claim.add(RERUN, "sympy, the check's own symbolic reduction", bool(invariant),
+                  "re-run: " + text if invariant else f"re-run: {text}")
+        x_dot = q.closed_loop[: q.n, :]
+        speeds = [(gradient(e, q.x).T * x_dot)[0, 0] for e in q.manifold]
+        self.identity_spot_check(q, claim, "∇e·ẋ ≡ 0", speeds, [0] * len(speeds))
+
+    # re-run ----------------------------------------------------------------------------------------
+
+    def rerun(self, q, name, condition, stored, entry, claim):
+        from .checks.context import Context
+        from .checks.result import Verdict
+
+        argument = q.proofs.get(condition)
+        if argument is None:
+            claim.add(RERUN, BOOK, False, f"not re-checked: the certificate proved it by "
+                      f"{_quote(stored.get('method'))}, and the rebuilt design attaches no analytic "
+                      f"argument for {condition} that could be run again")
+            return
+        base_results = None
+        if q.base is not None:
+            base_results = {}
+            for c in ("C1", "C2", "C3", "T"):
+                ok = self.base_claim_ok(q, c)
+                status = Verdict.PROVED if ok else Verdict.INCONCLUSIVE
+                base_results[c] = _Status(status)
+            if condition in ("C1", "C2"):
+                self.depends(claim, q.base.name, condition, f"the base ({q.base.name}) quadruple's "
+                             f"{condition}")
+        c3 = self.done.get((name, "C3"))
+        context = Context(certificate=bool(c3 is not None and c3.ok and c3.details.get("definite")),
+                          base_results=base_results)
+        proof = argument(q, context)
+        if proof is None:
+            claim.add(RERUN, SAME, False, "the analytic argument does not apply to the rebuilt design")
+            return
+        if not proof.holds:
+            claim.add(RERUN, SAME, False, f"the analytic argument, re-run, does not hold: {proof.argument}")
+            return
+        message = stored.get("message")
+        same = message is None or message == proof.argument
+        claim.add(RERUN, SAME, same, "the design's analytic argument, re-run, holds and reads as stored"
+                  if same else f"the argument, re-run, now reads {_quote(proof.argument)}; the certificate "
+                  f"says {_quote(message)}")
+        compared, bad = [], []
+        for k, value in proof.values.items():
+            stored_key = f"analytic_{k}"  # what the check stored of the argument's numbers
+            theirs = stored.get(stored_key)
+            if isinstance(theirs, (int, float)) and not isinstance(theirs, bool):
+                compared.append(stored_key)
+                if not _agrees(theirs, value):
+                    bad.append(f"{stored_key} = {theirs!r}, re-run gives {_value_text(value)}")
+            elif theirs is not None:
+                bad.append(f"{stored_key} = {theirs!r} is not a number")
+        bound = proof.values.get("normal_velocity_min")
+        margin = stored.get("margin")
+        if bound is not None and isinstance(margin, (int, float)) and hasattr(bound, "lower"):
+            compared.append("margin")
+            if not float(margin) >= float(bound.lower()) - REL * (1 + abs(float(margin))):
+                bad.append(f"the searched minimum normal speed {margin:.12g} is below the argument's "
+                           f"lower bound {_value_text(bound)}")
+        if compared:
+            claim.add(RERUN, SAME, not bad, f"stored {', '.join(compared)}{_agree(compared)} with the "
+                      "re-run" if not bad else "; ".join(bad))
+
+
+@dataclasses.dataclass(frozen=True)
+class _Status:
+    status: object
+
+
+def _agrees(stored, value):
+    if hasattr(value, "lower") and hasattr(value, "upper"):
+        lo, hi = float(value.lower()), float(value.upper())
+        return _near(float(stored), lo, hi)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return True
+    return abs(float(stored) - value) <= 1e-12 * (1 + abs(value))
+
+
+def _value_text(value):
+    if hasattr(value, "str"):
+        return value.str(12)
+    return repr(value)
+
+
+def _agree(items, verb="agree"):
+    return f" {verb}s" if len(items) == 1 else f" {verb}"
+
+
+def _float(text):
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _quote(text, limit=160):
+    text = str(text)
+    return "“" + (text if len(text) <= limit else text[: limit - 1] + "…") + "”"
+
+
+def _named(q, z):
+    return "(" + ", ".join(f"{c}={v:.10g}" for c, v in zip(q.coordinates, np.asarray(z, float))) + ")"
+
+
+def _rational(matrix, parameters):
+    """``matrix`` with every parameter and every float as the exact rational of its decimal."""
+    import sympy as sp
+
+    values = {p: sp.Rational(repr(float(v))) for p, v in parameters.items()}
+    out = sp.Matrix(matrix).xreplace(values)
+    return out.applyfunc(lambda e: sp.nsimplify(e.xreplace({f: sp.Rational(repr(float(f)))
+                                                             for f in e.atoms(sp.Float)})))
+
+
+def _psd(M) -> bool:
+    """Exact test that the symmetric rational matrix M is positive semidefinite: every
+    principal minor ≥ 0."""
+    from itertools import combinations
+
+    n = M.shape[0]
+    for size in range(1, n + 1):
+        for rows in combinations(range(n), size):
+            if M.extract(list(rows), list(rows)).det() < 0:
+                return False
+    return True
+
+
+def _hash_row(data):
+    from .certificate import parameters_sha256
+
+    claim = ClaimRecheck("", "parameters")
+    recorded = data.get("parameters_sha256")
+    now = parameters_sha256(data["parameters"])
+    claim.details.update(recorded=recorded, recomputed=now)
+    if recorded is None:
+        claim.add(INTEGRITY, SHA, True, "the certificate records no parameters_sha256 (written by an "
+                  f"older synverify): parameter edits cannot be told; recomputed {now[:16]}…")
+    elif recorded == now:
+        claim.add(INTEGRITY, SHA, True, f"sha256 of the canonical parameters {now[:16]}… matches the "
+                  "certificate's")
+    else:
+        claim.add(INTEGRITY, SHA, False, "parameters changed after verification (the certificate "
+                  f"records sha256 {str(recorded)[:16]}…, its parameters now hash to {now[:16]}…)")
+    return claim
+
+
+def recheck_certificate(data: dict, path: str = "") -> Recheck:
+    """Re-check every proved claim of the certificate ``data`` (as :func:`load_certificate`
+    returns it). Raises :class:`~synverify.errors.ParameterError` for a malformed certificate."""
+    from .certificate import design_of
+    from .errors import ParameterError
+
+    start = time.perf_counter()
+    quadruples = _quadruples(data)
+    _table(data["parameters"], "parameters")
+    claims = [_hash_row(data)]
+    design = design_of(data)
+    built = {}
+    for name in quadruples:
+        try:
+            built[name] = design.quadruple(name)
+        except ParameterError:
+            raise _error(f"quadruples.{name}", "is not a quadruple of the design the certificate's "
+                         f"parameters build ({', '.join(design.controllers)})", name) from None
+    # bases first: a construction's re-checks read its base's
+    depth = {name: 0 if q.base is None else 1 + (q.base.base is not None) for name, q in built.items()}
+    rechecker = _Rechecker(data, design, quadruples)
+    not_proved = []
+    for name in sorted(built, key=lambda n: depth[n]):
+        q, entry = built[name], quadruples[name]
+        stored = {"Ψ": entry["critical_set"], **entry["conditions"]}
+        for condition in list(ORDER) + [c for c in stored if c not in ORDER]:
+            result = stored.get(condition)
+            if result is None:
+                continue
+            if result.get("status") != "proved":
+                not_proved.append(f"{name} {condition}: {result.get('status')}")
+                continue
+            if condition not in ORDER:
+                claim = ClaimRecheck(name, condition)
+                claim.add(RERUN, BOOK, False, f"not re-checked: synverify recheck has no route for {condition}")
+                claims.append(claim)
+                continue
+            claims.append(rechecker.claim(q, name, condition, result, entry))
+    order = {name: k for k, name in enumerate(quadruples)}
+    claims[1:] = sorted(claims[1:], key=lambda c: (order[c.quadruple], ORDER.index(c.condition)
+                                                   if c.condition in ORDER else len(ORDER)))
+    return Recheck(path, data.get("design"), data.get("budget"), data.get("seed"), claims,
+                   time.perf_counter() - start, not_proved)

@@ -1,0 +1,241 @@
+"""``synverify recheck``: a certificate's proved claims re-checked with a second evaluator.
+
+The paper's quick certificate re-checks (exit 0); a certificate edited after the verification —
+a critical point moved, a parameter changed, a stored enclosure altered — does not (exit 1,
+one line naming the claim); a file that is not a certificate is a user error (exit 2).
+"""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from synverify.certificate import load_certificate, parameters_sha256
+from synverify.cli import main
+from synverify.proof.engine import interval_forms
+from synverify.proof.forms import ARB, MPMATH_IV
+from synverify.proof.krawczyk import krawczyk_step
+
+
+@pytest.fixture(scope="module")
+def certificate(tmp_path_factory):
+    """The paper's quick certificate, written by the command line (hybrid and smooth)."""
+    path = tmp_path_factory.mktemp("recheck") / "paper.json"
+    main(["verify", "--preset", "paper", "--budget", "quick", "--no-simulate", "--json", str(path)])
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def recheck(capsys, tmp_path, data, *extra):
+    path = tmp_path / "certificate.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    code = main(["recheck", str(path), *map(str, extra)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def failed_lines(out):
+    return out.split("\nfailed:\n", 1)[1].split("\nresult:", 1)[0].splitlines() if "\nfailed:\n" in out else []
+
+
+def line_of(out, label):
+    found = [line for line in failed_lines(out) if line.startswith(f"{label}: ")]
+    assert found, f"no failure line for {label} in:\n{out}"
+    return found[0]
+
+
+# --- the certificate as written -----------------------------------------------------------------
+
+def test_the_certificate_records_the_parameters_sha256(certificate):
+    assert certificate["parameters_sha256"] == parameters_sha256(certificate["parameters"])
+    assert len(certificate["parameters_sha256"]) == 64
+
+
+def test_the_paper_quick_certificate_rechecks(capsys, tmp_path, certificate):
+    out_json = tmp_path / "recheck.json"
+    code, out, err = recheck(capsys, tmp_path, certificate, "--json", out_json)
+    assert code == 0, out + err
+    assert "every proved claim re-checks (exit 0)" in out and "failed:" not in out
+    report = json.loads(out_json.read_text(encoding="utf-8"))
+    assert report["exit_code"] == 0 and report["schema"] == "synverify-recheck/1"
+    claims = {(c["quadruple"], c["condition"]): c for c in report["claims"]}
+    # every proved claim of the certificate is in the re-check, and nothing else
+    proved = {(name, condition) for name, entry in certificate["quadruples"].items()
+              for condition, result in {"Ψ": entry["critical_set"], **entry["conditions"]}.items()
+              if result["status"] == "proved"}
+    assert set(claims) - {("", "parameters")} == proved
+    assert all(c["ok"] for c in claims.values())
+    # how each was re-checked: independent proofs, spot checks and plain re-runs, said so
+    for name in ("hybrid", "smooth"):
+        assert "proof" in claims[(name, "C4")]["kinds"]
+        assert {"proof", "spot check"} <= set(claims[(name, "C3")]["kinds"])
+        assert {"proof", "re-run, same evaluator"} <= set(claims[(name, "Ψ")]["kinds"])
+        assert claims[(name, "C1")]["kinds"][-1] == "re-run, same evaluator"
+    assert {"proof", "spot check"} <= set(claims[("smooth", "A1")]["kinds"])
+    assert set(claims[("hybrid", "T")]["kinds"]) == {"re-run, same evaluator"}
+    for c in claims.values():  # a proof step names the second evaluator, never arb
+        for step in c["steps"]:
+            if step["kind"] == "proof":
+                assert step["evaluator"] in ("mpmath.iv", "sympy, exact rationals",
+                                             "the certificate's records"), step
+    gap = claims[("hybrid", "C4")]["details"]["gap_enclosure_mpmath_iv"]
+    assert gap[0] <= certificate["quadruples"]["hybrid"]["conditions"]["C4"]["gap"] <= gap[1] + 1e-12
+    assert "re-run, same evaluator" in out and "spot check" in out  # the table says which is which
+    assert "hybrid C4" in out and "smooth A1" in out
+    assert report["not_rechecked_because_not_proved"] == ["smooth T: falsified"]
+
+
+def test_a_certificate_without_a_hash_still_rechecks_and_says_so(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    del data["parameters_sha256"]
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 0
+    assert "records no parameters_sha256" in out
+
+
+# --- tampered certificates ----------------------------------------------------------------------
+
+def _undesired(data, name="hybrid"):
+    return next(p for p in data["quadruples"][name]["critical_set"]["critical_points"] if not p["desired"])
+
+
+def test_a_moved_critical_point_fails(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    _undesired(data)["point"]["p2"] += 1e-3  # well outside the 1e-7 box: no zero there
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "Krawczyk" in line_of(out, "hybrid Ψ") and "no zero" in line_of(out, "hybrid Ψ")
+    assert "hybrid C4" in [line.split(":")[0] for line in failed_lines(out)]
+    assert "smooth A1" in [line.split(":")[0] for line in failed_lines(out)]  # rests on the base's Ψ
+    assert "parameters" not in [line.split(":")[0] for line in failed_lines(out)]  # untouched
+
+
+def test_an_edited_critical_point_listed_by_c4_fails(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["quadruples"]["hybrid"]["conditions"]["C4"]["critical_points"][0]["p2"] = 7.4
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "Krawczyk" in line_of(out, "hybrid C4")
+    assert [line.split(":")[0] for line in failed_lines(out)] == ["hybrid C4"]
+
+
+def test_delta_raised_above_the_gap_fails_and_the_hash_says_tampering(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["parameters"]["hybrid"]["delta"] = 0.19  # the gap is 0.1856
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "parameters changed after verification" in line_of(out, "parameters")
+    c4 = line_of(out, "hybrid C4")
+    assert "does not exceed δ = 0.19" in c4 and "δ = 0.0365 is not the parameters' δ = 0.19" in c4
+
+
+def test_a_changed_gamma_theta_changes_the_recomputed_gap(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["parameters"]["hybrid"]["gamma_theta"] = 2.5
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "parameters changed after verification" in line_of(out, "parameters")
+    assert "gap_enclosure" in line_of(out, "hybrid C4") and "disagree" in line_of(out, "hybrid C4")
+
+
+def test_an_edited_gap_enclosure_fails(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["quadruples"]["hybrid"]["conditions"]["C4"]["gap_enclosure"] = [0.18563, 0.18564]
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "stored gap_enclosure [0.18563, 0.18564] disagrees" in line_of(out, "hybrid C4")
+    assert [line.split(":")[0] for line in failed_lines(out)] == ["hybrid C4"]
+
+
+def test_an_edited_c_kappa_fails(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["quadruples"]["smooth"]["conditions"]["A1"]["c_kappa"] = 0.4983
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "stored c_kappa 0.4983" in line_of(out, "smooth A1")
+    assert [line.split(":")[0] for line in failed_lines(out)] == ["smooth A1"]
+
+
+def test_an_edited_argument_number_fails_the_rerun(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    data["quadruples"]["hybrid"]["conditions"]["C1"]["analytic_alpha"] = 0.3
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "analytic_alpha = 0.3, re-run gives 0.25" in line_of(out, "hybrid C1")
+
+
+# --- user errors: one line, exit 2 --------------------------------------------------------------
+
+def _usage_error(code, out, err, name):
+    assert code == 2, (code, out, err)
+    assert out == "" and err.count("\n") == 1 and err.startswith(f"synverify: error: {name}: "), err
+
+
+@pytest.mark.parametrize("content, name", [
+    ("not json {", "certificate"),
+    ('{"schema": "something-else/1"}', "certificate"),
+    ('{"schema": "synverify-certificate/1", "design": {"name": "navigation"}}', "certificate.parameters"),
+])
+def test_not_a_certificate_is_a_user_error(capsys, tmp_path, content, name):
+    path = tmp_path / "bad.json"
+    path.write_text(content, encoding="utf-8")
+    code = main(["recheck", str(path)])
+    captured = capsys.readouterr()
+    _usage_error(code, captured.out, captured.err, name)
+
+
+def test_a_missing_file_is_a_user_error(capsys, tmp_path):
+    code = main(["recheck", str(tmp_path / "missing.json")])
+    captured = capsys.readouterr()
+    assert code == 2 and captured.err.count("\n") == 1 and captured.out == ""
+
+
+def test_a_malformed_field_is_a_user_error(capsys, tmp_path, certificate):
+    data = copy.deepcopy(certificate)
+    _undesired(data)["point"]["p2"] = "seven"
+    code, out, err = recheck(capsys, tmp_path, data)
+    _usage_error(code, out, err, "certificate.quadruples.hybrid.critical_set.critical_points[1].point.p2")
+
+
+def test_the_json_output_must_not_overwrite_the_certificate(capsys, tmp_path, certificate):
+    path = tmp_path / "certificate.json"
+    path.write_text(json.dumps(certificate), encoding="utf-8")
+    code = main(["recheck", str(path), "--json", str(path)])
+    captured = capsys.readouterr()
+    _usage_error(code, captured.out, captured.err, "--json")
+    assert load_certificate(path) == certificate
+
+
+def test_help_lists_recheck(capsys):
+    assert main(["--help"]) == 0
+    assert "recheck" in capsys.readouterr().out
+    assert main(["recheck", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "CERT.json" in text and "mpmath.iv" in text and "--json" in text
+
+
+# --- the pieces ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+def test_krawczyk_step_proves_the_paper_critical_point_in_either_evaluator(paper_design, evaluator):
+    q = paper_design.hybrid
+    iq = interval_forms(q, evaluator)
+    z = np.array([0.0, 7.269029264254577, 0.0])
+    r = 1e-7 * (1 + np.abs(z))
+    lo, hi = krawczyk_step(iq.F, iq.jac_F, z - r, z + r, evaluator)
+    assert np.all(lo > z - r) and np.all(hi < z + r)  # a unique zero, proved
+    moved = z + np.array([0.0, 1e-3, 0.0])
+    K = krawczyk_step(iq.F, iq.jac_F, moved - r, moved + r, evaluator)
+    assert K is None or not (np.all(K[0] > moved - r) and np.all(K[1] < moved + r))
+
+
+def test_the_spot_check_catches_a_false_identity(paper_design):
+    from synverify.recheck import ClaimRecheck, _Rechecker
+
+    q = paper_design.hybrid
+    checker = _Rechecker({"seed": 0}, None, {})
+    claim = ClaimRecheck("hybrid", "C3")
+    checker.identity_spot_check(q, claim, "V ≡ V", [q.V], [q.V])
+    checker.identity_spot_check(q, claim, "V ≡ V + 10⁻⁶", [q.V], [q.V + 1e-6])
+    assert [s.ok for s in claim.steps] == [True, False]
+    assert claim.steps[1].kind == "spot check" and "disjoint" in claim.steps[1].text
