@@ -4,8 +4,8 @@ passed or proved, and every falsifying witness must be real.
 Two kinds of test:
 
 - ``test_design_really_fails``: the hand-derived evidence of each design, re-derived in 40-digit
-  arithmetic (sympy/mpmath) without synverify's evaluators — so an xfail below can never hide a
-  mistake in the design itself;
+  arithmetic (sympy/mpmath) without synverify's evaluators — so a verdict is judged against a
+  design known to be broken, never against a mistake in the design itself;
 - ``test_failing_condition_is_caught``: the checks of the failing conditions (``check_c1`` …
   ``check_tangent``, budget ``quick``, seed 0, in ``verify_quadruple``'s order) must give each
   neither *passed* nor *proved*; a *falsified* one must come with a witness in
@@ -13,8 +13,8 @@ Two kinds of test:
   difference of V along F, V directly, F and μ at the critical point polished from the witness,
   the normal speed by a central difference of h along ẋ).
 
-Cases the search misses today (they get *passed*) are strict xfails pointing at the interval
-proof engine (issue 9): when it catches them, the xfail turns into a failure to be removed.
+Every case is caught today; sampling alone missed 24 of them (narrow bumps, far violations,
+undeclared periods), which the interval engine (synverify/proof/) now catches or refuses to pass.
 """
 
 from __future__ import annotations
@@ -35,51 +35,6 @@ from synverify.checks.tangent import check_tangent
 from synverify.search.budget import budget
 
 DPS = 40
-ENGINE = "needs the interval proof engine (issue 9): "
-
-
-def _bump(what, where):
-    return ENGINE + f"{what} only within 10⁻² of {where} (a narrow bump); no sample comes that close"
-
-
-# (design, condition) → why the case fails today; strict, so a fix turns it into a failure
-MISSED = {
-    ("q_vbump_far", "C3"): _bump("V̇ > 0", "(1000, 0, 0)"),
-    ("q_kbump_far", "C3"): _bump("V̇ > 0", "(1000, 0, 1)"),
-    ("q_kbump_near_A", "C3"): _bump("V̇ > 0", "(1/20, 0, 1/50), next to 𝒜"),
-    ("q_tiny_dip", "C2"): ENGINE + "V < 0 only in a ball of radius ≈ 10⁻³ around (1/2, 1/2, 0)",
-    ("q_tiny_dip", "C3"): _bump("V̇ > 0", "(1/2, 1/2, 0)"),
-    ("q_tiny_dip_gradient", "C2"): ENGINE + "V < 0 only in a ball of radius ≈ 10⁻³ around "
-                                            "(1/2, 1/2, 0), although Ψ finds the minimum there (V ≈ −1/400)",
-    ("q_tiny_dip_gradient", "C4"): ENGINE + "Ψ misses V's global minimum z_m ≈ (1/2, 1/2, 0) inside the "
-                                            "10⁻³ dip, an equilibrium with μ ≤ 0",
-    ("q_dip_far", "C2"): ENGINE + "V < 0 only in a ball of radius ≈ 10⁻³ around (1000, 0, 0)",
-    ("q_dip_far", "C3"): _bump("V̇ > 0", "(1000, 0, 0)"),
-    ("q_saturating_beyond_far", "C1"): ENGINE + "V saturates at 5·10²⁹ only for ‖p‖ ≳ 10¹⁵, "
-                                                "beyond the far samples (≤ 5.2·10¹²)",
-    ("l_eq_beyond_far", "C4"): ENGINE + "the undesired equilibrium (10¹⁴, 0) (μ = 0) lies beyond the "
-                                        "far starts (≤ 4.3·10¹²)",
-    ("w_vbump_saddle", "C3"): _bump("V̇ > 0", "(13/10, 1/20), beside the saddle (5/4, 0)"),
-    ("w_varpi_bump_saddle", "C3"): _bump("V̇ > 0", "(27/20, 1/20), beside the saddle (5/4, 0)"),
-    ("p_theta_box3", "C2"): ENGINE + "the zero V(0, 2π) = 0 lies outside the box θ ∈ [−3, 3] (Ψ finds "
-                                     "the equilibrium (0, ±2π) there, with V = 0, but C2 does not use it)",
-    ("p_slow_period", "C1"): ENGINE + "V ≤ 2·10²⁶ on x = 0, but V ≈ θ²/2 out to the far samples' "
-                                      "radius (the period is 2π·10¹³)",
-    ("p_slow_period", "C2"): ENGINE + "the zero (0, 2π·10¹³) lies beyond the far samples",
-    ("p_slow_period", "C4"): ENGINE + "the equilibrium (0, 2π·10¹³) (μ = 0) lies beyond the far starts",
-    ("p_x_not_periodic", "C1"): ENGINE + "V = 0 at every (2πk, 0), yet the growth fit accepts "
-                                         "α ≈ 1.3·10⁻⁷ (and C2 finds V(2π, 0) = 0 in the same box)",
-    ("d_kbump_boundary", "C3"): _bump("V̇ > 0", "(2, 0, 1/2) on ∂𝒳"),
-    ("d_kbump_boundary", "T"): _bump("the flow leaves 𝒳", "(2, 0, 1/2) on ∂𝒳"),
-    ("d_dip_boundary", "C3"): _bump("V̇ > 0", "(2, 0, 0) on ∂𝒳 (a dip in V)"),
-    ("h_rotation_bump", "T"): _bump("the flow leaves 𝒳", "(1, −1, 0) on ∂𝒳"),
-    ("h_rotation_bump_far", "T"): _bump("the flow leaves 𝒳", "(1000, −1, 0) on ∂𝒳"),
-    # not a miss of the search: falsified correctly, but with a witness just outside 𝒳
-    ("d_flip_kappa", "T"): "synverify: the falsifying T witness, a Newton-projected point of ∂𝒳, lies "
-                           "outside 𝒳 by rounding (h = −4.7·10⁻¹⁶ exactly), so in_domain rejects it",
-}
-
-
 # ---------------------------------------------------------------- exact model pieces
 
 @functools.cache
@@ -214,10 +169,7 @@ def verdicts(name):
 def cases():
     for design in BROKEN:
         for condition in sorted(design.fails):
-            marks = []
-            if (design.name, condition) in MISSED:
-                marks.append(pytest.mark.xfail(strict=True, reason=MISSED[design.name, condition]))
-            yield pytest.param(design.name, condition, id=f"{design.name}-{condition}", marks=marks)
+            yield pytest.param(design.name, condition, id=f"{design.name}-{condition}")
 
 
 def witness_point(q, result):

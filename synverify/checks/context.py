@@ -22,6 +22,7 @@ class CriticalSet:
     status: object            # the Ψ verdict
     proof: object             # the accepted analytic argument, or None
     effort: dict              # what the search covered
+    zeros: object = None      # the interval engine's ZeroSearch over the search box, if it ran
 
 
 @dataclasses.dataclass

@@ -6,6 +6,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..model.identity import check_identity
+from ..proof.engine import interval_forms
+from ..proof.exterior import exterior_zero_free
+from ..proof.krawczyk import enclose_zeros
+from ..proof.paving import PavingBudget
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
@@ -52,14 +56,52 @@ def _far_starts(cq, budget, seed):
     return Z[keep][np.argsort(rel[keep])[: budget.starts * 4]]
 
 
+def _zeros_in_box(q, budget):
+    """Krawczyk branch and bound over the search box (None when the budget allows no proof)."""
+    if not budget.proof_boxes:
+        return None
+    iq = interval_forms(q)
+    lo, hi = q.search_box
+    return enclose_zeros(iq.F, iq.jac_F, lo, hi, where=iq.where,
+                         budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
+
+
+def _zero_free_outside(q, budget, zeros):
+    """The compactified exterior argument (None unless the box part is complete)."""
+    if zeros is None or not zeros.complete:
+        return None
+    left = max(budget.proof_seconds - zeros.seconds, 0.2 * budget.proof_seconds)
+    return exterior_zero_free(q, PavingBudget(max_boxes=budget.proof_boxes, seconds=left))
+
+
+def _inside_enclosures(points, zeros):
+    """Whether each point lies in one of the Krawczyk enclosures (to 1e-9 relative)."""
+    out = np.zeros(len(points), bool)
+    for a, b in zeros.enclosures:
+        pad = 1e-9 * (1 + np.abs(a) + np.abs(b))
+        out |= np.all((points >= a - pad) & (points <= b + pad), axis=1)
+    return out
+
+
+def _enclosed_points(q, cq, zeros):
+    """The centres of the zero enclosures that lie in 𝒳 (an enclosure straddling ∂𝒳 counts)."""
+    if zeros is None or not zeros.enclosures:
+        return np.zeros((0, q.n + q.r))
+    iq = interval_forms(q)
+    keep = [(a + b) / 2 for a, b in zeros.enclosures if iq.where(iq.evaluator.box(a, b)) != "out"]
+    return np.array(keep).reshape(-1, q.n + q.r)
+
+
 def check_critical_set(q, budget, seed, context=None):
     """Ψ_V: every equilibrium of the closed loop inside 𝓔 = {V̇ = 0}, desired vs undesired.
 
     Search: Levenberg–Marquardt on F(z) = 0 from the local minima of ‖F‖ over the samples,
     from far points (out to ``FAR`` × the box scale) and, for a constructed quadruple, from
-    its base's critical points lifted and nudged. Proof (``proofs['critical']``): an analytic
-    description of Ψ_V ∖ 𝒜, accepted only if every proved point is found by the search and
-    nothing else is. Records the outcome as ``context.critical`` for C4 and A1.
+    its base's critical points lifted and nudged. The interval engine (Krawczyk branch and
+    bound, :mod:`synverify.proof.krawczyk`) encloses every zero of F in the search box or
+    leaves undecided boxes; the zeros it encloses join the search's. Proof
+    (``proofs['critical']``): an analytic description of Ψ_V ∖ 𝒜, accepted only if every
+    proved point is found and nothing else is. Records the outcome as ``context.critical``.
     """
     context = Context() if context is None else context
     with timer() as elapsed:
@@ -75,15 +117,55 @@ def check_critical_set(q, budget, seed, context=None):
         found = find_equilibria(cq, starts)
         scale = box_scale(q)
         tol = 1e-6 * scale
+        # the interval engine runs where no analytic argument decides Ψ (search first, then proof)
+        zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
+        enclosed = _enclosed_points(q, cq, zeros)
+        new = ~_match(found, enclosed, tol) if len(enclosed) else np.zeros(0, bool)
+        if new.any():  # zeros the root finder missed
+            found = np.vstack([found.reshape(-1, q.n + q.r), enclosed[new]])
         desired = cq.distance_to_desired(found) <= tol if len(found) else np.zeros(0, bool)
         undesired = found[~desired]
         effort = {"samples": int(len(Z)), "root_finder_starts": int(len(starts)),
                   "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
+        details = {}
+        if zeros is not None:
+            method += "; Krawczyk interval branch and bound (arb) over the search box"
+            details["interval_engine"] = zeros.summary()
+            effort["interval_boxes"] = zeros.boxes
+        outside = _zero_free_outside(q, budget, zeros)
+        if outside is not None:
+            details["interval_engine_outside_box"] = outside.summary()
+            effort["interval_boxes"] += outside.boxes
+        completeness = ("completeness proved in the search box (every zero of F there enclosed by "
+                        "Krawczyk), not beyond it" if zeros is not None and zeros.complete else
+                        "completeness not proved")
+        if outside is not None and outside.status != "proved":
+            completeness += (f"; outside it {outside.proved_regions} of {outside.regions} regions "
+                             "proved zero-free")
+        if zeros is not None and not zeros.complete:
+            completeness += (f" (the interval engine left {len(zeros.undecided)} undecided box(es) "
+                             f"in the search box: {zeros.stopped or 'depth limit'})")
+        if new.any():
+            completeness += f"; {int(new.sum())} found only by the interval engine"
         proof = proof_for(q, "critical", context)
         accepted = None
         status, message = Verdict.PASSED, (f"{len(undesired)} undesired and {int(desired.sum())} desired "
-                                           "critical point(s) found by search; completeness not proved")
+                                           f"critical point(s) found; {completeness}")
+        if zeros is not None:  # the sound method applied and did not decide: no pass
+            status = Verdict.INCONCLUSIVE
+        if outside is not None and outside.status == "proved":
+            if _inside_enclosures(found, zeros).all():
+                status = Verdict.PROVED
+                message = (f"{len(undesired)} undesired and {int(desired.sum())} desired critical "
+                           f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
+                           f"({zeros.boxes} boxes, arb); outside the box F ≠ 0 on all {outside.regions} "
+                           f"compactified regions ({outside.boxes} boxes, mpmath.iv)")
+                method += "; compactified exterior (mpmath.iv)"
+            else:
+                status = Verdict.INCONCLUSIVE
+                message = ("the root finder found an equilibrium outside every Krawczyk enclosure: "
+                           "the search and the interval engine disagree")
         if not len(Z):
             status, message = Verdict.INCONCLUSIVE, ("no point of 𝒳 with a finite flow was found by "
                                                      "sampling: the critical set was not searched")
@@ -103,9 +185,9 @@ def check_critical_set(q, budget, seed, context=None):
         points = [{"point": named(q, z), "desired": bool(d), "V": float(cq.V(z[None])[0]),
                    "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None])))}
                   for z, d in zip(found, desired)]
-        context.critical = CriticalSet(undesired, status, accepted, effort)
+        context.critical = CriticalSet(undesired, status, accepted, effort, zeros)
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
-                           {"critical_points": points})
+                           {"critical_points": points, **details})
 
 
 def critical_set(q, budget, seed, context) -> CriticalSet:
@@ -134,6 +216,22 @@ def _confirm_gap(cq, z):
     return here - min(others), float(np.linalg.norm(cq.F_point(z)))
 
 
+def _gap_on_enclosures(q, critical, undesired):
+    """min over the undesired points of a lower bound of μ on the Krawczyk enclosure holding
+    each (None unless every undesired point lies in one)."""
+    zeros = critical.zeros
+    if zeros is None or not zeros.complete:
+        return None
+    iq = interval_forms(q)
+    bounds = []
+    for z in undesired:
+        holding = [(a, b) for a, b in zeros.enclosures if np.all(a <= z + 1e-12) and np.all(z - 1e-12 <= b)]
+        if not holding:
+            return None
+        bounds.append(iq.evaluator.lower(iq.mu(*holding[0])))
+    return float(min(bounds)) if bounds else np.inf
+
+
 def check_c4(q, budget, seed, context=None):
     """C4: the synergy gap δ_{V,Θ} = inf over Ψ_V ∖ 𝒜 of μ_{V,Θ} exceeds δ (`eqn:mu_V_delta`).
 
@@ -156,6 +254,10 @@ def check_c4(q, budget, seed, context=None):
             margin = gap - q.delta
         details.update(gap=gap, critical_points=[named(q, z) for z in undesired])
         method = "μ_{V,Θ} evaluated at every undesired critical point found"
+        enclosed = _gap_on_enclosures(q, critical, undesired)
+        if enclosed is not None:
+            details["gap_lower_bound_on_enclosures"] = enclosed
+            method += "; μ enclosed (arb) on the Krawczyk enclosures"
         proof = proof_for(q, "C4", context) if critical.proof is not None else None
         if proof is not None:
             details["gap_enclosure"] = proof.values.get("gap")
@@ -176,6 +278,12 @@ def check_c4(q, budget, seed, context=None):
         elif proof is not None and proof.holds:
             status, message = Verdict.PROVED, proof.argument + f" > δ = {q.delta:g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
+        elif (critical.status == Verdict.PROVED and enclosed is not None and
+              (not len(undesired) or enclosed > q.delta)):
+            status = Verdict.PROVED
+            message = (f"μ ≥ {enclosed:.9g} > δ = {q.delta:g} on the interval enclosure of every "
+                       "undesired critical point (Ψ proved)" if len(undesired) else
+                       "Ψ_V ∖ 𝒜 is empty (proved): the gap condition holds vacuously")
         elif proof is not None:
             status = Verdict.INCONCLUSIVE
             message = f"the enclosure {proof.argument} does not exceed δ = {q.delta:g}; the search does"

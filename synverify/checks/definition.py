@@ -13,9 +13,10 @@ from ..search.sampling import FAR, domain_points, radial_points
 from ..search.worst import box_scale, describe_box, worst_case
 from .common import named, proof_for, timer
 from .ladder import Argument, decide
+from .paving import exterior_of_V, far_refutation, pave_condition, prove_positive
 from .result import CheckResult, Verdict
 
-__all__ = ["check_c1", "check_c2", "check_c3", "verify_dissipation"]
+__all__ = ["check_c1", "check_c2", "check_c3", "verify_dissipation", "discover_dissipation"]
 
 
 def check_c1(q, budget, seed, context=None):
@@ -95,8 +96,32 @@ def check_c1(q, budget, seed, context=None):
             details["unbounded_level"] = level
         if proof is not None and not proof.holds:
             details["argument"] = proof.argument
+        engine_may_help = status == Verdict.PASSED or "unbounded_level" in details
+        if (proof is None or not proof.holds) and budget.proof_boxes and engine_may_help:
+            status, message, method = _growth_by_engine(q, budget, details, message, method)
         return CheckResult("C1", status, alpha if fitted else None, named(q, Z[tight]), method,
                            message, effort, elapsed(), details)
+
+
+def _growth_by_engine(q, budget, details, message, method):
+    """C1 by the compactified exterior: tᵏV ≥ α > 0 with k ≥ 1 on every region outside the
+    search box means V ≥ α‖z − c‖_∞ᵏ there, so with V continuous on the closed 𝒳 every
+    sublevel set is closed and bounded. Otherwise the sampled pass is not enough."""
+    outside = exterior_of_V(q, budget)
+    details["interval_engine_outside_box"] = outside.summary()
+    powers = list(outside.k.values())
+    if outside.status == "proved" and powers and min(powers) >= 1 and outside.lower_bound > 0:
+        return (Verdict.PROVED,
+                f"outside the search box tᵏV ≥ {outside.lower_bound:.4g} with k ≥ {min(powers)} on all "
+                f"{outside.regions} compactified regions (t = 1/‖z − c‖_∞ on each), so V grows "
+                "without bound and every sublevel set of the continuous V on the closed 𝒳 is "
+                "compact", "compactified exterior (mpmath.iv); cross-check: " + method)
+    undecided = outside.regions - outside.proved_regions
+    if "unbounded_level" in details:
+        return Verdict.INCONCLUSIVE, message, method
+    return (Verdict.INCONCLUSIVE,
+            f"{message}; but no sound argument covers growth beyond the box: {undecided} of "
+            f"{outside.regions} compactified regions undecided", method)
 
 
 def check_c2(q, budget, seed, context=None):
@@ -145,11 +170,19 @@ def check_c2(q, budget, seed, context=None):
             return dataclasses.replace(zero, seconds=elapsed())
         proof = proof_for(q, "C2", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
+        argument_method, details = "analytic argument", {}
+        if (argument is None or not argument.holds) and budget.proof_boxes:
+            engine, details["interval_engine"] = prove_positive(q, budget)
+            if engine is not None:
+                argument, argument_method = engine, "interval engine (arb, mpmath.iv)"
+            else:
+                worst = dataclasses.replace(worst, uncovered=_positivity_left(details["interval_engine"]))
         # V > 0 is strict: a margin of exactly 0 off 𝒜 already violates it (tol < 0)
         return decide("C2", q, worst, confirm=confirm, tol=-np.finfo(float).tiny,
                       method="sampling + Nelder–Mead + hypothesis target() on V/‖z − z_𝒜‖²",
                       holds_message=f"V ≥ {worst.value:.4g}‖z − z_𝒜‖² off a 1e-7 ball around 𝒜",
-                      argument=argument, seconds=elapsed())
+                      argument=argument, argument_method=argument_method, details=details,
+                      seconds=elapsed())
 
 
 def _zero_off_desired(q, cq, budget, seed, scale):
@@ -198,11 +231,38 @@ def _zero_off_desired(q, cq, budget, seed, scale):
                        "off 𝒜, not confirmed exactly", effort, 0.0)
 
 
-def verify_dissipation(q):
+def discover_dissipation(q):
+    """A certificate V̇ ≡ ∇Vᵀ Q ∇V with Q constant, when the closed loop is a (skewed) gradient
+    flow F = M∇V: M is fitted by least squares at sample points, rounded to rationals, and
+    kept only if the symbolic identity then holds (:func:`verify_dissipation`). None if not."""
+    from ..model.quadruple import Dissipation
+
+    cq = q.compiled()
+    Z = domain_points(cq, 64, 5)
+    if len(Z) < 2 * (q.n + q.r):
+        return None
+    with np.errstate(all="ignore"):
+        G, F = cq.grad_V(Z), cq.F(Z)
+    keep = np.all(np.isfinite(G), axis=1) & np.all(np.isfinite(F), axis=1)
+    if keep.sum() < 2 * (q.n + q.r):
+        return None
+    M, *_ = np.linalg.lstsq(G[keep], F[keep], rcond=None)  # F ≈ G Mᵀ… per row: F = M ∇V
+    M = M.T
+    if not np.allclose(G[keep] @ M.T, F[keep], rtol=1e-8, atol=1e-10 * (1 + np.abs(F[keep]).max())):
+        return None
+    import sympy as sp
+
+    exact = sp.Matrix(M.shape[0], M.shape[1],
+                      lambda i, j: sp.nsimplify(float(M[i, j]), rational=True, tolerance=1e-12))
+    Q = (exact + exact.T) / 2
+    return Dissipation(w=q.grad_V, Q=Q)
+
+
+def verify_dissipation(q, diss=None):
     """Is the certificate V̇ ≡ wᵀQw, Q ⪯ 0 valid? Returns (valid, negative definite, message)."""
-    if q.dissipation is None:
+    diss = q.dissipation if diss is None else diss
+    if diss is None:
         return False, False, "no dissipation certificate"
-    diss = q.dissipation
     if diss.Q.free_symbols & set(q.coordinates):
         return False, False, "Q depends on the state; only constant Q is accepted"
     identity = check_identity(q, "V̇ ≡ wᵀQw", q.V_dot, (diss.w.T * diss.Q * diss.w)[0, 0])
@@ -235,21 +295,67 @@ def check_c3(q, budget, seed, context=None):
 
         worst = worst_case(margin, cq, budget, seed, "C3")
         valid, definite, cert_message = verify_dissipation(q)
+        if q.dissipation is None:  # a gradient-like closed loop certifies itself
+            found = discover_dissipation(q)
+            if found is not None:
+                valid, definite, cert_message = verify_dissipation(q, found)
+                cert_message = "found automatically (F = M∇V fitted, rounded, then checked): " + cert_message
         if context is not None:
             context.certificate = valid and definite
         argument = Argument(True, cert_message) if valid else None
         details = {"certificate": cert_message}
+        argument_method = "dissipation certificate (sympy)"
+        if not valid:  # no global argument: let the interval engine look for narrow violations
+            from ..proof.engine import interval_forms
+            refuted, paving = pave_condition(q, interval_forms(q).minus_V_dot,
+                                             lambda Z: -cq.V_dot(Z), budget, strict=False,
+                                             what="V̇ ≤ 0", fraction=0.75)
+            refuted = refuted or far_refutation(q, interval_forms(q).minus_V_dot,
+                                                lambda Z: -cq.V_dot(Z), budget, strict=False,
+                                                what="V̇ ≤ 0")
+            if paving is not None:
+                details["interval_engine"] = paving
+                worst = dataclasses.replace(worst, uncovered=_undecided(paving, "V̇ ≤ 0"))
+            if refuted is not None:
+                argument, argument_method = refuted, "interval paving (arb)"
         if worst.point is not None:
             details["max_V_dot"] = float(cq.V_dot(worst.point[None])[0]) + 0.0  # −0 → 0
         return decide("C3", q, worst, confirm=lambda z: -_flow_difference(cq, z) / scale(z[None])[0],
                       tol=1e-9, method="sampling + Nelder–Mead + hypothesis target() on −V̇/(1 + ‖∇V‖‖F‖)",
                       holds_message=f"max V̇ found {details.get('max_V_dot', 0):.4g} ≤ 0",
-                      argument=argument, argument_method="dissipation certificate (sympy)",
+                      argument=argument, argument_method=argument_method,
                       details=details, seconds=elapsed())
 
 
+def _positivity_left(details) -> str:
+    """What the three positivity arguments of C2 left undecided."""
+    left = []
+    if any(b is None for b in details["local"]):
+        left.append("no local argument at a point of 𝒜 (V or ∇V not exactly 0 there, or no "
+                    "positive definite Hessian box)")
+    if details["box"]["status"] != "proved":
+        left.append(_undecided(details["box"], "V > 0"))
+    if details["outside_box"]["status"] != "proved":
+        undecided = details["outside_box"]["regions"] - details["outside_box"]["regions_proved"]
+        left.append(f"{undecided} of {details['outside_box']['regions']} regions outside the search "
+                    "box undecided")
+    return "; ".join(left)
+
+
+def _undecided(paving, what) -> str:
+    """What a paving left for the claim: its undecided boxes, or everything beyond the box."""
+    if paving["status"] == "proved":
+        return f"{what} is proved on the search box by the interval engine, but not beyond it"
+    volume = paving["volume"]
+    total = sum(volume.values()) or 1.0
+    return (f"the interval engine could not decide {what} on {paving['boxes']['undecided']} box(es), "
+            f"{volume['undecided'] / total:.3g} of the search box's volume "
+            f"({paving.get('stopped') or 'depth limit, next to the zero set'})")
+
+
 def _flow_difference(cq, z, step=1e-6):
-    """dV/dt along F by a central difference of V, independent of the symbolic gradient."""
+    """dV/dt along F by a central difference of V, independent of the symbolic gradient; the
+    step is relative to ‖z‖ so that z ± hF differ from z in floating point far out."""
     F = cq.F(z[None])[0]
-    h = step / max(1.0, float(np.linalg.norm(F)))
+    h = step * max(1.0, float(np.linalg.norm(z))) / max(1.0, float(np.linalg.norm(F)))
     return float((cq.V((z + h * F)[None])[0] - cq.V((z - h * F)[None])[0]) / (2 * h))

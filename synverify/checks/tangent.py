@@ -13,6 +13,8 @@ speed N(x, w) depends on w decides how w is covered, for each component h_i of �
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..model.domain import free_dependence
@@ -21,6 +23,7 @@ from ..search.optimize import refine_minimum
 from ..search.sampling import FAR, boundary_points
 from ..search.worst import WorstCase, box_scale
 from .common import proof_for, timer
+from .paving import prove_tangent_component
 from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
@@ -169,6 +172,40 @@ def _manifold_violation(q, cq, budget, seed, text, elapsed):
                   seconds=elapsed())
 
 
+def _engine(q, components, budget):
+    """The interval engine on every component: one failing argument (a witness), one holding
+    argument when every component is proved, or (None, what was left)."""
+    texts, left = [], []
+    for info in components:
+        index = info["component"]
+        dependence = info["dependence_on_free_coordinates"]
+        if dependence == "affine" and info.get("holds_within") is None:
+            dependence = "none"  # affine with a zero coefficient: T holds for every free value
+        argument, details = prove_tangent_component(q, index, dependence, budget, normal_velocity)
+        info["interval_engine"] = details
+        if argument is not None and not argument.holds:
+            return argument, None
+        if argument is None:
+            left.append(f"component {index}: " + _component_left(details))
+        else:
+            texts.append(argument.text)
+    if left:
+        return None, "; ".join(left)
+    return Argument(True, "; ".join(texts)), None
+
+
+def _component_left(details) -> str:
+    parts = []
+    if details["box"]["status"] != "proved":
+        parts.append(f"{details['box']['boxes']['undecided']} undecided box(es) on ∂𝒳 "
+                     f"({details['box'].get('stopped') or 'depth limit'})")
+    if details["component_inside_box"]["status"] != "proved":
+        parts.append("not shown to lie inside the search box")
+    if not details["free_coordinates_covered"]:
+        parts.append("the free coordinates beyond the box are not covered by a proof")
+    return ", ".join(parts)
+
+
 def check_tangent(q, budget, seed, context=None):
     """T on every component of ∂𝒳; margin = the smallest normal velocity found (units of ẋ).
 
@@ -223,6 +260,13 @@ def check_tangent(q, budget, seed, context=None):
         proof = proof_for(q, "T", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
         argument_method = "analytic argument (arb)"
+        if (argument is None or not argument.holds) and witness is None and budget.proof_boxes:
+            engine, left = _engine(q, components, budget)
+            details["interval_engine"] = [c.get("interval_engine") for c in components]
+            if engine is not None:
+                argument, argument_method = engine, "interval engine (arb, mpmath.iv)"
+            elif search.uncovered is None:
+                search = dataclasses.replace(search, uncovered=left)
         if witness is not None and (argument is None or not argument.holds):
             w = ", ".join(acting)
             argument = Argument(False, f"the flow leaves 𝒳: on ∂𝒳 the normal speed is affine in ({w}) "

@@ -52,9 +52,42 @@ class IntervalQuadruple:
         return self.form(list(F.jacobian(sp.Matrix(self.q.coordinates))))
 
     @cached_property
+    def hess_V(self):
+        """The Hessian of V over (x, θ), row by row."""
+        z = sp.Matrix(self.q.coordinates)
+        return self.form(list(sp.hessian(self.q.V, z)))
+
+    def positive_definite_on(self, lo, hi) -> bool:
+        """True if every symmetric matrix in the interval Hessian of V on [lo, hi] is positive
+        definite: λ_min of the midpoint matrix (less a rounding allowance) exceeds the spectral
+        norm bound ‖R‖_F of the radius matrix (Weyl)."""
+        import numpy as np
+
+        d = len(self.q.coordinates)
+        lower, upper = (np.array(b, float).reshape(d, d) for b in self.hess_V.bounds(
+            self.evaluator.box(lo, hi)))
+        if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+            return False
+        mid, radius = (lower + upper) / 2, (upper - lower) / 2
+        mid = (mid + mid.T) / 2
+        smallest = np.linalg.eigvalsh(mid)[0] - 1e-12 * (1 + np.abs(mid).max())
+        return bool(smallest > np.linalg.norm(radius) + np.abs(mid - mid.T).max())
+
+    @cached_property
     def constraints(self):
         """h_i (≥ 0 on 𝒳) and e_j (= 0 on 𝒳) in one form."""
         return self.form(list(self.q.domain) + list(self.q.manifold))
+
+    def mu(self, lo, hi):
+        """An enclosure of μ_{V,Θ} = V(x, θ) − min_θ̄ V(x, θ̄) (`eqn:mu_V`) on the box [lo, hi]."""
+        q, ev = self.q, self.evaluator
+        here = self.V(ev.box(lo, hi))[0]
+        others = []
+        for theta in q.Theta:
+            a, b = lo.copy(), hi.copy()
+            a[q.n:], b[q.n:] = theta, theta
+            others.append(self.V(ev.box(a, b))[0])
+        return here - ev.functions["min"](*others)
 
     def normal_speed(self, index):
         """⟨∇h_i, f + gκ⟩ for domain constraint i (≥ 0 on ∂𝒳 is the tangent-cone condition)."""

@@ -219,6 +219,17 @@ def _arb_interval(lo, hi):
     return arb(float(lo)).union(arb(float(hi)))
 
 
+def _coerced(fn):
+    """fn applied to arb balls: a Python number argument (a constant the translation left as
+    an int or float) is made an exact ball first."""
+    def wrapped(v, *rest):
+        return fn(v if isinstance(v, arb) else arb(v), *rest)
+    return wrapped
+
+
+_ARB_UNARY = ("_ipow", "_nonneg", "abs", "sqrt", "exp", "log", "cos", "sin", "tan", "atan", "tanh",
+              "cosh", "sinh")
+
 ARB = Evaluator(
     name="arb (python-flint)",
     interval=_arb_interval,
@@ -234,6 +245,7 @@ ARB = Evaluator(
                "min": _arb_minmax(lambda a, b: a.min(b)), "max": _arb_minmax(lambda a, b: a.max(b)),
                "abs": _arb_abs, "pi": arb.pi(), "e": arb(1).exp()},
 )
+ARB.functions.update({name: _coerced(ARB.functions[name]) for name in _ARB_UNARY})
 
 
 # ---- mpmath.iv --------------------------------------------------------------------------------
@@ -243,12 +255,13 @@ def _mpmath_iv():
 
     whole = iv.mpf([mpf("-inf"), mpf("inf")])
 
-    def finite(v):
-        return math.isfinite(float(v.a)) and math.isfinite(float(v.b))
+    def defined(v):
+        """Endpoints may be infinite (a coordinate far outside the box is [w, +∞]); NaN is not."""
+        return not (math.isnan(float(v.a)) or math.isnan(float(v.b)))
 
     def guarded(fn, low, strict):
         def g(v):
-            if not finite(v) or v.a < low or (strict and v.a <= low):
+            if not defined(v) or v.a < low or (strict and v.a <= low):
                 return whole
             return fn(v)
         return g
@@ -257,10 +270,10 @@ def _mpmath_iv():
         n = int(n)
         if n < 0:
             return 1 / ipow(v, -n)
-        return v ** n if finite(v) else whole
+        return v ** n if defined(v) else whole
 
     def sign(d, strict):
-        if not finite(d):
+        if not defined(d):
             return None
         if d.a > 0 or (not strict and d.a >= 0):
             return True
@@ -289,7 +302,8 @@ def _mpmath_iv():
             return -v
         return iv.mpf([0, max(-v.a, v.b)])
 
-    functions = {"_ipow": ipow, "_nonneg": lambda v: iv.mpf([max(v.a, 0), max(v.b, 0)]), "_q": lambda p, q: iv.mpf(p) / iv.mpf(q), "_pw": pw, "_sign": sign,
+    functions = {"_ipow": ipow, "_nonneg": lambda v: iv.mpf([max(v.a, 0), max(v.b, 0)]),
+                 "_q": lambda p, q: iv.mpf(p) / iv.mpf(q), "_pw": pw, "_sign": sign,
                  "_and": _tri_and, "_or": _tri_or,
                  "sqrt": guarded(iv.sqrt, 0, False), "log": guarded(iv.log, 0, True),
                  "exp": iv.exp, "cos": iv.cos, "sin": iv.sin, "tan": iv.tan,
@@ -298,8 +312,8 @@ def _mpmath_iv():
         name="mpmath.iv",
         interval=lambda lo, hi: iv.mpf([float(lo), float(hi)]),
         number=lambda value: iv.mpf(value if isinstance(value, str) else repr(float(value))),
-        lower=lambda v: float(v.a) if finite(v) else math.nan,
-        upper=lambda v: float(v.b) if finite(v) else math.nan,
+        lower=lambda v: float(v.a) if defined(v) else math.nan,
+        upper=lambda v: float(v.b) if defined(v) else math.nan,
         functions=functions)
 
 

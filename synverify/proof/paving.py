@@ -16,6 +16,7 @@ intervals are built from them exactly.
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import time
 
 import numpy as np
@@ -88,7 +89,7 @@ def _split(lo, hi, scale):
 
 
 def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
-         covered=None, evaluator=ARB):
+         covered=None, evaluator=ARB, candidate=None):
     """Pave the box [lo, hi] for ``form(box)[0] ≥ 0`` (> 0 if ``strict``).
 
     Parameters
@@ -102,45 +103,52 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     covered : callable, optional
         ``covered(lo, hi) -> bool``: the box lies in a part of the region that another
         argument covers (it counts as neither proved nor undecided here).
+    candidate : callable, optional
+        ``candidate(points) -> points``: where a box's midpoint is tried as a witness (e.g.
+        projected onto ∂𝒳 when the region is a boundary); the identity by default.
     """
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
     out = Paving()
-    queue = [(lo, hi, 0)]
-    while queue:
+    # best first: the box with the lowest enclosure is split next, so a narrow violation is
+    # reached in depth × 2 boxes, not after the whole box is refined to its width
+    heap, counter = [(-np.inf, 0, lo, hi, 0)], 1
+    while heap:
         if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
             out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            out.undecided.extend((a, b) for a, b, _ in queue)
+            out.undecided.extend((a, b) for _, _, a, b, _ in heap)
             break
-        wave, queue = queue, []
-        mids = np.array([(a + b) / 2 for a, b, _ in wave])
+        _, _, a, b, depth = heapq.heappop(heap)
+        if covered is not None and covered(a, b):
+            continue
+        out.boxes += 1
+        box = evaluator.box(a, b)
+        if where(box) == "out":
+            out.outside += 1
+            continue
+        lower = evaluator.lower(form(box)[0])
+        if lower > 0 or (not strict and lower >= 0):
+            out.proved.append((a, b))
+            continue
+        mid = (a + b) / 2
         with np.errstate(all="ignore"):
-            values = margin(mids)
-            inside = in_region(mids)
-        for (a, b, depth), mid, value, ok in zip(wave, mids, values, inside):
-            if covered is not None and covered(a, b):
+            if candidate is not None:
+                mid = candidate(mid[None])[0]
+            value, ok = float(margin(mid[None])[0]), bool(in_region(mid[None])[0])
+        if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
+            upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
+            if upper < 0 or (strict and upper <= 0):
+                out.refuted.append((a, b))
+                if out.witness is None or value < out.witness_value:
+                    out.witness, out.witness_value = mid, float(value)
                 continue
-            out.boxes += 1
-            box = evaluator.box(a, b)
-            region = where(box)
-            if region == "out":
-                out.outside += 1
-                continue
-            lower = evaluator.lower(form(box)[0])
-            if lower > 0 or (not strict and lower >= 0):
-                out.proved.append((a, b))
-                continue
-            if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
-                upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
-                if upper < 0 or (strict and upper <= 0):
-                    out.refuted.append((a, b))
-                    if out.witness is None or value < out.witness_value:
-                        out.witness, out.witness_value = mid, float(value)
-                    continue
-            if depth >= budget.max_depth * len(a):
-                out.undecided.append((a, b))
-                continue
-            queue.extend((*half, depth + 1) for half in _split(a, b, scale))
+        if depth >= budget.max_depth * len(a):
+            out.undecided.append((a, b))
+            continue
+        key = lower if np.isfinite(lower) else -np.inf
+        for half in _split(a, b, scale):
+            heapq.heappush(heap, (key, counter, *half, depth + 1))
+            counter += 1
     out.seconds = time.perf_counter() - start
     return out

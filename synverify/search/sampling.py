@@ -61,12 +61,31 @@ def boundary_points(cq, n, seed, index=0, iterations=60, far=0):
         with np.errstate(all="ignore"):
             Z[:, :nx] -= (h / norm2)[:, None] * grad
         Z = cq.project(Z, iterations=3)
+    Z = inside_boundary(cq, Z, index)
     h = cq.h(Z)
     scale = 1.0 + np.abs(Z[:, :nx]).max(axis=1)
     ok = np.all(np.isfinite(Z), axis=1) & (np.abs(h[:, index]) <= 1e-12 * scale)
     others = np.delete(h, index, axis=1)
     ok &= np.all(others >= 0, axis=1) if others.size else True
     return Z[ok]
+
+
+def inside_boundary(cq, Z, index, steps=4):
+    """Points on {h_index = 0} that rounding left just outside (h < 0 by ~1e-16) moved along
+    ∇h until h ≥ 0: a witness on ∂𝒳 must be a point of 𝒳."""
+    Z = np.array(Z, dtype=float, copy=True)
+    nx = cq.q.n
+    for k in range(steps):
+        with np.errstate(all="ignore"):
+            h = cq.h(Z)[:, index]
+            outside = np.isfinite(h) & (h < 0)
+            if not outside.any():
+                break
+            grad = cq.grad_h(Z[outside])[:, index, :]
+            norm2 = np.einsum("ij,ij->i", grad, grad)
+            push = -h[outside] + 4.0 ** k * np.finfo(float).eps * (1 + np.abs(Z[outside, :nx]).max(axis=1))
+            Z[outside, :nx] += (push / norm2)[:, None] * grad
+    return Z
 
 
 def near_boundary_points(cq, n, seed, depth):

@@ -1,0 +1,207 @@
+"""The interval engine as a check's second searcher: pave the search box, argue beyond it."""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from ..proof.engine import interval_forms
+from ..proof.exterior import exterior_nonzero, exterior_positive
+from ..proof.paving import PavingBudget, pave
+from .common import named
+from .ladder import Argument
+
+__all__ = ["pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
+           "prove_tangent_component"]
+
+
+def _budget(budget, fraction=1.0):
+    return PavingBudget(max_boxes=budget.proof_boxes, seconds=fraction * budget.proof_seconds)
+
+
+def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, exclude=None,
+                   fraction=1.0):
+    """Pave q's search box ∩ 𝒳 for g ≥ 0 (> 0 if strict), g the first expression of
+    ``expr_form`` and ``margin(Z)`` its float evaluation; ``covered(lo, hi)`` marks boxes
+    another argument covers and ``exclude(Z)`` the points no witness may come from.
+
+    Returns (argument, summary): a failing :class:`~synverify.checks.ladder.Argument` with the
+    refuting point when a box is refuted (its witness is confirmed in floating point and in
+    arb at that point), else None; ``summary`` gives the proved/refuted/undecided boxes and
+    volumes for the check's details (None when the budget allows no proof).
+    """
+    if not budget.proof_boxes:
+        return None, None
+    iq = interval_forms(q)
+    cq = q.compiled()
+    lo, hi = q.search_box
+    in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
+    paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
+                  strict=strict, budget=_budget(budget, fraction), covered=covered)
+    summary = {**paving.summary(), "region": "the search box ∩ 𝒳", "evaluator": iq.evaluator.name}
+    if paving.status == "refuted":
+        text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
+                f"{paving.witness_value:.6g}, certain in arb at that point; "
+                f"{len(paving.refuted)} refuted box(es))")
+        return Argument(False, text, paving.witness), summary
+    return None, summary
+
+
+FAR_LEVELS = 12
+"""Far paving: boxes of half-width 10ᵏ × the search box's, k = 1 … FAR_LEVELS."""
+
+
+def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, fraction=0.25):
+    """Look for a violation beyond the search box with the paving itself: best first over
+    boxes 10, 100, … 10¹² times the search box (each skipping the one inside it), so a narrow
+    bump far away, which random far points miss, is reached by bisection. Only a refutation
+    counts (these boxes are not claimed proved). Returns a failing Argument or None."""
+    if not budget.proof_boxes:
+        return None
+    iq = interval_forms(q)
+    cq = q.compiled()
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    centre, half = (lo + hi) / 2, (hi - lo) / 2
+    fixed = q.periodic_mask
+    in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
+    per_level = PavingBudget(max_boxes=max(budget.proof_boxes // (4 * FAR_LEVELS), 200),
+                             seconds=fraction * budget.proof_seconds / FAR_LEVELS)
+    inner = (lo, hi)
+    for level in range(1, FAR_LEVELS + 1):
+        grow = np.where(fixed, 1.0, 10.0 ** level)
+        box = (centre - grow * half, centre + grow * half)
+        a_in, b_in = inner
+        paving = pave(expr_form, *box, where=iq.where, margin=margin, in_region=in_region,
+                      strict=strict, budget=per_level,
+                      covered=lambda a, b, a_in=a_in, b_in=b_in: bool(np.all(a >= a_in) and np.all(b <= b_in)))
+        if paving.status == "refuted":
+            return Argument(False, f"interval paving beyond the search box (half-width × 10^{level}): "
+                            f"{what} fails at {named(q, paving.witness)} (value "
+                            f"{paving.witness_value:.6g}, certain in arb there)", paving.witness)
+        inner = box
+    return None
+
+
+def _exact_zero(expr, q, point) -> bool:
+    """expr = 0 exactly at the point (coordinates and parameters read as the decimals written)."""
+    values = {s: sp.nsimplify(repr(float(v)), rational=True) for s, v in q.parameters.items()}
+    values.update({c: sp.nsimplify(repr(float(v)), rational=True) for c, v in zip(q.coordinates, point)})
+    at = sp.sympify(expr).subs(values)
+    return bool(at == 0 or sp.simplify(at) == 0)
+
+
+def local_minimum_box(q, a, scale):
+    """A box around the point a of 𝒜 on which V > 0 except at a, or None: V(a) = 0 and
+    ∇V(a) = 0 exactly (sympy, rational values), and V's interval Hessian positive definite on
+    the box, so V(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
+    if not (_exact_zero(q.V, q, a) and all(_exact_zero(g, q, a) for g in q.grad_V)):
+        return None
+    iq = interval_forms(q)
+    radius = 0.1 * scale
+    for _ in range(24):
+        if iq.positive_definite_on(a - radius, a + radius):
+            return a - radius, a + radius
+        radius /= 2
+    return None
+
+
+def exterior_of_V(q, budget):
+    """The compactified exterior argument for V (C1's growth and C2's positivity share it)."""
+    key = ("exterior_V", budget.name)
+    if key not in q.cache:
+        q.cache[key] = exterior_positive(q, q.V, q.compiled().V, _budget(budget, 0.5), k_min=0)
+    return q.cache[key]
+
+
+def prove_positive(q, budget):
+    """V > 0 on 𝒳 × ℝʳ ∖ 𝒜 by three arguments: a local Hessian box around each point of 𝒜,
+    paving of the search box outside those, and the compactified exterior.
+
+    Returns (argument, details): a holding Argument naming the three, a failing one with a
+    witness, or None with the details saying what was left."""
+    from ..search.worst import box_scale
+
+    cq = q.compiled()
+    scale = box_scale(q)
+    local = [local_minimum_box(q, a, scale) for a in cq.desired]
+    details = {"local": [None if b is None else {"lower": b[0].tolist(), "upper": b[1].tolist()}
+                         for b in local]}
+    boxes = [b for b in local if b is not None]
+
+    def covered(lo, hi):
+        return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
+
+    def near_desired(Z):
+        return cq.distance_to_desired(Z) < 1e-7 * scale
+
+    refuted, paving = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
+                                     what="V > 0", covered=covered, exclude=near_desired,
+                                     fraction=0.5)
+    details["box"] = paving
+    refuted = refuted or far_refutation(q, interval_forms(q).V, cq.V, budget, strict=True,
+                                        what="V > 0", exclude=near_desired)
+    if refuted is not None:
+        return refuted, details
+    outside = exterior_of_V(q, budget)
+    details["outside_box"] = outside.summary()
+    if outside.status == "refuted":
+        return Argument(False, f"compactified exterior: V ≤ 0 at {named(q, outside.witness)}",
+                        outside.witness), details
+    if len(boxes) == len(local) and paving["status"] == "proved" and outside.status == "proved":
+        text = (f"V > 0 off 𝒜 proved: V(a) = 0, ∇V(a) = 0 exactly and the interval Hessian positive "
+                f"definite on a box around each point of 𝒜; V > 0 on the rest of the search box "
+                f"({paving['boxes']['proved']} boxes, arb); tᵏV > 0 on all {outside.regions} "
+                f"compactified regions outside it (mpmath.iv)")
+        return Argument(True, text), details
+    return None, details
+
+
+def _onto_boundary(cq, Z, index, iterations=8):
+    """Newton steps onto {h_index = 0} along ∇h (x only), then just inside 𝒳."""
+    from ..search.sampling import inside_boundary
+
+    Z = np.array(Z, dtype=float, copy=True)
+    nx = cq.q.n
+    for _ in range(iterations):
+        with np.errstate(all="ignore"):
+            h = cq.h(Z)[:, index]
+            grad = cq.grad_h(Z)[:, index, :]
+            Z[:, :nx] -= (h / np.einsum("ij,ij->i", grad, grad))[:, None] * grad
+        Z = cq.project(Z, iterations=3)
+    return inside_boundary(cq, Z, index)
+
+
+def prove_tangent_component(q, index, dependence, budget, normal_velocity):
+    """T on the component {h_index = 0}: pave the boxes of the search box that meet it for
+    ⟨∇h, ẋ⟩ ≥ 0 (a witness is a box midpoint projected onto the component, in 𝒳), and cover
+    the rest of the claim: the component's x-part inside the box (h ≠ 0 on every region where
+    x leaves it, compactified) and the free coordinates by their dependence (none, periodic).
+
+    Returns (argument or None, details)."""
+    iq = interval_forms(q)
+    cq = q.compiled()
+    lo, hi = q.search_box
+    from ..search.worst import box_scale
+
+    tol = 1e-9 * box_scale(q)
+    in_region = lambda Z: cq.in_domain(Z) & (np.abs(cq.h(Z)[:, index]) <= tol)
+    paving = pave(iq.normal_speed(index), lo, hi, where=iq.on_boundary(index),
+                  margin=lambda Z: normal_velocity(cq, Z, index), in_region=in_region,
+                  strict=False, budget=_budget(budget, 0.5),
+                  candidate=lambda Z: _onto_boundary(cq, Z, index))
+    details = {"box": {**paving.summary(), "region": f"the boxes of the search box meeting "
+                       f"{{h_{index} = 0}}", "evaluator": iq.evaluator.name}}
+    if paving.status == "refuted":
+        return Argument(False, f"interval paving of ∂𝒳 (component {index}): the flow leaves 𝒳 at "
+                        f"{named(q, paving.witness)} (normal speed {paving.witness_value:.6g}, "
+                        "certain in arb there)", paving.witness), details
+    bounded = exterior_nonzero(q, [q.domain[index]], _budget(budget, 0.25), coordinates=q.x)
+    details["component_inside_box"] = bounded.summary()
+    covered_free = dependence in ("none", "periodic")
+    details["free_coordinates_covered"] = covered_free
+    if paving.status == "proved" and bounded.status == "proved" and covered_free:
+        return Argument(True, f"normal speed ≥ 0 on every box of the search box meeting component "
+                        f"{index} of ∂𝒳 ({paving.summary()['boxes']['proved']} boxes, arb); the "
+                        f"component lies inside the box (h ≠ 0 outside it, compactified, mpmath.iv); "
+                        f"the speed depends on the free coordinates {'not at all' if dependence == 'none' else 'periodically (one period is in the box)'}"), details
+    return None, details
