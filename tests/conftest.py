@@ -26,3 +26,11 @@ def paper_certificate(paper_design):
 @pytest.fixture(scope="session")
 def quick():
     return budget("quick")
+
+
+@pytest.fixture(scope="session")
+def search_only(quick):
+    """The quick budget without the interval engine: the sampling searches on their own."""
+    import dataclasses
+
+    return dataclasses.replace(quick, name="quick-search-only", proof_boxes=0, proof_seconds=0.0)

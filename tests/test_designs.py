@@ -33,14 +33,26 @@ def circle_certificate():
 
 def test_circle_preset_verdicts_and_gap(circle_certificate):
     """Gap 1 − γπ²/8 by hand (the closed form); C3 and T proved (dissipation identity and
-    tangency ∇e·ẋ ≡ 0), the rest passed by search on S¹ × ℝ."""
+    tangency ∇e·ẋ ≡ 0); the quick budget leaves the interval engine short of C1, C2 and Ψ on
+    S¹ × ℝ (standard proves them, below), so they and C4 are proved or inconclusive, never passed."""
     r = circle_certificate.results["hybrid"]
     assert r["C4"].details["gap"] == pytest.approx(1 - 0.2 * math.pi ** 2 / 8, abs=1e-9)
-    assert {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")} == {
-        "C1": S, "C2": S, "C3": P, "C4": S, "T": P, "Ψ": S}
+    assert {c: r[c].status for c in ("C3", "T")} == {"C3": P, "T": P}
+    assert {r[c].status for c in ("C1", "C2", "C4", "Ψ")} <= {P, Verdict.INCONCLUSIVE}
     points = r["Ψ"].details["critical_points"]
     assert sorted((round(p["point"]["x1"], 9), p["desired"]) for p in points) == [(-1.0, False), (1.0, True)]
-    assert circle_certificate.exit_code == 0
+
+
+def test_circle_preset_is_proved_by_the_engine_at_standard():
+    """Every condition proved without analytic arguments: the Lagrangian Taylor box at 𝒜 and
+    paving (C2), Krawczyk on the Lagrange-augmented system plus the exterior (Ψ), μ on the
+    enclosures (C4, the closed-form gap inside the enclosure)."""
+    cert = certify(preset_design("circle"), budget=budget("standard"), simulate=False)
+    r = cert.results["hybrid"]
+    assert {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")} == dict.fromkeys(
+        ("C1", "C2", "C3", "C4", "T", "Ψ"), P)
+    assert r["C4"].details["gap_lower_bound_on_enclosures"] == pytest.approx(1 - 0.2 * math.pi ** 2 / 8, abs=1e-9)
+    assert cert.exit_code == 0
 
 
 def test_a_users_circle_file_gives_the_closed_form_gap(tmp_path):
@@ -81,7 +93,8 @@ def _run(args, cwd, env=None):
 
 def test_readme_user_design_verifies_and_simulates(user_design):
     verify = _run(["verify", "my_design.toml", "--budget", "quick", "--json", "c.json"], user_design)
-    assert verify.returncode == 0, verify.stdout + verify.stderr
+    assert verify.returncode == 3, verify.stdout + verify.stderr   # see the README: beyond the box
+    assert "C3   proved" in verify.stdout and "passed" not in verify.stdout.split("── what it means")[0]
     data = json.loads((user_design / "c.json").read_text(encoding="utf-8"))
     assert data["schema"] == SCHEMA and data["design"]["module"].endswith("my_design.py:build")
     assert data["quadruples"]["hybrid"]["conditions"]["C4"]["gap"] == pytest.approx(6.6943, abs=1e-4)

@@ -159,12 +159,13 @@ def _files(out):
 
 def test_circle_preset_reports(tmp_path):
     run = _run(["report", "--preset", "circle", "--budget", "quick", "--out", "r"], tmp_path)
-    assert run.returncode == 0, run.stdout + run.stderr
+    # quick leaves the interval engine short of C2 and Ψ on S¹ × ℝ (standard proves them)
+    assert run.returncode == 3, run.stdout + run.stderr
     out = tmp_path / "r"
     assert {"index.html", "report.md", "certificate.json"} <= set(_files(out))
     assert len(list((out / "figures").glob("*.svg"))) == len(FIGURES)
     text = (out / "index.html").read_text("utf-8")
-    assert "Nothing: no condition is falsified or inconclusive." in text
+    assert "C2 inconclusive" in text and "interval engine" in text
     assert "(x1, x2)" in text and "states no sufficient conditions" in text
 
 
@@ -177,7 +178,7 @@ def user_design(tmp_path):
 
 def test_user_design_reports(user_design):
     run = _run(["report", "my_design.toml", "--budget", "quick", "--out", "r", "--format", "md"], user_design)
-    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.returncode == 3, run.stdout + run.stderr   # beyond the box the engine is undecided
     out = user_design / "r"
     assert "index.html" not in _files(out) and "report.md" in _files(out)
     text = (out / "report.md").read_text("utf-8")
@@ -188,9 +189,9 @@ def test_user_design_reports(user_design):
 def test_report_from_a_certificate(tmp_path):
     cert = tmp_path / "c.json"
     verify = _run(["verify", "--preset", "circle", "--budget", "quick", "--json", str(cert)], tmp_path)
-    assert verify.returncode == 0, verify.stderr
+    assert verify.returncode == 3, verify.stderr
     run = _run(["report", "--preset", "circle", "--certificate", str(cert), "--out", "r"], tmp_path)
-    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.returncode == 3, run.stdout + run.stderr
     assert "(read), report" in run.stdout
     assert json.loads((tmp_path / "r" / "certificate.json").read_text("utf-8")) == json.loads(cert.read_text("utf-8"))
 

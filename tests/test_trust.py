@@ -88,9 +88,10 @@ def test_a_wrong_decomposition_is_falsified_with_a_confirmed_witness(quick):
 
 
 @pytest.mark.parametrize("form", ["plain", "sqrt"])
-def test_every_boundary_component_is_searched(quick, form):
-    """Annulus 1 ≤ ‖x‖ ≤ 2: normal speed 0.1875 on the inner circle, 48 on the outer one."""
-    T = check_tangent(annulus(form), quick, 0)
+def test_every_boundary_component_is_searched(search_only, form):
+    """Annulus 1 ≤ ‖x‖ ≤ 2: normal speed 0.1875 on the inner circle, 48 on the outer one (the
+    search alone; with the engine the verdict is proved or inconclusive, see test_proof_engine)."""
+    T = check_tangent(annulus(form), search_only, 0)
     assert T.status == Verdict.PASSED, T
     assert T.margin == pytest.approx(0.1875, rel=1e-9)
     minima = {c["component"]: c["min_normal_velocity"] for c in T.details["components"]}
@@ -110,9 +111,9 @@ def test_a_component_that_breaks_T_is_found(quick):
     assert normal_velocity(broken.compiled(), z[None], 1)[0] < 0
 
 
-def test_c1_uses_a_bounded_domain(quick):
+def test_c1_uses_a_bounded_domain(search_only):
     """x in the annulus (bounded), V ≥ θ²/2: growth is needed, and searched, in θ only."""
-    c1 = check_c1(annulus(), quick, 0)
+    c1 = check_c1(annulus(), search_only, 0)
     assert c1.status == Verdict.PASSED, c1
     assert c1.details["bounded_x_box"] is not None
 
@@ -193,7 +194,7 @@ def test_falsified_has_a_confirmed_witness_and_passed_states_its_region(paper, q
             assert r.effort.get("region"), r
 
 
-def test_c1_fit_and_check_halves_are_not_split_by_position(quick):
+def test_c1_fit_and_check_halves_are_not_split_by_position(search_only):
     """Taking Sobol points by parity puts the fit half in one half of the box (coordinate 2 for
     seed 2): the fresh half then 'violated' a bound that holds. A random split does not."""
     from synverify.model.quadruple import Quadruple
@@ -204,18 +205,19 @@ def test_c1_fit_and_check_halves_are_not_split_by_position(quick):
                   kappa=sp.Matrix([-y1, -y2]), varpi=sp.Matrix([-t1, -t2]), Theta=((1.0, 0.0),),
                   delta=0.1, desired=((0.0, 0.0, 0.0, 0.0),), domain=(), parameters={},
                   search_box=(-3 * np.ones(4), 3 * np.ones(4)))
-    result = check_c1(q, quick, 2)
+    result = check_c1(q, search_only, 2)
     assert result.status == Verdict.PASSED and result.details["fresh_violations"] == 0, result
 
 
 def test_a_periodic_coordinate_is_searched_over_one_period_and_measured_mod_2pi(quick):
-    """φ = 2π is 𝒜 again when φ is declared an angle (C2 passed, the gap is 1 − γπ²/8 at
-    φ = π), and a counterexample to C2 when it is not (V = 0 at distance 2π from 𝒜)."""
+    """φ = 2π is 𝒜 again when φ is declared an angle (C2 proved by the engine over one period
+    and beyond it in θ; the gap is 1 − γπ²/8 at φ = π), and a counterexample to C2 when it is
+    not (V = 0 at distance 2π from 𝒜)."""
     from designs import angle
     from synverify.checks.definition import check_c2
 
     declared = verify_quadruple(angle(), quick, 0)
-    assert declared["C2"].status == Verdict.PASSED, declared["C2"]
+    assert declared["C2"].status == Verdict.PROVED, declared["C2"]
     assert declared["C4"].details["gap"] == pytest.approx(1 - 0.2 * np.pi ** 2 / 8, abs=1e-9)
     assert tuple(angle().search_box[0]) == (-np.pi, -np.pi)
     undeclared = check_c2(angle(periodic=False), quick, 0)

@@ -79,9 +79,11 @@ def test_preset_is_synergistic_with_these_verdicts(preset):
     cert, r = preset
     status = {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")}
     assert status == {"C1": Verdict.PROVED, "C2": Verdict.PROVED, "C3": Verdict.PROVED,
-                      "C4": Verdict.PASSED, "T": Verdict.PROVED, "Ψ": Verdict.PASSED}
-    assert cert.exit_code == 0
-    # C4 is passed (not proved): the critical set is searched, not described analytically
+                      "C4": Verdict.INCONCLUSIVE, "T": Verdict.PROVED, "Ψ": Verdict.INCONCLUSIVE}
+    assert cert.exit_code == 3
+    # Ψ (hence C4) is inconclusive, never passed: no analytic description of the critical set,
+    # and the interval engine's Krawczyk paving of the 4-D box does not finish in the budget
+    assert r["Ψ"].details["interval_engine"]["boxes_undecided"] > 0
     assert r["C4"].details["delta"] == 0.5 and r["C4"].margin > 1.0
 
 

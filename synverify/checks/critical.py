@@ -8,6 +8,8 @@ from scipy.spatial import cKDTree
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms
 from ..proof.exterior import exterior_zero_free
+from ..proof.forms import NotCompilable
+from .paving import not_applicable
 from ..proof.krawczyk import enclose_zeros
 from ..proof.paving import PavingBudget
 from ..search.optimize import find_equilibria
@@ -61,9 +63,19 @@ def _zeros_in_box(q, budget):
     if not budget.proof_boxes:
         return None
     iq = interval_forms(q)
-    lo, hi = q.search_box
-    return enclose_zeros(iq.F, iq.jac_F, lo, hi, where=iq.where,
-                         budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
+    G, jac_G, variables = iq.critical_system
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    extra = len(variables) - len(lo)  # Lagrange multipliers: λ = 0 at every critical point
+    lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
+    d = q.n + q.r
+    where = iq.where if not extra else (lambda box: iq.where(box[:d]))
+    zeros = enclose_zeros(G, jac_G, lo, hi, where=where,
+                          budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
+    if extra:  # back to (x, θ): keep enclosures whose λ may be 0
+        zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures
+                            if np.all(a[d:] <= 0) and np.all(b[d:] >= 0)]
+        zeros.undecided = [(a[:d], b[:d]) for a, b in zeros.undecided]
+    return zeros
 
 
 def _zero_free_outside(q, budget, zeros):
@@ -118,7 +130,11 @@ def check_critical_set(q, budget, seed, context=None):
         scale = box_scale(q)
         tol = 1e-6 * scale
         # the interval engine runs where no analytic argument decides Ψ (search first, then proof)
-        zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
+        engine_note = None
+        try:
+            zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
+        except NotCompilable as error:
+            zeros, engine_note = None, not_applicable(error)
         enclosed = _enclosed_points(q, cq, zeros)
         new = ~_match(found, enclosed, tol) if len(enclosed) else np.zeros(0, bool)
         if new.any():  # zeros the root finder missed
@@ -128,12 +144,15 @@ def check_critical_set(q, budget, seed, context=None):
         effort = {"samples": int(len(Z)), "root_finder_starts": int(len(starts)),
                   "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
-        details = {}
+        details = {} if engine_note is None else {"interval_engine": engine_note}
         if zeros is not None:
             method += "; Krawczyk interval branch and bound (arb) over the search box"
             details["interval_engine"] = zeros.summary()
             effort["interval_boxes"] = zeros.boxes
-        outside = _zero_free_outside(q, budget, zeros)
+        try:
+            outside = _zero_free_outside(q, budget, zeros)
+        except NotCompilable as error:
+            outside, details["interval_engine_outside_box"] = None, not_applicable(error)
         if outside is not None:
             details["interval_engine_outside_box"] = outside.summary()
             effort["interval_boxes"] += outside.boxes

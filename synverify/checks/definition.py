@@ -13,7 +13,8 @@ from ..search.sampling import FAR, domain_points, radial_points
 from ..search.worst import box_scale, describe_box, worst_case
 from .common import named, proof_for, timer
 from .ladder import Argument, decide
-from .paving import exterior_of_V, far_refutation, pave_condition, prove_positive
+from ..proof.forms import NotCompilable
+from .paving import exterior_of_V, far_refutation, not_applicable, pave_condition, prove_positive
 from .result import CheckResult, Verdict
 
 __all__ = ["check_c1", "check_c2", "check_c3", "verify_dissipation", "discover_dissipation"]
@@ -98,7 +99,10 @@ def check_c1(q, budget, seed, context=None):
             details["argument"] = proof.argument
         engine_may_help = status == Verdict.PASSED or "unbounded_level" in details
         if (proof is None or not proof.holds) and budget.proof_boxes and engine_may_help:
-            status, message, method = _growth_by_engine(q, budget, details, message, method)
+            try:
+                status, message, method = _growth_by_engine(q, budget, details, message, method)
+            except NotCompilable as error:
+                details["interval_engine_outside_box"] = not_applicable(error)
         return CheckResult("C1", status, alpha if fitted else None, named(q, Z[tight]), method,
                            message, effort, elapsed(), details)
 
@@ -172,10 +176,13 @@ def check_c2(q, budget, seed, context=None):
         argument = None if proof is None else Argument(proof.holds, proof.argument)
         argument_method, details = "analytic argument", {}
         if (argument is None or not argument.holds) and budget.proof_boxes:
-            engine, details["interval_engine"] = prove_positive(q, budget)
+            try:
+                engine, details["interval_engine"] = prove_positive(q, budget)
+            except NotCompilable as error:
+                engine, details["interval_engine"] = None, not_applicable(error)
             if engine is not None:
                 argument, argument_method = engine, "interval engine (arb, mpmath.iv)"
-            else:
+            elif "reason" not in details["interval_engine"]:
                 worst = dataclasses.replace(worst, uncovered=_positivity_left(details["interval_engine"]))
         # V > 0 is strict: a margin of exactly 0 off 𝒜 already violates it (tol < 0)
         return decide("C2", q, worst, confirm=confirm, tol=-np.finfo(float).tiny,
@@ -306,13 +313,11 @@ def check_c3(q, budget, seed, context=None):
         details = {"certificate": cert_message}
         argument_method = "dissipation certificate (sympy)"
         if not valid:  # no global argument: let the interval engine look for narrow violations
-            from ..proof.engine import interval_forms
-            refuted, paving = pave_condition(q, interval_forms(q).minus_V_dot,
-                                             lambda Z: -cq.V_dot(Z), budget, strict=False,
-                                             what="V̇ ≤ 0", fraction=0.75)
-            refuted = refuted or far_refutation(q, interval_forms(q).minus_V_dot,
-                                                lambda Z: -cq.V_dot(Z), budget, strict=False,
-                                                what="V̇ ≤ 0")
+            try:
+                refuted, paving = _pave_dissipation(q, cq, budget)
+            except NotCompilable as error:
+                refuted, paving = None, None
+                details["interval_engine"] = not_applicable(error)
             if paving is not None:
                 details["interval_engine"] = paving
                 worst = dataclasses.replace(worst, uncovered=_undecided(paving, "V̇ ≤ 0"))
@@ -351,6 +356,18 @@ def _undecided(paving, what) -> str:
     return (f"the interval engine could not decide {what} on {paving['boxes']['undecided']} box(es), "
             f"{volume['undecided'] / total:.3g} of the search box's volume "
             f"({paving.get('stopped') or 'depth limit, next to the zero set'})")
+
+
+def _pave_dissipation(q, cq, budget):
+    """−V̇ ≥ 0 paved over the search box, then far boxes searched for a refutation."""
+    from ..proof.engine import interval_forms
+
+    form = interval_forms(q).minus_V_dot
+    refuted, paving = pave_condition(q, form, lambda Z: -cq.V_dot(Z), budget, strict=False,
+                                     what="V̇ ≤ 0", fraction=0.75)
+    refuted = refuted or far_refutation(q, form, lambda Z: -cq.V_dot(Z), budget, strict=False,
+                                        what="V̇ ≤ 0")
+    return refuted, paving
 
 
 def _flow_difference(cq, z, step=1e-6):

@@ -11,8 +11,13 @@ from ..proof.paving import PavingBudget, pave
 from .common import named
 from .ladder import Argument
 
-__all__ = ["pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
+__all__ = ["not_applicable", "pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
            "prove_tangent_component"]
+
+
+def not_applicable(error) -> dict:
+    """What a check records when the engine cannot compile its expressions."""
+    return {"status": "not applicable", "reason": str(error)}
 
 
 def _budget(budget, fraction=1.0):
@@ -90,16 +95,33 @@ def _exact_zero(expr, q, point) -> bool:
     return bool(at == 0 or sp.simplify(at) == 0)
 
 
+def _multipliers(q, a):
+    """Exact λ with ∇V(a) = Σ λ_j ∇e_j(a) (least squares, then rationals): on the manifold
+    V = L := V − Σ λ_j e_j, and a is a critical point of L. Empty without a manifold."""
+    if not q.manifold:
+        return []
+    cq = q.compiled()
+    grad = cq.grad_V(a[None])[0, : q.n]
+    normals = cq.grad_e(a[None])[0]                       # (k, n)
+    lam, *_ = np.linalg.lstsq(normals.T, grad, rcond=None)
+    return [sp.nsimplify(float(v), rational=True, tolerance=1e-12) for v in lam]
+
+
 def local_minimum_box(q, a, scale):
-    """A box around the point a of 𝒜 on which V > 0 except at a, or None: V(a) = 0 and
-    ∇V(a) = 0 exactly (sympy, rational values), and V's interval Hessian positive definite on
-    the box, so V(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
-    if not (_exact_zero(q.V, q, a) and all(_exact_zero(g, q, a) for g in q.grad_V)):
+    """A box around the point a of 𝒜 on which V > 0 except at a (on the manifold, if any), or
+    None: with L = V − Σλ_j e_j (λ = 0 without a manifold; L = V on it), L(a) = 0 and ∇L(a) = 0
+    exactly (sympy, rational values), and L's interval Hessian positive definite on the box,
+    so L(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
+    lam = _multipliers(q, a)
+    L = sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
+    grad = [sp.diff(L, c) for c in q.coordinates]
+    if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
         return None
     iq = interval_forms(q)
+    hessian = iq.form(list(sp.hessian(L, sp.Matrix(q.coordinates))))
     radius = 0.1 * scale
     for _ in range(24):
-        if iq.positive_definite_on(a - radius, a + radius):
+        if iq.positive_definite_on(a - radius, a + radius, hessian):
             return a - radius, a + radius
         radius /= 2
     return None

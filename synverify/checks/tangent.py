@@ -23,7 +23,8 @@ from ..search.optimize import refine_minimum
 from ..search.sampling import FAR, boundary_points
 from ..search.worst import WorstCase, box_scale
 from .common import proof_for, timer
-from .paving import prove_tangent_component
+from ..proof.forms import NotCompilable
+from .paving import not_applicable, prove_tangent_component
 from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
@@ -261,11 +262,14 @@ def check_tangent(q, budget, seed, context=None):
         argument = None if proof is None else Argument(proof.holds, proof.argument)
         argument_method = "analytic argument (arb)"
         if (argument is None or not argument.holds) and witness is None and budget.proof_boxes:
-            engine, left = _engine(q, components, budget)
-            details["interval_engine"] = [c.get("interval_engine") for c in components]
+            try:
+                engine, left = _engine(q, components, budget)
+                details["interval_engine"] = [c.get("interval_engine") for c in components]
+            except NotCompilable as error:
+                engine, left, details["interval_engine"] = None, None, not_applicable(error)
             if engine is not None:
                 argument, argument_method = engine, "interval engine (arb, mpmath.iv)"
-            elif search.uncovered is None:
+            elif search.uncovered is None and left is not None:
                 search = dataclasses.replace(search, uncovered=left)
         if witness is not None and (argument is None or not argument.holds):
             w = ", ".join(acting)

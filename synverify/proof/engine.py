@@ -52,19 +52,41 @@ class IntervalQuadruple:
         return self.form(list(F.jacobian(sp.Matrix(self.q.coordinates))))
 
     @cached_property
+    def multipliers(self):
+        """Symbols λ_j, one per equality constraint (the Lagrange-augmented zero system)."""
+        return tuple(sp.Dummy(f"lambda{j}", real=True) for j in range(len(self.q.manifold)))
+
+    @cached_property
+    def critical_system(self):
+        """(G, 𝒟G, variables) whose zeros are the critical points: F itself, or on a manifold
+        {e = 0} the square system G = (f + gκ + ∇eᵀλ, ϖ, e) in (x, θ, λ) — F tangent to the
+        manifold makes λ = 0 at every zero with F = 0."""
+        q = self.q
+        if not q.manifold:
+            return self.F, self.jac_F, q.coordinates
+        lam = sp.Matrix(self.multipliers)
+        E = sp.Matrix(list(q.manifold))
+        x_part = q.closed_loop[: q.n, :] + E.jacobian(sp.Matrix(q.x)).T * lam
+        G = x_part.col_join(q.closed_loop[q.n:, :]).col_join(E)
+        variables = tuple(q.coordinates) + tuple(self.multipliers)
+        form = lambda exprs: IntervalForm(list(exprs), variables, q.parameters, self.evaluator)
+        return form(G), form(G.jacobian(sp.Matrix(variables))), variables
+
+    @cached_property
     def hess_V(self):
         """The Hessian of V over (x, θ), row by row."""
         z = sp.Matrix(self.q.coordinates)
         return self.form(list(sp.hessian(self.q.V, z)))
 
-    def positive_definite_on(self, lo, hi) -> bool:
-        """True if every symmetric matrix in the interval Hessian of V on [lo, hi] is positive
-        definite: λ_min of the midpoint matrix (less a rounding allowance) exceeds the spectral
-        norm bound ‖R‖_F of the radius matrix (Weyl)."""
+    def positive_definite_on(self, lo, hi, hessian=None) -> bool:
+        """True if every symmetric matrix in the interval Hessian (of V, or the form given) on
+        [lo, hi] is positive definite: λ_min of the midpoint matrix (less a rounding
+        allowance) exceeds the spectral norm bound ‖R‖_F of the radius matrix (Weyl)."""
         import numpy as np
 
         d = len(self.q.coordinates)
-        lower, upper = (np.array(b, float).reshape(d, d) for b in self.hess_V.bounds(
+        hessian = self.hess_V if hessian is None else hessian
+        lower, upper = (np.array(b, float).reshape(d, d) for b in hessian.bounds(
             self.evaluator.box(lo, hi)))
         if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
             return False

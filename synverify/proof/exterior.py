@@ -77,14 +77,22 @@ def _negative_t_power(expr) -> bool:
     return False
 
 
+def _expand(expr):
+    """Products and powers multiplied out outside function arguments only: exp(−(s − 2)²)
+    stays whole, since exp(−s²)·exp(4s) would be 0·∞ far out."""
+    functions = {f: sp.Dummy("f") for f in expr.atoms(sp.Function)}
+    expanded = sp.expand(expr.xreplace(functions), power_exp=False, power_base=False, log=False)
+    return expanded.xreplace({d: f for f, d in functions.items()})
+
+
 def _regular(expr, k):
     """tᵏ·expr rewritten without negative powers of t, or None."""
-    scaled = sp.expand(_T ** k * expr)
+    scaled = _expand(_T ** k * expr)
     if not _negative_t_power(scaled):
         return scaled
     rule = lambda e: e.is_Pow and isinstance(e.base, sp.sin) and e.exp.is_Integer and e.exp >= 2
-    scaled = sp.expand(scaled.replace(rule, lambda e: (1 - sp.cos(e.base.args[0]) ** 2) ** (e.exp // 2)
-                                      * sp.sin(e.base.args[0]) ** (e.exp % 2)))
+    scaled = _expand(scaled.replace(rule, lambda e: (1 - sp.cos(e.base.args[0]) ** 2) ** (e.exp // 2)
+                                    * sp.sin(e.base.args[0]) ** (e.exp % 2)))
     return None if _negative_t_power(scaled) else scaled
 
 

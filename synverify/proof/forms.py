@@ -25,11 +25,16 @@ import sympy as sp
 from flint import arb
 
 __all__ = ["Evaluator", "ARB", "MPMATH_IV", "IntervalForm", "compile_form", "to_arb", "enclose",
-           "IntervalUndecided", "ball", "point_ball"]
+           "IntervalUndecided", "NotCompilable", "ball", "point_ball"]
 
 
 class IntervalUndecided(ArithmeticError):
     """An enclosure is too wide (or undefined) to decide what was asked."""
+
+
+class NotCompilable(TypeError):
+    """The expression has a construct the interval evaluators do not implement (an
+    unevaluated derivative, an equality condition …): the engine does not apply to it."""
 
 
 class _ipow(sp.Function):
@@ -143,6 +148,8 @@ def _arb_abs(v):
 
 def _arb_ipow(v, n):
     n = int(n)
+    if n == 1:  # the translation writes sqrt(b) as _ipow(sqrt(b), 1)
+        return v
     if n < 0:
         return 1 / _arb_ipow(v, -n)
     if n == 0:
@@ -360,9 +367,12 @@ class IntervalForm:
         self.evaluator = evaluator
         self.size = len(exprs)
         params = list(parameters)
-        translated = [_translate(e) for e in _with_signs(exprs, symbols, parameters)]
-        self._fn = sp.lambdify(list(symbols) + params, translated, modules=[evaluator.functions],
-                               cse=True)
+        try:
+            translated = [_translate(e) for e in _with_signs(exprs, symbols, parameters)]
+            self._fn = sp.lambdify(list(symbols) + params, translated, modules=[evaluator.functions],
+                                   cse=True)
+        except (TypeError, NotImplementedError) as error:  # incl. sympy's PrintMethodNotImplementedError
+            raise NotCompilable(f"not expressible in interval arithmetic: {error}".splitlines()[0]) from error
         self._values = [evaluator.number(parameters[p]) for p in params]
 
     def __call__(self, box):

@@ -23,7 +23,10 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget"]
+__all__ = ["Paving", "pave", "PavingBudget", "BATCH"]
+
+BATCH = 16
+"""Boxes taken from the heap at once (one vectorized midpoint evaluation per batch)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -119,36 +122,43 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
             out.undecided.extend((a, b) for _, _, a, b, _ in heap)
             break
-        _, _, a, b, depth = heapq.heappop(heap)
-        if covered is not None and covered(a, b):
+        # a small batch of the lowest boxes: their midpoints are tried in one numpy call
+        batch = [heapq.heappop(heap) for _ in range(min(BATCH, len(heap)))]
+        pending = []
+        for _, _, a, b, depth in batch:
+            if covered is not None and covered(a, b):
+                continue
+            out.boxes += 1
+            box = evaluator.box(a, b)
+            if where(box) == "out":
+                out.outside += 1
+                continue
+            lower = evaluator.lower(form(box)[0])
+            if lower > 0 or (not strict and lower >= 0):
+                out.proved.append((a, b))
+                continue
+            pending.append((a, b, depth, lower))
+        if not pending:
             continue
-        out.boxes += 1
-        box = evaluator.box(a, b)
-        if where(box) == "out":
-            out.outside += 1
-            continue
-        lower = evaluator.lower(form(box)[0])
-        if lower > 0 or (not strict and lower >= 0):
-            out.proved.append((a, b))
-            continue
-        mid = (a + b) / 2
+        mids = np.array([(a + b) / 2 for a, b, _, _ in pending])
         with np.errstate(all="ignore"):
             if candidate is not None:
-                mid = candidate(mid[None])[0]
-            value, ok = float(margin(mid[None])[0]), bool(in_region(mid[None])[0])
-        if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
-            upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
-            if upper < 0 or (strict and upper <= 0):
-                out.refuted.append((a, b))
-                if out.witness is None or value < out.witness_value:
-                    out.witness, out.witness_value = mid, float(value)
+                mids = candidate(mids)
+            values, inside = margin(mids), in_region(mids)
+        for (a, b, depth, lower), mid, value, ok in zip(pending, mids, values, inside):
+            if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
+                upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
+                if upper < 0 or (strict and upper <= 0):
+                    out.refuted.append((a, b))
+                    if out.witness is None or value < out.witness_value:
+                        out.witness, out.witness_value = mid, float(value)
+                    continue
+            if depth >= budget.max_depth * len(a):
+                out.undecided.append((a, b))
                 continue
-        if depth >= budget.max_depth * len(a):
-            out.undecided.append((a, b))
-            continue
-        key = lower if np.isfinite(lower) else -np.inf
-        for half in _split(a, b, scale):
-            heapq.heappush(heap, (key, counter, *half, depth + 1))
-            counter += 1
+            key = lower if np.isfinite(lower) else -np.inf
+            for half in _split(a, b, scale):
+                heapq.heappush(heap, (key, counter, *half, depth + 1))
+                counter += 1
     out.seconds = time.perf_counter() - start
     return out

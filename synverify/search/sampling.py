@@ -70,7 +70,7 @@ def boundary_points(cq, n, seed, index=0, iterations=60, far=0):
     return Z[ok]
 
 
-def inside_boundary(cq, Z, index, steps=4):
+def inside_boundary(cq, Z, index, steps=8):
     """Points on {h_index = 0} that rounding left just outside (h < 0 by ~1e-16) moved along
     ∇h until h ≥ 0: a witness on ∂𝒳 must be a point of 𝒳."""
     Z = np.array(Z, dtype=float, copy=True)
@@ -83,7 +83,9 @@ def inside_boundary(cq, Z, index, steps=4):
                 break
             grad = cq.grad_h(Z[outside])[:, index, :]
             norm2 = np.einsum("ij,ij->i", grad, grad)
-            push = -h[outside] + 4.0 ** k * np.finfo(float).eps * (1 + np.abs(Z[outside, :nx]).max(axis=1))
+            # twice the deficit plus a few ulps of h's own scale: enough to cross 0, never a
+            # step of the size of the coordinates (η may be 10¹², p only 5)
+            push = -2 * h[outside] + 4.0 ** k * 1e-16
             Z[outside, :nx] += (push / norm2)[:, None] * grad
     return Z
 
