@@ -527,12 +527,8 @@ class _Rechecker:
         if margin is not None and gap_value is not None:
             checks.append((abs(margin - (gap_value - q.delta)) <= REL * (1 + abs(gap_value)),
                            f"margin {margin:.12g} = gap − δ"))
-        bad = [text for good, text in checks if not good]
-        if checks:
-            claim.add(PROOF, IV, not bad, "stored " + ", ".join(t for _, t in checks) + _agree(checks)
-                      + " with the recomputed enclosure" if not bad else "stored " + ", ".join(bad)
-                      + _agree(bad, "disagree") + f" with the recomputed enclosure {_show(lo, hi)} "
-                      f"(δ = {q.delta:g})")
+        _stored_against(claim, checks, "the recomputed enclosure",
+                        f"the recomputed enclosure {_show(lo, hi)} (δ = {q.delta:g})")
 
     # A1 ------------------------------------------------------------------------------------------
 
@@ -602,12 +598,9 @@ class _Rechecker:
         if margin is not None and c_kappa is not None:
             checks.append((abs(margin - (affordable - c_kappa)) <= REL * (1 + abs(affordable)),
                            f"margin {margin:.12g} = affordable − c_κ"))
-        bad = [text for good, text in checks if not good]
-        if checks:
-            claim.add(PROOF, IV, not bad, "stored " + ", ".join(t for _, t in checks) + _agree(checks)
-                      + " with the recomputed enclosures" if not bad else "stored " + ", ".join(bad)
-                      + _agree(bad, "disagree") + f" with the recomputed c_κ ∈ {_show(c_lo, c_hi)}, "
-                      f"affordable (δ − δ_*)/γ_s ∈ {_show(a_lo, a_hi)}")
+        _stored_against(claim, checks, "the recomputed enclosures",
+                        f"the recomputed c_κ ∈ {_show(c_lo, c_hi)}, affordable (δ − δ_*)/γ_s ∈ "
+                        f"{_show(a_lo, a_hi)}")
 
     # C3 ------------------------------------------------------------------------------------------
 
@@ -806,6 +799,18 @@ def _value_text(value):
     if hasattr(value, "str"):
         return value.str(12)
     return repr(value)
+
+
+def _stored_against(claim, checks, what, detail):
+    """One proof step: every stored number of ``checks`` ((agrees, text) pairs) against the
+    recomputed enclosure(s) — ``what`` when all agree, ``detail`` (the enclosures) when not."""
+    if not checks:
+        return
+    bad = [text for good, text in checks if not good]
+    if bad:
+        claim.add(PROOF, IV, False, "stored " + ", ".join(bad) + _agree(bad, "disagree") + f" with {detail}")
+    else:
+        claim.add(PROOF, IV, True, "stored " + ", ".join(t for _, t in checks) + _agree(checks) + f" with {what}")
 
 
 def _agree(items, verb="agree"):

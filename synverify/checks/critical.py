@@ -6,7 +6,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..model.identity import check_identity
-from ..proof.engine import interval_forms
+from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_zero_free
 from ..proof.forms import NotCompilable
 from .paving import not_applicable
@@ -62,6 +62,7 @@ def _zeros_in_box(q, budget):
     """Krawczyk branch and bound over the search box (None when the budget allows no proof)."""
     if not budget.proof_boxes:
         return None
+    require_engine(q)
     iq = interval_forms(q)
     G, jac_G, variables = iq.critical_system
     lo, hi = (np.asarray(b, float) for b in q.search_box)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ..proof.engine import interval_forms
+from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
 from ..proof.paving import PavingBudget, pave
 from .common import named
@@ -37,6 +37,7 @@ def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, 
     """
     if not budget.proof_boxes:
         return None, None
+    require_engine(q)
     iq = interval_forms(q)
     cq = q.compiled()
     lo, hi = q.search_box
@@ -63,6 +64,7 @@ def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, 
     counts (these boxes are not claimed proved). Returns a failing Argument or None."""
     if not budget.proof_boxes:
         return None
+    require_engine(q)
     iq = interval_forms(q)
     cq = q.compiled()
     lo, hi = (np.asarray(b, float) for b in q.search_box)
@@ -129,6 +131,7 @@ def local_minimum_box(q, a, scale):
 
 def exterior_of_V(q, budget):
     """The compactified exterior argument for V (C1's growth and C2's positivity share it)."""
+    require_engine(q)
     key = ("exterior_V", budget.name)
     if key not in q.cache:
         q.cache[key] = exterior_positive(q, q.V, q.compiled().V, _budget(budget, 0.5), k_min=0)
@@ -143,6 +146,7 @@ def prove_positive(q, budget):
     witness, or None with the details saying what was left."""
     from ..search.worst import box_scale
 
+    require_engine(q)
     cq = q.compiled()
     scale = box_scale(q)
     local = [local_minimum_box(q, a, scale) for a in cq.desired]
@@ -200,6 +204,7 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
     x leaves it, compactified) and the free coordinates by their dependence (none, periodic).
 
     Returns (argument or None, details)."""
+    require_engine(q)
     iq = interval_forms(q)
     cq = q.compiled()
     lo, hi = q.search_box

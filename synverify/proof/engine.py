@@ -7,9 +7,24 @@ from functools import cached_property
 import sympy as sp
 
 from ..model.quadruple import gradient
-from .forms import ARB, IntervalForm
+from .forms import ARB, IntervalForm, NotCompilable
 
-__all__ = ["IntervalQuadruple", "interval_forms"]
+__all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "MAX_DIMENSION"]
+
+
+MAX_DIMENSION = 4
+"""The engine pavings grow like 2^d boxes per halving of every coordinate, and its symbolic
+steps (Hessians, the exterior's d·3^(d−1) regions) with the expressions: beyond four
+coordinates (the constructions of Prop. 1/2 on a planar base) it does not apply, and the
+checks say so; their analytic arguments and the search remain."""
+
+
+def require_engine(q):
+    """Raise NotCompilable when q has more than :data:`MAX_DIMENSION` coordinates (the
+    branch-and-bound entry points call this; single enclosures work in any dimension)."""
+    if len(q.coordinates) > MAX_DIMENSION:
+        raise NotCompilable(f"{len(q.coordinates)} coordinates: the interval engine's pavings handle "
+                            f"at most {MAX_DIMENSION}")
 
 
 def interval_forms(q, evaluator=ARB) -> "IntervalQuadruple":
