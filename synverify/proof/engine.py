@@ -87,20 +87,13 @@ class IntervalQuadruple:
         form = lambda exprs: IntervalForm(list(exprs), variables, q.parameters, self.evaluator)
         return form(G), form(G.jacobian(sp.Matrix(variables))), variables
 
-    @cached_property
-    def hess_V(self):
-        """The Hessian of V over (x, θ), row by row."""
-        z = sp.Matrix(self.q.coordinates)
-        return self.form(list(sp.hessian(self.q.V, z)))
-
-    def positive_definite_on(self, lo, hi, hessian=None) -> bool:
-        """True if every symmetric matrix in the interval Hessian (of V, or the form given) on
-        [lo, hi] is positive definite: λ_min of the midpoint matrix (less a rounding
-        allowance) exceeds the spectral norm bound ‖R‖_F of the radius matrix (Weyl)."""
+    def positive_definite_on(self, lo, hi, hessian) -> bool:
+        """True if every symmetric matrix in the interval matrix ``hessian`` (a form of d²
+        entries, row by row) on [lo, hi] is positive definite: λ_min of the symmetrized midpoint
+        matrix (less a rounding allowance) exceeds ‖R‖_F of the radius matrix (Weyl)."""
         import numpy as np
 
         d = len(self.q.coordinates)
-        hessian = self.hess_V if hessian is None else hessian
         lower, upper = (np.array(b, float).reshape(d, d) for b in hessian.bounds(
             self.evaluator.box(lo, hi)))
         if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
@@ -108,7 +101,7 @@ class IntervalQuadruple:
         mid, radius = (lower + upper) / 2, (upper - lower) / 2
         mid = (mid + mid.T) / 2
         smallest = np.linalg.eigvalsh(mid)[0] - 1e-12 * (1 + np.abs(mid).max())
-        return bool(smallest > np.linalg.norm(radius) + np.abs(mid - mid.T).max())
+        return bool(smallest > np.linalg.norm(radius))
 
     @cached_property
     def constraints(self):

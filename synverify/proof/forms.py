@@ -25,7 +25,7 @@ import sympy as sp
 from flint import arb
 
 __all__ = ["Evaluator", "ARB", "MPMATH_IV", "IntervalForm", "compile_form", "to_arb", "enclose",
-           "IntervalUndecided", "NotCompilable", "ball", "point_ball"]
+           "IntervalUndecided", "NotCompilable"]
 
 
 class IntervalUndecided(ArithmeticError):
@@ -401,16 +401,6 @@ def compile_form(exprs, symbols, parameters=None, evaluator=ARB) -> IntervalForm
 def to_arb(value) -> arb:
     """A ball containing the decimal ``value`` (a float is read as its shortest repr)."""
     return value if isinstance(value, arb) else arb(repr(float(value)))
-
-
-def ball(lo, hi) -> arb:
-    """The arb ball containing [lo, hi]."""
-    return _arb_interval(lo, hi)
-
-
-def point_ball(value) -> arb:
-    """The binary float ``value`` exactly, as an arb ball of radius 0."""
-    return arb(float(value))
 
 
 def enclose(expr, values: dict) -> arb:

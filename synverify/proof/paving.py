@@ -75,11 +75,6 @@ class Paving:
                 "volume": self.volumes(), "seconds": round(self.seconds, 3),
                 **({"stopped": self.stopped} if self.stopped else {})}
 
-    def boxes_json(self, limit=2000) -> dict:
-        """The proved and undecided boxes (as [lo, hi] lists), for a certificate to re-check."""
-        as_list = lambda boxes: [[lo.tolist(), hi.tolist()] for lo, hi in boxes[:limit]]
-        return {"proved": as_list(self.proved), "undecided": as_list(self.undecided),
-                "truncated": max(len(self.proved), len(self.undecided)) > limit}
 
 
 def _split(lo, hi, scale):
