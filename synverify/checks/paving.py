@@ -11,13 +11,34 @@ from ..proof.paving import PavingBudget, pave
 from .common import named
 from .ladder import Argument
 
-__all__ = ["not_applicable", "pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
+__all__ = ["not_applicable", "drawn_boxes", "pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
            "prove_tangent_component"]
 
 
 def not_applicable(error) -> dict:
     """What a check records when the engine cannot compile its expressions."""
     return {"status": "not applicable", "reason": str(error)}
+
+
+DRAWN_BOXES = {"proved": 1500, "undecided": 1000, "refuted": 500}
+"""At most this many boxes of each kind in a paving's record (the largest by volume)."""
+
+
+def drawn_boxes(q, paving) -> dict:
+    """A bounded record of a paving's boxes for drawing: each kept box projected onto the first
+    two coordinates as [lo₁, lo₂, hi₁, hi₂] (6 significant digits, not outward: a picture, not
+    a proof), the largest first, and how many of each kind were left off."""
+    d = len(q.coordinates)
+    record = {"axes": [str(c) for c in q.coordinates[:2]], "left_off": {}}
+    for kind, limit in DRAWN_BOXES.items():
+        boxes = getattr(paving, kind)
+        lo = np.array([a for a, _ in boxes], float).reshape(len(boxes), d)
+        hi = np.array([b for _, b in boxes], float).reshape(len(boxes), d)
+        keep = np.argsort(-np.prod(hi - lo, axis=1), kind="stable")[:limit]
+        record[kind] = [[float(f"{v:.6g}") for v in row]
+                        for row in np.column_stack([lo[keep, :2], hi[keep, :2]])]
+        record["left_off"][kind] = len(boxes) - len(keep)
+    return record
 
 
 def _budget(budget, fraction=1.0):
@@ -44,7 +65,8 @@ def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, 
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
     paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
                   strict=strict, budget=_budget(budget, fraction), covered=covered)
-    summary = {**paving.summary(), "region": "the search box ∩ 𝒳", "evaluator": iq.evaluator.name}
+    summary = {**paving.summary(), "region": "the search box ∩ 𝒳", "evaluator": iq.evaluator.name,
+               "drawn": drawn_boxes(q, paving)}
     if paving.status == "refuted":
         text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
                 f"{paving.witness_value:.6g}, certain in arb at that point; "
@@ -217,7 +239,8 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
                   strict=False, budget=_budget(budget, 0.5),
                   candidate=lambda Z: _onto_boundary(cq, Z, index))
     details = {"box": {**paving.summary(), "region": f"the boxes of the search box meeting "
-                       f"{{h_{index} = 0}}", "evaluator": iq.evaluator.name}}
+                       f"{{h_{index} = 0}}", "evaluator": iq.evaluator.name,
+                       "drawn": drawn_boxes(q, paving)}}
     if paving.status == "refuted":
         return Argument(False, f"interval paving of ∂𝒳 (component {index}): the flow leaves 𝒳 at "
                         f"{named(q, paving.witness)} (normal speed {paving.witness_value:.6g}, "
