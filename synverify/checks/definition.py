@@ -14,6 +14,7 @@ from ..search.worst import box_scale, describe_box, worst_case
 from .common import named, proof_for, timer
 from .ladder import Argument, decide
 from ..proof.forms import NotCompilable
+from ..proof.sos import METHOD as SOS_METHOD, sos_nonincreasing, sos_positive_definite
 from .paving import exterior_of_V, far_refutation, not_applicable, pave_condition, prove_positive
 from .result import CheckResult, Verdict
 
@@ -134,7 +135,9 @@ def check_c2(q, budget, seed, context=None):
     The margin is min V/‖z − z_𝒜‖² over the samples, including a cloud of points at
     log-uniform distances 10⁻⁶…1 × scale from 𝒜; the region searched excludes the ball of
     radius 10⁻⁷ × scale around 𝒜, where V underflows and proves nothing either way. A
-    witness is re-evaluated by the one-point (``math`` module) evaluator of V.
+    witness is re-evaluated by the one-point (``math`` module) evaluator of V. Proof: an
+    analytic argument; else, for a polynomial V, an SOS certificate V − ε·Π_a‖z − a‖² =
+    σ₀ + Σ sᵢhᵢ (:func:`~synverify.proof.sos.sos_positive_definite`); else the interval engine.
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -175,6 +178,10 @@ def check_c2(q, budget, seed, context=None):
         proof = proof_for(q, "C2", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
         argument_method, details = "analytic argument", {}
+        if (argument is None or not argument.holds) and budget.proof_boxes:
+            sos = _by_sos(sos_positive_definite, q, details)
+            if sos is not None:
+                argument, argument_method = sos, SOS_METHOD
         if (argument is None or not argument.holds) and budget.proof_boxes:
             try:
                 engine, details["interval_engine"] = prove_positive(q, budget)
@@ -286,8 +293,9 @@ def verify_dissipation(q, diss=None):
 def check_c3(q, budget, seed, context=None):
     """C3: ⟨∇V, f_c + g_c κ⟩ ≤ 0 on 𝒳 × ℝʳ (`eqn:prop_kappa`).
 
-    Proof: the dissipation certificate, verified symbolically for every parameter value.
-    Search: the largest V̇/(1 + ‖∇V‖‖F‖) found; a positive witness is confirmed independently
+    Proof: the dissipation certificate, verified symbolically for every parameter value; else,
+    for a polynomial V̇, an SOS certificate −V̇ = σ₀ + Σ sᵢhᵢ validated in exact rationals
+    (:func:`~synverify.proof.sos.sos_nonincreasing`); else the interval engine. Search: the largest V̇/(1 + ‖∇V‖‖F‖) found; a positive witness is confirmed independently
     by a central difference of V along the flow.
     """
     with timer() as elapsed:
@@ -312,7 +320,10 @@ def check_c3(q, budget, seed, context=None):
         argument = Argument(True, cert_message) if valid else None
         details = {"certificate": cert_message}
         argument_method = "dissipation certificate (sympy)"
-        if not valid:  # no global argument: let the interval engine look for narrow violations
+        if not valid and budget.proof_boxes:  # a polynomial V̇: −V̇ SOS on 𝒳 covers all of it
+            argument = _by_sos(sos_nonincreasing, q, details)
+            argument_method = SOS_METHOD if argument is not None else argument_method
+        if argument is None:  # no global argument: let the interval engine look for narrow violations
             try:
                 refuted, paving = _pave_dissipation(q, cq, budget)
             except NotCompilable as error:
@@ -330,6 +341,14 @@ def check_c3(q, budget, seed, context=None):
                       holds_message=f"max V̇ found {details.get('max_V_dot', 0):.4g} ≤ 0",
                       argument=argument, argument_method=argument_method,
                       details=details, seconds=elapsed())
+
+
+def _by_sos(prove, q, details):
+    """A polynomial design's SOS certificate (:mod:`synverify.proof.sos`, validated in exact
+    rationals) as a holding Argument, or None; ``details["sos"]`` records either."""
+    result = prove(q)
+    details["sos"] = result.summary()
+    return Argument(True, result.message) if result.proved else None
 
 
 def _positivity_left(details) -> str:
