@@ -494,3 +494,47 @@ BROKEN = [
 
 def by_name(name) -> BrokenDesign:
     return next(d for d in BROKEN if d.name == name)
+
+
+# ---------------------------------------------------------------- polynomial designs with a wrong SOS
+# Each is polynomial, so C2/C3 first try an SOS certificate (synverify/proof/sos.py); the
+# certificate must not exist — or must fail its exact validation — wherever the condition fails.
+
+def q_sos_near():
+    """Near-SOS: κ = −p((x − y)² − 10⁻⁶x²y²) + Jp, so −V̇ = ‖p‖²((x − y)² − 10⁻⁶x²y²) + θ², which
+    misses being SOS by 10⁻⁶: V̇ = 2·10⁻⁶ > 0 at (1, 1, 0) on the diagonal; F = 0 only at 0
+    (Jp ⟂ p)."""
+    p = sp.Matrix([x, y])
+    return _quad("q_sos_near", kappa=-p * ((x - y) ** 2 - x ** 2 * y ** 2 / 10 ** 6) + J * p)
+
+
+def q_sos_flip_theta():
+    """Flipped sign in the θ-part: ϖ = +θ³, κ = −p + Jp: V̇ = −‖p‖² + θ⁴ (an SOS of the wrong
+    sign in θ), = 1 > 0 at (0, 0, 1); F = 0 only at 0."""
+    return _quad("q_sos_flip_theta", kappa=-sp.Matrix([x, y]) + J * sp.Matrix([x, y]),
+                 varpi=sp.Matrix([th ** 3]))
+
+
+def d_sos_flip_multiplier():
+    """Disc 𝒳, κ = −p(x² + y² − 4) + Jp: −V̇ = −‖p‖²h + θ² would need the S-procedure multiplier
+    −‖p‖² < 0 (the sign flipped from the valid κ = −p·h); V̇ = 3 > 0 at (1, 0, 0); on ∂𝒳 ẋ = Jp
+    is tangent (T holds), F = 0 only at 0."""
+    p = sp.Matrix([x, y])
+    return _quad("d_sos_flip_multiplier", domain=DISC, kappa=-p * (x ** 2 + y ** 2 - 4) + J * p)
+
+
+def q_sos_V_near():
+    """V = ‖z‖²/2 − x²y²/10⁴, nearly SOS near 𝒜 but negative far out, flow F = −z: V(200, 200, 0)
+    = 4·10⁴ − 1.6·10⁵ < 0 (C2), V(t, t, 0) = t² − t⁴/10⁴ ≤ 0 for t ≥ 100 (C1), V̇ = −‖z‖² +
+    4x²y²/10⁴ = 5.6·10⁵ > 0 at (200, 200, 0) (C3); F = 0 only at 0."""
+    return _quad("q_sos_V_near", V=(x ** 2 + y ** 2 + th ** 2) / 2 - x ** 2 * y ** 2 / 10 ** 4)
+
+
+BROKEN.extend([
+    _entry(q_sos_near, {"C3"}, {"C3": (1, 1, 0)}),
+    _entry(q_sos_flip_theta, {"C3"}, {"C3": (0, 0, 1)}),
+    _entry(d_sos_flip_multiplier, {"C3"}, {"C3": (1, 0, 0)}),
+    _entry(q_sos_V_near, {"C1", "C2", "C3"},
+           {"C1": _ray([(10 ** k, 10 ** k, 0) for k in range(2, 21, 2)], 0), "C2": (200, 200, 0),
+            "C3": (200, 200, 0)}),
+])
