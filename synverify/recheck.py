@@ -30,6 +30,11 @@ Claims and how they are re-checked:
   the design's analytic argument, which is re-run (same evaluator).
 - C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) in exact
   rationals — a proof — and the identity on random small boxes in mpmath.iv — a spot check.
+- C2 and C3 by an SOS certificate (a polynomial design, :mod:`synverify.proof.sos`): the
+  target (V, or −V̇) and the multipliers (the design's hᵢ, ρ = Π_a‖z − a‖²) rebuilt from the
+  design, every stored Gram matrix shown ⪰ 0 by the signs of its characteristic polynomial
+  (python-flint, exact; the verification used an LDLᵀ), the identity target = Σ (bᵀGb)·g
+  expanded by sympy, and for C2 ε > 0 and V = 0 exactly on 𝒜 — a proof.
 - Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
 """
 
@@ -377,13 +382,18 @@ class _Rechecker:
     # -- the claims ------------------------------------------------------------------------------
 
     def claim(self, q, name, condition, stored, entry):
+        from .proof.sos import METHOD as SOS_METHOD
+
         claim = ClaimRecheck(name, condition)
         self.done[(name, condition)] = claim
         route = {"C3": self.c3, "Ψ": self.psi, "C4": self.c4, "A1": self.a1}.get(condition)
         if condition == "T" and not q.domain:
             route = self.tangent_without_boundary
-        if condition == "C3" and not str(stored.get("method", "")).startswith("dissipation certificate"):
+        method = str(stored.get("method", ""))
+        if condition == "C3" and not method.startswith("dissipation certificate"):
             route = None
+        if condition in ("C2", "C3") and method.startswith(SOS_METHOD):
+            route = self.sos
         if route is None:
             route = self.rerun
         route(q, name, condition, stored, entry, claim)
@@ -640,6 +650,59 @@ class _Rechecker:
             claim.add(PROOF, EXACT, certain and agrees, text)
         self.identity_spot_check(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
 
+    # C2, C3 by an SOS certificate -------------------------------------------------------------
+
+    def sos(self, q, name, condition, stored, entry, claim):
+        """The stored Gram matrices against the rebuilt design: each ⪰ 0 (ε·ρ's ≻ 0) by its
+        characteristic polynomial, and target ≡ Σₖ (bₖᵀGₖbₖ)·gₖ expanded exactly."""
+        import sympy as sp
+
+        from .proof.sos import rho
+
+        key = f"quadruples.{name}.conditions.{condition}.sos.certificate"
+        cert = (stored.get("sos") or {}).get("certificate")
+        coordinates = list(q.coordinates)
+        if not isinstance(cert, dict) or cert.get("coordinates") != [str(c) for c in coordinates]:
+            claim.add(PROOF, BOOK, False, f"{key}: no SOS certificate over the design's coordinates "
+                      f"{[str(c) for c in coordinates]} is stored")
+            return
+        local = {str(c): c for c in coordinates}
+        multipliers = {"σ₀": sp.Integer(1), "ε·ρ": rho(coordinates, q.desired)}
+        multipliers.update({f"s{i}·h{i}": h for i, h in enumerate(q.domain)})
+        total, failed, names = sp.Integer(0), [], []
+        squares = cert.get("squares")
+        if not isinstance(squares, list) or not all(isinstance(s, dict) for s in squares):
+            raise _error(f"{key}.squares", "must be a list of tables", squares)
+        for k, square in enumerate(squares):
+            label = f"{key}.squares[{k}]"
+            names.append(square.get("name"))
+            if square.get("name") not in multipliers:
+                failed.append(f"{label}: unknown multiplier {square.get('name')!r}")
+                continue
+            basis = sp.Matrix([sp.sympify(b, locals=local) for b in square.get("basis", [])])
+            G = _upper_to_matrix(square.get("gram_upper"), len(basis), label)
+            strict = square["name"] == "ε·ρ"
+            ok, text = _psd_by_charpoly(G, strict)
+            if not ok:
+                failed.append(f"{label} ({square['name']}): {text}")
+            total += (basis.T * G * basis)[0, 0] * multipliers[square["name"]]
+        target = _rational(sp.Matrix([q.V if condition == "C2" else -q.V_dot]), q.parameters)[0]
+        if condition == "C2" and "ε·ρ" not in names:
+            failed.append("no ε·ρ term: the certificate shows V ≥ 0 only, not V > 0 off 𝒜")
+        claim.add(PROOF, "python-flint, exact rationals (characteristic polynomials)", not failed,
+                  f"{len(names)} Gram matrices ⪰ 0 (signs of det(tI − G) alternate)"
+                  + (", ε > 0" if condition == "C2" else "") if not failed else "; ".join(failed))
+        residual = sp.expand(target - sp.expand(total))
+        what = "V − Σₖ sₖgₖ" if condition == "C2" else "−V̇ − Σₖ sₖgₖ"
+        claim.add(PROOF, EXACT, residual == 0, f"{what} ≡ 0 (sympy, expanded; the multipliers rebuilt "
+                  "from the design)" if residual == 0 else f"the SOS identity fails: {what} = "
+                  f"{_quote(residual, 120)} ≢ 0")
+        if condition == "C2":
+            values = [target.xreplace({c: sp.Rational(repr(float(v))) for c, v in zip(coordinates, a)})
+                      for a in q.desired]
+            claim.add(PROOF, EXACT, all(v == 0 for v in values), "V = 0 exactly on 𝒜" if all(
+                v == 0 for v in values) else f"V ≠ 0 on 𝒜: {values}")
+
     def identity_spot_check(self, q, claim, what, lhs, rhs):
         """Both sides of an identity enclosed in mpmath.iv on random small boxes of 𝒳 (in the
         search box and far out along rays): the enclosures must overlap on every box."""
@@ -841,6 +904,41 @@ def _rational(matrix, parameters):
     out = sp.Matrix(matrix).xreplace(values)
     return out.applyfunc(lambda e: sp.nsimplify(e.xreplace({f: sp.Rational(repr(float(f)))
                                                              for f in e.atoms(sp.Float)})))
+
+
+def _upper_to_matrix(entries, size, key):
+    """A symmetric sympy matrix from the rational strings of its upper triangle, row by row."""
+    import sympy as sp
+
+    if not isinstance(entries, list) or len(entries) != size * (size + 1) // 2:
+        raise _error(f"{key}.gram_upper", f"must list the {size * (size + 1) // 2} upper-triangle entries "
+                     f"of a {size}×{size} Gram matrix", entries)
+    try:
+        values = iter([sp.Rational(str(e)) for e in entries])
+    except (TypeError, ValueError, SyntaxError):
+        raise _error(f"{key}.gram_upper", "entries must be rationals such as '3/4'", entries) from None
+    G = sp.zeros(size, size)
+    for i in range(size):
+        for j in range(i, size):
+            G[i, j] = G[j, i] = next(values)
+    return G
+
+
+def _psd_by_charpoly(G, strict=False):
+    """(ok, text): the rational symmetric G is PSD iff the coefficients cₖ of det(tI − G)
+    alternate, (−1)ⁿ⁻ᵏcₖ ≥ 0 (its roots are real: Descartes); positive definite iff also
+    c₀ ≠ 0. Exact, in python-flint; independent of the LDLᵀ that produced the certificate."""
+    import flint
+
+    n = G.shape[0]
+    M = flint.fmpq_mat(n, n, [flint.fmpq(int(v.p), int(v.q)) for v in G])
+    coefficients = M.charpoly().coeffs()
+    wrong = [k for k, c in enumerate(coefficients) if (-1) ** (n - k) * c < 0]
+    if wrong:
+        return False, f"not PSD: the coefficient of t^{wrong[0]} in det(tI − G) has the wrong sign"
+    if strict and coefficients[0] == 0:
+        return False, "singular where it must be positive definite (ε = 0)"
+    return True, "PSD"
 
 
 def _psd(M) -> bool:

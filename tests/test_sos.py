@@ -1,0 +1,226 @@
+"""SOS certificates for polynomial designs (synverify/proof/sos.py, issue 9 item 5).
+
+A certificate counts only after exact validation, so the tests judge the *validated* outcome:
+every proved identity is multiplied out again here in sympy, a near-SOS polynomial and a
+solver that returns a wrong "optimal" Gram matrix are not proved, a nonnegative polynomial
+that is not SOS (Motzkin) is never falsified, and ``synverify recheck`` re-validates a stored
+certificate by a second route (characteristic polynomials) and fails on an edited entry.
+"""
+
+import json
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings, strategies as st
+
+from broken_suite import DISC, J, _quad, th, x, y
+from designs import circle
+from synverify.checks.definition import check_c2, check_c3
+from synverify.checks.result import Verdict
+from synverify.proof import sos
+from synverify.proof.sos import METHOD, exact_psd, prove_nonnegative, sos_nonincreasing, sos_positive_definite
+from synverify.recheck import _psd_by_charpoly, recheck_certificate
+from synverify.registry import design_from_data
+from synverify.search.budget import budget
+from synverify.verify import certify
+
+Z = (x, y, th)
+P = sp.Matrix([x, y])
+MOTZKIN = x ** 4 * y ** 2 + x ** 2 * y ** 4 - 3 * x ** 2 * y ** 2 * th ** 2 + th ** 6
+
+
+def expanded_sum(result, multipliers):
+    """Σₖ (bₖᵀGₖbₖ)·gₖ of a certificate, rebuilt in sympy from its JSON form."""
+    data = result.certificate.to_json()
+    local = {str(c): c for c in Z}
+    total = 0
+    for square in data["squares"]:
+        b = sp.Matrix([sp.sympify(t, locals=local) for t in square["basis"]])
+        n = len(b)
+        entries = iter(sp.Rational(e) for e in square["gram_upper"])
+        G = sp.zeros(n, n)
+        for i in range(n):
+            for j in range(i, n):
+                G[i, j] = G[j, i] = next(entries)
+        assert G.is_positive_semidefinite  # sympy's own test, a third route
+        total += (b.T * G * b)[0, 0] * multipliers[square["name"]]
+    return sp.expand(total)
+
+
+# ---------------------------------------------------------------- the certificate itself
+
+def test_an_sos_polynomial_is_proved_and_the_identity_holds_exactly():
+    p = x ** 2 + y ** 2 + th ** 2 + x ** 4 * y ** 2 + x ** 2 * y ** 4 + th ** 4
+    result = prove_nonnegative(p, Z)
+    assert result.proved and result.solver_status == "optimal", result.message
+    assert result.sizes == {"σ₀": 7}    # x, y, θ, θ², x²y, xy², xy: the half Newton polytope
+    assert sp.expand(p - expanded_sum(result, {"σ₀": 1})) == 0
+
+
+def test_a_singular_gram_matrix_is_found_on_its_exact_face():
+    """(x − y)² has the unique Gram matrix [[1, −1], [−1, 1]] on (x, y): singular, so only an
+    exact projection after rounding can land on it."""
+    result = prove_nonnegative((x - y) ** 2, (x, y))
+    assert result.proved, result.message
+    gram = result.certificate.squares[0].gram
+    assert sorted(result.certificate.to_json()["squares"][0]["gram_upper"]) == ["-1", "1", "1"]
+    assert exact_psd(gram) == (True, "LDLᵀ pivots all ≥ 0 (2×2)")
+
+
+def test_the_s_procedure_proves_nonnegativity_on_the_disc_only():
+    """p = ‖p‖²(5 − ‖p‖²) + θ² < 0 far out, ≥ 0 on 𝒳 = {4 − ‖p‖² ≥ 0}: p − s·h is SOS."""
+    target = (x ** 2 + y ** 2) * (5 - x ** 2 - y ** 2) + th ** 2
+    assert not prove_nonnegative(target, Z).proved
+    result = prove_nonnegative(target, Z, constraints=DISC)
+    assert result.proved, result.message
+    assert set(result.sizes) == {"σ₀", "s0·h0"}
+    assert sp.expand(target - expanded_sum(result, {"σ₀": 1, "s0·h0": DISC[0]})) == 0
+
+
+def test_positive_definiteness_comes_with_epsilon_times_rho():
+    V = (x ** 2 + y ** 2 + th ** 2) / 2 + th ** 4 / 4
+    rho = x ** 2 + y ** 2 + th ** 2
+    result = prove_nonnegative(V, Z, positive=rho)
+    assert result.proved, result.message
+    eps = next(s.gram[0, 0] for s in result.certificate.squares if s.name == "ε·ρ")
+    assert 0 < eps <= sp.Rational(1, 2)  # V − ερ SOS needs ε ≤ 1/2 (the x² coefficient)
+    assert sp.expand(V - expanded_sum(result, {"σ₀": 1, "ε·ρ": rho})) == 0
+
+
+def test_a_near_sos_polynomial_is_not_proved_whatever_the_solver_says():
+    """−V̇ of q_sos_near with the gap 10⁻⁹, below the solver's tolerance: Clarabel may report an
+    optimum with a Gram matrix that is PSD to its accuracy; exact validation refuses it."""
+    target = (x ** 2 + y ** 2) * ((x - y) ** 2 - sp.Rational(1, 10 ** 9) * x ** 2 * y ** 2) + th ** 2
+    result = prove_nonnegative(target, Z)
+    assert result.status in ("not validated", "not found") and not result.proved
+    assert result.certificate is None
+
+
+def test_a_solver_that_claims_optimal_with_a_wrong_gram_matrix_is_not_believed(monkeypatch):
+    """x² − y² is indefinite; a solver answering 'optimal' with G = I (PD) is projected onto the
+    coefficient-match space, G = diag(1, −1), and the exact LDLᵀ rejects it."""
+    monkeypatch.setattr(sos, "_solve", lambda p, blocks: ("optimal", 0.5, [np.eye(len(blocks[0].basis))]))
+    result = prove_nonnegative(x ** 2 - y ** 2, (x, y))
+    assert result.status == "not validated" and "of LDLᵀ is -1" in result.message
+
+
+def test_motzkin_is_nonnegative_but_not_sos():
+    result = prove_nonnegative(MOTZKIN, Z)
+    assert result.status == "not found" and not result.proved, result.message
+
+
+@pytest.mark.parametrize("expr", [sp.sin(x) ** 2, sp.sqrt(x ** 2 + 1), 1 / (1 + x ** 2), sp.pi * x ** 2],
+                         ids=["sin", "sqrt", "quotient", "irrational"])
+def test_what_is_not_a_rational_polynomial_is_not_applicable(expr):
+    result = prove_nonnegative(expr, Z)
+    assert result.status == "not applicable" and result.message
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+@given(st.lists(st.integers(-3, 3), min_size=12, max_size=12), st.integers(-2, 2))
+def test_the_two_exact_psd_tests_agree(entries, shift):
+    """B·Bᵀ + shift·I over 4×3 integer B: the LDLᵀ of sos.py and recheck's characteristic
+    polynomial give the same answer (PSD iff shift ≥ −λ_min, exactly)."""
+    B = sp.Matrix(4, 3, entries)
+    G = B * B.T + shift * sp.eye(4)
+    fractions = np.array([[sos.Fraction(int(v.p), int(v.q)) for v in G.row(i)] for i in range(4)], dtype=object)
+    assert exact_psd(fractions)[0] == _psd_by_charpoly(G)[0] == G.is_positive_semidefinite
+
+
+# ---------------------------------------------------------------- C2 and C3 on polynomial designs
+
+def good():
+    """V = ‖z‖²/2 + θ⁴/4, κ = −p(1 + x²y²) + Jp (not a gradient flow: no dissipation identity
+    with constant Q), ϖ = −θ: −V̇ = ‖p‖²(1 + x²y²) + θ² + θ⁴, an SOS."""
+    return _quad("sos_good", V=(x ** 2 + y ** 2 + th ** 2) / 2 + th ** 4 / 4,
+                 kappa=-P * (1 + x ** 2 * y ** 2) + J * P)
+
+
+def disc():
+    """Disc 𝒳, κ = −p(5 − ‖p‖²) + Jp: −V̇ = ‖p‖²(1 + h) + θ² ≥ 0 on 𝒳 only (S-procedure)."""
+    return _quad("sos_disc", domain=DISC, kappa=-P * (5 - x ** 2 - y ** 2) + J * P)
+
+
+def motzkin():
+    """κ = −p·x²y² + Jp, ϖ = −θ(θ⁴ − 3x²y²): −V̇ is the Motzkin polynomial, ≥ 0 but not SOS."""
+    return _quad("sos_motzkin", kappa=-P * x ** 2 * y ** 2 + J * P,
+                 varpi=sp.Matrix([-th * (th ** 4 - 3 * x ** 2 * y ** 2)]))
+
+
+@pytest.mark.parametrize("build", [good, disc], ids=["whole-space", "disc"])
+@pytest.mark.parametrize("check", [check_c2, check_c3], ids=["C2", "C3"])
+def test_correct_polynomial_designs_are_proved_by_sos(build, check):
+    result = check(build(), budget("quick"), 0)
+    assert result.status == Verdict.PROVED and result.method.startswith(METHOD), repr(result)
+    assert result.details["sos"]["status"] == "proved" and result.details["sos"]["certificate"]
+    assert "𝒳 × ℝʳ" in result.message
+
+
+def test_the_motzkin_design_is_never_falsified():
+    """C3 holds (V̇ = −Motzkin ≤ 0) but has no SOS certificate: inconclusive, or proved by
+    another argument — never falsified, never proved by SOS."""
+    result = check_c3(motzkin(), budget("quick"), 0)
+    assert result.details["sos"]["status"] in ("not found", "not validated")
+    assert result.status in (Verdict.INCONCLUSIVE, Verdict.PROVED), repr(result)
+    assert not result.method.startswith(METHOD)
+
+
+def test_a_design_that_is_not_polynomial_says_not_applicable():
+    q = circle()
+    for prove in (sos_positive_definite, sos_nonincreasing):
+        result = prove(q)
+        assert result.status == "not applicable" and "polynomial" in result.message
+
+
+# ---------------------------------------------------------------- synverify recheck
+
+DESIGN = '''
+import numpy as np
+import sympy as sp
+from synverify.model.quadruple import Quadruple
+
+x, y, th = sp.symbols("x y theta", real=True)
+
+
+def build(parameters):
+    p, J = sp.Matrix([x, y]), sp.Matrix([[0, -1], [1, 0]])
+    return Quadruple(name="hybrid", x=(x, y), theta=(th,), f=sp.zeros(2, 1), g=sp.eye(2),
+                     V=(x**2 + y**2 + th**2) / 2 + th**4 / 4, kappa=-p * (1 + x**2 * y**2) + J * p,
+                     varpi=sp.Matrix([-th]), Theta=((0.0,),), delta=0.1, desired=((0.0, 0.0, 0.0),),
+                     domain=(), parameters={}, search_box=(-3 * np.ones(3), 3 * np.ones(3)))
+'''
+
+
+@pytest.fixture(scope="module")
+def certificate(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sos") / "sos_design.py"
+    path.write_text(DESIGN, encoding="utf-8")
+    design = design_from_data({"design": {"module": f"{path}:build"}})
+    return json.loads(json.dumps(certify(design, budget=budget("quick"), simulate=False).to_json()))
+
+
+def claim(recheck, condition):
+    return next(c for c in recheck.claims if c.label == f"hybrid {condition}")
+
+
+def test_recheck_revalidates_the_sos_claims_by_a_second_route(certificate):
+    recheck = recheck_certificate(certificate)
+    for condition in ("C2", "C3"):
+        found = claim(recheck, condition)
+        assert found.ok and found.kinds == ["proof"], found.failure()
+        assert any("characteristic polynomials" in s.evaluator for s in found.steps)
+
+
+@pytest.mark.parametrize(("condition", "entry", "value", "says"), [
+    ("C3", 0, "9/10", "the SOS identity fails"),
+    ("C2", -1, "0", "ε = 0"),
+    ("C3", 0, "-1", "not PSD"),
+], ids=["identity", "epsilon", "psd"])
+def test_an_edited_gram_entry_fails_the_recheck_naming_the_claim(certificate, condition, entry, value, says):
+    data = json.loads(json.dumps(certificate))
+    squares = data["quadruples"]["hybrid"]["conditions"][condition]["sos"]["certificate"]["squares"]
+    squares[entry]["gram_upper"][0] = value
+    recheck = recheck_certificate(data)
+    assert recheck.exit_code == 1 and not claim(recheck, condition).ok
+    assert f"hybrid {condition}: " in recheck.render() and says in claim(recheck, condition).failure()
