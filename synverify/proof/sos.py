@@ -70,6 +70,9 @@ def polynomial(expr, coordinates, parameters=None, shift=None) -> dict:
     coefficient.
     """
     expr = _exact(expr, parameters or {})
+    if not expr.is_polynomial(*coordinates):  # before expanding: non-polynomial V̇ can be large
+        raise NotPolynomial(f"not a polynomial in {', '.join(map(str, coordinates))}: "
+                            f"{_first_obstacle(expr, coordinates)}")
     if shift is not None:
         expr = expr.xreplace({c: c + a for c, a in zip(coordinates, shift)})
     try:
@@ -79,6 +82,15 @@ def polynomial(expr, coordinates, parameters=None, shift=None) -> dict:
     if not (poly.domain.is_ZZ or poly.domain.is_QQ):
         raise NotPolynomial(f"coefficients are not rational (domain {poly.domain})")
     return {m: Fraction(int(c.p), int(c.q)) for m, c in poly.terms() if c != 0}
+
+
+def _first_obstacle(expr, coordinates, shown=80):
+    """A smallest subexpression that is not polynomial in the coordinates, for the message."""
+    for node in sp.postorder_traversal(expr):
+        if isinstance(node, sp.Expr) and node.has(*coordinates) and not node.is_polynomial(*coordinates):
+            text = str(node)
+            return text if len(text) <= shown else text[: shown - 1] + "…"
+    return "?"
 
 
 def _times(a: dict, b: dict) -> dict:
@@ -145,7 +157,7 @@ def _degree_range(exps):
     return min(degrees), max(degrees)
 
 
-def _monomials(n, lo, hi, caps):
+def _monomials(lo, hi, caps):
     """Exponents of total degree in [lo, hi], each coordinate's below its cap."""
     ranges = [range(c + 1) for c in caps]
     return [m for m in itertools.product(*ranges) if lo <= sum(m) <= hi]
@@ -170,7 +182,7 @@ def _half_newton(support, lo, hi):
     Newton polytope; for a target of the S-procedure the support includes the multipliers')."""
     S = np.array(sorted(support))
     caps = S.max(axis=0) // 2
-    candidates = _monomials(S.shape[1], lo, hi, caps)
+    candidates = _monomials(lo, hi, caps)
     keep = _in_hull(S, [2 * np.array(m) for m in candidates]) if candidates else []
     return [m for m, k in zip(candidates, keep) if k]
 
@@ -197,7 +209,7 @@ def _blocks(p, multipliers):
         g_lo, g_hi = _degree_range(g)
         if basis is None:
             lo, hi = max(0, math.ceil((order - g_lo) / 2)), (top - g_hi) // 2
-            basis = _monomials(n, lo, hi, [hi] * n) if lo <= hi else []
+            basis = _monomials(lo, hi, [hi] * n) if lo <= hi else []
         if basis:
             blocks.append(_Block(name, g, basis, strict))
             support |= {tuple(2 * b + c for b, c in zip(m, gm)) for m in basis for gm in g}
