@@ -1,0 +1,92 @@
+"""``synverify tune`` from parsed options: tune, write DIR, verify the recommended file with
+the code path of ``synverify verify`` (registry.load_design, verify.certify), report.
+
+Exit code: the recommended file's verification (0 all passed or proved, 1 falsified, 3
+inconclusive); 2 for bad input and for a tuning problem no design meets — then one stderr line
+names the constraint that makes it so, and DIR holds the report of what was tried.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import OptionError, OutputError
+
+__all__ = ["run"]
+
+TUNED = {"hybrid": ("hybrid",), "smooth": ("smooth",), "both": ("hybrid", "smooth")}
+
+
+def _progress(status):
+    started = {}
+
+    def report(done, total, what):
+        from .sweep import bar
+
+        started.setdefault(what, time.perf_counter())
+        status(f"tune: {what} {bar(done, total, started[what])}")
+    return report
+
+
+def run(design, args, status) -> int:
+    """Tune ``design`` as ``args`` say; ``status(text)`` is the command line's progress line."""
+    from ..search.budget import budget
+    from .driver import tune
+    from .output import summary_lines, toml_text, write_outputs
+    from .space import parse_constraint, search_space
+    from .sweep import Runner
+
+    constraints = [parse_constraint(text) for text in args.constraint or ()]
+    space = search_space(design, args.vary, args.bound or (), args.theta_size)
+    controllers = TUNED[args.controller]
+    effort = budget(args.budget)
+    runner = Runner(args.scheduler, args.workers)
+    out = Path(args.out)
+    try:
+        result = tune(design, space, args.objective, constraints, controllers=controllers,
+                      paper_bounds=args.paper_bounds, budget=effort, seed=args.seed, runner=runner,
+                      front_points=args.front_points, sweep_points=args.sweep_points,
+                      progress=_progress(status))
+        where = runner.description
+    except OSError as exc:  # a scheduler address nobody answers at
+        raise OptionError("--scheduler", f"cannot reach the Dask scheduler: {exc}", args.scheduler) from None
+    finally:
+        runner.close()
+    table = None
+    try:
+        if result.status == "optimal":
+            path = out / "recommended.toml"
+            out.mkdir(parents=True, exist_ok=True)
+            path.write_text(toml_text(result.parameters, "Recommended by synverify tune; verified below "
+                                      "(tune.md, certificate.json)."), encoding="utf-8")
+            result.verification, table = _verify(path, controllers, effort, args.seed, status)
+            (out / "certificate.json").write_text(
+                __import__("json").dumps(result.verification.to_json(), indent=2, ensure_ascii=False),
+                encoding="utf-8")
+        write_outputs(result, out, table)
+    except OSError as exc:
+        raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
+    for line in summary_lines(result):
+        print(line)
+    print(f"  sweeps and simulations: {where}; time {result.timings.get('total', 0.0):.1f} s")
+    if result.status != "optimal":
+        print(f"synverify: error: --constraint: {result.message}; the report is in {out}/", file=sys.stderr)
+        return 2
+    print(table)
+    verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
+               3: "no condition falsified, some inconclusive"}[result.verification.exit_code]
+    print(f"\nrecommended file {out / 'recommended.toml'} verified ({args.budget} budget, seed {args.seed}): "
+          f"{verdict} (exit {result.verification.exit_code}); report in {out}/tune.md")
+    return result.exit_code
+
+
+def _verify(path, controllers, effort, seed, status):
+    """The recommended file through ``synverify verify``'s own steps."""
+    from ..registry import load_design
+    from ..report.table import render_table
+    from ..verify import certify
+
+    certificate = certify(load_design(path), controllers, effort, seed, status)
+    return certificate, render_table(certificate)

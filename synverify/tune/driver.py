@@ -1,0 +1,382 @@
+"""The tuning run: search, trade-offs, recommendation, then verification of what is recommended.
+
+1. the gap model (closed forms or the Ψ machinery, :mod:`synverify.tune.models`);
+2. for each size |Θ|, the outer search over Θ with the inner LP (:mod:`synverify.tune.search`,
+   :mod:`synverify.tune.lp`); for a design without closed forms, numbers the gap is not affine
+   in (``rebuilt`` knobs) take a grid, each point rebuilt from plain data and its critical
+   points warm-started from the previous point's;
+3. the trade-off family — the optimum for each γ_θ on a grid (or each grid point of the
+   rebuilt knobs), and Θ shrunk towards 0 — simulated on Dask for settling time and path
+   length; the Pareto fronts gap vs settling time and gap vs c_κ;
+4. the recommended design: the family's best objective that meets every constraint, its
+   sensitivities, a heat map of the gap over Θ = {θ₁, θ₂};
+5. the recommended parameter file, verified by the same code as ``synverify verify``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from ..errors import OptionError
+from .lp import VARIABLES, InnerLP
+from .search import Scorer, measures, optimize_theta
+from .tasks import closed_loop_task, design_data, gap_task, model_from_data
+
+__all__ = ["TuneResult", "tune", "NAVIGATION_KEYS"]
+
+NAVIGATION_KEYS = ("gamma_theta", "theta_set", "delta", "k_theta", "gamma_s", "delta_s")
+"""Knobs the navigation closed forms cover; varying any other key takes the generic path."""
+
+SIMULATION_ONLY = ("k_theta",)
+"""Knobs that change neither Ψ_V nor μ there (ϖ's gain scales F's θ-part, not its zeros)."""
+
+
+@dataclasses.dataclass
+class TuneResult:
+    """What a tuning run found. ``status``: "optimal" or "infeasible" (then ``culprit`` names
+    the constraint that makes it so); ``recommended``: the row of the chosen design."""
+
+    status: str
+    message: str
+    objective: str
+    path: str
+    initial: dict
+    recommended: dict | None
+    family: list
+    sizes: dict
+    sensitivity: list
+    heatmap: dict | None
+    culprit: str | None = None
+    parameters: dict | None = None
+    notes: list = dataclasses.field(default_factory=list)
+    timings: dict = dataclasses.field(default_factory=dict)
+    verification: object = None
+
+    @property
+    def exit_code(self) -> int:
+        """2 when no design meets the constraints; else the verification's exit code."""
+        if self.status != "optimal":
+            return 2
+        return self.verification.exit_code if self.verification is not None else 0
+
+    def front(self, measure):
+        """Indices of the family rows on the Pareto front of max gap vs min ``measure``."""
+        rows = [(i, r["gap"], r.get(measure, math.nan)) for i, r in enumerate(self.family)]
+        rows = [(i, g, m) for i, g, m in rows if math.isfinite(g) and math.isfinite(m)]
+        return [i for i, g, m in rows
+                if not any((g2 >= g and m2 <= m) and (g2 > g or m2 < m) for _, g2, m2 in rows)]
+
+
+def _row(label, candidate, space, scalars):
+    """One design as a table row: its varied values and its measures."""
+    values = {**candidate.lp.values, **scalars, "theta_set": candidate.theta_set}
+    row = {"label": label, "feasible": candidate.feasible, "binding": list(candidate.lp.binding),
+           "values": {k.key: values.get(k.key, space.value({}, k.key)) for k in space.knobs}}
+    for key in ("gamma_theta", "delta"):
+        row["values"].setdefault(key, values.get(key, space.value({}, key)))
+    row.update(candidate.measures)
+    return row
+
+
+class _Problem:
+    """The pieces of one run that depend only on the design and the options."""
+
+    def __init__(self, design, space, objective, constraints, controllers, paper_bounds, budget):
+        self.design, self.space, self.budget = design, space, budget
+        self.objective, self.constraints = objective, tuple(constraints)
+        keys = [k.key for k in space.knobs]
+        self.closed = design.name == "navigation" and all(k in NAVIGATION_KEYS for k in keys)
+        linear = VARIABLES if self.closed else VARIABLES[1:]
+        self.lp_bounds = {k.key: (k.lo, k.hi) for k in space.knobs if k.key in linear}
+        self.rebuilt = [k for k in space.knobs if k.key not in linear and not k.is_set
+                        and k.key not in SIMULATION_ONLY]
+        self.simulated = [k for k in space.knobs if k.key in SIMULATION_ONLY]
+        fixed = {k: space.value({}, k) for k in linear if space.value({}, k) is not None}
+        self.smooth = "smooth" in controllers
+        if self.smooth and not {"gamma_s", "delta_s"} <= set(fixed) | set(self.lp_bounds):
+            raise OptionError("--controller", "tuning the smooth controller needs a [smooth] table "
+                              "(gamma_s, delta_s) in the design", "smooth")
+        paper = None
+        if paper_bounds:
+            if design.name != "navigation":
+                raise OptionError("--paper-bounds", "the paper's sufficient conditions (Lemma 3, "
+                                  "Prop. 3/4) are the navigation instance's", design.name)
+            p = design.params
+            paper = 4 * p.obstacle_radius * math.dist(p.obstacle_center, p.destination) / math.pi ** 2
+        self.lp = InnerLP(objective, self.lp_bounds, fixed, self.smooth, paper, constraints)
+        self.theta = space.knob("theta_set")
+        self.r = design.hybrid.r
+
+    def data(self, values):
+        """Plain design data with ``values`` ({key: value}) written in."""
+        named = {k.name: values[k.key] for k in self.space.knobs if k.key in values}
+        return design_data(self.design, self.space.apply(named))
+
+
+def _grid(knob, count):
+    if knob.lo > 0:
+        return list(np.geomspace(knob.lo, knob.hi, count))
+    return list(np.linspace(knob.lo, knob.hi, count))
+
+
+def _initial_theta(design):
+    return np.asarray(design.hybrid.Theta, float)
+
+
+def _initial(problem, model):
+    """The design's own values as a Candidate (its measures whether or not it meets the LP's
+    conditions)."""
+    from .lp import LPResult
+    from .search import Candidate, _as_set
+
+    T = _initial_theta(problem.design)
+    values = {k: v for k in VARIABLES if (v := problem.space.value({}, k)) is not None}
+    fixed = {k: (v, v) for k, v in values.items() if k in problem.lp_bounds}
+    checked = Scorer(model, problem.lp, problem.constraints)(T, fixed)
+    lp = checked.lp if checked.feasible else LPResult("infeasible", -math.inf, values, -1, (),
+                                                       checked.lp.message)
+    return Candidate(_as_set(T), lp, measures(model, T, values))
+
+
+def _optimize(problem, model, seed, effort, bounds=None, sizes=None):
+    """{size: best Candidate} for the model (one Θ if Θ is not varied)."""
+    scorer = Scorer(model, problem.lp, problem.constraints)
+    if problem.theta is None:
+        T = _initial_theta(problem.design)
+        return {len(T): scorer(T, bounds)}
+    lo, hi = problem.theta.lo, problem.theta.hi
+    span = 1e-6 * (hi - lo)
+    return {size: optimize_theta(scorer, size, problem.r, lo + span, hi - span, seed, bounds, effort)
+            for size in (sizes or problem.theta.sizes)}
+
+
+def _best(candidates):
+    feasible = [c for c in candidates if c.feasible]
+    return max(feasible, key=lambda c: c.lp.value) if feasible else None
+
+
+def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid",), paper_bounds=False,
+         budget=None, seed=0, runner=None, front_points=6, sweep_points=24, progress=None) -> TuneResult:
+    """Tune ``design`` over ``space`` (see the module docstring); returns a :class:`TuneResult`.
+
+    ``runner`` (:class:`~synverify.tune.sweep.Runner`) runs the simulations and sweeps;
+    ``progress(done, total, what)`` is told how far each stage is.
+    """
+    from ..search.budget import budget as named_budget
+    from .sweep import INPROCESS, Runner
+
+    budget = named_budget("quick") if budget is None else budget
+    runner = Runner(INPROCESS) if runner is None else runner
+    problem = _Problem(design, space, objective, constraints, controllers, paper_bounds, budget)
+    timings, notes = {}, []
+    start = time.perf_counter()
+    base_data = design_data(design)
+    model = model_from_data(base_data, budget.name)
+    initial = _initial(problem, model)
+    # -- 2. the optimum: per size of Θ, over the grid of rebuilt knobs (if any)
+    grid_points = [{}]
+    for knob in problem.rebuilt:
+        grid_points = [{**p, knob.key: v} for p in grid_points for v in _grid(knob, max(3, front_points))]
+    explored = []  # (scalars, model, {size: Candidate})
+    warm = getattr(model, "points", None)
+    for i, scalars in enumerate(grid_points):
+        here = model if not scalars else model_from_data(problem.data(scalars), budget.name, warm)
+        warm = getattr(here, "points", warm)
+        explored.append((scalars, here, _optimize(problem, here, seed, 1.0 if len(grid_points) == 1 else 0.5)))
+        if progress is not None:
+            progress(i + 1, len(grid_points), "searching Θ")
+    timings["search"] = time.perf_counter() - start
+    sizes = {}
+    for scalars, _, by_size in explored:
+        for size, c in by_size.items():
+            if c.feasible and (size not in sizes or c.lp.value > sizes[size][1].lp.value):
+                sizes[size] = (scalars, c)
+    best_scalars, best_model, best = max(
+        ((s, m, c) for s, m, by in explored for c in by.values() if c.feasible),
+        key=lambda t: t[2].lp.value, default=(None, model, None))
+    initial_row = _row("design", initial, space, {})
+    if best is None:
+        probe = np.asarray(_initial_theta(design))
+        A, W = model.affine_gap(probe[None])
+        culprit = problem.lp.culprit(A[0], W[0], float(model.c_kappa(probe[None])[0]),
+                                     float(np.max(np.abs(probe)))) or "the bounds of --vary"
+        return TuneResult("infeasible", f"no design in the bounds meets {culprit}", objective,
+                          "closed form" if problem.closed else "Ψ machinery", initial_row, None, [initial_row],
+                          {}, [], None, culprit=culprit, timings=timings)
+    # -- 3. the trade-off family, simulated
+    t0 = time.perf_counter()
+    family = _family(problem, best_scalars, best_model, best, explored, seed, front_points)
+    rows = [initial_row] + [_row(label, c, space, s) for label, s, c in family]
+    tasks = []
+    for row in rows:
+        for gain in _gains(problem, front_points):
+            values = {**row["values"], **gain}
+            tasks.append({"design": problem.data(values), "horizon": 2 * budget.horizon,
+                          "warm": np.asarray(getattr(best_model, "points", [])).tolist(), **gain})
+    simulated = runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs")
+    per_row = len(tasks) // len(rows)
+    for i, row in enumerate(rows):
+        options = simulated[i * per_row:(i + 1) * per_row]
+        fastest = min(options, key=lambda o: o["settling_time"])
+        row.update(settling_time=fastest["settling_time"], path_length=fastest["path_length"],
+                   jumps=fastest["jumps"])
+        if problem.simulated:
+            row["values"]["k_theta"] = fastest["k_theta"]
+    timings["simulation"] = time.perf_counter() - t0
+    # -- 4. the recommendation
+    limits = [c for c in problem.constraints if c.simulated]
+    horizon = [c for c in limits if c.measure == "settling_time"]
+    if not horizon or min(c.value for c in horizon) > budget.horizon:
+        from .space import Constraint
+
+        limits.append(Constraint("settling_time", "<=", budget.horizon))
+        notes.append(f"settling_time<={budget.horizon:g} added: the verifying simulations ({budget.name} "
+                     f"budget) run {budget.horizon:g} s and must converge")
+    meets = [i for i, r in enumerate(rows[1:], start=1)
+             if r["feasible"] and all(c.slack(r[c.measure]) >= 0 for c in limits)]
+    if not meets:
+        worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
+        closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
+        culprit = str(worst)
+        result = TuneResult("infeasible", f"no design of the trade-off family meets {culprit} (closest: "
+                            f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
+                            objective, "closed form" if problem.closed else "Ψ machinery", rows[0], None,
+                            rows, _sizes_table(sizes, space), [], None, culprit=culprit, notes=notes,
+                            timings=timings)
+        return result
+    key = "gap" if objective == "gap" else "margin"
+    chosen = max(meets, key=lambda i: rows[i][key])
+    rows[chosen]["recommended"] = True
+    recommended = rows[chosen]
+    t0 = time.perf_counter()
+    sensitivity = _sensitivity(problem, recommended, best_model)
+    heatmap = _heatmap(problem, recommended, best_model, runner, sweep_points, progress)
+    timings["sweep"] = time.perf_counter() - t0
+    parameters = _recommended_parameters(problem, recommended, controllers, notes)
+    timings["total"] = time.perf_counter() - start
+    gain = recommended["gap"] / initial_row["gap"] if initial_row["gap"] > 0 else math.inf
+    message = (f"certified gap {recommended['gap']:.6g} (×{gain:.3g} the design's {initial_row['gap']:.6g}) "
+               f"at settling time {recommended['settling_time']:.3g} s (the design's "
+               f"{initial_row['settling_time']:.3g} s), {_describe(recommended)}")
+    return TuneResult("optimal", message, objective, "closed form" if problem.closed else "Ψ machinery",
+                      rows[0], recommended, rows, _sizes_table(sizes, space), sensitivity, heatmap,
+                      parameters=parameters, notes=notes, timings=timings)
+
+
+def _describe(row):
+    parts = []
+    for key, value in row["values"].items():
+        if key == "theta_set":
+            parts.append("Θ = {" + ", ".join(f"{t:.6g}" if not isinstance(t, (tuple, list)) else
+                                              "(" + ", ".join(f"{u:.4g}" for u in t) + ")" for t in value) + "}")
+        elif value is not None:
+            parts.append(f"{key} = {value:.6g}")
+    return ", ".join(parts)
+
+
+def _sizes_table(sizes, space):
+    return {size: _row(f"|Θ| = {size}", c, space, s) for size, (s, c) in sorted(sizes.items())}
+
+
+def _gains(problem, count):
+    """The k_θ values each family member is simulated with ([{}] when k_θ is not varied)."""
+    if not problem.simulated:
+        return [{}]
+    knob = problem.simulated[0]
+    return [{"k_theta": float(v)} for v in _grid(knob, 3)]
+
+
+def _family(problem, best_scalars, best_model, best, explored, seed, count):
+    """(label, scalars, Candidate) of the trade-off family: the optimum for each γ_θ of a grid
+    (closed form) or each grid point of the rebuilt knobs, and the optimum's Θ shrunk."""
+    family = [("optimum", best_scalars, best)]
+    size = len(best.theta_set)
+    gamma = problem.lp_bounds.get("gamma_theta")
+    if gamma is not None:
+        for g in np.geomspace(*gamma, count)[1:]:
+            found = _optimize(problem, best_model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
+            if found.feasible:
+                family.append((f"γ_θ = {g:.4g}", best_scalars, found))
+    for scalars, _, by_size in explored:
+        if scalars != best_scalars and by_size.get(size) is not None and by_size[size].feasible:
+            family.append((", ".join(f"{k} = {v:.4g}" for k, v in scalars.items()), scalars, by_size[size]))
+    if problem.theta is not None:
+        scorer = Scorer(best_model, problem.lp, problem.constraints)
+        fixed = {k: (v, v) for k, v in best.lp.values.items() if k in problem.lp_bounds}
+        theta = np.array([np.atleast_1d(t) for t in best.theta_set], float)
+        for s in np.linspace(1.0, 0.2, count)[1:]:
+            found = scorer(s * theta, fixed)
+            if found.feasible:
+                family.append((f"Θ × {s:.2f}", best_scalars, found))
+    return family
+
+
+def _sensitivity(problem, row, model):
+    """∂gap, ∂margin, ∂c_κ by central differences at the recommended design, for each varied
+    number the model sees and each element of Θ (rebuilt knobs: the model rebuilt at ± h)."""
+    values = {k: v for k, v in row["values"].items() if k != "theta_set"}
+    theta = np.array([np.atleast_1d(t) for t in row["values"]["theta_set"]], float)
+    out = []
+
+    def evaluate(vals, T, m):
+        return measures(m, T, vals)
+
+    entries = [(k.key, None) for k in problem.space.knobs if not k.is_set and k.key not in SIMULATION_ONLY]
+    if problem.theta is not None:
+        entries += [("theta_set", (i, j)) for i in range(theta.shape[0]) for j in range(theta.shape[1])]
+    for key, index in entries:
+        value = theta[index] if index is not None else values[key]
+        h = 1e-6 * (1 + abs(value))
+        results = []
+        for sign in (1, -1):
+            vals, T, m = dict(values), theta.copy(), model
+            if index is not None:
+                T[index] += sign * h
+            else:
+                vals[key] = value + sign * h
+                if any(k.key == key for k in problem.rebuilt):
+                    m = model_from_data(problem.data({**vals, "theta_set": row["values"]["theta_set"]}),
+                                        problem.budget.name, getattr(model, "points", None))
+            results.append(evaluate(vals, T, m))
+        name = key if index is None else f"θ̄_{index[0] + 1}" + (f"[{index[1] + 1}]" if theta.shape[1] > 1 else "")
+        out.append({"parameter": name, "value": float(value),
+                    **{f"d_{m}": (results[0][m] - results[1][m]) / (2 * h) for m in ("gap", "margin", "c_kappa")}})
+    return out
+
+
+def _heatmap(problem, row, model, runner, points, progress):
+    """The gap over Θ = {θ₁, θ₂} on a points × points grid of the element bounds (r = 1), one
+    Dask task per grid row, at the recommended values of everything else."""
+    if problem.theta is None or problem.r != 1 or points < 2:
+        return None
+    axis = np.linspace(problem.theta.lo, problem.theta.hi, points)
+    data = problem.data({k: v for k, v in row["values"].items()})
+    gamma = row["values"].get("gamma_theta") or 0.0
+    warm = np.asarray(getattr(model, "points", [])).tolist()
+    tasks = [{"design": data, "thetas": [[[a], [b]] for b in axis], "gamma": [gamma] * points,
+              "warm": warm, "budget": problem.budget.name} for a in axis]
+    results = runner.map(gap_task, tasks, progress, "sweeping Θ = {θ₁, θ₂}")
+    return {"axis": axis.tolist(), "gap": [r["gap"] for r in results]}
+
+
+def _recommended_parameters(problem, row, controllers, notes):
+    """The parameter tables of the recommended design; construction tables that were not
+    tuned are left out (their requirements were not part of the search)."""
+    named = {k.name: row["values"][k.key] for k in problem.space.knobs if k.key in row["values"]}
+    parameters = problem.space.apply(named)
+    lp_values = {k: v for k, v in row["values"].items() if k in VARIABLES}
+    for table in parameters.values():
+        if isinstance(table, dict):
+            for key in table:
+                if key in lp_values and lp_values[key] is not None:
+                    table[key] = float(lp_values[key])
+    for table in ("smooth", "backstepping"):
+        if table in parameters and table not in controllers:
+            del parameters[table]
+            notes.append(f"[{table}] left out of the recommended file: the {table} controller was not "
+                         "tuned, so its requirements (Prop. 1/2) were not kept")
+    return parameters
