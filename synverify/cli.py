@@ -275,7 +275,11 @@ def _build_parser():
     report.add_argument("--out", metavar="DIR", type=_path_text, required=True,
                         help="the report's directory, e.g. reports/NAME (checked writable first)")
     report.add_argument("--format", type=_formats, default=("html", "md"), metavar="LIST",
-                        help="html, md or html,md (default): index.html and/or report.md")
+                        help="any of html, md, pdf, comma-separated (default html,md): index.html, "
+                             "report.md, report.pdf")
+    report.add_argument("--log-time", action="store_true",
+                        help="logarithmic time axis in the hybrid-time figure (default: automatic, "
+                             "when every run settles in the first 5 %% of the horizon)")
     report.add_argument("--seed", type=_integer("seed", 0, MAX_SEED, "an integer in [0, 2^32 − 1]"),
                         default=None, help="seed of every search (default 0; with --certificate "
                                            "the certificate's)")
@@ -298,13 +302,72 @@ def _build_parser():
     recheck.add_argument("--json", metavar="PATH", type=_path_text,
                          help="write every claim and how it was re-checked here (checked writable "
                               "before any work)")
+    _tune_parser(commands, common, efforts)
     return parser
+
+
+# -- synverify tune (docs/tuning.md): the subparser and its dispatcher, nothing else --------------
+
+def _tune_parser(commands, common, efforts):
+    tune = commands.add_parser(
+        "tune", help="choose γ_θ, Θ (δ, k_θ, γ_s, δ_s) for the largest certified gap",
+        description="Search the design's parameters for the largest synergy gap (or margin), "
+        "show the trade-offs (Pareto fronts gap vs settling time and gap vs c_κ, sensitivities, "
+        "a heat map over Θ), write the recommended parameter file and verify it as verify does. "
+        "Exit code: the verification's; 2 for bad input or constraints no design meets.", **common)
+    _source(tune)
+    tune.add_argument("--vary", default="gamma_theta,theta_set", metavar="LIST",
+                      help="parameters to vary, e.g. gamma_theta,theta_set,delta,k_theta,gamma_s,delta_s "
+                           "(any numeric key of the design; default gamma_theta,theta_set)")
+    tune.add_argument("--bound", action="append", metavar="NAME=LO:HI",
+                      help="bounds of a varied parameter (repeatable; theta_set: each element's); "
+                           "default: the theory's standing assumptions, else a decade around the value")
+    tune.add_argument("--theta-size", type=lambda t: tuple(_integer("size", 1, 6, "sizes 1–6")(p)
+                                                          for p in t.split(",")),
+                      default=None, metavar="LIST", help="sizes |Θ| to search (default 1,2,3)")
+    tune.add_argument("--objective", type=_choice(("gap", "margin")), default="gap", metavar="NAME",
+                      help="gap (δ_{V,Θ}, default) or margin (gap − δ)")
+    tune.add_argument("--constraint", action="append", metavar="EXPR",
+                      help="e.g. settling_time<=60, path_length<=30, c_kappa<=5, gap>=1 (repeatable)")
+    tune.add_argument("--paper-bounds", action="store_true",
+                      help="keep the paper's sufficient conditions (Lemma 3, Prop. 3/4) as constraints")
+    tune.add_argument("--controller", type=_choice(("hybrid", "smooth", "both")), default="hybrid",
+                      metavar="NAME", help="controllers tuned and verified: hybrid (default), smooth, both")
+    tune.add_argument("--out", metavar="DIR", type=_path_text, required=True,
+                      help="directory of the fronts, tables, recommended.toml and its certificate")
+    tune.add_argument("--budget", type=_choice(tuple(efforts)), default="quick", metavar="NAME",
+                      help="effort of the verification (and of the Ψ search): " + ", ".join(efforts)
+                           + " (default quick)")
+    tune.add_argument("--seed", type=_integer("seed", 0, MAX_SEED, "an integer in [0, 2^32 − 1]"),
+                      default=0, help="seed of the searches (default 0)")
+    tune.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                      help="Dask scheduler address (default: a local cluster of processes; "
+                           "'inprocess': no Dask)")
+    tune.add_argument("--workers", type=_integer("workers", 1, 64, "an integer in [1, 64]"), default=None,
+                      help="workers of the local cluster (default: min(4, CPUs))")
+    tune.add_argument("--front-points", type=_integer("front-points", 2, 50, "an integer in [2, 50]"),
+                      default=6, help="designs per trade-off family (default 6)")
+    tune.add_argument("--sweep-points", type=_integer("sweep-points", 0, 400, "an integer in [0, 400]"),
+                      default=24, help="heat map resolution per axis (default 24; 0: no heat map)")
+
+
+def _tune(args) -> int:
+    _check_output("--out", args.out, directory=True)  # first, and never after the run
+    design = _load(args)
+    from .tune.command import run
+
+    progress = Progress()
+    try:
+        return run(design, args, progress)
+    finally:
+        progress.close()
 
 
 def _formats(text):
     parts = text.split(",") if isinstance(text, str) else []
-    if not parts or any(p not in ("html", "md") for p in parts) or len(set(parts)) != len(parts):
-        raise argparse.ArgumentTypeError(f"must be html, md or html,md (got {shown(text)})")
+    if not parts or any(p not in ("html", "md", "pdf") for p in parts) or len(set(parts)) != len(parts):
+        raise argparse.ArgumentTypeError(f"must be a comma-separated list of html, md and pdf, each "
+                                         f"once, e.g. html,md,pdf (got {shown(text)})")
     return tuple(parts)
 
 
@@ -525,6 +588,8 @@ def _report_command(args, data, default_controllers):
             words += ["--controller", chosen]
     if tuple(args.format) != ("html", "md"):
         words += ["--format", ",".join(args.format)]
+    if args.log_time:
+        words.append("--log-time")
     words += ["--out", args.out]
     return " ".join(shlex.quote(w) for w in words)
 
@@ -572,7 +637,8 @@ def _report(args) -> int:
     start = time.perf_counter()
     progress = Progress()
     try:
-        timings = write_report(design, data, out, args.format, _report_command(args, data, default), progress)
+        timings = write_report(design, data, out, args.format, _report_command(args, data, default), progress,
+                               log_time=True if args.log_time else None)
     except OSError as exc:  # checked writable first; the disk can still fill up
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
     finally:
@@ -581,7 +647,8 @@ def _report(args) -> int:
     code = data["exit_code"]
     verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
                3: "no condition falsified, some inconclusive"}.get(code, "unknown")
-    files = [f for f, fmt in (("index.html", "html"), ("report.md", "md")) if fmt in args.format]
+    files = [f for f, fmt in (("index.html", "html"), ("report.md", "md"), ("report.pdf", "pdf"))
+             if fmt in args.format]
     print(f"result: {verdict} (exit {code}); budget {data['budget']}, seed {data['seed']}")
     print(f"report written to {out}/: {', '.join(files + ['certificate.json'])}, figures/ "
           f"({len(list((out / 'figures').glob('*.svg')))} figures, SVG and PNG)")
@@ -831,6 +898,8 @@ def main(argv=None) -> int:
             return _report(args)
         if args.command == "recheck":
             return _recheck(args)
+        if args.command == "tune":
+            return _tune(args)
         return _simulate(args)
     except SynverifyError as exc:
         print(f"synverify: error: {_one_line(exc)}", file=sys.stderr)
