@@ -154,11 +154,6 @@ def _optimize(problem, model, seed, effort, bounds=None, sizes=None):
             for size in (sizes or problem.theta.sizes)}
 
 
-def _best(candidates):
-    feasible = [c for c in candidates if c.feasible]
-    return max(feasible, key=lambda c: c.lp.value) if feasible else None
-
-
 def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid",), paper_bounds=False,
          budget=None, seed=0, runner=None, front_points=6, sweep_points=24, progress=None) -> TuneResult:
     """Tune ``design`` over ``space`` (see the module docstring); returns a :class:`TuneResult`.
@@ -195,9 +190,11 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
         for size, c in by_size.items():
             if c.feasible and (size not in sizes or c.lp.value > sizes[size][1].lp.value):
                 sizes[size] = (scalars, c)
-    best_scalars, best_model, best = max(
-        ((s, m, c) for s, m, by in explored for c in by.values() if c.feasible),
-        key=lambda t: t[2].lp.value, default=(None, model, None))
+    ranked = [(s, m, c) for s, m, by in explored for c in by.values() if c.feasible]
+    top = max((c.lp.value for _, _, c in ranked), default=None)
+    best_scalars, best_model, best = min(  # the smallest Θ among the equally good ones
+        ((s, m, c) for s, m, c in ranked if c.lp.value >= top - 1e-9 * (1 + abs(top))),
+        key=lambda t: len(t[2].theta_set), default=(None, model, None))
     initial_row = _row("design", initial, space, {})
     if best is None:
         probe = np.asarray(_initial_theta(design))
@@ -379,4 +376,4 @@ def _recommended_parameters(problem, row, controllers, notes):
             del parameters[table]
             notes.append(f"[{table}] left out of the recommended file: the {table} controller was not "
                          "tuned, so its requirements (Prop. 1/2) were not kept")
-    return parameters
+    return design_data(problem.design, parameters)

@@ -104,7 +104,7 @@ class _ElementLP:
         if self.stage1.status not in ("optimal", "optimal_inaccurate"):
             return None
         value = float(self.stage1.value)
-        duals = [float(c.dual_value) for c in self.constraints]
+        duals = [0.0 if c.dual_value is None else float(c.dual_value) for c in self.constraints]
         binding = tuple(label for label, d in zip(self.labels, duals) if d > 1e-7 * (1 + abs(value)))
         stage1_values = {k: float(x.value) for k, x in self.x.items()}
         ok = False

@@ -1,0 +1,192 @@
+"""synverify tune: known optima (1-D stationarity, LP vs brute force), the paper preset end to
+end, circle and a user design, bad input, and Dask results independent of the worker count."""
+
+import json
+import math
+import textwrap
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from synverify.cli import main
+from synverify.registry import load_design, preset_design
+from synverify.tune.lp import InnerLP
+from synverify.tune.models import NavigationGap
+from synverify.tune.search import Scorer, optimize_theta
+from synverify.tune.space import parse_constraint
+from synverify.tune.sweep import INPROCESS, Runner
+from synverify.tune.tasks import design_data, gap_task
+
+PAPER_GAP = 0.18561959  # the paper preset's δ_{V,Θ} (README, C4)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return preset_design("paper")
+
+
+@pytest.fixture(scope="module")
+def model(paper):
+    return NavigationGap(paper.params)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 2.0264, 6.0])
+def test_one_element_optimum_is_the_stationary_point(model, gamma):
+    """Θ = {θ̄}, γ_θ fixed: the tuner's θ̄ solves d₁d₂ sin θ̄ = γ_θ θ̄ (the derivative of
+    d₁d₂(1 − cos θ̄) − γ_θθ̄²/2) on (0, π), found independently by a bracketing root solve.
+    Tolerance 1e-6: the polish runs Nelder–Mead to 1e-12 on the closed form itself."""
+    lp = InnerLP("gap", {}, {"gamma_theta": gamma, "delta": 0.0365})
+    found = optimize_theta(Scorer(model, lp), 1, 1, 1e-3, math.pi - 1e-3)
+    root = brentq(lambda t: model.d1d2 * math.sin(t) - gamma * t, 1e-3, math.pi - 1e-9, xtol=1e-15)
+    assert found.feasible
+    assert found.theta_set[0] == pytest.approx(root, abs=1e-6)
+    exact = model.d1d2 * (1 - math.cos(root)) - gamma * root ** 2 / 2
+    assert found.measures["gap"] == pytest.approx(exact, abs=1e-6)
+
+
+def test_lp_optimum_matches_a_brute_force_grid(model):
+    """Fixed Θ = {1.2}; γ_θ, δ, γ_s, δ_s varied with the paper's bounds and Prop. 1's
+    requirement; objective margin. The LP's value is at least the best feasible grid point
+    (the grid's points are candidates) and at most that plus the grid's step times the
+    objective's slope in γ_θ (one grid cell)."""
+    theta = np.array([[[1.2]]])
+    A, W = (x[0] for x in model.affine_gap(theta))
+    c = float(model.c_kappa(theta)[0])
+    p = preset_design("paper").params
+    paper = 4 * p.obstacle_radius * math.dist(p.obstacle_center, p.destination) / math.pi ** 2
+    bounds = {"gamma_theta": (0.2, 4.0), "delta": (0.01, 1.0), "gamma_s": (0.001, 0.1),
+              "delta_s": (0.001, 0.01)}
+    lp = InnerLP("margin", bounds, {}, smooth=True, paper=paper)
+    result = lp.solve(A, W, c, 1.2)
+    assert result.ok
+    g, d, gs, ds = np.meshgrid(*(np.linspace(*bounds[k], 41) for k in bounds), indexing="ij")
+    gap = A[0] - W[0] * g
+    rho = 1e-3
+    ok = (((1 - rho) * gap >= d) & ((1 - rho) * d - gs * c >= ds) & (g <= (1 - rho) * paper)
+          & (d <= (paper / 2 - g / 2) * 1.2 ** 2))
+    grid_best = float(np.max(np.where(ok, gap - d, -np.inf)))
+    step = (4.0 - 0.2) / 40 * W[0] + (1.0 - 0.01) / 40
+    assert grid_best - 1e-9 <= result.value <= grid_best + step
+    assert result.binding  # the duals name what binds
+
+
+def _run(capsys, *argv):
+    code = main(["tune", *argv, "--scheduler", INPROCESS])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_paper_preset_larger_certified_gap(tmp_path, capsys):
+    """The paper preset: the report says how much larger a gap is certified and at what
+    settling time, and the recommended file verifies with exit 0 for the hybrid controller."""
+    out = tmp_path / "tune"
+    code, stdout, _ = _run(capsys, "--preset", "paper", "--theta-size", "1", "--front-points", "4",
+                           "--sweep-points", "4", "--out", str(out))
+    assert code == 0
+    data = json.loads((out / "tune.json").read_text())
+    best = data["recommended"]
+    assert best["gap"] > 10 * PAPER_GAP and math.isfinite(best["settling_time"])
+    assert data["verification"]["exit_code"] == 0
+    assert data["verification"]["verdicts"]["hybrid"]["C4"] == "proved"
+    assert "the design's 0.18562" in stdout and "settling time" in stdout
+    for name in ("pareto.svg", "pareto.png", "heatmap.svg", "front.csv", "sensitivity.csv",
+                 "recommended.toml", "certificate.json", "tune.md"):
+        assert (out / name).is_file()
+    again = load_design(out / "recommended.toml")
+    assert NavigationGap(again.params).gap(np.array([[[t] for t in again.params.theta_set]]),
+                                           np.array([again.params.gamma_theta]))[0] == pytest.approx(best["gap"])
+
+
+def test_circle_gap_agrees_with_its_closed_form(tmp_path, capsys):
+    """The generic path (Ψ machinery) on the circle: the tuned Θ's gap is the circle's own
+    closed form max_θ̄ (1 − cos θ̄ − γθ̄²/2) to 1e-9 (both evaluate μ at (−e₁, 0))."""
+    from synverify.circle import gap_closed_form
+
+    out = tmp_path / "circle"
+    code, stdout, _ = _run(capsys, "--preset", "circle", "--vary", "theta_set", "--theta-size", "1",
+                           "--front-points", "2", "--sweep-points", "0", "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    assert code == data["verification"]["exit_code"]
+    best = data["recommended"]
+    values = {"gamma": 0.2, "theta_set": best["values"]["theta_set"]}
+    assert best["gap"] == pytest.approx(gap_closed_form(values), abs=1e-9)
+    assert best["gap"] > data["initial"]["gap"]
+    assert "Ψ machinery" in stdout
+
+
+@pytest.mark.slow
+def test_user_design_file(tmp_path, capsys):
+    """A user's design (README's valleys): tuning Θ runs through the Ψ machinery and never
+    lowers the gap below the design's own."""
+    (tmp_path / "my_design.py").write_text(textwrap.dedent('''
+        import numpy as np
+        import sympy as sp
+        from synverify import Dissipation, Quadruple
+
+        def build(parameters):
+            table = parameters["valleys"]
+            x, theta, s = sp.symbols("x theta s", real=True)
+            W = s**2 / 2 + table["height"] * s**2 * sp.exp(-(s - 2) ** 2)
+            V = W.subs(s, x - theta) + theta**2 / 20
+            V_x, V_theta = sp.diff(V, x), sp.diff(V, theta)
+            return Quadruple(
+                name="hybrid", x=(x,), theta=(theta,), f=sp.Matrix([0]), g=sp.Matrix([1]), V=V,
+                kappa=sp.Matrix([-V_x]), varpi=sp.Matrix([-V_theta]),
+                Theta=tuple((float(t),) for t in table["theta_set"]), delta=float(table["delta"]),
+                desired=((0.0, 0.0),), domain=(), parameters={},
+                search_box=(np.array([-10.0, -10.0]), np.array([10.0, 10.0])),
+                dissipation=Dissipation(w=sp.Matrix([V_x, V_theta]), Q=-sp.eye(2)))
+        '''))
+    (tmp_path / "my_design.toml").write_text('[design]\nmodule = "my_design.py:build"\n'
+                                             '[valleys]\nheight = 4.0\ntheta_set = [3.0]\ndelta = 1.0\n')
+    out = tmp_path / "user"
+    code, _, _ = _run(capsys, str(tmp_path / "my_design.toml"), "--vary", "theta_set", "--theta-size", "1",
+                      "--bound", "theta_set=0.5:6", "--front-points", "2", "--sweep-points", "0",
+                      "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    assert code in (0, 3) and data["status"] == "optimal"
+    assert data["recommended"]["gap"] >= data["initial"]["gap"] - 1e-9
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--vary", "gamma_theta,bogus"], "--vary: unknown parameter of this design"),
+    (["--bound", "gamma_theta=3:1"], "--bound: empty bounds"),
+    (["--bound", "theta_set=-4:1"], "--bound: theta_set's elements must lie in"),
+    (["--constraint", "speed<=3"], "--constraint: unknown measure"),
+    (["--vary", "theta_set", "--bound", "delta=0.1:1"], "--bound: names a parameter that --vary does not vary"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, needle):
+    code, _, err = _run(capsys, "--preset", "paper", *argv, "--out", str(tmp_path / "x"))
+    assert code == 2
+    assert err.count("\n") == 1 and needle in err
+
+
+def test_infeasible_constraint_is_named(tmp_path, capsys):
+    """No design in the bounds reaches gap ≥ 1000 (the largest is 2d₁d₂ ≈ 72): exit 2, one
+    stderr line naming that constraint, and the report of what was tried in DIR."""
+    out = tmp_path / "infeasible"
+    code, _, err = _run(capsys, "--preset", "paper", "--theta-size", "1", "--constraint", "gap>=1000",
+                        "--out", str(out))
+    assert code == 2 and err.count("\n") == 1 and "gap>=1000" in err
+    assert json.loads((out / "tune.json").read_text())["culprit"] == "gap>=1000"
+
+
+def test_constraint_parser():
+    c = parse_constraint("settling_time<=40")
+    assert (c.measure, c.sense, c.value, c.simulated) == ("settling_time", "<=", 40.0, True)
+    assert c.slack(30) == 10
+
+
+def test_dask_sweep_identical_for_any_worker_count(paper):
+    """The same gap tasks in this process and on a local cluster of 2 processes: identical."""
+    data = design_data(paper)
+    axis = np.linspace(0.1, 3.0, 5)
+    tasks = [{"design": data, "thetas": [[[a], [b]] for b in axis], "gamma": [2.0] * 5} for a in axis]
+    here = Runner(INPROCESS).map(gap_task, tasks)
+    runner = Runner(None, 2)
+    try:
+        there = runner.map(gap_task, tasks)
+    finally:
+        runner.close()
+    assert here == there
