@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 COMMITTED = ROOT / "reports" / "paper"
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-FIGURES = ("levels", "mu", "trajectories", "lyapunov")
+FIGURES = ("levels", "mu", "boundary", "trajectories", "hybrid_time", "constructions")  # the paper's
 
 
 def _run(args, cwd):
@@ -110,6 +110,7 @@ def test_html_is_self_contained(paper_report):
     assert "url(" not in text and "@import" not in text
     sources = re.findall(r'<img[^>]* src="([^"]*)"', text)
     assert len(sources) == len(FIGURES) and all(s.startswith("data:image/svg+xml;base64,") for s in sources)
+    assert re.findall(r'<figure id="figure-(\w+)"', text) == list(FIGURES)
     for href in re.findall(r'href="([^"]*)"', text):
         assert href.startswith("#") or (fresh / href).is_file(), href
 
@@ -157,16 +158,62 @@ def _files(out):
     return sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
 
 
-def test_circle_preset_reports(tmp_path):
-    run = _run(["report", "--preset", "circle", "--budget", "quick", "--out", "r"], tmp_path)
+@pytest.fixture(scope="module")
+def circle_report(tmp_path_factory):
+    """``report --preset circle --budget quick``: the interval engine runs there."""
+    cwd = tmp_path_factory.mktemp("circle")
+    run = _run(["report", "--preset", "circle", "--budget", "quick", "--out", "r"], cwd)
+    return cwd, run
+
+
+def test_circle_preset_reports(circle_report):
+    cwd, run = circle_report
     # quick leaves the interval engine short of C2 and Ψ on S¹ × ℝ (standard proves them)
     assert run.returncode == 3, run.stdout + run.stderr
-    out = tmp_path / "r"
+    out = cwd / "r"
     assert {"index.html", "report.md", "certificate.json"} <= set(_files(out))
-    assert len(list((out / "figures").glob("*.svg"))) == len(FIGURES)
+    stems = sorted(p.stem for p in (out / "figures").glob("*.svg"))
+    assert stems == sorted(["levels", "mu", "trajectories", "hybrid_time", "pavings"])  # 𝒳 is a circle: no ∂𝒳
+    assert sorted(p.stem for p in (out / "figures").glob("*.png")) == stems
     text = (out / "index.html").read_text("utf-8")
     assert "C2 inconclusive" in text and "interval engine" in text
-    assert "(x1, x2)" in text and "states no sufficient conditions" in text
+    assert "(x₁, x₂)" in text and "states no sufficient conditions" in text
+
+
+def test_circle_report_draws_the_recorded_boxes(circle_report):
+    """The C2 paving's boxes are in the certificate, bounded, and drawn."""
+    from synverify.checks.paving import DRAWN_BOXES
+    from synverify.report.pavings import paving_records
+
+    cwd, _ = circle_report
+    data = json.loads((cwd / "r" / "certificate.json").read_text("utf-8"))
+    records = paving_records(data)
+    assert records and any(condition == "C2" for _, condition, _ in records)
+    for _, _, summary in records:
+        drawn = summary["drawn"]
+        assert drawn["axes"] == ["x1", "x2"]
+        for kind, limit in DRAWN_BOXES.items():
+            assert len(drawn[kind]) == min(limit, summary["boxes"][kind])
+            assert drawn["left_off"][kind] == summary["boxes"][kind] - len(drawn[kind])
+            assert all(len(box) == 4 and box[0] <= box[2] and box[1] <= box[3] for box in drawn[kind])
+    assert "Interval engine boxes" in (cwd / "r" / "index.html").read_text("utf-8")
+
+
+def _pdf_pages(data: bytes) -> int:
+    return len(re.findall(rb"/Type\s*/Page[^s]", data))
+
+
+def test_pdf_is_a_pdf_with_a_page_per_figure(circle_report):
+    cwd, _ = circle_report
+    run = _run(["report", "--preset", "circle", "--certificate", "r/certificate.json", "--format", "pdf",
+                "--out", "p"], cwd)
+    assert run.returncode == 3, run.stdout + run.stderr
+    assert _files(cwd / "p") == sorted(["certificate.json", "report.pdf"] + [
+        f"figures/{p.name}" for p in (cwd / "r" / "figures").iterdir()])
+    pdf = (cwd / "p" / "report.pdf").read_bytes()
+    assert pdf.startswith(b"%PDF-") and pdf.rstrip().endswith(b"%%EOF")
+    assert _pdf_pages(pdf) == 1 + len(list((cwd / "r" / "figures").glob("*.svg")))  # verdicts + figures
+    assert "report.pdf" in run.stdout
 
 
 @pytest.fixture()
@@ -177,23 +224,24 @@ def user_design(tmp_path):
 
 
 def test_user_design_reports(user_design):
-    run = _run(["report", "my_design.toml", "--budget", "quick", "--out", "r", "--format", "md"], user_design)
+    run = _run(["report", "my_design.toml", "--budget", "quick", "--out", "r", "--format", "md", "--log-time"],
+               user_design)
     assert run.returncode == 3, run.stdout + run.stderr   # beyond the box the engine is undecided
     out = user_design / "r"
     assert "index.html" not in _files(out) and "report.md" in _files(out)
     text = (out / "report.md").read_text("utf-8")
-    assert "(x, theta)" in text and "saddle of V" in text      # the (x, θ) plane: the hump
-    assert "synverify report my_design.toml --budget quick --seed 0 --format md --out r" in text
+    assert "(x, θ)" in text and "saddle of V" in text      # the (x, θ) plane: the hump
+    assert "synverify report my_design.toml --budget quick --seed 0 --format md --log-time --out r" in text
+    assert "asked for with --log-time" in text
 
 
-def test_report_from_a_certificate(tmp_path):
-    cert = tmp_path / "c.json"
-    verify = _run(["verify", "--preset", "circle", "--budget", "quick", "--json", str(cert)], tmp_path)
-    assert verify.returncode == 3, verify.stderr
-    run = _run(["report", "--preset", "circle", "--certificate", str(cert), "--out", "r"], tmp_path)
+def test_report_from_a_certificate(circle_report):
+    tmp_path, _ = circle_report
+    cert = tmp_path / "r" / "certificate.json"
+    run = _run(["report", "--preset", "circle", "--certificate", str(cert), "--out", "r1"], tmp_path)
     assert run.returncode == 3, run.stdout + run.stderr
     assert "(read), report" in run.stdout
-    assert json.loads((tmp_path / "r" / "certificate.json").read_text("utf-8")) == json.loads(cert.read_text("utf-8"))
+    assert json.loads((tmp_path / "r1" / "certificate.json").read_text("utf-8")) == json.loads(cert.read_text("utf-8"))
 
     other = _run(["report", "--preset", "paper", "--certificate", str(cert), "--out", "r2"], tmp_path)
     assert other.returncode == 2 and other.stdout == ""
@@ -213,7 +261,7 @@ def test_report_from_a_certificate(tmp_path):
 
 
 @pytest.mark.parametrize("args, option", [
-    (["--out", "r", "--format", "pdf"], "--format"),
+    (["--out", "r", "--format", "html,txt"], "--format"),
     (["--out", "r", "--format", "html,html"], "--format"),
     ([], "--out"),
 ])

@@ -42,6 +42,9 @@ from ..simulation.hybrid import HybridArc, HybridSolution
 __all__ = [
     "CONTROLLER_COLORS",
     "FIGURE_FORMATS",
+    "FONTS",
+    "draw_against_j",
+    "draw_flows_and_jumps",
     "draw_obstacle",
     "plot_distance_and_theta",
     "plot_hybrid_arc",
@@ -63,7 +66,7 @@ FIGURE_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 # Backstepping is dashed: its arcs nearly coincide with the smooth controller's it is built on.
 _BASE_LINESTYLE = {"hybrid": "-", "smooth": "-", "nonhybrid": "-", "backstepping": "--"}
 _LINESTYLES = ("-", "--", "-.", ":")  # the next ones for a second, third, ... run of a controller
-_DPI = 130
+_DPI = 100
 _CRITICAL_MARKER = (6, 2, 0)          # a six-armed asterisk
 
 
@@ -145,6 +148,12 @@ def _checked_path(path) -> tuple[Path, str]:
 
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
              "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
+# zlib level 1: a third of the encoding time of the default 6, files a few per cent larger
+_OPTIONS = {"png": {"pil_kwargs": {"compress_level": 1}}, "svg": {}, "pdf": {}}
+
+FONTS = {"font.family": ["DejaVu Sans", "STIXGeneral"]}
+"""Text fonts: DejaVu Sans, and STIX (shipped with matplotlib) for the script letters 𝒜, 𝒳 it
+lacks — plain text, no mathtext to parse. Active where text artists are created."""
 
 
 def _save(figure: Figure, target: tuple[Path, str]) -> Path:
@@ -153,8 +162,8 @@ def _save(figure: Figure, target: tuple[Path, str]) -> Path:
     import matplotlib
 
     path, fmt = target
-    with matplotlib.rc_context({"svg.hashsalt": "synverify"}):
-        figure.savefig(path, format=fmt, dpi=_DPI, metadata=_METADATA[fmt])
+    with matplotlib.rc_context({"svg.hashsalt": "synverify", **FONTS}):
+        figure.savefig(path, format=fmt, dpi=_DPI, metadata=_METADATA[fmt], **_OPTIONS[fmt])
     return path
 
 
@@ -164,7 +173,7 @@ def _broken_at_jumps(arc: HybridArc, s: np.ndarray, y: np.ndarray):
     return np.insert(s.astype(float), at, np.nan), np.insert(y.astype(float), at, np.nan)
 
 
-def _draw_flows_and_jumps(ax, arc: HybridArc, y, *, color, linestyle="-", label=None,
+def draw_flows_and_jumps(ax, arc: HybridArc, y, *, color, linestyle="-", label=None,
                           connector=":", markersize=5.0):
     """y along the arc against t: flows broken at jumps; each jump a vertical ``connector``
     from its pre-jump value (open marker) to its post-jump value (filled marker)."""
@@ -183,6 +192,26 @@ def _draw_flows_and_jumps(ax, arc: HybridArc, y, *, color, linestyle="-", label=
     ax.plot(arc.t[pre], y[pre], "o", markerfacecolor="white", markeredgecolor=color,
             markersize=markersize, linestyle="none")
     ax.plot(arc.t[post], y[post], "o", color=color, markersize=markersize, linestyle="none")
+
+
+def draw_against_j(ax, arc: HybridArc, y, *, color, linestyle="-", label=None, linewidth=1.5,
+                   markersize=5.0):
+    """y along the arc against the jump counter j (HyEQ ``plotJumps``): each flow segment is the
+    vertical line its values make at its j, from its start (filled marker) to its end (open
+    marker: the pre-jump value), and each jump a dashed connector from ``(j, y⁻)`` to
+    ``(j + 1, y⁺)``."""
+    y = np.asarray(y, dtype=float)
+    starts, ends = np.r_[0, arc.jumps + 1], np.r_[arc.jumps, arc.t.size - 1]
+    ax.plot(*_broken_at_jumps(arc, arc.j, y), color=color, linestyle=linestyle, linewidth=linewidth,
+            label=label)
+    ax.plot(arc.j[starts], y[starts], "o", color=color, markersize=markersize, linestyle="none")
+    ax.plot(arc.j[ends], y[ends], "o", markerfacecolor="white", markeredgecolor=color,
+            markersize=markersize, linestyle="none")
+    if arc.jump_count:
+        pre = arc.jumps
+        jj = np.column_stack([arc.j[pre], arc.j[pre + 1], np.full(pre.size, np.nan)]).ravel()
+        yj = np.column_stack([y[pre], y[pre + 1], np.full(pre.size, np.nan)]).ravel()
+        ax.plot(jj, yj, "--", color=color, linewidth=1.0)
 
 
 def _jump_legend_handles(connector=":"):
@@ -354,8 +383,8 @@ def plot_distance_and_theta(params, runs, path) -> Path:
     figure, (ax_d, ax_theta) = _figure(2, (8.0, 6.5), sharex=True)
     for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):
         distance = np.linalg.norm(arc.x[:, :2] - p_d, axis=1)
-        _draw_flows_and_jumps(ax_d, arc, distance, color=color, linestyle=linestyle, label=label)
-        _draw_flows_and_jumps(ax_theta, arc, arc.x[:, -1], color=color, linestyle=linestyle, label=label)
+        draw_flows_and_jumps(ax_d, arc, distance, color=color, linestyle=linestyle, label=label)
+        draw_flows_and_jumps(ax_theta, arc, arc.x[:, -1], color=color, linestyle=linestyle, label=label)
 
     ax_d.axhline(float(np.linalg.norm(p_star - p_d)), color="red", linestyle=":", linewidth=1.0,
                  label=r"$\|p^* - p_d\|$ (stalled at the undesired critical point)")
@@ -439,7 +468,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
 
     figure, (ax,) = _figure(1, (8.0, 4.8))
     for (label, _, arc), v, (color, linestyle) in zip(runs, values, _styles(runs)):
-        _draw_flows_and_jumps(ax, arc, v, color=color, linestyle=linestyle, label=label)
+        draw_flows_and_jumps(ax, arc, v, color=color, linestyle=linestyle, label=label)
     finite = _finite_or_none(np.concatenate(values))
     if finite is not None and np.all(finite > 0):
         ax.set_yscale("log")
@@ -509,22 +538,12 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     color = CONTROLLER_COLORS["hybrid"]
 
     figure, (ax_t, ax_j) = _figure(2, (8.0, 6.5))
-    _draw_flows_and_jumps(ax_t, arc, y, color=color, connector="--", label="flow")
+    draw_flows_and_jumps(ax_t, arc, y, color=color, connector="--", label="flow")
     ax_t.set_xlabel("t")
     ax_t.set_ylabel(name)
     ax_t.set_title(f"{name} against flow time t")
 
-    starts = np.r_[0, arc.jumps + 1]
-    ends = np.r_[arc.jumps, arc.t.size - 1]
-    ax_j.plot(*_broken_at_jumps(arc, arc.j, y), color=color, linewidth=2.0)
-    ax_j.plot(arc.j[starts], y[starts], "o", color=color, markersize=5, linestyle="none")
-    ax_j.plot(arc.j[ends], y[ends], "o", markerfacecolor="white", markeredgecolor=color,
-              markersize=5, linestyle="none")
-    if arc.jump_count:
-        pre = arc.jumps
-        jj = np.column_stack([arc.j[pre], arc.j[pre + 1], np.full(pre.size, np.nan)]).ravel()
-        yj = np.column_stack([y[pre], y[pre + 1], np.full(pre.size, np.nan)]).ravel()
-        ax_j.plot(jj, yj, "--", color=color, linewidth=1.0)
+    draw_against_j(ax_j, arc, y, color=color, linewidth=2.0)
     j_low, j_high = int(arc.j[0]), int(arc.j[-1])
     ax_j.set_xlim(j_low - 0.5, j_high + 0.5)
     ax_j.xaxis.set_major_locator(MaxNLocator(integer=True))

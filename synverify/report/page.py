@@ -1,12 +1,13 @@
 """A certificate's report: ``index.html`` (self-contained: every figure inline as a data URI, no
 script, no network), ``report.md`` (renders on GitHub: relative links to ``figures/``),
-``certificate.json`` and ``figures/*.svg`` / ``*.png``.
+``report.pdf`` when asked for (:mod:`synverify.report.pdf`), ``certificate.json`` and
+``figures/*.svg`` / ``*.png``.
 
 Everything is rendered from the certificate's JSON data (:meth:`Certificate.to_json`, or a file
 read by :func:`~synverify.certificate.load_certificate`) and the design it certifies: the
 verdict table of every quadruple, what the verdicts mean, what to change for every condition
 that is not passed or proved, the design's sufficient conditions and paper notes, the critical
-points, the figures of :mod:`synverify.report.plots` and the provenance. Values that change
+points, the figures of :mod:`synverify.report.catalog` and the provenance. Values that change
 from run to run (times, dates, versions, the machine) are marked (``<span class="volatile">`` in
 HTML, ``<!--v-->…<!--/v-->`` in Markdown), so two reports of the same design, seed and budget
 can be compared with those parts left out.
@@ -28,35 +29,20 @@ import numpy as np
 
 from .. import __version__
 from ..verify import CONDITIONS
-from . import plots
+from . import catalog, plots
 from .table import _witness
 
-__all__ = ["write_report", "design_digest", "FORMATS", "DEPENDENCIES"]
+__all__ = ["write_report", "design_digest", "FORMATS", "ALL_FORMATS", "DEPENDENCIES"]
 
 FORMATS = ("html", "md")
+"""The formats written by default; ``pdf`` is written when asked for."""
+ALL_FORMATS = ("html", "md", "pdf")
 DEPENDENCIES = ("numpy", "scipy", "sympy", "python-flint", "cvxpy", "clarabel", "hypothesis",
                 "matplotlib")
 STATUS_MARK = {"proved": "✔ proved", "passed": "✓ passed", "falsified": "✘ falsified",
                "inconclusive": "? inconclusive"}
 RESULT = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
           3: "no condition falsified, some inconclusive"}
-
-FIGURES = (
-    ("levels", "Level sets of V",
-     "Level sets of the nominal quadruple's V over {plane} of the search box{slice}, with every "
-     "critical point Ψ found and its type (from V's Hessian); the red dashed level passes through "
-     "the undesired critical point."),
-    ("mu", "μ_{V,Θ} and the jump set D",
-     "μ_{V,Θ}(z) = V(z) − min_{θ̄∈Θ} V(x, θ̄) over the same plane; hatched red: the jump set "
-     "D = {μ ≥ δ}, where the hybrid controller switches θ."),
-    ("trajectories", "Trajectories",
-     "The hybrid closed loop from each confirmation start of the certificate (one panel each), "
-     "simulated again for the figure; crosses mark jumps."),
-    ("lyapunov", "V along the runs",
-     "V against t for the same runs: non-increasing in flows, lower by at least δ after every "
-     "jump (open: before, filled: after)."),
-)
-
 
 # ---------------------------------------------------------------------------------------------
 # Numbers and text
@@ -146,7 +132,8 @@ def _advice(blocks, name, condition, r):
 
 def _content(design, data, figures, runs, provenance):
     """Sections as (title, anchor, [blocks]); a block is ("p", text), ("list", [text]),
-    ("table", header, rows, row_ids), ("figure", stem, title, caption) or ("code", text)."""
+    ("table", header, rows, row_ids), ("figure", stem, title, caption) or ("code", text);
+    ``figures`` are the :class:`~synverify.report.catalog.Rendered` figures."""
     quadruples = data["quadruples"]
     blocks = _blocks(data.get("summary", []))
     code = data.get("exit_code")
@@ -177,7 +164,7 @@ def _content(design, data, figures, runs, provenance):
         point_rows = []
         for k, entry in enumerate(psi.get("critical_points", [])):
             kind = kinds[k] if kinds else ("desired (𝒜)" if entry["desired"] else "undesired")
-            point_rows.append([_witness(entry["point"]), kind.replace(r"($\mathcal{A}$)", "(𝒜)"),
+            point_rows.append([_witness(entry["point"]), kind,
                                _num(entry.get("V"), 6), _num(entry.get("mu"), 6)])
         body.append(("p", f"Critical set Ψ: {STATUS_MARK.get(psi['status'], psi['status'])} — "
                           f"{psi.get('message', '')} ({psi.get('method', '')})."))
@@ -222,15 +209,12 @@ def _content(design, data, figures, runs, provenance):
     sections.append(("Paper notes", "paper-notes", [("list", notes)] if notes else
                      [("p", "None for this design.")]))
 
-    figure_blocks = []
-    plane = figures.get("plane", "")
-    for stem, title, caption in FIGURES:
-        if stem in figures:
-            figure_blocks.append(("figure", stem, title, caption.replace("{plane}", plane).replace("{slice}", figures.get("slice", ""))))
+    figure_blocks = [("figure", item.spec.stem, item.spec.title, item.caption) for item in figures]
     if runs:
+        names = [str(c) for c in design.hybrid.coordinates]
         figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
-                              [[label.replace("_", " "), _witness(dict(zip(figures["names"], map(float, s.arc.x[0])))),
-                                str(s.arc.jump_count), _witness(dict(zip(figures["names"], map(float, s.final_state)))),
+                              [[label.replace("_", " "), _witness(dict(zip(names, map(float, s.arc.x[0])))),
+                                str(s.arc.jump_count), _witness(dict(zip(names, map(float, s.final_state)))),
                                 s.termination_cause.name] for label, s in runs], None))
     sections.append(("Figures", "figures", figure_blocks))
     sections.append(("Provenance", "provenance", provenance))
@@ -413,49 +397,23 @@ def _runs(design, q, data, progress):
     return runs
 
 
-def _draw_group(jobs):
-    for draw, args in jobs:
-        draw(*args)
-
-
-def _draw_all(jobs):
-    """Draw the figures one after the other (forked workers were measured no faster: most of
-    the time is matplotlib's text layout, and a fork copies the whole process)."""
-    _draw_group(jobs)
-
-
-def write_report(design, data, out, formats=FORMATS, command="", progress=None) -> dict:
+def write_report(design, data, out, formats=FORMATS, command="", progress=None, log_time=None) -> dict:
     """Write the report of certificate ``data`` (JSON form) of ``design`` into the directory
-    ``out``; returns the seconds spent per step ({"simulation", "figures", "pages"})."""
+    ``out`` in ``formats`` (of :data:`ALL_FORMATS`); ``log_time`` as for
+    :class:`~synverify.report.catalog.ReportContext`. Returns the seconds spent per step
+    ({"simulation", "figures", "pages"})."""
     out = Path(out)
     figures_dir = out / "figures"
     figures_dir.mkdir(parents=True, exist_ok=True)
     timings = {}
     t0 = time.perf_counter()
-    q = design.hybrid
-    units = plots.UNITS.get(design.name, {})
-    runs = _runs(design, q, data, progress) if "hybrid" in data["quadruples"] else []
+    nominal = "hybrid" in data["quadruples"]
+    runs = _runs(design, design.hybrid, data, progress) if nominal else []
     timings["simulation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    figures, images = {}, {}
-    if "hybrid" in data["quadruples"]:
-        points = plots.critical_points(q, data["quadruples"]["hybrid"]["critical_set"])
-        plane = plots.Plane(q, units)
-        figures.update(plane=f"({plane.names[0]}, {plane.names[1]})", names=[str(c) for c in q.coordinates],
-                       slice=f" (slice {plane.plain_slice})" if plane.slice else "")
-        jobs = [("levels", plots.plot_level_sets, (design, q, points)),
-                ("mu", plots.plot_mu_map, (design, q, points))]
-        if runs:
-            jobs += [("trajectories", plots.plot_trajectories, (design, q, runs, points)),
-                     ("lyapunov", plots.plot_lyapunov_runs, (q, runs))]
-        if progress is not None:
-            progress("report: figures")
-        _draw_all([(draw, (*args, [figures_dir / f"{stem}.svg", figures_dir / f"{stem}.png"], units))
-                   for stem, draw, args in jobs])
-        for stem, _, _ in jobs:
-            figures[stem] = True
-            images[stem] = (figures_dir / f"{stem}.svg").read_bytes()
+    context = catalog.ReportContext(design, data, runs, log_time)
+    rendered = catalog.render(context, figures_dir, progress) if nominal else []
     timings["figures"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -463,12 +421,15 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None) 
     title = f"synverify report: {name}"
     (out / "certificate.json").write_text(json.dumps(data, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
     provenance = _provenance(data, command, timings)
-    sections = _content(design, data, figures, runs, provenance)
+    sections = _content(design, data, rendered, runs, provenance)
     if "html" in formats:
+        images = {item.spec.stem: item.svg for item in rendered}
         (out / "index.html").write_text(_html(design, data, sections, images, title), encoding="utf-8")
     if "md" in formats:
         (out / "report.md").write_text(_markdown(data, sections, title) + "\n", encoding="utf-8")
+    if "pdf" in formats:
+        from .pdf import write_pdf
+
+        write_pdf(out / "report.pdf", data, title, rendered)
     timings["pages"] = time.perf_counter() - t0
     return timings
-
-

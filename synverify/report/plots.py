@@ -1,27 +1,34 @@
-"""Figures of a certificate report, for any design: V's level sets and μ_{V,Θ} over a plane of
-the nominal quadruple's search box, the hybrid closed loop's trajectories from the confirmation
-starts, and V along them.
+"""Maps and paths of a certificate report, for any design: V's level sets and μ_{V,Θ}
+(`eqn:mu_V`) over a plane of the search box, the same for the constructed quadruples of
+Prop. 1 and Prop. 2 on their lift, and the hybrid closed loop's paths from the confirmation
+starts.
 
-The plane is the first two state coordinates (the other coordinates, θ among them, at 0) when
-x has two or more; for a scalar state it is (x, θ₁). Every figure is computed on a grid with the
-quadruple's vectorized evaluators (one call per grid) and saved, like the figures of
-:mod:`synverify.report.figures`, in the format its path's suffix names.
+The plane is the first two state coordinates of the nominal quadruple (the other coordinates, θ
+among them, at 0) when x has two or more; for a scalar state it is (x, θ₁). A constructed
+quadruple is drawn over its base's plane lifted by ``q.lift`` (η = σ(x, θ), and u = κ̄(x, η)
+for backstepping): there its 𝒜 and critical points lie. Every map is computed on a grid with the
+quadruple's vectorized evaluators (one call per grid).
 
-The navigation instance adds its obstacle, ε-margin and barrier rings
+Each ``figure_*`` function takes a :class:`~synverify.report.catalog.ReportContext` and returns
+a `matplotlib.figure.Figure` (or None when it does not apply); the catalog saves it. The
+navigation instance adds its obstacle, ε-margin and barrier rings
 (:func:`~synverify.report.figures.draw_obstacle`) and the paper's units (p in m, θ in rad,
 t in s).
 """
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from .figures import _checked_path, _draw_flows_and_jumps, _save, draw_obstacle
+from .figures import draw_obstacle
 
-__all__ = ["UNITS", "START_COLORS", "Plane", "critical_points", "plot_level_sets", "plot_mu_map",
-           "plot_trajectories", "plot_lyapunov_runs"]
+__all__ = ["UNITS", "START_COLORS", "LIFT_SLICE", "Plane", "plain_figure", "bottom_legend", "coordinate",
+           "draw_scene", "scene_handles", "start_label",
+           "critical_points", "figure_levels", "figure_mu", "figure_constructions", "figure_trajectories"]
 
 UNITS = {"navigation": {"p1": "m", "p2": "m", "theta": "rad", "t": "s"},
          "circle": {"theta": "rad"}}
@@ -31,13 +38,16 @@ START_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"
                 "#bcbd22", "#7f7f7f", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5", "#c49c94")
 """One color per confirmation start, the same in every figure (red is for undesired points)."""
 
-_GRID = 181  # points per side of the maps
+LIFT_SLICE = {"smooth": "η = σ(x, θ)", "backstepping": "η = σ(x, θ), u = κ̄(x, η)"}
+"""Where a constructed quadruple's maps are drawn: the lift of its base's plane (Props. 1, 2)."""
+
+_GRID = 161  # points per side of the maps
 _MAP_AXES, _COLORBAR = [0.1, 0.2, 0.7, 0.74], [0.84, 0.27, 0.03, 0.6]
-_GREEK = {"theta": "θ", "theta1": "θ1", "theta2": "θ2", "eta1": "η1", "eta2": "η2"}
-_LINESTYLES = ("-", "--", "-.", ":")
+_GREEK = {"theta": "θ", "eta": "η", "phi": "φ", "psi": "ψ", "mu": "μ"}
+_SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
 
-def _plain(size, rect=None):
+def plain_figure(size, rect=None):
     """A Figure with an Agg canvas and a fixed layout; ``rect`` the axes' [left, bottom, w, h]."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -47,9 +57,18 @@ def _plain(size, rect=None):
     return figure, (figure.add_axes(rect) if rect is not None else None)
 
 
-def _legend(figure, handles, ncols=2):
+def bottom_legend(figure, handles, ncols=2):
     figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.005), ncols=ncols,
                   fontsize=8, frameon=False)
+
+
+def coordinate(name):
+    """A coordinate name as plain Unicode text (no mathtext to lay out): theta → θ, p1 → p₁."""
+    m = re.fullmatch(r"([A-Za-z]+?)(\d*)", name)
+    if not m:
+        return name
+    base, index = m.groups()
+    return _GREEK.get(base, base) + index.translate(_SUBSCRIPT)
 
 
 def _fixed(value):
@@ -57,54 +76,46 @@ def _fixed(value):
     return f"{0.0 if abs(value) < 1e-12 else value + 0.0:.4g}"
 
 
-def _targets(paths):
-    """One path or several (the same figure in several formats), each checked before drawing."""
-    if isinstance(paths, (list, tuple)):
-        return [_checked_path(p) for p in paths]
-    return [_checked_path(paths)]
-
-
-def _save_all(figure, targets):
-    """Save to every target; the layout is computed for the first and then kept."""
-    out = [_save(figure, target) for target in targets]
-    return out if len(out) > 1 else out[0]
-
-
 class Plane:
-    """The two coordinates a quadruple's maps are drawn over, a grid of them and its values."""
+    """The two coordinates a quadruple's maps are drawn over, a grid of them and its values.
+
+    For a constructed quadruple (``q.base`` set) the grid is its base's plane and the points are
+    lifted by ``q.lift``; ``slice`` says where the other coordinates are.
+    """
 
     def __init__(self, q, units=None):
         self.q = q
         self.units = units or {}
+        base = q.base if q.base is not None else q
+        base_names = [str(c) for c in base.coordinates]
         names = [str(c) for c in q.coordinates]
-        self.axes = (0, 1) if q.n >= 2 else (0, q.n)
-        self.names = [names[k] for k in self.axes]
-        fixed = [names[k] for k in range(len(names)) if k not in self.axes]
-        self.slice = ", ".join(f"{_math(name)} = 0" for name in fixed)
-        self.plain_slice = ", ".join(f"{_GREEK.get(name, name)} = 0" for name in fixed)
-        lo, hi = (np.asarray(b, float) for b in q.search_box)
-        self.lo, self.hi = lo[list(self.axes)], hi[list(self.axes)]
-        u = np.linspace(self.lo[0], self.hi[0], _GRID)
-        v = np.linspace(self.lo[1], self.hi[1], _GRID)
-        self.U, self.W = np.meshgrid(u, v)
-        Z = np.zeros((self.U.size, q.n + q.r))
-        Z[:, self.axes[0]], Z[:, self.axes[1]] = self.U.ravel(), self.W.ravel()
-        self.Z = Z
+        base_axes = (0, 1) if base.n >= 2 else (0, base.n)
+        self.names = [base_names[k] for k in base_axes]
+        self.axes = tuple(names.index(name) for name in self.names)
+        fixed = [f"{coordinate(name)} = 0" for k, name in enumerate(base_names) if k not in base_axes]
+        self.slice = ", ".join(([LIFT_SLICE.get(q.name, "the lift of the base")] if q.base is not None else [])
+                               + fixed)
+        lo, hi = (np.asarray(b, float) for b in base.search_box)
+        self.lo, self.hi = lo[list(base_axes)], hi[list(base_axes)]
+        self.U, self.W = np.meshgrid(np.linspace(self.lo[0], self.hi[0], _GRID),
+                                     np.linspace(self.lo[1], self.hi[1], _GRID))
+        Z = np.zeros((self.U.size, base.n + base.r))
+        Z[:, base_axes[0]], Z[:, base_axes[1]] = self.U.ravel(), self.W.ravel()
+        self.Z = q.lift_points(Z)
         cq = q.compiled()
         inside = np.ones(len(Z), bool)
+        self.h = None
         if q.domain:
-            h = cq.h(Z)
+            h = cq.h(self.Z)
             inside = np.all(np.isfinite(h) & (h >= 0), axis=1)
             self.h = h.min(axis=1).reshape(self.U.shape)
-        else:
-            self.h = None
-        self.e = cq.e(Z)[:, 0].reshape(self.U.shape) if q.manifold else None
+        self.e = cq.e(self.Z)[:, 0].reshape(self.U.shape) if q.manifold else None
         self.inside = inside.reshape(self.U.shape)
 
     def label(self, k):
         name = self.names[k]
         unit = self.units.get(name)
-        return f"{_math(name)}" + (f" ({unit})" if unit else "")
+        return coordinate(name) + (f" ({unit})" if unit else "")
 
     def grid(self, values):
         """Values at the grid points as a masked (outside 𝒳 or not finite) 2-D array."""
@@ -118,20 +129,7 @@ class Plane:
             ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(self.label(0))
         ax.set_ylabel(self.label(1))
-        ax.set_title(title + (f" (slice {self.slice})" if self.slice else ""), fontsize=10)
-
-
-def _math(name):
-    """A coordinate name as matplotlib mathtext: theta → θ, p1 → p₁."""
-    import re
-
-    m = re.fullmatch(r"([A-Za-z]+?)(\d*)", name)
-    if not m:
-        return name
-    base, index = m.groups()
-    greek = {"theta": r"\theta", "eta": r"\eta", "phi": r"\phi", "psi": r"\psi"}
-    base = greek.get(base, base)
-    return f"${base}_{{{index}}}$" if index else f"${base}$"
+        ax.set_title(title + (f"\nslice {self.slice}" if self.slice else ""), fontsize=10)
 
 
 def critical_points(q, critical_set: dict) -> list:
@@ -142,7 +140,7 @@ def critical_points(q, critical_set: dict) -> list:
     points = []
     for entry in critical_set.get("critical_points", []):
         z = np.array([float(entry["point"][name]) for name in names])
-        kind = r"desired ($\mathcal{A}$)" if entry["desired"] else "undesired"
+        kind = "desired (𝒜)" if entry["desired"] else "undesired"
         shape = None if q.manifold else _hessian_kind(q, z)
         points.append({"z": z, "desired": bool(entry["desired"]), "V": entry.get("V"),
                        "mu": entry.get("mu"), "kind": kind if shape is None else f"{kind}, {shape} of V"})
@@ -171,11 +169,10 @@ def _hessian_kind(q, z):
     return "degenerate"
 
 
-def _draw_scene(ax, design, plane, points, units):
-    """The instance's set 𝒳 and the critical points, with legend labels."""
-    unit = f" {units['p1']}" if "p1" in units else ""
-    if design.name == "navigation":
-        draw_obstacle(ax, design.params, unit)
+def draw_scene(ax, ctx, plane, points):
+    """The instance's set 𝒳 and the critical points."""
+    if ctx.design.name == "navigation":
+        draw_obstacle(ax, ctx.design.params, ctx.length_unit)
     elif plane.h is not None:
         ax.contourf(plane.U, plane.W, np.where(plane.inside, 0.0, 1.0), levels=[0.5, 1.5],
                     colors=["0.6"], zorder=1)
@@ -186,28 +183,25 @@ def _draw_scene(ax, design, plane, points, units):
     for point in points:
         u, v = point["z"][list(plane.axes)]
         if point["desired"]:
-            ax.plot(u, v, "*", color="gold", markeredgecolor="black", markersize=15, zorder=6,
-                    linestyle="none")
+            ax.plot(u, v, "*", color="gold", markeredgecolor="black", markersize=15, zorder=6)
         else:
-            ax.plot(u, v, marker=(6, 2, 0), color="red", markersize=13, markeredgewidth=2.0,
-                    zorder=6, linestyle="none")
+            ax.plot(u, v, marker=(6, 2, 0), color="red", markersize=13, markeredgewidth=2.0, zorder=6)
 
 
-def _scene_handles(design, plane, points, units):
-    unit = f" {units['p1']}" if "p1" in units else ""
-    handles = []
-    if design.name == "navigation":
-        p = design.params
-        handles += [Patch(facecolor="0.55", edgecolor="0.25", label=f"obstacle ($r_o$ = {p.obstacle_radius:g}{unit})"),
+def scene_handles(ctx, plane, points):
+    unit, handles = ctx.length_unit, []
+    if ctx.design.name == "navigation":
+        p = ctx.design.params
+        handles += [Patch(facecolor="0.55", edgecolor="0.25", label=f"obstacle (r_o = {p.obstacle_radius:g}{unit})"),
                     Line2D([], [], color="0.25", linestyle="--",
-                           label=rf"$\partial\mathcal{{X}}$: $r_o + \varepsilon$ = {p.obstacle_radius + p.epsilon:g}{unit}"),
+                           label=f"∂𝒳: r_o + ε = {p.obstacle_radius + p.epsilon:g}{unit}"),
                     Line2D([], [], color="0.4", linestyle=":",
-                           label=f"barrier active: $r_o + r_s$ = {p.obstacle_radius + p.r_s:g}{unit}")]
+                           label=f"barrier active: r_o + r_s = {p.obstacle_radius + p.r_s:g}{unit}")]
     elif plane.h is not None:
-        handles += [Patch(facecolor="0.6", label=r"outside $\mathcal{X}$"),
-                    Line2D([], [], color="0.25", linestyle="--", label=r"$\partial\mathcal{X}$")]
+        handles += [Patch(facecolor="0.6", label="outside 𝒳"),
+                    Line2D([], [], color="0.25", linestyle="--", label="∂𝒳")]
     if plane.e is not None:
-        handles.append(Line2D([], [], color="black", linewidth=1.4, label=r"$\mathcal{X}$ (the manifold $e = 0$)"))
+        handles.append(Line2D([], [], color="black", linewidth=1.4, label="𝒳 (the manifold e = 0)"))
     for point in points:
         u, v = point["z"][list(plane.axes)]
         where = f"({_fixed(u)}, {_fixed(v)})"
@@ -220,174 +214,186 @@ def _scene_handles(design, plane, points, units):
     return handles
 
 
-def plot_level_sets(design, q, points, path, units=None):
-    """Level sets of V over the plane (filled, with a colorbar); the level of every undesired
-    critical point drawn red and dashed."""
-    targets = _targets(path)
-    units = units or {}
-    plane = Plane(q, units)
+def _colorbar(figure, mappable, ax, cax, label):
+    """A colorbar in ``cax``, or beside ``ax`` when there is no fixed axes for it."""
+    where = {"cax": cax} if cax is not None else {"ax": ax, "fraction": 0.046, "pad": 0.03}
+    figure.colorbar(mappable, format="%.3g", label=label, **where)
+
+
+def _levels_panel(figure, ax, cax, q, plane, points):
+    """V's filled level sets (rasterized) with a colorbar; the level of every undesired critical
+    point red and dashed. Returns the legend handles of what it drew."""
     V = plane.grid(q.compiled().V(plane.Z))
-    figure, ax = _plain((7.2, 7.0), _MAP_AXES)
     finite = V.compressed()
-    if finite.size:
-        levels = np.unique(np.quantile(finite, np.linspace(0.0, 0.97, 16)))
-        if levels.size >= 2:
-            filled = ax.contourf(plane.U, plane.W, V, levels=levels, cmap="viridis", alpha=0.85,
-                                 extend="max", zorder=0)
-            ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
-            figure.colorbar(filled, cax=figure.add_axes(_COLORBAR), format="%.3g",
-                            label="V" + (f" ({plane.slice})" if plane.slice else ""))
     handles = []
+    if not finite.size:
+        return handles
+    levels = np.unique(np.quantile(finite, np.linspace(0.0, 0.97, 16)))
+    if levels.size >= 2:
+        filled = ax.contourf(plane.U, plane.W, V, levels=levels, cmap="viridis", alpha=0.85,
+                             extend="max", zorder=0)
+        filled.set_rasterized(True)
+        ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
+        _colorbar(figure, filled, ax, cax, f"V ({q.name})")
     for point in points:
-        if not point["desired"] and point["V"] is not None and finite.size and finite.min() < point["V"] < finite.max():
+        if not point["desired"] and point["V"] is not None and finite.min() < point["V"] < finite.max():
             ax.contour(plane.U, plane.W, V, levels=[point["V"]], colors="red", linewidths=1.4,
                        linestyles="--", zorder=3)
             handles = [Line2D([], [], color="red", linestyle="--",
                               label=f"level of the undesired critical point: V = {point['V']:.4g}")]
-    _draw_scene(ax, design, plane, points, units)
-    plane.frame(ax, "Level sets of V")
-    _legend(figure, _scene_handles(design, plane, points, units) + handles)
-    return _save_all(figure, targets)
+    return handles
 
 
-def plot_mu_map(design, q, points, path, units=None):
-    """μ_{V,Θ}(z) = V(z) − min_{θ̄∈Θ} V(x, θ̄) over the plane, with the jump set D = {μ ≥ δ}
-    shaded and hatched and its boundary μ = δ drawn."""
-    targets = _targets(path)
-    units = units or {}
-    plane = Plane(q, units)
+def _mu_panel(figure, ax, cax, q, plane):
+    """μ_{V,Θ} (rasterized, with a colorbar) and the jump set D = {μ ≥ δ} hatched red with its
+    boundary μ = δ. Returns the legend handles of what it drew."""
     mu = plane.grid(q.compiled().mu(plane.Z))
-    figure, ax = _plain((7.2, 7.0), _MAP_AXES)
     finite = mu.compressed()
+    if not finite.size:
+        return []
+    low, high = np.quantile(finite, [0.01, 0.99])
+    low, high = min(low, q.delta * 0.5 - 1e-12), max(high, q.delta * 1.5)
+    filled = ax.contourf(plane.U, plane.W, np.ma.clip(mu, low, high), levels=np.linspace(low, high, 21),
+                         cmap="Blues_r", alpha=0.9, zorder=0)
+    filled.set_rasterized(True)
+    _colorbar(figure, filled, ax, cax, f"μ_V,Θ ({q.name})")
+    if finite.max() < q.delta:
+        return [Patch(facecolor="none", edgecolor="none", label=f"D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")]
+    ax.contourf(plane.U, plane.W, mu, levels=[q.delta, finite.max() + 1.0], colors=["#d62728"],
+                alpha=0.35, hatches=["//"], zorder=1)
+    ax.contour(plane.U, plane.W, mu, levels=[q.delta], colors="#d62728", linewidths=1.2, zorder=2)
+    return [Patch(facecolor="#d62728", alpha=0.35, hatch="//", label=f"jump set D: μ ≥ δ = {q.delta:g}")]
+
+
+def _single_map(ctx, panel, title):
+    plane = ctx.plane("hybrid")
+    points = ctx.points("hybrid")
+    figure, ax = plain_figure((7.2, 7.0), _MAP_AXES)
+    handles = panel(figure, ax, figure.add_axes(_COLORBAR), plane)
+    draw_scene(ax, ctx, plane, points)
+    plane.frame(ax, title)
+    bottom_legend(figure, scene_handles(ctx, plane, points) + handles)
+    return figure
+
+
+def figure_levels(ctx):
+    """Level sets of the nominal V over the plane, with every critical point and its type."""
+    q = ctx.quadruple("hybrid")
+    return _single_map(ctx, lambda f, ax, cax, plane: _levels_panel(f, ax, cax, q, plane, ctx.points("hybrid")),
+                       "Level sets of V")
+
+
+def figure_mu(ctx):
+    """μ_{V,Θ} over the plane with the jump set D = {μ ≥ δ} (`eqn:mu_V_delta`)."""
+    q = ctx.quadruple("hybrid")
+    return _single_map(ctx, lambda f, ax, cax, plane: _mu_panel(f, ax, cax, q, plane),
+                       "μ_V,Θ and the jump set D")
+
+
+def figure_constructions(ctx):
+    """For each constructed quadruple verified (Prop. 1's smooth, Prop. 2's backstepping): V and
+    μ_{V,Θ} with its own D = {μ ≥ δ_s} (δ_b) on the lift of the base's plane, one row each."""
+    names = [name for name in ctx.verified if ctx.quadruple(name).base is not None]
+    if not names:
+        return None
+    rows = len(names)
+    height = 5.6 * rows + 1.6
+    figure, _ = plain_figure((12.5, height))
+    axes = figure.subplots(rows, 2, squeeze=False)
+    figure.subplots_adjust(left=0.06, right=0.95, top=1 - 0.3 / height, bottom=1.5 / height,
+                           wspace=0.42, hspace=0.3)
     handles = []
-    if finite.size:
-        low, high = np.quantile(finite, [0.01, 0.99])
-        low, high = min(low, q.delta * 0.5 - 1e-12), max(high, q.delta * 1.5)
-        levels = np.linspace(low, high, 21)
-        filled = ax.contourf(plane.U, plane.W, np.ma.clip(mu, low, high), levels=levels, cmap="Blues_r",
-                             alpha=0.9, zorder=0)
-        figure.colorbar(filled, cax=figure.add_axes(_COLORBAR), format="%.3g",
-                        label=r"$\mu_{V,\Theta}$" + (f" ({plane.slice})" if plane.slice else ""))
-        if finite.max() >= q.delta:
-            ax.contourf(plane.U, plane.W, mu, levels=[q.delta, max(finite.max(), q.delta) + 1.0],
-                        colors=["#d62728"], alpha=0.35, hatches=["//"], zorder=1)
-            ax.contour(plane.U, plane.W, mu, levels=[q.delta], colors="#d62728", linewidths=1.2, zorder=2)
-            handles.append(Patch(facecolor="#d62728", alpha=0.35, hatch="//",
-                                 label=rf"jump set $D$: $\mu \geq \delta$ = {q.delta:g}"))
-        else:
-            handles.append(Patch(facecolor="none", edgecolor="none",
-                                 label=rf"$D$ = {{μ ≥ δ = {q.delta:g}}} does not meet this slice"))
-    _draw_scene(ax, design, plane, points, units)
-    plane.frame(ax, r"$\mu_{V,\Theta}$ and the jump set $D$")
-    _legend(figure, _scene_handles(design, plane, points, units) + handles)
-    return _save_all(figure, targets)
+    for (ax_v, ax_mu), name in zip(axes, names):
+        q, plane, points = ctx.quadruple(name), ctx.plane(name), ctx.points(name)
+        drawn = _levels_panel(figure, ax_v, None, q, plane, points)
+        drawn += _mu_panel(figure, ax_mu, None, q, plane)
+        for ax, title in ((ax_v, f"{name}: level sets of V"), (ax_mu, f"{name}: μ_V,Θ and D")):
+            draw_scene(ax, ctx, plane, points)
+            plane.frame(ax, title)
+        handles += [h for h in drawn if h.get_label() not in {k.get_label() for k in handles}]
+    bottom_legend(figure, scene_handles(ctx, ctx.plane(names[0]), ctx.points(names[0])) + handles)
+    return figure
 
 
-def _title(label):
-    return label.replace("_", " ")
+def start_label(label, solution):
+    jumps = solution.arc.jump_count
+    return f"from {label.replace('_', ' ')} ({jumps} jump{'s' if jumps != 1 else ''})"
 
 
-def plot_trajectories(design, q, runs, points, path, units=None):
-    """One panel per start: the hybrid closed loop's path in the plane from that start (open
-    circle), flows broken at jumps, each jump a dotted segment from its pre-jump point to its
-    post-jump point with a cross at the pre-jump point. ``runs``: [(label, solution)]."""
-    targets = _targets(path)
-    units = units or {}
-    plane = Plane(q, units)
-    count = max(1, len(runs))
-    ncols = min(count, 3)
-    nrows = -(-count // ncols)
-    keep = [point["z"][list(plane.axes)] for point in points]  # the panels show these and the paths
-    if design.name == "navigation":
-        p = design.params
+def _paths_box(ctx, plane, points):
+    """Limits shared by every panel: the critical points, the obstacle's reach and the paths,
+    in a square box when the plane is two state coordinates (equal aspect without matplotlib
+    moving the limits), padded by 8 %."""
+    keep = [point["z"][list(plane.axes)] for point in points]
+    if ctx.design.name == "navigation":
+        p = ctx.design.params
         reach = p.obstacle_radius + p.r_s
         keep += [np.asarray(p.obstacle_center) - reach, np.asarray(p.obstacle_center) + reach]
-    lows, highs = list(keep) or [plane.lo], list(keep) or [plane.hi]
-    for _, solution in runs:
+    for _, solution in ctx.runs:
         xy = solution.arc.x[:, list(plane.axes)]
         xy = xy[np.isfinite(xy).all(axis=1)]
         if xy.size:
-            lows.append(xy.min(axis=0))
-            highs.append(xy.max(axis=0))
-    low, high = np.min(lows, axis=0), np.max(highs, axis=0)
-    if q.n >= 2:  # a square box around it all: equal aspect without matplotlib moving the limits
+            keep += [xy.min(axis=0), xy.max(axis=0)]
+    low, high = (np.min(keep, axis=0), np.max(keep, axis=0)) if keep else (plane.lo, plane.hi)
+    if ctx.quadruple("hybrid").n >= 2:
         centre, half = (low + high) / 2, max(float(np.max(high - low)) / 2, 1e-3)
         low, high = centre - half, centre + half
     pad = 0.08 * np.maximum(high - low, 1e-3)
+    return low - pad, high + pad
+
+
+def _path_panel(ax, arc, plane, color):
+    """One path: flows broken at jumps, the start an open circle, each jump a dotted segment
+    from its pre-jump point (cross) to its post-jump point."""
+    xy = arc.x[:, list(plane.axes)]
+    at = arc.jumps + 1
+    ax.plot(np.insert(xy[:, 0], at, np.nan), np.insert(xy[:, 1], at, np.nan), color=color,
+            linewidth=1.6, zorder=4)
+    ax.plot(*xy[0], "o", markerfacecolor="none", markeredgecolor=color, markeredgewidth=1.8,
+            markersize=9, zorder=7)  # above a critical point it starts next to
+    if arc.jump_count:
+        pre = arc.jumps
+        segments = np.stack([xy[pre], xy[pre + 1], np.full((pre.size, 2), np.nan)], axis=1).reshape(-1, 2)
+        ax.plot(segments[:, 0], segments[:, 1], ":", color=color, linewidth=1.2, zorder=4)
+        ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=7)
+
+
+def figure_trajectories(ctx):
+    """One panel per confirmation start: the hybrid closed loop's path in the plane."""
+    if not ctx.runs:
+        return None
+    plane, points = ctx.plane("hybrid"), ctx.points("hybrid")
+    count = len(ctx.runs)
+    ncols = min(count, 3)
+    nrows = -(-count // ncols)
+    low, high = _paths_box(ctx, plane, points)
     height = 4.4 * nrows + 1.9
-    figure, _ = _plain((4.4 * ncols + 0.4, height))
-    axes = figure.subplots(nrows, ncols, squeeze=False).ravel()
+    figure, _ = plain_figure((4.4 * ncols + 0.4, height))
+    axes = figure.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True).ravel()
     figure.subplots_adjust(left=0.07, right=0.98, top=1 - 0.75 / height, bottom=1.75 / height,
-                           wspace=0.3, hspace=0.45)
+                           wspace=0.12, hspace=0.3)
     for k, ax in enumerate(axes):
-        if k >= len(runs):
+        if k >= count:
             ax.set_visible(False)
             continue
-        label, solution = runs[k]
-        arc, color = solution.arc, START_COLORS[k % len(START_COLORS)]
-        _draw_scene(ax, design, plane, points, units)
-        xy = arc.x[:, list(plane.axes)]
-        at = arc.jumps + 1
-        ax.plot(np.insert(xy[:, 0], at, np.nan), np.insert(xy[:, 1], at, np.nan), color=color,
-                linewidth=1.6, zorder=4)
-        ax.plot(*xy[0], "o", markerfacecolor="none", markeredgecolor=color, markeredgewidth=1.8,
-                markersize=9, zorder=7)  # above a critical point it starts next to
-        if arc.jump_count:
-            pre = arc.jumps
-            for a, b in zip(xy[pre], xy[pre + 1]):
-                ax.plot([a[0], b[0]], [a[1], b[1]], ":", color=color, linewidth=1.2, zorder=4)
-            ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=7)
-        ax.set_xlim(low[0] - pad[0], high[0] + pad[0])
-        ax.set_ylim(low[1] - pad[1], high[1] + pad[1])
-        if q.n >= 2:
+        label, solution = ctx.runs[k]
+        draw_scene(ax, ctx, plane, points)
+        _path_panel(ax, solution.arc, plane, START_COLORS[k % len(START_COLORS)])
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(low[1], high[1])
+        if ctx.quadruple("hybrid").n >= 2:
             ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(plane.label(0))
         ax.set_ylabel(plane.label(1))
+        ax.label_outer()  # shared limits: tick labels on the outer panels only
         ax.grid(True, alpha=0.3)
-        jumps = arc.jump_count
-        ax.set_title(f"from {_title(label)}\n{jumps} jump{'s' if jumps != 1 else ''}, "
+        ax.set_title(f"{start_label(label, solution)}\n"
                      f"{solution.termination_cause.name.lower().replace('_', ' ')}", fontsize=9)
-    handles = _scene_handles(design, plane, points, units)
+    handles = scene_handles(ctx, plane, points)
     handles += [Line2D([], [], marker="o", markerfacecolor="white", markeredgecolor="black",
                        linestyle="none", markersize=8, label="start"),
                 Line2D([], [], marker="x", color="black", linestyle=":", markersize=8,
                        label="jump: × before it, dotted to the state after it")]
     figure.suptitle("Hybrid closed loop from each confirmation start", fontsize=11)
-    _legend(figure, handles)
-    return _save_all(figure, targets)
-
-
-def plot_lyapunov_runs(q, runs, path, units=None):
-    """V against t along each run (one color per start, as in :func:`plot_trajectories`),
-    flows broken at jumps, each jump from its pre-jump value (open) to its post-jump value
-    (filled); logarithmic when every value is positive."""
-    targets = _targets(path)
-    units = units or {}
-    figure, ax = _plain((8.0, 5.2), [0.1, 0.3, 0.86, 0.63])
-    V = q.compiled().V
-    values = []
-    for k, (label, solution) in enumerate(runs):
-        arc = solution.arc
-        v = np.asarray(V(arc.x), float)
-        values.append(v)
-        jumps = arc.jump_count
-        _draw_flows_and_jumps(ax, arc, v, color=START_COLORS[k % len(START_COLORS)],
-                              linestyle=_LINESTYLES[k % len(_LINESTYLES)], label=f"from {_title(label)} ({jumps} jump{'s' if jumps != 1 else ''})")
-    finite = np.concatenate(values) if values else np.array([])
-    finite = finite[np.isfinite(finite)]
-    if finite.size and np.all(finite > 0):
-        ax.set_yscale("log")
-    horizon = max((float(s.arc.t[-1]) for _, s in runs), default=1.0)
-    if horizon > 10:  # the transient (and a jump at t = 0) in linear scale, the decay in log scale
-        ax.set_xscale("symlog", linthresh=1.0, linscale=0.8)
-        ax.set_xlim(0.0, horizon)
-    ax.set_xlabel("t" + (f" ({units['t']})" if "t" in units else ""))
-    ax.set_ylabel("V")
-    ax.set_title("V along each run: non-increasing in flows, lower by ≥ δ after each jump", fontsize=10)
-    ax.grid(True, which="major", alpha=0.3)
-    handles, _ = ax.get_legend_handles_labels()
-    if any(s.arc.jump_count for _, s in runs):
-        handles.append(Line2D([], [], color="black", linestyle=":", marker="o", markerfacecolor="white",
-                              markersize=5, label="jump: before (open) → after (filled)"))
-    _legend(figure, handles)
-    return _save_all(figure, targets)
+    bottom_legend(figure, handles)
+    return figure

@@ -1,0 +1,78 @@
+"""Benchmark of ``synverify report`` (numbers printed, nothing asserted).
+
+1. The README's command, ``synverify report --preset paper --budget quick``: the verification's
+   time beside the report's and their ratio (target: the report adds ≤ 20 %), with the report's
+   own split (simulation, figures, pages).
+2. Each figure of the registry: drawing, SVG and PNG, from the certificate just written.
+
+Run: ``python benchmarks/bench_report.py [--repeat N]``.
+"""
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TIMES = re.compile(r"time: verification ([0-9.]+) s \(verified\), report ([0-9.]+) s .*?simulation ([0-9.]+) s, "
+                   r"figures ([0-9.]+) s, pages ([0-9.]+) s")
+
+
+def cli_ratio(out):
+    run = subprocess.run([sys.executable, "-m", "synverify.cli", "report", "--preset", "paper", "--budget",
+                          "quick", "--out", str(out)], capture_output=True, text=True, check=False)
+    match = TIMES.search(run.stdout)
+    if match is None:
+        raise SystemExit(f"no timing line in the output:\n{run.stdout}\n{run.stderr}")
+    return tuple(map(float, match.groups()))
+
+
+def figure_times(certificate):
+    import matplotlib
+
+    from synverify.registry import preset_design
+    from synverify.report import catalog
+    from synverify.report.figures import FONTS, _save
+    from synverify.report.page import _runs
+
+    design = preset_design("paper")
+    data = json.loads(Path(certificate).read_text("utf-8"))
+    context = catalog.ReportContext(design, data, _runs(design, design.hybrid, data, None))
+    rows = []
+    with tempfile.TemporaryDirectory() as directory, matplotlib.rc_context(FONTS):
+        for spec in catalog.FIGURES:
+            start = time.perf_counter()
+            figure = spec.draw(context)
+            if figure is None:
+                continue
+            drawn = time.perf_counter()
+            _save(figure, (Path(directory) / "f.svg", "svg"))
+            svg = time.perf_counter()
+            _save(figure, (Path(directory) / "f.png", "png"))
+            rows.append((spec.stem, drawn - start, svg - drawn, time.perf_counter() - svg))
+    return rows
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as directory:
+        out = Path(directory) / "paper"
+        results = [cli_ratio(out) for _ in range(args.repeat)]
+        print("synverify report --preset paper --budget quick")
+        print(f"{'verify s':>9} {'report s':>9} {'ratio':>7} {'simulation':>11} {'figures':>8} {'pages':>6}")
+        for verify, report, simulation, figures, pages in results:
+            print(f"{verify:9.2f} {report:9.2f} {report / verify:7.1%} {simulation:11.2f} {figures:8.2f} {pages:6.2f}")
+        best = min(results, key=lambda r: r[1] / r[0])
+        print(f"best ratio {best[1] / best[0]:.1%} (target ≤ 20 %)\n")
+        print(f"{'figure':<15}{'draw s':>8}{'svg s':>8}{'png s':>8}")
+        for stem, draw, svg, png in figure_times(out / "certificate.json"):
+            print(f"{stem:<15}{draw:8.3f}{svg:8.3f}{png:8.3f}")
+
+
+if __name__ == "__main__":
+    main()

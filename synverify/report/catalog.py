@@ -1,0 +1,184 @@
+"""The figures of a report: what they are drawn from (:class:`ReportContext`), which there are
+(:data:`FIGURES`, one :class:`FigureSpec` each) and how they are saved (:func:`render`).
+
+To add a figure: (1) write ``figure_NAME(ctx) -> Figure | None`` (None when it does not apply
+to the design) in a module of this package, (2) write its caption ``ctx -> str``, (3) append a
+:class:`FigureSpec` to :data:`FIGURES`. The page, the Markdown, the PDF and the files in
+``figures/`` follow the registry's order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cached_property
+from pathlib import Path
+from typing import Callable
+
+from . import boundary, hybrid_time, pavings, plots
+from .figures import FONTS, _save
+
+__all__ = ["ReportContext", "FigureSpec", "FIGURES", "Rendered", "render"]
+
+
+@dataclasses.dataclass
+class ReportContext:
+    """What every figure is drawn from: the design, the certificate's JSON data, the runs
+    ``[(label, HybridSolution)]`` of the nominal quadruple and the time axis asked for
+    (``log_time``: True forces a logarithmic axis, None applies the automatic rule)."""
+
+    design: object
+    data: dict
+    runs: list
+    log_time: bool | None = None
+
+    def __post_init__(self):
+        self._planes, self._points = {}, {}
+
+    @cached_property
+    def units(self) -> dict:
+        return plots.UNITS.get(self.design.name, {})
+
+    @property
+    def length_unit(self) -> str:
+        """`` m`` where the instance states its positions' unit, else empty."""
+        return f" {self.units['p1']}" if "p1" in self.units else ""
+
+    @property
+    def speed_unit(self) -> str:
+        return f"{self.units['p1']}/{self.units['t']}" if {"p1", "t"} <= set(self.units) else ""
+
+    @cached_property
+    def verified(self) -> tuple:
+        """The quadruples of the certificate, in its order."""
+        return tuple(self.data["quadruples"])
+
+    def quadruple(self, name):
+        return self.design.quadruple(name)
+
+    def plane(self, name) -> plots.Plane:
+        """The plane of quadruple ``name`` (its base's, lifted, for a construction), computed once."""
+        if name not in self._planes:
+            self._planes[name] = plots.Plane(self.quadruple(name), self.units)
+        return self._planes[name]
+
+    def points(self, name) -> list:
+        """The critical points of quadruple ``name`` in the certificate, with their types."""
+        if name not in self._points:
+            self._points[name] = plots.critical_points(self.quadruple(name),
+                                                       self.data["quadruples"][name]["critical_set"])
+        return self._points[name]
+
+
+@dataclasses.dataclass(frozen=True)
+class FigureSpec:
+    """One figure of the report: its file stem, title, drawing function and caption."""
+
+    stem: str
+    title: str
+    draw: Callable
+    caption: Callable
+
+
+def _plane_text(ctx, name="hybrid"):
+    plane = ctx.plane(name)
+    return f"({', '.join(plots.coordinate(n) for n in plane.names)})" + (f" (slice {plane.slice})" if plane.slice else "")
+
+
+def _levels_caption(ctx):
+    return (f"Level sets of the nominal quadruple's V over {_plane_text(ctx)} of the search box, "
+            "with every critical point Ψ found and its type (from V's Hessian); the red dashed "
+            "level passes through the undesired critical point.")
+
+
+def _mu_caption(ctx):
+    return (f"μ_{{V,Θ}}(z) = V(z) − min_{{θ̄∈Θ}} V(x, θ̄) over {_plane_text(ctx)}; hatched red: the "
+            "jump set D = {μ ≥ δ}, where the hybrid controller switches θ.")
+
+
+def _boundary_caption(ctx):
+    speed = f" in {ctx.speed_unit}" if ctx.speed_unit else ""
+    return (f"Along ∂𝒳, against the boundary angle φ: the normal speed ∇h·(f + gκ)/‖∇h‖{speed} of "
+            "each verified quadruple (θ = 0 and each θ ∈ Θ; a constructed quadruple on its lift "
+            "η = σ(x, θ), where x moves as under the nominal feedback, so its curve lies on the "
+            "nominal one); red where it is negative (the velocity points out of 𝒳). Maps: for "
+            "each construction, the smallest normal speed over all w of norm r, w the coordinates "
+            "𝒳 leaves free (η; and u for backstepping): T holds below the black contour; the "
+            "dashed line is the certificate's threshold ρ*.")
+
+
+def _trajectories_caption(ctx):
+    return ("The hybrid closed loop from each confirmation start of the certificate (one panel each), "
+            "simulated again for the figure; crosses mark jumps.")
+
+
+def _hybrid_time_caption(ctx):
+    V = ctx.quadruple("hybrid").compiled().V
+    logarithmic, threshold = hybrid_time.log_time_wanted(ctx.runs, V, ctx.log_time)
+    names = ", ".join(name.split(" (")[0] for name, _ in hybrid_time.quantities(ctx))
+    rule = (f"logarithmic beyond {threshold:g} (" + ("asked for with --log-time" if ctx.log_time else
+            f"automatic: every run settles within {hybrid_time.SETTLED:.0%} of its V decrease before "
+            f"{hybrid_time.EARLY:.0%} of the horizon") + ")") if logarithmic else "linear"
+    return (f"{names} along the same runs in the HyEQ convention: against flow time t (time axis {rule}) "
+            "and against the jump counter j; flows solid, jumps dashed from the pre-jump value (open) "
+            "to the post-jump value (filled). V does not increase in flows and drops by at least δ at "
+            "every jump.")
+
+
+def _constructions_caption(ctx):
+    rows = [f"{name} on the slice {ctx.plane(name).slice}" for name in ctx.verified
+            if ctx.quadruple(name).base is not None]
+    return ("The constructed quadruples' V and μ_{V,Θ} with their own jump sets D = {μ ≥ δ} over the "
+            f"base's plane lifted to where their 𝒜 and Ψ lie: {'; '.join(rows)}.")
+
+
+def _pavings_caption(ctx):
+    return ("The interval engine's boxes for each condition it paved: green proved, yellow undecided "
+            "(the budget ran out), red refuted; the largest boxes of each kind as the check recorded "
+            "them, projected onto the first two coordinates (boxes at other values of the remaining "
+            "coordinates overlap).")
+
+
+FIGURES = (
+    FigureSpec("levels", "Level sets of V", plots.figure_levels, _levels_caption),
+    FigureSpec("mu", "μ_{V,Θ} and the jump set D", plots.figure_mu, _mu_caption),
+    FigureSpec("boundary", "Along ∂𝒳: normal speed and where T holds", boundary.figure_boundary,
+               _boundary_caption),
+    FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption),
+    FigureSpec("hybrid_time", "Hybrid time: against t and j", hybrid_time.figure_hybrid_time,
+               _hybrid_time_caption),
+    FigureSpec("constructions", "The constructed quadruples", plots.figure_constructions,
+               _constructions_caption),
+    FigureSpec("pavings", "Interval engine boxes", pavings.figure_pavings, _pavings_caption),
+)
+"""Every figure a report can have, in the page's order."""
+
+
+@dataclasses.dataclass
+class Rendered:
+    """A figure drawn and saved: its spec, caption, SVG bytes and (for the PDF) the Figure."""
+
+    spec: FigureSpec
+    caption: str
+    svg: bytes
+    figure: object
+
+
+def render(ctx: ReportContext, directory, progress=None) -> list:
+    """Draw every figure of :data:`FIGURES` that applies, once, and save it to
+    ``directory/STEM.svg`` and ``.png``; returns the :class:`Rendered` list."""
+    import matplotlib
+
+    directory = Path(directory)
+    out = []
+    for spec in FIGURES:
+        if progress is not None:
+            progress(f"report: figure {spec.stem}")
+        with matplotlib.rc_context(FONTS):
+            figure = spec.draw(ctx)
+        if figure is None:
+            continue
+        svg = directory / f"{spec.stem}.svg"
+        for path, fmt in ((svg, "svg"), (directory / f"{spec.stem}.png", "png")):
+            _save(figure, (path, fmt))
+        out.append(Rendered(spec, spec.caption(ctx), svg.read_bytes(), figure))
+    return out
