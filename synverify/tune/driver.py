@@ -31,6 +31,10 @@ __all__ = ["TuneResult", "tune", "NAVIGATION_KEYS"]
 NAVIGATION_KEYS = ("gamma_theta", "theta_set", "delta", "k_theta", "gamma_s", "delta_s")
 """Knobs the navigation closed forms cover; varying any other key takes the generic path."""
 
+CONFIRMATION_SHARE = 0.9
+"""The confirming arcs of the verification must settle within this share of its horizon (the
+arcs the tuner simulates run twice as long, so their step sequence near the horizon differs)."""
+
 SIMULATION_ONLY = ("k_theta",)
 """Knobs that change neither Ψ_V nor μ there (ϖ's gain scales F's θ-part, not its zeros)."""
 
@@ -71,13 +75,15 @@ class TuneResult:
                 if not any((g2 >= g and m2 <= m) and (g2 > g or m2 < m) for _, g2, m2 in rows)]
 
 
-def _row(label, candidate, space, scalars):
-    """One design as a table row: its varied values and its measures."""
+def _row(label, candidate, space, scalars, path=None):
+    """One design as a table row: its varied values and its measures; ``path`` names the
+    family it belongs to (gamma, grid, shrink)."""
     values = {**candidate.lp.values, **scalars, "theta_set": candidate.theta_set}
-    row = {"label": label, "feasible": candidate.feasible, "binding": list(candidate.lp.binding),
+    row = {"label": label, "path": path, "feasible": candidate.feasible, "binding": list(candidate.lp.binding),
            "values": {k.key: values.get(k.key, space.value({}, k.key)) for k in space.knobs}}
     for key in ("gamma_theta", "delta"):
-        row["values"].setdefault(key, values.get(key, space.value({}, key)))
+        if (value := values.get(key, space.value({}, key))) is not None:
+            row["values"].setdefault(key, value)
     row.update(candidate.measures)
     return row
 
@@ -110,6 +116,7 @@ class _Problem:
         self.lp = InnerLP(objective, self.lp_bounds, fixed, self.smooth, paper, constraints)
         self.theta = space.knob("theta_set")
         self.r = design.hybrid.r
+        self.path = "closed form" if self.closed else "Ψ machinery"
 
     def data(self, values):
         """Plain design data with ``values`` ({key: value}) written in."""
@@ -202,53 +209,35 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
         culprit = problem.lp.culprit(A[0], W[0], float(model.c_kappa(probe[None])[0]),
                                      float(np.max(np.abs(probe)))) or "the bounds of --vary"
         return TuneResult("infeasible", f"no design in the bounds meets {culprit}", objective,
-                          "closed form" if problem.closed else "Ψ machinery", initial_row, None, [initial_row],
+                          problem.path, initial_row, None, [initial_row],
                           {}, [], None, culprit=culprit, timings=timings)
     # -- 3. the trade-off family, simulated
     t0 = time.perf_counter()
     family = _family(problem, best_scalars, best_model, best, explored, seed, front_points)
-    rows = [initial_row] + [_row(label, c, space, s) for label, s, c in family]
-    tasks = []
-    for row in rows:
-        for gain in _gains(problem, front_points):
-            values = {**row["values"], **gain}
-            tasks.append({"design": problem.data(values), "horizon": 2 * budget.horizon,
-                          "warm": np.asarray(getattr(best_model, "points", [])).tolist(), **gain})
-    simulated = runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs")
-    per_row = len(tasks) // len(rows)
-    for i, row in enumerate(rows):
-        options = simulated[i * per_row:(i + 1) * per_row]
-        fastest = min(options, key=lambda o: o["settling_time"])
-        row.update(settling_time=fastest["settling_time"], path_length=fastest["path_length"],
-                   jumps=fastest["jumps"])
-        if problem.simulated:
-            row["values"]["k_theta"] = fastest["k_theta"]
-    timings["simulation"] = time.perf_counter() - t0
-    # -- 4. the recommendation
-    limits = [c for c in problem.constraints if c.simulated]
-    horizon = [c for c in limits if c.measure == "settling_time"]
-    if not horizon or min(c.value for c in horizon) > budget.horizon:
-        from .space import Constraint
-
-        limits.append(Constraint("settling_time", "<=", budget.horizon))
-        notes.append(f"settling_time<={budget.horizon:g} added: the verifying simulations ({budget.name} "
-                     f"budget) run {budget.horizon:g} s and must converge")
-    meets = [i for i, r in enumerate(rows[1:], start=1)
-             if r["feasible"] and all(c.slack(r[c.measure]) >= 0 for c in limits)]
+    rows = [initial_row] + [_row(label, c, space, s, path) for label, s, c, path in family]
+    optimum = rows[1]
+    rows += _shrunk(problem, optimum, best_model, front_points)
+    _simulate(problem, rows, best_model, runner, progress)
+    # -- 4. the recommendation: the best row that meets every limit, refined along γ_θ
+    limits = _limits(problem, budget, rows, notes)
+    meets = [r for r in rows[1:] if _meets(r, limits)]
+    key = "gap" if objective == "gap" else "margin"
     if not meets:
         worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
         closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
-        culprit = str(worst)
-        result = TuneResult("infeasible", f"no design of the trade-off family meets {culprit} (closest: "
-                            f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
-                            objective, "closed form" if problem.closed else "Ψ machinery", rows[0], None,
-                            rows, _sizes_table(sizes, space), [], None, culprit=culprit, notes=notes,
-                            timings=timings)
-        return result
-    key = "gap" if objective == "gap" else "margin"
-    chosen = max(meets, key=lambda i: rows[i][key])
-    rows[chosen]["recommended"] = True
-    recommended = rows[chosen]
+        timings["total"] = time.perf_counter() - start
+        return TuneResult("infeasible", f"no design of the trade-off family meets {worst} (closest: "
+                          f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
+                          objective, problem.path, rows[0], None, rows, _sizes_table(sizes, space), [],
+                          None, culprit=str(worst), notes=notes, timings=timings)
+    recommended = _refine(problem, rows, max(meets, key=lambda r: r[key]), best_model, limits, key,
+                          seed, runner, progress)
+    recommended["recommended"] = True
+    if recommended is not optimum:
+        rows += _shrunk(problem, recommended, best_model, front_points)
+        _simulate(problem, rows, best_model, runner, progress)
+    timings["simulation"] = time.perf_counter() - t0
+    # -- 5. sensitivities, the heat map, the file
     t0 = time.perf_counter()
     sensitivity = _sensitivity(problem, recommended, best_model)
     heatmap = _heatmap(problem, recommended, best_model, runner, sweep_points, progress)
@@ -259,9 +248,95 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     message = (f"certified gap {recommended['gap']:.6g} (×{gain:.3g} the design's {initial_row['gap']:.6g}) "
                f"at settling time {recommended['settling_time']:.3g} s (the design's "
                f"{initial_row['settling_time']:.3g} s), {_describe(recommended)}")
-    return TuneResult("optimal", message, objective, "closed form" if problem.closed else "Ψ machinery",
-                      rows[0], recommended, rows, _sizes_table(sizes, space), sensitivity, heatmap,
-                      parameters=parameters, notes=notes, timings=timings)
+    return TuneResult("optimal", message, objective, problem.path, rows[0], recommended, rows,
+                      _sizes_table(sizes, space), sensitivity, heatmap, parameters=parameters,
+                      notes=notes, timings=timings)
+
+
+def _simulate(problem, rows, model, runner, progress):
+    """Settling time, path length and jumps of every row not simulated yet, on the runner
+    (each row at every k_θ of :func:`_gains`, the fastest kept)."""
+    todo = [row for row in rows if "settling_time" not in row]
+    gains = _gains(problem)
+    warm = np.asarray(getattr(model, "points", [])).tolist()
+    tasks = [{"design": problem.data({**row["values"], **gain}), "horizon": 2 * problem.budget.horizon,
+              "arcs": problem.budget.arcs, "warm": warm} for row in todo for gain in gains]
+    simulated = runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs")
+    for i, row in enumerate(todo):
+        options = list(zip(gains, simulated[i * len(gains):(i + 1) * len(gains)]))
+        gain, fastest = min(options, key=lambda o: o[1]["settling_time"])
+        row.update({k: fastest[k] for k in ("settling_time", "path_length", "jumps", "confirmation_settling")})
+        row["values"].update(gain)
+
+
+def _limits(problem, budget, rows, notes):
+    """The simulated constraints, with the confirming arcs' settling time ≤ 90 % of the
+    verification horizon added (else the recommended file would verify inconclusive) — unless
+    no row meets it, which is said in a note rather than called infeasible."""
+    from .space import Constraint
+
+    limits = [c for c in problem.constraints if c.simulated]
+    guard = Constraint("confirmation_settling", "<=", CONFIRMATION_SHARE * budget.horizon)
+    if any(_meets(r, limits + [guard]) for r in rows[1:]):
+        notes.append(f"{guard} added: the {budget.arcs} confirming arcs of the verification "
+                     f"({budget.name} budget) run {budget.horizon:g} s and must converge")
+        return limits + [guard]
+    notes.append(f"no design of the family meets {guard} (the {budget.arcs} confirming arcs of the "
+                 f"{budget.name} budget run {budget.horizon:g} s): its verification may be inconclusive "
+                 "on convergence; verify with a longer horizon (--budget standard or thorough)")
+    return limits
+
+
+def _meets(row, limits):
+    return row["feasible"] and all(c.slack(row[c.measure]) >= 0 for c in limits)
+
+
+def _refine(problem, rows, chosen, model, limits, key, seed, runner, progress, steps=5):
+    """Bisect γ_θ (geometrically) between the chosen row of the γ_θ family and its neighbour
+    with the better objective that misses a limit: the largest objective meeting the limits
+    along the family, to a factor (grid ratio)^(1/2^steps) in γ_θ."""
+    path = sorted((r for r in rows if r.get("path") == "gamma"), key=lambda r: r["values"]["gamma_theta"])
+    if chosen not in path:
+        return chosen
+    better = [r for r in path if r["values"]["gamma_theta"] < chosen["values"]["gamma_theta"]
+              and r[key] > chosen[key] and not _meets(r, limits)]
+    if not better:
+        return chosen
+    low, high = better[-1]["values"]["gamma_theta"], chosen["values"]["gamma_theta"]
+    size = len(chosen["values"]["theta_set"])
+    for step in range(steps):
+        g = math.sqrt(low * high)
+        found = _optimize(problem, model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
+        if not found.feasible:
+            low = g
+            continue
+        row = _row(f"γ_θ = {g:.4g} (refined)", found, problem.space, {}, "gamma")
+        rows.append(row)
+        _simulate(problem, [row], model, runner, None)
+        if _meets(row, limits) and row[key] > chosen[key]:
+            chosen, high = row, g
+        else:
+            low = g
+        if progress is not None:
+            progress(step + 1, steps, "refining γ_θ")
+    return chosen
+
+
+def _shrunk(problem, row, model, count):
+    """The row's design with Θ shrunk towards 0 (the gap vs c_κ trade-off), the LP's values kept."""
+    if problem.theta is None:
+        return []
+    scorer = Scorer(model, problem.lp, problem.constraints)
+    values = row["values"]
+    fixed = {k: (values[k], values[k]) for k in problem.lp_bounds}
+    theta = np.array([np.atleast_1d(t) for t in values["theta_set"]], float)
+    scalars = {k.key: values[k.key] for k in problem.rebuilt}
+    out = []
+    for s in np.linspace(1.0, 0.2, count)[1:]:
+        found = scorer(s * theta, fixed)
+        if found.feasible:
+            out.append(_row(f"Θ × {s:.2f}", found, problem.space, scalars, "shrink"))
+    return out
 
 
 def _describe(row):
@@ -279,7 +354,7 @@ def _sizes_table(sizes, space):
     return {size: _row(f"|Θ| = {size}", c, space, s) for size, (s, c) in sorted(sizes.items())}
 
 
-def _gains(problem, count):
+def _gains(problem):
     """The k_θ values each family member is simulated with ([{}] when k_θ is not varied)."""
     if not problem.simulated:
         return [{}]
@@ -288,27 +363,20 @@ def _gains(problem, count):
 
 
 def _family(problem, best_scalars, best_model, best, explored, seed, count):
-    """(label, scalars, Candidate) of the trade-off family: the optimum for each γ_θ of a grid
-    (closed form) or each grid point of the rebuilt knobs, and the optimum's Θ shrunk."""
-    family = [("optimum", best_scalars, best)]
-    size = len(best.theta_set)
+    """(label, scalars, Candidate, path) of the trade-off family: the optimum for each γ_θ of
+    a geometric grid (closed form) and each grid point of the rebuilt knobs."""
     gamma = problem.lp_bounds.get("gamma_theta")
+    family = [("optimum", best_scalars, best, None if gamma is None else "gamma")]
+    size = len(best.theta_set)
     if gamma is not None:
         for g in np.geomspace(*gamma, count)[1:]:
             found = _optimize(problem, best_model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
             if found.feasible:
-                family.append((f"γ_θ = {g:.4g}", best_scalars, found))
+                family.append((f"γ_θ = {g:.4g}", best_scalars, found, "gamma"))
     for scalars, _, by_size in explored:
         if scalars != best_scalars and by_size.get(size) is not None and by_size[size].feasible:
-            family.append((", ".join(f"{k} = {v:.4g}" for k, v in scalars.items()), scalars, by_size[size]))
-    if problem.theta is not None:
-        scorer = Scorer(best_model, problem.lp, problem.constraints)
-        fixed = {k: (v, v) for k, v in best.lp.values.items() if k in problem.lp_bounds}
-        theta = np.array([np.atleast_1d(t) for t in best.theta_set], float)
-        for s in np.linspace(1.0, 0.2, count)[1:]:
-            found = scorer(s * theta, fixed)
-            if found.feasible:
-                family.append((f"Θ × {s:.2f}", best_scalars, found))
+            family.append((", ".join(f"{k} = {v:.4g}" for k, v in scalars.items()), scalars,
+                           by_size[size], "grid"))
     return family
 
 

@@ -67,26 +67,36 @@ def settling(q, solution, z0):
     return time, float(steps[same_j].sum())
 
 
+def _worst(q, starts, horizon):
+    """(settling time, path length, jumps), each the worst over the starts."""
+    from ..simulation.closed_loop import simulate
+
+    out = []
+    for z0 in starts:
+        solution = simulate(q, z0, horizon)
+        out.append((*settling(q, solution, z0), int(solution.arc.jump_count)))
+    return tuple(max(column) for column in zip(*out)) if out else (0.0, 0.0, 0)
+
+
 def closed_loop_task(task: dict) -> dict:
-    """Settling time and path length, the worst over the reference starts, of the hybrid closed
-    loop of ``task["design"]`` (plain data), simulated for ``task["horizon"]`` seconds."""
-    from ..simulation.closed_loop import initial_state, simulate
+    """The hybrid closed loop of ``task["design"]`` (plain data), simulated for
+    ``task["horizon"]`` seconds: settling time, path length and jumps, the worst over the
+    reference starts (navigation: the paper's (12, 0) and behind the obstacle; any other design:
+    its confirmation starts), and ``confirmation_settling``, the worst settling time over the
+    ``task["arcs"]`` starts that ``synverify verify`` confirms with."""
+    from ..simulation.closed_loop import initial_state
 
     design = _design(task["design"])
     q = design.hybrid
+    warm = np.asarray(task.get("warm") or np.zeros((0, q.n + q.r)), float).reshape(-1, q.n + q.r)
+    confirming = list(design.confirmation_starts(q, task.get("arcs", 3), warm, 0).values())
+    confirmed = _worst(q, confirming, task["horizon"])
     if design.name == "navigation":
         from ..navigation.scenarios import reference_starts
 
         starts = [initial_state(q, np.asarray(p0, float)) for p0 in reference_starts(design.params).values()]
+        reference = _worst(q, starts, task["horizon"])
     else:
-        warm = np.asarray(task.get("warm") or np.zeros((0, q.n + q.r)), float)
-        starts = list(design.confirmation_starts(q, 3, warm.reshape(-1, q.n + q.r), 0).values())
-    times, lengths, jumps = [], [], []
-    for z0 in starts:
-        solution = simulate(q, z0, task["horizon"])
-        time, length = settling(q, solution, z0)
-        times.append(time)
-        lengths.append(length)
-        jumps.append(int(solution.arc.jump_count))
-    return {"settling_time": max(times), "path_length": max(lengths), "jumps": max(jumps),
-            "starts": len(starts)}
+        reference = confirmed
+    return {"settling_time": reference[0], "path_length": reference[1], "jumps": reference[2],
+            "confirmation_settling": confirmed[0]}
