@@ -30,7 +30,7 @@ from .plots import START_COLORS, bottom_legend, coordinate, plain_figure
 
 __all__ = ["boundary_samples", "theta_values", "normal_speeds", "tangent_map", "figure_boundary"]
 
-_SAMPLES = 720
+_SAMPLES = 360
 _RADII = 121
 _THETA_STYLES = ("-", "--", "-.", ":")
 
@@ -180,10 +180,10 @@ def figure_boundary(ctx):
                 if tmap is not None:
                     panels.append((name, index, phi, B, tmap))
     heights = [3.2 if kind == "speed" else 3.6 for kind, *_ in panels]
-    height = sum(heights) + 0.9 * len(panels) + 1.6
+    height = sum(heights) + 0.6 * len(panels) + 1.6
     figure, _ = plain_figure((10.0, height))
     axes = figure.subplots(len(panels), 1, squeeze=False, gridspec_kw={"height_ratios": heights})[:, 0]
-    figure.subplots_adjust(left=0.1, right=0.97, top=1 - 0.4 / height, bottom=1.7 / height, hspace=0.5)
+    figure.subplots_adjust(left=0.1, right=0.97, top=1 - 0.4 / height, bottom=1.7 / height, hspace=0.3)
     handles = []
     for ax, (kind, index, phi, B, tmap) in zip(axes, panels):
         drawn = (_speed_panel(ax, ctx, phi, B, index, unit) if kind == "speed"

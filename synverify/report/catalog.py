@@ -71,17 +71,19 @@ class ReportContext:
 
 @dataclasses.dataclass(frozen=True)
 class FigureSpec:
-    """One figure of the report: its file stem, title, drawing function and caption."""
+    """One figure of the report: its file stem, title, drawing function, caption, and whether
+    it draws the runs (the others are drawn while the runs are simulated)."""
 
     stem: str
     title: str
     draw: Callable
     caption: Callable
+    uses_runs: bool = False
 
 
 def _plane_text(ctx, name="hybrid"):
-    plane = ctx.plane(name)
-    return f"({', '.join(plots.coordinate(n) for n in plane.names)})" + (f" (slice {plane.slice})" if plane.slice else "")
+    _, _, names, where = plots.plane_of(ctx.quadruple(name))
+    return f"({', '.join(plots.coordinate(n) for n in names)})" + (f" (slice {where})" if where else "")
 
 
 def _levels_caption(ctx):
@@ -115,17 +117,23 @@ def _hybrid_time_caption(ctx):
     V = ctx.quadruple("hybrid").compiled().V
     logarithmic, threshold = hybrid_time.log_time_wanted(ctx.runs, V, ctx.log_time)
     names = ", ".join(name.split(" (")[0] for name, _ in hybrid_time.quantities(ctx))
-    rule = (f"logarithmic beyond {threshold:g} (" + ("asked for with --log-time" if ctx.log_time else
-            f"automatic: every run settles within {hybrid_time.SETTLED:.0%} of its V decrease before "
-            f"{hybrid_time.EARLY:.0%} of the horizon") + ")") if logarithmic else "linear"
-    return (f"{names} along the same runs in the HyEQ convention: against flow time t (time axis {rule}) "
-            "and against the jump counter j; flows solid, jumps dashed from the pre-jump value (open) "
-            "to the post-jump value (filled). V does not increase in flows and drops by at least δ at "
-            "every jump.")
+    unit = f" {ctx.units['t']}" if "t" in ctx.units else ""
+    if not logarithmic:
+        axis = "linear"
+    elif ctx.log_time:
+        axis = f"logarithmic beyond {threshold:g}{unit}, asked for with --log-time"
+    else:
+        axis = (f"logarithmic beyond {threshold:g}{unit}, chosen automatically: every run settles "
+                f"within {hybrid_time.SETTLED:.0%} of its V decrease before {hybrid_time.EARLY:.0%} "
+                "of the horizon")
+    return (f"{names} along the same runs in the HyEQ convention, against flow time t (time axis "
+            f"{axis}) and against the jump counter j; flows solid, jumps dashed from the pre-jump "
+            "value (open) to the post-jump value (filled). V does not increase in flows and drops "
+            "by at least δ at every jump.")
 
 
 def _constructions_caption(ctx):
-    rows = [f"{name} on the slice {ctx.plane(name).slice}" for name in ctx.verified
+    rows = [f"{name} on the slice {plots.plane_of(ctx.quadruple(name))[3]}" for name in ctx.verified
             if ctx.quadruple(name).base is not None]
     return ("The constructed quadruples' V and μ_{V,Θ} with their own jump sets D = {μ ≥ δ} over the "
             f"base's plane lifted to where their 𝒜 and Ψ lie: {'; '.join(rows)}.")
@@ -143,9 +151,10 @@ FIGURES = (
     FigureSpec("mu", "μ_{V,Θ} and the jump set D", plots.figure_mu, _mu_caption),
     FigureSpec("boundary", "Along ∂𝒳: normal speed and where T holds", boundary.figure_boundary,
                _boundary_caption),
-    FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption),
+    FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption,
+               uses_runs=True),
     FigureSpec("hybrid_time", "Hybrid time: against t and j", hybrid_time.figure_hybrid_time,
-               _hybrid_time_caption),
+               _hybrid_time_caption, uses_runs=True),
     FigureSpec("constructions", "The constructed quadruples", plots.figure_constructions,
                _constructions_caption),
     FigureSpec("pavings", "Interval engine boxes", pavings.figure_pavings, _pavings_caption),
@@ -163,22 +172,64 @@ class Rendered:
     figure: object
 
 
-def render(ctx: ReportContext, directory, progress=None) -> list:
-    """Draw every figure of :data:`FIGURES` that applies, once, and save it to
-    ``directory/STEM.svg`` and ``.png``; returns the :class:`Rendered` list."""
+def _saved(ctx, spec, directory, figure) -> Rendered:
+    svg = Path(directory) / f"{spec.stem}.svg"
+    if figure is not None:
+        for path, fmt in ((svg, "svg"), (svg.with_suffix(".png"), "png")):
+            _save(figure, (path, fmt))
+    return Rendered(spec, spec.caption(ctx), svg.read_bytes(), figure)
+
+
+def render(ctx: ReportContext, directory, specs=FIGURES, progress=None) -> list:
+    """Draw every figure of ``specs`` that applies, once, and save it to ``directory/STEM.svg``
+    and ``.png``; returns the :class:`Rendered` list."""
     import matplotlib
 
-    directory = Path(directory)
     out = []
-    for spec in FIGURES:
+    for spec in specs:
         if progress is not None:
             progress(f"report: figure {spec.stem}")
         with matplotlib.rc_context(FONTS):
             figure = spec.draw(ctx)
-        if figure is None:
-            continue
-        svg = directory / f"{spec.stem}.svg"
-        for path, fmt in ((svg, "svg"), (directory / f"{spec.stem}.png", "png")):
-            _save(figure, (path, fmt))
-        out.append(Rendered(spec, spec.caption(ctx), svg.read_bytes(), figure))
+        if figure is not None:
+            out.append(_saved(ctx, spec, directory, figure))
     return out
+
+
+def render_in_background(ctx: ReportContext, directory, specs):
+    """Draw and save ``specs`` in a forked child process (the other core draws while this one
+    simulates and draws the rest). Returns ``wait() -> [Rendered]`` (their ``figure`` is None:
+    it lived in the child), or None where there is no fork or nothing to draw. An error in the
+    child is raised by ``wait`` with the child's traceback."""
+    import os
+
+    if not specs or not hasattr(os, "fork"):
+        return None
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: draw, say which stems were written, never return to the caller
+        os.close(read)
+        code = 1
+        try:
+            message = " ".join(item.spec.stem for item in render(ctx, directory, specs))
+            code = 0
+        except BaseException:  # noqa: BLE001 - handed to the parent, which raises it
+            import traceback
+
+            message = "!" + traceback.format_exc()
+        finally:
+            with os.fdopen(write, "w", encoding="utf-8") as pipe:
+                pipe.write(message)
+            os._exit(code)
+    os.close(write)
+
+    def wait():
+        with os.fdopen(read, "r", encoding="utf-8") as pipe:
+            message = pipe.read()
+        os.waitpid(pid, 0)
+        if message.startswith("!") or not message and specs:
+            raise RuntimeError(f"drawing the figures {[s.stem for s in specs]} failed:\n{message[1:]}")
+        by_stem = {spec.stem: spec for spec in specs}
+        return [_saved(ctx, by_stem[stem], directory, None) for stem in message.split()]
+
+    return wait

@@ -209,13 +209,15 @@ def _content(design, data, figures, runs, provenance):
     sections.append(("Paper notes", "paper-notes", [("list", notes)] if notes else
                      [("p", "None for this design.")]))
 
-    figure_blocks = [("figure", item.spec.stem, item.spec.title, item.caption) for item in figures]
-    if runs:
-        names = [str(c) for c in design.hybrid.coordinates]
-        figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
-                              [[label.replace("_", " "), _witness(dict(zip(names, map(float, s.arc.x[0])))),
-                                str(s.arc.jump_count), _witness(dict(zip(names, map(float, s.final_state)))),
-                                s.termination_cause.name] for label, s in runs], None))
+    figure_blocks = []
+    for item in figures:
+        figure_blocks.append(("figure", item.spec.stem, item.spec.title, item.caption))
+        if item.spec.stem == "trajectories":  # the runs it draws, as numbers
+            names = [str(c) for c in design.hybrid.coordinates]
+            figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
+                                  [[label.replace("_", " "), _witness(dict(zip(names, map(float, s.arc.x[0])))),
+                                    str(s.arc.jump_count), _witness(dict(zip(names, map(float, s.final_state)))),
+                                    s.termination_cause.name] for label, s in runs], None))
     sections.append(("Figures", "figures", figure_blocks))
     sections.append(("Provenance", "provenance", provenance))
     return sections
@@ -408,12 +410,23 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     timings = {}
     t0 = time.perf_counter()
     nominal = "hybrid" in data["quadruples"]
-    runs = _runs(design, design.hybrid, data, progress) if nominal else []
+    context = catalog.ReportContext(design, data, [], log_time)
+    specs = catalog.FIGURES if nominal else ()
+    # the figures that do not draw the runs, in a child while the runs are simulated (not for
+    # the PDF, which needs every Figure in this process)
+    early = [spec for spec in specs if not spec.uses_runs] if "pdf" not in formats else []
+    wait = catalog.render_in_background(context, figures_dir, early)
+    if wait is None:
+        early = []
+    context.runs = _runs(design, design.hybrid, data, progress) if nominal else []
     timings["simulation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    context = catalog.ReportContext(design, data, runs, log_time)
-    rendered = catalog.render(context, figures_dir, progress) if nominal else []
+    rendered = catalog.render(context, figures_dir, [s for s in specs if s not in early], progress)
+    if wait is not None:
+        rendered += wait()
+    rendered.sort(key=lambda item: specs.index(item.spec))
+    runs = context.runs
     timings["figures"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.patches import Patch
 
-from .plots import bottom_legend, coordinate, draw_scene, plain_figure
+from .plots import bottom_legend, coordinate, draw_scene, plain_figure, scene_handles
 
 __all__ = ["KINDS", "paving_records", "figure_pavings"]
 
@@ -48,7 +48,7 @@ def _boxes(ax, record):
         a, b, c, d = boxes.T
         corners = np.stack([np.column_stack(pair) for pair in ((a, b), (c, b), (c, d), (a, d))], axis=1)
         ax.add_collection(PolyCollection(corners, facecolors=color, edgecolors="0.2", linewidths=0.2,
-                                         alpha=0.55, rasterized=True, zorder=2))
+                                         alpha=0.55, rasterized=True, zorder=1.5))  # under 𝒳's lines and Ψ
 
 
 def figure_pavings(ctx):
@@ -59,10 +59,10 @@ def figure_pavings(ctx):
         return None
     ncols = min(len(records), 2)
     nrows = -(-len(records) // ncols)
-    height = 5.0 * nrows + 1.3
+    height = 5.0 * nrows + 1.8
     figure, _ = plain_figure((5.4 * ncols + 0.4, height))
     axes = figure.subplots(nrows, ncols, squeeze=False).ravel()
-    figure.subplots_adjust(left=0.1, right=0.97, top=1 - 0.9 / height, bottom=1.3 / height,
+    figure.subplots_adjust(left=0.1, right=0.97, top=1 - 0.9 / height, bottom=1.8 / height,
                            wspace=0.3, hspace=0.5)
     for ax, (name, condition, summary) in zip(axes, records):
         record, plane = summary["drawn"], ctx.plane(name)
@@ -79,8 +79,9 @@ def figure_pavings(ctx):
                      + (f" ({left} smallest not drawn)" if left else ""), fontsize=9)
     for ax in axes[len(records):]:
         ax.set_visible(False)
-    figure.suptitle("Interval engine: boxes of the search box, projected onto the first two coordinates",
-                    fontsize=10)
-    bottom_legend(figure, [Patch(facecolor=color, alpha=0.55, edgecolor="0.2", label=f"{kind} box")
-                           for kind, color in KINDS.items()], ncols=3)
+    figure.suptitle("Interval engine boxes, projected onto the plane", fontsize=10)
+    name = records[0][0]
+    bottom_legend(figure, scene_handles(ctx, ctx.plane(name), ctx.points(name))
+                  + [Patch(facecolor=color, alpha=0.55, edgecolor="0.2", label=f"{kind} box")
+                     for kind, color in KINDS.items()])
     return figure

@@ -26,7 +26,7 @@ from matplotlib.patches import Patch
 
 from .figures import draw_obstacle
 
-__all__ = ["UNITS", "START_COLORS", "LIFT_SLICE", "Plane", "plain_figure", "bottom_legend", "coordinate",
+__all__ = ["UNITS", "START_COLORS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate",
            "draw_scene", "scene_handles", "start_label",
            "critical_points", "figure_levels", "figure_mu", "figure_constructions", "figure_trajectories"]
 
@@ -42,7 +42,7 @@ LIFT_SLICE = {"smooth": "η = σ(x, θ)", "backstepping": "η = σ(x, θ), u = �
 """Where a constructed quadruple's maps are drawn: the lift of its base's plane (Props. 1, 2)."""
 
 _GRID = 161  # points per side of the maps
-_MAP_AXES, _COLORBAR = [0.1, 0.2, 0.7, 0.74], [0.84, 0.27, 0.03, 0.6]
+_MAP_AXES, _COLORBAR = [0.1, 0.2, 0.68, 0.74], [0.81, 0.27, 0.03, 0.6]
 _GREEK = {"theta": "θ", "eta": "η", "phi": "φ", "psi": "ψ", "mu": "μ"}
 _SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
@@ -76,6 +76,17 @@ def _fixed(value):
     return f"{0.0 if abs(value) < 1e-12 else value + 0.0:.4g}"
 
 
+def plane_of(q):
+    """(base quadruple, base coordinate indices of the plane, names of the plane's coordinates,
+    where the other coordinates are) — the text of a :class:`Plane` without its grid."""
+    base = q.base if q.base is not None else q
+    base_names = [str(c) for c in base.coordinates]
+    base_axes = (0, 1) if base.n >= 2 else (0, base.n)
+    fixed = [f"{coordinate(name)} = 0" for k, name in enumerate(base_names) if k not in base_axes]
+    lift = [LIFT_SLICE.get(q.name, "the lift of the base")] if q.base is not None else []
+    return base, base_axes, [base_names[k] for k in base_axes], ", ".join(lift + fixed)
+
+
 class Plane:
     """The two coordinates a quadruple's maps are drawn over, a grid of them and its values.
 
@@ -86,15 +97,9 @@ class Plane:
     def __init__(self, q, units=None):
         self.q = q
         self.units = units or {}
-        base = q.base if q.base is not None else q
-        base_names = [str(c) for c in base.coordinates]
+        base, base_axes, self.names, self.slice = plane_of(q)
         names = [str(c) for c in q.coordinates]
-        base_axes = (0, 1) if base.n >= 2 else (0, base.n)
-        self.names = [base_names[k] for k in base_axes]
         self.axes = tuple(names.index(name) for name in self.names)
-        fixed = [f"{coordinate(name)} = 0" for k, name in enumerate(base_names) if k not in base_axes]
-        self.slice = ", ".join(([LIFT_SLICE.get(q.name, "the lift of the base")] if q.base is not None else [])
-                               + fixed)
         lo, hi = (np.asarray(b, float) for b in base.search_box)
         self.lo, self.hi = lo[list(base_axes)], hi[list(base_axes)]
         self.U, self.W = np.meshgrid(np.linspace(self.lo[0], self.hi[0], _GRID),
@@ -234,7 +239,7 @@ def _levels_panel(figure, ax, cax, q, plane, points):
                              extend="max", zorder=0)
         filled.set_rasterized(True)
         ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
-        _colorbar(figure, filled, ax, cax, f"V ({q.name})")
+        _colorbar(figure, filled, ax, cax, "V")
     for point in points:
         if not point["desired"] and point["V"] is not None and finite.min() < point["V"] < finite.max():
             ax.contour(plane.U, plane.W, V, levels=[point["V"]], colors="red", linewidths=1.4,
@@ -256,7 +261,7 @@ def _mu_panel(figure, ax, cax, q, plane):
     filled = ax.contourf(plane.U, plane.W, np.ma.clip(mu, low, high), levels=np.linspace(low, high, 21),
                          cmap="Blues_r", alpha=0.9, zorder=0)
     filled.set_rasterized(True)
-    _colorbar(figure, filled, ax, cax, f"μ_V,Θ ({q.name})")
+    _colorbar(figure, filled, ax, cax, "μ_V,Θ")
     if finite.max() < q.delta:
         return [Patch(facecolor="none", edgecolor="none", label=f"D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")]
     ax.contourf(plane.U, plane.W, mu, levels=[q.delta, finite.max() + 1.0], colors=["#d62728"],
@@ -388,7 +393,7 @@ def figure_trajectories(ctx):
         ax.label_outer()  # shared limits: tick labels on the outer panels only
         ax.grid(True, alpha=0.3)
         ax.set_title(f"{start_label(label, solution)}\n"
-                     f"{solution.termination_cause.name.lower().replace('_', ' ')}", fontsize=9)
+                     f"stopped: {solution.termination_cause.name.lower().replace('_', ' ')}", fontsize=9)
     handles = scene_handles(ctx, plane, points)
     handles += [Line2D([], [], marker="o", markerfacecolor="white", markeredgecolor="black",
                        linestyle="none", markersize=8, label="start"),
