@@ -166,6 +166,21 @@ def test_the_motzkin_design_is_never_falsified():
     assert not result.method.startswith(METHOD)
 
 
+def test_a_synergistic_design_with_undesired_critical_points_is_proved_on_its_face(tmp_path):
+    """The well of the broken suite with a state-dependent skew, F = −∇V + x·J∇V: V̇ = −‖∇V‖²
+    vanishes at the saddle (5/4, 0) and the local minimum (7/4, 0) too, and −V̇'s top form
+    32(x − θ)⁶ at infinity along (1, 1), so every Gram matrix is singular. The face those exact
+    zeros force (4 of 9 dimensions) carries a strictly feasible one; no constant-Q dissipation
+    identity exists (the skew depends on x). Re-checked from the certificate by the second route."""
+    data = certify_module(tmp_path, "build_well")
+    conditions = data["quadruples"]["hybrid"]["conditions"]
+    for condition, sizes in (("C3", {"σ₀": 9, "face": 4}), ("C2", {"σ₀": 5, "ε·ρ": 1, "face": 3})):
+        result = conditions[condition]
+        assert result["status"] == "proved" and result["method"].startswith(METHOD), result["message"]
+        assert result["sos"]["sizes"] == sizes  # C2: V's top form (x − θ)⁴ vanishes along (1, 1)
+        assert claim(recheck_certificate(data), condition).ok
+
+
 def test_a_design_that_is_not_polynomial_says_not_applicable():
     q = circle()
     for prove in (sos_positive_definite, sos_nonincreasing):
@@ -189,15 +204,29 @@ def build(parameters):
                      V=(x**2 + y**2 + th**2) / 2 + th**4 / 4, kappa=-p * (1 + x**2 * y**2) + J * p,
                      varpi=sp.Matrix([-th]), Theta=((0.0,),), delta=0.1, desired=((0.0, 0.0, 0.0),),
                      domain=(), parameters={}, search_box=(-3 * np.ones(3), 3 * np.ones(3)))
+
+
+def build_well(parameters):
+    s = x - th
+    V = s**2 * ((s - 2)**2 + sp.Rational(3, 8)) + th**2 / 8
+    gx, gt = sp.diff(V, x), sp.diff(V, th)
+    return Quadruple(name="hybrid", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1), V=V,
+                     kappa=sp.Matrix([-gx + x * gt]), varpi=sp.Matrix([-gt - x * gx]),
+                     Theta=((0.0,), (1.25,), (1.75,)), delta=0.5, desired=((0.0, 0.0),), domain=(),
+                     parameters={}, search_box=(-3 * np.ones(2), 3 * np.ones(2)))
 '''
+
+
+def certify_module(directory, builder):
+    path = directory / "sos_design.py"
+    path.write_text(DESIGN, encoding="utf-8")
+    design = design_from_data({"design": {"module": f"{path}:{builder}"}})
+    return json.loads(json.dumps(certify(design, budget=budget("quick"), simulate=False).to_json()))
 
 
 @pytest.fixture(scope="module")
 def certificate(tmp_path_factory):
-    path = tmp_path_factory.mktemp("sos") / "sos_design.py"
-    path.write_text(DESIGN, encoding="utf-8")
-    design = design_from_data({"design": {"module": f"{path}:build"}})
-    return json.loads(json.dumps(certify(design, budget=budget("quick"), simulate=False).to_json()))
+    return certify_module(tmp_path_factory.mktemp("sos"), "build")
 
 
 def claim(recheck, condition):

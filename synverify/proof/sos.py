@@ -9,11 +9,17 @@ multiplier is a number ε > 0). The Gram matrices are found by cvxpy with Clarab
 bases from the Newton polytope, largest common smallest eigenvalue, so that the answer lies
 inside the cone), and then — because a solver status "optimal" proves nothing — re-validated:
 every Gₖ is rounded to rationals with a bounded denominator, G₀ is projected exactly onto
-the affine space where the coefficients match (the closed form of Peyrl & Parrilo: each
-monomial's residual spread evenly over the Gram entries that produce it), every Gₖ is shown
-⪰ 0 by an exact LDLᵀ (all pivots ≥ 0, a zero pivot only on a zero row), and the identity is
-multiplied out and compared coefficient by coefficient in rationals. Only then is the result
-*proved*; otherwise it says what failed and the caller falls back on its other arguments.
+the affine space where the coefficients match (the least change of its upper triangle, solved
+in python-flint rationals, as Peyrl & Parrilo), every Gₖ is shown ⪰ 0 by an exact LDLᵀ (all
+pivots ≥ 0, a zero pivot only on a zero row), and the identity is multiplied out and compared
+coefficient by coefficient in rationals. Only then is the result *proved*; otherwise it says
+what failed and the caller falls back on its other arguments.
+
+A p with zeros besides the origin (a V̇ that vanishes at undesired critical points, a top form
+that vanishes along a direction) has only singular Gram matrices, which rounding breaks. Then
+the exact rational zeros of p (and of its top and lowest forms) are looked for numerically and
+kept only if p vanishes there exactly; they force G·v = 0 for known rational v, so G = BĤBᵀ
+with B exact, and the SDP is solved and validated again for Ĥ on that face (facial reduction).
 
 Entry points for the quadruple's conditions: :func:`sos_positive_definite` (C2, Def. 1) and
 :func:`sos_nonincreasing` (C3, `eqn:prop_kappa`). The coefficients of the expressions are
@@ -82,6 +88,15 @@ def polynomial(expr, coordinates, parameters=None, shift=None) -> dict:
     if not (poly.domain.is_ZZ or poly.domain.is_QQ):
         raise NotPolynomial(f"coefficients are not rational (domain {poly.domain})")
     return {m: Fraction(int(c.p), int(c.q)) for m, c in poly.terms() if c != 0}
+
+
+def _polynomial_or_none(expr, coordinates, parameters, shift):
+    """A constraint as a polynomial, or None: a constraint left out only enlarges the set on
+    which p ≥ 0 is proved, so the S-procedure uses the polynomial ones."""
+    try:
+        return polynomial(expr, coordinates, parameters, shift)
+    except NotPolynomial:
+        return None
 
 
 def _first_obstacle(expr, coordinates, shown=80):
@@ -183,17 +198,22 @@ def _half_newton(support, lo, hi):
     S = np.array(sorted(support))
     caps = S.max(axis=0) // 2
     candidates = _monomials(lo, hi, caps)
-    keep = _in_hull(S, [2 * np.array(m) for m in candidates]) if candidates else []
-    return [m for m, k in zip(candidates, keep) if k]
+    doubled = [tuple(2 * a for a in m) for m in candidates]
+    open_question = [d for d in doubled if d not in support]  # a point of the support is in it
+    inside = dict(zip(open_question, _in_hull(S, open_question) if open_question else []))
+    return [m for m, d in zip(candidates, doubled) if inside.get(d, True)]
 
 
 @dataclasses.dataclass(frozen=True)
-class _Block:
-    """sₖ·gₖ with sₖ = mᵀGm over ``basis``; ``g`` is None for σ₀ (g = 1)."""
+class Square:
+    """One term sₖ·gₖ: sₖ = mᵀGm over the monomial ``basis`` (exponents in the shifted
+    coordinates z − shift; g = None for σ₀, i.e. g = 1). In a certificate G is exact rational
+    and ⪰ 0 (≻ 0 if ``strict``); before the solve it is None."""
 
     name: str
     g: dict | None
-    basis: list
+    basis: tuple
+    gram: np.ndarray | None = None
     strict: bool = False
 
 
@@ -211,49 +231,53 @@ def _blocks(p, multipliers):
             lo, hi = max(0, math.ceil((order - g_lo) / 2)), (top - g_hi) // 2
             basis = _monomials(lo, hi, [hi] * n) if lo <= hi else []
         if basis:
-            blocks.append(_Block(name, g, basis, strict))
+            blocks.append(Square(name, g, tuple(basis), None, strict))
             support |= {tuple(2 * b + c for b, c in zip(m, gm)) for m in basis for gm in g}
     basis0 = _half_newton(support, math.ceil(order / 2), top // 2)
-    return [_Block("σ₀", None, basis0)] + blocks
+    return [Square("σ₀", None, tuple(basis0))] + blocks
 
 
 # ------------------------------------------------------------------ the SDP
 
-def _coefficient_map(block, index):
-    """Sparse rows: coefficient of each monomial (``index``) in sₖgₖ as a linear map of
-    vec(Gₖ) (column-major)."""
-    from scipy.sparse import coo_matrix
-
+def _terms(block):
+    """(monomial, column of vec(G) in column-major order, coefficient) of every term of
+    sₖgₖ = Σᵢⱼ Gᵢⱼ·mᵢmⱼ·g."""
     N = len(block.basis)
     g = block.g or {(0,) * len(block.basis[0]): Fraction(1)}
-    rows, cols, vals = [], [], []
     for i, j in itertools.product(range(N), repeat=2):
-        pair = tuple(a + b for a, b in zip(block.basis[i], block.basis[j]))
         for gm, gc in g.items():
-            rows.append(index[tuple(a + b for a, b in zip(pair, gm))])
-            cols.append(i + N * j)
-            vals.append(float(gc))
+            yield (tuple(a + b + c for a, b, c in zip(block.basis[i], block.basis[j], gm)), i + N * j,
+                   float(gc))
+
+
+def _coefficient_map(terms, index, N):
+    """The coefficients of the monomials (``index``) as a sparse linear map of vec(Gₖ)."""
+    from scipy.sparse import coo_matrix
+
+    rows, cols, vals = zip(*((index[m], col, c) for m, col, c in terms))
     return coo_matrix((vals, (rows, cols)), shape=(len(index), N * N)).tocsr()
 
 
-def _solve(p, blocks):
-    """The SDP: maximize t with every Gₖ ⪰ tI and the coefficients matched (p scaled to unit
-    largest coefficient, t ≤ 1). Returns (status, t, [Gₖ as float arrays] or None)."""
+def _solve(p, blocks, face=None):
+    """The SDP: maximize t with every Gram matrix ⪰ tI and the coefficients matched (p scaled
+    to unit largest coefficient, t ≤ 1). With ``face`` = B, σ₀'s Gram matrix is B·Ĝ·Bᵀ and Ĝ
+    the variable. Returns (status, t, [Gram matrices — Ĝ for σ₀ — as floats] or None)."""
     import cvxpy as cp
 
-    monomials = set(p)
-    for b in blocks:
-        g = b.g or {(0,) * len(b.basis[0]): 1}
-        monomials |= {tuple(x + y + z for x, y, z in zip(m1, m2, gm))
-                      for m1 in b.basis for m2 in b.basis for gm in g}
-    index = {m: k for k, m in enumerate(sorted(monomials))}
+    terms = [list(_terms(b)) for b in blocks]
+    index = {m: k for k, m in enumerate(sorted(set(p) | {m for block in terms for m, _, _ in block}))}
     scale = float(max(abs(c) for c in p.values()))
     rhs = np.zeros(len(index))
     for m, c in p.items():
         rhs[index[m]] = float(c) / scale
     t = cp.Variable()
-    grams = [cp.Variable((len(b.basis), len(b.basis)), symmetric=True) for b in blocks]
-    lhs = sum(_coefficient_map(b, index) @ cp.vec(G, order="F") for b, G in zip(blocks, grams))
+    sizes = [len(b.basis) for b in blocks]
+    if face is not None:
+        sizes[0] = face.shape[1]
+    grams = [cp.Variable((n, n), symmetric=True) for n in sizes]
+    full = [grams[0] if face is None else np.asarray(face, float) @ grams[0] @ np.asarray(face, float).T]
+    lhs = sum(_coefficient_map(T, index, len(b.basis)) @ cp.vec(G, order="F")
+              for b, T, G in zip(blocks, terms, full + grams[1:]))
     constraints = [lhs == rhs, t <= 1] + [G - t * np.eye(G.shape[0]) >> 0 for G in grams]
     problem = cp.Problem(cp.Maximize(t), constraints)
     try:
@@ -273,25 +297,65 @@ def _round(G, D):
     return np.where(upper, R, R.T)
 
 
-def _project(basis, G, target):
-    """G₀ projected exactly onto {G : mᵀGm = target} (Peyrl–Parrilo: the residual of each
-    monomial spread evenly over its Gram entries). None if a target monomial is no product of
-    two basis monomials."""
-    classes = {}
-    for i, j in itertools.product(range(len(basis)), repeat=2):
-        classes.setdefault(tuple(a + b for a, b in zip(basis[i], basis[j])), []).append((i, j))
-    if set(target) - set(classes):
+def _fmpq(values, rows, cols):
+    import flint
+
+    return flint.fmpq_mat(rows, cols, [flint.fmpq(v.numerator, v.denominator) for v in values])
+
+
+@dataclasses.dataclass(frozen=True)
+class _Affine:
+    """The coefficients of (Bᵀm)ᵀĤ(Bᵀm) as an exact linear map A of Ĥ's upper triangle
+    (``pairs``), restricted to a maximal independent set of its rows (``monomials``; the
+    others follow, and the final identity check sees them); ``normal`` = AAᵀ."""
+
+    pairs: list
+    monomials: list
+    reached: set
+    A: object
+    normal: object
+
+
+def _affine(basis, B) -> _Affine:
+    q = [{m: B[i, a] for i, m in enumerate(basis) if B[i, a] != 0} for a in range(B.shape[1])]
+    pairs = [(a, b) for a in range(len(q)) for b in range(a, len(q))]
+    products = [{m: (1 if a == b else 2) * c for m, c in _times(q[a], q[b]).items()} for a, b in pairs]
+    monomials = sorted(set().union(*products))
+    row = {m: k for k, m in enumerate(monomials)}
+    entries = [[Fraction(0)] * len(pairs) for _ in monomials]
+    for j, product in enumerate(products):
+        for m, c in product.items():
+            entries[row[m]][j] = c
+    full = _fmpq([v for r in entries for v in r], len(monomials), len(pairs))
+    reduced, rank = full.transpose().rref()  # pivot columns of rref(Aᵀ): independent rows of A
+    rows = [next(j for j in range(reduced.ncols()) if reduced[i, j] != 0) for i in range(rank)]
+    A = _fmpq([v for i in rows for v in entries[i]], rank, len(pairs))
+    return _Affine(pairs, [monomials[i] for i in rows], set(monomials), A, A * A.transpose())
+
+
+def _project(affine, H, target):
+    """Ĥ moved exactly onto {Ĥ : coefficients match ``target``} (least change of its upper
+    triangle: h + Aᵀ(AAᵀ)⁻¹(b − Ah)). None if the target has a monomial the basis does not
+    reach."""
+    if set(target) - affine.reached:
         return None
-    G = G.copy()
-    for m, pairs in classes.items():
-        residual = target.get(m, 0) - sum(G[i, j] for i, j in pairs)
-        for i, j in pairs:
-            G[i, j] += Fraction(residual) / len(pairs)
-    return G
+    h = _fmpq([Fraction(H[a, b]) for a, b in affine.pairs], len(affine.pairs), 1)
+    b = _fmpq([Fraction(target.get(m, 0)) for m in affine.monomials], len(affine.monomials), 1)
+    h = h + affine.A.transpose() * affine.normal.solve(b - affine.A * h)
+    out = H.copy()
+    for (a, c), v in zip(affine.pairs, h.entries()):
+        out[a, c] = out[c, a] = Fraction(int(v.p), int(v.q))
+    return out
 
 
-def _validate(p, blocks, grams):
-    """Exact certificate from the solver's Gram matrices, or (None, why it failed)."""
+def _validate(p, blocks, grams, face=None):
+    """Exact certificate from the solver's answer, or (None, why it failed): every Gram matrix
+    rounded to k/D, the multipliers' products subtracted exactly, σ₀'s (reduced) Gram matrix
+    projected exactly onto the coefficient match, every one ⪰ 0 by an exact LDLᵀ, and the
+    identity multiplied out."""
+    basis = blocks[0].basis
+    B = np.identity(len(basis), dtype=int).astype(object) if face is None else face
+    affine = _affine(basis, B)
     why = "no rounding tried"
     for D in DENOMINATORS:
         exact = [_round(G, D) for G in grams]
@@ -299,37 +363,138 @@ def _validate(p, blocks, grams):
         remainder = p
         for product in products:
             remainder = _plus(remainder, product, -1)
-        G0 = _project(blocks[0].basis, exact[0], remainder)
-        if G0 is None:
-            return None, "a monomial of the target is no product of two basis monomials"
-        exact[0] = G0
+        H = _project(affine, exact[0], remainder)
+        if H is None:
+            return None, "a monomial of the target is not reached by σ₀'s basis"
+        exact[0] = B.dot(H).dot(B.T)
         checks = [exact_psd(G, strict=b.strict) for b, G in zip(blocks, exact)]
         failed = [f"{b.name}: {text}" for b, (ok, text) in zip(blocks, checks) if not ok]
         if failed:
             why = f"rounded to 1/{D:.0e}: " + "; ".join(failed)
             continue
-        total = _square_form(blocks[0].basis, G0)
+        total = _square_form(basis, exact[0])
         for product in products:
             total = _plus(total, product)
         if total != p:
             why = f"rounded to 1/{D:.0e}: the identity does not match exactly"
             continue
-        return [Square(b.name, b.g, tuple(b.basis), G, b.strict) for b, G in zip(blocks, exact)], D
+        return [dataclasses.replace(b, gram=G) for b, G in zip(blocks, exact)], D
     return None, why
+
+
+# ------------------------------------------------------------------ facial reduction
+
+FACE_STARTS = 12
+"""Local minimizations of p (and of its extreme forms) that look for exact rational zeros."""
+
+
+def _value(p, z):
+    """p at a point, exactly (Fractions)."""
+    return sum(c * math.prod(Fraction(v) ** e for v, e in zip(z, m)) for m, c in p.items())
+
+
+def _numeric(p):
+    """p as a vectorized numpy function of (N, n) points."""
+    E = np.array(list(p), float)
+    c = np.array([float(v) for v in p.values()])
+    return lambda Z: np.prod(np.asarray(Z, float)[:, None, :] ** E[None], axis=2) @ c
+
+
+def _rational_zeros(p, starts, normalize=False):
+    """Points where p vanishes exactly: BFGS on p from the ``starts`` where it is smallest,
+    each minimum snapped to the simplest fractions (denominators ≤ 10, …, 10⁴) and kept only if
+    p is exactly 0 there. ``normalize``: p is a form, minimized on the sphere and snapped with
+    its largest coordinate scaled to ±1."""
+    from scipy.optimize import minimize
+
+    value = _numeric(p)
+    f = (lambda v: value((v / np.linalg.norm(v))[None])[0]) if normalize else (lambda v: value(v[None])[0])
+    found = set()
+    for z in starts[np.argsort(value(starts / np.linalg.norm(starts, axis=1, keepdims=True)
+                                     if normalize else starts))[:FACE_STARTS]]:
+        with np.errstate(all="ignore"):  # a step far out overflows: BFGS backtracks
+            v = minimize(f, z, method="BFGS", options={"gtol": 1e-14}).x
+        if not np.all(np.isfinite(v)):
+            continue
+        if normalize:
+            v = v / np.abs(v).max()
+        for D in (10, 100, 1000, 10 ** 4):
+            snapped = tuple(Fraction(float(c)).limit_denominator(D) for c in v)
+            if _value(p, snapped) == 0:
+                found.add(snapped)
+                break
+    return found
+
+
+def _along(p, z, e) -> list:
+    """The t-coefficients (lowest first) of p(z + t·e), exactly."""
+    out = [Fraction(0)]
+    for m, c in p.items():
+        term = [Fraction(c)]
+        for zi, ei, k in zip(z, e, m):
+            for _ in range(k):  # term·(zᵢ + t·eᵢ)
+                term = [a * zi + (term[j - 1] * ei if j else 0) for j, a in enumerate(term + [0])]
+        out = [a + b for a, b in itertools.zip_longest(out, term, fillvalue=0)]
+    return out
+
+
+def _vanishing(p, basis, z, degree=None):
+    """Vectors every PSD Gram matrix G of p (mᵀGm = p) annihilates, from an exact zero z: along
+    each coordinate direction e, p(z + te) = Σ (cᵀm(z + te))² vanishes to some order 2k (all
+    orders if ≡ 0), so does each cᵀm(z + te) to order k, and the t⁰ … t^(k−1) coefficients of
+    m(z + te) are such vectors. ``degree``: only the basis monomials of that degree (z a zero of
+    p's top or lowest form, whose Gram matrix is G's block on them)."""
+    n = len(z)
+    vectors = []
+    for i in range(n):
+        e = [int(i == j) for j in range(n)]
+        along = _along(p, z, e)
+        order = next((j for j, c in enumerate(along) if c != 0), None)
+        columns = [_along({m: 1}, z, e) if degree is None or sum(m) == degree else [] for m in basis]
+        depth = max(map(len, columns)) if order is None else order // 2
+        vectors += [[c[j] if j < len(c) else Fraction(0) for c in columns] for j in range(depth)]
+    return vectors
+
+
+def _form(p, degree):
+    return {m: c for m, c in p.items() if sum(m) == degree}
+
+
+def _face(p, basis, box=None, seed=0):
+    """An exact rational B (N × r) such that every PSD Gram matrix of p on ``basis`` is BĤBᵀ,
+    or None: the vectors of :func:`_vanishing` at the exact zeros of p in ``box`` and at those
+    of its top and lowest forms (zeros at infinity and at the origin's directions, where they
+    bound the basis degree), and B a basis of their orthogonal complement (sympy, exact).
+    Without a box only the top form's: σ₀ = p − ερ with deg ρ < deg p has p's top form
+    whatever ε is, while its other zeros move with ε."""
+    rng = np.random.default_rng(seed)
+    n = len(basis[0])
+    kernel = []
+    if box is not None:
+        lo, hi = (np.asarray(b, float) for b in box)
+        kernel = [v for z in _rational_zeros(p, lo + (hi - lo) * rng.random((8 * FACE_STARTS, n)))
+                  for v in _vanishing(p, basis, z)]
+    degrees = [sum(m) for m in basis]
+    order, top = _degree_range(p)
+    sphere = rng.normal(size=(8 * FACE_STARTS, n))
+    ends = ((top, max(degrees)), (order, min(degrees))) if box is not None else ((top, max(degrees)),)
+    for end, degree in ends:
+        if end == 2 * degree:
+            form = _form(p, end)
+            kernel += [v for d in _rational_zeros(form, sphere, normalize=True)
+                       for v in _vanishing(form, basis, d, degree)]
+    kernel = [v for v in kernel if any(v)]
+    if not kernel:
+        return None
+    null = sp.Matrix([[sp.Rational(v.numerator, v.denominator) for v in row] for row in kernel]).nullspace()
+    if not null:
+        return None
+    return np.array([[Fraction(int(e.p), int(e.q)) for e in row] for row in sp.Matrix.hstack(*null).tolist()],
+                    dtype=object)
 
 
 # ------------------------------------------------------------------ results
 
-@dataclasses.dataclass(frozen=True)
-class Square:
-    """One term sₖ·gₖ of a certificate: sₖ = mᵀGm over the monomial ``basis`` (exponents in
-    the shifted coordinates z − shift), G exact rational and ⪰ 0 (≻ 0 if ``strict``)."""
-
-    name: str
-    g: dict | None
-    basis: tuple
-    gram: np.ndarray
-    strict: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -381,45 +546,53 @@ class SOSResult:
 
 
 def prove_nonnegative(expr, coordinates, parameters=None, constraints=(), *, shift=None,
-                      positive=None) -> SOSResult:
-    """p ≥ 0 on {h ≥ 0 for h in ``constraints``} (on ℝⁿ without them) by an SOS certificate,
-    validated exactly. With ``positive`` = ρ the target is p − ερ for some ε > 0 found with it
+                      positive=None, box=None) -> SOSResult:
+    """p ≥ 0 on {h ≥ 0 for h in ``constraints``} (on ℝⁿ without them; constraints that are
+    not polynomial are left out) by an SOS certificate, validated exactly. With ``positive`` = ρ the target is p − ερ for some ε > 0 found with it
     (so p ≥ ερ is proved). ``shift`` moves the origin (e.g. to the point of 𝒜) so that the
-    Newton polytope prunes the basis there. Tries without the constraints first."""
+    Newton polytope prunes the basis there. Tries without the constraints first. ``box`` =
+    (lower, upper) is where exact zeros of p are looked for when σ₀ alone needs a facial
+    reduction (:func:`_face`)."""
     shift = tuple(sp.Integer(0) for _ in coordinates) if shift is None else tuple(shift)
     try:
         p = polynomial(expr, coordinates, parameters, shift)
-        gs = [polynomial(h, coordinates, parameters, shift) for h in constraints]
         extra = [] if positive is None else [("ε·ρ", polynomial(positive, coordinates, parameters, shift),
                                               [(0,) * len(coordinates)], True)]
     except NotPolynomial as error:
         return SOSResult("not applicable", str(error))
+    gs = {i: g for i, g in enumerate(_polynomial_or_none(h, coordinates, parameters, shift)
+                                     for h in constraints) if g is not None}
     if not p:
-        return SOSResult("proved" if positive is None else "not found",
-                         "the polynomial is identically 0" if positive is None else
-                         "V ≡ 0 is not positive definite")
-    attempts = [extra] + ([extra + [(f"s{i}·h{i}", g, None, False) for i, g in enumerate(gs)]]
+        if positive is not None:
+            return SOSResult("not found", "the polynomial is identically 0: not positive definite")
+        return SOSResult("proved", "the polynomial is identically 0",
+                         Certificate(tuple(coordinates), shift, (), 1))
+    attempts = [extra] + ([extra + [(f"s{i}·h{i}", g, None, False) for i, g in gs.items()]]
                           if gs else [])
-    last = None
+    if box is not None:
+        box = tuple(np.asarray(b, float) - np.array([float(a) for a in shift]) for b in box)
     for multipliers in attempts:
-        last = _attempt(p, multipliers, coordinates, shift)
-        if last.proved:
-            return last
-    return last
+        result = _attempt(p, multipliers, coordinates, shift, box)
+        if result.proved:
+            break
+    return result
 
 
-def _attempt(p, multipliers, coordinates, shift):
+def _attempt(p, multipliers, coordinates, shift, box):
+    """One SDP with the given multiplier blocks, then exact validation; for σ₀ alone, when
+    that fails and ``box`` is given, once more on the face that p's exact zeros force."""
     start = time.perf_counter()
     blocks = _blocks(p, multipliers)
     sizes = {b.name: len(b.basis) for b in blocks}
-    if not blocks[0].basis or max(sizes.values()) > MAX_BASIS:
-        return SOSResult("not applicable" if blocks[0].basis else "not found",
-                         f"monomial bases {sizes}: " + ("larger than MAX_BASIS = "
-                                                        f"{MAX_BASIS}" if blocks[0].basis else
-                                                        "the Newton polytope leaves none"), sizes=sizes)
+    built = time.perf_counter()
+    if not blocks[0].basis:
+        return SOSResult("not found", "the Newton polytope leaves no monomial for σ₀", sizes=sizes)
+    if max(sizes.values()) > MAX_BASIS:
+        return SOSResult("not applicable", f"monomial bases {sizes}: larger than MAX_BASIS = {MAX_BASIS}",
+                         sizes=sizes)
     status, t, grams = _solve(p, blocks)
     solved = time.perf_counter()
-    seconds = {"solve": solved - start}
+    seconds = {"bases": built - start, "solve": solved - built}
     if grams is None:
         return SOSResult("not found", f"the SDP has no solution (Clarabel: {status})", None, status,
                          sizes, seconds)
@@ -429,13 +602,36 @@ def _attempt(p, multipliers, coordinates, shift):
                          sizes, seconds)
     squares, how = _validate(p, blocks, grams)
     seconds["validate"] = time.perf_counter() - solved
+    top = _degree_range(p)[1]
+    only_rho = len(blocks) > 1 and all(b.name == "ε·ρ" and _degree_range(b.g)[1] < top for b in blocks[1:])
+    if squares is None and ((len(blocks) == 1 and box is not None) or only_rho):
+        squares, how, face = _on_face(p, blocks, None if only_rho else box, how)
+        sizes["face"] = face
+        seconds["face"] = time.perf_counter() - solved - seconds["validate"]
     if squares is None:
         return SOSResult("not validated", f"Clarabel says {status} (smallest eigenvalue {t:.3g}), but "
                          f"the exact validation failed: {how}", None, status, sizes, seconds)
     certificate = Certificate(tuple(coordinates), shift, tuple(squares), how)
-    return SOSResult("proved", f"SOS certificate with Gram bases {sizes}, validated in exact "
+    face = (f", σ₀ on the {sizes['face']}-dimensional face that the exact zeros of the polynomial "
+            "force" if "face" in sizes else "")
+    return SOSResult("proved", f"SOS certificate with Gram bases {sizes}{face}, validated in exact "
                      f"rationals (denominators 1/{how:.0e}, Clarabel: {status})", certificate,
                      status, sizes, seconds)
+
+
+def _on_face(p, blocks, box, why):
+    """(squares, denominator or why not, size of the face or None): σ₀ re-solved and
+    validated on the face B·Ĥ·Bᵀ of :func:`_face` (its zeros looked for in ``box``)."""
+    B = _face(p, blocks[0].basis, box)
+    if B is None:
+        return None, f"{why}; no exact zero of p gives a face to reduce to", None
+    status, t, grams = _solve(p, blocks, face=B)
+    if grams is None or t < -NEGATIVE:
+        return None, f"{why}; on the face of {B.shape[1]} dimensions the SDP fails ({status})", B.shape[1]
+    squares, how = _validate(p, blocks, grams, face=B)
+    if squares is None:
+        return None, f"{why}; on the face of {B.shape[1]} dimensions: {how}", B.shape[1]
+    return squares, how, B.shape[1]
 
 
 # ------------------------------------------------------------------ the conditions
@@ -459,10 +655,13 @@ def sos_positive_definite(q) -> SOSResult:
     reason = _applies(q)
     if reason:
         return SOSResult("not applicable", reason)
-    exact_V = _exact(q.V, q.parameters)
+    try:
+        V = polynomial(q.V, q.coordinates, q.parameters)
+    except NotPolynomial as error:
+        return SOSResult("not applicable", str(error))
     for a in q.desired:
-        at = exact_V.xreplace({c: sp.Rational(repr(float(v))) for c, v in zip(q.coordinates, a)})
-        if sp.simplify(at) != 0:
+        at = sum(c * math.prod(Fraction(repr(float(v))) ** e for v, e in zip(a, m)) for m, c in V.items())
+        if at != 0:
             return SOSResult("not applicable", f"V = {at} ≠ 0 at a point of 𝒜 (exactly)")
     result = prove_nonnegative(q.V, q.coordinates, q.parameters, q.domain, shift=_single_point(q),
                                positive=rho(q.coordinates, q.desired))
@@ -470,12 +669,14 @@ def sos_positive_definite(q) -> SOSResult:
         return result
     eps = next(s.gram[0, 0] for s in result.certificate.squares if s.name == "ε·ρ")
     return dataclasses.replace(result, message=(
-        f"V − ε·Π_a‖z − a‖² = {_terms(result.certificate)} with ε = {eps}, and V = 0 exactly on 𝒜: "
+        f"V − ε·Π_a‖z − a‖² = {_in_words(result.certificate)} with ε = {eps}, and V = 0 exactly on 𝒜: "
         f"V ≥ ε·Π_a‖z − a‖² > 0 on {_space(q)} ∖ 𝒜 ({result.message})"))
 
 
-def _terms(certificate):
+def _in_words(certificate):
     """What the certificate sums, in words."""
+    if not certificate.squares:
+        return "0 identically"
     if any(s.name.startswith("s") for s in certificate.squares):
         return "σ₀ + Σ sᵢhᵢ with SOS σ₀, sᵢ (exact rational Gram matrices; hᵢ ≥ 0 on 𝒳)"
     return "σ₀, an SOS (exact rational Gram matrix)"
@@ -490,8 +691,9 @@ def sos_nonincreasing(q) -> SOSResult:
     reason = _applies(q)
     if reason:
         return SOSResult("not applicable", reason)
-    result = prove_nonnegative(-q.V_dot, q.coordinates, q.parameters, q.domain, shift=_single_point(q))
+    result = prove_nonnegative(-q.V_dot, q.coordinates, q.parameters, q.domain, shift=_single_point(q),
+                               box=q.search_box)
     if not result.proved:
         return result
     return dataclasses.replace(result, message=(
-        f"−V̇ = {_terms(result.certificate)}: V̇ ≤ 0 on all of {_space(q)} ({result.message})"))
+        f"−V̇ = {_in_words(result.certificate)}: V̇ ≤ 0 on all of {_space(q)} ({result.message})"))
