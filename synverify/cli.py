@@ -243,6 +243,10 @@ def _build_parser():
                              "a [smooth] section")
     verify.add_argument("--no-simulate", action="store_true",
                         help="skip the confirming simulations")
+    verify.add_argument("--claim", type=_choice(("theorem", "region")), default="theorem", metavar="WHAT",
+                        help="what T is judged on: theorem (every state of ∂𝒳, as Theorems 1–3 state "
+                             "it; the default) or region (the sublevel set below the certified start "
+                             "level c*, for a construction whose T fails beyond it)")
     simulate = commands.add_parser("simulate", help="simulate the closed loops (§IV-C)",
                                    description="Simulate the closed loops of §IV-C (Hybrid, "
                                    "Smooth-Hybrid, Non-Hybrid) and Backstepping.", **common)
@@ -526,7 +530,7 @@ def _verify(args) -> int:
     progress = Progress()
     try:
         certificate = certify(design, controllers, budget(args.budget), args.seed, progress,
-                              simulate=not args.no_simulate)
+                              simulate=not args.no_simulate, claim=args.claim)
     finally:
         progress.close()
     from .report.table import render_table

@@ -76,8 +76,12 @@ def _advice(condition, r) -> str:
     if condition == "C2" and r.status == Verdict.FALSIFIED:
         return f"C2 falsified: V is not positive definite w.r.t. 𝒜 ({r.message}) — fix V or 𝒜."
     if condition == "T" and r.status == Verdict.FALSIFIED:
+        from .checks.region import level_sentence
+
+        level = level_sentence(d.get("certified_level"))
         return (f"T falsified: {r.message} — the theorem's forward invariance of 𝒳 does not follow "
-                "from its hypothesis; only a sublevel set of V can keep solutions in 𝒳.")
+                "from its hypothesis; " + (f"{level}." if level else
+                                           "only a sublevel set of V can keep solutions in 𝒳."))
     return f"{condition} {status}: {r.message}."
 
 
@@ -112,10 +116,13 @@ def exit_code(results_by_quadruple, confirmations=None) -> int:
     return 0
 
 
-def certify(design, controllers=None, budget=None, seed=0, progress=None, simulate=True):
+def certify(design, controllers=None, budget=None, seed=0, progress=None, simulate=True,
+            claim="theorem"):
     """Verify the named quadruples of a :class:`~synverify.design.Design` (default: all it
     defines), add what the design knows (its hooks), then (``simulate=True``) confirm by
-    simulating each closed loop from ``budget.arcs`` starts. Returns a Certificate."""
+    simulating each closed loop from ``budget.arcs`` starts. ``claim="region"`` judges T on
+    the certified start level's sublevel set instead of all of ∂𝒳 (the theorem's T is kept in
+    its details). Returns a Certificate."""
     from .certificate import Certificate
     from .search.budget import budget as named_budget
     from .simulation.confirm import confirm
@@ -133,6 +140,10 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
         contexts[name] = Context()
         results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
                                          progress=progress)
+        if claim == "region" and "T" in results[name]:
+            from .checks.region import regional_tangent
+
+            results[name]["T"] = regional_tangent(results[name]["T"])
         design.annotate(name, results[name])
         timings[name] = time.perf_counter() - t0
     summary = []
@@ -145,6 +156,11 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
             critical = contexts[name].critical
             undesired = None if critical is None else critical.undesired
             starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
+            level = results[name].get("T") and results[name]["T"].details.get("certified_level")
+            if level and level.get("inside_start") is not None:  # on ∂𝒳, just below c*
+                import numpy as np
+
+                starts["just inside the certified level, on ∂𝒳"] = np.asarray(level["inside_start"], float)
             confirmations[name] = design.annotate_confirmation(
                 name, confirm(q, starts, budget.horizon, progress=progress))
             summary.append(f"{name}: simulation {confirmations[name].status.value}: "

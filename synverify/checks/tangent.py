@@ -25,6 +25,7 @@ from ..search.worst import WorstCase, box_scale
 from .common import proof_for, timer
 from ..proof.forms import NotCompilable
 from .paving import not_applicable, prove_tangent_component
+from .region import certified_level
 from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
@@ -212,7 +213,9 @@ def check_tangent(q, budget, seed, context=None):
 
     ``details['components']`` reports each component's search; ``holds_within`` is, when the
     normal speed is affine in the free coordinates w, the largest ‖w‖ for which T holds at the
-    sampled boundary points (an upper estimate of the exact threshold).
+    sampled boundary points (an upper estimate of the exact threshold). When T is not proved on
+    a construction of Prop. 1/2, ``details['certified_level']`` bounds the level c* below which
+    every start stays in 𝒳 (:mod:`synverify.checks.region`).
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -277,10 +280,16 @@ def check_tangent(q, budget, seed, context=None):
                                 f"with a non-zero coefficient, so T holds only for ‖({w})‖ ≤ {rho:.6g} "
                                 "and fails beyond", witness)
             argument_method = "exact threshold of the affine normal speed"
-        return decide("T", q, search, confirm=lambda z: _confirm(cq, z),
+        result = decide("T", q, search, confirm=lambda z: _confirm(cq, z),
                       tol=1e-9 * (1 + abs(value if np.isfinite(value) else 0)),
                       method="boundary sampling (every component) + free coordinates by their "
                              "dependence + compass/Nelder–Mead refinement",
                       holds_message=f"smallest normal velocity found {value:.4g} ≥ 0",
                       argument=argument, argument_method=argument_method, details=details,
                       seconds=elapsed())
+        if result.status != Verdict.PROVED and budget.proof_boxes:
+            level = certified_level(q, budget, seed)
+            if level is not None:
+                result = dataclasses.replace(result, details={**result.details, "certified_level": level},
+                                             seconds=elapsed())
+        return result

@@ -91,6 +91,9 @@ class Quadruple:
         Analytic arguments for this quadruple, keyed by condition id (see ``checks``).
     base : Quadruple, optional
         The quadruple this one was constructed from (Prop. 1/2).
+    charts : mapping int → (Symbol φ, sympy.Matrix X(φ), (lo, hi)), optional
+        A parametrization x = X(φ), φ ∈ [lo, hi], of the whole component {h_i = 0} of ∂𝒳 (used
+        by the certified start level, :mod:`synverify.checks.region`; h_i(X(φ)) ≡ 0 is checked).
     lift : sympy.Matrix, optional
         This quadruple's coordinates as expressions in the base coordinates: how the points
         of the base's 𝒜 and Ψ_V lift (η = σ(x, θ), u = κ̄(x, η)).
@@ -117,6 +120,7 @@ class Quadruple:
     proofs: Mapping = dataclasses.field(default_factory=dict)
     base: "Quadruple | None" = None
     lift: sp.Matrix | None = None
+    charts: Mapping = dataclasses.field(default_factory=dict)
 
     def __post_init__(self):
         n, r, m = len(self.x), len(self.theta), self.g.cols

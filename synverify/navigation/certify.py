@@ -28,19 +28,37 @@ def clearance(design):
 
 
 def safety_summary(params, name, result, clearance):
-    """What keeps the robot out of the ε-margin, given T's verdict."""
-    if result.status == Verdict.PROVED:
+    """What keeps the robot out of the ε-margin, given T's verdict and the certified level."""
+    details = result.details
+    if result.status == Verdict.PROVED and details.get("claim") != "region":
         return (f"{name}: the tangent-cone hypothesis holds on all of ∂𝒳, so 𝒳 is forward invariant: "
                 f"no collision, clearance ≥ ε = {params.epsilon:g} from every start.")
-    exact = result.details.get("holds_within_exact")
+    status = details.get("as_stated", {}).get("status", result.status.value)
+    exact = details.get("holds_within_exact")
     within = "" if exact is None else (
-        f" (it holds exactly for ‖η‖ ≤ ρ* = {exact:.6g} and fails beyond)" if name == "smooth" and exact > 0
+        f" (‖η‖ > ρ* = {exact:.6g})" if name == "smooth" and exact > 0
         else " (ẋ = u: it fails for every outward u)" if name == "backstepping" else "")
-    return (f"{name}: T is {result.status.value}{within}, so collision avoidance rests on the "
-            f"sublevel set alone: a start with V ≤ c_ε = {clearance['level_keeping_epsilon']:.4g} keeps "
+    level = details.get("certified_level") or {}
+    starts = list(clearance["starts"].values())
+    c_eps = clearance["level_keeping_epsilon"]
+    if level.get("status") == "proved":
+        lower = level["level_lower"]
+        inside = [c for c in starts if c["V0"] < lower]
+        return (f"{name}: T as the theorem states it: {status}{within}; on {{V < c*}} it holds, c* ∈ "
+                f"[{lower:.10g}, {level['level_upper']:.10g}]: every start there is collision-free with "
+                f"clearance ≥ ε = {params.epsilon:g} (the sublevel set alone gives that only below c_ε = "
+                f"{c_eps:.4g}); " + "; ".join(
+                    f"p₀ = ({c['p0'][0]:g}, {c['p0'][1]:g}) (V = {c['V0']:.4g}) is "
+                    + ("inside: certified collision-free" if c in inside else "outside: not certified")
+                    for c in starts) + ".")
+    bounded = "" if not level.get("level_upper") else (
+        f" (the certified level's lower bound was not proved within the budget; a witness on ∂𝒳 "
+        f"bounds it by c* ≤ {level['level_upper']:.10g})")
+    return (f"{name}: T is {status}{within}, so collision avoidance rests on the "
+            f"sublevel set alone{bounded}: a start with V ≤ c_ε = {c_eps:.4g} keeps "
             f"clearance ≥ ε = {params.epsilon:g}, a higher level only d_o ≥ φ⁻¹(V/ϱ) > 0" + "".join(
                 f"; from p₀ = ({c['p0'][0]:g}, {c['p0'][1]:g}) (V = {c['V0']:.4g}): d_o ≥ "
-                f"{c['guaranteed_clearance']:.3g}" for c in clearance["starts"].values()) + ".")
+                f"{c['guaranteed_clearance']:.3g}" for c in starts) + ".")
 
 
 def with_clearance(params, confirmation):

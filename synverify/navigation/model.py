@@ -45,6 +45,9 @@ V_nav = ((p - p_d).T * (p - p_d))[0, 0] / 2 + rho * phi(d_o)        # eqn:def_na
 # eqn:def_synergistic_navigation2 (uses d_o(𝒯(p, θ)) = d_o(p))
 V_nav_synergistic = ((T_rot - p_d).T * (T_rot - p_d))[0, 0] / 2 + rho * phi(d_o) + gamma_theta / 2 * theta ** 2
 sigma_theta = (sp.eye(2) - rotation(theta)).T * (p_o - p_d)          # σ(θ) of eqn:kappa_decomp2
+boundary_angle = sp.Symbol("varphi", real=True)
+# ∂𝒳 = {d_o = ε}: the circle of radius r_o + ε about p_o, once around
+boundary_circle = p_o + (r_o + eps) * sp.Matrix([sp.cos(boundary_angle), sp.sin(boundary_angle)])
 
 
 def parameter_values(params: NavigationParameters) -> dict:
@@ -88,7 +91,7 @@ def build_quadruples(params: NavigationParameters, proofs=True) -> dict:
         Theta=tuple((float(t),) for t in params.theta_set), delta=params.delta,
         desired=((*params.destination, 0.0),), domain=(d_o - eps,),
         parameters=parameter_values(params), search_box=search_box(params),
-        decomposition=decomposition,
+        decomposition=decomposition, charts={0: (boundary_angle, boundary_circle, (0.0, 2 * math.pi))},
         dissipation=Dissipation(w=grad, Q=-sp.diag(k_p, k_p, k_theta)))
     if proofs:
         from .analysis import attach_proofs

@@ -9,7 +9,7 @@ import sympy as sp
 from ..model.quadruple import gradient
 from .forms import ARB, IntervalForm, NotCompilable
 
-__all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "MAX_DIMENSION"]
+__all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "eigenvalue_floor", "MAX_DIMENSION"]
 
 
 MAX_DIMENSION = 4
@@ -25,6 +25,26 @@ def require_engine(q):
     if len(q.coordinates) > MAX_DIMENSION:
         raise NotCompilable(f"{len(q.coordinates)} coordinates: the interval engine's pavings handle "
                             f"at most {MAX_DIMENSION}")
+
+
+def eigenvalue_floor(hessian, box, d):
+    """(ℓ, D) with H ⪰ ℓ·D⁻² for every symmetric matrix H in the interval matrix ``hessian`` (a
+    form of d² entries, row by row) over ``box``, D = diag(1/√m_ii) from the midpoint matrix m
+    (1 where m_ii ≤ 0): λ_min of the scaled midpoint D·m·D (less a rounding allowance) minus
+    ‖D·R·D‖_F of the radius matrix R (Weyl). The scaling makes the bound relative, so one
+    stiff direction does not hide the others. ℓ = −inf if an entry is not finite."""
+    import numpy as np
+
+    lower, upper = (np.array(b, float).reshape(d, d) for b in hessian.bounds(box))
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        return -np.inf, np.ones(d)
+    mid, radius = (lower + upper) / 2, (upper - lower) / 2
+    mid = (mid + mid.T) / 2
+    diagonal = np.diag(mid)
+    D = np.where(diagonal > 0, 1 / np.sqrt(np.where(diagonal > 0, diagonal, 1)), 1.0)
+    mid, radius = D[:, None] * mid * D[None, :], D[:, None] * radius * D[None, :]
+    smallest = np.linalg.eigvalsh(mid)[0] - 1e-12 * (1 + np.abs(mid).max())
+    return float(smallest - np.linalg.norm(radius)), D
 
 
 def interval_forms(q, evaluator=ARB) -> "IntervalQuadruple":
@@ -89,19 +109,8 @@ class IntervalQuadruple:
 
     def positive_definite_on(self, lo, hi, hessian) -> bool:
         """True if every symmetric matrix in the interval matrix ``hessian`` (a form of d²
-        entries, row by row) on [lo, hi] is positive definite: λ_min of the symmetrized midpoint
-        matrix (less a rounding allowance) exceeds ‖R‖_F of the radius matrix (Weyl)."""
-        import numpy as np
-
-        d = len(self.q.coordinates)
-        lower, upper = (np.array(b, float).reshape(d, d) for b in hessian.bounds(
-            self.evaluator.box(lo, hi)))
-        if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
-            return False
-        mid, radius = (lower + upper) / 2, (upper - lower) / 2
-        mid = (mid + mid.T) / 2
-        smallest = np.linalg.eigvalsh(mid)[0] - 1e-12 * (1 + np.abs(mid).max())
-        return bool(smallest > np.linalg.norm(radius))
+        entries, row by row) on [lo, hi] is positive definite (see :func:`eigenvalue_floor`)."""
+        return eigenvalue_floor(hessian, self.evaluator.box(lo, hi), len(self.q.coordinates))[0] > 0
 
     @cached_property
     def constraints(self):

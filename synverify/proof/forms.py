@@ -215,6 +215,7 @@ def _arb_domain(fn, low):
 
 def _arb_minmax(pick):
     def fn(*args):
+        args = [a if isinstance(a, arb) else arb(a) for a in args]  # Max(N, 0) passes the integer 0
         out = args[0]
         for a in args[1:]:
             out = pick(out, a)
@@ -298,6 +299,7 @@ def _mpmath_iv():
 
     def minmax(pick):
         def fn(*args):
+            args = [iv.mpf(a) for a in args]  # sympy's Max(N, 0) passes the integer 0
             lows, highs = [a.a for a in args], [a.b for a in args]
             return iv.mpf([pick(lows), pick(highs)])
         return fn

@@ -1,0 +1,464 @@
+"""The certified start level c* of a construction whose tangent-cone hypothesis T fails.
+
+Theorems 2 and 3 ask T for every value of the added coordinates (η for Prop. 1, η and u for
+Prop. 2). Where it fails, the sublevel sets still help: V_k is non-increasing along flows (C3)
+and drops at jumps (C4), so a solution can leave 𝒳 only through a point of ∂𝒳 whose velocity
+points out, and every start in {V_k < c*} stays in 𝒳, with
+
+    c* = inf { V_k(z) : z ∈ ∂𝒳 × ℝ^(free), ⟨∇h, ẋ⟩ < 0 }.
+
+For the constructions the infimum over the added coordinates is in closed form. With
+N = ⟨∇h, f + g(ς + Υσ)⟩ the base closed loop's normal speed (`eqn:kappa_decomp`), G = gᵀ∇h and
+b = ΥᵀG, the normal speed of the construction is affine in η and u, and V_k is quadratic in them:
+
+    Prop. 1 (`eqn:def_V_s`):  inf_η   V_s = V + γ_s·max(N, 0)² / (2‖b‖²)
+    Prop. 2 (`eqn:def_V_b`):  inf_η,u V_b = V + γ_s·γ_b·max(N, 0)² / (2(γ_s‖G‖² + γ_b‖b‖²))
+
+(the distance from σ, resp. κ̄, to the half-space where the normal speed is negative, weighted
+by V_k's quadratic term). So c* is the minimum of a function of the base coordinates on ∂𝒳:
+an upper bound is the value at a violating state (a witness, re-evaluated on the construction
+itself), a lower bound is proved with the interval engine — a Taylor box with a positive
+definite interval Hessian of the augmented Lagrangian around each minimizer, a paving of the
+rest of ∂𝒳 ∩ box, the free coordinates beyond the box by mpmath.iv on unbounded slabs, and the
+component's x-part inside the box by the compactified exterior.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from ..model.compiled import vectorize
+from ..model.constructions import GAMMA_B, GAMMA_S
+from ..model.quadruple import gradient
+from ..proof.engine import interval_forms, require_engine
+from ..proof.forms import ARB, MPMATH_IV, IntervalForm, NotCompilable
+from ..proof.paving import PavingBudget, pave
+from ..search.sampling import boundary_points
+from ..search.worst import box_scale
+from .common import named
+
+__all__ = ["certified_level", "reduced_level", "lifted_state", "regional_tangent", "level_sentence"]
+
+TAU = 1e-9
+"""How far beyond the infimum the witness's added coordinates go (relative): its V_k exceeds
+the reduced minimum by a factor 1 + O(τ)."""
+
+RELATIVE = 8e-7
+"""The level the paving proves: (1 − RELATIVE) × the smallest value found (a margin it can
+reach; the true minimum lies between this and the witness's V)."""
+
+MIN_SECONDS = 5.0
+"""Below this engine share (the quick budget's 1 s) the lower bound is not attempted: its forms
+alone take seconds to compile, and the paving needs tens of thousands of boxes."""
+
+INSIDE = 1e-3
+"""The confirming start "just inside" the level sits at (1 − INSIDE) of the way to it."""
+
+
+def _applicable(q):
+    return (q.name in ("smooth", "backstepping") and q.base is not None
+            and q.base.decomposition is not None and bool(q.domain))
+
+
+class _Reduced:
+    """The pieces of the reduction on component ``index``, in the base coordinates."""
+
+    def __init__(self, q, index):
+        base, dec = q.base, q.base.decomposition
+        grad_h = gradient(q.domain[index], base.x)
+        self.N = (grad_h.T * (base.f + base.g * (dec.varsigma + dec.Upsilon * dec.sigma)))[0, 0]
+        self.G = base.g.T * grad_h
+        self.b = dec.Upsilon.T * self.G
+        gs = GAMMA_S
+        G2, b2 = (self.G.T * self.G)[0, 0], (self.b.T * self.b)[0, 0]
+        if q.name == "smooth":
+            self.weight = gs / (2 * b2)
+        else:
+            gb = GAMMA_B
+            self.weight = gs * gb / (2 * (gs * G2 + gb * b2))
+        self.M = sp.Dummy("M")                                    # stands for max(N, 0)
+        self.q, self.index = q, index
+
+    @property
+    def level(self):
+        """V + w·max(N, 0)² in the base coordinates."""
+        return self.with_max(self.q.base.V + self.weight * self.M ** 2)
+
+    def level_in(self, frame):
+        """The reduced level in the frame's coordinates."""
+        return self.with_max(frame.expr(self.q.base.V + self.weight * self.M ** 2), frame)
+
+    def with_max(self, expr, frame=None):
+        """``expr`` with M replaced by an unevaluated max(N, 0) (sympy's evaluated Max compares
+        its arguments symbolically, for seconds)."""
+        N = self.N if frame is None else frame.expr(self.N)
+        return sp.sympify(expr).xreplace({self.M: sp.Max(N, 0, evaluate=False)})
+
+
+def reduced_level(q, index=0):
+    """inf of V_k over the added coordinates at a base point of ∂𝒳 where the construction's
+    normal speed is negative (sympy, base coordinates), or None if q is not a construction."""
+    return _Reduced(q, index).level if _applicable(q) else None
+
+
+def lifted_state(q, z_base, index=0, beyond=TAU):
+    """The construction's state over the base boundary point ``z_base`` whose added coordinates
+    are (1 + beyond) × the way from (σ, κ̄) to the half-space where the normal speed is < 0:
+    a violating state (normal speed −beyond·N) for beyond > 0, one just inside for beyond < 0."""
+    red, base = _Reduced(q, index), q.base
+    dec, params, coords = base.decomposition, q.parameters, base.coordinates
+    z_base = np.asarray(z_base, float)
+    point = lambda exprs: vectorize(list(exprs), coords, params)(z_base[None])[0]
+    sigma, N = point(dec.sigma), point([red.N])[0]
+    G, b = point(red.G), point(red.b)
+    s, m = len(sigma), len(G)
+    x, theta = z_base[: base.n], z_base[base.n:]
+    if q.name == "smooth":
+        eta = sigma - (1 + beyond) * N * b / (b @ b)
+        return np.concatenate([x, eta, theta])
+    gs, gb = float(params[GAMMA_S]), float(params[GAMMA_B])
+    nG, nb = np.linalg.norm(G), np.linalg.norm(b)
+    c, beta = nb / nG, N / nG
+    # η minimizes γ_s s²/2 + γ_b (β + c s)²/2 along b; u then crosses the half-space by (1 + beyond)
+    step = -gb * c * beta / (gs + gb * c ** 2)
+    eta = sigma + step * b / nb
+    varsigma = point(dec.varsigma)
+    upsilon = point(list(dec.Upsilon)).reshape(m, s)
+    kbar = varsigma + upsilon @ eta
+    speed = N + nb * step
+    u = kbar - (1 + beyond) * speed * G / (G @ G)
+    return np.concatenate([x, eta, u, theta])
+
+
+class _Frame:
+    """Where the reduced level is minimized: a chart of the boundary component (x = X(φ), from
+    the design's ``charts``) × the free coordinates, or the base coordinates themselves with
+    boxes kept only where they meet {h = 0} (no chart)."""
+
+    def __init__(self, q, index):
+        base = q.base
+        self.q, self.index, self.n = q, index, base.n
+        chart = base.charts.get(index)
+        h = q.domain[index]
+        if chart is not None:
+            phi, X, (a, b) = chart
+            on_chart = h.subs(dict(zip(base.x, X)))
+            angles = np.linspace(a, b, 17)[:, None]
+            if not (sp.simplify(on_chart) == 0 and np.all(np.abs(vectorize(
+                    [on_chart], [phi], base.parameters)(angles)) <= 1e-12 * (1 + box_scale(base)))):
+                raise NotCompilable(f"the chart of component {index} does not satisfy h = 0")
+            self.coordinates = self.symbols = [phi] + list(base.theta)
+            self.to_base = dict(zip(base.x, X))
+            self.constraint = sp.Integer(0)
+            lo, hi = (np.array(v, float) for v in base.search_box)
+            self.lo, self.hi = np.concatenate([[a], lo[base.n:]]), np.concatenate([[b], hi[base.n:]])
+            self.bounded = [0]                          # the chart's parameter covers one period
+            self.text = (f"the design's chart x = X({phi}) of component {index}, {phi} ∈ [{a:.4g}, {b:.4g}] "
+                         "(h(X) ≡ 0: sympy, and at 17 angles)")
+            self.where = lambda box: "in"
+            self.in_region = lambda Z: base.compiled().in_domain(self.base_points(Z))
+            self.candidate = None
+            self._X = vectorize(list(X), [phi], base.parameters)
+        else:
+            self.coordinates = self.symbols = list(base.coordinates)
+            self.to_base = {}
+            self.constraint = h
+            self.lo, self.hi = (np.array(v, float) for v in base.search_box)
+            self.bounded = []
+            self.text = f"the boxes of the search box meeting {{h_{index} = 0}}"
+            cq0, tol = base.compiled(), 1e-9 * box_scale(base)
+            self.where = interval_forms(base).on_boundary(index)
+            self.in_region = lambda Z: cq0.in_domain(Z) & (np.abs(cq0.h(Z)[:, index]) <= tol)
+            self.candidate = lambda Z: np.array([_onto(cq0, z, index) for z in Z])
+        self.free = [j for j, c in enumerate(self.symbols) if c in set(base.theta) or (
+            c in set(base.coordinates) and not any(c in g.free_symbols for g in q.domain))]
+        self.free = [j for j in self.free if self.symbols[j] not in set(base.periodic)]
+
+    def expr(self, e):
+        return sp.sympify(e).subs(self.to_base) if self.to_base else sp.sympify(e)
+
+    def fn(self, e):
+        return vectorize([self.expr(e)], self.symbols, self.q.parameters)
+
+    def form(self, e, evaluator=ARB):
+        return IntervalForm([self.expr(e)], self.symbols, self.q.parameters, evaluator)
+
+    def base_points(self, Z):
+        """Frame points → base coordinates (x, θ)."""
+        Z = np.atleast_2d(Z)
+        if not self.to_base:
+            return Z
+        return np.hstack([self._X(Z[:, :1]), Z[:, 1:]])
+
+    def samples(self, count, seed):
+        if self.to_base:
+            from ..search.sampling import sobol_box
+
+            return sobol_box(self.lo, self.hi, count, seed)
+        return boundary_points(self.q.base.compiled(), count, seed, self.index)
+
+
+def _minimizers(frame, level_fn, seed, samples):
+    """Local minimizers of the reduced level in the frame (SLSQP from the best samples, on
+    {h = 0} without a chart)."""
+    from scipy.optimize import minimize
+
+    B = frame.samples(samples, seed)
+    if not len(B):
+        return []
+    values = level_fn(B)[:, 0]
+    order = np.argsort(np.where(np.isfinite(values), values, np.inf))[:8]
+    cq0 = frame.q.base.compiled()
+    constraints = [] if frame.to_base else [
+        {"type": "eq", "fun": lambda z: cq0.h(z[None])[0, frame.index]}]
+    found = []
+    for z0 in B[order]:
+        res = minimize(lambda z: level_fn(z[None])[0, 0], z0, method="SLSQP",
+                       constraints=constraints, options={"ftol": 1e-15, "maxiter": 300})
+        z = res.x if frame.to_base else _onto(cq0, res.x, frame.index)
+        value = float(level_fn(z[None])[0, 0])
+        if np.isfinite(value) and frame.in_region(z[None])[0]:
+            found.append((value, z))
+    found.sort(key=lambda t: t[0])
+    return found
+
+
+def _onto(cq0, z, index, steps=6):
+    """Newton steps along ∇h onto {h_index = 0} (x only)."""
+    z = np.array(z, float)
+    n = cq0.q.n
+    for _ in range(steps):
+        grad = cq0.grad_h(z[None])[0, index]
+        z[:n] -= cq0.h(z[None])[0, index] / (grad @ grad) * grad
+    return z
+
+
+class _Centered:
+    """The mean-value form of the reduced level g − c on a box: g(m) + ∇g(box)·(box − m), m the
+    midpoint, or the natural enclosure when that is tighter. Second order near a minimum, so a
+    margin of 10⁻⁷·c* is reached in a few halvings instead of millions of boxes."""
+
+    def __init__(self, frame, red, c):
+        M = red.M
+        gradient_of = lambda e: [sp.diff(frame.expr(e), v) for v in frame.symbols]
+        # ∇(V + wM²) = ∇V + M²∇w + 2wM∇N (M = max(N, 0) has derivative ∇N where N > 0, and M = 0 else)
+        grad = [red.with_max(a + M ** 2 * b + 2 * frame.expr(red.weight) * M * c_, frame)
+                for a, b, c_ in zip(gradient_of(red.q.base.V), gradient_of(red.weight), gradient_of(red.N))]
+        self.value = IntervalForm([red.level_in(frame)], frame.symbols, red.q.parameters)
+        self.grad = IntervalForm(grad, frame.symbols, red.q.parameters)
+        self.c = ARB.number(float(c))
+
+    def __call__(self, box):
+        from flint import arb
+
+        natural = self.value(box)[0]
+        mids = [arb(v.mid()) for v in box]
+        centered = self.value(mids)[0] + sum((g * (v - m) for g, v, m in zip(self.grad(box), box, mids)),
+                                             arb(0))
+        best = centered if ARB.lower(centered) > ARB.lower(natural) else natural
+        return [best - self.c]
+
+
+class _Shifted:
+    """A form minus a constant, for pavings of "g ≥ c"; ``assemble`` completes a paved box to
+    the form's variables (the unbounded slabs of the tail)."""
+
+    def __init__(self, form, c, evaluator=ARB, assemble=list):
+        self.form, self.c, self.assemble = form, evaluator.number(float(c)), assemble
+
+    def __call__(self, box):
+        return [self.form(self.assemble(box))[0] - self.c]
+
+
+def _slab(lo, hi, j, side, unbounded):
+    """The box [lo, hi] with coordinate j beyond it on ``side`` (±1) and every coordinate of
+    ``unbounded`` over all of ℝ (mpmath.iv intervals have infinite endpoints)."""
+    a, b = np.array(lo, float), np.array(hi, float)
+    a[unbounded], b[unbounded] = -np.inf, np.inf
+    a[j], b[j] = (hi[j], np.inf) if side > 0 else (-np.inf, lo[j])
+    return a, b
+
+
+def _component_inside(frame):
+    """The component lies in the frame: a chart covers it by construction; otherwise h has one
+    sign on every slab where a coordinate of x leaves the box (the others over ℝ; mpmath.iv)."""
+    if frame.to_base:
+        return True
+    form = frame.form(frame.constraint, MPMATH_IV)
+    xs = list(range(frame.n))
+    for j in xs:
+        for side in (+1, -1):
+            v = form(MPMATH_IV.box(*_slab(frame.lo, frame.hi, j, side, xs)))[0]
+            if not (MPMATH_IV.lower(v) > 0 or MPMATH_IV.upper(v) < 0):
+                return False
+    return True
+
+
+def _tail(frame, V, level, budget):
+    """Widen the frame's box in its unbounded free coordinates until V > level is proved beyond
+    it (the reduced level is ≥ V): on each slab where one of them leaves the box (the others over
+    ℝ), a paving of the remaining coordinates in mpmath.iv. Returns (proved, boxes evaluated)."""
+    ev, free = MPMATH_IV, frame.free
+    lo, hi = frame.lo, frame.hi
+    if not free:
+        return True, 0
+    sample = frame.samples(256, 0)
+    V_fn = frame.fn(V)
+    for _ in range(16):
+        probe = np.vstack([np.where(np.arange(len(lo)) == j, edge, sample) for j in free
+                           for edge in (lo[j], hi[j])])
+        if np.min(V_fn(probe)) > 1.25 * level + 1e-9:
+            break  # the float V clears the level with room at the box's free edges: prove it
+        centre, half = (lo + hi) / 2, (hi - lo) / 2
+        lo[free], hi[free] = centre[free] - 2 * half[free], centre[free] + 2 * half[free]
+    form = frame.form(V, ev)
+    fixed = [j for j in range(len(lo)) if j not in free]
+    constraint = frame.form(frame.constraint, ev) if not frame.to_base else None
+    boxes, proved = 0, True
+    for j in free:
+        for side in (+1, -1):
+            slab = ev.box(*_slab(lo, hi, j, side, [k for k in free if k != j]))
+
+            def assemble(box, slab=slab):  # the paved (fixed) coordinates into the slab
+                full = list(slab)
+                for k, v in zip(fixed, box):
+                    full[k] = v
+                return full
+
+            where = (lambda box: "partial") if constraint is None else (
+                lambda box, a=assemble: _meets(constraint, a(box)))
+            paving = pave(_Shifted(form, level, ev, assemble), lo[fixed], hi[fixed], evaluator=ev,
+                          strict=True, where=where, margin=lambda Z: np.full(len(Z), np.inf),
+                          in_region=lambda Z: np.zeros(len(Z), bool), budget=budget)
+            boxes += paving.boxes
+            proved = proved and paving.status == "proved"
+    return proved, boxes
+
+
+def _meets(h, box):
+    """``out`` if the box misses {h = 0}, else ``partial``."""
+    v = h(box)[0]
+    return "out" if MPMATH_IV.lower(v) > 0 or MPMATH_IV.upper(v) < 0 else "partial"
+
+
+def _component(q, index, budget, seed):
+    """c* on one component: the best witness, the proved lower bound and how."""
+    base = q.base
+    require_engine(base)
+    red, frame = _Reduced(q, index), _Frame(q, index)
+    level_fn = vectorize([red.level_in(frame)], frame.symbols, q.parameters)
+    found = _minimizers(frame, level_fn, seed, max(256, budget.samples // 8))
+    if not found:
+        return {"component": index, "status": "not found", "message": "no point of ∂𝒳 sampled"}
+    best_value, best = found[0]
+    best_base = frame.base_points(best)[0]
+    witness = lifted_state(q, best_base, index, TAU)
+    cq = q.compiled()
+    from .tangent import normal_velocity
+
+    speed = float(normal_velocity(cq, witness[None], index)[0])
+    upper = float(cq.V(witness[None])[0])
+    out = {"component": index, "level_upper": upper, "witness": named(q, witness),
+           "witness_normal_speed": speed, "base_minimizer": named(base, best_base),
+           "inside_start": lifted_state(q, best_base, index, -INSIDE).tolist(), "frame": frame.text}
+    if not (speed < 0 and np.isfinite(upper)):
+        out.update(status="not confirmed", message=f"the lifted witness's normal speed is {speed:.3g}")
+        return out
+    seconds = budget.proof_seconds
+    if seconds < MIN_SECONDS:
+        out.update(status="bounded", level_lower=None, message=(
+            f"lower bound not attempted: the budget's engine share ({seconds:g} s) is below the "
+            f"{MIN_SECONDS:g} s it needs (use --budget standard)"))
+        return out
+    # the proved lower bound: paving (mean-value form), free coordinates, the component in the frame
+    lower = float(best_value) * (1 - RELATIVE) if best_value > 0 else float(best_value) - RELATIVE
+    tail_ok, tail_boxes = _tail(frame, base.V, lower,
+                                PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=0.2 * seconds))
+    paving = pave(_Centered(frame, red, lower), frame.lo, frame.hi, where=frame.where,
+                  margin=lambda Z: level_fn(Z)[:, 0] - lower, in_region=frame.in_region,
+                  budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=0.75 * seconds),
+                  candidate=frame.candidate)
+    inside = _component_inside(frame)
+    free_names = ", ".join(str(frame.symbols[j]) for j in frame.free) or "none"
+    out["arguments"] = {
+        "paving": {**paving.summary(), "region": frame.text, "form": "mean-value form",
+                   "evaluator": ARB.name},
+        "free_coordinates": {"status": "proved" if tail_ok else "undecided", "box": [
+            [float(frame.lo[j]), float(frame.hi[j])] for j in frame.free], "text": (
+            f"V > {lower:.10g} where ({free_names}) leave the box (paving of the unbounded slabs, "
+            f"{tail_boxes} boxes, mpmath.iv)")},
+        "component_inside_frame": {"status": "proved" if inside else "undecided", "text":
+            frame.text if frame.to_base else
+            f"h_{index} has one sign wherever x leaves the box (mpmath.iv, unbounded slabs)"}}
+    if paving.status == "refuted":
+        # a lower value than the minimizers found: the witness improves, the lower bound stays open
+        out.update(status="bounded", level_lower=None,
+                   message=f"the reduced level is {paving.witness_value + lower:.6g} < the minimizer's at "
+                           f"{named(frame, paving.witness)}: the search missed a lower minimum")
+        return out
+    proved = paving.status == "proved" and tail_ok and inside
+    out.update(status="proved" if proved else "bounded", level_lower=lower if proved else None,
+               message="lower bound proved" if proved else "lower bound not proved within the budget")
+    return out
+
+
+def certified_level(q, budget, seed=0):
+    """c* for a construction of Prop. 1/2 (see the module docstring), as a JSON-ready dict:
+    ``status`` (proved: level_lower is a proved lower bound; bounded: only the witness's upper
+    bound; not applicable), ``level_lower``, ``level_upper``, ``relative_gap``, ``witness`` (a
+    state on ∂𝒳 whose velocity points out, V = level_upper), per-component details; None when
+    q is not a construction on a constrained 𝒳."""
+    if not _applicable(q):
+        return None
+    try:
+        parts = [_component(q, i, budget, seed) for i in range(len(q.domain))]
+    except NotCompilable as error:
+        return {"status": "not applicable", "reason": str(error)}
+    uppers = [p for p in parts if p.get("level_upper") is not None and p["status"] != "not confirmed"]
+    if not uppers:
+        return {"status": "not found", "components": parts}
+    worst = min(uppers, key=lambda p: p["level_upper"])
+    proved = all(p["status"] == "proved" for p in parts)
+    lower = min(p["level_lower"] for p in parts) if proved else None
+    upper = worst["level_upper"]
+    return {"status": "proved" if proved else "bounded", "level_lower": lower, "level_upper": upper,
+            "relative_gap": None if lower is None else (upper - lower) / abs(upper),
+            "witness": worst["witness"], "witness_normal_speed": worst["witness_normal_speed"],
+            "inside_start": worst["inside_start"], "components": parts}
+
+
+def level_sentence(level) -> str:
+    """One sentence on what the certified level gives (empty without one)."""
+    if not level or level.get("level_upper") is None:
+        return ""
+    up = level["level_upper"]
+    if level["status"] == "proved":
+        return (f"on {{V < c*}} it holds, c* ∈ [{level['level_lower']:.10g}, {up:.10g}] (proved lower "
+                "bound, witness upper bound): every start there stays in 𝒳")
+    return (f"the level below which every start stays in 𝒳 is c* ≤ {up:.10g} (a witness on ∂𝒳 whose "
+            "velocity points out), its lower bound was not proved within the budget")
+
+
+def regional_tangent(result):
+    """T as a claim about Ω(c*) = {V < c*} (``--claim region``): proved when the certified
+    level's lower bound is proved, inconclusive otherwise; the theorem's T is kept in details."""
+    import dataclasses
+
+    from .result import Verdict
+
+    level = result.details.get("certified_level")
+    if result.status == Verdict.PROVED or not level or level.get("level_upper") is None:
+        return result
+    proved = level["status"] == "proved"
+    as_stated = {"status": result.status.value, "message": result.message, "method": result.method}
+    text = (f"T on Ω(c*) = {{V < {level['level_lower']:.10g}}}: every state of ∂𝒳 there has a velocity "
+            f"into 𝒳, so every start in it stays in 𝒳 (T as the theorem states it: {result.status.value})"
+            if proved else f"T on {{V < c*}}: {level_sentence(level)} (T as the theorem states it: "
+            f"{result.status.value})")
+    return dataclasses.replace(
+        result, status=Verdict.PROVED if proved else Verdict.INCONCLUSIVE,
+        margin=level["level_lower"] if proved else None, witness=level["witness"],
+        method="certified start level: closed-form infimum over the added coordinates, mean-value "
+               "paving of ∂𝒳 (arb), unbounded slabs (mpmath.iv)", message=text,
+        details={**result.details, "claim": "region", "as_stated": as_stated})

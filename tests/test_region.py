@@ -1,0 +1,148 @@
+"""The certified start level c* of the constructions (synverify.checks.region), cross-checked by
+a hand-written 2-D reduction of the navigation instance solved in mpmath."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from synverify.checks.region import certified_level, lifted_state, regional_tangent
+from synverify.checks.result import CheckResult, Verdict
+from synverify.checks.tangent import normal_velocity
+from synverify.navigation.params import preset
+from synverify.registry import design_from_data
+from synverify.search.budget import budget
+
+# the engine's time share at standard (20 s) proves the paper's levels; quick only bounds them
+PROOF = dataclasses.replace(budget("standard"), proof_seconds=40.0)
+
+
+def _design(**changes):
+    params = dataclasses.replace(preset("paper"), **changes)
+    return design_from_data(params.to_toml_dict())
+
+
+def _reduced_by_hand(params, name, phi, theta):
+    """V_k's infimum over the added coordinates at the boundary point of angle φ (mpmath): on
+    ‖p − p_o‖ = r_o + ε with unit normal n, N/k_p = n·σ(θ) − n·(p_o − p_d) − (r_o + ε) − ϱφ'(ε),
+    ‖b‖ = k_p ‖n‖, ‖G‖ = ‖n‖ = 1 (g = I, Υ = k_p I)."""
+    po, pd = mp.matrix(params.obstacle_center), mp.matrix(params.destination)
+    R, eps, rs, rho = params.obstacle_radius + params.epsilon, params.epsilon, params.r_s, params.rho
+    n = mp.matrix([mp.cos(phi), mp.sin(phi)])
+    rot = mp.matrix([[mp.cos(theta), -mp.sin(theta)], [mp.sin(theta), mp.cos(theta)]])
+    barrier = (eps - rs) ** 2 * mp.log(rs / eps)
+    slope = 2 * (eps - rs) * mp.log(rs / eps) - (eps - rs) ** 2 / eps
+    T = po + rot * (R * n) - pd
+    V = (T.T * T)[0] / 2 + rho * barrier + params.gamma_theta * theta ** 2 / 2
+    sigma = (mp.eye(2) - rot).T * (po - pd)
+    A = max((n.T * sigma)[0] - (n.T * (po - pd))[0] - R - rho * slope, 0)
+    gs, kp = params.gamma_s, params.k_p
+    if name == "smooth":
+        return V + gs / 2 * A ** 2
+    gb = params.gamma_b
+    return V + gs * gb * kp ** 2 * A ** 2 / (2 * (gs + gb * kp ** 2))
+
+
+def _minimum_by_hand(params, name, start):
+    """A stationary point of the hand-written reduction by mpmath's Newton (30 digits)."""
+    mp.mp.dps = 30
+    f = lambda a, b: _reduced_by_hand(params, name, a, b)
+    grad = lambda a, b: [mp.diff(lambda t: f(t, b), a), mp.diff(lambda t: f(a, t), b)]
+    root = mp.findroot(grad, [mp.mpf(v) for v in start])
+    value = f(*root)
+    mp.mp.dps = 15
+    return float(value)
+
+
+@pytest.fixture(scope="module")
+def paper_levels():
+    design = _design()
+    return design, {name: certified_level(design.quadruple(name), PROOF, 0)
+                    for name in ("smooth", "backstepping")}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["smooth", "backstepping"])
+def test_paper_level_is_proved_tight_and_matches_an_independent_reduction(paper_levels, name):
+    design, levels = paper_levels
+    level = levels[name]
+    assert level["status"] == "proved", level
+    lower, upper = level["level_lower"], level["level_upper"]
+    assert lower <= upper and (upper - lower) / upper <= 1e-6
+    base = level["components"][0]["base_minimizer"]
+    phi = float(np.arctan2(base["p2"] - 5.0, base["p1"] - 0.0))
+    by_hand = _minimum_by_hand(design.params, name, (phi, base["theta"]))
+    # the true minimum lies between the proved bound and the witness (which exceeds it by ~1e-9)
+    assert lower <= by_hand <= upper * (1 + 1e-12)
+    # the paper's starts (0, 12) and (12, 0) have V = 72 < c*: certified collision-free
+    assert lower > 72.0
+
+
+def test_witness_points_out_and_lies_on_the_boundary(paper_levels):
+    design, levels = paper_levels
+    q = design.quadruple("smooth")
+    cq = q.compiled()
+    level = levels["smooth"]
+    witness = np.array(list(level["witness"].values()))
+    assert abs(cq.h(witness[None])[0, 0]) <= 1e-12
+    assert normal_velocity(cq, witness[None], 0)[0] < 0
+    assert float(cq.V(witness[None])[0]) == pytest.approx(level["level_upper"], rel=1e-12)
+    inside = np.asarray(level["inside_start"])
+    assert normal_velocity(cq, inside[None], 0)[0] > 0
+    assert float(cq.V(inside[None])[0]) < level["level_lower"]
+
+
+@pytest.mark.parametrize("changes, grows", [({"gamma_s": 2 * 0.0659}, True), ({"rho": 20.0}, True)])
+def test_the_level_moves_as_the_formula_says(changes, grows):
+    """Larger γ_s weights the distance to the violating half-space more; larger ϱ raises both
+    ϱφ(ε) and the normal speed's margin −ϱφ'(ε): c* grows with both (witness upper bounds,
+    against the hand-written reduction at the same boundary point)."""
+    quick = budget("quick")
+    before = certified_level(_design().quadruple("smooth"), quick, 0)
+    design = _design(**changes)
+    after = certified_level(design.quadruple("smooth"), quick, 0)
+    assert (after["level_upper"] > before["level_upper"]) == grows
+    base = after["components"][0]["base_minimizer"]
+    phi = float(np.arctan2(base["p2"] - 5.0, base["p1"]))
+    assert after["level_upper"] == pytest.approx(
+        float(_reduced_by_hand(design.params, "smooth", phi, base["theta"])), rel=1e-8)
+
+
+def test_a_start_beyond_the_level_can_leave_and_one_inside_stays(paper_levels):
+    """From the witness (on ∂𝒳, V just above c*, velocity pointing out) the smooth closed loop
+    leaves 𝒳 at once: leaving is possible above c*, not certain. From the start just inside the
+    level it stays in 𝒳."""
+    from synverify.simulation.closed_loop import simulate
+
+    design, levels = paper_levels
+    q = design.quadruple("smooth")
+    cq = q.compiled()
+    level = levels["smooth"]
+    witness = np.array(list(level["witness"].values()))
+    # push the added coordinates further out so the violation is far above rounding
+    base = level["components"][0]["base_minimizer"]
+    far_out = lifted_state(q, np.array(list(base.values())), 0, beyond=0.5)
+    left = simulate(q, far_out, 0.01).arc
+    assert cq.h(left.x)[:, 0].min() < -1e-6
+    stayed = simulate(q, np.asarray(level["inside_start"]), 2.0).arc
+    assert cq.h(stayed.x)[:, 0].min() >= -1e-9
+    assert normal_velocity(cq, witness[None], 0)[0] < 0
+
+
+def test_regional_claim_is_proved_only_with_a_proved_lower_bound(paper_levels):
+    _, levels = paper_levels
+    base = CheckResult("T", Verdict.FALSIFIED, -1.0, None, "exact threshold", "fails for ‖η‖ > ρ*")
+    proved = regional_tangent(dataclasses.replace(base, details={"certified_level": levels["smooth"]}))
+    assert proved.status == Verdict.PROVED and proved.details["as_stated"]["status"] == "falsified"
+    assert "Ω(c*)" in proved.message
+    bounded = {**levels["smooth"], "status": "bounded", "level_lower": None}
+    undecided = regional_tangent(dataclasses.replace(base, details={"certified_level": bounded}))
+    assert undecided.status == Verdict.INCONCLUSIVE
+    assert regional_tangent(base) is base  # nothing certified: the theorem's verdict stays
+
+
+def test_not_a_construction_has_no_level():
+    assert certified_level(_design().quadruple("hybrid"), budget("quick"), 0) is None
