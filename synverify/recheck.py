@@ -666,7 +666,8 @@ class _Rechecker:
             claim.add(PROOF, BOOK, False, f"{key}: no SOS certificate over the design's coordinates "
                       f"{[str(c) for c in coordinates]} is stored")
             return
-        local = {str(c): c for c in coordinates}
+        shift = _rationals(cert.get("shift"), len(coordinates), f"{key}.shift")
+        z = [c - a for c, a in zip(coordinates, shift)]
         multipliers = {"σ₀": sp.Integer(1), "ε·ρ": rho(coordinates, q.desired)}
         multipliers.update({f"s{i}·h{i}": h for i, h in enumerate(q.domain)})
         total, failed, names = sp.Integer(0), [], []
@@ -679,7 +680,13 @@ class _Rechecker:
             if square.get("name") not in multipliers:
                 failed.append(f"{label}: unknown multiplier {square.get('name')!r}")
                 continue
-            basis = sp.Matrix([sp.sympify(b, locals=local) for b in square.get("basis", [])])
+            exponents = square.get("basis_exponents")
+            if not isinstance(exponents, list) or not all(
+                    isinstance(m, list) and len(m) == len(z) and all(isinstance(e, int) and e >= 0 for e in m)
+                    for m in exponents):
+                raise _error(f"{label}.basis_exponents", f"must list monomials as {len(z)} exponents each",
+                             exponents)
+            basis = sp.Matrix([sp.Mul(*[zi ** e for zi, e in zip(z, m)]) for m in exponents])
             G = _upper_to_matrix(square.get("gram_upper"), len(basis), label)
             strict = square["name"] == "ε·ρ"
             ok, text = _psd_by_charpoly(G, strict)
@@ -906,17 +913,26 @@ def _rational(matrix, parameters):
                                                              for f in e.atoms(sp.Float)})))
 
 
+def _rationals(entries, size, key):
+    """Stored rational strings ('3/4') as sympy Rationals, parsed without evaluating them."""
+    import fractions
+
+    import sympy as sp
+
+    if not isinstance(entries, list) or len(entries) != size:
+        raise _error(key, f"must list {size} rationals such as '3/4'", entries)
+    try:
+        values = [fractions.Fraction(str(e)) for e in entries]
+    except (ValueError, ZeroDivisionError):
+        raise _error(key, "entries must be rationals such as '3/4'", entries) from None
+    return [sp.Rational(v.numerator, v.denominator) for v in values]
+
+
 def _upper_to_matrix(entries, size, key):
     """A symmetric sympy matrix from the rational strings of its upper triangle, row by row."""
     import sympy as sp
 
-    if not isinstance(entries, list) or len(entries) != size * (size + 1) // 2:
-        raise _error(f"{key}.gram_upper", f"must list the {size * (size + 1) // 2} upper-triangle entries "
-                     f"of a {size}×{size} Gram matrix", entries)
-    try:
-        values = iter([sp.Rational(str(e)) for e in entries])
-    except (TypeError, ValueError, SyntaxError):
-        raise _error(f"{key}.gram_upper", "entries must be rationals such as '3/4'", entries) from None
+    values = iter(_rationals(entries, size * (size + 1) // 2, f"{key}.gram_upper"))
     G = sp.zeros(size, size)
     for i in range(size):
         for j in range(i, size):

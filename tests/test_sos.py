@@ -18,6 +18,7 @@ from broken_suite import DISC, J, _quad, th, x, y
 from designs import circle
 from synverify.checks.definition import check_c2, check_c3
 from synverify.checks.result import Verdict
+from synverify.errors import ParameterError
 from synverify.proof import sos
 from synverify.proof.sos import METHOD, exact_psd, prove_nonnegative, sos_nonincreasing, sos_positive_definite
 from synverify.recheck import _psd_by_charpoly, recheck_certificate
@@ -253,3 +254,12 @@ def test_an_edited_gram_entry_fails_the_recheck_naming_the_claim(certificate, co
     recheck = recheck_certificate(data)
     assert recheck.exit_code == 1 and not claim(recheck, condition).ok
     assert f"hybrid {condition}: " in recheck.render() and says in claim(recheck, condition).failure()
+
+
+def test_stored_entries_are_parsed_not_evaluated(certificate):
+    """A certificate is data: a Gram entry that is code is a malformed file (exit 2), never run."""
+    data = json.loads(json.dumps(certificate))
+    squares = data["quadruples"]["hybrid"]["conditions"]["C3"]["sos"]["certificate"]["squares"]
+    squares[0]["gram_upper"][0] = "__import__('os').getpid()"
+    with pytest.raises(ParameterError, match=r"C3\.sos\.certificate\.squares\[0\]\.gram_upper"):
+        recheck_certificate(data)

@@ -511,11 +511,13 @@ class Certificate:
         return [str(sp.Mul(*[zi ** e for zi, e in zip(z, m)])) for m in square.basis]
 
     def to_json(self) -> dict:
-        """Bases as polynomials in the original coordinates; Gram matrices as the rational
-        strings of their upper triangles, row by row."""
+        """Bases as exponents of z − shift (``basis_exponents``, what a re-check reads) and as
+        polynomials in the original coordinates (``basis``, for a person); Gram matrices as the
+        rational strings of their upper triangles, row by row."""
         return {"coordinates": [str(c) for c in self.coordinates],
                 "shift": [str(a) for a in self.shift], "denominator": self.denominator,
                 "squares": [{"name": s.name, "strict": s.strict, "basis": self.basis_text(s),
+                             "basis_exponents": [list(m) for m in s.basis],
                              "gram_upper": [str(s.gram[i, j]) for i in range(len(s.basis))
                                             for j in range(i, len(s.basis))]}
                             for s in self.squares]}
