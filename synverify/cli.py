@@ -267,6 +267,9 @@ def _build_parser():
                           help="write arcs (CSV, JSON) and PNG figures here (checked writable first)")
     simulate.add_argument("--json", metavar="PATH", type=_path_text,
                           help="write a summary of every run here (checked writable first)")
+    simulate.add_argument("--certificate", metavar="CERT.json", type=_path_text,
+                          help="a certificate of this design (verify --json): mark each start inside "
+                               "or outside its certified start region {V < c*}")
     report = commands.add_parser("report", help="write a report of a certificate (HTML, Markdown, figures)",
                                  description="Verify a design (or read its certificate) and write "
                                  "a report: index.html (self-contained), report.md, certificate.json "
@@ -721,6 +724,34 @@ def _free_starts(design, controllers, values, starts):
     return kept, notes
 
 
+def _certified_region(design, path):
+    """``mark(controller, z₀) -> text``: whether z₀ lies in the certified start region of the
+    certificate at ``path`` (T proved on all of ∂𝒳, or V(z₀) below the proved lower bound of
+    c*); without a certificate, every mark is empty."""
+    if path is None:
+        return lambda controller, z0: ""
+    from .certificate import load_certificate
+
+    data = load_certificate(path)
+    _matching_certificate(design, data, path)
+
+    def mark(controller, z0):
+        T = data["quadruples"].get(controller, {}).get("conditions", {}).get("T")
+        if T is None:
+            return "not in the certificate"
+        if T["status"] == "proved" and T.get("claim") != "region":
+            return "yes (T holds on all of ∂𝒳)"
+        level = T.get("certified_level") or {}
+        lower = level.get("level_lower") if level.get("status") == "proved" else None
+        if lower is None:
+            return "no certified level"
+        V0 = float(design.quadruple(controller).compiled().V(z0[None])[0])
+        return (f"yes (V₀ = {V0:.6g} < c* ≥ {lower:.10g})" if V0 < lower
+                else f"no (V₀ = {V0:.6g} ≥ the certified {lower:.10g})")
+
+    return mark
+
+
 def _simulate(args) -> int:
     if args.out is not None:  # first: cheaper than building the design, and never after the runs
         _check_output("--out", args.out, directory=True)
@@ -749,6 +780,7 @@ def _simulate(args) -> int:
     from .navigation.runs import LABELS, run_controller
 
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
+    certified = _certified_region(design, args.certificate)
     progress = Progress()
     runs = []
     try:
@@ -758,12 +790,14 @@ def _simulate(args) -> int:
                 runs.append(run_controller(design, controller, p0, args.T, args.J))
     finally:
         progress.close()
+    marks = {id(run): certified(run.controller, run.solution.arc.x[0]) for run in runs}
     print(f"{'controller':<15}{'start':<16}{'jumps':>6}{'‖p−p_d‖ end':>13}{'θ end':>11}"
-          f"{'min d_o':>10}  outcome")
+          f"{'min d_o':>10}  outcome" + ("; start certified collision-free?" if args.certificate else ""))
     for run in runs:
         print(f"{LABELS[run.controller]:<15}{str(run.p0):<16}{run.solution.arc.jump_count:>6}"
               f"{run.final_distance:>13.3g}{run.final_theta:>11.3g}{run.min_clearance:>10.4g}  "
-              f"{run.outcome} ({run.solution.termination_cause.name})")
+              f"{run.outcome} ({run.solution.termination_cause.name})"
+              + (f"; {marks[id(run)]}" if args.certificate else ""))
     for note in start_notes + _reproduction_notes(runs):
         print("note: " + note)
     if args.out is not None:
@@ -774,7 +808,8 @@ def _simulate(args) -> int:
 
         path = Path(args.json)
         data = {"design": design.spec, "parameters": params.to_toml_dict(), "T": args.T, "J": args.J,
-                "runs": [run.summary() for run in runs], "notes": start_notes + _reproduction_notes(runs)}
+                "runs": [{**run.summary(), **({"certified_start": marks[id(run)]} if args.certificate else {})}
+                         for run in runs], "notes": start_notes + _reproduction_notes(runs)}
         _write_text("--json", path, json.dumps(jsonable(data), indent=2, ensure_ascii=False))
         print(f"summary written to {path}")
     return 0

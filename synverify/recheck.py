@@ -394,6 +394,8 @@ class _Rechecker:
             route = None
         if condition in ("C2", "C3") and method.startswith(SOS_METHOD):
             route = self.sos
+        if condition == "T" and stored.get("claim") == "region":
+            route = self.region
         if route is None:
             route = self.rerun
         route(q, name, condition, stored, entry, claim)
@@ -789,6 +791,41 @@ class _Rechecker:
         x_dot = q.closed_loop[: q.n, :]
         speeds = [(gradient(e, q.x).T * x_dot)[0, 0] for e in q.manifold]
         self.identity_spot_check(q, claim, "∇e·ẋ ≡ 0", speeds, [0] * len(speeds))
+
+    # T on the certified level's sublevel set ------------------------------------------------------
+
+    def region(self, q, name, condition, stored, entry, claim):
+        """The witness in mpmath.iv (on ∂𝒳, velocity out, V at the stored upper bound), then the
+        lower bound's paving re-run on the rebuilt design (same evaluator, said so)."""
+        import dataclasses
+
+        from .checks.region import certified_level
+        from .proof.engine import interval_forms
+        from .search.budget import budget
+
+        level = stored.get("certified_level") or {}
+        witness = level.get("witness") or {}
+        if set(witness) != {str(c) for c in q.coordinates}:
+            claim.add(CONSISTENCY, BOOK, False, "the certified level's witness is missing or names other "
+                      "coordinates")
+            return
+        ev = _iv()
+        z = [float(witness[str(c)]) for c in q.coordinates]
+        forms = interval_forms(q, ev)
+        box = ev.box(z, z)
+        V_lo, V_hi = _bounds(forms.V(box)[0])
+        speeds = [_bounds(forms.normal_speed(i)(box)[0])[1] for i in range(len(q.domain))]
+        upper = level.get("level_upper")
+        ok = (upper is not None and V_lo <= upper * (1 + 1e-12) and upper <= V_hi * (1 + 1e-12) + 1e-300
+              and min(speeds) < 0)
+        claim.add(PROOF, IV, ok, f"the witness: V ∈ [{V_lo:.12g}, {V_hi:.12g}] against the stored upper "
+                  f"bound {upper}, normal speed < 0 on a component ({min(speeds):.3g})")
+        again = certified_level(q, dataclasses.replace(budget("standard"), proof_seconds=60.0), self.seed)
+        stored_lower = level.get("level_lower")
+        same = (again is not None and again.get("status") == "proved" and stored_lower is not None
+                and abs(again["level_lower"] - stored_lower) <= 1e-9 * abs(stored_lower))
+        claim.add(RERUN, SAME, same, f"the lower bound re-run: {None if again is None else again.get('level_lower')} "
+                  f"({None if again is None else again.get('status')}) against the stored {stored_lower}")
 
     # re-run ----------------------------------------------------------------------------------------
 

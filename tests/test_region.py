@@ -146,3 +146,49 @@ def test_regional_claim_is_proved_only_with_a_proved_lower_bound(paper_levels):
 
 def test_not_a_construction_has_no_level():
     assert certified_level(_design().quadruple("hybrid"), budget("quick"), 0) is None
+
+
+@pytest.fixture(scope="module")
+def regional_certificate(tmp_path_factory):
+    """A certificate of the paper preset's hybrid and smooth quadruples with --claim region."""
+    import json
+
+    from synverify.verify import certify
+
+    certificate = certify(_design(), ("hybrid", "smooth"), PROOF, 0, simulate=False, claim="region")
+    path = tmp_path_factory.mktemp("region") / "certificate.json"
+    path.write_text(json.dumps(certificate.to_json()), encoding="utf-8")
+    return certificate, path
+
+
+@pytest.mark.slow
+def test_region_claim_proves_T_on_the_sublevel_set_and_rechecks(regional_certificate, tmp_path):
+    import json
+
+    from synverify.recheck import recheck_certificate
+
+    certificate, path = regional_certificate
+    T = certificate.results["smooth"]["T"]
+    assert T.status == Verdict.PROVED and T.details["as_stated"]["status"] == "falsified"
+    assert certificate.exit_code == 0
+    data = json.loads(path.read_text(encoding="utf-8"))
+    result = recheck_certificate(data, str(path))
+    smooth_T = [c for c in result.claims if (c.quadruple, c.condition) == ("smooth", "T")]
+    assert smooth_T and smooth_T[0].ok
+    # an edited lower bound no longer re-checks, and the failure names the claim
+    level = data["quadruples"]["smooth"]["conditions"]["T"]["certified_level"]
+    level["level_lower"] *= 1.001
+    tampered = recheck_certificate(data, "tampered.json")
+    assert tampered.exit_code == 1
+    assert "smooth T" in tampered.render()
+
+
+def test_simulate_marks_starts_inside_the_certified_region(regional_certificate, capsys):
+    from synverify.cli import main
+
+    _, path = regional_certificate
+    code = main(["simulate", "--preset", "paper", "--controller", "smooth", "--x0", "0,12",
+                 "--T", "1", "--certificate", str(path)])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "yes (V₀ = 72 < c* ≥ 72.2782" in out

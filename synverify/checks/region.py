@@ -52,6 +52,10 @@ MIN_SECONDS = 5.0
 """Below this engine share (the quick budget's 1 s) the lower bound is not attempted: its forms
 alone take seconds to compile, and the paving needs tens of thousands of boxes."""
 
+SAFETY = 4.0
+"""The pavings' time cap, in units of the budget's engine share: they stop on their box budget
+(reproducible), this only bounds a runaway."""
+
 INSIDE = 1e-3
 """The confirming start "just inside" the level sits at (1 − INSIDE) of the way to it."""
 
@@ -252,12 +256,13 @@ class _Centered:
     def __call__(self, box):
         from flint import arb
 
-        natural = self.value(box)[0]
+        natural = self.value(box)[0] - self.c
+        if ARB.lower(natural) > 0:
+            return [natural]  # decided without the gradient
         mids = [arb(v.mid()) for v in box]
         centered = self.value(mids)[0] + sum((g * (v - m) for g, v, m in zip(self.grad(box), box, mids)),
-                                             arb(0))
-        best = centered if ARB.lower(centered) > ARB.lower(natural) else natural
-        return [best - self.c]
+                                             arb(0)) - self.c
+        return [centered if ARB.lower(centered) > ARB.lower(natural) else natural]
 
 
 class _Shifted:
@@ -374,10 +379,12 @@ def _component(q, index, budget, seed):
     # the proved lower bound: paving (mean-value form), free coordinates, the component in the frame
     lower = float(best_value) * (1 - RELATIVE) if best_value > 0 else float(best_value) - RELATIVE
     tail_ok, tail_boxes = _tail(frame, base.V, lower,
-                                PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=0.2 * seconds))
+                                PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=SAFETY * seconds))
+    # a box budget, not a time budget: the same boxes decide on a loaded machine (the time is a
+    # safety cap only)
     paving = pave(_Centered(frame, red, lower), frame.lo, frame.hi, where=frame.where,
                   margin=lambda Z: level_fn(Z)[:, 0] - lower, in_region=frame.in_region,
-                  budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=0.75 * seconds),
+                  budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=SAFETY * seconds),
                   candidate=frame.candidate)
     inside = _component_inside(frame)
     free_names = ", ".join(str(frame.symbols[j]) for j in frame.free) or "none"
