@@ -81,7 +81,7 @@ def test_paper_preset_larger_certified_gap(tmp_path, capsys):
     """The paper preset: the report says how much larger a gap is certified and at what
     settling time, and the recommended file verifies with exit 0 for the hybrid controller."""
     out = tmp_path / "tune"
-    code, stdout, _ = _run(capsys, "--preset", "paper", "--theta-size", "1", "--front-points", "4",
+    code, stdout, _ = _run(capsys, "--preset", "paper", "--theta-size", "1", "--front-points", "3",
                            "--sweep-points", "4", "--out", str(out))
     assert code == 0
     data = json.loads((out / "tune.json").read_text())

@@ -33,7 +33,11 @@ NAVIGATION_KEYS = ("gamma_theta", "theta_set", "delta", "k_theta", "gamma_s", "d
 
 CONFIRMATION_SHARE = 0.9
 """The confirming arcs of the verification must settle within this share of its horizon (the
-arcs the tuner simulates run twice as long, so their step sequence near the horizon differs)."""
+arcs the tuner simulates run longer, so their step sequence near the horizon differs)."""
+
+SIMULATED_SPAN = 1.5
+"""The tuner's arcs run this many verification horizons: settling times a little beyond the
+horizon are measured, not only "did not settle" (+∞)."""
 
 SIMULATION_ONLY = ("k_theta",)
 """Knobs that change neither Ψ_V nor μ there (ϖ's gain scales F's θ-part, not its zeros)."""
@@ -216,13 +220,23 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     family = _family(problem, best_scalars, best_model, best, explored, seed, front_points)
     rows = [initial_row] + [_row(label, c, space, s, path) for label, s, c, path in family]
     optimum = rows[1]
-    rows += _shrunk(problem, optimum, best_model, front_points)
+    if optimum["path"] is None:  # no γ_θ path to trade along: trade Θ's size before choosing
+        rows += _shrunk(problem, optimum, best_model, front_points)
     _simulate(problem, rows, best_model, runner, progress)
     # -- 4. the recommendation: the best row that meets every limit, refined along γ_θ
-    limits = _limits(problem, budget, rows, notes)
-    meets = [r for r in rows[1:] if _meets(r, limits)]
     key = "gap" if objective == "gap" else "margin"
-    if not meets:
+    limits = [c for c in problem.constraints if c.simulated]
+    guard = _guard(budget)
+    recommended = _refine(problem, rows, limits + [guard], key, best_model, seed, runner, progress)
+    if recommended is not None:
+        notes.append(f"{guard} added: the {budget.arcs} confirming arcs of the verification "
+                     f"({budget.name} budget) run {budget.horizon:g} s and must converge")
+    else:
+        recommended = _refine(problem, rows, limits, key, best_model, seed, runner, progress)
+        notes.append(f"no design found meets {guard} (the {budget.arcs} confirming arcs of the "
+                     f"{budget.name} budget run {budget.horizon:g} s): the verification may be "
+                     "inconclusive on convergence; a longer horizon (--budget standard) would tell")
+    if recommended is None:
         worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
         closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
         timings["total"] = time.perf_counter() - start
@@ -230,8 +244,6 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
                           f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
                           objective, problem.path, rows[0], None, rows, _sizes_table(sizes, space), [],
                           None, culprit=str(worst), notes=notes, timings=timings)
-    recommended = _refine(problem, rows, max(meets, key=lambda r: r[key]), best_model, limits, key,
-                          seed, runner, progress)
     recommended["recommended"] = True
     if recommended is not optimum:
         rows += _shrunk(problem, recommended, best_model, front_points)
@@ -259,7 +271,8 @@ def _simulate(problem, rows, model, runner, progress):
     todo = [row for row in rows if "settling_time" not in row]
     gains = _gains(problem)
     warm = np.asarray(getattr(model, "points", [])).tolist()
-    tasks = [{"design": problem.data({**row["values"], **gain}), "horizon": 2 * problem.budget.horizon,
+    horizon = SIMULATED_SPAN * problem.budget.horizon
+    tasks = [{"design": problem.data({**row["values"], **gain}), "horizon": horizon,
               "arcs": problem.budget.arcs, "warm": warm} for row in todo for gain in gains]
     simulated = runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs")
     for i, row in enumerate(todo):
@@ -269,57 +282,56 @@ def _simulate(problem, rows, model, runner, progress):
         row["values"].update(gain)
 
 
-def _limits(problem, budget, rows, notes):
-    """The simulated constraints, with the confirming arcs' settling time ≤ 90 % of the
-    verification horizon added (else the recommended file would verify inconclusive) — unless
-    no row meets it, which is said in a note rather than called infeasible."""
+def _guard(budget):
+    """The confirming arcs' settling time ≤ 90 % of the verification horizon: without it the
+    recommended file would verify inconclusive (an arc still moving at the horizon)."""
     from .space import Constraint
 
-    limits = [c for c in problem.constraints if c.simulated]
-    guard = Constraint("confirmation_settling", "<=", CONFIRMATION_SHARE * budget.horizon)
-    if any(_meets(r, limits + [guard]) for r in rows[1:]):
-        notes.append(f"{guard} added: the {budget.arcs} confirming arcs of the verification "
-                     f"({budget.name} budget) run {budget.horizon:g} s and must converge")
-        return limits + [guard]
-    notes.append(f"no design of the family meets {guard} (the {budget.arcs} confirming arcs of the "
-                 f"{budget.name} budget run {budget.horizon:g} s): its verification may be inconclusive "
-                 "on convergence; verify with a longer horizon (--budget standard or thorough)")
-    return limits
+    return Constraint("confirmation_settling", "<=", CONFIRMATION_SHARE * budget.horizon)
 
 
 def _meets(row, limits):
     return row["feasible"] and all(c.slack(row[c.measure]) >= 0 for c in limits)
 
 
-def _refine(problem, rows, chosen, model, limits, key, seed, runner, progress, steps=5):
-    """Bisect γ_θ (geometrically) between the chosen row of the γ_θ family and its neighbour
-    with the better objective that misses a limit: the largest objective meeting the limits
-    along the family, to a factor (grid ratio)^(1/2^steps) in γ_θ."""
-    path = sorted((r for r in rows if r.get("path") == "gamma"), key=lambda r: r["values"]["gamma_theta"])
-    if chosen not in path:
-        return chosen
-    better = [r for r in path if r["values"]["gamma_theta"] < chosen["values"]["gamma_theta"]
-              and r[key] > chosen[key] and not _meets(r, limits)]
-    if not better:
-        return chosen
-    low, high = better[-1]["values"]["gamma_theta"], chosen["values"]["gamma_theta"]
-    size = len(chosen["values"]["theta_set"])
+def _refine(problem, rows, limits, key, model, seed, runner, progress, steps=5):
+    """The best row meeting the limits, after bisecting γ_θ (geometrically) across the boundary
+    of the γ_θ family between its best row that misses a limit and the next larger γ_θ that
+    meets them (or the upper bound): the objective falls and the settling speeds up with γ_θ,
+    so this finds the largest objective meeting the limits to a factor (ratio)^(1/2^steps).
+    None when no row meets them."""
+    def best_of(candidates):
+        meeting = [r for r in candidates if _meets(r, limits)]
+        return max(meeting, key=lambda r: r[key]) if meeting else None
+
+    best = best_of(rows[1:])
+    if "gamma_theta" not in problem.lp_bounds:
+        return best
+    gamma = lambda r: r["values"]["gamma_theta"]
+    path = sorted((r for r in rows if r.get("path") == "gamma" and r["feasible"]), key=gamma)
+    missing = [r for r in path if not _meets(r, limits) and (best is None or r[key] > best[key])]
+    if not missing:
+        return best
+    low = gamma(missing[-1])
+    above = [gamma(r) for r in path if gamma(r) > low and _meets(r, limits)]
+    high = min(above, default=problem.lp_bounds["gamma_theta"][1])
+    size = len(path[0]["values"]["theta_set"])
     for step in range(steps):
         g = math.sqrt(low * high)
         found = _optimize(problem, model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
         if not found.feasible:
-            low = g
+            high = g
             continue
         row = _row(f"γ_θ = {g:.4g} (refined)", found, problem.space, {}, "gamma")
         rows.append(row)
         _simulate(problem, [row], model, runner, None)
-        if _meets(row, limits) and row[key] > chosen[key]:
-            chosen, high = row, g
+        if _meets(row, limits):
+            high = g
         else:
             low = g
         if progress is not None:
             progress(step + 1, steps, "refining γ_θ")
-    return chosen
+    return best_of(rows[1:])
 
 
 def _shrunk(problem, row, model, count):
