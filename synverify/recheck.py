@@ -34,7 +34,8 @@ Claims and how they are re-checked:
   target (V, or −V̇) and the multipliers (the design's hᵢ, ρ = Π_a‖z − a‖²) rebuilt from the
   design, every stored Gram matrix shown ⪰ 0 by the signs of its characteristic polynomial
   (python-flint, exact; the verification used an LDLᵀ), the identity target = Σ (bᵀGb)·g
-  expanded by sympy, and for C2 ε > 0 and V = 0 exactly on 𝒜 — a proof.
+  expanded by sympy (target × ‖z − a‖² after a degree raising, with target(a) ≥ 0), and for
+  C2 ε > 0 and V = 0 exactly on 𝒜 — a proof.
 - Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
 """
 
@@ -696,6 +697,14 @@ class _Rechecker:
                 failed.append(f"{label} ({square['name']}): {text}")
             total += (basis.T * G * basis)[0, 0] * multipliers[square["name"]]
         target = _rational(sp.Matrix([q.V if condition == "C2" else -q.V_dot]), q.parameters)[0]
+        raised = cert.get("raised", 0)
+        if not isinstance(raised, int) or isinstance(raised, bool) or not 0 <= raised <= 4:
+            raise _error(f"{key}.raised", "must be an integer from 0 to 4", raised)
+        if raised:  # ‖z − a‖^(2·raised)·target = Σ …: target ≥ 0 off a, and at a exactly
+            at = target.xreplace(dict(zip(coordinates, shift)))
+            claim.add(PROOF, EXACT, at >= 0, f"degree raised {raised}×: the target at the shift point is "
+                      f"{at} ≥ 0" if at >= 0 else f"degree raised, but the target at the shift point is {at} < 0")
+            target = sp.expand(target * sum(zi ** 2 for zi in z) ** raised)
         if condition == "C2" and "ε·ρ" not in names:
             failed.append("no ε·ρ term: the certificate shows V ≥ 0 only, not V > 0 off 𝒜")
         claim.add(PROOF, "python-flint, exact rationals (characteristic polynomials)", not failed,

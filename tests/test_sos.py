@@ -21,7 +21,7 @@ from synverify.checks.result import Verdict
 from synverify.errors import ParameterError
 from synverify.proof import sos
 from synverify.proof.sos import METHOD, exact_psd, prove_nonnegative, sos_nonincreasing, sos_positive_definite
-from synverify.recheck import _psd_by_charpoly, recheck_certificate
+from synverify.recheck import ClaimRecheck, _psd_by_charpoly, _Rechecker, recheck_certificate
 from synverify.registry import design_from_data
 from synverify.search.budget import budget
 from synverify.verify import certify
@@ -106,9 +106,14 @@ def test_a_solver_that_claims_optimal_with_a_wrong_gram_matrix_is_not_believed(m
     assert result.status == "not validated" and "of LDLᵀ is -1" in result.message
 
 
-def test_motzkin_is_nonnegative_but_not_sos():
-    result = prove_nonnegative(MOTZKIN, Z)
-    assert result.status == "not found" and not result.proved, result.message
+def test_motzkin_is_not_sos_but_is_after_one_degree_raising():
+    """M ≥ 0 is no SOS; ‖z‖²·M is, on the face its exact zeros force ((±1, ±1, ±1), the x- and
+    y-axes: found on the sphere); without a box to look for zeros in, no face and no proof."""
+    assert not prove_nonnegative(MOTZKIN, Z).proved
+    result = prove_nonnegative(MOTZKIN, Z, box=(-3 * np.ones(3), 3 * np.ones(3)))
+    assert result.proved and result.certificate.raised == 1, result.message
+    assert "no SOS certificate" not in result.message and result.sizes["face"] == 5
+    assert sp.expand((x ** 2 + y ** 2 + th ** 2) * MOTZKIN - expanded_sum(result, {"σ₀": 1})) == 0
 
 
 @pytest.mark.parametrize("expr", [sp.sin(x) ** 2, sp.sqrt(x ** 2 + 1), 1 / (1 + x ** 2), sp.pi * x ** 2],
@@ -159,12 +164,24 @@ def test_correct_polynomial_designs_are_proved_by_sos(build, check):
 
 
 def test_the_motzkin_design_is_never_falsified():
-    """C3 holds (V̇ = −Motzkin ≤ 0) but has no SOS certificate: inconclusive, or proved by
-    another argument — never falsified, never proved by SOS."""
-    result = check_c3(motzkin(), budget("quick"), 0)
-    assert result.details["sos"]["status"] in ("not found", "not validated")
-    assert result.status in (Verdict.INCONCLUSIVE, Verdict.PROVED), repr(result)
-    assert not result.method.startswith(METHOD)
+    """C3 holds (V̇ = −Motzkin ≤ 0) but −V̇ is no SOS: never falsified; proved by another
+    argument, the SOS of ‖z‖²·(−V̇) (with −V̇(0) = 0), and re-checked."""
+    q = motzkin()
+    result = check_c3(q, budget("quick"), 0)
+    assert result.status == Verdict.PROVED, repr(result)
+    assert result.details["sos"]["certificate"]["raised"] == 1
+    assert result.message.startswith("‖z − a‖²·(−V̇) = ")
+    stored = json.loads(json.dumps(result.to_json()))
+    assert rechecked(q, stored).ok
+    stored["sos"]["certificate"]["raised"] = 0   # the same squares claimed for −V̇ itself
+    assert "the SOS identity fails" in rechecked(q, stored).failure()
+
+
+def rechecked(q, stored):
+    """recheck's SOS route on one stored C3 result of q."""
+    claim = ClaimRecheck("hybrid", "C3")
+    _Rechecker({"seed": 0}, None, {}).sos(q, "hybrid", "C3", stored, None, claim)
+    return claim
 
 
 def test_a_synergistic_design_with_undesired_critical_points_is_proved_on_its_face(tmp_path):

@@ -155,7 +155,8 @@ def exact_psd(G, strict=False):
     for k in range(n):
         d = M[k, k]
         if d < 0 or (strict and d == 0):
-            return False, f"pivot {k} of LDLᵀ is {d} ({float(d):.3g})"
+            shown = str(d) if len(str(d)) <= 24 else f"≈ {float(d):.3g}"
+            return False, f"pivot {k} of LDLᵀ is {shown}"
         if d == 0:
             if np.any(M[k, k + 1:] != 0):
                 return False, f"pivot {k} of LDLᵀ is 0 with a nonzero row: not PSD"
@@ -384,8 +385,8 @@ def _validate(p, blocks, grams, face=None):
 
 # ------------------------------------------------------------------ facial reduction
 
-FACE_STARTS = 12
-"""Local minimizations of p (and of its extreme forms) that look for exact rational zeros."""
+FACE_STARTS = 256
+"""Newton starts (all at once) that look for exact rational zeros of p and of its extreme forms."""
 
 
 def _value(p, z):
@@ -393,30 +394,40 @@ def _value(p, z):
     return sum(c * math.prod(Fraction(v) ** e for v, e in zip(z, m)) for m, c in p.items())
 
 
-def _numeric(p):
-    """p as a vectorized numpy function of (N, n) points."""
+def _newton(p, Z, sphere=False, steps=60):
+    """Newton steps for the critical points of p from every row of Z at once (pseudo-inverse
+    of the Hessian, steps capped at 1 + ‖z‖). ``sphere``: of p on ‖z‖ = 1 (a form, whose plain
+    Newton step only shrinks z), with the Riemannian gradient P∇p and Hessian P∇²pP −
+    (zᵀ∇p)P, P = I − zzᵀ, and z back on the sphere after each step."""
     E = np.array(list(p), float)
     c = np.array([float(v) for v in p.values()])
-    return lambda Z: np.prod(np.asarray(Z, float)[:, None, :] ** E[None], axis=2) @ c
+    eye = np.eye(E.shape[1])
+    g_coef, g_exp = c[:, None] * E, np.maximum(E[:, None, :] - eye[None], 0)
+    h_coef = c[:, None, None] * E[:, :, None] * (E[:, None, :] - eye[None])
+    h_exp = np.maximum(E[:, None, None, :] - eye[None, :, None, :] - eye[None, None, :, :], 0)
+    with np.errstate(all="ignore"):  # far starts overflow; their rows turn non-finite and drop
+        for _ in range(steps):
+            g = np.einsum("ti,nti->ni", g_coef, np.prod(Z[:, None, None, :] ** g_exp[None], axis=-1))
+            H = np.einsum("tij,ntij->nij", h_coef, np.prod(Z[:, None, None, None, :] ** h_exp[None], axis=-1))
+            if sphere:
+                P = eye[None] - Z[:, :, None] * Z[:, None, :]
+                H = P @ H @ P - np.einsum("ni,ni->n", Z, g)[:, None, None] * P
+                g = np.einsum("nij,nj->ni", P, g)
+            step = np.einsum("nij,nj->ni", np.linalg.pinv(np.nan_to_num(H), rcond=1e-13), g)
+            length = np.linalg.norm(step, axis=1, keepdims=True)
+            Z = Z - step * np.minimum(1.0, (1 + np.linalg.norm(Z, axis=1, keepdims=True)) / length)
+            if sphere:
+                Z = Z / np.linalg.norm(Z, axis=1, keepdims=True)
+    return Z[np.all(np.isfinite(Z), axis=1)]
 
 
-def _rational_zeros(p, starts, normalize=False):
-    """Points where p vanishes exactly: BFGS on p from the ``starts`` where it is smallest,
-    each minimum snapped to the simplest fractions (denominators ≤ 10, …, 10⁴) and kept only if
-    p is exactly 0 there. ``normalize``: p is a form, minimized on the sphere and snapped with
-    its largest coordinate scaled to ±1."""
-    from scipy.optimize import minimize
-
-    value = _numeric(p)
-    f = (lambda v: value((v / np.linalg.norm(v))[None])[0]) if normalize else (lambda v: value(v[None])[0])
+def _rational_zeros(p, starts, sphere=False):
+    """Points where p vanishes exactly: :func:`_newton` from the starts, each end snapped to
+    the simplest fractions (denominators ≤ 10, …, 10⁴; for a form on the sphere, after scaling
+    its largest coordinate to ±1) and kept only if p is exactly 0 there."""
     found = set()
-    for z in starts[np.argsort(value(starts / np.linalg.norm(starts, axis=1, keepdims=True)
-                                     if normalize else starts))[:FACE_STARTS]]:
-        with np.errstate(all="ignore"):  # a step far out overflows: BFGS backtracks
-            v = minimize(f, z, method="BFGS", options={"gtol": 1e-14}).x
-        if not np.all(np.isfinite(v)):
-            continue
-        if normalize:
+    for v in np.unique(np.round(_newton(p, starts, sphere), 9), axis=0):
+        if sphere:
             v = v / np.abs(v).max()
         for D in (10, 100, 1000, 10 ** 4):
             snapped = tuple(Fraction(float(c)).limit_denominator(D) for c in v)
@@ -426,16 +437,14 @@ def _rational_zeros(p, starts, normalize=False):
     return found
 
 
-def _along(p, z, e) -> list:
-    """The t-coefficients (lowest first) of p(z + t·e), exactly."""
-    out = [Fraction(0)]
+def _along(p, z, i) -> list:
+    """The t-coefficients (lowest first) of p(z + t·eᵢ), exactly."""
+    out = {}
     for m, c in p.items():
-        term = [Fraction(c)]
-        for zi, ei, k in zip(z, e, m):
-            for _ in range(k):  # term·(zᵢ + t·eᵢ)
-                term = [a * zi + (term[j - 1] * ei if j else 0) for j, a in enumerate(term + [0])]
-        out = [a + b for a, b in itertools.zip_longest(out, term, fillvalue=0)]
-    return out
+        rest = c * math.prod(Fraction(v) ** e for j, (v, e) in enumerate(zip(z, m)) if j != i)
+        for k in range(m[i] + 1) if rest else ():
+            out[k] = out.get(k, 0) + rest * math.comb(m[i], k) * Fraction(z[i]) ** (m[i] - k)
+    return [out.get(k, Fraction(0)) for k in range(max(out, default=-1) + 1)]
 
 
 def _vanishing(p, basis, z, degree=None):
@@ -444,13 +453,11 @@ def _vanishing(p, basis, z, degree=None):
     orders if ≡ 0), so does each cᵀm(z + te) to order k, and the t⁰ … t^(k−1) coefficients of
     m(z + te) are such vectors. ``degree``: only the basis monomials of that degree (z a zero of
     p's top or lowest form, whose Gram matrix is G's block on them)."""
-    n = len(z)
     vectors = []
-    for i in range(n):
-        e = [int(i == j) for j in range(n)]
-        along = _along(p, z, e)
+    for i in range(len(z)):
+        along = _along(p, z, i)
         order = next((j for j, c in enumerate(along) if c != 0), None)
-        columns = [_along({m: 1}, z, e) if degree is None or sum(m) == degree else [] for m in basis]
+        columns = [_along({m: 1}, z, i) if degree is None or sum(m) == degree else [] for m in basis]
         depth = max(map(len, columns)) if order is None else order // 2
         vectors += [[c[j] if j < len(c) else Fraction(0) for c in columns] for j in range(depth)]
     return vectors
@@ -472,16 +479,16 @@ def _face(p, basis, box=None, seed=0):
     kernel = []
     if box is not None:
         lo, hi = (np.asarray(b, float) for b in box)
-        kernel = [v for z in _rational_zeros(p, lo + (hi - lo) * rng.random((8 * FACE_STARTS, n)))
+        kernel = [v for z in _rational_zeros(p, lo + (hi - lo) * rng.random((FACE_STARTS, n)))
                   for v in _vanishing(p, basis, z)]
     degrees = [sum(m) for m in basis]
     order, top = _degree_range(p)
-    sphere = rng.normal(size=(8 * FACE_STARTS, n))
+    sphere = rng.normal(size=(FACE_STARTS, n))
     ends = ((top, max(degrees)), (order, min(degrees))) if box is not None else ((top, max(degrees)),)
     for end, degree in ends:
         if end == 2 * degree:
             form = _form(p, end)
-            kernel += [v for d in _rational_zeros(form, sphere, normalize=True)
+            kernel += [v for d in _rational_zeros(form, sphere, sphere=True)
                        for v in _vanishing(form, basis, d, degree)]
     kernel = [v for v in kernel if any(v)]
     if not kernel:
@@ -499,12 +506,15 @@ def _face(p, basis, box=None, seed=0):
 
 @dataclasses.dataclass(frozen=True)
 class Certificate:
-    """p = Σₖ sₖ·gₖ exactly (k = 0: σ₀ with g = 1), in the coordinates z − shift."""
+    """‖z − shift‖^(2·raised)·p = Σₖ sₖ·gₖ exactly (k = 0: σ₀ with g = 1), in the coordinates
+    z − shift. With ``raised`` = 1 (degree raising, for p ≥ 0 that is not SOS itself, such as
+    Motzkin's) it shows p ≥ 0 off the shift point, and p(shift) ≥ 0 is checked exactly."""
 
     coordinates: tuple
     shift: tuple
     squares: tuple
     denominator: int
+    raised: int = 0
 
     def basis_text(self, square) -> list:
         z = [c - a for c, a in zip(self.coordinates, self.shift)]
@@ -516,6 +526,7 @@ class Certificate:
         rational strings of their upper triangles, row by row."""
         return {"coordinates": [str(c) for c in self.coordinates],
                 "shift": [str(a) for a in self.shift], "denominator": self.denominator,
+                "raised": self.raised,
                 "squares": [{"name": s.name, "strict": s.strict, "basis": self.basis_text(s),
                              "basis_exponents": [list(m) for m in s.basis],
                              "gram_upper": [str(s.gram[i, j]) for i in range(len(s.basis))
@@ -550,11 +561,14 @@ class SOSResult:
 def prove_nonnegative(expr, coordinates, parameters=None, constraints=(), *, shift=None,
                       positive=None, box=None) -> SOSResult:
     """p ≥ 0 on {h ≥ 0 for h in ``constraints``} (on ℝⁿ without them; constraints that are
-    not polynomial are left out) by an SOS certificate, validated exactly. With ``positive`` = ρ the target is p − ερ for some ε > 0 found with it
-    (so p ≥ ερ is proved). ``shift`` moves the origin (e.g. to the point of 𝒜) so that the
-    Newton polytope prunes the basis there. Tries without the constraints first. ``box`` =
-    (lower, upper) is where exact zeros of p are looked for when σ₀ alone needs a facial
-    reduction (:func:`_face`)."""
+    not polynomial are left out) by an SOS certificate, validated exactly.
+
+    With ``positive`` = ρ the target is p − ερ for some ε > 0 found with it (so p ≥ ερ is
+    proved). ``shift`` moves the origin (e.g. to the point of 𝒜) so that the Newton polytope
+    prunes the basis there. Tries without the constraints first, then with them, then (without
+    ``positive``, when p ≥ 0 at the shift point) for ‖z − shift‖²·p. ``box`` = (lower, upper)
+    is where exact zeros of p are looked for when σ₀ alone needs a facial reduction
+    (:func:`_face`)."""
     shift = tuple(sp.Integer(0) for _ in coordinates) if shift is None else tuple(shift)
     try:
         p = polynomial(expr, coordinates, parameters, shift)
@@ -576,11 +590,16 @@ def prove_nonnegative(expr, coordinates, parameters=None, constraints=(), *, shi
     for multipliers in attempts:
         result = _attempt(p, multipliers, coordinates, shift, box)
         if result.proved:
-            break
-    return result
+            return result
+    if positive is not None or p.get((0,) * len(coordinates), 0) < 0:
+        return result
+    norm2 = {tuple(2 * int(i == j) for j in range(len(coordinates))): Fraction(1) for i in range(len(coordinates))}
+    raised = _attempt(_times(p, norm2), attempts[-1], coordinates, shift, box, raised=1)
+    return raised if raised.proved else dataclasses.replace(
+        result, message=f"{result.message}; multiplied by ‖z − a‖²: {raised.message}")
 
 
-def _attempt(p, multipliers, coordinates, shift, box):
+def _attempt(p, multipliers, coordinates, shift, box, raised=0):
     """One SDP with the given multiplier blocks, then exact validation; for σ₀ alone, when
     that fails and ``box`` is given, once more on the face that p's exact zeros force."""
     start = time.perf_counter()
@@ -613,9 +632,10 @@ def _attempt(p, multipliers, coordinates, shift, box):
     if squares is None:
         return SOSResult("not validated", f"Clarabel says {status} (smallest eigenvalue {t:.3g}), but "
                          f"the exact validation failed: {how}", None, status, sizes, seconds)
-    certificate = Certificate(tuple(coordinates), shift, tuple(squares), how)
+    certificate = Certificate(tuple(coordinates), shift, tuple(squares), how, raised)
     face = (f", σ₀ on the {sizes['face']}-dimensional face that the exact zeros of the polynomial "
             "force" if "face" in sizes else "")
+    face += ", for ‖z − a‖² times the polynomial (degree raised once)" if raised else ""
     return SOSResult("proved", f"SOS certificate with Gram bases {sizes}{face}, validated in exact "
                      f"rationals (denominators 1/{how:.0e}, Clarabel: {status})", certificate,
                      status, sizes, seconds)
@@ -697,5 +717,7 @@ def sos_nonincreasing(q) -> SOSResult:
                                box=q.search_box)
     if not result.proved:
         return result
+    lhs = "‖z − a‖²·(−V̇)" if result.certificate.raised else "−V̇"
+    also = ", and −V̇(a) ≥ 0 exactly at the point a where ‖z − a‖² = 0" if result.certificate.raised else ""
     return dataclasses.replace(result, message=(
-        f"−V̇ = {_in_words(result.certificate)}: V̇ ≤ 0 on all of {_space(q)} ({result.message})"))
+        f"{lhs} = {_in_words(result.certificate)}{also}: V̇ ≤ 0 on all of {_space(q)} ({result.message})"))
