@@ -5,11 +5,14 @@
    own split (simulation, figures, pages).
 2. Each figure of the registry: drawing, SVG and PNG, from the certificate just written.
 
-Run: ``python benchmarks/bench_report.py [--repeat N]``.
+Run: ``python benchmarks/bench_report.py [--repeat N] [--baseline DIR]``; with ``--baseline`` the
+command also runs, alternately, on the synverify package found in DIR (e.g. an earlier commit
+unpacked with ``git archive COMMIT synverify | tar -x -C DIR``), under the same machine load.
 """
 
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -21,9 +24,11 @@ TIMES = re.compile(r"time: verification ([0-9.]+) s \(verified\), report ([0-9.]
                    r"figures ([0-9.]+) s, pages ([0-9.]+) s")
 
 
-def cli_ratio(out):
+def cli_ratio(out, code=None):
+    env = dict(os.environ, PYTHONPATH=str(code)) if code else None
     run = subprocess.run([sys.executable, "-m", "synverify.cli", "report", "--preset", "paper", "--budget",
-                          "quick", "--out", str(out)], capture_output=True, text=True, check=False)
+                          "quick", "--out", str(out)], capture_output=True, text=True, check=False, env=env,
+                         cwd=code)
     match = TIMES.search(run.stdout)
     if match is None:
         raise SystemExit(f"no timing line in the output:\n{run.stdout}\n{run.stderr}")
@@ -59,16 +64,24 @@ def figure_times(certificate):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--baseline", metavar="DIR", help="also time the synverify package in DIR")
     args = parser.parse_args()
+    codes = {"this checkout": None} | ({"baseline": Path(args.baseline).resolve()} if args.baseline else {})
     with tempfile.TemporaryDirectory() as directory:
         out = Path(directory) / "paper"
-        results = [cli_ratio(out) for _ in range(args.repeat)]
+        results = {name: [] for name in codes}
+        for _ in range(args.repeat):
+            for name, code in codes.items():
+                results[name].append(cli_ratio(out if code is None else Path(directory) / "base", code))
         print("synverify report --preset paper --budget quick")
-        print(f"{'verify s':>9} {'report s':>9} {'ratio':>7} {'simulation':>11} {'figures':>8} {'pages':>6}")
-        for verify, report, simulation, figures, pages in results:
-            print(f"{verify:9.2f} {report:9.2f} {report / verify:7.1%} {simulation:11.2f} {figures:8.2f} {pages:6.2f}")
-        best = min(results, key=lambda r: r[1] / r[0])
-        print(f"best ratio {best[1] / best[0]:.1%} (target ≤ 20 %)\n")
+        print(f"{'':<14}{'verify s':>9} {'report s':>9} {'ratio':>7} {'simulation':>11} {'figures':>8} {'pages':>6}")
+        for name, rows in results.items():
+            for verify, report, simulation, figures, pages in rows:
+                print(f"{name:<14}{verify:9.2f} {report:9.2f} {report / verify:7.1%} {simulation:11.2f} "
+                      f"{figures:8.2f} {pages:6.2f}")
+            best = min(rows, key=lambda r: r[1] / r[0])
+            print(f"{name}: best ratio {best[1] / best[0]:.1%} (target ≤ 20 %)")
+        print()
         print(f"{'figure':<15}{'draw s':>8}{'svg s':>8}{'png s':>8}")
         for stem, draw, svg, png in figure_times(out / "certificate.json"):
             print(f"{stem:<15}{draw:8.3f}{svg:8.3f}{png:8.3f}")

@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 COMMITTED = ROOT / "reports" / "paper"
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-FIGURES = ("levels", "mu", "boundary", "trajectories", "hybrid_time", "constructions")  # the paper's
+FIGURES = ("maps", "boundary", "trajectories", "hybrid_time")  # the paper's
 
 
 def _run(args, cwd):
@@ -173,7 +173,7 @@ def test_circle_preset_reports(circle_report):
     out = cwd / "r"
     assert {"index.html", "report.md", "certificate.json"} <= set(_files(out))
     stems = sorted(p.stem for p in (out / "figures").glob("*.svg"))
-    assert stems == sorted(["levels", "mu", "trajectories", "hybrid_time", "pavings"])  # 𝒳 is a circle: no ∂𝒳
+    assert stems == sorted(["maps", "trajectories", "hybrid_time", "pavings"])  # 𝒳 is a circle: no ∂𝒳
     assert sorted(p.stem for p in (out / "figures").glob("*.png")) == stems
     text = (out / "index.html").read_text("utf-8")
     assert "C2 inconclusive" in text and "interval engine" in text
@@ -213,6 +213,8 @@ def test_pdf_is_a_pdf_with_a_page_per_figure(circle_report):
     pdf = (cwd / "p" / "report.pdf").read_bytes()
     assert pdf.startswith(b"%PDF-") and pdf.rstrip().endswith(b"%%EOF")
     assert _pdf_pages(pdf) == 1 + len(list((cwd / "r" / "figures").glob("*.svg")))  # verdicts + figures
+    for path in (cwd / "r" / "figures").iterdir():  # drawn in this process, not in a forked child
+        assert path.read_bytes() == (cwd / "p" / "figures" / path.name).read_bytes(), path.name
     assert "report.pdf" in run.stdout
 
 

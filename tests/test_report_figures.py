@@ -108,7 +108,9 @@ def test_constructions_are_drawn_on_their_lift(paper, context):
     assert plane.slice == "η = σ(x, θ), θ = 0"
     sigma = paper.hybrid.compiled().sigma(context.plane("hybrid").Z)
     assert np.allclose(plane.Z[:, 2:4], sigma)
-    assert catalog.FIGURES[[s.stem for s in catalog.FIGURES].index("constructions")].draw(context) is not None
+    figure = catalog.FIGURES[[s.stem for s in catalog.FIGURES].index("maps")].draw(context)
+    titles = [ax.get_title() for ax in figure.axes if ax.get_title()]
+    assert titles[2:] == ["smooth: level sets of V\nslice η = σ(x, θ), θ = 0", "smooth: μ_V,Θ and D\nslice η = σ(x, θ), θ = 0"]
 
 
 def test_registry_stems_are_unique_and_every_figure_has_a_caption(context):
@@ -116,3 +118,16 @@ def test_registry_stems_are_unique_and_every_figure_has_a_caption(context):
     assert len(stems) == len(set(stems))
     assert all(callable(spec.draw) and callable(spec.caption) for spec in catalog.FIGURES)
     assert "ρ*" in catalog.FIGURES[stems.index("boundary")].caption(context)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="no fork on this platform")
+def test_background_draws_each_figure_once_and_hands_back_its_errors(context, tmp_path):
+    specs = [spec for spec in catalog.FIGURES if not spec.uses_runs][:2]  # maps, boundary
+    rendered = catalog.Background.start(context, tmp_path, specs).finish()
+    assert sorted(item.spec.stem for item in rendered) == sorted(spec.stem for spec in specs)
+    for item in rendered:
+        assert item.svg == (tmp_path / f"{item.spec.stem}.svg").read_bytes()
+        assert (tmp_path / f"{item.spec.stem}.png").is_file()
+    broken = catalog.FigureSpec("broken", "", lambda ctx: 1 / 0, lambda ctx: "")
+    with pytest.raises((RuntimeError, ZeroDivisionError), match="ZeroDivisionError|division"):
+        catalog.Background.start(context, tmp_path, [broken, broken]).finish()

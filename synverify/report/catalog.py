@@ -17,7 +17,7 @@ from typing import Callable
 from . import boundary, hybrid_time, pavings, plots
 from .figures import FONTS, _save
 
-__all__ = ["ReportContext", "FigureSpec", "FIGURES", "Rendered", "render"]
+__all__ = ["ReportContext", "FigureSpec", "FIGURES", "Rendered", "render", "Background"]
 
 
 @dataclasses.dataclass
@@ -86,15 +86,14 @@ def _plane_text(ctx, name="hybrid"):
     return f"({', '.join(plots.coordinate(n) for n in names)})" + (f" (slice {where})" if where else "")
 
 
-def _levels_caption(ctx):
-    return (f"Level sets of the nominal quadruple's V over {_plane_text(ctx)} of the search box, "
-            "with every critical point Ψ found and its type (from V's Hessian); the red dashed "
-            "level passes through the undesired critical point.")
-
-
-def _mu_caption(ctx):
-    return (f"μ_{{V,Θ}}(z) = V(z) − min_{{θ̄∈Θ}} V(x, θ̄) over {_plane_text(ctx)}; hatched red: the "
-            "jump set D = {μ ≥ δ}, where the hybrid controller switches θ.")
+def _maps_caption(ctx):
+    rows = [f"{name} over {_plane_text(ctx, name)}" for name in ctx.verified
+            if name == "hybrid" or ctx.quadruple(name).base is not None]
+    return ("Left: level sets of V with every critical point of Ψ found and its type (from V's Hessian); "
+            "the red dashed level passes through the undesired critical point. Right: μ_{V,Θ}(z) = "
+            "V(z) − min_{θ̄∈Θ} V(x, θ̄), hatched red the jump set D = {μ ≥ δ} where the controller "
+            "switches θ. One row per quadruple, each with its own δ; a constructed quadruple over its "
+            f"base's plane lifted to where its 𝒜 and Ψ lie: {'; '.join(rows)}.")
 
 
 def _boundary_caption(ctx):
@@ -132,13 +131,6 @@ def _hybrid_time_caption(ctx):
             "by at least δ at every jump.")
 
 
-def _constructions_caption(ctx):
-    rows = [f"{name} on the slice {plots.plane_of(ctx.quadruple(name))[3]}" for name in ctx.verified
-            if ctx.quadruple(name).base is not None]
-    return ("The constructed quadruples' V and μ_{V,Θ} with their own jump sets D = {μ ≥ δ} over the "
-            f"base's plane lifted to where their 𝒜 and Ψ lie: {'; '.join(rows)}.")
-
-
 def _pavings_caption(ctx):
     return ("The interval engine's boxes for each condition it paved: green proved, yellow undecided "
             "(the budget ran out), red refuted; the largest boxes of each kind as the check recorded "
@@ -147,16 +139,13 @@ def _pavings_caption(ctx):
 
 
 FIGURES = (
-    FigureSpec("levels", "Level sets of V", plots.figure_levels, _levels_caption),
-    FigureSpec("mu", "μ_{V,Θ} and the jump set D", plots.figure_mu, _mu_caption),
+    FigureSpec("maps", "Level sets of V, μ_{V,Θ} and the jump set D", plots.figure_maps, _maps_caption),
     FigureSpec("boundary", "Along ∂𝒳: normal speed and where T holds", boundary.figure_boundary,
                _boundary_caption),
     FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption,
                uses_runs=True),
     FigureSpec("hybrid_time", "Hybrid time: against t and j", hybrid_time.figure_hybrid_time,
                _hybrid_time_caption, uses_runs=True),
-    FigureSpec("constructions", "The constructed quadruples", plots.figure_constructions,
-               _constructions_caption),
     FigureSpec("pavings", "Interval engine boxes", pavings.figure_pavings, _pavings_caption),
 )
 """Every figure a report can have, in the page's order."""
@@ -180,13 +169,16 @@ def _saved(ctx, spec, directory, figure) -> Rendered:
     return Rendered(spec, spec.caption(ctx), svg.read_bytes(), figure)
 
 
-def render(ctx: ReportContext, directory, specs=FIGURES, progress=None) -> list:
+def render(ctx: ReportContext, directory, specs=FIGURES, progress=None, claim=None) -> list:
     """Draw every figure of ``specs`` that applies, once, and save it to ``directory/STEM.svg``
-    and ``.png``; returns the :class:`Rendered` list."""
+    and ``.png``; returns the :class:`Rendered` list. ``claim(stem) -> bool``, when given, says
+    whether this process is the one to draw that figure (see :class:`Background`)."""
     import matplotlib
 
     out = []
     for spec in specs:
+        if claim is not None and not claim(spec.stem):
+            continue
         if progress is not None:
             progress(f"report: figure {spec.stem}")
         with matplotlib.rc_context(FONTS):
@@ -196,40 +188,75 @@ def render(ctx: ReportContext, directory, specs=FIGURES, progress=None) -> list:
     return out
 
 
-def render_in_background(ctx: ReportContext, directory, specs):
-    """Draw and save ``specs`` in a forked child process (the other core draws while this one
-    simulates and draws the rest). Returns ``wait() -> [Rendered]`` (their ``figure`` is None:
-    it lived in the child), or None where there is no fork or nothing to draw. An error in the
-    child is raised by ``wait`` with the child's traceback."""
-    import os
+class Background:
+    """Figures drawn by a forked child (POSIX) while this process simulates the runs and draws
+    the figures that need them; then both take what is left, the child from the front and this
+    process from the back. Each figure is claimed once, by creating its file in a private
+    directory (``O_CREAT | O_EXCL`` is atomic), so each is drawn exactly once.
 
-    if not specs or not hasattr(os, "fork"):
-        return None
-    read, write = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: draw, say which stems were written, never return to the caller
-        os.close(read)
+    ``Background.start(...)`` returns None where there is no fork or nothing to draw;
+    :meth:`finish` returns the :class:`Rendered` figures of both processes (the child's with
+    ``figure`` None: it lived in the child) and raises the child's error with its traceback.
+    """
+
+    def __init__(self, ctx, directory, specs):
+        import os
+        import tempfile
+
+        self.ctx, self.directory, self.specs = ctx, directory, list(specs)
+        self.claims = tempfile.mkdtemp(prefix="synverify-figures-")
+        self.read, write = os.pipe()
+        self.pid = os.fork()
+        if self.pid == 0:
+            os.close(self.read)
+            self._child(write)
+        os.close(write)
+
+    @classmethod
+    def start(cls, ctx, directory, specs):
+        import os
+
+        return cls(ctx, directory, specs) if specs and hasattr(os, "fork") else None
+
+    def claim(self, stem) -> bool:
+        import os
+
+        try:
+            os.close(os.open(os.path.join(self.claims, stem), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            return False
+        return True
+
+    def _child(self, write):
+        """Draw, tell the parent which stems were written (or the traceback), never return."""
+        import os
+
         code = 1
         try:
-            message = " ".join(item.spec.stem for item in render(ctx, directory, specs))
+            message = " ".join(item.spec.stem for item in render(self.ctx, self.directory, self.specs,
+                                                               claim=self.claim))
             code = 0
         except BaseException:  # noqa: BLE001 - handed to the parent, which raises it
             import traceback
 
-            message = "!" + traceback.format_exc()
+            message = traceback.format_exc()
         finally:
             with os.fdopen(write, "w", encoding="utf-8") as pipe:
                 pipe.write(message)
             os._exit(code)
-    os.close(write)
 
-    def wait():
-        with os.fdopen(read, "r", encoding="utf-8") as pipe:
-            message = pipe.read()
-        os.waitpid(pid, 0)
-        if message.startswith("!") or not message and specs:
-            raise RuntimeError(f"drawing the figures {[s.stem for s in specs]} failed:\n{message[1:]}")
-        by_stem = {spec.stem: spec for spec in specs}
-        return [_saved(ctx, by_stem[stem], directory, None) for stem in message.split()]
+    def finish(self, progress=None) -> list:
+        import os
+        import shutil
 
-    return wait
+        try:
+            mine = render(self.ctx, self.directory, self.specs[::-1], progress, claim=self.claim)
+        finally:  # the child is always waited for, also when this process's figure failed
+            with os.fdopen(self.read, "r", encoding="utf-8") as pipe:
+                message = pipe.read()
+            status = os.waitpid(self.pid, 0)[1]
+            shutil.rmtree(self.claims, ignore_errors=True)
+        if os.waitstatus_to_exitcode(status) != 0:
+            raise RuntimeError(f"drawing the figures {[s.stem for s in self.specs]} failed:\n{message}")
+        by_stem = {spec.stem: spec for spec in self.specs}
+        return mine + [_saved(self.ctx, by_stem[stem], self.directory, None) for stem in message.split()]

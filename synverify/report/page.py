@@ -412,19 +412,19 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     nominal = "hybrid" in data["quadruples"]
     context = catalog.ReportContext(design, data, [], log_time)
     specs = catalog.FIGURES if nominal else ()
-    # the figures that do not draw the runs, in a child while the runs are simulated (not for
-    # the PDF, which needs every Figure in this process)
+    # the figures that do not draw the runs: in a child while the runs are simulated, then
+    # shared (not for the PDF, which needs every Figure in this process)
     early = [spec for spec in specs if not spec.uses_runs] if "pdf" not in formats else []
-    wait = catalog.render_in_background(context, figures_dir, early)
-    if wait is None:
+    background = catalog.Background.start(context, figures_dir, early)
+    if background is None:
         early = []
     context.runs = _runs(design, design.hybrid, data, progress) if nominal else []
     timings["simulation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     rendered = catalog.render(context, figures_dir, [s for s in specs if s not in early], progress)
-    if wait is not None:
-        rendered += wait()
+    if background is not None:
+        rendered += background.finish(progress)
     rendered.sort(key=lambda item: specs.index(item.spec))
     runs = context.runs
     timings["figures"] = time.perf_counter() - t0

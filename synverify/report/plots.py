@@ -28,7 +28,7 @@ from .figures import draw_obstacle
 
 __all__ = ["UNITS", "START_COLORS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate",
            "draw_scene", "scene_handles", "start_label",
-           "critical_points", "figure_levels", "figure_mu", "figure_constructions", "figure_trajectories"]
+           "critical_points", "figure_maps", "figure_trajectories"]
 
 UNITS = {"navigation": {"p1": "m", "p2": "m", "theta": "rad", "t": "s"},
          "circle": {"theta": "rad"}}
@@ -42,7 +42,6 @@ LIFT_SLICE = {"smooth": "η = σ(x, θ)", "backstepping": "η = σ(x, θ), u = �
 """Where a constructed quadruple's maps are drawn: the lift of its base's plane (Props. 1, 2)."""
 
 _GRID = 161  # points per side of the maps
-_MAP_AXES, _COLORBAR = [0.1, 0.2, 0.68, 0.74], [0.81, 0.27, 0.03, 0.6]
 _GREEK = {"theta": "θ", "eta": "η", "phi": "φ", "psi": "ψ", "mu": "μ"}
 _SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
@@ -219,13 +218,11 @@ def scene_handles(ctx, plane, points):
     return handles
 
 
-def _colorbar(figure, mappable, ax, cax, label):
-    """A colorbar in ``cax``, or beside ``ax`` when there is no fixed axes for it."""
-    where = {"cax": cax} if cax is not None else {"ax": ax, "fraction": 0.046, "pad": 0.03}
-    figure.colorbar(mappable, format="%.3g", label=label, **where)
+def _colorbar(figure, mappable, ax, label):
+    figure.colorbar(mappable, ax=ax, fraction=0.046, pad=0.03, format="%.3g", label=label)
 
 
-def _levels_panel(figure, ax, cax, q, plane, points):
+def _levels_panel(figure, ax, q, plane, points):
     """V's filled level sets (rasterized) with a colorbar; the level of every undesired critical
     point red and dashed. Returns the legend handles of what it drew."""
     V = plane.grid(q.compiled().V(plane.Z))
@@ -239,7 +236,7 @@ def _levels_panel(figure, ax, cax, q, plane, points):
                              extend="max", zorder=0)
         filled.set_rasterized(True)
         ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
-        _colorbar(figure, filled, ax, cax, "V")
+        _colorbar(figure, filled, ax, "V")
     for point in points:
         if not point["desired"] and point["V"] is not None and finite.min() < point["V"] < finite.max():
             ax.contour(plane.U, plane.W, V, levels=[point["V"]], colors="red", linewidths=1.4,
@@ -249,7 +246,7 @@ def _levels_panel(figure, ax, cax, q, plane, points):
     return handles
 
 
-def _mu_panel(figure, ax, cax, q, plane):
+def _mu_panel(figure, ax, q, plane):
     """μ_{V,Θ} (rasterized, with a colorbar) and the jump set D = {μ ≥ δ} hatched red with its
     boundary μ = δ. Returns the legend handles of what it drew."""
     mu = plane.grid(q.compiled().mu(plane.Z))
@@ -261,62 +258,38 @@ def _mu_panel(figure, ax, cax, q, plane):
     filled = ax.contourf(plane.U, plane.W, np.ma.clip(mu, low, high), levels=np.linspace(low, high, 21),
                          cmap="Blues_r", alpha=0.9, zorder=0)
     filled.set_rasterized(True)
-    _colorbar(figure, filled, ax, cax, "μ_V,Θ")
+    _colorbar(figure, filled, ax, "μ_V,Θ")
     if finite.max() < q.delta:
-        return [Patch(facecolor="none", edgecolor="none", label=f"D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")]
+        return [Patch(facecolor="none", edgecolor="none", label=f"{q.name}: D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")]
     ax.contourf(plane.U, plane.W, mu, levels=[q.delta, finite.max() + 1.0], colors=["#d62728"],
                 alpha=0.35, hatches=["//"], zorder=1)
     ax.contour(plane.U, plane.W, mu, levels=[q.delta], colors="#d62728", linewidths=1.2, zorder=2)
-    return [Patch(facecolor="#d62728", alpha=0.35, hatch="//", label=f"jump set D: μ ≥ δ = {q.delta:g}")]
+    return [Patch(facecolor="#d62728", alpha=0.35, hatch="//", label=f"{q.name}: jump set D = {{μ ≥ δ = {q.delta:g}}}")]
 
 
-def _single_map(ctx, panel, title):
-    plane = ctx.plane("hybrid")
-    points = ctx.points("hybrid")
-    figure, ax = plain_figure((7.2, 7.0), _MAP_AXES)
-    handles = panel(figure, ax, figure.add_axes(_COLORBAR), plane)
-    draw_scene(ax, ctx, plane, points)
-    plane.frame(ax, title)
-    bottom_legend(figure, scene_handles(ctx, plane, points) + handles)
-    return figure
-
-
-def figure_levels(ctx):
-    """Level sets of the nominal V over the plane, with every critical point and its type."""
-    q = ctx.quadruple("hybrid")
-    return _single_map(ctx, lambda f, ax, cax, plane: _levels_panel(f, ax, cax, q, plane, ctx.points("hybrid")),
-                       "Level sets of V")
-
-
-def figure_mu(ctx):
-    """μ_{V,Θ} over the plane with the jump set D = {μ ≥ δ} (`eqn:mu_V_delta`)."""
-    q = ctx.quadruple("hybrid")
-    return _single_map(ctx, lambda f, ax, cax, plane: _mu_panel(f, ax, cax, q, plane),
-                       "μ_V,Θ and the jump set D")
-
-
-def figure_constructions(ctx):
-    """For each constructed quadruple verified (Prop. 1's smooth, Prop. 2's backstepping): V and
-    μ_{V,Θ} with its own D = {μ ≥ δ_s} (δ_b) on the lift of the base's plane, one row each."""
-    names = [name for name in ctx.verified if ctx.quadruple(name).base is not None]
-    if not names:
-        return None
+def figure_maps(ctx):
+    """One row per verified quadruple — the nominal one, then each construction of Prop. 1 and
+    Prop. 2 on its lift: V's level sets with every critical point and its type (left), and
+    μ_{V,Θ} with the quadruple's own jump set D = {μ ≥ δ} (`eqn:mu_V_delta`) (right)."""
+    names = [name for name in ctx.verified if name == "hybrid" or ctx.quadruple(name).base is not None]
     rows = len(names)
     height = 5.6 * rows + 1.6
     figure, _ = plain_figure((12.5, height))
     axes = figure.subplots(rows, 2, squeeze=False)
-    figure.subplots_adjust(left=0.06, right=0.95, top=1 - 0.3 / height, bottom=1.5 / height,
-                           wspace=0.42, hspace=0.3)
-    handles = []
+    figure.subplots_adjust(left=0.06, right=0.91, top=1 - 0.3 / height, bottom=1.5 / height,
+                           wspace=0.38, hspace=0.3)
+    handles = scene_handles(ctx, ctx.plane("hybrid"), ctx.points("hybrid"))
     for (ax_v, ax_mu), name in zip(axes, names):
         q, plane, points = ctx.quadruple(name), ctx.plane(name), ctx.points(name)
-        drawn = _levels_panel(figure, ax_v, None, q, plane, points)
-        drawn += _mu_panel(figure, ax_mu, None, q, plane)
+        handles += _levels_panel(figure, ax_v, q, plane, points)
+        handles += _mu_panel(figure, ax_mu, q, plane)
         for ax, title in ((ax_v, f"{name}: level sets of V"), (ax_mu, f"{name}: μ_V,Θ and D")):
             draw_scene(ax, ctx, plane, points)
             plane.frame(ax, title)
-        handles += [h for h in drawn if h.get_label() not in {k.get_label() for k in handles}]
-    bottom_legend(figure, scene_handles(ctx, ctx.plane(names[0]), ctx.points(names[0])) + handles)
+    unique = {}
+    for handle in handles:  # the scene and each level or D once
+        unique.setdefault(handle.get_label(), handle)
+    bottom_legend(figure, list(unique.values()))
     return figure
 
 
