@@ -502,8 +502,6 @@ def _face(p, basis, box=None, seed=0):
 
 # ------------------------------------------------------------------ results
 
-
-
 @dataclasses.dataclass(frozen=True)
 class Certificate:
     """‖z − shift‖^(2·raised)·p = Σₖ sₖ·gₖ exactly (k = 0: σ₀ with g = 1), in the coordinates
