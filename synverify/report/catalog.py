@@ -109,7 +109,7 @@ def _boundary_caption(ctx):
 
 def _trajectories_caption(ctx):
     return ("The hybrid closed loop from each confirmation start of the certificate (one panel each), "
-            "simulated again for the figure; crosses mark jumps.")
+            "simulated again for the figure (rtol 10⁻⁶); crosses mark jumps.")
 
 
 def _hybrid_time_caption(ctx):

@@ -376,6 +376,11 @@ def _markdown(data, sections, title):
 # ---------------------------------------------------------------------------------------------
 # Writing
 
+RUN_TOLERANCES = (1e-6, 1e-8)
+"""rtol, atol of the runs drawn: a figure's accuracy (the confirmations solve to 1e-8, 1e-10;
+on the presets the jumps are the same and the end states agree to 1e-7)."""
+
+
 def _runs(design, q, data, progress):
     """The hybrid closed loop from the certificate's confirmation starts (else the design's)."""
     from ..search.budget import budget as named_budget
@@ -395,7 +400,8 @@ def _runs(design, q, data, progress):
     for label, z0 in starts.items():
         if progress is not None:
             progress(f"report: simulating from {label}")
-        runs.append((label, simulate(q, z0, effort.horizon, 10_000)))
+        runs.append((label, simulate(q, z0, effort.horizon, 10_000, rtol=RUN_TOLERANCES[0],
+                                     atol=RUN_TOLERANCES[1])))
     return runs
 
 
