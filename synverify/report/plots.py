@@ -206,15 +206,17 @@ def scene_handles(ctx, plane, points):
                     Line2D([], [], color="0.25", linestyle="--", label="∂𝒳")]
     if plane.e is not None:
         handles.append(Line2D([], [], color="black", linewidth=1.4, label="𝒳 (the manifold e = 0)"))
-    for point in points:
-        u, v = point["z"][list(plane.axes)]
-        where = f"({_fixed(u)}, {_fixed(v)})"
-        if point["desired"]:
-            handles.append(Line2D([], [], marker="*", color="gold", markeredgecolor="black", markersize=12,
-                                  linestyle="none", label=f"{point['kind']} at {where}"))
-        else:
-            handles.append(Line2D([], [], marker=(6, 2, 0), color="red", markersize=11, markeredgewidth=2.0,
-                                  linestyle="none", label=f"critical point: {point['kind']} at {where}"))
+    kinds = {}
+    for point in points:  # one entry per kind; the coordinates when it is a single point
+        kinds.setdefault(point["kind"], []).append(point)
+    for kind, group in kinds.items():
+        u, v = group[0]["z"][list(plane.axes)]
+        where = f"at ({_fixed(u)}, {_fixed(v)})" if len(group) == 1 else f"× {len(group)} (the table lists them)"
+        style = ({"marker": "*", "color": "gold", "markeredgecolor": "black", "markersize": 12}
+                 if group[0]["desired"] else
+                 {"marker": (6, 2, 0), "color": "red", "markersize": 11, "markeredgewidth": 2.0})
+        label = f"{kind} {where}" if group[0]["desired"] else f"critical point: {kind} {where}"
+        handles.append(Line2D([], [], linestyle="none", label=label, **style))
     return handles
 
 
@@ -237,12 +239,13 @@ def _levels_panel(figure, ax, q, plane, points):
         filled.set_rasterized(True)
         ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
         _colorbar(figure, filled, ax, "V")
-    for point in points:
-        if not point["desired"] and point["V"] is not None and finite.min() < point["V"] < finite.max():
-            ax.contour(plane.U, plane.W, V, levels=[point["V"]], colors="red", linewidths=1.4,
-                       linestyles="--", zorder=3)
-            handles = [Line2D([], [], color="red", linestyle="--",
-                              label=f"level of the undesired critical point: V = {point['V']:.4g}")]
+    drawn = sorted({point["V"] for point in points if not point["desired"] and point["V"] is not None
+                    and finite.min() < point["V"] < finite.max()})
+    if drawn:
+        ax.contour(plane.U, plane.W, V, levels=drawn, colors="red", linewidths=1.4, linestyles="--", zorder=3)
+        values = f"V = {drawn[0]:.4g}" if len(drawn) == 1 else f"V = {drawn[0]:.4g} … {drawn[-1]:.4g}"
+        handles.append(Line2D([], [], color="red", linestyle="--",
+                              label=f"level of each undesired critical point: {values}"))
     return handles
 
 
