@@ -246,13 +246,15 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
                           None, culprit=str(worst), notes=notes, timings=timings)
     recommended["recommended"] = True
     if recommended is not optimum:
-        rows += _shrunk(problem, recommended, best_model, front_points)
-        _simulate(problem, rows, best_model, runner, progress)
+        here = _model_at(recommended, explored, best_model)
+        rows += _shrunk(problem, recommended, here, front_points)
+        _simulate(problem, rows, here, runner, progress)
     timings["simulation"] = time.perf_counter() - t0
     # -- 5. sensitivities, the heat map, the file
     t0 = time.perf_counter()
-    sensitivity = _sensitivity(problem, recommended, best_model)
-    heatmap = _heatmap(problem, recommended, best_model, runner, sweep_points, progress)
+    here = _model_at(recommended, explored, best_model)
+    sensitivity = _sensitivity(problem, recommended, here)
+    heatmap = _heatmap(problem, recommended, here, runner, sweep_points, progress)
     timings["sweep"] = time.perf_counter() - t0
     parameters = _recommended_parameters(problem, recommended, controllers, notes)
     timings["total"] = time.perf_counter() - start
@@ -269,14 +271,14 @@ def _simulate(problem, rows, model, runner, progress):
     """Settling time, path length and jumps of every row not simulated yet, on the runner
     (each row at every k_θ of :func:`_gains`, the fastest kept)."""
     todo = [row for row in rows if "settling_time" not in row]
-    gains = _gains(problem)
+    gains = [[{}] if row["label"] == "design" else _gains(problem) for row in todo]  # the design: as is
     warm = np.asarray(getattr(model, "points", [])).tolist()
     horizon = SIMULATED_SPAN * problem.budget.horizon
     tasks = [{"design": problem.data({**row["values"], **gain}), "horizon": horizon,
-              "arcs": problem.budget.arcs, "warm": warm} for row in todo for gain in gains]
-    simulated = runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs")
-    for i, row in enumerate(todo):
-        options = list(zip(gains, simulated[i * len(gains):(i + 1) * len(gains)]))
+              "arcs": problem.budget.arcs, "warm": warm} for row, own in zip(todo, gains) for gain in own]
+    simulated = iter(runner.map(closed_loop_task, tasks, progress, "simulating the trade-offs"))
+    for row, own in zip(todo, gains):
+        options = [(gain, next(simulated)) for gain in own]
         gain, fastest = min(options, key=lambda o: o[1]["settling_time"])
         row.update({k: fastest[k] for k in ("settling_time", "path_length", "jumps", "confirmation_settling")})
         row["values"].update(gain)
@@ -372,6 +374,12 @@ def _gains(problem):
         return [{}]
     knob = problem.simulated[0]
     return [{"k_theta": float(v)} for v in _grid(knob, 3)]
+
+
+def _model_at(row, explored, default):
+    """The gap model of the grid point (rebuilt knobs) the row belongs to."""
+    return next((m for scalars, m, _ in explored if scalars and
+                 all(row["values"].get(k) == v for k, v in scalars.items())), default)
 
 
 def _family(problem, best_scalars, best_model, best, explored, seed, count):

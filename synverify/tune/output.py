@@ -15,8 +15,8 @@ from pathlib import Path
 
 __all__ = ["write_outputs", "toml_text", "summary_lines"]
 
-COLUMNS = ("label", "gap", "margin", "c_kappa", "control_jump", "settling_time", "path_length", "jumps",
-           "confirmation_settling")
+COLUMNS = ("label", "gap", "margin", "c_kappa", "smooth_gap", "control_jump", "settling_time", "path_length",
+           "jumps", "confirmation_settling")
 
 
 def _value(value):
