@@ -236,7 +236,7 @@ def _finite_or_none(values: np.ndarray):
 
 def _title_from(solution) -> str:
     if isinstance(solution, HybridSolution):
-        return f"{solution.termination_cause.name}: {solution.message}"
+        return solution.message  # the human sentence, not the enum's name
     return ""
 
 

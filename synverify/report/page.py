@@ -217,7 +217,7 @@ def _content(design, data, figures, runs, provenance):
             figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
                                   [[label.replace("_", " "), _witness(dict(zip(names, map(float, s.arc.x[0])))),
                                     str(s.arc.jump_count), _witness(dict(zip(names, map(float, s.final_state)))),
-                                    s.termination_cause.name] for label, s in runs], None))
+                                    s.termination_cause.value] for label, s in runs], None))
     sections.append(("Figures", "figures", figure_blocks))
     sections.append(("Provenance", "provenance", provenance))
     return sections

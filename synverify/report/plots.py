@@ -369,7 +369,7 @@ def figure_trajectories(ctx):
         ax.label_outer()  # shared limits: tick labels on the outer panels only
         ax.grid(True, alpha=0.3)
         ax.set_title(f"{start_label(label, solution)}\n"
-                     f"stopped: {solution.termination_cause.name.lower().replace('_', ' ')}", fontsize=9)
+                     f"{solution.message}", fontsize=9)
     handles = scene_handles(ctx, plane, points)
     handles += [Line2D([], [], marker="o", markerfacecolor="white", markeredgecolor="black",
                        linestyle="none", markersize=8, label="start"),
