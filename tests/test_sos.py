@@ -99,11 +99,21 @@ def test_a_near_sos_polynomial_is_not_proved_whatever_the_solver_says():
 
 
 def test_a_solver_that_claims_optimal_with_a_wrong_gram_matrix_is_not_believed(monkeypatch):
-    """x² − y² is indefinite; a solver answering 'optimal' with G = I (PD) is projected onto the
-    coefficient-match space, G = diag(1, −1), and the exact LDLᵀ rejects it."""
-    monkeypatch.setattr(sos, "_solve", lambda p, blocks: ("optimal", 0.5, [np.eye(len(blocks[0].basis))]))
+    """A solver answering 'optimal' with a PSD Gram matrix for an indefinite polynomial: its
+    exact projection onto the coefficient match is indefinite. Far from PSD (x² − y², G = I
+    becomes diag(1, −1)) floats already refuse; by 10⁻¹² (x² − 2(1 + 10⁻¹²)xy + y² with
+    G = [[1, −1], [−1, 1]]) only the exact LDLᵀ can, and does."""
+    def lying(G):  # (the same lie, PD, for the larger basis of the degree-raised attempt)
+        G = np.array(G, float)
+        return lambda p, blocks, face=None: ("optimal", 0.5, [
+            G if len(G) == len(blocks[0].basis) else np.eye(len(blocks[0].basis))])
+
+    monkeypatch.setattr(sos, "_solve", lying(np.eye(2)))
     result = prove_nonnegative(x ** 2 - y ** 2, (x, y))
-    assert result.status == "not validated" and "of LDLᵀ is -1" in result.message
+    assert result.status == "not validated" and "σ₀: smallest eigenvalue -1 in floating point" in result.message
+    monkeypatch.setattr(sos, "_solve", lying([[1, -1], [-1, 1]]))
+    result = prove_nonnegative(x ** 2 - 2 * (1 + sp.Rational(1, 10 ** 12)) * x * y + y ** 2, (x, y))
+    assert result.status == "not validated" and "pivot 1 of LDLᵀ is ≈ -2e-12" in result.message, result.message
 
 
 def test_motzkin_is_not_sos_but_is_after_one_degree_raising():

@@ -50,6 +50,9 @@ DENOMINATORS = (10 ** 4, 10 ** 8, 10 ** 12)
 lands exactly on the face the true certificate lies on)."""
 
 
+RAISE_BELOW = 10
+"""Degree raising is tried only when σ₀'s basis had at most this many monomials (the raised
+problem's is several times larger)."""
 NEGATIVE = 1e-6
 """A solver optimum t below −NEGATIVE (relative to the largest coefficient) means no Gram
 matrix of these bases is PSD; above it, exact validation decides."""
@@ -367,6 +370,11 @@ def _validate(p, blocks, grams, face=None):
         H = _project(affine, exact[0], remainder)
         if H is None:
             return None, "a monomial of the target is not reached by σ₀'s basis"
+        negative = [f"{b.name}: smallest eigenvalue {e:.3g} in floating point (no exact test run)"
+                    for b, e in zip(blocks, map(_clearly_negative, [H] + exact[1:])) if e is not None]
+        if negative:  # rejected without exact arithmetic: floats never prove, here they refuse
+            why = f"rounded to 1/{D:.0e}: " + "; ".join(negative)
+            continue
         exact[0] = B.dot(H).dot(B.T)
         checks = [exact_psd(G, strict=b.strict) for b, G in zip(blocks, exact)]
         failed = [f"{b.name}: {text}" for b, (ok, text) in zip(blocks, checks) if not ok]
@@ -383,9 +391,16 @@ def _validate(p, blocks, grams, face=None):
     return None, why
 
 
+def _clearly_negative(G, tolerance=1e-9):
+    """The smallest eigenvalue of G when it is below −tolerance·(1 + ‖G‖) in floating point
+    (so the exact LDLᵀ, slow on large rationals, would fail), else None."""
+    values = np.linalg.eigvalsh(np.array(G, dtype=float))
+    return float(values[0]) if values[0] < -tolerance * (1 + np.abs(values).max()) else None
+
+
 # ------------------------------------------------------------------ facial reduction
 
-FACE_STARTS = 256
+FACE_STARTS = 96
 """Newton starts (all at once) that look for exact rational zeros of p and of its extreme forms."""
 
 
@@ -394,7 +409,14 @@ def _value(p, z):
     return sum(c * math.prod(Fraction(v) ** e for v, e in zip(z, m)) for m, c in p.items())
 
 
-def _newton(p, Z, sphere=False, steps=60):
+def _numeric(p):
+    """p as a vectorized numpy function of (N, n) points."""
+    E = np.array(list(p), float)
+    c = np.array([float(v) for v in p.values()])
+    return lambda Z: np.prod(np.asarray(Z, float)[:, None, :] ** E[None], axis=2) @ c
+
+
+def _newton(p, Z, sphere=False, steps=40):
     """Newton steps for the critical points of p from every row of Z at once (pseudo-inverse
     of the Hessian, steps capped at 1 + ‖z‖). ``sphere``: of p on ‖z‖ = 1 (a form, whose plain
     Newton step only shrinks z), with the Riemannian gradient P∇p and Hessian P∇²pP −
@@ -424,17 +446,22 @@ def _newton(p, Z, sphere=False, steps=60):
 def _rational_zeros(p, starts, sphere=False):
     """Points where p vanishes exactly: :func:`_newton` from the starts, each end snapped to
     the simplest fractions (denominators ≤ 10, …, 10⁴; for a form on the sphere, after scaling
-    its largest coordinate to ±1) and kept only if p is exactly 0 there."""
+    its largest coordinate to ±1) and kept only if p is exactly 0 there; so are their sign
+    changes (a symmetric p has its zeros in every orthant, Newton reaches some)."""
+    ends = np.unique(np.round(_newton(p, starts, sphere), 9), axis=0)
+    if sphere:
+        ends = ends / np.abs(ends).max(axis=1, keepdims=True)
+    scale = float(max(abs(c) for c in p.values())) * (1 + np.abs(ends).max(axis=1)) ** _degree_range(p)[1]
     found = set()
-    for v in np.unique(np.round(_newton(p, starts, sphere), 9), axis=0):
-        if sphere:
-            v = v / np.abs(v).max()
+    for v in ends[np.abs(_numeric(p)(ends)) <= 1e-9 * scale]:  # only near-zeros are snapped
         for D in (10, 100, 1000, 10 ** 4):
             snapped = tuple(Fraction(float(c)).limit_denominator(D) for c in v)
             if _value(p, snapped) == 0:
                 found.add(snapped)
                 break
-    return found
+    signs = list(itertools.product((1, -1), repeat=len(starts[0])))  # zeros come in sign patterns
+    return found | {w for z in found for w in (tuple(a * b for a, b in zip(s, z)) for s in signs)
+                    if _value(p, w) == 0}
 
 
 def _along(p, z, i) -> list:
@@ -589,7 +616,7 @@ def prove_nonnegative(expr, coordinates, parameters=None, constraints=(), *, shi
         result = _attempt(p, multipliers, coordinates, shift, box)
         if result.proved:
             return result
-    if positive is not None or p.get((0,) * len(coordinates), 0) < 0:
+    if positive is not None or p.get((0,) * len(coordinates), 0) < 0 or result.sizes.get("σ₀", 0) > RAISE_BELOW:
         return result
     norm2 = {tuple(2 * int(i == j) for j in range(len(coordinates))): Fraction(1) for i in range(len(coordinates))}
     raised = _attempt(_times(p, norm2), attempts[-1], coordinates, shift, box, raised=1)
