@@ -190,3 +190,59 @@ def test_dask_sweep_identical_for_any_worker_count(paper):
     finally:
         runner.close()
     assert here == there
+
+
+def test_smooth_lp_keeps_prop1_and_names_what_binds(model):
+    """--controller smooth: the LP's (δ, γ_s, δ_s) meet Prop. 1's δ_s ≤ δ − γ_s c_κ with the
+    0.1 % margin, and the smooth gap (gap − γ_s(1 − cos θ̄)d₂²) stays above δ_s."""
+    from synverify.tune.search import measures
+
+    theta = np.array([[2.0]])
+    A, W = (x[0] for x in model.affine_gap(theta[None]))
+    c = float(model.c_kappa(theta[None])[0])
+    lp = InnerLP("margin", {"delta": (0.01, 1.0), "gamma_s": (0.01, 0.1), "delta_s": (0.001, 0.01)},
+                 {"gamma_theta": 2.0264}, smooth=True)
+    result = lp.solve(A, W, c, 2.0)
+    v = result.values
+    assert result.ok and v["delta_s"] <= (1 - 1e-3) * v["delta"] - v["gamma_s"] * c + 1e-9
+    assert measures(model, theta, v)["smooth_gap"] > v["delta_s"]
+    # the margin objective pushes δ down until Prop. 1 binds, with γ_s and δ_s at their floors
+    assert set(result.binding) == {"Prop. 1: δ_s ≤ δ − γ_s c_κ", "gamma_s ≥ lower bound",
+                                   "delta_s ≥ lower bound"}
+    assert v["delta"] == pytest.approx((0.01 * c + 0.001) / (1 - 1e-3), rel=1e-6)
+
+
+def test_recommended_file_round_trips():
+    from synverify.tomlfile import parse_toml
+    from synverify.tune.output import toml_text
+
+    data = {"design": {"name": "circle"}, "circle": {"gamma": 0.1, "theta_set": [-2.5, 2.5], "delta": 0.3}}
+    assert parse_toml(toml_text(data, "a header")) == data
+
+
+def test_progress_bar_has_an_eta():
+    import time
+
+    from synverify.tune.sweep import bar
+
+    text = bar(5, 20, time.perf_counter() - 1.0)
+    assert text.startswith("[#####---------------] 5/20, ETA ") and text.endswith(" s")
+
+
+def test_importing_the_package_is_cheap():
+    import subprocess
+    import sys
+
+    code = ("import sys, synverify.tune; heavy = [m for m in ('numpy', 'scipy', 'cvxpy', 'dask') "
+            "if m in sys.modules]; assert not heavy, heavy")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True).returncode == 0
+
+
+@pytest.mark.slow
+def test_a_settling_time_no_design_meets_is_named(tmp_path, capsys):
+    """settling_time ≤ 1 s: no family member settles that fast (the paper's design needs ~57 s)."""
+    out = tmp_path / "slow"
+    code, _, err = _run(capsys, "--preset", "paper", "--theta-size", "1", "--front-points", "2",
+                        "--constraint", "settling_time<=1", "--out", str(out))
+    assert code == 2 and err.count("\n") == 1 and "settling_time<=1" in err
+    assert (out / "tune.md").is_file()

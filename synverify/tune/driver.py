@@ -231,7 +231,7 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     if recommended is not None:
         notes.append(f"{guard} added: the {budget.arcs} confirming arcs of the verification "
                      f"({budget.name} budget) run {budget.horizon:g} s and must converge")
-    else:
+    elif not limits or any(_meets(r, limits) for r in rows[1:]):  # the guard alone is missed
         recommended = _refine(problem, rows, limits, key, best_model, seed, runner, progress)
         notes.append(f"no design found meets {guard} (the {budget.arcs} confirming arcs of the "
                      f"{budget.name} budget run {budget.horizon:g} s): the verification may be "
