@@ -50,7 +50,7 @@ def timer_with_solve_hybrid(dense_output):
     timer = HybridSystem(
         flow_map=lambda x: np.ones(1),
         jump_map=lambda x: np.zeros(1),
-        flow_set=lambda x: 1.0 - x[0],
+        flow_set=None,  # C = {x ≤ 1}, D's complement: one event per step, as in the plain loop
         jump_set=lambda x: x[0] - 1.0,
     )
     return solve_hybrid(timer, [0.0], T=T_LONG, J=JUMPS, dense_output=dense_output).arc.jump_times

@@ -50,7 +50,9 @@ def test_certificate_confirmations(paper_certificate):
         c = paper_certificate.results and paper_certificate.confirmations[name]
         assert c.status == Verdict.PASSED, c.message
         data = c.to_json()
-        assert data["arcs_run"] == 3 and data["worst_flow_increase"] <= 1e-6
+        # the constructions add a start on ∂𝒳 just inside their certified level
+        assert data["arcs_run"] == (3 if name == "hybrid" else 4)
+        assert data["worst_flow_increase"] <= 1e-6
         assert data["worst_jump_drop_margin"] >= 0 and data["min_constraint"] >= 0
 
 

@@ -460,7 +460,8 @@ def regional_tangent(result):
     proved = level["status"] == "proved"
     as_stated = {"status": result.status.value, "message": result.message, "method": result.method}
     text = (f"T on Ω(c*) = {{V < {level['level_lower']:.10g}}}: every state of ∂𝒳 there has a velocity "
-            f"into 𝒳, so every start in it stays in 𝒳 (T as the theorem states it: {result.status.value})"
+            f"into 𝒳, so with C3 and C4 (V does not increase along solutions) every start in it stays "
+            f"in 𝒳 (T as the theorem states it: {result.status.value})"
             if proved else f"T on {{V < c*}}: {level_sentence(level)} (T as the theorem states it: "
             f"{result.status.value})")
     return dataclasses.replace(

@@ -25,16 +25,9 @@ def hybrid_closed_loop(q, priority=Priority.JUMP) -> HybridSystem:
         z[n:] = cq.theta_values[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
         return z
 
-    last = {"z": None, "mu": 0.0}
-
-    def mu(z):  # C and D are both tested at every solver step: evaluate μ once per state
-        if last["z"] is None or not np.array_equal(z, last["z"]):
-            last["z"], last["mu"] = np.array(z, dtype=float), cq.mu_point(z)
-        return last["mu"]
-
-    return HybridSystem(flow_map=cq.F_point, jump_map=jump_map,
-                        flow_set=lambda z: q.delta - mu(z), jump_set=lambda z: mu(z) - q.delta,
-                        priority=priority)
+    # C = {μ ≤ δ} is the closure of D's complement: one event (μ − δ upward) per solver step
+    return HybridSystem(flow_map=cq.F_point, jump_map=jump_map, flow_set=None,
+                        jump_set=lambda z: cq.mu_point(z) - q.delta, priority=priority)
 
 
 def nonhybrid_closed_loop(q) -> HybridSystem:

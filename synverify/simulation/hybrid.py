@@ -93,9 +93,11 @@ class HybridSystem:
         ``flow_map(x) -> dx/dt``, 1-D array of the same shape as ``x``.
     jump_map : callable
         ``jump_map(x) -> x+``, 1-D array of the same shape as ``x``.
-    flow_set : callable
+    flow_set : callable or None
         ``flow_set(x) -> float``; the flow set is C = {x : flow_set(x) >= 0}. Must be continuous
-        along flows: its downward zero crossing is located as "leaving C".
+        along flows: its downward zero crossing is located as "leaving C". ``None``: C is the
+        closure of D's complement, {x : jump_set(x) <= 0} (``flow_set`` becomes ``−jump_set``);
+        leaving C is then entering D, and one event per step is located instead of two.
     jump_set : callable
         ``jump_set(x) -> float``; the jump set is D = {x : jump_set(x) >= 0}. Must be continuous
         along flows: its upward zero crossing is located as a jump.
@@ -110,6 +112,8 @@ class HybridSystem:
     priority: Priority = Priority.JUMP
 
     def __post_init__(self):
+        if self.flow_set is None and callable(self.jump_set):
+            object.__setattr__(self, "flow_set", _Complement(self.jump_set))
         for name in ("flow_map", "jump_map", "flow_set", "jump_set"):
             if not callable(getattr(self, name)):
                 raise TypeError(f"{name} must be callable x -> value, got {getattr(self, name)!r}.")
@@ -117,6 +121,16 @@ class HybridSystem:
             raise TypeError(
                 f"priority must be a Priority, got {self.priority!r}; use Priority.JUMP or Priority.FLOW."
             )
+
+
+class _Complement:
+    """``−jump_set``: the flow set function of C = {jump_set ≤ 0}."""
+
+    def __init__(self, jump_set):
+        self.jump_set = jump_set
+
+    def __call__(self, x):
+        return -self.jump_set(x)
 
 
 def _guard_value(fun, x, name: str) -> float:
@@ -433,18 +447,23 @@ class _FlowField:
         self.shape = shape
         self.non_finite = None
         self.budget, self.calls = budget, 0
+        self.checked = False  # the first value's type and shape, once per flow
 
     def __call__(self, t, x):
         self.calls += 1
         if self.calls > self.budget:
             raise _WorkLimit
         dx = self.flow_map(x)
-        if isinstance(dx, np.ndarray) and dx.dtype.kind == "f" and dx.shape == self.shape:
+        if self.checked or (isinstance(dx, np.ndarray) and dx.dtype.kind == "f" and dx.shape == self.shape):
+            self.checked = True
             # This runs at every stage of every step: dx . dx is finite when every entry is (one
             # fast call); only when it is not (a non-finite entry, or an overflow) look closer.
-            if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
-                self.non_finite = dx
-            return dx
+            try:
+                if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
+                    self.non_finite = dx
+                return dx
+            except (AttributeError, TypeError, ValueError):  # a later value of another kind
+                self.checked = False
         if np.shape(dx) != self.shape:
             raise ValueError(
                 f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}."
@@ -578,9 +597,10 @@ class _Run:
 
     def flow(self) -> _Action | _Stop:
         system = self.system
-        leave_c = _Guard(system.flow_set, direction=-1.0)
-        events = [leave_c]
-        if system.priority is Priority.JUMP:
+        complement = isinstance(system.flow_set, _Complement)
+        leave_c = _Guard(system.jump_set, direction=1.0) if complement else _Guard(system.flow_set, direction=-1.0)
+        events = [leave_c]  # with C = {jump_set ≤ 0}, leaving C is entering D: one event
+        if system.priority is Priority.JUMP and not complement:
             events.append(_Guard(system.jump_set, direction=1.0))
         field = _FlowField(system.flow_map, self.x.shape, self.max_nfev - self.nfev)
         x_start = self.x
@@ -616,6 +636,8 @@ class _Run:
             )
         if sol.status == 0:  # t == T: run() reports TIME_REACHED
             return _Action.FLOW
+        if complement:
+            return self.end_of_flow(leave_c, True)
         entered_d = len(events) == 2 and sol.t_events[1].size > 0
         return self.end_of_flow(events[1] if entered_d else leave_c, entered_d)
 
