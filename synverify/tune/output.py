@@ -90,7 +90,7 @@ def _plot_fronts(result, out):
 
     fronts = _fronts(result)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, measure, name in ((axes[0], "settling_time", "settling time [s]"), (axes[1], "c_kappa", "c_κ")):
+    for ax, measure, name in ((axes[0], "settling_time", "settling time [s]"), (axes[1], "c_kappa", r"$c_\kappa$")):
         rows = [(i, r) for i, r in enumerate(result.family) if math.isfinite(r.get(measure, math.nan))]
         ax.scatter([r[measure] for _, r in rows], [r["gap"] for _, r in rows], s=18, color="0.6",
                    label="evaluated")
@@ -103,11 +103,11 @@ def _plot_fronts(result, out):
             if i == 0:
                 ax.scatter([r[measure]], [r["gap"]], marker="s", s=40, color="k", label="design", zorder=5)
         ax.set_xlabel(name)
-        ax.set_ylabel("gap δ_{V,Θ}")
+        ax.set_ylabel(r"gap $\delta_{V,\Theta}$")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[0].set_title("gap vs settling time (hybrid, reference starts)")
-    axes[1].set_title("gap vs Assumption 1's c_κ")
+    axes[1].set_title(r"gap vs Assumption 1's $c_\kappa$")
     fig.tight_layout()
     _save(fig, out / "pareto")
     plt.close(fig)
@@ -121,7 +121,7 @@ def _plot_heatmap(result, out):
     gap = np.asarray(result.heatmap["gap"], float)
     fig, ax = plt.subplots(figsize=(5, 4.2))
     image = ax.pcolormesh(axis, axis, gap.T, shading="nearest", cmap="viridis")
-    fig.colorbar(image, ax=ax, label="gap δ_{V,Θ}")
+    fig.colorbar(image, ax=ax, label=r"gap $\delta_{V,\Theta}$")
     ax.set_xlabel("θ₁")
     ax.set_ylabel("θ₂")
     ax.set_title("gap over Θ = {θ₁, θ₂}")
