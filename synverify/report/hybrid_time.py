@@ -79,9 +79,9 @@ def figure_hybrid_time(ctx):
     logarithmic, threshold = log_time_wanted(ctx.runs, ctx.quadruple("hybrid").compiled().V, ctx.log_time)
     height = 2.3 * len(rows) + 1.7
     figure, _ = plain_figure((11.0, height))
-    axes = figure.subplots(len(rows), 2, squeeze=False, sharex="col")
+    axes = figure.subplots(len(rows), 2, squeeze=False, sharex="col", sharey="row")  # labels outside only
     figure.subplots_adjust(left=0.09, right=0.98, top=1 - 0.55 / height, bottom=1.55 / height,
-                           wspace=0.22, hspace=0.12)
+                           wspace=0.06, hspace=0.12)
     handles = []
     for k, (label, solution) in enumerate(ctx.runs):
         arc, color = solution.arc, START_COLORS[k % len(START_COLORS)]

@@ -278,7 +278,7 @@ def figure_maps(ctx):
     rows = len(names)
     height = 5.6 * rows + 1.6
     figure, _ = plain_figure((12.5, height))
-    axes = figure.subplots(rows, 2, squeeze=False)
+    axes = figure.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
     figure.subplots_adjust(left=0.06, right=0.91, top=1 - 0.3 / height, bottom=1.5 / height,
                            wspace=0.38, hspace=0.3)
     handles = scene_handles(ctx, ctx.plane("hybrid"), ctx.points("hybrid"))
@@ -289,6 +289,7 @@ def figure_maps(ctx):
         for ax, title in ((ax_v, f"{name}: level sets of V"), (ax_mu, f"{name}: μ_V,Θ and D")):
             draw_scene(ax, ctx, plane, points)
             plane.frame(ax, title)
+            ax.label_outer()  # shared limits: tick labels on the outer panels only
     unique = {}
     for handle in handles:  # the scene and each level or D once
         unique.setdefault(handle.get_label(), handle)
