@@ -151,13 +151,18 @@ def test_user_design_file(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, needle", [
     (["--vary", "gamma_theta,bogus"], "--vary: unknown parameter of this design"),
+    (["--vary", "theta_set,theta_set"], "--vary: names a parameter twice"),
+    (["--bound", "gamma_theta=0:1"], "--bound: gamma_theta is a positive parameter"),
+    (["--constraint", "settling_time<40"], "--constraint: must read MEASURE<=VALUE"),
+    (["--paper-bounds", "--preset", "circle", "--vary", "theta_set"], "--paper-bounds: the paper's sufficient"),
     (["--bound", "gamma_theta=3:1"], "--bound: empty bounds"),
     (["--bound", "theta_set=-4:1"], "--bound: theta_set's elements must lie in"),
     (["--constraint", "speed<=3"], "--constraint: unknown measure"),
     (["--vary", "theta_set", "--bound", "delta=0.1:1"], "--bound: names a parameter that --vary does not vary"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, needle):
-    code, _, err = _run(capsys, "--preset", "paper", *argv, "--out", str(tmp_path / "x"))
+    preset = [] if "--preset" in argv else ["--preset", "paper"]
+    code, _, err = _run(capsys, *preset, *argv, "--out", str(tmp_path / "x"))
     assert code == 2
     assert err.count("\n") == 1 and needle in err
 
@@ -179,16 +184,20 @@ def test_constraint_parser():
 
 
 def test_dask_sweep_identical_for_any_worker_count(paper):
-    """The same gap tasks in this process and on a local cluster of 2 processes: identical."""
+    """The same gap tasks in this process and on a cluster of 2 worker processes reached by its
+    address (as --scheduler does): identical numbers, in task order."""
+    from dask.distributed import LocalCluster
+
     data = design_data(paper)
     axis = np.linspace(0.1, 3.0, 5)
     tasks = [{"design": data, "thetas": [[[a], [b]] for b in axis], "gamma": [2.0] * 5} for a in axis]
     here = Runner(INPROCESS).map(gap_task, tasks)
-    runner = Runner(None, 2)
-    try:
-        there = runner.map(gap_task, tasks)
-    finally:
-        runner.close()
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        runner = Runner(cluster.scheduler_address)
+        try:
+            there = runner.map(gap_task, tasks)
+        finally:
+            runner.close()
     assert here == there
 
 

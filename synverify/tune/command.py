@@ -36,7 +36,7 @@ def run(design, args, status) -> int:
     from .driver import tune
     from .output import summary_lines, toml_text, write_outputs
     from .space import parse_constraint, search_space
-    from .sweep import Runner
+    from .sweep import INPROCESS, Runner
 
     constraints = [parse_constraint(text) for text in args.constraint or ()]
     space = search_space(design, args.vary, args.bound or (), args.theta_size)
@@ -44,14 +44,18 @@ def run(design, args, status) -> int:
     effort = budget(args.budget)
     runner = Runner(args.scheduler, args.workers)
     out = Path(args.out)
+    if args.scheduler not in (None, INPROCESS):  # an address nobody answers at: before any work
+        try:
+            runner.connect()
+        except (OSError, ValueError) as exc:
+            raise OptionError("--scheduler", f"cannot reach a Dask scheduler there ({exc}); give "
+                              "tcp://HOST:PORT, or leave it out for a local cluster", args.scheduler) from None
     try:
         result = tune(design, space, args.objective, constraints, controllers=controllers,
                       paper_bounds=args.paper_bounds, budget=effort, seed=args.seed, runner=runner,
                       front_points=args.front_points, sweep_points=args.sweep_points,
                       progress=_progress(status))
         where = runner.description
-    except OSError as exc:  # a scheduler address nobody answers at
-        raise OptionError("--scheduler", f"cannot reach the Dask scheduler: {exc}", args.scheduler) from None
     finally:
         runner.close()
     table = None

@@ -64,6 +64,10 @@ class TuneResult:
     timings: dict = dataclasses.field(default_factory=dict)
     verification: object = None
 
+    def __repr__(self):
+        best = "" if self.recommended is None else f", recommended={self.recommended['values']!r}"
+        return f"TuneResult(status={self.status!r}, message={self.message!r}{best})"
+
     @property
     def exit_code(self) -> int:
         """2 when no design meets the constraints; else the verification's exit code."""

@@ -37,11 +37,6 @@ class Candidate:
     measures: dict
 
     @property
-    def values(self) -> dict:
-        """{parameter key: value} of the LP's variables and Θ."""
-        return {**self.lp.values, "theta_set": self.theta_set}
-
-    @property
     def feasible(self) -> bool:
         return self.lp.ok
 

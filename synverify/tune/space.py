@@ -47,7 +47,7 @@ _CONSTRAINT = re.compile(r"([a-z_]+)\s*(<=|>=)\s*(\S+)")
 
 @dataclasses.dataclass(frozen=True)
 class Knob:
-    """One varied key: ``table.key`` of the parameter tables, its bounds and initial value.
+    """One varied key: ``table.key`` of the parameter tables and its bounds.
 
     For ``theta_set`` the bounds are those of each element (each coordinate of θ̄ ∈ ℝʳ) and
     ``sizes`` the sizes |Θ| searched.
@@ -58,7 +58,6 @@ class Knob:
     key: str
     lo: float
     hi: float
-    initial: object
     sizes: tuple = ()
 
     @property
@@ -224,7 +223,7 @@ def search_space(design, vary, bounds=(), sizes=None) -> SearchSpace:
         if key == "theta_set":
             knob_sizes = tuple(sizes) if sizes else (1, 2, 3)
         knobs.append(Knob(full if sum(f.endswith("." + key) for f in tunable) > 1 else key,
-                          table, key, float(lo), float(hi), value, knob_sizes))
+                          table, key, float(lo), float(hi), knob_sizes))
     if given:
         raise OptionError("--bound", "names a parameter that --vary does not vary",
                           sorted(given)[0])

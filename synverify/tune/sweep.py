@@ -25,7 +25,8 @@ class Runner:
         self.scheduler, self.workers = scheduler, workers
         self._client = self._cluster = None
 
-    def _connect(self):
+    def connect(self):
+        """Start the local cluster or reach the scheduler (OSError when nobody answers)."""
         from dask.distributed import Client, LocalCluster
 
         if self._client is None:
@@ -52,7 +53,7 @@ class Runner:
             return out
         from dask.distributed import as_completed
 
-        client = self._connect()
+        client = self.connect()
         futures = client.map(fn, tasks, pure=False)
         for done, _ in enumerate(as_completed(futures), start=1):
             if progress is not None:
