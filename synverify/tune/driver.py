@@ -221,7 +221,7 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
                           {}, [], None, culprit=culprit, timings=timings)
     # -- 3. the trade-off family, simulated
     t0 = time.perf_counter()
-    family = _family(problem, best_scalars, best_model, best, explored, seed, front_points)
+    family = _family(problem, best_scalars, best_model, best, explored, seed, front_points, progress)
     rows = [initial_row] + [_row(label, c, space, s, path) for label, s, c, path in family]
     optimum = rows[1]
     if optimum["path"] is None:  # no γ_θ path to trade along: trade Θ's size before choosing
@@ -386,17 +386,19 @@ def _model_at(row, explored, default):
                  all(row["values"].get(k) == v for k, v in scalars.items())), default)
 
 
-def _family(problem, best_scalars, best_model, best, explored, seed, count):
+def _family(problem, best_scalars, best_model, best, explored, seed, count, progress=None):
     """(label, scalars, Candidate, path) of the trade-off family: the optimum for each γ_θ of
     a geometric grid (closed form) and each grid point of the rebuilt knobs."""
     gamma = problem.lp_bounds.get("gamma_theta")
     family = [("optimum", best_scalars, best, None if gamma is None else "gamma")]
     size = len(best.theta_set)
     if gamma is not None:
-        for g in np.geomspace(*gamma, count)[1:]:
+        for i, g in enumerate(np.geomspace(*gamma, count)[1:]):
             found = _optimize(problem, best_model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
             if found.feasible:
                 family.append((f"γ_θ = {g:.4g}", best_scalars, found, "gamma"))
+            if progress is not None:
+                progress(i + 1, count - 1, "optimizing Θ along γ_θ")
     for scalars, _, by_size in explored:
         if scalars != best_scalars and by_size.get(size) is not None and by_size[size].feasible:
             family.append((", ".join(f"{k} = {v:.4g}" for k, v in scalars.items()), scalars,
