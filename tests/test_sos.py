@@ -16,7 +16,7 @@ from hypothesis import given, settings, strategies as st
 
 from broken_suite import DISC, J, _quad, th, x, y
 from designs import circle
-from synverify.checks.definition import check_c2, check_c3
+from synverify.checks.definition import _by_sos, check_c2, check_c3
 from synverify.checks.result import Verdict
 from synverify.errors import ParameterError
 from synverify.proof import sos
@@ -209,11 +209,14 @@ def test_a_synergistic_design_with_undesired_critical_points_is_proved_on_its_fa
         assert claim(recheck_certificate(data), condition).ok
 
 
-def test_a_design_that_is_not_polynomial_says_not_applicable():
-    q = circle()
+def test_a_design_that_is_not_polynomial_says_not_applicable_and_leaves_no_trace():
+    """The presets are not polynomial: their certificates do not change."""
+    q = circle(domain="none")
     for prove in (sos_positive_definite, sos_nonincreasing):
         result = prove(q)
         assert result.status == "not applicable" and "polynomial" in result.message
+        details = {}
+        assert _by_sos(prove, q, details) is None and details == {}
 
 
 # ---------------------------------------------------------------- synverify recheck

@@ -345,9 +345,11 @@ def check_c3(q, budget, seed, context=None):
 
 def _by_sos(prove, q, details):
     """A polynomial design's SOS certificate (:mod:`synverify.proof.sos`, validated in exact
-    rationals) as a holding Argument, or None; ``details["sos"]`` records either."""
+    rationals) as a holding Argument, or None; ``details["sos"]`` records the attempt, unless
+    SOS does not apply (not polynomial, a manifold, too large a basis)."""
     result = prove(q)
-    details["sos"] = result.summary()
+    if result.status != "not applicable":
+        details["sos"] = result.summary()
     return Argument(True, result.message) if result.proved else None
 
 
