@@ -8,6 +8,7 @@ certificate by a second route (characteristic polynomials) and fails on an edite
 """
 
 import json
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -140,7 +141,7 @@ def test_the_two_exact_psd_tests_agree(entries, shift):
     polynomial give the same answer (PSD iff shift ≥ −λ_min, exactly)."""
     B = sp.Matrix(4, 3, entries)
     G = B * B.T + shift * sp.eye(4)
-    fractions = np.array([[sos.Fraction(int(v.p), int(v.q)) for v in G.row(i)] for i in range(4)], dtype=object)
+    fractions = np.array([[Fraction(int(v.p), int(v.q)) for v in G.row(i)] for i in range(4)], dtype=object)
     assert exact_psd(fractions)[0] == _psd_by_charpoly(G)[0] == G.is_positive_semidefinite
 
 
