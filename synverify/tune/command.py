@@ -25,7 +25,8 @@ def _progress(status):
     def report(done, total, what):
         from .sweep import bar
 
-        started.setdefault(what, time.perf_counter())
+        if done == 0 or what not in started:  # a stage (re)starts: its ETA counts from now
+            started[what] = time.perf_counter()
         status(f"tune: {what} {bar(done, total, started[what])}")
     return report
 

@@ -193,6 +193,8 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
         grid_points = [{**p, knob.key: v} for p in grid_points for v in _grid(knob, max(3, front_points))]
     explored = []  # (scalars, model, {size: Candidate})
     warm = getattr(model, "points", None)
+    if progress is not None:
+        progress(0, len(grid_points), "searching Θ")
     for i, scalars in enumerate(grid_points):
         here = model if not scalars else model_from_data(problem.data(scalars), budget.name, warm)
         warm = getattr(here, "points", warm)
@@ -322,6 +324,8 @@ def _refine(problem, rows, limits, key, model, seed, runner, progress, steps=5):
     above = [gamma(r) for r in path if gamma(r) > low and _meets(r, limits)]
     high = min(above, default=problem.lp_bounds["gamma_theta"][1])
     size = len(path[0]["values"]["theta_set"])
+    if progress is not None:
+        progress(0, steps, "refining γ_θ")
     for step in range(steps):
         g = math.sqrt(low * high)
         found = _optimize(problem, model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
@@ -393,6 +397,8 @@ def _family(problem, best_scalars, best_model, best, explored, seed, count, prog
     family = [("optimum", best_scalars, best, None if gamma is None else "gamma")]
     size = len(best.theta_set)
     if gamma is not None:
+        if progress is not None:
+            progress(0, count - 1, "optimizing Θ along γ_θ")
         for i, g in enumerate(np.geomspace(*gamma, count)[1:]):
             found = _optimize(problem, best_model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
             if found.feasible:

@@ -40,10 +40,13 @@ class Runner:
         return self._client
 
     def map(self, fn, tasks, progress=None, what="tasks"):
-        """[fn(task) for task in tasks], run on the cluster; ``progress(done, total, what)``."""
+        """[fn(task) for task in tasks], run on the cluster; ``progress(done, total, what)`` from
+        0 (starting) to the total."""
         tasks = list(tasks)
         if not tasks:
             return []
+        if progress is not None:
+            progress(0, len(tasks), what)
         if self.scheduler == INPROCESS:
             out = []
             for i, task in enumerate(tasks):
