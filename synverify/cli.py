@@ -434,10 +434,9 @@ def _load(args, proofs=True):
     """The design of the file or preset (built: its parameters are validated here)."""
     from .registry import load_design, preset_design
 
-    design = preset_design(args.preset) if args.preset is not None else load_design(args.file)
-    if not proofs and hasattr(design, "proofs"):
-        design = type(design)(design.parameters, proofs=False)
-    return design
+    if args.preset is not None:
+        return preset_design(args.preset, proofs)
+    return load_design(args.file, proofs)
 
 
 def _require_sections(design, controllers, chosen):

@@ -38,6 +38,8 @@ class Design(abc.ABC):
     """
 
     name: str = "design"
+    has_proofs: bool = False
+    """True for a class whose ``__init__(parameters, proofs=False)`` leaves its analytic arguments out."""
 
     def __init__(self, parameters: Mapping):
         self.spec = {"name": self.name}   # the [design] table that names it (the registry sets it)

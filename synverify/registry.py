@@ -79,8 +79,10 @@ def design_class(name: str):
                          "module = 'package.module:build'", name)
 
 
-def design_from_data(data: dict, base: Path | None = None):
-    """The design a parsed design file describes (see the module docstring)."""
+def design_from_data(data: dict, base: Path | None = None, proofs: bool = True):
+    """The design a parsed design file describes (see the module docstring). ``proofs=False``
+    builds a design class that attaches analytic arguments without them (what a simulation
+    needs: building the arguments costs seconds)."""
     from .design import Design, QuadrupleDesign
 
     if not isinstance(data, dict):
@@ -109,7 +111,7 @@ def design_from_data(data: dict, base: Path | None = None):
             source = str((base / source.partition(":")[0]).resolve()) + ":" + source.partition(":")[2]
         target, key, spec = _import(source, "design.module"), "design.module", {"module": source}
     if isinstance(target, type) and issubclass(target, Design):
-        design = target(data)
+        design = target(data) if proofs or not target.has_proofs else target(data, proofs=False)
     elif callable(target):
         design = QuadrupleDesign(data, target, spec.get("module", spec.get("name")))
     else:
@@ -118,18 +120,18 @@ def design_from_data(data: dict, base: Path | None = None):
     return design
 
 
-def load_design(path):
+def load_design(path, proofs: bool = True):
     """The design of a design file (TOML); one ParameterError line for anything wrong."""
     from .tomlfile import read_toml
 
-    return design_from_data(read_toml(path), Path(path).resolve().parent)
+    return design_from_data(read_toml(path), Path(path).resolve().parent, proofs)
 
 
-def preset_design(name: str):
+def preset_design(name: str, proofs: bool = True):
     """A built-in design file of ``synverify/presets`` (``paper``, ``fig2``, ``circle`` …)."""
     from .tomlfile import parse_toml
 
     if not isinstance(name, str) or name not in PRESETS:
         raise ParameterError("preset", f"unknown preset; choose one of {', '.join(PRESETS)}", name)
     text = resources.files("synverify").joinpath("presets", f"{name}.toml").read_text(encoding="utf-8")
-    return design_from_data(parse_toml(text))
+    return design_from_data(parse_toml(text), proofs=proofs)

@@ -17,6 +17,7 @@ class NavigationDesign(Design):
     """Navigation around one obstacle: the quadruples of Prop. 3, Prop. 4 and Prop. 2."""
 
     name = "navigation"
+    has_proofs = True
 
     def __init__(self, parameters, proofs=True):
         self.proofs = proofs
