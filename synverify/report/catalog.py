@@ -194,9 +194,9 @@ class Background:
     process from the back. Each figure is claimed once, by creating its file in a private
     directory (``O_CREAT | O_EXCL`` is atomic), so each is drawn exactly once.
 
-    ``Background.start(...)`` returns None where there is no fork or nothing to draw;
-    :meth:`finish` returns the :class:`Rendered` figures of both processes (the child's with
-    ``figure`` None: it lived in the child) and raises the child's error with its traceback.
+    :meth:`start` returns None where a fork is not available or not safe; :meth:`finish`
+    returns the :class:`Rendered` figures of both processes (the child's with ``figure`` None:
+    it lived in the child) and raises the child's error with its traceback.
     """
 
     def __init__(self, ctx, directory, specs):
@@ -214,9 +214,14 @@ class Background:
 
     @classmethod
     def start(cls, ctx, directory, specs):
+        """None without fork, with nothing to draw, or with other Python threads running (a
+        fork copies only this thread: a lock another one holds would stay locked in the child)."""
         import os
+        import threading
 
-        return cls(ctx, directory, specs) if specs and hasattr(os, "fork") else None
+        if not specs or not hasattr(os, "fork") or threading.active_count() > 1:
+            return None
+        return cls(ctx, directory, specs)
 
     def claim(self, stem) -> bool:
         import os
