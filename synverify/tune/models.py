@@ -89,15 +89,19 @@ class CriticalPointGap:
 
         self.q = q = design.hybrid
         self.cq = cq = q.compiled()
-        if warm is None or not len(warm):
+        neighbour = np.zeros((0, q.n + q.r)) if warm is None else np.asarray(warm, float).reshape(-1, q.n + q.r)
+        points = neighbour
+        if len(neighbour):
+            found = find_equilibria(cq, np.vstack([neighbour, neighbour * (1 + 1e-3) + 1e-3]))
+            points = found[cq.distance_to_desired(found) > 1e-6 * box_scale(q)] if len(found) else found
+            self.method = "Levenberg–Marquardt warm-started from the neighbour's critical points"
+        if len(points) < len(neighbour) or not len(neighbour):
+            # no neighbour, or some of its points did not persist: search Ψ afresh
             points = critical_set(q, budget, seed, Context()).undesired
             self.method = f"Ψ search ({budget.name} budget)"
-        else:
-            warm = np.asarray(warm, float)
-            found = find_equilibria(cq, np.vstack([warm, warm * (1 + 1e-3) + 1e-3]))
-            keep = cq.distance_to_desired(found) > 1e-6 * box_scale(q) if len(found) else []
-            points = found[keep] if len(found) else found
-            self.method = "Levenberg–Marquardt warm-started from the neighbour's critical points"
+        if not len(points) and not len(neighbour):
+            raise ParameterError("design", "no undesired critical point was found: the gap is +∞ "
+                                 "(Ψ_V ∖ 𝒜 empty) and there is nothing to tune")
         self.points = np.asarray(points, float).reshape(-1, q.n + q.r)
         self.here = cq.V(self.points) if len(self.points) else np.zeros(0)
 

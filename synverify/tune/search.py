@@ -24,6 +24,9 @@ __all__ = ["Candidate", "Scorer", "optimize_theta", "measures"]
 PENALTY = 1e6
 """Score of a Θ for which no (γ_θ, δ, γ_s, δ_s) meets the conditions (the search minimizes −value)."""
 
+LARGE = 1e12
+"""Stands for an infinite gap in the LP (the parameter files' magnitude limit)."""
+
 OUTER = ("c_kappa", "control_jump", "smooth_gap")
 """Constraint measures that depend on Θ (and the LP's values) but are not linear in the LP's."""
 
@@ -71,6 +74,7 @@ class Scorer:
     def __call__(self, thetas, bounds=None, centre=True) -> Candidate:
         T = np.asarray(thetas, float)
         A, W = self.model.affine_gap(T[None])
+        A = np.minimum(A, LARGE)  # Ψ_V ∖ 𝒜 empty (gap +∞): the LP sees a gap no bound binds
         c = float(self.model.c_kappa(T[None])[0])
         result = self.lp.solve(A[0], W[0], c, float(np.max(np.abs(T))), bounds, centre)
         theta_set = _as_set(T)
