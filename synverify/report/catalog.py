@@ -3,8 +3,9 @@
 
 To add a figure: (1) write ``figure_NAME(ctx) -> Figure | None`` (None when it does not apply
 to the design) in a module of this package, (2) write its caption ``ctx -> str``, (3) append a
-:class:`FigureSpec` to :data:`FIGURES`. The page, the Markdown, the PDF and the files in
-``figures/`` follow the registry's order.
+:class:`FigureSpec` to :data:`FIGURES`, with ``uses_runs=True`` if it reads ``ctx.runs`` (the
+others may be drawn in a forked child before the runs exist). The page, the Markdown, the PDF
+and the files in ``figures/`` follow the registry's order.
 """
 
 from __future__ import annotations
