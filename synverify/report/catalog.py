@@ -97,15 +97,28 @@ def _maps_caption(ctx):
             f"base's plane lifted to where its 𝒜 and Ψ lie: {'; '.join(rows)}.")
 
 
+def _thresholds(ctx):
+    """'smooth: ρ* = 36.2133, exact; …' from the certificate's T of each construction."""
+    out = []
+    for name in ctx.verified:
+        T = ctx.data["quadruples"][name]["conditions"].get("T", {})
+        exact, found = T.get("holds_within_exact"), T.get("holds_within")
+        if ctx.quadruple(name).base is not None and (exact, found) != (None, None):
+            out.append(f"{name}: ρ* = {exact if exact is not None else found:.6g}"
+                       + (", exact" if exact is not None else ", sampled"))
+    return "; ".join(out)
+
+
 def _boundary_caption(ctx):
     speed = f" in {ctx.speed_unit}" if ctx.speed_unit else ""
+    thresholds = _thresholds(ctx)
     return (f"Along ∂𝒳, against the boundary angle φ: the normal speed ∇h·(f + gκ)/‖∇h‖{speed} of "
             "each verified quadruple (θ = 0 and each θ ∈ Θ; a constructed quadruple on its lift "
             "η = σ(x, θ), where x moves as under the nominal feedback, so its curve lies on the "
             "nominal one); red where it is negative (the velocity points out of 𝒳). Maps: for "
             "each construction, the smallest normal speed over all w of norm r, w the coordinates "
             "𝒳 leaves free (η; and u for backstepping): T holds below the black contour; the "
-            "dashed line is the certificate's threshold ρ*.")
+            "dashed line is the certificate's threshold ρ*" + (f" ({thresholds})." if thresholds else "."))
 
 
 def _trajectories_caption(ctx):
