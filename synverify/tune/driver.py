@@ -184,23 +184,10 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     problem = _Problem(design, space, objective, constraints, controllers, paper_bounds, budget)
     timings, notes = {}, []
     start = time.perf_counter()
-    base_data = design_data(design)
-    model = model_from_data(base_data, budget.name)
-    initial = _initial(problem, model)
+    model = model_from_data(design_data(design), budget.name)
+    initial_row = _row("design", _initial(problem, model), space, {})
     # -- 2. the optimum: per size of Θ, over the grid of rebuilt knobs (if any)
-    grid_points = [{}]
-    for knob in problem.rebuilt:
-        grid_points = [{**p, knob.key: v} for p in grid_points for v in _grid(knob, max(3, front_points))]
-    explored = []  # (scalars, model, {size: Candidate})
-    warm = getattr(model, "points", None)
-    if progress is not None:
-        progress(0, len(grid_points), "searching Θ")
-    for i, scalars in enumerate(grid_points):
-        here = model if not scalars else model_from_data(problem.data(scalars), budget.name, warm)
-        warm = getattr(here, "points", warm)
-        explored.append((scalars, here, _optimize(problem, here, seed, 1.0 if len(grid_points) == 1 else 0.5)))
-        if progress is not None:
-            progress(i + 1, len(grid_points), "searching Θ")
+    explored = _explore(problem, model, seed, front_points, progress)
     timings["search"] = time.perf_counter() - start
     sizes = {}
     for scalars, _, by_size in explored:
@@ -212,15 +199,13 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     best_scalars, best_model, best = min(  # the smallest Θ among the equally good ones
         ((s, m, c) for s, m, c in ranked if c.lp.value >= top - 1e-9 * (1 + abs(top))),
         key=lambda t: len(t[2].theta_set), default=(None, model, None))
-    initial_row = _row("design", initial, space, {})
     if best is None:
         probe = np.asarray(_initial_theta(design))
         A, W = model.affine_gap(probe[None])
         culprit = problem.lp.culprit(A[0], W[0], float(model.c_kappa(probe[None])[0]),
                                      float(np.max(np.abs(probe)))) or "the bounds of --vary"
-        return TuneResult("infeasible", f"no design in the bounds meets {culprit}", objective,
-                          problem.path, initial_row, None, [initial_row],
-                          {}, [], None, culprit=culprit, timings=timings)
+        return _infeasible(problem, f"no design in the bounds meets {culprit}", culprit, [initial_row],
+                           {}, notes, timings, start)
     # -- 3. the trade-off family, simulated
     t0 = time.perf_counter()
     family = _family(problem, best_scalars, best_model, best, explored, seed, front_points, progress)
@@ -245,11 +230,9 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     if recommended is None:
         worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
         closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
-        timings["total"] = time.perf_counter() - start
-        return TuneResult("infeasible", f"no design of the trade-off family meets {worst} (closest: "
-                          f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
-                          objective, problem.path, rows[0], None, rows, _sizes_table(sizes, space), [],
-                          None, culprit=str(worst), notes=notes, timings=timings)
+        return _infeasible(problem, f"no design of the trade-off family meets {worst} (closest: "
+                           f"{worst.measure} = {closest[worst.measure]:.4g} at {_describe(closest)})",
+                           str(worst), rows, _sizes_table(sizes, space), notes, timings, start)
     recommended["recommended"] = True
     if recommended is not optimum:
         here = _model_at(recommended, explored, best_model)
@@ -359,6 +342,31 @@ def _shrunk(problem, row, model, count):
         if found.feasible:
             out.append(_row(f"Θ × {s:.2f}", found, problem.space, scalars, "shrink"))
     return out
+
+
+def _explore(problem, model, seed, count, progress):
+    """[(scalars, model, {size: best Candidate})]: the Θ search at each grid point of the
+    rebuilt knobs (one point, the design's own model, when there are none), each model
+    rebuilt from plain data with the previous point's critical points as its warm start."""
+    grid_points = [{}]
+    for knob in problem.rebuilt:
+        grid_points = [{**p, knob.key: v} for p in grid_points for v in _grid(knob, max(3, count))]
+    explored, warm = [], getattr(model, "points", None)
+    if progress is not None:
+        progress(0, len(grid_points), "searching Θ")
+    for i, scalars in enumerate(grid_points):
+        here = model if not scalars else model_from_data(problem.data(scalars), problem.budget.name, warm)
+        warm = getattr(here, "points", warm)
+        explored.append((scalars, here, _optimize(problem, here, seed, 1.0 if len(grid_points) == 1 else 0.5)))
+        if progress is not None:
+            progress(i + 1, len(grid_points), "searching Θ")
+    return explored
+
+
+def _infeasible(problem, message, culprit, rows, sizes, notes, timings, start):
+    timings["total"] = time.perf_counter() - start
+    return TuneResult("infeasible", message, problem.objective, problem.path, rows[0], None, rows, sizes,
+                      [], None, culprit=culprit, notes=notes, timings=timings)
 
 
 def _describe(row):
