@@ -51,14 +51,19 @@ import numpy as np
 __all__ = ["SCHEMA", "Step", "ClaimRecheck", "Recheck", "recheck_certificate", "BOX_RADIUS"]
 
 SCHEMA = "synverify-recheck/1"
-PROOF, SPOT, RERUN, CONSISTENCY, INTEGRITY = ("proof", "spot check", "re-run, same evaluator",
-                                             "consistency", "integrity")
+PROOF, SPOT, RERUN, RERUN_OTHER, CONSISTENCY, INTEGRITY = (
+    "proof", "spot check", "re-run, same evaluator", "re-run, other evaluator", "consistency", "integrity")
 IV, EXACT, SAME, FLOAT, SHA, BOOK = ("mpmath.iv", "sympy, exact rationals",
                                      "the design's own argument (arb)", "floating point", "sha256",
                                      "the certificate's records")
 ORDER = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")
 BOX_RADIUS = 1e-7
 """The box around a stored critical point z is z ± BOX_RADIUS·(1 + |z|)."""
+ENGINE_METHOD, GROWTH_METHOD = "interval engine", "compactified exterior"
+KRAWCZYK_METHOD = "Krawczyk interval branch and bound"
+"""How a check's method begins when the interval engine proved it (C2, T; C1's growth)."""
+PAVE_SECONDS = 120.0
+"""A paving the certificate does not store is paved again in mpmath.iv for at most this long."""
 SPOT_BOXES, SPOT_FAR = 160, 40
 """Random small boxes of a spot check: in the search box, and far out along rays."""
 SPOT_RADIUS = 1e-9
@@ -142,8 +147,11 @@ class Recheck:
                          "kinds": {PROOF: "proved again with a second evaluator (mpmath.iv) or in "
                                           "exact rationals",
                                    SPOT: "enclosures on random small boxes agree: evidence, not a proof",
-                                   RERUN: "the design's own analytic argument run again (arb): "
+                                   RERUN: "the design's own analytic argument, or the verification's "
+                                          "own computation, run again with the evaluator it used: "
                                           "not independent",
+                                   RERUN_OTHER: "the verification's branch and bound run again with a "
+                                                "second evaluator (mpmath.iv)",
                                    CONSISTENCY: "stored numbers compared with recomputed floats",
                                    INTEGRITY: "sha256 of the canonical parameters"},
                          "exit_code": self.exit_code, "seconds": round(self.seconds, 3)})
@@ -160,14 +168,15 @@ class Recheck:
                 mark = "✓" if step.ok else "✗"
                 lines.append(f"{'':<{width}}{mark} [{step.kind}; {step.evaluator}] {step.text}")
         lines.append("kinds: proof = proved again with a second evaluator (mpmath.iv; the verification "
-                     "used arb) or exact rationals; spot check = random small boxes, evidence only; "
-                     "re-run, same evaluator = the design's own argument run again, not independent")
+                     "used arb) or exact rationals; re-run, other evaluator = the verification's branch and "
+                     "bound run again in mpmath.iv; spot check = random small boxes, evidence only; "
+                     "re-run, same evaluator = an argument run again as it ran, not independent")
         failed = [c for c in self.claims if not c.ok]
         if failed:
             lines.append("failed:")
             lines.extend(f"{c.label}: {c.failure()}" for c in failed)
         proved = [c for c in self.claims if c.condition != "parameters"]
-        independent = sum(1 for c in proved if PROOF in c.kinds)
+        independent = sum(1 for c in proved if {PROOF, RERUN_OTHER} & set(c.kinds))
         rerun_only = sum(1 for c in proved if set(c.kinds) <= {RERUN, CONSISTENCY})
         verdict = ("every proved claim re-checks" if not failed else
                    f"{len(failed)} of {len(self.claims)} re-check(s) FAILED")
@@ -299,6 +308,9 @@ class _Rechecker:
         self.zeros = {}    # (quadruple name, point bytes) → _Zero
         seed = data.get("seed")
         self.seed = seed if isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0 else 0
+        from .search.budget import BUDGETS
+
+        self.budget = BUDGETS.get(data.get("budget"), BUDGETS["standard"])
 
     # -- Krawczyk in mpmath.iv ------------------------------------------------------------------
 
@@ -309,17 +321,22 @@ class _Rechecker:
         return self.zeros[key]
 
     def _zero(self, q, z):
+        """On a manifold 𝒳 = {e = 0} the system is the engine's G = (F + ∇eᵀλ, e) in (z, λ) with
+        λ = 0 at the stored point (F is tangent, so G = 0 means F = 0 and λ = 0)."""
         from .proof.engine import interval_forms
         from .proof.krawczyk import _excludes_zero, krawczyk_step
 
         ev = _iv()
         iq = interval_forms(q, ev)
+        G, jac_G, variables = iq.critical_system
+        d = len(z)
+        z = np.concatenate([z, np.zeros(len(variables) - d)])
         radius = BOX_RADIUS * (1 + np.abs(z))
         lo, hi = z - radius, z + radius
-        if _excludes_zero(iq.F(ev.box(lo, hi)), ev):
+        if _excludes_zero(G(ev.box(lo, hi)), ev):
             return _Zero(False, "F has no zero in the box around the stored point (an enclosure "
                          "of F excludes 0)")
-        K = krawczyk_step(iq.F, iq.jac_F, lo, hi, ev)
+        K = krawczyk_step(G, jac_G, lo, hi, ev)
         if K is None:
             return _Zero(False, "the Krawczyk operator cannot be formed on the box around the stored "
                          "point (𝒟F singular or not finite there)")
@@ -330,11 +347,15 @@ class _Rechecker:
             return _Zero(False, "K(X) ⊄ int X: a unique zero of F in the box around the stored point "
                          "is not proved")
         for _ in range(8):  # X ← K(X) while it stays inside: the enclosure shrinks
-            again = krawczyk_step(iq.F, iq.jac_F, k_lo, k_hi, ev)
+            again = krawczyk_step(G, jac_G, k_lo, k_hi, ev)
             if again is None or not (np.all(again[0] >= k_lo) and np.all(again[1] <= k_hi)):
                 break
             k_lo, k_hi = again
-        region = iq.where(ev.box(k_lo, k_hi))
+        k_lo, k_hi = k_lo[:d], k_hi[:d]
+        box = ev.box(k_lo, k_hi)
+        region = iq.where(box)
+        if q.manifold and region == "partial":  # e = 0 at a zero of G: the inequalities decide
+            region = "in" if all(ev.lower(v) >= 0 for v in iq.constraints(box)[: len(q.domain)]) else region
         if region != "in":
             return _Zero(False, "the zero's enclosure is not certainly in 𝒳 "
                          f"({'outside' if region == 'out' else 'it meets ∂𝒳'})", k_lo, k_hi)
@@ -397,6 +418,10 @@ class _Rechecker:
             route = self.sos
         if condition == "T" and stored.get("claim") == "region":
             route = self.region
+        if method.startswith(ENGINE_METHOD):
+            route = {"C2": self.positivity, "T": self.tangent_by_paving}.get(condition, route)
+        if condition == "C1" and method.startswith(GROWTH_METHOD):
+            route = self.growth
         if route is None:
             route = self.rerun
         route(q, name, condition, stored, entry, claim)
@@ -455,8 +480,7 @@ class _Rechecker:
         # completeness: the design's argument, re-run
         argument = q.proofs.get("critical")
         if argument is None:
-            claim.add(RERUN, SAME, False, "that Ψ lists every critical point is not re-checked: the "
-                      "rebuilt design attaches no analytic argument for it")
+            self.complete_by_engine(q, stored, [z for _, z, _ in undesired + desired], claim)
             return
         from .checks.context import Context
 
@@ -484,6 +508,39 @@ class _Rechecker:
         if ok and message is not None and message != proof.argument:
             claim.add(RERUN, SAME, False, f"the argument now reads {_quote(proof.argument)}; the "
                       f"certificate says {_quote(message)}")
+
+    def complete_by_engine(self, q, stored, points, claim):
+        """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
+        bound over the search box run again in mpmath.iv (every zero enclosed is a stored point,
+        every stored point enclosed), then the zero-free exterior re-run."""
+        from .checks.critical import _zeros_in_box
+        from .proof.engine import interval_forms
+        from .proof.exterior import exterior_zero_free
+        from .proof.paving import PavingBudget
+
+        if KRAWCZYK_METHOD not in str(stored.get("method", "")):
+            claim.add(RERUN, BOOK, False, "that Ψ lists every critical point is not re-checked: the "
+                      "rebuilt design attaches no analytic argument for it, and the interval engine "
+                      "did not prove it")
+            return
+        zeros = _zeros_in_box(q, dataclasses.replace(self.budget, proof_seconds=PAVE_SECONDS), _iv())
+        where = interval_forms(q, _iv()).where
+        enclosures = [(a, b) for a, b in zeros.enclosures if where(_iv().box(a, b)) != "out"]
+        Z = np.array(points).reshape(-1, q.n + q.r)
+        holds = [np.all((Z >= a - _pad(a, b)) & (Z <= b + _pad(a, b)), axis=1) for a, b in enclosures]
+        stray = sum(1 for inside in holds if not inside.any())
+        unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
+        ok = zeros.complete and not stray and not unenclosed
+        claim.add(RERUN_OTHER, IV, ok, f"completeness in the search box: the Krawczyk branch and bound, "
+                  f"run again in mpmath.iv, encloses {len(enclosures)} zero(s) of F in 𝒳"
+                  + (", each a stored point, and every stored point in one" if ok else
+                     f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
+                     f"point, {unenclosed} stored point(s) in none)"))
+        outside = exterior_zero_free(q, PavingBudget(max_boxes=self.budget.proof_boxes,
+                                                     seconds=self.budget.proof_seconds))
+        claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", outside.status == "proved",
+                  f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
+                  "compactified regions")
 
     # C4 ------------------------------------------------------------------------------------------
 
@@ -836,6 +893,175 @@ class _Rechecker:
         claim.add(RERUN, SAME, same, f"the lower bound re-run: {None if again is None else again.get('level_lower')} "
                   f"({None if again is None else again.get('status')}) against the stored {stored_lower}")
 
+
+    # claims the interval engine proved: C2, C1's growth, T ------------------------------------------
+
+    def positivity(self, q, name, condition, stored, entry, claim):
+        """C2 by the engine's three arguments: each local box around 𝒜 again (V(a) = 0, ∇V(a) = 0
+        exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored paving of
+        the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
+        from .proof.engine import interval_forms
+
+        key = f"quadruples.{name}.conditions.C2.interval_engine"
+        engine = _table(stored.get("interval_engine"), key)
+        local = self.local_boxes(q, engine.get("local"), f"{key}.local", claim)
+        if local is None:
+            return
+        iv = interval_forms(q, _iv())
+        covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
+        self.paved(q, engine.get("box"), f"{key}.box", claim, "V > 0", iv.V, iv.where, strict=True,
+                   covered=covered, margin=q.compiled().V)
+        self.exterior(q, claim, engine.get("outside_box"), f"{key}.outside_box", growth=False)
+
+    def growth(self, q, name, condition, stored, entry, claim):
+        """C1 by the compactified exterior (tᵏV ≥ α > 0 with k ≥ 1 on every region), re-run."""
+        key = f"quadruples.{name}.conditions.C1.interval_engine_outside_box"
+        self.exterior(q, claim, stored.get("interval_engine_outside_box"), key, growth=True)
+
+    def local_boxes(self, q, stored, key, claim):
+        """The stored box around each point a of the rebuilt 𝒜, proved again: it holds a,
+        L(a) = 0 and ∇L(a) = 0 exactly (L = V − Σλe, V on 𝒳), L's Hessian positive definite on
+        it in mpmath.iv. The boxes (lo, hi), or None when one fails."""
+        from .checks.paving import hessian_form, stationary_lagrangian
+        from .proof.engine import interval_forms
+
+        desired = q.compiled().desired
+        if not isinstance(stored, list) or len(stored) != len(desired):
+            claim.add(CONSISTENCY, BOOK, False, f"{key} must give one box per point of the rebuilt 𝒜 "
+                      f"({len(desired)})")
+            return None
+        boxes, failed = [], []
+        for k, (a, box) in enumerate(zip(desired, stored)):
+            box = _table(box, f"{key}[{k}]")
+            lo, hi = (np.array(_floats(box.get(side), len(a), f"{key}[{k}].{side}"))
+                      for side in ("lower", "upper"))
+            L = stationary_lagrangian(q, a)
+            if not np.all((lo <= a) & (a <= hi)):
+                failed.append(f"{key}[{k}] does not contain the point {_named(q, a)} of 𝒜")
+            elif L is None:
+                failed.append(f"V or ∇V is not exactly 0 at {_named(q, a)} (sympy)")
+            elif not interval_forms(q, _iv()).positive_definite_on(lo, hi, hessian_form(q, L, _iv())):
+                failed.append(f"the Hessian of V is not positive definite on {key}[{k}] "
+                              f"{_show_box(lo, hi)} (mpmath.iv)")
+            boxes.append((lo, hi))
+        claim.add(PROOF, f"{EXACT} and {IV}", not failed, f"around each of the {len(boxes)} point(s) of "
+                  "𝒜: V(a) = 0 and ∇V(a) = 0 exactly (on a manifold, of V − Σλe), the Hessian positive "
+                  "definite on the stored box in mpmath.iv, so V > 0 on it off a (Taylor)"
+                  if not failed else "; ".join(failed))
+        return None if failed else boxes
+
+    def paved(self, q, record, key, claim, what, form, where, *, strict, covered=None, margin=None,
+              in_region=None):
+        """The stored paving of the search box for ``what`` in mpmath.iv: every leaf of its tree
+        verified (proof), or, with no tree stored, the paving run again in mpmath.iv."""
+        from .proof.paving import leaves_of_tree
+
+        record = _table(record, key)
+        tree = _table(record.get("tree") or {}, f"{key}.tree")
+        if not isinstance(tree.get("preorder"), str):
+            self.pave_again(q, claim, what, form, where, strict=strict, covered=covered, margin=margin,
+                            in_region=in_region)
+            return
+        lo, hi = (np.asarray(b, float) for b in q.search_box)
+        root = tree.get("root") or {}
+        if root.get("lower") != lo.tolist() or root.get("upper") != hi.tolist():
+            claim.add(CONSISTENCY, BOOK, False, f"{key}.tree.root is not the rebuilt design's search box "
+                      f"{_show_box(lo, hi)}")
+            return
+        counts, volume = dict.fromkeys("POC", 0), 0.0
+        try:
+            for index, (code, a, b) in enumerate(leaves_of_tree(tree["preorder"], lo, hi)):
+                failure = _leaf_failure(code, a, b, form, where, strict, covered)
+                if failure:
+                    claim.add(PROOF, IV, False, f"{what}: leaf {index} {_show_box(a, b)} of {key}.tree "
+                              f"({code}): {failure}")
+                    return
+                counts[code] += 1
+                volume += float(np.prod(b - a)) if code == "P" else 0.0
+        except ValueError as error:
+            claim.add(PROOF, BOOK, False, f"{key}.tree.preorder: {error}")
+            return
+        leaves = sum(counts.values())
+        claim.add(PROOF, IV, True, f"{what}: all {leaves} leaves of the stored paving verified in "
+                  f"mpmath.iv ({counts['P']} with {what} on the whole box, {counts['O']} outside the "
+                  f"region, {counts['C']} inside a local box above); the leaves are the halvings of the "
+                  f"search box, so they cover it")
+        boxes = record.get("boxes") or {}
+        stored_volume = (record.get("volume") or {}).get("proved")
+        same = (boxes.get("proved") == counts["P"] and boxes.get("outside") == counts["O"]
+                and isinstance(stored_volume, (int, float))
+                and abs(stored_volume - volume) <= 1e-9 * (1 + abs(volume)))
+        claim.add(CONSISTENCY, BOOK, same, f"the stored counts and proved volume ({stored_volume}) "
+                  f"agree with the tree's" if same else f"{key}: the stored counts {boxes} and proved "
+                  f"volume {stored_volume} disagree with the tree's ({counts}, volume {volume:.12g})")
+
+    def pave_again(self, q, claim, what, form, where, *, strict, covered, margin, in_region):
+        """No stored tree: pave the search box again with mpmath.iv as the evaluator."""
+        from .proof.paving import PavingBudget, pave
+
+        cq = q.compiled()
+        lo, hi = q.search_box
+        paving = pave(form, lo, hi, where=where, margin=margin, strict=strict, covered=covered,
+                      in_region=cq.in_domain if in_region is None else in_region, evaluator=_iv(),
+                      budget=PavingBudget(max_boxes=self.budget.proof_boxes, seconds=PAVE_SECONDS))
+        boxes = paving.summary()["boxes"]
+        claim.add(RERUN_OTHER, IV, paving.status == "proved", f"{what}: the certificate stores no paving "
+                  f"tree; paved again in mpmath.iv: {paving.status} ({boxes['proved']} boxes proved, "
+                  f"{boxes['undecided']} undecided, {boxes['refuted']} refuted"
+                  + (f"; {paving.stopped}" if paving.stopped else "") + ")")
+
+    def exterior(self, q, claim, stored, key, *, growth):
+        """The compactified exterior of V re-run on the rebuilt design (it ran in mpmath.iv during
+        the verification too, so it is a re-run, not a second evaluator) and compared with the
+        stored summary; ``growth`` asks for C1's tᵏV ≥ α > 0 with k ≥ 1."""
+        from .checks.paving import exterior_of_V
+
+        stored = _table(stored, key)
+        outside = exterior_of_V(q, self.budget)
+        powers = list(outside.k.values())
+        holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
+                                                               and outside.lower_bound > 0))
+        summary = outside.summary()
+        differs = [f for f in ("status", "regions", "regions_proved", "scaling_powers")
+                   if stored.get(f) != summary[f]]
+        text = (f"the compactified exterior, re-run: tᵏV {'≥ %.4g' % outside.lower_bound if growth else '> 0'}"
+                f" on {outside.proved_regions} of {outside.regions} regions outside the search box"
+                + (f" with k ≥ {min(powers)}" if growth and powers else ""))
+        claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", holds and not differs,
+                  text + ("" if not differs else f"; {key} differs in {', '.join(differs)}"))
+
+    def tangent_by_paving(self, q, name, condition, stored, entry, claim):
+        """T by the engine on each component {h_i = 0} of ∂𝒳: every leaf of the stored paving of
+        the boxes meeting it in mpmath.iv (normal speed ≥ 0, or the box misses the component),
+        the component inside the box re-run, the free coordinates by their symbolic dependence."""
+        from .proof.engine import interval_forms
+        from .proof.exterior import exterior_nonzero
+        from .proof.paving import PavingBudget
+
+        key = f"quadruples.{name}.conditions.T.interval_engine"
+        components = stored.get("interval_engine")
+        if not isinstance(components, list) or len(components) != len(q.domain):
+            claim.add(CONSISTENCY, BOOK, False, f"{key} must give one record per component of ∂𝒳 "
+                      f"({len(q.domain)})")
+            return
+        iv = interval_forms(q, _iv())
+        for index, component in enumerate(components):
+            component = _table(component, f"{key}[{index}]")
+            self.paved(q, component.get("box"), f"{key}[{index}].box", claim,
+                       f"normal speed ≥ 0 on component {index}", iv.normal_speed(index),
+                       iv.on_boundary(index), strict=False)
+            inside = exterior_nonzero(q, [q.domain[index]], PavingBudget(
+                max_boxes=self.budget.proof_boxes, seconds=0.25 * self.budget.proof_seconds),
+                coordinates=q.x)
+            claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", inside.status == "proved",
+                      f"component {index} lies inside the search box (h ≠ 0 on every compactified "
+                      f"region where x leaves it), re-run: {inside.status}")
+            dependence = _free_dependence(q, index)
+            claim.add(CONSISTENCY, "sympy", dependence in ("none", "periodic"), f"component {index}: the "
+                      f"normal speed's dependence on the coordinates 𝒳 leaves free is {dependence!r}"
+                      + (", covered by the box" if dependence in ("none", "periodic") else
+                         ", which the paving of the box does not cover"))
+
     # re-run ----------------------------------------------------------------------------------------
 
     def rerun(self, q, name, condition, stored, entry, claim):
@@ -893,6 +1119,54 @@ class _Rechecker:
         if compared:
             claim.add(RERUN, SAME, not bad, f"stored {', '.join(compared)}{_agree(compared)} with the "
                       "re-run" if not bad else "; ".join(bad))
+
+
+def _pad(a, b):
+    return 1e-9 * (1 + np.abs(a) + np.abs(b))
+
+
+def _free_dependence(q, index):
+    """How the normal speed on component ``index`` of ∂𝒳 depends on the coordinates 𝒳 leaves
+    free (:func:`~synverify.model.domain.free_dependence`; an affine one whose coefficients
+    vanish is none)."""
+    import sympy as sp
+
+    from .model.domain import free_dependence
+    from .model.quadruple import gradient
+
+    free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
+    speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    dependence = free_dependence(speed, free)
+    if dependence == "affine" and all(sp.simplify(sp.diff(speed, c)) == 0 for c in free):
+        return "none"
+    return dependence
+
+
+def _leaf_failure(code, a, b, form, where, strict, covered):
+    """Why a leaf of a proved paving does not hold in mpmath.iv ('' when it does)."""
+    ev = _iv()
+    box = ev.box(a, b)
+    if code == "P":
+        lower = ev.lower(form(box)[0])
+        holds = lower > 0 or (not strict and lower >= 0)
+        return "" if holds else f"the enclosure's lower bound is {lower:.6g}"
+    if code == "O":
+        return "" if where(box) == "out" else "the box is not certainly outside the region"
+    if code == "C":
+        return "" if covered is not None and covered(a, b) else "the box is not inside a verified local box"
+    from .proof.paving import LEAF
+
+    return f"a proved paving cannot have a leaf {LEAF.get(code, code)}"
+
+
+def _floats(value, size, key):
+    if not isinstance(value, list) or len(value) != size:
+        raise _error(key, f"must list {size} numbers", value)
+    return [_number(v, f"{key}[{k}]") for k, v in enumerate(value)]
+
+
+def _show_box(lo, hi):
+    return "[" + ", ".join(f"{a:.6g}…{b:.6g}" for a, b in zip(lo, hi)) + "]"
 
 
 @dataclasses.dataclass(frozen=True)

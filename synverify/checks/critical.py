@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_zero_free
-from ..proof.forms import NotCompilable
+from ..proof.forms import ARB, NotCompilable
 from .paving import not_applicable
 from ..proof.krawczyk import enclose_zeros
 from ..proof.paving import PavingBudget
@@ -58,19 +58,20 @@ def _far_starts(cq, budget, seed):
     return Z[keep][np.argsort(rel[keep])[: budget.starts * 4]]
 
 
-def _zeros_in_box(q, budget):
-    """Krawczyk branch and bound over the search box (None when the budget allows no proof)."""
+def _zeros_in_box(q, budget, evaluator=ARB):
+    """Krawczyk branch and bound over the search box in ``evaluator`` (None when the budget
+    allows no proof)."""
     if not budget.proof_boxes:
         return None
     require_engine(q)
-    iq = interval_forms(q)
+    iq = interval_forms(q, evaluator)
     G, jac_G, variables = iq.critical_system
     lo, hi = (np.asarray(b, float) for b in q.search_box)
     extra = len(variables) - len(lo)  # Lagrange multipliers: λ = 0 at every critical point
     lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
     d = q.n + q.r
     where = iq.where if not extra else (lambda box: iq.where(box[:d]))
-    zeros = enclose_zeros(G, jac_G, lo, hi, where=where,
+    zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator,
                           budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
     if extra:  # back to (x, θ): keep enclosures whose λ may be 0
         zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures

@@ -7,12 +7,14 @@ import sympy as sp
 
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
+from ..proof.forms import ARB
 from ..proof.paving import PavingBudget, pave
 from .common import named
 from .ladder import Argument
 
-__all__ = ["not_applicable", "drawn_boxes", "pave_condition", "prove_positive", "exterior_of_V", "local_minimum_box", "far_refutation",
-           "prove_tangent_component"]
+__all__ = ["not_applicable", "drawn_boxes", "tree_record", "pave_condition", "prove_positive", "exterior_of_V",
+           "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
+           "prove_tangent_component", "TREE_NODES"]
 
 
 def not_applicable(error) -> dict:
@@ -41,6 +43,32 @@ def drawn_boxes(q, paving) -> dict:
     return record
 
 
+TREE_NODES = 250_000
+"""A paving's tree (:meth:`~synverify.proof.paving.Paving.tree`) is recorded up to this many
+nodes (one character each): beyond, ``synverify recheck`` paves again instead."""
+
+
+def tree_record(q, paving) -> dict:
+    """Every box of a paving and its verdict, exactly: the search box (full precision) and the
+    pre-order tree of its halvings, from which ``synverify recheck`` rebuilds each leaf and
+    verifies it with a second evaluator. Only the node count when the tree is too large."""
+    from ..proof.paving import LEAF
+
+    tree = paving.tree()
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    record = {"root": {"lower": lo.tolist(), "upper": hi.tolist()}, "nodes": len(tree)}
+    if len(tree) > TREE_NODES:
+        return {**record, "left_off": f"more than {TREE_NODES} nodes"}
+    return {**record, "codes": {"S": "halved along its widest coordinate (relative to the root box), "
+                                     "lower half first", **LEAF}, "preorder": tree}
+
+
+def _record(q, iq, paving, region) -> dict:
+    """A paving's summary for a check's details: counts, volumes, drawn boxes and its tree."""
+    return {**paving.summary(), "region": region, "evaluator": iq.evaluator.name,
+            "drawn": drawn_boxes(q, paving), "tree": tree_record(q, paving)}
+
+
 def _budget(budget, fraction=1.0):
     return PavingBudget(max_boxes=budget.proof_boxes, seconds=fraction * budget.proof_seconds)
 
@@ -65,8 +93,7 @@ def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, 
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
     paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
                   strict=strict, budget=_budget(budget, fraction), covered=covered)
-    summary = {**paving.summary(), "region": "the search box ∩ 𝒳", "evaluator": iq.evaluator.name,
-               "drawn": drawn_boxes(q, paving)}
+    summary = _record(q, iq, paving, "the search box ∩ 𝒳")
     if paving.status == "refuted":
         text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
                 f"{paving.witness_value:.6g}, certain in arb at that point; "
@@ -131,18 +158,31 @@ def _multipliers(q, a):
     return [sp.nsimplify(float(v), rational=True, tolerance=1e-12) for v in lam]
 
 
-def local_minimum_box(q, a, scale):
-    """A box around the point a of 𝒜 on which V > 0 except at a (on the manifold, if any), or
-    None: with L = V − Σλ_j e_j (λ = 0 without a manifold; L = V on it), L(a) = 0 and ∇L(a) = 0
-    exactly (sympy, rational values), and L's interval Hessian positive definite on the box,
-    so L(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
+def stationary_lagrangian(q, a):
+    """L = V − Σλ_j e_j (λ = 0 without a manifold; L = V on it) with L(a) = 0 and ∇L(a) = 0
+    exactly (sympy, rational values), or None."""
     lam = _multipliers(q, a)
     L = sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
     grad = [sp.diff(L, c) for c in q.coordinates]
     if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
         return None
+    return L
+
+
+def hessian_form(q, L, evaluator=ARB):
+    """L's Hessian as an interval form of ``evaluator`` (d² entries, row by row)."""
+    return interval_forms(q, evaluator).form(list(sp.hessian(L, sp.Matrix(q.coordinates))))
+
+
+def local_minimum_box(q, a, scale):
+    """A box around the point a of 𝒜 on which V > 0 except at a (on the manifold, if any), or
+    None: L of :func:`stationary_lagrangian` and its interval Hessian positive definite on the
+    box, so L(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
+    L = stationary_lagrangian(q, a)
+    if L is None:
+        return None
     iq = interval_forms(q)
-    hessian = iq.form(list(sp.hessian(L, sp.Matrix(q.coordinates))))
+    hessian = hessian_form(q, L)
     radius = 0.1 * scale
     for _ in range(24):
         if iq.positive_definite_on(a - radius, a + radius, hessian):
@@ -238,9 +278,7 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
                   margin=lambda Z: normal_velocity(cq, Z, index), in_region=in_region,
                   strict=False, budget=_budget(budget, 0.5),
                   candidate=lambda Z: _onto_boundary(cq, Z, index))
-    details = {"box": {**paving.summary(), "region": f"the boxes of the search box meeting "
-                       f"{{h_{index} = 0}}", "evaluator": iq.evaluator.name,
-                       "drawn": drawn_boxes(q, paving)}}
+    details = {"box": _record(q, iq, paving, f"the boxes of the search box meeting {{h_{index} = 0}}")}
     if paving.status == "refuted":
         return Argument(False, f"interval paving of ∂𝒳 (component {index}): the flow leaves 𝒳 at "
                         f"{named(q, paving.witness)} (normal speed {paving.witness_value:.6g}, "

@@ -23,10 +23,14 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BATCH"]
+__all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "leaves_of_tree"]
 
 BATCH = 16
 """Boxes taken from the heap at once (one vectorized midpoint evaluation per batch)."""
+
+LEAF = {"P": "proved", "O": "outside the region", "C": "covered by another argument",
+        "R": "refuted", "U": "undecided"}
+"""The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box split in two."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,6 +55,7 @@ class Paving:
     boxes: int = 0
     seconds: float = 0.0
     stopped: str = ""
+    leaves: dict = dataclasses.field(default_factory=dict)  # path ("0"/"1" per halving) → LEAF code
 
     @staticmethod
     def _volume(boxes):
@@ -75,6 +80,45 @@ class Paving:
                 "volume": self.volumes(), "seconds": round(self.seconds, 3),
                 **({"stopped": self.stopped} if self.stopped else {})}
 
+    def tree(self) -> str:
+        """The paving as a pre-order string: ``S`` for a box halved by :func:`_split` (its
+        lower half follows, then its upper half), else the leaf's :data:`LEAF` code. With the
+        search box it gives back every box and its verdict (:func:`leaves_of_tree`)."""
+        out, stack = [], [""]
+        while stack:
+            path = stack.pop()
+            code = self.leaves.get(path)
+            if code is None:
+                out.append("S")
+                stack += [path + "1", path + "0"]
+            else:
+                out.append(code)
+        return "".join(out)
+
+
+def _scale(lo, hi):
+    return np.where(hi > lo, hi - lo, 1.0)
+
+
+def leaves_of_tree(tree, lo, hi):
+    """(code, lo, hi) of every leaf of a :meth:`Paving.tree` string over the box [lo, hi]: the
+    leaves partition the box by construction. Raises ValueError for a string that is not a
+    complete tree of ``S`` and :data:`LEAF` codes."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    scale, stack = _scale(lo, hi), [(lo, hi)]
+    for k, code in enumerate(tree):
+        if not stack:
+            raise ValueError(f"the tree ends at node {k} of {len(tree)}")
+        a, b = stack.pop()
+        if code == "S":
+            low, high = _split(a, b, scale)
+            stack += [high, low]
+        elif code in LEAF:
+            yield code, a, b
+        else:
+            raise ValueError(f"node {k} is {code!r}, neither S nor one of {''.join(LEAF)}")
+    if stack:
+        raise ValueError(f"the tree is incomplete: {len(stack)} box(es) have no node")
 
 
 def _split(lo, hi, scale):
@@ -107,53 +151,59 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     """
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    scale = np.where(hi > lo, hi - lo, 1.0)
+    scale = _scale(lo, hi)
     out = Paving()
     # best first: the box with the lowest enclosure is split next, so a narrow violation is
     # reached in depth × 2 boxes, not after the whole box is refined to its width
-    heap, counter = [(-np.inf, 0, lo, hi, 0)], 1
+    heap, counter = [(-np.inf, 0, lo, hi, 0, "")], 1
     while heap:
         if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
             out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            out.undecided.extend((a, b) for _, _, a, b, _ in heap)
+            out.undecided.extend((a, b) for _, _, a, b, _, _ in heap)
+            out.leaves.update((path, "U") for *_, path in heap)
             break
         # a small batch of the lowest boxes: their midpoints are tried in one numpy call
         batch = [heapq.heappop(heap) for _ in range(min(BATCH, len(heap)))]
         pending = []
-        for _, _, a, b, depth in batch:
+        for _, _, a, b, depth, path in batch:
             if covered is not None and covered(a, b):
+                out.leaves[path] = "C"
                 continue
             out.boxes += 1
             box = evaluator.box(a, b)
             if where(box) == "out":
                 out.outside += 1
+                out.leaves[path] = "O"
                 continue
             lower = evaluator.lower(form(box)[0])
             if lower > 0 or (not strict and lower >= 0):
                 out.proved.append((a, b))
+                out.leaves[path] = "P"
                 continue
-            pending.append((a, b, depth, lower))
+            pending.append((a, b, depth, lower, path))
         if not pending:
             continue
-        mids = np.array([(a + b) / 2 for a, b, _, _ in pending])
+        mids = np.array([(a + b) / 2 for a, b, *_ in pending])
         with np.errstate(all="ignore"):
             if candidate is not None:
                 mids = candidate(mids)
             values, inside = margin(mids), in_region(mids)
-        for (a, b, depth, lower), mid, value, ok in zip(pending, mids, values, inside):
+        for (a, b, depth, lower, path), mid, value, ok in zip(pending, mids, values, inside):
             if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
                 upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
                 if upper < 0 or (strict and upper <= 0):
                     out.refuted.append((a, b))
+                    out.leaves[path] = "R"
                     if out.witness is None or value < out.witness_value:
                         out.witness, out.witness_value = mid, float(value)
                     continue
             if depth >= budget.max_depth * len(a):
                 out.undecided.append((a, b))
+                out.leaves[path] = "U"
                 continue
             key = lower if np.isfinite(lower) else -np.inf
-            for half in _split(a, b, scale):
-                heapq.heappush(heap, (key, counter, *half, depth + 1))
+            for side, half in zip("01", _split(a, b, scale)):
+                heapq.heappush(heap, (key, counter, *half, depth + 1, path + side))
                 counter += 1
     out.seconds = time.perf_counter() - start
     return out
