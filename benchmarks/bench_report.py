@@ -3,7 +3,11 @@
 1. The README's command, ``synverify report --preset paper --budget quick``: the verification's
    time beside the report's and their ratio (target: the report adds ≤ 20 %), with the report's
    own split (simulation, figures, pages).
-2. Each figure of the registry: drawing, SVG and PNG, from the certificate just written.
+2. The same in one process, in CPU seconds (what a busy machine does not inflate): the
+   verification's, and the report's in this process and in its forked child (see
+   ``catalog.Background``); on an idle machine the report's wall time is about the larger of
+   the two.
+3. Each figure of the registry: drawing, SVG and PNG, from the certificate just written.
 
 Run: ``python benchmarks/bench_report.py [--repeat N] [--baseline DIR]``; with ``--baseline`` the
 command also runs, alternately, on the synverify package found in DIR (e.g. an earlier commit
@@ -33,6 +37,29 @@ def cli_ratio(out, code=None):
     if match is None:
         raise SystemExit(f"no timing line in the output:\n{run.stdout}\n{run.stderr}")
     return tuple(map(float, match.groups()))
+
+
+def cpu_seconds():
+    """(verification, report in this process, report in the forked child) in CPU seconds."""
+    import resource
+
+    from synverify.registry import preset_design
+    from synverify.report.page import write_report
+    from synverify.search.budget import budget
+    from synverify.verify import certify
+
+    design = preset_design("paper")
+    start = time.process_time()
+    data = certify(design, ("hybrid", "smooth"), budget("quick"), 0).to_json()
+    verify = time.process_time() - start
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.process_time()
+    with tempfile.TemporaryDirectory() as directory:
+        write_report(design, data, directory)
+    report = time.process_time() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    child = after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
+    return verify, report, child
 
 
 def figure_times(certificate):
@@ -82,6 +109,10 @@ def main():
             best = min(rows, key=lambda r: r[1] / r[0])
             print(f"{name}: best ratio {best[1] / best[0]:.1%} (target ≤ 20 %)")
         print()
+        verify, report, child = cpu_seconds()
+        print(f"CPU seconds: verification {verify:.2f}, report {report:.2f} here + {child:.2f} in the child "
+              f"(total {(report + child) / verify:.1%} of the verification; the larger part "
+              f"{max(report, child) / verify:.1%})\n")
         print(f"{'figure':<15}{'draw s':>8}{'svg s':>8}{'png s':>8}")
         for stem, draw, svg, png in figure_times(out / "certificate.json"):
             print(f"{stem:<15}{draw:8.3f}{svg:8.3f}{png:8.3f}")
