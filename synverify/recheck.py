@@ -61,6 +61,8 @@ BOX_RADIUS = 1e-7
 """The box around a stored critical point z is z ± BOX_RADIUS·(1 + |z|)."""
 ENGINE_METHOD, GROWTH_METHOD = "interval engine", "compactified exterior"
 KRAWCZYK_METHOD = "Krawczyk interval branch and bound"
+FOUND_AUTOMATICALLY = "found automatically"
+"""How C3's ``certificate`` detail begins when the dissipation certificate was fitted (F = M∇V)."""
 """How a check's method begins when the interval engine proved it (C2, T; C1's growth)."""
 PAVE_SECONDS = 120.0
 """A paving the certificate does not store is paved again in mpmath.iv for at most this long."""
@@ -678,6 +680,13 @@ class _Rechecker:
         import sympy as sp
 
         diss = q.dissipation
+        if diss is None and str(stored.get("certificate", "")).startswith(FOUND_AUTOMATICALLY):
+            from .checks.definition import discover_dissipation
+
+            diss = discover_dissipation(q)
+            claim.add(CONSISTENCY, FLOAT, diss is not None, "the certificate's Q was found automatically "
+                      "(F = M∇V): fitted again on the rebuilt design, then proved below" if diss is not None
+                      else "the certificate's Q was found automatically, but no F = M∇V fits the rebuilt design")
         if diss is None:
             claim.add(PROOF, EXACT, False, "the rebuilt design has no dissipation certificate V̇ ≡ wᵀQw")
             return
@@ -902,15 +911,17 @@ class _Rechecker:
         the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
         from .proof.engine import interval_forms
 
+        from .checks.paving import near_desired_of
+
         key = f"quadruples.{name}.conditions.C2.interval_engine"
         engine = _table(stored.get("interval_engine"), key)
         local = self.local_boxes(q, engine.get("local"), f"{key}.local", claim)
         if local is None:
             return
-        iv = interval_forms(q, _iv())
+        iv, cq, near = interval_forms(q, _iv()), q.compiled(), near_desired_of(q)
         covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
         self.paved(q, engine.get("box"), f"{key}.box", claim, "V > 0", iv.V, iv.where, strict=True,
-                   covered=covered, margin=q.compiled().V)
+                   covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z))
         self.exterior(q, claim, engine.get("outside_box"), f"{key}.outside_box", growth=False)
 
     def growth(self, q, name, condition, stored, entry, claim):

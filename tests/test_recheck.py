@@ -239,3 +239,126 @@ def test_the_spot_check_catches_a_false_identity(paper_design):
     checker.identity_spot_check(q, claim, "V ≡ V + 10⁻⁶", [q.V], [q.V + 1e-6])
     assert [s.ok for s in claim.steps] == [True, False]
     assert claim.steps[1].kind == "spot check" and "disjoint" in claim.steps[1].text
+
+
+# --- claims the interval engine proved ----------------------------------------------------------
+
+ANGLE = '''"""The circle by its angle φ (periodic): φ̇ = u, V = 1 − cos(φ + θ) + γθ²/2, no analytic argument."""
+import numpy as np
+import sympy as sp
+
+from synverify import Quadruple
+
+
+def build(parameters):
+    gamma = float(parameters["angle"]["gamma"])
+    phi, theta = sp.symbols("phi theta", real=True)
+    V = 1 - sp.cos(phi + theta) + sp.Float(gamma) / 2 * theta ** 2
+    return Quadruple(name="hybrid", x=(phi,), theta=(theta,), f=sp.zeros(1, 1), g=sp.eye(1), V=V,
+                     kappa=sp.Matrix([-sp.diff(V, phi)]), varpi=sp.Matrix([-sp.diff(V, theta)]),
+                     Theta=((-np.pi / 2,), (np.pi / 2,)), delta=0.3, desired=((0.0, 0.0),),
+                     domain=(), parameters={}, periodic=(phi,),
+                     search_box=(np.array([-np.pi, -np.pi]), np.array([np.pi, np.pi])))
+'''
+
+
+def _verified(path, *arguments):
+    assert main(["verify", *arguments, "--no-simulate", "--json", str(path)]) in (0, 3)
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+@pytest.fixture(scope="module")
+def angle_certificate(tmp_path_factory):
+    """A user design whose C1 and C2 only the interval engine proves (quick budget)."""
+    folder = tmp_path_factory.mktemp("angle")
+    (folder / "angle.py").write_text(ANGLE, encoding="utf-8")
+    (folder / "angle.toml").write_text('[design]\nmodule = "angle.py:build"\n\n[angle]\ngamma = 0.2\n',
+                                       encoding="utf-8")
+    data = _verified(folder / "angle.json", str(folder / "angle.toml"), "--budget", "quick")
+    conditions = data["quadruples"]["hybrid"]["conditions"]
+    assert conditions["C2"]["method"].startswith("interval engine")
+    assert conditions["C1"]["method"].startswith("compactified exterior")
+    return data
+
+
+def _c2_engine(data):
+    return data["quadruples"]["hybrid"]["conditions"]["C2"]["interval_engine"]
+
+
+def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_certificate):
+    out_json = tmp_path / "recheck.json"
+    code, out, err = recheck(capsys, tmp_path, angle_certificate, "--json", out_json)
+    assert code == 0, out + err
+    claims = {c["condition"]: c for c in json.loads(out_json.read_text(encoding="utf-8"))["claims"]}
+    c2 = [s["text"] for s in claims["C2"]["steps"]]
+    assert "proof" in claims["C2"]["kinds"]
+    assert any("leaves of the stored paving verified in mpmath.iv" in t for t in c2)
+    assert any("Hessian positive definite on the stored box in mpmath.iv" in t for t in c2)
+    assert claims["C1"]["kinds"] == ["re-run, same evaluator"]  # the exterior ran in mpmath.iv already
+    assert claims["C3"]["ok"] and "found automatically" in claims["C3"]["steps"][0]["text"]
+
+
+def test_an_edited_local_box_bound_fails_naming_c2(capsys, tmp_path, angle_certificate):
+    data = copy.deepcopy(angle_certificate)
+    _c2_engine(data)["local"][0]["upper"][0] = 3.0  # cos(φ + θ) < 0 there: the Hessian is indefinite
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "Hessian of V is not positive definite" in line_of(out, "hybrid C2")
+    assert [line.split(":")[0] for line in failed_lines(out)] == ["hybrid C2"]
+
+
+def test_a_shrunk_local_box_no_longer_covers_its_leaves(capsys, tmp_path, angle_certificate):
+    data = copy.deepcopy(angle_certificate)
+    local = _c2_engine(data)["local"][0]
+    local["lower"], local["upper"] = [v / 2 for v in local["lower"]], [v / 2 for v in local["upper"]]
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "not inside a verified local box" in line_of(out, "hybrid C2")
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda tree: tree.update(preorder=tree["preorder"][:-1]), "the tree is incomplete"),
+    (lambda tree: tree.update(preorder=tree["preorder"].replace("P", "O", 1)), "not certainly outside"),
+    (lambda tree: tree["root"]["upper"].__setitem__(1, 4.0), "is not the rebuilt design's search box"),
+], ids=["truncated", "leaf verdict", "root bound"])
+def test_an_edited_paving_tree_fails_naming_c2(capsys, tmp_path, angle_certificate, edit, message):
+    data = copy.deepcopy(angle_certificate)
+    edit(_c2_engine(data)["box"]["tree"])
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert message in line_of(out, "hybrid C2")
+
+
+def test_without_a_stored_tree_the_paving_runs_again_in_mpmath(capsys, tmp_path, angle_certificate):
+    data = copy.deepcopy(angle_certificate)
+    del _c2_engine(data)["box"]["tree"]
+    out_json = tmp_path / "recheck.json"
+    code, out, _ = recheck(capsys, tmp_path, data, "--json", out_json)
+    assert code == 0, out
+    c2 = next(c for c in json.loads(out_json.read_text(encoding="utf-8"))["claims"] if c["condition"] == "C2")
+    assert "re-run, other evaluator" in c2["kinds"]
+
+
+def test_the_circle_at_standard_rechecks(capsys, tmp_path):
+    """Every claim of the circle preset is proved by the engine at the standard budget."""
+    data = _verified(tmp_path / "circle.json", "--preset", "circle", "--budget", "standard")
+    out_json = tmp_path / "recheck.json"
+    code, out, err = recheck(capsys, tmp_path, data, "--json", out_json)
+    assert code == 0, out + err
+    claims = {c["condition"]: c for c in json.loads(out_json.read_text(encoding="utf-8"))["claims"]}
+    proved = {c for c, r in data["quadruples"]["hybrid"]["conditions"].items() if r["status"] == "proved"}
+    assert {"C1", "C2"} <= proved and proved <= set(claims)
+    assert "proof" in claims["C2"]["kinds"]
+
+
+def test_a_paving_tree_gives_back_its_leaves():
+    from synverify.proof.paving import Paving, leaves_of_tree
+
+    paving = Paving(leaves={"0": "P", "10": "O", "11": "C"})
+    assert paving.tree() == "SPSOC"
+    leaves = list(leaves_of_tree(paving.tree(), [0.0, 0.0], [2.0, 1.0]))
+    assert [code for code, _, _ in leaves] == ["P", "O", "C"]
+    assert sum(np.prod(b - a) for _, a, b in leaves) == 2.0  # a partition of the box
+    for bad in ("SP", "SPPP", "SPX"):
+        with pytest.raises(ValueError):
+            list(leaves_of_tree(bad, [0.0, 0.0], [2.0, 1.0]))

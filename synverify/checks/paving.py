@@ -14,7 +14,7 @@ from .ladder import Argument
 
 __all__ = ["not_applicable", "drawn_boxes", "tree_record", "pave_condition", "prove_positive", "exterior_of_V",
            "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
-           "prove_tangent_component", "TREE_NODES"]
+           "prove_tangent_component", "near_desired_of", "TREE_NODES"]
 
 
 def not_applicable(error) -> dict:
@@ -200,6 +200,14 @@ def exterior_of_V(q, budget):
     return q.cache[key]
 
 
+def near_desired_of(q):
+    """Points within 10⁻⁷ × the box scale of 𝒜, where V underflows: never a witness of V ≤ 0."""
+    from ..search.worst import box_scale
+
+    cq, scale = q.compiled(), box_scale(q)
+    return lambda Z: cq.distance_to_desired(Z) < 1e-7 * scale
+
+
 def prove_positive(q, budget):
     """V > 0 on 𝒳 × ℝʳ ∖ 𝒜 by three arguments: a local Hessian box around each point of 𝒜,
     paving of the search box outside those, and the compactified exterior.
@@ -219,9 +227,7 @@ def prove_positive(q, budget):
     def covered(lo, hi):
         return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
 
-    def near_desired(Z):
-        return cq.distance_to_desired(Z) < 1e-7 * scale
-
+    near_desired = near_desired_of(q)
     refuted, paving = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
                                      what="V > 0", covered=covered, exclude=near_desired,
                                      fraction=0.5)
