@@ -276,10 +276,10 @@ def figure_maps(ctx):
     μ_{V,Θ} with the quadruple's own jump set D = {μ ≥ δ} (`eqn:mu_V_delta`) (right)."""
     names = [name for name in ctx.verified if name == "hybrid" or ctx.quadruple(name).base is not None]
     rows = len(names)
-    height = 5.6 * rows + 1.6
+    height = 4.8 * rows + 1.9
     figure, _ = plain_figure((12.5, height))
     axes = figure.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
-    figure.subplots_adjust(left=0.06, right=0.91, top=1 - 0.3 / height, bottom=1.5 / height,
+    figure.subplots_adjust(left=0.06, right=0.91, top=1 - 0.55 / height, bottom=1.5 / height,
                            wspace=0.38, hspace=0.3)
     handles = scene_handles(ctx, ctx.plane("hybrid"), ctx.points("hybrid"))
     for (ax_v, ax_mu), name in zip(axes, names):
