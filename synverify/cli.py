@@ -164,7 +164,7 @@ def _usage_error(message) -> OptionError:
     if m := re.fullmatch(_REQUIRED, message):
         name = m.group(1).split(", ")[0]
         if name in ("COMMAND", "command"):
-            return OptionError("command", "missing; give verify, simulate, report or recheck (see "
+            return OptionError("command", "missing; give verify, simulate, report, recheck or tune (see "
                                "synverify --help)")
         return OptionError(name, "missing; see --help")
     if m := re.fullmatch(_ONE_OF, message):
@@ -214,7 +214,8 @@ def _build_parser():
                      "(Wang & Tayebi, IEEE TAC 2024): verify certifies or falsifies conditions "
                      "C1–C4, A1 and T of a design, simulate runs its closed loops, report writes "
                      "a report, recheck re-validates a certificate's proved claims with a second "
-                     "evaluator.", epilog=EPILOG,
+                     "evaluator, tune chooses γ_θ, Θ, δ (and the smoothing) for the largest certified "
+                     "gap.", epilog=EPILOG,
                      formatter_class=argparse.RawDescriptionHelpFormatter, allow_abbrev=False)
     parser.add_argument("--version", action="version", version=f"synverify {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
