@@ -11,10 +11,13 @@ step says what kind of evidence it is:
     verification used python-flint's arb), or exact rational arithmetic in sympy;
 ``spot check``
     enclosures on random small boxes that must agree: evidence, not a proof;
+``re-run, other evaluator``
+    the verification's branch and bound (a paving, Krawczyk over the search box) run again
+    with mpmath.iv as its evaluator;
 ``re-run, same evaluator``
-    the design's own analytic argument run again and its numbers compared with the stored
-    ones: it catches edited numbers and changed parameters, but it is the same code (arb),
-    so it is not independent;
+    the design's own analytic argument, or the compactified exterior (mpmath.iv in the
+    verification too), run again and its numbers compared with the stored ones: it catches
+    edited numbers and changed parameters, but it is the same code, so it is not independent;
 ``consistency``
     stored numbers compared with recomputed floats (a label, a witness, a ratio);
 ``integrity``
@@ -36,6 +39,12 @@ Claims and how they are re-checked:
   (python-flint, exact; the verification used an LDLᵀ), the identity target = Σ (bᵀGb)·g
   expanded by sympy (target × ‖z − a‖² after a degree raising, with target(a) ≥ 0), and for
   C2 ε > 0 and V = 0 exactly on 𝒜 — a proof.
+- Claims the interval engine proved: C2 — each stored local box around 𝒜 (V(a) = 0 and
+  ∇V(a) = 0 exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored
+  paving tree verified in mpmath.iv (the leaves are the halvings of the search box, so they
+  cover it; without a stored tree the paving runs again in mpmath.iv), the exterior re-run;
+  C1 — the exterior's growth re-run; Ψ's completeness — Krawczyk over the search box again in
+  mpmath.iv and the zero-free exterior re-run; T — each component's paving leaves in mpmath.iv.
 - Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
 """
 

@@ -298,35 +298,28 @@ def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_cer
     assert claims["C3"]["ok"] and "found automatically" in claims["C3"]["steps"][0]["text"]
 
 
-def test_an_edited_local_box_bound_fails_naming_c2(capsys, tmp_path, angle_certificate):
-    data = copy.deepcopy(angle_certificate)
-    _c2_engine(data)["local"][0]["upper"][0] = 3.0  # cos(φ + θ) < 0 there: the Hessian is indefinite
-    code, out, _ = recheck(capsys, tmp_path, data)
-    assert code == 1
-    assert "Hessian of V is not positive definite" in line_of(out, "hybrid C2")
-    assert [line.split(":")[0] for line in failed_lines(out)] == ["hybrid C2"]
-
-
-def test_a_shrunk_local_box_no_longer_covers_its_leaves(capsys, tmp_path, angle_certificate):
-    data = copy.deepcopy(angle_certificate)
-    local = _c2_engine(data)["local"][0]
+def _shrink(local):
     local["lower"], local["upper"] = [v / 2 for v in local["lower"]], [v / 2 for v in local["upper"]]
-    code, out, _ = recheck(capsys, tmp_path, data)
-    assert code == 1
-    assert "not inside a verified local box" in line_of(out, "hybrid C2")
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda tree: tree.update(preorder=tree["preorder"][:-1]), "the tree is incomplete"),
-    (lambda tree: tree.update(preorder=tree["preorder"].replace("P", "O", 1)), "not certainly outside"),
-    (lambda tree: tree["root"]["upper"].__setitem__(1, 4.0), "is not the rebuilt design's search box"),
-], ids=["truncated", "leaf verdict", "root bound"])
-def test_an_edited_paving_tree_fails_naming_c2(capsys, tmp_path, angle_certificate, edit, message):
+    # cos(φ + θ) < 0 on the enlarged box: the Hessian is indefinite there
+    (lambda engine: engine["local"][0]["upper"].__setitem__(0, 3.0), "Hessian of V is not positive definite"),
+    (lambda engine: _shrink(engine["local"][0]), "not inside a verified local box"),
+    (lambda engine: engine["box"]["tree"].update(preorder=engine["box"]["tree"]["preorder"][:-1]),
+     "the tree is incomplete"),
+    (lambda engine: engine["box"]["tree"].update(preorder=engine["box"]["tree"]["preorder"].replace("P", "O", 1)),
+     "not certainly outside"),
+    (lambda engine: engine["box"]["tree"]["root"]["upper"].__setitem__(1, 4.0),
+     "is not the rebuilt design's search box"),
+], ids=["local box enlarged", "local box shrunk", "tree truncated", "leaf verdict", "root bound"])
+def test_an_edited_engine_record_fails_naming_c2(capsys, tmp_path, angle_certificate, edit, message):
     data = copy.deepcopy(angle_certificate)
-    edit(_c2_engine(data)["box"]["tree"])
+    edit(_c2_engine(data))
     code, out, _ = recheck(capsys, tmp_path, data)
     assert code == 1
     assert message in line_of(out, "hybrid C2")
+    assert [line.split(":")[0] for line in failed_lines(out)] == ["hybrid C2"]
 
 
 def test_without_a_stored_tree_the_paving_runs_again_in_mpmath(capsys, tmp_path, angle_certificate):
