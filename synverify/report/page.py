@@ -164,7 +164,7 @@ def _content(design, data, figures, runs, provenance):
         point_rows = []
         for k, entry in enumerate(psi.get("critical_points", [])):
             kind = kinds[k] if kinds else ("desired (𝒜)" if entry["desired"] else "undesired")
-            point_rows.append([_witness(entry["point"]), kind,
+            point_rows.append([_witness(entry["point"], floor=1.0), kind,
                                _num(entry.get("V"), 6), _num(entry.get("mu"), 6)])
         body.append(("p", f"Critical set Ψ: {STATUS_MARK.get(psi['status'], psi['status'])} — "
                           f"{psi.get('message', '')} ({psi.get('method', '')})."))

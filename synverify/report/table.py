@@ -11,11 +11,12 @@ def _short(value, digits=4):
     return "—" if value is None else f"{value:.{digits}g}"
 
 
-def _witness(witness):
-    """Coordinates to 4 digits; rounding-level ones (below 1e-12 of the largest) print as 0."""
+def _witness(witness, floor=0.0):
+    """Coordinates to 4 digits; rounding-level ones (below 1e-12 of the largest, or of ``floor``
+    if that is larger: 1 for points solved to rounding, e.g. critical points) print as 0."""
     if not witness:
         return "—"
-    size = max(abs(v) for v in witness.values())
+    size = max(floor, max(abs(v) for v in witness.values()))
     return "(" + ", ".join(f"{k}={0.0 if abs(v) <= 1e-12 * size else v + 0.0:.4g}"
                            for k, v in witness.items()) + ")"
 
