@@ -1003,9 +1003,9 @@ class _Rechecker:
             return
         leaves = sum(counts.values())
         claim.add(PROOF, IV, True, f"{what}: all {leaves} leaves of the stored paving verified in "
-                  f"mpmath.iv ({counts['P']} with {what} on the whole box, {counts['O']} outside the "
-                  f"region, {counts['C']} inside a local box above); the leaves are the halvings of the "
-                  f"search box, so they cover it")
+                  f"mpmath.iv ({counts['P']} proved on the whole box, {counts['O']} outside the region"
+                  + (f", {counts['C']} inside a verified local box" if covered is not None else "")
+                  + "); the leaves are the halvings of the search box, so they cover it")
         boxes = record.get("boxes") or {}
         stored_volume = (record.get("volume") or {}).get("proved")
         same = (boxes.get("proved") == counts["P"] and boxes.get("outside") == counts["O"]

@@ -262,22 +262,50 @@ def build(parameters):
 '''
 
 
+DISK = '''"""𝒳 = {‖x‖ ≤ 2}, ẋ = u, κ = −x: the normal speed on ∂𝒳 is 2‖x‖² = 8, T proved by the engine."""
+import numpy as np
+import sympy as sp
+
+from synverify import Quadruple
+
+
+def build(parameters):
+    x1, x2, theta = sp.symbols("x1 x2 theta", real=True)
+    V = (x1 ** 2 + x2 ** 2) / 2 + theta ** 2 / 2
+    return Quadruple(name="hybrid", x=(x1, x2), theta=(theta,), f=sp.zeros(2, 1), g=sp.eye(2), V=V,
+                     kappa=-sp.Matrix([x1, x2]), varpi=sp.Matrix([-theta]), Theta=((1.0,),), delta=0.1,
+                     desired=((0.0, 0.0, 0.0),), domain=(4 - x1 ** 2 - x2 ** 2,), parameters={},
+                     search_box=(np.array([-3.0, -3.0, -3.0]), np.array([3.0, 3.0, 3.0])))
+'''
+
+
 def _verified(path, *arguments):
     assert main(["verify", *arguments, "--no-simulate", "--json", str(path)]) in (0, 3)
     return json.loads(path.read_text(encoding="utf-8"))
 
 
+def _user_certificate(tmp_path_factory, name, source, tables=""):
+    """The quick certificate of a user design written as ``name``.py."""
+    folder = tmp_path_factory.mktemp(name)
+    (folder / f"{name}.py").write_text(source, encoding="utf-8")
+    (folder / f"{name}.toml").write_text(f'[design]\nmodule = "{name}.py:build"\n{tables}', encoding="utf-8")
+    return _verified(folder / f"{name}.json", str(folder / f"{name}.toml"), "--budget", "quick")
+
+
 @pytest.fixture(scope="module")
 def angle_certificate(tmp_path_factory):
     """A user design whose C1 and C2 only the interval engine proves (quick budget)."""
-    folder = tmp_path_factory.mktemp("angle")
-    (folder / "angle.py").write_text(ANGLE, encoding="utf-8")
-    (folder / "angle.toml").write_text('[design]\nmodule = "angle.py:build"\n\n[angle]\ngamma = 0.2\n',
-                                       encoding="utf-8")
-    data = _verified(folder / "angle.json", str(folder / "angle.toml"), "--budget", "quick")
+    data = _user_certificate(tmp_path_factory, "angle", ANGLE, "\n[angle]\ngamma = 0.2\n")
     conditions = data["quadruples"]["hybrid"]["conditions"]
     assert conditions["C2"]["method"].startswith("interval engine")
     assert conditions["C1"]["method"].startswith("compactified exterior")
+    return data
+
+
+@pytest.fixture(scope="module")
+def disk_certificate(tmp_path_factory):
+    data = _user_certificate(tmp_path_factory, "disk", DISK)
+    assert data["quadruples"]["hybrid"]["conditions"]["T"]["method"].startswith("interval engine")
     return data
 
 
@@ -342,6 +370,19 @@ def test_the_circle_at_standard_rechecks(capsys, tmp_path):
     proved = {c for c, r in data["quadruples"]["hybrid"]["conditions"].items() if r["status"] == "proved"}
     assert {"C1", "C2"} <= proved and proved <= set(claims)
     assert "proof" in claims["C2"]["kinds"]
+
+
+def test_t_proved_by_paving_the_boundary_rechecks_and_an_edited_leaf_fails(capsys, tmp_path,
+                                                                           disk_certificate):
+    code, out, _ = recheck(capsys, tmp_path, disk_certificate)
+    assert code == 0, out
+    assert "normal speed ≥ 0 on component 0: all" in out and "verified in mpmath.iv" in out
+    data = copy.deepcopy(disk_certificate)
+    tree = data["quadruples"]["hybrid"]["conditions"]["T"]["interval_engine"][0]["box"]["tree"]
+    tree["preorder"] = tree["preorder"].replace("P", "O", 1)  # a box on ∂𝒳 said to miss it
+    code, out, _ = recheck(capsys, tmp_path, data)
+    assert code == 1
+    assert "not certainly outside the region" in line_of(out, "hybrid T")
 
 
 def test_a_paving_tree_gives_back_its_leaves():
