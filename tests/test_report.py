@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 COMMITTED = ROOT / "reports" / "paper"
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-FIGURES = ("maps", "boundary", "trajectories", "hybrid_time")  # the paper's
+FIGURES = ("maps", "boundary", "certified_region", "trajectories", "hybrid_time")  # the paper's
 
 
 def _run(args, cwd):

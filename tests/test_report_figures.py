@@ -131,3 +131,21 @@ def test_background_draws_each_figure_once_and_hands_back_its_errors(context, tm
     broken = catalog.FigureSpec("broken", "", lambda ctx: 1 / 0, lambda ctx: "")
     with pytest.raises((RuntimeError, ZeroDivisionError), match="ZeroDivisionError|division"):
         catalog.Background.start(context, tmp_path, [broken, broken]).finish()
+
+
+def test_certified_region_panels_follow_the_level_status(paper):
+    """One panel per construction with a certified level; the title gives the proved lower
+    bound, or the witness's upper bound when the lower one was not proved."""
+    from synverify.report import region
+
+    levels = {"status": "proved", "level_lower": 72.2782177, "level_upper": 72.2782756,
+              "witness": {"p1": 0.0, "p2": 7.1}}
+    data = _data(paper, certified_level=levels)
+    data["quadruples"]["backstepping"] = {"conditions": {"T": {"certified_level": {
+        **levels, "status": "bounded", "level_lower": None}}}, "critical_set": {"critical_points": []}}
+    ctx = catalog.ReportContext(paper, data, [])
+    figure = region.figure_certified_region(ctx)
+    titles = [ax.get_title() for ax in figure.axes if ax.get_title()]
+    assert titles == ["smooth: c* ≥ 72.27822", "backstepping: c* ≤ 72.27828 (lower bound not proved)"]
+    assert "smooth: c* ∈ [72.2782177, 72.2782756]" in region.caption(ctx)
+    assert region.figure_certified_region(catalog.ReportContext(paper, _data(paper), [])) is None

@@ -15,7 +15,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Callable
 
-from . import boundary, hybrid_time, pavings, plots
+from . import boundary, hybrid_time, pavings, plots, region
 from .figures import FONTS, _save
 
 __all__ = ["ReportContext", "FigureSpec", "FIGURES", "Rendered", "render", "Background"]
@@ -156,6 +156,8 @@ FIGURES = (
     FigureSpec("maps", "Level sets of V, μ_{V,Θ} and the jump set D", plots.figure_maps, _maps_caption),
     FigureSpec("boundary", "Along ∂𝒳: normal speed and where T holds", boundary.figure_boundary,
                _boundary_caption),
+    FigureSpec("certified_region", "Certified start region {V < c*}", region.figure_certified_region,
+               region.caption, uses_runs=True),
     FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption,
                uses_runs=True),
     FigureSpec("hybrid_time", "Hybrid time: against t and j", hybrid_time.figure_hybrid_time,
