@@ -112,9 +112,9 @@ def test_the_level_moves_as_the_formula_says(changes, grows):
 
 
 def test_a_start_beyond_the_level_can_leave_and_one_inside_stays(paper_levels):
-    """From the witness (on ∂𝒳, V just above c*, velocity pointing out) the smooth closed loop
-    leaves 𝒳 at once: leaving is possible above c*, not certain. From the start just inside the
-    level it stays in 𝒳."""
+    """Just above c* on the witness's direction (on ∂𝒳, velocity pointing out) the smooth closed
+    loop leaves 𝒳 at once: above c* leaving is possible (here it happens), not certain. From the
+    start just inside the level it stays in 𝒳."""
     from synverify.simulation.closed_loop import simulate
 
     design, levels = paper_levels
@@ -122,11 +122,14 @@ def test_a_start_beyond_the_level_can_leave_and_one_inside_stays(paper_levels):
     cq = q.compiled()
     level = levels["smooth"]
     witness = np.array(list(level["witness"].values()))
-    # push the added coordinates further out so the violation is far above rounding
+    # 1 % beyond the half-space (V 1.2 % above c*): the robot enters the ε-margin by ~7e-5 m
+    # before η catches up — far above rounding, seen on the dense output
     base = level["components"][0]["base_minimizer"]
-    far_out = lifted_state(q, np.array(list(base.values())), 0, beyond=0.5)
-    left = simulate(q, far_out, 0.01).arc
-    assert cq.h(left.x)[:, 0].min() < -1e-6
+    outside = lifted_state(q, np.array(list(base.values())), 0, beyond=1e-2)
+    assert 1 < float(cq.V(outside[None])[0]) / level["level_upper"] < 1.02
+    segment = simulate(q, outside, 0.05).arc.segments[0]
+    dense = np.array([segment.state_at(t) for t in np.linspace(segment.t[0], segment.t[-1], 2001)])
+    assert cq.h(dense)[:, 0].min() < -1e-5
     stayed = simulate(q, np.asarray(level["inside_start"]), 2.0).arc
     assert cq.h(stayed.x)[:, 0].min() >= -1e-9
     assert normal_velocity(cq, witness[None], 0)[0] < 0
