@@ -60,10 +60,10 @@ def figure_certified_region(ctx):
         h = cq.h(Z).min(axis=1).reshape(X1.shape) if base.domain else np.ones_like(V)
     V = np.where(inside, V, np.nan)
     kept = _sublevel_keeping(ctx)
-    figure, _ = plain_figure((4.6 * len(levels), 4.9))
+    figure, _ = plain_figure((max(4.6 * len(levels), 7.0), 5.4))
     unit = ctx.length_unit.strip()
     for k, (name, level) in enumerate(levels.items()):
-        ax = figure.add_axes([0.09 + k / len(levels), 0.24, 0.8 / len(levels), 0.68])
+        ax = figure.add_axes([0.09 + k / len(levels), 0.27, 0.8 / len(levels), 0.65])
         proved = level["status"] == "proved"
         c = level["level_lower"] if proved else level["level_upper"]
         ax.contourf(X1, X2, np.where(V < c, 1.0, np.nan), levels=[0.5, 1.5],
@@ -97,7 +97,7 @@ def figure_certified_region(ctx):
         handles.insert(1, Patch(color="#31a354", label="{V ≤ ϱφ(ε)}: kept by the sublevel set alone"))
     handles += [Line2D([], [], color=START_COLORS[i % len(START_COLORS)], marker="o", markeredgecolor="k",
                        linestyle="none", label=label) for i, (label, _) in enumerate(_starts(ctx))]
-    bottom_legend(figure, handles, ncols=3)
+    bottom_legend(figure, handles, ncols=2 if len(levels) == 1 else 3)
     return figure
 
 
