@@ -4,6 +4,11 @@ Per arc (`eqn:dot_V`, `eqn:V^+`, Theorem 1's proof): V does not increase during 
 a tolerance tied to the solver's), V drops by at least δ at every jump, μ ≤ δ right after each
 jump, at most V(z₀)/δ jumps, the state stays in 𝒳 (minimum of the domain constraint on the
 dense output), and the arc ends near 𝒜. A broken design shows up here too.
+
+From `BATCH_FROM` starts on, the arcs are simulated together by `simulate_batch` and read over
+all their samples at once; the same rules judge them (`_judge`), and the hybrid-arc rules of
+`check_hybrid_time_domain` and `check_against_data` are re-evaluated from the samples and the
+data of the quadruple, independently of the integrator.
 """
 
 from __future__ import annotations
@@ -13,13 +18,15 @@ import dataclasses
 import numpy as np
 
 from ..checks.result import Verdict, jsonable
+from .batch import simulate_batch
 from .closed_loop import simulate
-from .hybrid import check_against_data, check_hybrid_time_domain
+from .hybrid import ArcRule, check_against_data, check_hybrid_time_domain
 
 __all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm"]
 
 FLOW_TOLERANCE = 1e-6  # relative to max(1, V(z₀)); the solver runs at rtol 1e-8 (100× margin)
 STALL_SPEED = 1e-6     # ‖F‖ ≤ this × (1 + ‖z‖) at the end of an arc that missed 𝒜: it stalled
+BATCH_FROM = 32        # from this many starts on, all arcs are simulated at once (simulate_batch)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,54 +93,79 @@ def _dense_constraint_min(cq, solution, per_step=8):
     return float(np.nanmin(lows))
 
 
+@dataclasses.dataclass(frozen=True)
+class _Readings:
+    """What one arc's samples show, before they are judged (fields as in `ArcReport`)."""
+
+    V0: float
+    V_finite: bool               # V is finite at every sample
+    max_flow_increase: float
+    min_jump_drop_margin: float
+    max_mu_after_jump: float
+    jumps: int
+    min_constraint: float
+    start_distance: float
+    final_distance: float
+    solver_trouble: str | None   # the solver's message when it ended neither at T nor at J
+    arc_trouble: str | None      # what the hybrid-arc checks found, when they failed
+
+
+def _judge(q, label, z0, cause, final_state, jump_times, r: _Readings) -> ArcReport:
+    """The failures and the trouble of one arc (see the module docstring)."""
+    failures, trouble = [], []
+    if not r.V_finite:
+        trouble.append("V is not finite along the arc")
+    if r.max_flow_increase > FLOW_TOLERANCE * max(1.0, r.V0):
+        failures.append(f"V rises by {r.max_flow_increase:.3g} during a flow (C3 contradicted)")
+    if r.min_jump_drop_margin < -1e-9 * max(1.0, r.V0):
+        failures.append(f"a jump lowers V by less than δ (margin {r.min_jump_drop_margin:.3g}, eqn:V^+)")
+    if r.max_mu_after_jump > q.delta + 1e-9:
+        failures.append(f"μ = {r.max_mu_after_jump:.3g} > δ right after a jump")
+    if r.jumps > r.V0 / q.delta + 1e-9:
+        failures.append(f"{r.jumps} jumps > V(z₀)/δ = {r.V0 / q.delta:.3g}")
+    if r.min_constraint < -1e-9:
+        failures.append(f"the arc leaves 𝒳 (min constraint {r.min_constraint:.3g})")
+    converged = r.final_distance <= 1e-2 * (1.0 + r.start_distance)
+    if r.solver_trouble is not None:
+        trouble.append(f"the solver stopped: {r.solver_trouble}")
+    if r.arc_trouble is not None:
+        trouble.append(f"hybrid-arc check failed: {r.arc_trouble}")
+    if not converged and not trouble:  # a run cut short proves nothing about convergence
+        speed = float(np.linalg.norm(q.compiled().F(final_state[None])[0]))
+        if speed <= STALL_SPEED * (1.0 + float(np.linalg.norm(final_state))):
+            failures.append(f"did not converge: stalls at distance {r.final_distance:.3g} from 𝒜 "
+                            f"(‖F‖ = {speed:.2g}: an equilibrium outside 𝒜 that no jump leaves)")
+        else:
+            trouble.append(f"did not converge within the horizon: ends at distance {r.final_distance:.3g} "
+                           f"from 𝒜, still moving (‖F‖ = {speed:.3g}); a longer horizon would tell")
+    return ArcReport(label, np.asarray(z0), cause.name, final_state, r.jumps, jump_times, r.V0,
+                     r.max_flow_increase, r.min_jump_drop_margin, r.max_mu_after_jump, r.V0 / q.delta,
+                     r.min_constraint, r.final_distance, converged, r.arc_trouble is None,
+                     tuple(failures), tuple(trouble))
+
+
 def confirm_arc(q, solution, label, z0) -> ArcReport:
-    """Check one arc against the data of ``q`` (see the module docstring)."""
+    """Check one arc of `solve_hybrid` against the data of ``q`` (see the module docstring)."""
     cq = q.compiled()
     arc = solution.arc
     V = cq.V(arc.x)
-    V0 = float(cq.V(np.asarray(z0)[None])[0])
     same_j = arc.j[1:] == arc.j[:-1]
     rises = np.diff(V)[same_j]
-    max_rise = float(rises.max()) if rises.size else 0.0
     pre = arc.jumps
     drops = V[pre] - V[pre + 1] - q.delta if len(pre) else np.array([np.inf])
     mu_after = cq.mu(arc.x[pre + 1]) if len(pre) else np.array([-np.inf])
-    min_h = _dense_constraint_min(cq, solution) if q.domain else np.inf
-    d0 = float(cq.distance_to_desired(np.asarray(z0)[None])[0])
-    final = float(cq.distance_to_desired(solution.final_state[None])[0])
     domain = check_hybrid_time_domain(arc)
     data = check_against_data(_system_for(q), arc, tol=1e-8)
-    failures, trouble = [], []
-    if not np.all(np.isfinite(V)):
-        trouble.append("V is not finite along the arc")
-    if max_rise > FLOW_TOLERANCE * max(1.0, V0):
-        failures.append(f"V rises by {max_rise:.3g} during a flow (C3 contradicted)")
-    if drops.min() < -1e-9 * max(1.0, V0):
-        failures.append(f"a jump lowers V by less than δ (margin {drops.min():.3g}, eqn:V^+)")
-    if mu_after.max() > q.delta + 1e-9:
-        failures.append(f"μ = {mu_after.max():.3g} > δ right after a jump")
-    if arc.jump_count > V0 / q.delta + 1e-9:
-        failures.append(f"{arc.jump_count} jumps > V(z₀)/δ = {V0 / q.delta:.3g}")
-    if min_h < -1e-9:
-        failures.append(f"the arc leaves 𝒳 (min constraint {min_h:.3g})")
-    converged = final <= 1e-2 * (1.0 + d0)
-    if not solution.success:
-        trouble.append(f"the solver stopped: {solution.message}")
-    if not (domain.ok and data.ok):
-        trouble.append(f"hybrid-arc check failed: {domain.message if not domain.ok else data.message}")
-    if not converged and not trouble:  # a run cut short proves nothing about convergence
-        end = solution.final_state
-        speed = float(np.linalg.norm(cq.F(end[None])[0]))
-        if speed <= STALL_SPEED * (1.0 + float(np.linalg.norm(end))):
-            failures.append(f"did not converge: stalls at distance {final:.3g} from 𝒜 (‖F‖ = {speed:.2g}: "
-                            "an equilibrium outside 𝒜 that no jump leaves)")
-        else:
-            trouble.append(f"did not converge within the horizon: ends at distance {final:.3g} from 𝒜, "
-                           f"still moving (‖F‖ = {speed:.3g}); a longer horizon would tell")
-    return ArcReport(label, np.asarray(z0), solution.termination_cause.name, solution.final_state,
-                     arc.jump_count, arc.jump_times, V0, max_rise, float(drops.min()),
-                     float(mu_after.max()), V0 / q.delta, min_h, final, converged, domain.ok and data.ok,
-                     tuple(failures), tuple(trouble))
+    readings = _Readings(
+        V0=float(cq.V(np.asarray(z0)[None])[0]), V_finite=bool(np.all(np.isfinite(V))),
+        max_flow_increase=float(rises.max()) if rises.size else 0.0,
+        min_jump_drop_margin=float(drops.min()), max_mu_after_jump=float(mu_after.max()),
+        jumps=arc.jump_count, min_constraint=_dense_constraint_min(cq, solution) if q.domain else np.inf,
+        start_distance=float(cq.distance_to_desired(np.asarray(z0)[None])[0]),
+        final_distance=float(cq.distance_to_desired(solution.final_state[None])[0]),
+        solver_trouble=None if solution.success else solution.message,
+        arc_trouble=None if domain.ok and data.ok else (domain.message if not domain.ok else data.message))
+    return _judge(q, label, z0, solution.termination_cause, solution.final_state, arc.jump_times, readings)
 
 
 def _system_for(q):
@@ -142,13 +174,90 @@ def _system_for(q):
     return hybrid_closed_loop(q)
 
 
-def confirm(q, starts: dict, T: float, J: int = 10_000, progress=None) -> Confirmation:
-    """Simulate ``q``'s hybrid closed loop from every start ({label: full state}) and check each arc."""
+def _per_arc(ufunc, values, arcs, count, empty):
+    """``ufunc``-reduction of ``values`` grouped by arc, ``empty`` for an arc without any."""
+    out = np.full(count, empty, dtype=float)
+    ufunc.at(out, arcs, values)
+    return out
+
+
+def _batch_arc_checks(q, batch, tol=1e-8):
+    """The rules of `check_hybrid_time_domain` and `check_against_data` (tolerance ``tol``) over
+    every arc of a `BatchResult` at once, re-evaluated from the samples and the data of ``q``:
+    {arc: names of the failed rules}."""
+    cq = q.compiled()
+    arcs, t, j, x = batch.arc_index, batch.t, batch.j, batch.x
+    pair = np.flatnonzero(arcs[1:] == arcs[:-1])
+    dt, dj = t[pair + 1] - t[pair], j[pair + 1] - j[pair]
+    pre = batch.pre_jump
+    image = x[pre].copy()
+    image[:, q.n:] = cq.theta_values[np.argmin(cq.V_over_Theta(x[pre]), axis=1)]
+    first = np.r_[True, (arcs[1:] != arcs[:-1]) | (j[1:] != j[:-1])]
+    segment = np.cumsum(first) - 1
+    flowed = np.bincount(segment)[segment] > 1
+    bad = {
+        ArcRule.JUMP_STEP: pair[(dj != 0) & (dj != 1)],
+        ArcRule.FLOW_TIME: pair[(dj == 0) & ~(dt > 0)],
+        ArcRule.JUMP_TIME: pair[(dj != 0) & (dt != 0)],
+        ArcRule.FINITE: np.flatnonzero(~np.isfinite(x).all(axis=1)),
+        ArcRule.JUMP_MAP: pre[~(np.abs(x[pre + 1] - image).max(axis=1, initial=0.0) <= tol)],
+        ArcRule.JUMP_SET: pre[~(cq.mu(x[pre]) - q.delta >= -tol)],
+        ArcRule.FLOW_SET: np.flatnonzero(flowed)[~(q.delta - cq.mu(x[flowed]) >= -tol)],
+    }
+    failed = {}
+    for rule, samples in bad.items():
+        for k in np.unique(arcs[samples]):
+            failed.setdefault(int(k), []).append(rule.name)
+    return failed
+
+
+def _batch_readings(q, Z0, batch) -> list:
+    """The `_Readings` of every arc of a `BatchResult`, computed over all samples at once."""
+    cq = q.compiled()
+    N, arcs = len(batch), batch.arc_index
+    V = cq.V(batch.x)
+    pair = np.flatnonzero((arcs[1:] == arcs[:-1]) & (batch.j[1:] == batch.j[:-1]))
+    pre = batch.pre_jump
+    rises = _per_arc(np.maximum, V[pair + 1] - V[pair], arcs[pair], N, -np.inf)
+    rises[np.bincount(arcs[pair], minlength=N) == 0] = 0.0  # no flow: as confirm_arc
+    drops = _per_arc(np.minimum, V[pre] - V[pre + 1] - q.delta, arcs[pre], N, np.inf)
+    mu_after = _per_arc(np.maximum, cq.mu(batch.x[pre + 1]), arcs[pre], N, -np.inf)
+    low = np.inf * np.ones(N)
+    if q.domain:
+        low = np.fmin(_per_arc(np.fmin, cq.h(batch.x).min(axis=1), arcs, N, np.inf), batch.min_dense_constraint)
+    V_finite = _per_arc(np.minimum, np.isfinite(V), arcs, N, 1.0) > 0
+    V0, d0 = cq.V(Z0), cq.distance_to_desired(Z0)
+    final = cq.distance_to_desired(batch.final_states)
+    failed = _batch_arc_checks(q, batch)
+    return [_Readings(float(V0[k]), bool(V_finite[k]), float(rises[k]), float(drops[k]), float(mu_after[k]),
+                      int(batch.jump_counts[k]), float(low[k]), float(d0[k]), float(final[k]),
+                      None if batch.causes[k].success else batch.messages[k],
+                      f"fails {', '.join(failed[k])}" if k in failed else None)
+            for k in range(N)]
+
+
+def _simulated(q, labels, Z0, T, J, progress) -> list:
+    """One `ArcReport` per start: `simulate_batch` over all of them from `BATCH_FROM` starts on,
+    else one `solve_hybrid` arc each."""
+    if len(labels) >= BATCH_FROM:
+        if progress is not None:
+            progress(f"{q.name}: {len(labels)} simulations at once")
+        batch = simulate_batch(q, Z0, T, J)
+        return [_judge(q, label, Z0[k], batch.causes[k], batch.final_states[k], batch.jump_times(k), r)
+                for k, (label, r) in enumerate(zip(labels, _batch_readings(q, Z0, batch)))]
     reports = []
-    for label, z0 in starts.items():
+    for label, z0 in zip(labels, Z0):
         if progress is not None:
             progress(f"{q.name} simulation from {label}")
         reports.append(confirm_arc(q, simulate(q, z0, T, J), label, z0))
+    return reports
+
+
+def confirm(q, starts: dict, T: float, J: int = 10_000, progress=None) -> Confirmation:
+    """Simulate ``q``'s hybrid closed loop from every start ({label: full state}) and check each arc."""
+    labels = list(starts)
+    Z0 = np.array([np.asarray(starts[label], dtype=float) for label in labels]).reshape(len(labels), q.n + q.r)
+    reports = _simulated(q, labels, Z0, T, J, progress)
     bad = [r for r in reports if r.failures]
     stuck = [r for r in reports if r.trouble and not r.failures]
     if bad:
