@@ -57,7 +57,7 @@ class NavigationDesign(Design):
     def confirmation_starts(self, q, count, critical_points, seed=0):
         from .scenarios import confirmation_starts
 
-        return confirmation_starts(q, self.params, count)
+        return confirmation_starts(q, self.params, count, critical_points, seed)
 
     def annotate_confirmation(self, name, confirmation):
         from .certify import with_clearance

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ..simulation.closed_loop import initial_state
+from ..simulation.starts import sampled_starts
 from .analysis import critical_point_on_ray
 
 __all__ = ["reference_starts", "confirmation_starts"]
@@ -20,9 +21,11 @@ def reference_starts(params):
     return {"paper_stated_start": (12.0, 0.0), "behind_obstacle_on_ray": tuple(po + 7.0 * u)}
 
 
-def confirmation_starts(q, params, count):
+def confirmation_starts(q, params, count, critical_points=None, seed=0):
     """Up to ``count`` full initial states of ``q``, interleaving the kinds docs/checks.md names:
-    ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D."""
+    ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D; past
+    the hand-picked ones, `sampled_starts` of the same kinds, next to ``critical_points`` (full
+    states; default: p* of the critical-point ray, lifted)."""
     po, pd = np.asarray(params.obstacle_center), np.asarray(params.destination)
     u = (po - pd) / np.linalg.norm(po - pd)
     normal = np.array([-u[1], u[0]])
@@ -58,4 +61,8 @@ def confirmation_starts(q, params, count):
             starts[label] = z0
         if len(starts) == count:
             break
+    if len(starts) < count:
+        if critical_points is None:
+            critical_points = [initial_state(q, p_star)] if inside else np.zeros((0, q.n + q.r))
+        starts.update(sampled_starts(q, count - len(starts), critical_points, seed))
     return starts

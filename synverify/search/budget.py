@@ -33,7 +33,7 @@ BUDGETS = {
     "standard": Budget("standard", samples=2 ** 16, radial=2 ** 13, starts=16, examples=200,
                        arcs=8, horizon=200.0, proof_boxes=200_000, proof_seconds=20.0),
     "thorough": Budget("thorough", samples=2 ** 19, radial=2 ** 16, starts=48, examples=1000,
-                       arcs=14, horizon=300.0, proof_boxes=2_000_000, proof_seconds=300.0),
+                       arcs=1000, horizon=300.0, proof_boxes=2_000_000, proof_seconds=300.0),
 }
 
 
