@@ -3,18 +3,133 @@
 Arrays of points have shape (N, n + r) in the order of :attr:`Quadruple.coordinates`.
 Outside the region where an expression is defined (e.g. inside the obstacle) values are NaN
 or ±inf; callers treat those as "no evidence", never as a pass.
+
+Every compilation goes through :func:`lambdify_by_key`, which keeps the source code sympy
+generates in the persistent cache (:mod:`synverify.cache`): a second run of the same design
+executes that source instead of printing the expressions again.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib
+import json
+import linecache
 from functools import cached_property
 
 import numpy as np
 import sympy as sp
 
+from .. import cache
 from .quadruple import Quadruple, gradient
 
-__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize"]
+__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "lambdify",
+           "lambdify_by_key", "expression_key", "structure_digest"]
+
+
+def _sha256(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def structure_digest(exprs) -> str:
+    """sha256 of the expressions' whole structure: each node's class and, at the leaves,
+    ``srepr`` (symbol names with their assumptions, exact numbers, float precisions).
+
+    Equal digests mean identical trees, so identical generated code. A subtree shared by
+    several nodes is hashed once (``srepr`` prints it at every occurrence: 10× slower here).
+    """
+    seen = {}  # id(node) → (node, digest); holding the node keeps its id from being reused
+
+    def digest(node):
+        if id(node) not in seen:
+            if isinstance(node, sp.Basic) and node.args:
+                head = f"{type(node).__module__}.{type(node).__qualname__}"
+                if isinstance(node, sp.core.function.AppliedUndef):
+                    head += sp.srepr(node.func)
+                text = head + "(" + ",".join(digest(a) for a in node.args) + ")"
+            else:
+                text = sp.srepr(node)
+            seen[id(node)] = node, _sha256(text)
+        return seen[id(node)][1]
+
+    return _sha256(",".join(digest(sp.sympify(e)) for e in exprs))
+
+
+def expression_key(*parts, sources=()) -> str:
+    """A :func:`synverify.cache.key` that also covers sympy's and numpy's versions and this
+    module's code (and that of the ``sources`` files: the caller's module)."""
+    return cache.key(sp.__version__, np.__version__, *parts, sources=(__file__, *sources))
+
+
+def _namespace(modules) -> dict:
+    """The names ``sp.lambdify`` binds for ``modules`` (their functions, builtins, range)."""
+    return sp.lambdify((), (), modules=modules).__globals__
+
+
+def _imports(fn, modules):
+    """[(module, name)] binding what ``fn``'s namespace has beyond :func:`_namespace` (a
+    function the printer imported, e.g. functools' reduce for Max), each checked to import the
+    very object lambdify bound; None if one does not."""
+    pairs = []
+    for name in sorted(fn.__globals__.keys() - _namespace(modules).keys()):
+        value = fn.__globals__[name]
+        module = getattr(value, "__module__", None)
+        try:
+            same = module is not None and getattr(importlib.import_module(module), name, None) is value
+        except ImportError:
+            same = False
+        if not same:
+            return None
+        pairs.append((module, name))
+    return pairs
+
+
+def _from_source(entry: dict, modules, key: str):
+    """The function a cache entry ({"source", "imports"}) describes, in the namespace
+    lambdify would give it."""
+    source, filename, found = entry["source"], f"<synverify-cache-{key[:16]}>", {}
+    namespace = _namespace(modules)
+    namespace.update({name: getattr(importlib.import_module(module), name)
+                      for module, name in entry["imports"]})
+    exec(compile(source, filename, "exec"), namespace, found)
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    return found["_lambdifygenerated"]
+
+
+def lambdify_by_key(key, args, build, modules, cse=True):
+    """``sp.lambdify(args, build(), modules=modules, cse=cse)``, its generated source kept in
+    the persistent cache under ``key``, which must cover everything ``build()`` depends on.
+
+    On a hit the cached source is executed in the namespace lambdify would give it and
+    ``build`` is never called (so the expressions need not even be formed).
+    """
+    stored = cache.get(key)
+    if stored is not None:
+        return _from_source(json.loads(stored), modules, key)
+    fn = sp.lambdify(args, build(), modules=modules, cse=cse)
+    source, imports = "".join(linecache.getlines(fn.__code__.co_filename)), _imports(fn, modules)
+    if source and imports is not None:
+        cache.put(key, json.dumps({"source": source, "imports": imports}).encode())
+    return fn
+
+
+def lambdify(args, exprs, modules, cse=True):
+    """``sp.lambdify`` of a list of expressions, through the persistent cache (``modules`` a
+    module name: the key names it)."""
+    key = expression_key("lambdify", modules, str(cse), structure_digest(args), structure_digest(exprs))
+    return lambdify_by_key(key, args, lambda: exprs, modules, cse)
+
+
+def _numpy_function(raw, values):
+    """``fn(Z) -> (N, k)`` around a lambdified ``raw(*coordinates, *parameters)``."""
+    def fn(Z):
+        Z = np.atleast_2d(np.asarray(Z, dtype=float))
+        with np.errstate(all="ignore"):
+            out = raw(*Z.T, *values)
+        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
+                        axis=-1)
+
+    return fn
 
 
 def vectorize(exprs, symbols, parameters):
@@ -26,17 +141,8 @@ def vectorize(exprs, symbols, parameters):
     if not exprs:  # e.g. no domain constraints: an (N, 0) array
         return lambda Z: np.zeros((len(np.atleast_2d(Z)), 0))
     params = list(parameters)
-    raw = sp.lambdify(list(symbols) + params, exprs, modules="numpy", cse=True)
-    values = [float(parameters[p]) for p in params]
-
-    def fn(Z):
-        Z = np.atleast_2d(np.asarray(Z, dtype=float))
-        with np.errstate(all="ignore"):
-            out = raw(*Z.T, *values)
-        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
-                        axis=-1)
-
-    return fn
+    raw = lambdify(list(symbols) + params, exprs, "numpy")
+    return _numpy_function(raw, [float(parameters[p]) for p in params])
 
 
 def scalarize(exprs, symbols, parameters):
@@ -44,7 +150,7 @@ def scalarize(exprs, symbols, parameters):
     overhead, for ODE right-hand sides and event functions). Domain errors give NaN."""
     exprs = [sp.sympify(e) for e in exprs]
     params = list(parameters)
-    raw = sp.lambdify(list(symbols) + params, exprs, modules="math", cse=True)
+    raw = lambdify(list(symbols) + params, exprs, "math")
     values = [float(parameters[p]) for p in params]
 
     def fn(z):
@@ -93,8 +199,13 @@ class CompiledQuadruple:
 
     @cached_property
     def _jac_F(self):
-        F = self.q.closed_loop
-        return self._fn(list(F.jacobian(sp.Matrix(self.q.coordinates))))
+        """Keyed by F itself: on a hit the Jacobian is never formed."""
+        q, F = self.q, self.q.closed_loop
+        args = list(q.coordinates) + list(q.parameters)
+        key = expression_key("jacobian", structure_digest(q.coordinates), structure_digest(args),
+                             structure_digest(list(F)))
+        raw = lambdify_by_key(key, args, lambda: list(F.jacobian(sp.Matrix(q.coordinates))), "numpy")
+        return _numpy_function(raw, [float(v) for v in q.parameters.values()])
 
     @cached_property
     def _kappa(self):

@@ -8,6 +8,9 @@ ends in one of three outcomes (:class:`Identity`):
 - ``fails`` — at a sampled point the two sides differ, evaluated in 40-digit arithmetic
   (mpmath) independently of the float code, by more than rounding could explain;
 - ``unknown`` — neither: the sides agree at every sampled point, but no proof was found.
+
+The outcome of :func:`reduces_to_zero` is a deterministic function of the expression: it is
+kept in the persistent cache (:mod:`synverify.cache`); the sampled comparisons are not.
 """
 
 from __future__ import annotations
@@ -16,6 +19,9 @@ import dataclasses
 
 import numpy as np
 import sympy as sp
+
+from .. import cache
+from .compiled import expression_key, lambdify, structure_digest
 
 __all__ = ["Identity", "check_identity", "reduces_to_zero"]
 
@@ -55,7 +61,19 @@ def _opaque(expr):
 
 
 def reduces_to_zero(expr) -> bool:
-    """Sound zero test: opaque atoms, then reduction modulo sin² + cos² = 1 and t^q = b."""
+    """Sound zero test: opaque atoms, then reduction modulo sin² + cos² = 1 and t^q = b.
+
+    The answer is cached by the expression's structure (:func:`structure_digest`)."""
+    key = expression_key("reduces_to_zero", structure_digest([expr]), sources=(__file__,))
+    stored = cache.get(key)
+    if stored in (b"0", b"1"):
+        return stored == b"1"
+    answer = _reduces_to_zero(expr)
+    cache.put(key, b"1" if answer else b"0")
+    return answer
+
+
+def _reduces_to_zero(expr) -> bool:
     expr, root_relations = _opaque(sp.expand_trig(sp.sympify(expr)))
     trig, trig_relations = {}, []
     for angle in {a.args[0] for a in expr.atoms(sp.sin, sp.cos)}:
@@ -100,7 +118,7 @@ def _mp_values(exprs, q, Z, digits):
     import mpmath
 
     symbols = list(q.coordinates) + list(q.parameters)
-    fn = sp.lambdify(symbols, list(exprs), modules="mpmath")
+    fn = lambdify(symbols, list(exprs), "mpmath", cse=False)
     params = [mpmath.mpf(repr(float(v))) for v in q.parameters.values()]
     out = []
     with mpmath.workdps(digits):

@@ -24,6 +24,8 @@ import math
 import sympy as sp
 from flint import arb
 
+from ..model.compiled import expression_key, lambdify_by_key, structure_digest
+
 __all__ = ["Evaluator", "ARB", "MPMATH_IV", "IntervalForm", "compile_form", "to_arb", "enclose",
            "IntervalUndecided", "NotCompilable"]
 
@@ -337,13 +339,26 @@ def _with_signs(exprs, symbols, parameters):
     def declared(symbol, value=None):
         if value is None:
             return sp.Dummy(str(symbol), real=True)
-        value = float(value)
-        return sp.Dummy(str(symbol), positive=True) if value > 0 else (
-            sp.Dummy(str(symbol), negative=True) if value < 0 else sp.Dummy(str(symbol), zero=True))
+        return sp.Dummy(str(symbol), **{_declared_sign(value): True})
     forward = {s: declared(s) for s in symbols}
     forward.update({p: declared(p, v) for p, v in parameters.items()})
     back = {d: s for s, d in forward.items()}
     return [_Rename(sp.sympify(e).xreplace(forward), back) for e in exprs]
+
+
+def _declared_sign(value) -> str:
+    """The assumption a parameter's value declares: positive, negative or zero (also NaN)."""
+    value = float(value)
+    return "positive" if value > 0 else "negative" if value < 0 else "zero"
+
+
+def _form_key(exprs, symbols, parameters, evaluator) -> str:
+    """What the translated source depends on: the expressions, the variables, the parameters'
+    names and signs (their values are arguments at call time), the evaluator's function names."""
+    return expression_key("interval", evaluator.name, ",".join(sorted(evaluator.functions)),
+                          ",".join(map(_declared_sign, parameters.values())), structure_digest(symbols),
+                          structure_digest(list(parameters)), structure_digest(exprs),
+                          sources=(__file__,))
 
 
 class _Rename:
@@ -369,10 +384,13 @@ class IntervalForm:
         self.evaluator = evaluator
         self.size = len(exprs)
         params = list(parameters)
-        try:
-            translated = [_translate(e) for e in _with_signs(exprs, symbols, parameters)]
-            self._fn = sp.lambdify(list(symbols) + params, translated, modules=[evaluator.functions],
-                                   cse=True)
+
+        def translated():
+            return [_translate(e) for e in _with_signs(exprs, symbols, parameters)]
+
+        try:  # the source is cached (synverify.cache): on a hit nothing is translated
+            self._fn = lambdify_by_key(_form_key(exprs, symbols, parameters, evaluator),
+                                       list(symbols) + params, translated, [evaluator.functions])
         except (TypeError, NotImplementedError) as error:  # incl. sympy's PrintMethodNotImplementedError
             raise NotCompilable(f"not expressible in interval arithmetic: {error}".splitlines()[0]) from error
         self._values = [evaluator.number(parameters[p]) for p in params]

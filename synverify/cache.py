@@ -1,0 +1,114 @@
+"""A persistent cache of deterministic results: compiled functions and symbolic facts.
+
+Values are bytes stored under a key (:func:`key`): one file per entry in :func:`directory`,
+``$SYNVERIFY_CACHE_DIR``, else ``$XDG_CACHE_HOME/synverify``, else ``~/.cache/synverify``.
+A key is a sha256 over everything the value depends on: the caller's parts, the synverify
+version, the Python version and the source text of the modules that produce the value (so an
+edited module never meets an entry of its former self).
+
+Every entry carries a checksum of its key and payload; an entry that does not match (a torn
+write, a disk error, a file copied under another name) is never trusted: :func:`get` returns
+None and the caller computes the value and stores it again. Writes go to a temporary file in
+the same directory, then ``os.replace``, so concurrent runs only ever see whole entries.
+
+``SYNVERIFY_NO_CACHE=1`` (or ``synverify verify --no-cache``) turns the cache off: nothing is
+read or written. The cache is an optimisation only: any error reading or writing it is
+treated as a miss. Only stdlib modules are imported here (the CLI imports it before parsing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from . import __version__
+
+__all__ = ["key", "get", "put", "enabled", "directory", "NoCache", "DIR_ENV", "NO_CACHE_ENV"]
+
+DIR_ENV = "SYNVERIFY_CACHE_DIR"
+NO_CACHE_ENV = "SYNVERIFY_NO_CACHE"
+_MAGIC = b"synverify-cache-1 "
+_source_digests: dict = {}
+
+
+def enabled() -> bool:
+    """False when ``SYNVERIFY_NO_CACHE`` is set to anything but ``""`` or ``"0"``."""
+    return os.environ.get(NO_CACHE_ENV, "") in ("", "0")
+
+
+def directory() -> Path:
+    """Where entries live (created on the first write)."""
+    if os.environ.get(DIR_ENV):
+        return Path(os.environ[DIR_ENV])
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    base = Path(xdg) if os.path.isabs(xdg) else Path.home() / ".cache"
+    return base / "synverify"
+
+
+def _source_digest(path) -> str:
+    """sha256 of a module's source text, read once per process."""
+    path = os.path.abspath(path)
+    if path not in _source_digests:
+        _source_digests[path] = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return _source_digests[path]
+
+
+def key(*parts: str, sources=()) -> str:
+    """The key of a value that depends on ``parts`` and on the code of the ``sources`` files
+    (the modules computing it; this module's own text is always included)."""
+    text = [_MAGIC.decode(), __version__, sys.version, *map(_source_digest, (__file__, *sources)),
+            *parts]
+    return hashlib.sha256("\0".join(text).encode()).hexdigest()
+
+
+def _checksum(name: str, payload: bytes) -> bytes:
+    return hashlib.sha256(name.encode() + b"\0" + payload).hexdigest().encode()
+
+
+def get(name: str) -> bytes | None:
+    """The payload stored under ``name``, or None: absent, disabled, unreadable or not intact."""
+    if not enabled():
+        return None
+    try:
+        data = (directory() / name).read_bytes()
+    except OSError:
+        return None
+    header, _, payload = data.partition(b"\n")
+    if header != _MAGIC + _checksum(name, payload):
+        return None
+    return payload
+
+
+def put(name: str, payload: bytes) -> None:
+    """Store ``payload`` under ``name`` atomically (a no-op when disabled or not writable)."""
+    if not enabled():
+        return
+    folder = directory()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(dir=folder, prefix=".tmp-")
+    except OSError:
+        return
+    try:
+        with os.fdopen(handle, "wb") as out:
+            out.write(_MAGIC + _checksum(name, payload) + b"\n" + payload)
+        os.replace(temporary, folder / name)
+    except OSError:
+        Path(temporary).unlink(missing_ok=True)
+
+
+class NoCache(argparse.Action):
+    """``--no-cache``: this run (and any process it starts) neither reads nor writes the cache."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        kwargs.setdefault("help", "neither read nor write the cache of compiled functions "
+                                  f"(as {NO_CACHE_ENV}=1 does)")
+        super().__init__(option_strings, dest, nargs=0, default=False, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        os.environ[NO_CACHE_ENV] = "1"
+        setattr(namespace, self.dest, True)
