@@ -244,6 +244,9 @@ def _build_parser():
                              "a [smooth] section")
     verify.add_argument("--no-simulate", action="store_true",
                         help="skip the confirming simulations")
+    from .cache import NoCache  # light: stdlib only
+
+    verify.add_argument("--no-cache", action=NoCache)
     verify.add_argument("--claim", type=_choice(("theorem", "region")), default="theorem", metavar="WHAT",
                         help="what T is judged on: theorem (every state of ∂𝒳, as Theorems 1–3 state "
                              "it; the default) or region (the sublevel set below the certified start "
