@@ -8,6 +8,23 @@ from synverify.navigation.params import preset
 from synverify.search.budget import budget
 
 
+@pytest.fixture(scope="session", autouse=True)
+def session_cache_dir(tmp_path_factory):
+    """The persistent cache (synverify.cache) in a directory of this session: tests neither
+    read a user's cache nor write to it (subprocesses inherit the variable)."""
+    import os
+
+    from synverify.cache import DIR_ENV
+
+    saved = os.environ.get(DIR_ENV)
+    os.environ[DIR_ENV] = str(tmp_path_factory.mktemp("synverify-cache"))
+    yield os.environ[DIR_ENV]
+    if saved is None:
+        del os.environ[DIR_ENV]
+    else:
+        os.environ[DIR_ENV] = saved
+
+
 @pytest.fixture(scope="session")
 def paper():
     return preset("paper")

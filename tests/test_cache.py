@@ -1,0 +1,213 @@
+"""The persistent cache (synverify.cache): a second build compiles nothing, a changed design
+never meets a stale entry, a damaged entry is not trusted, the switches turn it off, and two
+processes writing one key leave a whole entry."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from synverify import cache
+from synverify.model import identity
+from synverify.model.compiled import structure_digest, vectorize
+from synverify.navigation.model import build_quadruples
+from synverify.navigation.params import preset
+from synverify.proof.forms import ARB, IntervalForm
+
+x, y, a = sp.symbols("x y a", real=True)
+
+
+@pytest.fixture
+def cache_dir(tmp_path, monkeypatch):
+    """An empty cache of this test, switched on."""
+    monkeypatch.setenv(cache.DIR_ENV, str(tmp_path))
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "0")
+    return tmp_path
+
+
+@pytest.fixture
+def lambdify_calls(monkeypatch):
+    """The expression lists sympy.lambdify is asked to compile (its empty-namespace calls
+    excluded): a hit compiles none."""
+    calls, real = [], sp.lambdify
+
+    def counting(args, expr, *rest, **options):
+        if len(args):
+            calls.append(expr)
+        return real(args, expr, *rest, **options)
+
+    monkeypatch.setattr(sp, "lambdify", counting)
+    return calls
+
+
+def entries(folder):
+    return sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
+
+
+def evaluate_design(params):
+    """Every compiled evaluator of the hybrid quadruple of ``params``, at fixed points."""
+    q = build_quadruples(params, proofs=False)["hybrid"]
+    c = q.compiled()
+    Z = np.array([[1.0, 2.0, 0.3], [-4.0, 9.0, -1.0], [12.0, 0.5, 2.0]])
+    point = [c.F_point(z) for z in Z]
+    return np.hstack([c.V(Z)[:, None], c.grad_V(Z), c.F(Z), c.jac_F(Z).reshape(len(Z), -1),
+                      c.V_dot(Z)[:, None], c.h(Z), np.array(point)])
+
+
+def test_a_second_build_of_a_design_compiles_nothing_and_computes_the_same(cache_dir, lambdify_calls):
+    first = evaluate_design(preset("paper"))
+    assert lambdify_calls and entries(cache_dir)
+    compiled_first, stored = len(lambdify_calls), entries(cache_dir)
+    second = evaluate_design(preset("paper"))
+    assert len(lambdify_calls) == compiled_first  # nothing compiled the second time
+    assert entries(cache_dir) == stored
+    np.testing.assert_array_equal(first, second)
+
+
+def test_a_changed_parameter_value_is_bound_anew(cache_dir, monkeypatch, lambdify_calls):
+    """Values are arguments of the cached code, never part of it: a hit with another k_p
+    computes with that k_p, as a build without the cache does."""
+    changed = preset("paper").replace(k_p=0.5)
+    evaluate_design(preset("paper"))
+    compiled_first = len(lambdify_calls)
+    warm = evaluate_design(changed)
+    assert len(lambdify_calls) == compiled_first  # every function came from the cache
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+    np.testing.assert_array_equal(warm, evaluate_design(changed))
+
+
+def test_a_changed_expression_term_misses(cache_dir, lambdify_calls):
+    vectorize([x ** 2 + a * y], (x, y), {a: 2.0})
+    before = entries(cache_dir)
+    fn = vectorize([x ** 3 + a * y], (x, y), {a: 2.0})
+    assert len(lambdify_calls) == 2 and len(entries(cache_dir)) == len(before) + 1
+    assert fn([[2.0, 1.0]])[0, 0] == 10.0
+
+
+@pytest.mark.parametrize("base, other", [
+    (x ** 2 + y, x ** 3 + y),                                   # one term
+    (x ** 2 + y, sp.Symbol("x", positive=True) ** 2 + y),       # an assumption
+    (sp.Float("0.5", 15) * x, sp.Float("0.5", 30) * x),         # a float's precision alone
+    (sp.Function("f")(x), sp.Function("g")(x)),                 # an undefined function's name
+])
+def test_the_digest_sees_what_srepr_sees(base, other):
+    assert sp.srepr(base) != sp.srepr(other)
+    assert structure_digest([other]) != structure_digest([base])
+
+
+def test_equal_trees_built_apart_have_one_digest():
+    assert structure_digest([sp.sympify("x**2 + y", locals={"x": x, "y": y})]) == structure_digest([x ** 2 + y])
+
+
+def test_an_interval_form_misses_when_a_parameter_changes_sign(cache_dir, lambdify_calls):
+    """The translation depends on the sign of each parameter (sqrt(a·x²) is defined when a ≥ 0)."""
+    expr = [sp.sqrt(a * x ** 2)]
+    box = ARB.box([1.0], [2.0])
+    IntervalForm(expr, (x,), {a: 2.0})(box)
+    IntervalForm(expr, (x,), {a: 3.0})(box)
+    assert len(lambdify_calls) == 1
+    low, high = IntervalForm(expr, (x,), {a: -1.0}).bounds(box)
+    assert len(lambdify_calls) == 2 and np.isnan(low[0])
+
+
+def test_a_cached_interval_form_encloses_as_a_fresh_one(cache_dir, lambdify_calls):
+    exprs = [sp.Piecewise((sp.log(x), x >= 1), (0, True)) + x ** sp.Rational(1, 3) * y, sp.Max(x, y) ** 2]
+    box = ARB.box([0.5, -1.0], [2.0, 3.0])
+    fresh = IntervalForm(exprs, (x, y), {})
+    cached = IntervalForm(exprs, (x, y), {})
+    assert len(lambdify_calls) == 1
+    assert [str(v) for v in cached(box)] == [str(v) for v in fresh(box)]
+
+
+def test_an_identity_is_decided_once(cache_dir, monkeypatch):
+    true, false = sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1, sp.sin(x) ** 2 - 1
+    assert identity.reduces_to_zero(true) and not identity.reduces_to_zero(false)
+
+    def not_again(expr):
+        raise AssertionError("decided again")
+
+    monkeypatch.setattr(identity, "_reduces_to_zero", not_again)
+    assert identity.reduces_to_zero(true) and not identity.reduces_to_zero(false)
+    with pytest.raises(AssertionError, match="decided again"):
+        identity.reduces_to_zero(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 2)
+
+
+@pytest.mark.parametrize("damage", [
+    lambda data: data[: len(data) // 2],                  # a torn write
+    lambda data: data[:-3] + b"XYZ",                      # a changed payload
+    lambda data: b"",                                     # an empty file
+])
+def test_a_damaged_entry_is_ignored_and_rewritten(cache_dir, lambdify_calls, damage):
+    vectorize([x * y + 1], (x, y), {})
+    (name,) = entries(cache_dir)
+    path = cache_dir / name
+    intact = path.read_bytes()
+    path.write_bytes(damage(intact))
+    assert cache.get(name) is None
+    assert vectorize([x * y + 1], (x, y), {})([[2.0, 3.0]])[0, 0] == 7.0
+    assert len(lambdify_calls) == 2 and path.read_bytes() == intact
+
+
+def test_an_entry_under_another_name_is_not_trusted(cache_dir):
+    cache.put("one", b"payload")
+    (cache_dir / "two").write_bytes((cache_dir / "one").read_bytes())
+    assert cache.get("one") == b"payload" and cache.get("two") is None
+
+
+def test_the_switch_turns_reads_and_writes_off(cache_dir, monkeypatch, lambdify_calls):
+    cache.put("k", b"v")
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+    assert cache.get("k") is None
+    vectorize([x + 2], (x,), {})
+    vectorize([x + 2], (x,), {})
+    assert len(lambdify_calls) == 2 and entries(cache_dir) == ["k"]
+
+
+def test_verify_no_cache_sets_the_switch(cache_dir):
+    from synverify.cli import _build_parser
+
+    assert cache.enabled()
+    args = _build_parser().parse_args(["verify", "--preset", "paper", "--no-cache"])
+    assert args.no_cache and not cache.enabled()
+
+
+def test_the_default_directory_follows_xdg(monkeypatch, tmp_path):
+    monkeypatch.delenv(cache.DIR_ENV, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert cache.directory() == tmp_path / "synverify"
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/ignored")
+    assert cache.directory().parent.name == ".cache"
+
+
+def test_an_unwritable_directory_is_a_miss_not_an_error(monkeypatch, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    monkeypatch.setenv(cache.DIR_ENV, str(blocker / "cache"))
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "0")
+    assert vectorize([x - 1], (x,), {})([[3.0]])[0, 0] == 2.0
+
+
+WRITER = textwrap.dedent("""
+    import sys
+    from synverify import cache
+    payload = sys.argv[1].encode() * 200_000
+    for _ in range(40):
+        cache.put("shared", payload)
+""")
+
+
+def test_two_processes_writing_one_key_leave_a_whole_entry(cache_dir):
+    writers = [subprocess.Popen([sys.executable, "-c", WRITER, letter]) for letter in "AB"]
+    whole = {letter.encode() * 200_000 for letter in "AB"}
+    seen = set()
+    while any(w.poll() is None for w in writers):
+        value = cache.get("shared")
+        assert value is None or value in whole  # a reader never sees a torn entry
+        seen.add(value)
+    assert all(w.wait() == 0 for w in writers)
+    assert cache.get("shared") in whole
+    assert entries(cache_dir) == ["shared"]  # no temporary file left behind
+    assert not [p for p in cache_dir.iterdir() if p.name.startswith(".tmp-")]
