@@ -16,9 +16,8 @@ import pytest
 from synverify.checks.result import Verdict
 from synverify.simulation import confirm as confirming
 from synverify.simulation.batch import simulate_batch
-from synverify.simulation.closed_loop import initial_state, simulate
+from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state, simulate
 from synverify.simulation.hybrid import TerminationCause, check_against_data, check_hybrid_time_domain
-from synverify.simulation.closed_loop import hybrid_closed_loop
 from synverify.simulation.starts import generic_starts
 
 JUMP_TIME_TOL = 1e-9

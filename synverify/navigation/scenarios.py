@@ -23,8 +23,8 @@ def reference_starts(params):
 
 def confirmation_starts(q, params, count, critical_points=None, seed=0):
     """Up to ``count`` full initial states of ``q``, interleaving the kinds docs/checks.md names:
-    ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D; past
-    the hand-picked ones, `sampled_starts` of the same kinds, next to ``critical_points`` (full
+    ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D; for a
+    count beyond the hand-picked ones, `sampled_starts` of the same kinds, next to ``critical_points`` (full
     states; default: p* of the critical-point ray, lifted)."""
     po, pd = np.asarray(params.obstacle_center), np.asarray(params.destination)
     u = (po - pd) / np.linalg.norm(po - pd)
@@ -61,7 +61,7 @@ def confirmation_starts(q, params, count, critical_points=None, seed=0):
             starts[label] = z0
         if len(starts) == count:
             break
-    if len(starts) < count:
+    if count > len(candidates) and len(starts) < count:
         if critical_points is None:
             critical_points = [initial_state(q, p_star)] if inside else np.zeros((0, q.n + q.r))
         starts.update(sampled_starts(q, count - len(starts), critical_points, seed))

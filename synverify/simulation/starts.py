@@ -5,8 +5,8 @@ critical point (where a flow would stall), at such a point with θ ∈ Θ (in th
 the gap exceeds δ), on ∂𝒳, elsewhere in D, and ordinary points of 𝒳 in the search box. Points
 are drawn in the nominal quadruple's coordinates and lifted (η = σ, u = κ̄) for constructions.
 
-Beyond the first round (one of each kind, then up to 256 ordinary points), `sampled_starts`
-adds as many as asked, the four kinds in turn: next to every critical point (at distances
+For a count beyond the first round (one of each kind, then up to 256 ordinary points),
+`sampled_starts` adds as many as are missing, the four kinds in turn: next to every critical point (at distances
 spread over 10⁻⁴ … 10⁻² of its size, in random directions), on every part of ∂𝒳, in D and
 ordinary, labelled ``sampled_<kind>_<k>``.
 """
@@ -63,7 +63,7 @@ def generic_starts(q, count: int, critical_points, seed: int = 0) -> dict:
             kinds.append((f"on_boundary_{index}", q.lift_points(B[:1])[0]))
     kinds += [(f"ordinary_{k}", z) for k, z in enumerate(lifted[:count])]
     starts = _admissible(q, kinds, count)
-    if len(starts) < count:
+    if count > len(kinds):  # more than the first round offers
         starts = _admissible(q, sampled_starts(q, count - len(starts), critical, seed).items(), count, starts)
     return starts
 
