@@ -12,8 +12,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+import sympy as sp
 
 from synverify.checks.result import Verdict
+from synverify.model.quadruple import Quadruple
 from synverify.simulation import confirm as confirming
 from synverify.simulation.batch import simulate_batch
 from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state, simulate
@@ -90,6 +92,22 @@ def test_a_state_where_mu_is_undefined_is_in_neither_set(paper_design):
     batch = simulate_batch(q, Z0, 5.0)
     assert batch.causes == (TerminationCause.LEFT_FLOW_AND_JUMP_SETS, TerminationCause.TIME_REACHED)
     assert "neither C nor D" in batch.messages[0]
+
+
+def test_a_flow_into_undefined_values_stops_non_finite_where_solve_hybrid_does():
+    """ẋ = 1 + √(2 − x) is NaN past x = 2: trial steps beyond are rejected until the step
+    collapses at x = 2; both solvers stop there, after the same evaluations."""
+    x1, th = sp.symbols("x1 theta", real=True)
+    q = Quadruple(name="edge", x=(x1,), theta=(th,), f=sp.Matrix([1 + sp.sqrt(2 - x1)]), g=sp.zeros(1, 1),
+                  V=x1 ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([0]), varpi=sp.Matrix([-th]),
+                  Theta=((0.0,),), delta=0.1, desired=((0.0, 0.0),), domain=(), parameters={},
+                  search_box=(np.array([-3.0, -3.0]), np.array([3.0, 3.0])))
+    z0 = np.zeros(2)
+    reference = simulate(q, z0, 5.0)
+    batch = simulate_batch(q, z0[None], 5.0)
+    assert batch.causes[0] is reference.termination_cause is TerminationCause.NON_FINITE_STATE
+    assert batch.final_states[0] == pytest.approx(reference.final_state, abs=FINAL_STATE_TOL)
+    assert batch.nfev[0] == reference.nfev
 
 
 def test_bad_starts_are_refused(paper_design):

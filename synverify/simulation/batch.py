@@ -349,6 +349,8 @@ class _Batch:
         self.fail(rows[collapsed])
         keep = ~collapsed
         rows, t, y, f, h_abs = rows[keep], t[keep], y[keep], f[keep], h_abs[keep]
+        if not rows.size:
+            return
         t_new = np.minimum(t + h_abs, self.T)  # as solve_ivp: the step ends at T exactly
         h = t_new - t
         y_new, K = _rk_step(self.F, y, f, h)
