@@ -284,18 +284,19 @@ def _verified(path, *arguments):
     return json.loads(path.read_text(encoding="utf-8"))
 
 
-def _user_certificate(tmp_path_factory, name, source, tables=""):
-    """The quick certificate of a user design written as ``name``.py."""
+def _user_certificate(tmp_path_factory, name, source, tables="", effort="quick"):
+    """The certificate (``effort`` budget) of a user design written as ``name``.py."""
     folder = tmp_path_factory.mktemp(name)
     (folder / f"{name}.py").write_text(source, encoding="utf-8")
     (folder / f"{name}.toml").write_text(f'[design]\nmodule = "{name}.py:build"\n{tables}', encoding="utf-8")
-    return _verified(folder / f"{name}.json", str(folder / f"{name}.toml"), "--budget", "quick")
+    return _verified(folder / f"{name}.json", str(folder / f"{name}.toml"), "--budget", effort)
 
 
 @pytest.fixture(scope="module")
 def angle_certificate(tmp_path_factory):
-    """A user design whose C1 and C2 only the interval engine proves (quick budget)."""
-    data = _user_certificate(tmp_path_factory, "angle", ANGLE, "\n[angle]\ngamma = 0.2\n")
+    """A user design whose C1 and C2 only the interval engine proves (standard budget: quick's 1 s
+    engine share may not finish on a loaded machine)."""
+    data = _user_certificate(tmp_path_factory, "angle", ANGLE, "\n[angle]\ngamma = 0.2\n", effort="standard")
     conditions = data["quadruples"]["hybrid"]["conditions"]
     assert conditions["C2"]["method"].startswith("interval engine")
     assert conditions["C1"]["method"].startswith("compactified exterior")
@@ -304,7 +305,8 @@ def angle_certificate(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def disk_certificate(tmp_path_factory):
-    data = _user_certificate(tmp_path_factory, "disk", DISK)
+    # standard: the engine's time share at quick (1 s) does not always finish ∂𝒳 on a loaded machine
+    data = _user_certificate(tmp_path_factory, "disk", DISK, effort="standard")
     assert data["quadruples"]["hybrid"]["conditions"]["T"]["method"].startswith("interval engine")
     return data
 

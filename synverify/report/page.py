@@ -381,21 +381,28 @@ RUN_TOLERANCES = (1e-6, 1e-8)
 on the presets the jumps are the same and the end states agree to 1e-7)."""
 
 
+MAX_RUNS = 9
+"""At most this many runs are drawn (one panel each)."""
+
+
 def _runs(design, q, data, progress):
-    """The hybrid closed loop from the certificate's confirmation starts (else the design's)."""
+    """The hybrid closed loop from the certificate's named confirmation starts, at most
+    :data:`MAX_RUNS` (else the design's)."""
     from ..search.budget import budget as named_budget
     from ..simulation.closed_loop import simulate
 
     effort = named_budget(data["budget"])
     arcs = data.get("confirmations", {}).get("hybrid", {}).get("arcs")
     if arcs:
-        starts = {a["label"]: np.asarray(a["z0"], float) for a in arcs}
+        # the named starts, not the sampled ones a thorough budget adds by the thousand
+        named = [a for a in arcs if not str(a["label"]).startswith("sampled_")] or arcs
+        starts = {a["label"]: np.asarray(a["z0"], float) for a in named[:MAX_RUNS]}
     else:
         names = [str(c) for c in q.coordinates]
         undesired = np.array([[p["point"][n] for n in names] for p in
                               data["quadruples"]["hybrid"]["critical_set"].get("critical_points", [])
                               if not p["desired"]]).reshape(-1, len(names))
-        starts = design.confirmation_starts(q, effort.arcs, undesired, data["seed"])
+        starts = design.confirmation_starts(q, min(effort.arcs, MAX_RUNS), undesired, data["seed"])
     runs = []
     for label, z0 in starts.items():
         if progress is not None:
