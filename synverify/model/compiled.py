@@ -36,7 +36,8 @@ def structure_digest(exprs) -> str:
     ``srepr`` (symbol names with their assumptions, exact numbers, float precisions).
 
     Equal digests mean identical trees, so identical generated code. A subtree shared by
-    several nodes is hashed once (``srepr`` prints it at every occurrence: 10× slower here).
+    several nodes is hashed once; ``srepr`` prints it at every occurrence, 100–300× slower on
+    the expressions of the paper's backstepping quadruple.
     """
     seen = {}  # id(node) → (node, digest); holding the node keeps its id from being reused
 
