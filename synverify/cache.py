@@ -69,12 +69,27 @@ def _checksum(name: str, payload: bytes) -> bytes:
     return hashlib.sha256(name.encode() + b"\0" + payload).hexdigest().encode()
 
 
+def _private(folder: Path) -> bool:
+    """The directory is this user's and nobody else can write to it (entries are code that a hit
+    executes, as ``__pycache__`` is): else the cache is neither read nor written."""
+    try:
+        info = folder.stat()
+    except OSError:
+        return False
+    owner = getattr(os, "getuid", None)
+    return (owner is None or info.st_uid == owner()) and not info.st_mode & 0o022
+
+
 def get(name: str) -> bytes | None:
-    """The payload stored under ``name``, or None: absent, disabled, unreadable or not intact."""
+    """The payload stored under ``name``, or None: absent, disabled, unreadable, not intact, or
+    in a directory others can write to."""
     if not enabled():
         return None
+    folder = directory()
     try:
-        data = (directory() / name).read_bytes()
+        if not _private(folder):
+            return None
+        data = (folder / name).read_bytes()
     except OSError:
         return None
     header, _, payload = data.partition(b"\n")
@@ -89,7 +104,9 @@ def put(name: str, payload: bytes) -> None:
         return
     folder = directory()
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        if not _private(folder):
+            return
         handle, temporary = tempfile.mkstemp(dir=folder, prefix=".tmp-")
     except OSError:
         return

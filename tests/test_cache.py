@@ -211,3 +211,21 @@ def test_two_processes_writing_one_key_leave_a_whole_entry(cache_dir):
     assert cache.get("shared") in whole
     assert entries(cache_dir) == ["shared"]  # no temporary file left behind
     assert not [p for p in cache_dir.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_a_directory_others_can_write_to_is_neither_read_nor_written(tmp_path, monkeypatch):
+    """Entries are code a hit executes: a group- or world-writable cache directory is ignored."""
+    from synverify import cache
+
+    folder = tmp_path / "shared"
+    folder.mkdir(mode=0o777)
+    folder.chmod(0o777)
+    monkeypatch.setenv("SYNVERIFY_CACHE_DIR", str(folder))
+    monkeypatch.delenv("SYNVERIFY_NO_CACHE", raising=False)
+    cache.put("k", b"payload")
+    assert not any(folder.iterdir())
+    folder.chmod(0o700)
+    cache.put("k", b"payload")
+    assert cache.get("k") == b"payload"
+    folder.chmod(0o770)
+    assert cache.get("k") is None
