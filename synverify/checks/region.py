@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ..model.compiled import vectorize
+from ..model.compiled import cached_answer, vectorize
 from ..model.constructions import GAMMA_B, GAMMA_S
 from ..model.quadruple import gradient
 from ..proof.engine import interval_forms, require_engine
@@ -149,7 +149,10 @@ class _Frame:
             phi, X, (a, b) = chart
             on_chart = h.subs(dict(zip(base.x, X)))
             angles = np.linspace(a, b, 17)[:, None]
-            if not (sp.simplify(on_chart) == 0 and np.all(np.abs(vectorize(
+            exact = cached_answer("chart_on_boundary", [on_chart],
+                                  lambda: "1" if sp.simplify(on_chart) == 0 else "0", ("0", "1"),
+                                  sources=(__file__,))
+            if not (exact == "1" and np.all(np.abs(vectorize(
                     [on_chart], [phi], base.parameters)(angles)) <= 1e-12 * (1 + box_scale(base)))):
                 raise NotCompilable(f"the chart of component {index} does not satisfy h = 0")
             self.coordinates = self.symbols = [phi] + list(base.theta)

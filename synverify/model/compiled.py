@@ -62,6 +62,19 @@ def expression_key(*parts, sources=()) -> str:
     return cache.key(sp.__version__, np.__version__, *parts, sources=(__file__, *sources))
 
 
+def cached_answer(name, exprs, compute, choices, sources=()) -> str:
+    """``compute()`` — a deterministic symbolic answer among ``choices`` (strings) — cached by
+    the expressions' structure (:func:`structure_digest`) and the code of ``sources``; a stored
+    value outside ``choices`` is ignored and computed again."""
+    key = expression_key(name, structure_digest(list(exprs)), sources=sources)
+    stored = cache.get(key)
+    if stored is not None and stored.decode() in choices:
+        return stored.decode()
+    answer = compute()
+    cache.put(key, answer.encode())
+    return answer
+
+
 def _namespace(modules) -> dict:
     """The names ``sp.lambdify`` binds for ``modules`` (their functions, builtins, range)."""
     return sp.lambdify((), (), modules=modules).__globals__

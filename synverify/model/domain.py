@@ -59,11 +59,22 @@ def unbounded_mask(q):
     return mask
 
 
+DEPENDENCES = ("none", "periodic", "affine", "other")
+
+
 def free_dependence(expr, free):
     """How ``expr`` depends on the symbols ``free``: ``none``, ``periodic`` (only through
     sin/cos of integer multiples of each, so one period 2π covers ℝ), ``affine`` (degree ≤ 1
-    jointly), or ``other``."""
+    jointly), or ``other``. Cached by the expression's structure (a warm run skips the Poly and
+    simplify work)."""
+    from .compiled import cached_answer
+
     expr = sp.sympify(expr)
+    return cached_answer("free_dependence", [expr, *free], lambda: _free_dependence(expr, free),
+                         DEPENDENCES, sources=(__file__,))
+
+
+def _free_dependence(expr, free):
     if not expr.free_symbols & set(free):
         return "none"
     trig = [a for a in expr.atoms(sp.sin, sp.cos) if a.args[0].free_symbols & set(free)]

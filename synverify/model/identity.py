@@ -20,8 +20,7 @@ import dataclasses
 import numpy as np
 import sympy as sp
 
-from .. import cache
-from .compiled import expression_key, lambdify, structure_digest
+from .compiled import cached_answer, lambdify
 
 __all__ = ["Identity", "check_identity", "reduces_to_zero"]
 
@@ -64,13 +63,9 @@ def reduces_to_zero(expr) -> bool:
     """Sound zero test: opaque atoms, then reduction modulo sin² + cos² = 1 and t^q = b.
 
     The answer is cached by the expression's structure (:func:`structure_digest`)."""
-    key = expression_key("reduces_to_zero", structure_digest([expr]), sources=(__file__,))
-    stored = cache.get(key)
-    if stored in (b"0", b"1"):
-        return stored == b"1"
-    answer = _reduces_to_zero(expr)
-    cache.put(key, b"1" if answer else b"0")
-    return answer
+    answer = cached_answer("reduces_to_zero", [expr], lambda: "1" if _reduces_to_zero(expr) else "0",
+                           ("0", "1"), sources=(__file__,))
+    return answer == "1"
 
 
 def _reduces_to_zero(expr) -> bool:
