@@ -195,3 +195,13 @@ def test_simulate_marks_starts_inside_the_certified_region(regional_certificate,
     out = capsys.readouterr().out
     assert code == 0
     assert "yes (V₀ = 72 < c* ≥ 72.2782" in out
+
+
+def test_a_chart_that_misses_part_of_the_boundary_is_not_used():
+    """A chart over half the obstacle circle would let the paving skip the other half: refused
+    (the level is then 'not applicable', never proved over a part of ∂𝒳)."""
+    q = _design().quadruple("smooth")
+    phi, X, _ = q.base.charts[0]
+    half = dataclasses.replace(q, base=dataclasses.replace(q.base, charts={0: (phi, X, (0.0, np.pi))}))
+    level = certified_level(half, PROOF, 0)
+    assert level["status"] == "not applicable" and "misses" in level["reason"]

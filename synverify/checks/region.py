@@ -38,7 +38,7 @@ from ..search.sampling import boundary_points
 from ..search.worst import box_scale
 from .common import named
 
-__all__ = ["certified_level", "reduced_level", "lifted_state", "regional_tangent", "level_sentence"]
+__all__ = ["certified_level", "lifted_state", "regional_tangent", "level_sentence"]
 
 TAU = 1e-9
 """How far beyond the infimum the witness's added coordinates go (relative): its V_k exceeds
@@ -84,11 +84,6 @@ class _Reduced:
         self.M = sp.Dummy("M")                                    # stands for max(N, 0)
         self.q, self.index = q, index
 
-    @property
-    def level(self):
-        """V + w·max(N, 0)² in the base coordinates."""
-        return self.with_max(self.q.base.V + self.weight * self.M ** 2)
-
     def level_in(self, frame):
         """The reduced level in the frame's coordinates."""
         return self.with_max(frame.expr(self.q.base.V + self.weight * self.M ** 2), frame)
@@ -98,12 +93,6 @@ class _Reduced:
         its arguments symbolically, for seconds)."""
         N = self.N if frame is None else frame.expr(self.N)
         return sp.sympify(expr).xreplace({self.M: sp.Max(N, 0, evaluate=False)})
-
-
-def reduced_level(q, index=0):
-    """inf of V_k over the added coordinates at a base point of ∂𝒳 where the construction's
-    normal speed is negative (sympy, base coordinates), or None if q is not a construction."""
-    return _Reduced(q, index).level if _applicable(q) else None
 
 
 def lifted_state(q, z_base, index=0, beyond=TAU):
@@ -147,6 +136,9 @@ class _Frame:
         h = q.domain[index]
         if chart is not None:
             phi, X, (a, b) = chart
+            if base.n != 2 or base.manifold:
+                raise NotCompilable(f"the chart of component {index} has one parameter: it covers a "
+                                    "curve, so the state must be planar (2 coordinates, no manifold)")
             on_chart = h.subs(dict(zip(base.x, X)))
             angles = np.linspace(a, b, 17)[:, None]
             exact = cached_answer("chart_on_boundary", [on_chart],
@@ -155,6 +147,9 @@ class _Frame:
             if not (exact == "1" and np.all(np.abs(vectorize(
                     [on_chart], [phi], base.parameters)(angles)) <= 1e-12 * (1 + box_scale(base)))):
                 raise NotCompilable(f"the chart of component {index} does not satisfy h = 0")
+            self._X = vectorize(list(X), [phi], base.parameters)
+            if not _covers(self._X, a, b, base.compiled(), index, box_scale(base)):
+                raise NotCompilable(f"the chart of component {index} misses sampled points of it")
             self.coordinates = self.symbols = [phi] + list(base.theta)
             self.to_base = dict(zip(base.x, X))
             self.constraint = sp.Integer(0)
@@ -166,7 +161,6 @@ class _Frame:
             self.where = lambda box: "in"
             self.in_region = lambda Z: base.compiled().in_domain(self.base_points(Z))
             self.candidate = None
-            self._X = vectorize(list(X), [phi], base.parameters)
         else:
             self.coordinates = self.symbols = list(base.coordinates)
             self.to_base = {}
@@ -204,6 +198,18 @@ class _Frame:
 
             return sobol_box(self.lo, self.hi, count, seed)
         return boundary_points(self.q.base.compiled(), count, seed, self.index)
+
+
+def _covers(X, a, b, cq0, index, scale, samples=256, grid=4096):
+    """Evidence that x = X(φ), φ ∈ [a, b], runs through the whole component: every Newton-projected
+    sample of {h_index = 0} lies within 10⁻³·scale of the chart's curve (a chart over half the
+    circle is caught; the chart's claim to cover the component stays the design's)."""
+    points = boundary_points(cq0, samples, 0, index)[:, : cq0.q.n]
+    if not len(points):
+        return True
+    curve = X(np.linspace(a, b, grid)[:, None])
+    gaps = np.sqrt(((points[:, None, :] - curve[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+    return bool(gaps.max() <= 1e-3 * scale)
 
 
 def _minimizers(frame, level_fn, seed, samples):
@@ -306,11 +312,12 @@ def _component_inside(frame):
 def _tail(frame, V, level, budget):
     """Widen the frame's box in its unbounded free coordinates until V > level is proved beyond
     it (the reduced level is ≥ V): on each slab where one of them leaves the box (the others over
-    ℝ), a paving of the remaining coordinates in mpmath.iv. Returns (proved, boxes evaluated)."""
+    ℝ), a paving of the remaining coordinates in mpmath.iv. Returns (lo, hi, proved, boxes
+    evaluated): the widened box, which the level's own paving must then cover."""
     ev, free = MPMATH_IV, frame.free
-    lo, hi = frame.lo, frame.hi
+    lo, hi = frame.lo.copy(), frame.hi.copy()
     if not free:
-        return True, 0
+        return lo, hi, True, 0
     sample = frame.samples(256, 0)
     V_fn = frame.fn(V)
     for _ in range(16):
@@ -341,7 +348,7 @@ def _tail(frame, V, level, budget):
                           in_region=lambda Z: np.zeros(len(Z), bool), budget=budget)
             boxes += paving.boxes
             proved = proved and paving.status == "proved"
-    return proved, boxes
+    return lo, hi, proved, boxes
 
 
 def _meets(h, box):
@@ -381,8 +388,8 @@ def _component(q, index, budget, seed):
         return out
     # the proved lower bound: paving (mean-value form), free coordinates, the component in the frame
     lower = float(best_value) * (1 - RELATIVE) if best_value > 0 else float(best_value) - RELATIVE
-    tail_ok, tail_boxes = _tail(frame, base.V, lower,
-                                PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=SAFETY * seconds))
+    frame.lo, frame.hi, tail_ok, tail_boxes = _tail(
+        frame, base.V, lower, PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=SAFETY * seconds))
     # a box budget, not a time budget: the same boxes decide on a loaded machine (the time is a
     # safety cap only)
     paving = pave(_Centered(frame, red, lower), frame.lo, frame.hi, where=frame.where,
