@@ -451,3 +451,17 @@ def test_a_work_limit_ends_a_stiff_flow_instead_of_running_on():
     assert sol.nfev <= 20_000
     free = solve_hybrid(stiff, [0.0], T=1e-3, J=math.inf, max_nfev=20_000)
     assert free.termination_cause is TerminationCause.TIME_REACHED
+
+
+def test_a_flow_map_whose_shape_changes_mid_flow_is_refused():
+    """The shape is compared at every call: a (1,) value after correct ones would otherwise
+    broadcast silently into the solver's stage array."""
+    calls = []
+
+    def flow(x):
+        calls.append(1)
+        return np.array([1.0, 0.0]) if len(calls) < 5 else np.array([1.0])
+
+    system = HybridSystem(flow_map=flow, jump_map=lambda x: x, flow_set=None, jump_set=lambda x: -1.0)
+    with pytest.raises(ValueError, match="shape"):
+        solve_hybrid(system, [0.0, 0.0], T=10.0, J=1)

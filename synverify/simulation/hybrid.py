@@ -447,23 +447,22 @@ class _FlowField:
         self.shape = shape
         self.non_finite = None
         self.budget, self.calls = budget, 0
-        self.checked = False  # the first value's type and shape, once per flow
+        self.checked = False  # the last value was a float array of the right shape
 
     def __call__(self, t, x):
         self.calls += 1
         if self.calls > self.budget:
             raise _WorkLimit
         dx = self.flow_map(x)
-        if self.checked or (isinstance(dx, np.ndarray) and dx.dtype.kind == "f" and dx.shape == self.shape):
-            self.checked = True
-            # This runs at every stage of every step: dx . dx is finite when every entry is (one
-            # fast call); only when it is not (a non-finite entry, or an overflow) look closer.
-            try:
-                if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
-                    self.non_finite = dx
-                return dx
-            except (AttributeError, TypeError, ValueError):  # a later value of another kind
-                self.checked = False
+        # This runs at every stage of every step: the shape is compared on every call (a (1,)
+        # value would broadcast silently), the type once per flow; dx . dx is finite when every
+        # entry is (one fast call); only when it is not (a non-finite entry, an overflow) look closer.
+        self.checked = getattr(dx, "shape", None) == self.shape and (
+            self.checked or (isinstance(dx, np.ndarray) and dx.dtype.kind == "f"))
+        if self.checked:
+            if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
+                self.non_finite = dx
+            return dx
         if np.shape(dx) != self.shape:
             raise ValueError(
                 f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}."
