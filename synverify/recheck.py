@@ -898,12 +898,19 @@ class _Rechecker:
         forms = interval_forms(q, ev)
         box = ev.box(z, z)
         V_lo, V_hi = _bounds(forms.V(box)[0])
-        speeds = [_bounds(forms.normal_speed(i)(box)[0])[1] for i in range(len(q.domain))]
+        from .search.worst import box_scale
+
+        # the witness must lie on a component of ∂𝒳 (|h_i| within rounding) and point out of it there
+        tol = 1e-9 * (1 + box_scale(q))
+        h = [_bounds(v) for v in forms.constraints(box)[: len(q.domain)]]
+        speeds = [_bounds(forms.normal_speed(i)(box)[0])[1] if -tol <= h[i][0] and h[i][1] <= tol
+                  else np.inf for i in range(len(q.domain))]
         upper = level.get("level_upper")
-        ok = (upper is not None and V_lo <= upper * (1 + 1e-12) and upper <= V_hi * (1 + 1e-12) + 1e-300
+        ok = (upper is not None and V_lo <= upper * (1 + 1e-12) and upper <= V_hi * (1 + 1e-12)
               and min(speeds) < 0)
         claim.add(PROOF, IV, ok, f"the witness: V ∈ [{V_lo:.12g}, {V_hi:.12g}] against the stored upper "
-                  f"bound {upper}, normal speed < 0 on a component ({min(speeds):.3g})")
+                  f"bound {upper}; on a component of ∂𝒳 with normal speed < 0 there "
+                  f"({min(speeds):.3g}; inf: on none)")
         again = certified_level(q, dataclasses.replace(budget("standard"), proof_seconds=60.0), self.seed)
         stored_lower = level.get("level_lower")
         same = (again is not None and again.get("status") == "proved" and stored_lower is not None

@@ -178,12 +178,18 @@ def test_region_claim_proves_T_on_the_sublevel_set_and_rechecks(regional_certifi
     result = recheck_certificate(data, str(path))
     smooth_T = [c for c in result.claims if (c.quadruple, c.condition) == ("smooth", "T")]
     assert smooth_T and smooth_T[0].ok
-    # an edited lower bound no longer re-checks, and the failure names the claim
-    level = data["quadruples"]["smooth"]["conditions"]["T"]["certified_level"]
-    level["level_lower"] *= 1.001
-    tampered = recheck_certificate(data, "tampered.json")
-    assert tampered.exit_code == 1
-    assert "smooth T" in tampered.render()
+    # an edited lower bound, or a witness moved off ∂𝒳, no longer re-checks, naming the claim
+    for edit in ("level_lower", "witness"):
+        edited = json.loads(path.read_text(encoding="utf-8"))
+        level = edited["quadruples"]["smooth"]["conditions"]["T"]["certified_level"]
+        if edit == "level_lower":
+            level["level_lower"] *= 1.001
+        else:
+            level["witness"]["p2"] += 0.5
+        tampered = recheck_certificate(edited, "tampered.json")
+        assert tampered.exit_code == 1, edit
+        failed = [c for c in tampered.claims if not c.ok]
+        assert [(c.quadruple, c.condition) for c in failed] == [("smooth", "T")], edit
 
 
 def test_simulate_marks_starts_inside_the_certified_region(regional_certificate, capsys):
