@@ -41,6 +41,9 @@ def render_table(certificate) -> str:
                 extra = f"gap {_short(r.details.get('gap'), 6)} vs δ {r.details['delta']:g}; "
             if condition == "A1":
                 extra = f"c_κ {_short(r.details.get('c_kappa'), 6)}; "
+            regional = condition == "T" and r.details.get("claim") == "region"
+            if regional:
+                extra = "on {V < c*}; c* attained at "
             if condition == "Ψ":
                 points = r.details["critical_points"]
                 extra = f"{sum(not p['desired'] for p in points)} undesired, {sum(p['desired'] for p in points)} desired; "
@@ -49,7 +52,8 @@ def render_table(certificate) -> str:
             lines.append(f"{'':<31}{_how(r)}")
             if condition == "T" and r.details.get("holds_within") is not None:
                 exact = r.details.get("holds_within_exact")
-                lines.append(f"{'':<31}holds for ‖free coordinates‖ ≤ {r.details['holds_within']:.6g}"
+                lines.append(f"{'':<31}" + ("as the theorem states it: " if regional else "")
+                             + f"holds for ‖free coordinates‖ ≤ {r.details['holds_within']:.6g}"
                              + ("" if exact is None else f" (exact ρ* = {exact:.6g})") + ", fails beyond")
     if certificate.sufficient is not None:
         s = certificate.sufficient
