@@ -488,6 +488,10 @@ class _Rechecker:
             claim.add(CONSISTENCY, FLOAT, not far.any(), f"the {len(desired)} point(s) labelled desired lie "
                       "in 𝒜" if not far.any() else "points labelled desired lie off 𝒜: critical_points["
                       + ", ".join(str(desired[i][0]) for i in np.flatnonzero(far)) + "]")
+        claim.details["undesired_count"] = len(undesired)
+        if q.base is not None and "critical" not in q.proofs:  # Prop. 1/2: the base's Ψ, lifted
+            self.lifted_psi(q, name, len(undesired), claim)
+            return
         # completeness: the design's argument, re-run
         argument = q.proofs.get("critical")
         if argument is None:
@@ -519,6 +523,20 @@ class _Rechecker:
         if ok and message is not None and message != proof.argument:
             claim.add(RERUN, SAME, False, f"the argument now reads {_quote(proof.argument)}; the "
                       f"certificate says {_quote(message)}")
+
+    def lifted_psi(self, q, name, count, claim):
+        """A construction's Ψ is its base's lifted (the proofs of Prop. 1/2): complete if the
+        base's Ψ and this quadruple's C3 certificate with Q_* ≺ 0 re-checked, and it lists as
+        many undesired points as the base's (each re-checked a zero above)."""
+        if not self.depends(claim, q.base.name, "Ψ", f"the base ({q.base.name}) quadruple's Ψ"):
+            return
+        c3 = self.done.get((name, "C3"))
+        definite = bool(c3 is not None and c3.ok and c3.details.get("definite"))
+        claim.add(CONSISTENCY, BOOK, definite, "and on this quadruple's C3 certificate with Q_* ≺ 0, "
+                  + ("re-checked above" if definite else "which was not re-checked"))
+        base_count = self.done[(q.base.name, "Ψ")].details.get("undesired_count")
+        claim.add(CONSISTENCY, BOOK, base_count == count, f"the lifted set has the base's {base_count} "
+                  f"undesired point(s)" + ("" if base_count == count else f"; the certificate lists {count}"))
 
     def complete_by_engine(self, q, stored, points, claim):
         """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
@@ -1095,7 +1113,9 @@ class _Rechecker:
         from .checks.context import Context
         from .checks.result import Verdict
 
-        argument = q.proofs.get(condition)
+        from .checks.lifted import argument_for
+
+        argument = argument_for(q, condition)
         if argument is None:
             claim.add(RERUN, BOOK, False, f"not re-checked: the certificate proved it by "
                       f"{_quote(stored.get('method'))}, and the rebuilt design attaches no analytic "

@@ -69,8 +69,12 @@ def test_the_paper_quick_certificate_rechecks(capsys, tmp_path, certificate):
     for name in ("hybrid", "smooth"):
         assert "proof" in claims[(name, "C4")]["kinds"]
         assert {"proof", "spot check"} <= set(claims[(name, "C3")]["kinds"])
-        assert {"proof", "re-run, same evaluator"} <= set(claims[(name, "Ψ")]["kinds"])
         assert claims[(name, "C1")]["kinds"][-1] == "re-run, same evaluator"
+    assert {"proof", "re-run, same evaluator"} <= set(claims[("hybrid", "Ψ")]["kinds"])
+    # the smooth Ψ is the base's lifted (Prop. 1): its points re-checked, its premises cited
+    assert {"proof", "consistency"} <= set(claims[("smooth", "Ψ")]["kinds"])
+    assert any("base (hybrid) quadruple's Ψ: re-checked above" in s["text"]
+               for s in claims[("smooth", "Ψ")]["steps"])
     assert {"proof", "spot check"} <= set(claims[("smooth", "A1")]["kinds"])
     assert set(claims[("hybrid", "T")]["kinds"]) == {"re-run, same evaluator"}
     for c in claims.values():  # a proof step names the second evaluator, never arb

@@ -156,11 +156,9 @@ def test_summary_names_every_failed_condition_and_the_fix(paper, quick):
 def test_lifted_proofs_need_the_base_proved(paper_design, quick):
     """Prop. 1's lifted C1/C2 arguments are conditional: with the base's arguments dropped
     (C1 only passed), the smooth quadruple's C1 is not proved either."""
-    from synverify.navigation.analysis import attach_construction_proofs
-
     base = paper_design.hybrid.with_changes(dissipation=paper_design.hybrid.dissipation,
                                             decomposition=paper_design.hybrid.decomposition)
-    q_s = attach_construction_proofs(smooth(base, 0.0659, 100.0, 0.0036), paper_design.params)
+    q_s = smooth(base, 0.0659, 100.0, 0.0036)
     results = verify_quadruple(q_s, quick, 0)
     assert results["C1"].status != Verdict.PROVED and results["C2"].status != Verdict.PROVED
     assert "needs the base's C1" in results["C1"].details["argument"]

@@ -25,6 +25,9 @@ def timer():
 
 
 def proof_for(q, condition, context):
-    """Run the analytic argument attached for ``condition`` (None if there is none)."""
-    argument = q.proofs.get(condition)
+    """Run the argument for ``condition`` (:func:`~synverify.checks.lifted.argument_for`: the
+    design's own, else a construction's lifted one); None if there is none."""
+    from .lifted import argument_for
+
+    argument = argument_for(q, condition)
     return None if argument is None else argument(q, context)

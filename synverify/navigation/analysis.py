@@ -14,24 +14,14 @@ import numpy as np
 from flint import arb
 from scipy.optimize import brentq
 
-from ..checks.context import Context
-from ..checks.result import Verdict
+from ..checks.lifted import Proof
 from ..proof.forms import enclose, to_arb
 from .params import NavigationParameters
 
 __all__ = ["dphi", "ddphi", "phi_value", "critical_point_on_ray", "critical_point_enclosure",
            "gap_closed_form", "lemma3", "lemma4_c_k", "boundary_normal_velocity_min",
            "smooth_tangent_radius", "level_keeping_epsilon", "clearance_from_level",
-           "attach_proofs", "attach_construction_proofs", "Proof"]
-
-
-@dataclasses.dataclass(frozen=True)
-class Proof:
-    """The outcome of an analytic argument: holds (True/False), the argument, its numbers."""
-
-    holds: bool
-    argument: str
-    values: dict = dataclasses.field(default_factory=dict)
+           "attach_proofs", "Proof"]
 
 
 def phi_value(z, r_s):
@@ -308,25 +298,6 @@ def attach_proofs(q, params: NavigationParameters):
                      + ("" if inside else ", which lies inside the margin ε (z* < ε): Ψ_V ∖ 𝒜 = ∅") + ".",
                      {"points": points, "z_star": z})
 
-    def c4(q, context):
-        return _mu_enclosure_proof(q, context, q.delta)
-
-    def a1(q, context):
-        crit = context.critical.proof if context.critical is not None else None
-        if crit is None:
-            return None
-        sigma = q.decomposition.sigma
-        values = []
-        for point in crit.values["points"]:
-            at = {**q.parameters, **dict(zip(q.coordinates, point))}
-            here = [enclose(e, at) for e in sigma]
-            for theta_bar in q.Theta:
-                there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
-                values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
-        c_kappa = _arb_max(values) if values else arb(0)
-        return Proof(True, "σ enclosed in arb at the enclosed points of Ψ_V ∖ 𝒜 and every θ̄ ∈ Θ.",
-                     {"c_kappa": c_kappa})
-
     def tangent(q, context):
         bound = boundary_normal_velocity_min(params, num=to_arb)
         holds = bool(bound > 0)
@@ -334,74 +305,4 @@ def attach_proofs(q, params: NavigationParameters):
                      "−k_p[‖p_o − p_d‖ + r_o + ε + ϱφ'(ε)] for every θ ∈ ℝ "
                      f"(evaluated in arb: {bound.str(5)}).", {"normal_velocity_min": bound})
 
-    return dataclasses.replace(q, proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4,
-                                          "A1": a1, "T": tangent})
-
-
-def _mu_enclosure_proof(q, context, delta):
-    """μ enclosed in arb at each enclosed undesired critical point; holds iff all > δ."""
-    crit = context.critical.proof if context.critical is not None else None
-    if crit is None:
-        return None
-    mus = []
-    try:
-        for base_point in crit.values["points"]:
-            point = _lift_enclosure(q, base_point)
-            at = {**q.parameters, **dict(zip(q.coordinates, point))}
-            here = enclose(q.V, at)
-            others = [enclose(q.V, {**at, **dict(zip(q.theta, t))}) for t in q.Theta]
-            mus.append(here - _arb_min(others))
-    except ArithmeticError:  # an undecidable Piecewise branch: no argument, not a crash
-        return None
-    if not mus:
-        return Proof(True, "Ψ_V ∖ 𝒜 is empty: C4 holds vacuously.", {"gap": None})
-    gap = _arb_min(mus)
-    return Proof(bool(gap > to_arb(delta)),  # True only if certain in arb
-                 f"μ enclosed in arb at every point of Ψ_V ∖ 𝒜: gap ∈ {gap.str(12)}", {"gap": gap})
-
-
-def _arb_min(balls):
-    return -_arb_max([-b for b in balls])
-
-
-def _lift_enclosure(q, base_point):
-    if q.base is None:
-        return base_point
-    at = {**q.base.parameters, **dict(zip(q.base.coordinates, base_point))}
-    return [enclose(e, at) for e in q.lift]
-
-
-def attach_construction_proofs(q, params: NavigationParameters):
-    """Prop. 4 / Prop. 2 quadruples: C1, C2, Ψ and C4 follow from the nominal ones (lifted)."""
-    base = q.base
-
-    def lifted(condition, text):
-        """A construction's argument holds only if the base's condition was proved."""
-        def argument(q, context):
-            status = context.base_results[condition].status
-            if status == Verdict.PROVED:
-                return Proof(True, text)
-            return Proof(False, f"the lifted argument needs the base's {condition}, which is "
-                         f"{status.value} for the {base.name} quadruple")
-        return argument
-
-    c1 = lifted("C1", "{V_* ≤ c} projects into the compact {V ≤ c} of the nominal quadruple "
-                "(the added terms are squares); on it σ and κ̄ are continuous, hence bounded, so "
-                "η and u are bounded too; V_* is continuous, so the set is closed.")
-    c2 = lifted("C2", "V_* = 0 ⟺ V = 0, η = σ(x, θ) (and u = κ̄(x, η)) ⟺ the point is in the "
-                "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the nominal V is positive definite.")
-
-    def critical(q, context):
-        if not context.certificate or "critical" not in base.proofs:
-            return None  # the lifted argument needs the base's
-        base_proof = base.proofs["critical"](base, Context(certificate=True))
-        if base_proof is None:
-            return None
-        return Proof(True, "The certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 gives "
-                     "𝓔_* = {w = 0, η = σ[, u = κ̄]}: the nominal critical set lifted (proofs of "
-                     "Prop. 1/2). " + base_proof.argument, base_proof.values)
-
-    def c4(q, context):
-        return _mu_enclosure_proof(q, context, q.delta)
-
-    return dataclasses.replace(q, proofs={"C1": c1, "C2": c2, "critical": critical, "C4": c4})
+    return dataclasses.replace(q, proofs={"C1": c1, "C2": c2, "critical": critical, "T": tangent})

@@ -99,7 +99,4 @@ def build_quadruples(params: NavigationParameters, proofs=True) -> dict:
     q_s = smooth(hybrid, params.gamma_s, params.k_eta, params.delta_s) if params.has_smooth else None
     q_b = (backstepping(q_s, params.gamma_b, params.k_b, params.delta_b)
            if params.has_backstepping else None)
-    if proofs:
-        from .analysis import attach_construction_proofs
-        q_s, q_b = (None if q is None else attach_construction_proofs(q, params) for q in (q_s, q_b))
     return {"hybrid": hybrid, "smooth": q_s, "backstepping": q_b}

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..navigation.analysis import Proof
+from ..checks.lifted import Proof
 from ..proof.forms import to_arb
 from .params import TwoObstacleParameters
 

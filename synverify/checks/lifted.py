@@ -1,0 +1,156 @@
+"""Arguments that hold for any design once its critical set or its base is proved.
+
+- μ_{V,Θ} and σ enclosed in arb at the proved points of Ψ_V ∖ 𝒜 decide C4 and Assumption 1
+  (whether those points came from an analytic argument or from the interval engine's Krawczyk
+  enclosures);
+- a construction of Prop. 1 / Prop. 2 inherits C1, C2 and its critical set from its base, as
+  their proofs show: ``V_* = V + (γ/2)‖·‖²`` adds squares of continuous functions, and the
+  certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 makes 𝓔_* the base's 𝓔 lifted.
+
+:func:`argument_for` is how checks find an argument: the design's own first (``q.proofs``),
+else these generic ones.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from flint import arb
+
+from ..proof.forms import ARB, IntervalUndecided, enclose
+from .result import Verdict
+
+__all__ = ["Proof", "argument_for", "proved_points", "mu_at_points", "sigma_jump_at_points"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Proof:
+    """The outcome of an argument: holds (True/False), its text, its numbers."""
+
+    holds: bool
+    argument: str
+    values: dict = dataclasses.field(default_factory=dict)
+
+
+def _arb_max(balls):
+    """An enclosure of the maximum of arb balls (arb's max of overlapping balls is their hull)."""
+    out = balls[0]
+    for b in balls[1:]:
+        out = out.max(b)
+    return out
+
+
+def proved_points(q, critical) -> list | None:
+    """The points of Ψ_V ∖ 𝒜 of ``q`` as arb boxes in q's coordinates, when Ψ is proved: the
+    accepted argument's points (a construction's are its base's, lifted in arb), or the
+    Krawczyk enclosure holding each undesired point. None when Ψ is not proved."""
+    if critical is None or critical.status != Verdict.PROVED:
+        return None
+    if critical.proof is not None:
+        points = critical.proof.values["points"]
+        return [_lift(q, p) for p in points] if q.base is not None else list(points)
+    zeros = critical.zeros
+    boxes = []
+    for z in critical.undesired:
+        holding = [(a, b) for a, b in zeros.enclosures if np.all(a <= z) and np.all(z <= b)]
+        if not holding:
+            return None
+        boxes.append(ARB.box(*holding[0]))
+    return boxes
+
+
+def _lift(q, base_point):
+    """A base point (arb balls) in the construction's coordinates: ``q.lift`` enclosed in arb."""
+    at = {**q.base.parameters, **dict(zip(q.base.coordinates, base_point))}
+    return [enclose(e, at) for e in q.lift]
+
+
+def mu_at_points(q, context):
+    """C4: μ enclosed in arb at every proved point of Ψ_V ∖ 𝒜; holds iff all exceed δ."""
+    points = proved_points(q, context.critical)
+    if points is None:
+        return None
+    mus = []
+    try:
+        for point in points:
+            at = {**q.parameters, **dict(zip(q.coordinates, point))}
+            others = [enclose(q.V, {**at, **dict(zip(q.theta, t))}) for t in q.Theta]
+            mus.append(enclose(q.V, at) + _arb_max([-v for v in others]))
+    except IntervalUndecided:  # an undecidable Piecewise branch: no argument, not a crash
+        return None
+    if not mus:
+        return Proof(True, "Ψ_V ∖ 𝒜 is empty: C4 holds vacuously.", {"gap": None})
+    gap = -_arb_max([-m for m in mus])
+    return Proof(bool(gap > arb(repr(float(q.delta)))),  # True only if certain in arb
+                 f"μ enclosed in arb at every point of Ψ_V ∖ 𝒜: gap ∈ {gap.str(12)}", {"gap": gap})
+
+
+def sigma_jump_at_points(q, context):
+    """Assumption 1 on q (a base with a decomposition): c_κ = max over the proved points of
+    Ψ_V ∖ 𝒜 and θ̄ ∈ Θ of ½‖σ(x, θ) − σ(x, θ̄)‖², enclosed in arb."""
+    points = proved_points(q, context.critical)
+    if points is None:
+        return None
+    sigma = q.decomposition.sigma
+    values = []
+    for point in points:
+        at = {**q.parameters, **dict(zip(q.coordinates, point))}
+        here = [enclose(e, at) for e in sigma]
+        for theta_bar in q.Theta:
+            there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
+            values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+    c_kappa = _arb_max(values) if values else arb(0)
+    return Proof(True, "σ enclosed in arb at the enclosed points of Ψ_V ∖ 𝒜 and every θ̄ ∈ Θ.",
+                 {"c_kappa": c_kappa})
+
+
+def _from_base(condition, text):
+    """A construction's argument that holds only if the base's ``condition`` was proved."""
+    def argument(q, context):
+        status = context.base_results[condition].status
+        if status == Verdict.PROVED:
+            return Proof(True, text)
+        return Proof(False, f"the lifted argument needs the base's {condition}, which is "
+                     f"{status.value} for the {q.base.name} quadruple")
+    return argument
+
+
+def _lifted_critical(q, context):
+    """Ψ_* is the base's Ψ lifted (the proofs of Prop. 1/2), given C3's certificate here and
+    the base's Ψ proved; the points are the base's, in its coordinates."""
+    base = context.base
+    if not context.certificate or base is None or base.critical is None:
+        return None
+    points = proved_points(q.base, base.critical)
+    if points is None:
+        return None
+    how = (base.critical.proof.argument if base.critical.proof is not None else
+           "The base's Ψ_V was proved by the interval engine (every zero of F enclosed by Krawczyk).")
+    return Proof(True, "The certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 gives 𝓔_* = {w = 0, "
+                 "η = σ[, u = κ̄]}: the base's critical set lifted (proofs of Prop. 1/2). " + how,
+                 {"points": points})
+
+
+_LIFTED = {
+    "C1": _from_base("C1", "{V_* ≤ c} projects into the compact {V ≤ c} of the base quadruple (the "
+                     "added terms are squares); on it σ and κ̄ are continuous, hence bounded, so η "
+                     "and u are bounded too; V_* is continuous, so the set is closed."),
+    "C2": _from_base("C2", "V_* = 0 ⟺ V = 0, η = σ(x, θ) (and u = κ̄(x, η)) ⟺ the point is in the "
+                     "lifted 𝒜 (eqn:def_A_s, eqn:def_A_b), since the base's V is positive definite."),
+    "critical": _lifted_critical,
+}
+
+_AT_POINTS = {"C4": mu_at_points, "A1": sigma_jump_at_points}
+
+
+def argument_for(q, condition):
+    """The argument a check runs for ``condition`` on ``q``: the design's own (``q.proofs``),
+    else for a construction the lifted one of Prop. 1/2, else the enclosures at the proved
+    critical points (C4, A1); None if there is none."""
+    own = q.proofs.get(condition)
+    if own is not None:
+        return own
+    if q.base is not None and condition in _LIFTED:
+        return _LIFTED[condition]
+    return _AT_POINTS.get(condition)
