@@ -1,7 +1,9 @@
 """Certificates: everything a verification established, as an object and as versioned JSON.
 
-The JSON form (``schema`` = :data:`SCHEMA`) records the design's name and plain parameters,
-so a certificate rebuilds its design (:func:`design_of`), and every verdict with its evidence;
+The JSON form (``schema`` = :data:`SCHEMA`) records the design's name and plain parameters
+and whether its analytic arguments took part (``analytic_arguments``; false for
+``verify --engine-only``), so a certificate rebuilds its design (:func:`design_of`) as it was
+verified, and every verdict with its evidence;
 ``parameters_sha256`` (:func:`parameters_sha256`) lets ``synverify recheck`` tell parameters
 edited after the verification.
 :func:`load_certificate` reads one back and refuses a file that is not a certificate of this
@@ -48,6 +50,7 @@ class Certificate:
     paper_notes: list
     timings: dict
     confirmations: dict = dataclasses.field(default_factory=dict)  # name → Confirmation
+    analytic: bool = False   # the design's own analytic arguments were attached (not engine-only)
 
     @property
     def exit_code(self) -> int:
@@ -63,7 +66,8 @@ class Certificate:
         return jsonable({
             "schema": SCHEMA, "synverify_version": __version__,
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            "design": self.design, "seed": self.seed, "budget": self.budget,
+            "design": self.design, "analytic_arguments": self.analytic, "seed": self.seed,
+            "budget": self.budget,
             "parameters": self.parameters,
             "parameters_sha256": parameters_sha256(self.parameters), "quadruples": quadruples,
             "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
@@ -97,4 +101,7 @@ def design_of(data: dict):
     if not isinstance(data.get("design"), dict):
         raise ParameterError("certificate.design", "must be the [design] table of the verified design",
                              data.get("design"))
-    return design_from_data({**data["parameters"], "design": data["design"]})
+    analytic = data.get("analytic_arguments", True)
+    if not isinstance(analytic, bool):
+        raise ParameterError("certificate.analytic_arguments", "must be true or false", analytic)
+    return design_from_data({**data["parameters"], "design": data["design"]}, proofs=analytic)

@@ -247,6 +247,7 @@ def _build_parser():
     from .cache import NoCache  # light: stdlib only
 
     verify.add_argument("--no-cache", action=NoCache)
+    verify.add_argument("--engine-only", action="store_true", help=ENGINE_ONLY_HELP)
     verify.add_argument("--claim", type=_choice(("theorem", "region")), default="theorem", metavar="WHAT",
                         help="what T is judged on: theorem (every state of ∂𝒳, as Theorems 1–3 state "
                              "it; the default) or region (the sublevel set below the certified start "
@@ -300,6 +301,8 @@ def _build_parser():
     report.add_argument("--controller", type=_choice(tuple(CONTROLLERS)), default=None, metavar="NAME",
                         help="which quadruples to verify, as for verify (default: hybrid, and smooth "
                              "if the file has a [smooth] section)")
+    report.add_argument("--engine-only", action="store_true",
+                        help=ENGINE_ONLY_HELP + " (without --certificate)")
     recheck = commands.add_parser(
         "recheck", help="re-validate a certificate's proved claims with a second evaluator",
         description="Re-check every proved claim of a certificate (synverify verify --json) by "
@@ -525,7 +528,7 @@ def _write_text(option, path, text):
 def _verify(args) -> int:
     if args.json is not None:  # first: cheaper than building the design, and never after the run
         _check_output("--json", args.json, directory=False, source=args.file)
-    design = _load(args)
+    design = _load(args, proofs=not args.engine_only)
     chosen = args.controller or ("both" if "smooth" in design.controllers else "hybrid")
     controllers = CONTROLLERS[chosen]
     _require_sections(design, controllers, args.controller)
@@ -583,6 +586,10 @@ def _matching_certificate(design, data, path):
                           f"{shown(ours)}: it is not a certificate of these parameters", path)
 
 
+ENGINE_ONLY_HELP = ("prove with the generic engine alone: leave out the design's own analytic arguments "
+                    "(the presets' hand-written proofs of §IV); a user's design has none")
+
+
 def _report_command(args, data, default_controllers):
     """The command that writes this report again (verifying again, with the certificate's seed
     and budget)."""
@@ -600,13 +607,18 @@ def _report_command(args, data, default_controllers):
         words += ["--format", ",".join(args.format)]
     if args.log_time:
         words.append("--log-time")
+    if data.get("analytic_arguments") is False:
+        words.append("--engine-only")
     words += ["--out", args.out]
     return " ".join(shlex.quote(w) for w in words)
 
 
 def _report(args) -> int:
     _check_output("--out", args.out, directory=True)  # first, and never after the run
-    design = _load(args)
+    if args.certificate is not None and args.engine_only:
+        raise OptionError("--engine-only", "applies when report verifies; the certificate records how "
+                          "it was verified: drop --engine-only", "--engine-only")
+    design = _load(args, proofs=not args.engine_only)
     default = ("hybrid", "smooth") if "smooth" in design.controllers else ("hybrid",)
     if args.certificate is not None:
         from .certificate import load_certificate

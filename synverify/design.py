@@ -39,10 +39,12 @@ class Design(abc.ABC):
 
     name: str = "design"
     has_proofs: bool = False
-    """True for a class whose ``__init__(parameters, proofs=False)`` leaves its analytic arguments out."""
+    """True for a class with analytic arguments of its own, which ``proofs=False`` leaves out
+    (``build`` reads ``self.proofs``)."""
 
-    def __init__(self, parameters: Mapping):
+    def __init__(self, parameters: Mapping, proofs: bool = True):
         self.spec = {"name": self.name}   # the [design] table that names it (the registry sets it)
+        self.proofs = bool(proofs) and self.has_proofs
         self.parameters = copy.deepcopy(dict(parameters))
         self.quadruples = dict(self.build(self.parameters))
         if "hybrid" not in self.quadruples:
@@ -53,7 +55,7 @@ class Design(abc.ABC):
         """{name: Quadruple} from the parameters (validate them here)."""
 
     def __reduce__(self):
-        return type(self), (self.parameters,)
+        return (type(self), (self.parameters, self.proofs)) if self.has_proofs else (type(self), (self.parameters,))
 
     def __repr__(self):
         return f"{type(self).__name__}({', '.join(self.controllers)})"

@@ -171,5 +171,5 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     return Certificate(design=design.spec, parameters=design.parameters, seed=seed,
                        budget=budget.name, results=results, sufficient=design.sufficient(results),
                        summary=summary, paper_notes=design.paper_notes(), timings=timings,
-                       confirmations=confirmations)
+                       confirmations=confirmations, analytic=design.proofs)
 

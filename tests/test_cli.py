@@ -73,6 +73,25 @@ def test_verify_paper_hybrid_only_exits_0(tmp_path, capsys):
     assert list(data["quadruples"]) == ["hybrid"] and data["exit_code"] == 0
 
 
+def test_engine_only_leaves_the_analytic_arguments_out_and_says_so(tmp_path, capsys):
+    """--engine-only: no verdict rests on the hand-written §IV arguments, the certificate says
+    so, and a design rebuilt from it (recheck, report) is rebuilt the same way."""
+    from synverify.certificate import design_of
+
+    path = tmp_path / "cert.json"
+    code, out, err = run(capsys, ["verify", "--preset", "paper", "--budget", "quick", "--controller",
+                                  "hybrid", "--no-simulate", "--engine-only", "--json", path])
+    assert code in (0, 3), err
+    data = json.loads(path.read_text())
+    assert data["analytic_arguments"] is False
+    conditions = data["quadruples"]["hybrid"]["conditions"]
+    assert not any("analytic argument" in r["method"] for r in conditions.values())
+    assert design_of(data).proofs is False and design_of({**data, "analytic_arguments": True}).proofs
+    code, out, err = run(capsys, ["report", "--preset", "paper", "--certificate", path, "--engine-only",
+                                  "--out", tmp_path / "r"])
+    assert_usage_error(code, out, err, "--engine-only")
+
+
 @pytest.mark.parametrize("content,pattern", [
     ("[obstacle\n", "is not valid TOML"),
     ("[obstacle]\ncenter = [0.0, 5.0]\n", "barrier: missing section"),

@@ -19,13 +19,6 @@ class NavigationDesign(Design):
     name = "navigation"
     has_proofs = True
 
-    def __init__(self, parameters, proofs=True):
-        self.proofs = proofs
-        super().__init__(parameters)
-
-    def __reduce__(self):
-        return type(self), (self.parameters, self.proofs)
-
     def build(self, parameters):
         from .model import build_quadruples
         from .params import parse_parameters

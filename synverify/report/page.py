@@ -228,6 +228,8 @@ def _provenance(data, command, timings):
     digest = design_digest(data["design"], data["parameters"])
     rows = [["design table", json.dumps(data["design"], ensure_ascii=False)],
             ["sha256 of design + parameters (canonical JSON)", digest],
+            ["analytic arguments", "left out (--engine-only: the generic engine alone)"
+             if data.get("analytic_arguments") is False else "the design's own, where it has them"],
             ["seed", str(data["seed"])], ["budget", str(data["budget"])],
             ["exit code", str(data.get("exit_code"))]]
     volatile = [["certificate created", data.get("created", "—")],

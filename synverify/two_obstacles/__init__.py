@@ -67,11 +67,13 @@ class TwoObstaclesDesign(Design):
     ``[blend]`` for the blended transform)."""
 
     name = "two-obstacles"
+    has_proofs = True
 
     def build(self, parameters):
         self.values = values = parse(parameters)
         own = {k: v for k, v in parameters.items() if k != "design"}
-        return _with_constructions({"hybrid": attach_proofs(build_quadruple(values), values)}, own)
+        hybrid = build_quadruple(values)
+        return _with_constructions({"hybrid": attach_proofs(hybrid, values) if self.proofs else hybrid}, own)
 
     def annotate(self, name, results):
         if name != "hybrid":
