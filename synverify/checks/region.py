@@ -25,6 +25,8 @@ component's x-part inside the box by the compactified exterior.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import sympy as sp
 
@@ -38,7 +40,8 @@ from ..search.sampling import boundary_points
 from ..search.worst import box_scale
 from .common import named
 
-__all__ = ["certified_level", "lifted_state", "regional_tangent", "level_sentence"]
+__all__ = ["certified_level", "lifted_state", "regional_tangent", "level_sentence", "Chart",
+           "validated_chart"]
 
 TAU = 1e-9
 """How far beyond the infimum the witness's added coordinates go (relative): its V_k exceeds
@@ -124,6 +127,54 @@ def lifted_state(q, z_base, index=0, beyond=TAU):
     return np.concatenate([x, eta, u, theta])
 
 
+@dataclasses.dataclass(frozen=True)
+class Chart:
+    """A validated chart x = X(φ), φ ∈ [lo, hi], of one component of ∂𝒳 (the design's ``charts``):
+    ``points`` maps φ values (N, 1) to states (N, n)."""
+
+    symbol: sp.Symbol
+    X: sp.Matrix
+    lo: float
+    hi: float
+    points: object
+    text: str
+
+
+def validated_chart(q, index):
+    """The design's chart of component ``index`` of ∂𝒳 once it passes the checks — a planar state
+    (the chart has one parameter: it covers a curve), h(X(φ)) ≡ 0 (sympy, and at 17 angles), and
+    the curve running through every sampled point of the component — or None without a chart.
+
+    Raises
+    ------
+    NotCompilable
+        Naming the check the chart fails.
+    """
+    chart = q.charts.get(index)
+    if chart is None:
+        return None
+    phi, X, (a, b) = chart
+    if q.n != 2 or q.manifold:
+        raise NotCompilable(f"the chart of component {index} has one parameter: it covers a "
+                            "curve, so the state must be planar (2 coordinates, no manifold)")
+    if sp.Matrix(X).free_symbols - {phi} - set(q.parameters):
+        raise NotCompilable(f"the chart of component {index} depends on more than {phi} and parameters")
+    on_chart = q.domain[index].subs(dict(zip(q.x, X)))
+    angles = np.linspace(a, b, 17)[:, None]
+    exact = cached_answer("chart_on_boundary", [on_chart],
+                          lambda: "1" if sp.simplify(on_chart) == 0 else "0", ("0", "1"),
+                          sources=(__file__,))
+    if not (exact == "1" and np.all(np.abs(vectorize(
+            [on_chart], [phi], q.parameters)(angles)) <= 1e-12 * (1 + box_scale(q)))):
+        raise NotCompilable(f"the chart of component {index} does not satisfy h = 0")
+    points = vectorize(list(X), [phi], q.parameters)
+    if not _covers(points, a, b, q.compiled(), index, box_scale(q)):
+        raise NotCompilable(f"the chart of component {index} misses sampled points of it")
+    return Chart(phi, sp.Matrix(X), float(a), float(b), points,
+                 f"the design's chart x = X({phi}) of component {index}, {phi} ∈ [{a:.4g}, {b:.4g}] "
+                 "(h(X) ≡ 0: sympy, and at 17 angles)")
+
+
 class _Frame:
     """Where the reduced level is minimized: a chart of the boundary component (x = X(φ), from
     the design's ``charts``) × the free coordinates, or the base coordinates themselves with
@@ -132,32 +183,17 @@ class _Frame:
     def __init__(self, q, index):
         base = q.base
         self.q, self.index, self.n = q, index, base.n
-        chart = base.charts.get(index)
+        chart = validated_chart(base, index)
         h = q.domain[index]
         if chart is not None:
-            phi, X, (a, b) = chart
-            if base.n != 2 or base.manifold:
-                raise NotCompilable(f"the chart of component {index} has one parameter: it covers a "
-                                    "curve, so the state must be planar (2 coordinates, no manifold)")
-            on_chart = h.subs(dict(zip(base.x, X)))
-            angles = np.linspace(a, b, 17)[:, None]
-            exact = cached_answer("chart_on_boundary", [on_chart],
-                                  lambda: "1" if sp.simplify(on_chart) == 0 else "0", ("0", "1"),
-                                  sources=(__file__,))
-            if not (exact == "1" and np.all(np.abs(vectorize(
-                    [on_chart], [phi], base.parameters)(angles)) <= 1e-12 * (1 + box_scale(base)))):
-                raise NotCompilable(f"the chart of component {index} does not satisfy h = 0")
-            self._X = vectorize(list(X), [phi], base.parameters)
-            if not _covers(self._X, a, b, base.compiled(), index, box_scale(base)):
-                raise NotCompilable(f"the chart of component {index} misses sampled points of it")
-            self.coordinates = self.symbols = [phi] + list(base.theta)
-            self.to_base = dict(zip(base.x, X))
+            self._X = chart.points
+            self.coordinates = self.symbols = [chart.symbol] + list(base.theta)
+            self.to_base = dict(zip(base.x, chart.X))
             self.constraint = sp.Integer(0)
             lo, hi = (np.array(v, float) for v in base.search_box)
-            self.lo, self.hi = np.concatenate([[a], lo[base.n:]]), np.concatenate([[b], hi[base.n:]])
+            self.lo, self.hi = np.concatenate([[chart.lo], lo[base.n:]]), np.concatenate([[chart.hi], hi[base.n:]])
             self.bounded = [0]                          # the chart's parameter covers one period
-            self.text = (f"the design's chart x = X({phi}) of component {index}, {phi} ∈ [{a:.4g}, {b:.4g}] "
-                         "(h(X) ≡ 0: sympy, and at 17 angles)")
+            self.text = chart.text
             self.where = lambda box: "in"
             self.in_region = lambda Z: base.compiled().in_domain(self.base_points(Z))
             self.candidate = None

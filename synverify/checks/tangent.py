@@ -26,10 +26,11 @@ from .common import proof_for, timer
 from ..proof.forms import NotCompilable
 from .paving import not_applicable, prove_tangent_component
 from .region import certified_level
+from .tangent_chart import prove_tangent_chart
 from .ladder import Argument, decide
 from .result import CheckResult, Verdict
 
-__all__ = ["check_tangent", "normal_velocity"]
+__all__ = ["check_tangent", "normal_velocity", "speed_dependence"]
 
 
 def normal_velocity(cq, Z, index):
@@ -65,14 +66,22 @@ def _affine_parts(cq, B, index, free):
     return base, a, np.stack(columns, axis=1)
 
 
+def speed_dependence(q, index):
+    """How the normal speed on component ``index`` depends on the coordinates 𝒳 leaves free
+    (:func:`~synverify.model.domain.free_dependence`), ``periodic`` also when every free
+    coordinate it depends on is declared periodic."""
+    free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
+    x_speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    dependence = free_dependence(x_speed, free)
+    if dependence == "other" and x_speed.free_symbols & set(free) <= set(q.periodic):
+        dependence = "periodic"
+    return dependence
+
+
 def _component(cq, index, free, budget, seed, rng):
     """Search one component {h_index = 0}: (worst point, value, samples, failure witness, ρ̂, notes)."""
     q = cq.q
-    x_speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
-    dependence = free_dependence(x_speed, [c for c, f in zip(q.coordinates, free) if f])
-    if dependence == "other" and x_speed.free_symbols & set(q.coordinates) & set(q.theta + q.x) <= set(q.periodic) | set(
-            c for c, f in zip(q.coordinates, free) if not f):
-        dependence = "periodic"  # every free coordinate it depends on is declared periodic
+    dependence = speed_dependence(q, index)
     B = boundary_points(cq, max(64, budget.samples // 4), seed + index, index,
                         far=max(16, budget.radial // 8))
     info = {"component": index, "dependence_on_free_coordinates": dependence, "boundary_samples": len(B)}
@@ -183,7 +192,12 @@ def _engine(q, components, budget):
         dependence = info["dependence_on_free_coordinates"]
         if dependence == "affine" and info.get("holds_within") is None:
             dependence = "none"  # affine with a zero coefficient: T holds for every free value
-        argument, details = prove_tangent_component(q, index, dependence, budget, normal_velocity)
+        try:  # the design's chart of the component, else the boxes of the search box meeting it
+            argument, details = prove_tangent_chart(q, index, dependence, budget)
+        except NotCompilable as error:
+            argument, details = prove_tangent_component(q, index, dependence, budget, normal_velocity)
+            if q.charts.get(index) is not None:
+                details["chart"] = not_applicable(error)
         info["interval_engine"] = details
         if argument is not None and not argument.holds:
             return argument, None
@@ -197,6 +211,10 @@ def _engine(q, components, budget):
 
 
 def _component_left(details) -> str:
+    if details.get("route") == "chart":
+        paving = details["paving"]
+        return (f"{paving['boxes']['undecided']} undecided box(es) of the paving through the chart "
+                f"({paving.get('stopped') or 'depth limit'})")
     parts = []
     if details["box"]["status"] != "proved":
         parts.append(f"{details['box']['boxes']['undecided']} undecided box(es) on ∂𝒳 "
