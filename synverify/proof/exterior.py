@@ -1,20 +1,31 @@
 """Beyond the search box: the unbounded rest of 𝒳 × ℝʳ as finitely many compact boxes.
 
-A point outside the box B = [lo, hi] (centre c, half-widths w) has a set S of coordinates
-outside their slab, and among them a *lead* coordinate ℓ farthest out relative to ∞-norm:
-with t = 1/|z_ℓ − c_ℓ| and signs σ,
+A point outside the box B = [lo, hi] (centre c, half-widths h, exact binary fractions with
+c ± h = hi, lo) has a set S of coordinates outside their slab, and among them a *lead*
+coordinate ℓ farthest out (|z_ℓ − c_ℓ| ≥ |z_j − c_j|); with t = 1/|z_ℓ − c_ℓ| and signs σ,
 
-    z_ℓ = c_ℓ + σ_ℓ / t,            t ∈ [0, 1/max_{j∈S} w_j]
-    z_j = c_j + σ_j (w_j + v_j (1/t − w_j)),   v_j ∈ [0, 1]   (j ∈ S, j ≠ ℓ)
+    z_ℓ = c_ℓ + σ_ℓ / t,            t ∈ [0, 1/max_{j∈S} h_j]
+    z_j = c_j + σ_j (h_j + v_j (1/t − h_j)),   v_j ∈ [0, 1]   (j ∈ S, j ≠ ℓ)
     z_j ∈ [lo_j, hi_j]                                     (j ∉ S)
 
 so every such region is a compact box in (t, v, z_{∖S}), and the regions together cover the
-complement of B (periodic coordinates are never outside: one period is their box). An
-expression E grows like t⁻ᵏ there; sympy rewrites tᵏ·E in (t, v, z) with every negative power
-of t cancelled (expansion, sin² = 1 − cos²), so its enclosure on a box that touches t = 0 is
-finite: that is the compactification. Piecewise conditions are evaluated unscaled, in mpmath's
-endpoint intervals, which carry infinite endpoints (a coordinate in [w_j, +∞] is outside the
-box, so a barrier active only near an obstacle inside the box is certainly off).
+complement of B (periodic coordinates are never outside: one period is their box).
+
+On each region an expression E is made finite at t = 0 in four sound steps:
+
+1. *resolution*: a Piecewise whose conditions are decided on the whole region (mpmath.iv, which
+   carries the infinite endpoints of z there, on ≤ 64 sub-boxes; points outside 𝒳 count either
+   way) is replaced by its branch — a barrier active only near an obstacle inside the box is off;
+2. *dropping* (lower bounds only): an additive term the evaluators cannot carry to t = 0 (an
+   undecided Piecewise, a non-trigonometric function of an unbounded argument) that sympy proves
+   ≥ 0 branch by branch is left out, E ≥ E_rest — the result records which and why;
+3. *compactification*: with w_j = t(z_j − c_j), tᵏ·E is rewritten without negative powers of t —
+   expansion, sin²ⁿ = (1 − cos²)ⁿ (so sin² + cos² cancels), Bʳ = t^{−mr}(t^m·B)ʳ for t > 0;
+4. sin/cos of an unbounded argument (a coordinate of S inside) is enclosed by [−1, 1].
+
+tᵏ·E_rest is then evaluated in (t, w, z_{∖S}), by default in arb; a region whose expression
+still needs infinite endpoints (an undecided Piecewise condition, exp of −w²/t² …) falls back
+to mpmath.iv. The other evaluator re-runs the whole argument (``synverify recheck``).
 """
 
 from __future__ import annotations
@@ -23,12 +34,12 @@ import dataclasses
 import heapq
 import itertools
 import time
-from functools import cached_property
+from fractions import Fraction
 
 import numpy as np
 import sympy as sp
 
-from .forms import MPMATH_IV, IntervalForm
+from .forms import ARB, MPMATH_IV, IntervalForm
 from .paving import PavingBudget
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
@@ -61,18 +72,22 @@ def regions(q) -> list:
 
 
 _T = sp.Symbol("t_inv", positive=True)
+_TRIG = (sp.sin, sp.cos)
 
 
 def _negative_t_power(expr) -> bool:
     """True if some term of the expanded expression has t to a negative power outside
-    function arguments (the rewrite is then not finite at t = 0)."""
+    function arguments (the rewrite is then not finite at t = 0): t⁻ⁿ itself, or a power of a
+    base that has one. A negative power of a finite base is let through: where that base may
+    vanish its enclosure is not finite, which proves nothing (sound)."""
     for term in sp.Add.make_args(expr):
         for factor in sp.Mul.make_args(term):
-            if factor.is_Pow and factor.base == _T and factor.exp.is_negative:
-                return True
-            if factor.is_Pow and factor.exp.is_negative and factor.base.has(_T):
-                return True
-            if factor.is_Pow and not factor.exp.is_Integer and factor.base.has(_T):
+            if not (factor.is_Pow and factor.base.has(_T)):
+                continue
+            if factor.base == _T:
+                if factor.exp.is_negative:
+                    return True
+            elif _negative_t_power(_expand(factor.base)):
                 return True
     return False
 
@@ -85,14 +100,35 @@ def _expand(expr):
     return expanded.xreplace({d: f for f, d in functions.items()})
 
 
+def _trig_squares(expr):
+    """sin²ⁿ⁺ᵉ(a) as (1 − cos²(a))ⁿ·sinᵉ(a), multiplied out (an identity): sin² + cos² then
+    cancels, which interval arithmetic cannot see (½w²sin²θ + ½w²cos²θ over a θ-interval)."""
+    rule = lambda e: e.is_Pow and isinstance(e.base, sp.sin) and e.exp.is_Integer and e.exp >= 2
+    return _expand(_expand(expr).replace(rule, lambda e: (1 - sp.cos(e.base.args[0]) ** 2) ** (e.exp // 2)
+                                         * sp.sin(e.base.args[0]) ** (e.exp % 2)))
+
+
+def _powers(expr, m_max=8):
+    """Every Bʳ (r not a positive integer) whose base grows like a negative power of t as
+    t^{−mr}·(t^m·B)ʳ with the least m (a multiple of r's denominator) that makes t^m·B finite
+    at t = 0: an identity for t > 0 (principal branch, t^m > 0)."""
+    def rewrite(e):
+        base = _trig_squares(e.base)
+        if not _negative_t_power(base):
+            return e
+        for m in range(e.exp.q, m_max * e.exp.q + 1, e.exp.q):
+            scaled = _trig_squares(_T ** m * base)
+            if not _negative_t_power(scaled):
+                return _T ** (-m * e.exp) * sp.Pow(scaled, e.exp, evaluate=False)
+        return e
+    rule = lambda e: (e.is_Pow and e.exp.is_Rational and not (e.exp.is_Integer and e.exp > 0)
+                      and e.base.has(_T) and e.base != _T)
+    return expr.replace(rule, rewrite)
+
+
 def _regular(expr, k):
     """tᵏ·expr rewritten without negative powers of t, or None."""
-    scaled = _expand(_T ** k * expr)
-    if not _negative_t_power(scaled):
-        return scaled
-    rule = lambda e: e.is_Pow and isinstance(e.base, sp.sin) and e.exp.is_Integer and e.exp >= 2
-    scaled = _expand(scaled.replace(rule, lambda e: (1 - sp.cos(e.base.args[0]) ** 2) ** (e.exp // 2)
-                                    * sp.sin(e.base.args[0]) ** (e.exp % 2)))
+    scaled = _trig_squares(_powers(_T ** k * expr))
     return None if _negative_t_power(scaled) else scaled
 
 
@@ -101,21 +137,42 @@ class Compactified:
     """tᵏ·E for one set S, in the symbols w_j = t(z_j − c_j) (j ∈ S), t and the other z_j."""
 
     k: int
-    expr: object           # Piecewise-free parts rewritten; conditions still in z
+    expr: object           # Piecewise branches rewritten; their conditions too (z_j = c_j + w_j/t)
     w: dict                # j -> w_j symbol
 
 
-def compactify(expr, q, S, k_max=4, parameters=None):
-    """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S, per Piecewise branch
-    (a branch that cannot be made finite is kept as it is: its enclosure is then wide, which is
-    sound). Returns a :class:`Compactified` or None when even the branch-free part fails."""
+def _frame(q):
+    """The box's centre and half-widths as exact fractions with c ± h = hi, lo exactly."""
     lo, hi = (np.asarray(b, float) for b in q.search_box)
-    centre = (lo + hi) / 2
+    centre = [(Fraction(a) + Fraction(b)) / 2 for a, b in zip(lo, hi)]
+    half = [(Fraction(b) - Fraction(a)) / 2 for a, b in zip(lo, hi)]
+    return centre, half
+
+
+_W = {}
+
+
+def _w_symbol(j):
+    """One w_j symbol per coordinate index (so equal expressions compile to one form)."""
+    return _W.setdefault(j, sp.Dummy(f"w{j}", real=True))
+
+
+def compactify(expr, q, S, k_max=4, parameters=None):
+    """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S. The additive terms
+    free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
+    multiplying a barrier out would lose its structure); the others are rewritten per
+    Piecewise branch (a branch that cannot be made finite is kept as it is: its enclosure is
+    then wide, which is sound). Returns a :class:`Compactified`, or None when even the last
+    branch fails."""
+    centre, _ = _frame(q)
     coords = q.coordinates
-    w = {j: sp.Dummy(f"w{j}", real=True) for j in S}
-    into = {coords[j]: sp.Float(centre[j]) + w[j] / _T for j in S}
+    w = {j: _w_symbol(j) for j in S}
+    into = {coords[j]: sp.Rational(centre[j].numerator, centre[j].denominator) + w[j] / _T for j in S}
     expr = sp.sympify(expr).subs(parameters if parameters is not None else q.parameters)
-    expr = sp.piecewise_fold(expr)
+    moving = {coords[j] for j in S}
+    terms = sp.Add.make_args(expr)
+    fixed = sp.Add(*[e for e in terms if not e.free_symbols & moving])
+    expr = sp.piecewise_fold(sp.Add(*[e for e in terms if e.free_symbols & moving]))
     branches = expr.args if isinstance(expr, sp.Piecewise) else ((expr, sp.true),)
     default = branches[-1][0].xreplace(into)
     for k in range(k_max + 1):
@@ -125,82 +182,296 @@ def compactify(expr, q, S, k_max=4, parameters=None):
         for branch, cond in branches:
             moved = branch.xreplace(into)
             regular = _regular(moved, k)
-            pieces.append((regular if regular is not None else _T ** k * moved, cond))
-        return Compactified(k, pieces[0][0] if len(pieces) == 1 else sp.Piecewise(*pieces), w)
+            pieces.append((regular if regular is not None else _T ** k * moved, cond.xreplace(into)))
+        moved = pieces[0][0] if len(pieces) == 1 else sp.Piecewise(*pieces)
+        return Compactified(k, moved + _T ** k * fixed, w)
     return None
 
 
-class _RegionForm:
-    """A compactified expression as an interval form over one region's box (mpmath.iv)."""
+def _unbounded(arg) -> bool:
+    """Whether a function's argument may be unbounded near t = 0."""
+    return arg.has(_T) and _negative_t_power(_expand(arg))
 
-    def __init__(self, q, comp: Compactified, region: Region):
-        lo, hi = (np.asarray(b, float) for b in q.search_box)
-        self.centre, self.half = (lo + hi) / 2, (hi - lo) / 2
-        self.region, self.q = region, q
-        coords = q.coordinates
-        sign = dict(zip(region.outside, region.signs))
-        v = {j: sp.Dummy(f"v{j}", real=True) for j in region.outside if j != region.lead}
-        slots = [(_T if j == region.lead else v[j] if j in v else coords[j]) for j in range(len(coords))]
-        self.slots = slots
-        w_of = {comp.w[region.lead]: sign[region.lead]}
-        z_of = {coords[region.lead]: sp.Float(self.centre[region.lead]) + sign[region.lead] / _T}
-        for j, vj in v.items():
-            wj = sp.Float(self.half[j])
-            w_of[comp.w[j]] = sign[j] * (_T * wj + vj * (1 - _T * wj))
-            z_of[coords[j]] = sp.Float(self.centre[j]) + sign[j] * (wj + vj * (1 / _T - wj))
-        expr = comp.expr.xreplace(w_of)
-        # conditions are in the original coordinates: rewrite them through z_of
-        expr = expr.replace(lambda e: isinstance(e, sp.Piecewise),
-                            lambda e: sp.Piecewise(*[(b, c.xreplace(z_of)) for b, c in e.args]))
-        self.form = IntervalForm([expr], slots, {}, MPMATH_IV)
-        self.constraints = IntervalForm([sp.sympify(h).subs(q.parameters).xreplace(z_of)
-                                         for h in list(q.domain) + list(q.manifold)], slots, {},
-                                        MPMATH_IV)
 
-    @cached_property
-    def box(self):
-        """The region's box in (t, v, z): t ∈ [0, 1/max w_S], v ∈ [0, 1], z in the search box."""
-        lo, hi = (np.array(b, float) for b in self.q.search_box)
+def _needs_infinity(expr) -> bool:
+    """Whether the evaluation must carry infinite endpoints: a Piecewise with a condition on a
+    coordinate outside the box, or a function other than sin/cos of an unbounded argument
+    (arb cannot; mpmath.iv can)."""
+    if any(pw.has(_T) for pw in expr.atoms(sp.Piecewise)):
+        return True
+    return any(not isinstance(f, _TRIG) and any(_unbounded(a) for a in f.args)
+               for f in expr.atoms(sp.Function))
+
+
+class _Form:
+    """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u): each sin/cos of an unbounded
+    argument is a symbol u, enclosed by [−1, 1] on a box that reaches t = 0 and by the function
+    itself on the others."""
+
+    def __init__(self, q, comp: Compactified, S, evaluator):
+        expr = comp.expr
+        trig = sorted((f for f in expr.atoms(*_TRIG) if _unbounded(f.args[0])), key=sp.default_sort_key)
+        self.bounded = {sp.Dummy(f"u{i}", real=True): f for i, f in enumerate(trig)}
+        expr = expr.xreplace({f: u for u, f in self.bounded.items()})
+        self.evaluator = MPMATH_IV if _needs_infinity(expr) else evaluator
+        rest = [c for j, c in enumerate(q.coordinates) if j not in S]
+        symbols = [_T] + [comp.w[j] for j in S] + rest
+        self.form = IntervalForm([expr], symbols + list(self.bounded), {}, self.evaluator)
+        self.trig = IntervalForm(trig, symbols, {}, self.evaluator) if trig else None
+
+    def __call__(self, chart, a, b):
+        """The enclosure of tᵏ·E on the region box [a, b] (numpy)."""
+        ev = self.evaluator
+        slots = chart.slots(ev, a, b)
+        if self.trig is None:
+            bounds = []
+        elif a[chart.region.lead] > 0:
+            bounds = self.trig(slots)
+        else:
+            bounds = [ev.interval(-1, 1)] * len(self.bounded)
+        return self.form(slots + bounds)[0]
+
+
+def _exact(ev, fraction):
+    return ev.functions["_q"](fraction.numerator, fraction.denominator)
+
+
+class _Chart:
+    """One region: its box in (t, v, z), the intervals of w and z over a sub-box, and the
+    region-wide decisions (which Piecewise branch, whether the whole region lies in 𝒳)."""
+
+    SUBBOXES = 64
+
+    def __init__(self, ext, region: Region):
+        self.ext, self.region = ext, region
+        self.sign = dict(zip(region.outside, region.signs))
+        lo, hi = (np.array(b, float) for b in ext.q.search_box)
+        t_max = np.nextafter(float(1 / max(ext.half[j] for j in region.outside)), np.inf)
+        for j in region.outside:
+            lo[j], hi[j] = 0.0, (t_max if j == region.lead else 1.0)
+        self.box = lo, hi
+        self.inside = not ext.constraints or self._decide(self._where) == "in"
+
+    def slots(self, ev, a, b):
+        """Intervals of (t, w_S, z_{∖S}) over the sub-box [a, b]: w_ℓ = σ, w_j = σ(v + t·h(1 − v))."""
+        t = ev.interval(a[self.region.lead], b[self.region.lead])
+        out = [t]
         for j in self.region.outside:
             if j == self.region.lead:
-                lo[j], hi[j] = 0.0, 1.0 / max(self.half[list(self.region.outside)])
+                out.append(ev.number(float(self.sign[j])))
             else:
-                lo[j], hi[j] = 0.0, 1.0
-        return lo, hi
+                v = ev.interval(a[j], b[j])
+                out.append(self.sign[j] * (v + t * self.ext.exact(ev, j)[1] * (1 - v)))
+        return out + [ev.interval(a[j], b[j]) for j in range(len(a)) if j not in self.region.outside]
+
+    def z(self, a, b):
+        """mpmath.iv intervals of z over the sub-box (infinite endpoints where t reaches 0)."""
+        ev, r = MPMATH_IV, self.region
+        t = ev.interval(a[r.lead], b[r.lead])
+        out = []
+        for j in range(len(a)):
+            c, h = self.ext.exact(ev, j)
+            if j == r.lead:
+                out.append(c + self.sign[j] / t)
+            elif j in self.sign:
+                out.append(c + self.sign[j] * (h + ev.interval(a[j], b[j]) * (1 / t - h)))
+            else:
+                out.append(ev.interval(a[j], b[j]))
+        return out
+
+    def where(self, a, b):
+        return "in" if self.inside else self._where(a, b)
+
+    def _where(self, a, b):
+        """"in" / "out" / "partial": the sub-box against 𝒳's constraints — those free of S's
+        coordinates in the chosen evaluator over the box, the others in mpmath.iv over z."""
+        state = "in"
+        for form, ev, inequality in self.ext.constraint_forms(self.region.outside):
+            if ev is MPMATH_IV:
+                box = self.z(a, b)
+            else:
+                box = [ev.number(0.0) if j in self.sign else ev.interval(a[j], b[j]) for j in range(len(a))]
+            for value, inequality_j in zip(form(box), inequality):
+                low, high = ev.lower(value), ev.upper(value)
+                if inequality_j:
+                    if high < 0:
+                        return "out"
+                    if not low >= 0:
+                        state = "partial"
+                else:
+                    if low > 0 or high < 0:
+                        return "out"
+                    state = "partial"
+        return state
+
+    def _decide(self, test):
+        """The common answer of ``test(a, b)`` on sub-boxes covering the region (halved up to
+        SUBBOXES times; "out" of 𝒳 agrees with anything), or None if they disagree or stay None."""
+        lo, hi = self.box
+        scale = np.where(hi > lo, hi - lo, 1.0)
+        queue, answers, halvings = [(lo, hi)], set(), 0
+        while queue:
+            a, b = queue.pop()
+            answer = test(a, b)
+            if answer not in (None, "partial"):
+                answers.add(answer)
+                continue
+            if halvings >= self.SUBBOXES:
+                return None
+            halvings += 1
+            k = int(np.argmax((b - a) / scale))
+            mid = 0.5 * (a[k] + b[k])
+            left, right = b.copy(), a.copy()
+            left[k], right[k] = mid, mid
+            queue += [(a, left), (right, b)]
+        answers.discard("out")
+        return answers.pop() if len(answers) == 1 else None
+
+    def condition(self, cond):
+        """True / False if the Piecewise condition is decided on the whole region ∩ 𝒳, else None."""
+        form = self.ext.condition_form(cond)
+
+        def test(a, b):
+            if not self.inside and self._where(a, b) == "out":
+                return "out"
+            value = form(self.z(a, b))[0]
+            low, high = MPMATH_IV.lower(value), MPMATH_IV.upper(value)
+            return True if low == high == 1 else False if low == high == 0 else None
+        return self._decide(test)
+
+    def resolve(self, expr):
+        """Every Piecewise of ``expr`` replaced by the branch the region decides (else kept)."""
+        def pick(pw):
+            for index, (branch, cond) in enumerate(pw.args):
+                decided = True if cond in (sp.true, True) else self.condition(cond)
+                if decided is True:
+                    return branch
+                if decided is None:
+                    return sp.Piecewise(*pw.args[index:])
+            return pw
+        return expr.replace(lambda e: isinstance(e, sp.Piecewise), pick)
 
     def points(self, Y):
-        """Region coordinates (t, v, z) back to z (t > 0)."""
+        """Region coordinates (t, v, z) back to z (t > 0), in floats (witness candidates)."""
         Y = np.atleast_2d(Y)
         Z = Y.copy()
-        sign = dict(zip(self.region.outside, self.region.signs))
+        r, centre, half = self.region, self.ext.centre, self.ext.half
         with np.errstate(all="ignore"):
-            t = Y[:, self.region.lead]
-            Z[:, self.region.lead] = self.centre[self.region.lead] + sign[self.region.lead] / t
-            for j in self.region.outside:
-                if j != self.region.lead:
-                    Z[:, j] = self.centre[j] + sign[j] * (self.half[j] + Y[:, j] * (1 / t - self.half[j]))
+            t = Y[:, r.lead]
+            Z[:, r.lead] = float(centre[r.lead]) + self.sign[r.lead] / t
+            for j in r.outside:
+                if j != r.lead:
+                    Z[:, j] = float(centre[j]) + self.sign[j] * (float(half[j]) + Y[:, j] * (1 / t - float(half[j])))
         return Z
 
-    def where(self, box):
-        q = self.q
-        if not q.domain and not q.manifold:
-            return "in"
-        ev = MPMATH_IV
-        values = self.constraints(box)
-        k = len(q.domain)
-        state = "in"
-        for index, value in enumerate(values):
-            lo, hi = ev.lower(value), ev.upper(value)
-            if index < k:
-                if hi < 0:
-                    return "out"
-                if not lo >= 0:
-                    state = "partial"
-            else:
-                if lo > 0 or hi < 0:
-                    return "out"
-                state = "partial"
-        return state
+
+def _nonnegative(term) -> bool:
+    """sympy proves the term ≥ 0 for real coordinates: every Piecewise branch, structurally."""
+    folded = sp.piecewise_fold(term)
+    branches = [b for b, _ in folded.args] if isinstance(folded, sp.Piecewise) else [folded]
+    real = {s: sp.Dummy(str(s), real=True) for s in term.free_symbols}
+    return all(sp.sympify(b).xreplace(real).is_nonnegative is True for b in branches)
+
+
+class _Exterior:
+    """What every region of one design shares: the frame, the constraint form, compiled
+    condition forms, compactifications and forms (cached by set S and expression)."""
+
+    def __init__(self, q, evaluator):
+        self.q, self.evaluator = q, evaluator
+        self.centre, self.half = _frame(q)
+        self.constraints = [(sp.sympify(h).subs(q.parameters), index < len(q.domain))
+                            for index, h in enumerate(list(q.domain) + list(q.manifold))]
+        self._constraint_forms, self._exact = {}, {}
+        self._conditions, self._forms, self._floors = {}, {}, {}
+
+    def exact(self, ev, j):
+        """(c_j, h_j) as the evaluator's enclosures of the exact fractions."""
+        key = (ev.name, j)
+        if key not in self._exact:
+            self._exact[key] = (_exact(ev, self.centre[j]), _exact(ev, self.half[j]))
+        return self._exact[key]
+
+    def constraint_forms(self, S):
+        """[(form, evaluator, is-inequality per expression)]: the constraints free of S's
+        coordinates (evaluated over the box, chosen evaluator), then the others (mpmath.iv, z)."""
+        if S not in self._constraint_forms:
+            moving = {self.q.coordinates[j] for j in S}
+            parts = []
+            for far, ev in ((False, self.evaluator), (True, MPMATH_IV)):
+                chosen = [(h, kind) for h, kind in self.constraints if bool(h.free_symbols & moving) == far]
+                if chosen:
+                    parts.append((IntervalForm([h for h, _ in chosen], self.q.coordinates, {}, ev), ev,
+                                  [kind for _, kind in chosen]))
+            self._constraint_forms[S] = parts
+        return self._constraint_forms[S]
+
+    def condition_form(self, cond):
+        if cond not in self._conditions:
+            self._conditions[cond] = IntervalForm([sp.Piecewise((1, cond), (0, True))],
+                                                  self.q.coordinates, {}, MPMATH_IV)
+        return self._conditions[cond]
+
+    def form(self, expr, S):
+        """(Compactified, _Form) of tᵏ·expr on S, or (None, None) if not compactifiable."""
+        key = (S, expr)
+        if key not in self._forms:
+            comp = compactify(expr, self.q, S, parameters={})
+            self._forms[key] = (comp, None if comp is None else _Form(self.q, comp, S, self.evaluator))
+        return self._forms[key]
+
+    FLOOR_BOXES = 2000
+
+    def floor(self, term):
+        """A certified lower bound of a term over the box ∩ 𝒳 (constraints on the term's own
+        coordinates only: a superset), by best-first splitting of the box with the lowest lower
+        bound (≤ FLOOR_BOXES boxes, the chosen evaluator); −inf if some box stays undefined."""
+        if term in self._floors:
+            return self._floors[term]
+        coords = self.q.coordinates
+        F = [j for j, c in enumerate(coords) if c in term.free_symbols]
+        symbols = [coords[j] for j in F]
+        ev = self.evaluator
+        form = IntervalForm([term], symbols, {}, ev)
+        own = [sp.sympify(h).subs(self.q.parameters) for h in self.q.domain]
+        own = [h for h in own if h.free_symbols <= set(symbols)]
+        where = IntervalForm(own, symbols, {}, ev) if own else None
+        lo, hi = (np.asarray(b, float)[F] for b in self.q.search_box)
+        scale = np.where(hi > lo, hi - lo, 1.0)
+
+        def lower(a, b):
+            box = ev.box(a, b)
+            if where is not None and any(ev.upper(v) < 0 for v in where(box)):
+                return None  # outside 𝒳
+            value = ev.lower(form(box)[0])
+            return value if np.isfinite(value) else -np.inf
+
+        heap, counter, best = [], 0, np.inf
+        first = lower(lo, hi)
+        if first is not None:
+            heap.append((first, 0, lo, hi))
+        for _ in range(self.FLOOR_BOXES):
+            if not heap or heap[0][0] >= best - 1e-6 * (1 + abs(best)):
+                break
+            _, _, a, b = heapq.heappop(heap)
+            best = min(best, ev.upper(form(ev.box((a + b) / 2, (a + b) / 2))[0]) if lower(
+                (a + b) / 2, (a + b) / 2) is not None else best)
+            k = int(np.argmax((b - a) / scale))
+            mid = 0.5 * (a[k] + b[k])
+            left, right = b.copy(), a.copy()
+            left[k], right[k] = mid, mid
+            for box in ((a, left), (right, b)):
+                value = lower(*box)
+                if value is not None:
+                    counter += 1
+                    heapq.heappush(heap, (value, counter, *box))
+        self._floors[term] = heap[0][0] if heap else np.inf
+        return self._floors[term]
+
+    def carried(self, term, S) -> bool:
+        """Whether the evaluators can carry the term to t = 0 on S as it is."""
+        moved = term.xreplace({self.q.coordinates[j]: _w_symbol(j) / _T for j in S})
+        return not _needs_infinity(moved)
 
 
 @dataclasses.dataclass
@@ -216,32 +487,47 @@ class ExteriorResult:
     lower_bound: float = np.inf     # min over regions of the lower bound of tᵏ·E (positivity)
     boxes: int = 0
     seconds: float = 0.0
+    evaluator: str = ARB.name
+    fallback: int = 0               # regions evaluated in mpmath.iv although arb was asked for
+    resolved: int = 0               # regions on which every Piecewise was decided region-wide
+    dropped: dict = dataclasses.field(default_factory=dict)     # term -> regions it was left out on
+    floored: dict = dataclasses.field(default_factory=dict)     # term -> [lower bound, regions]
 
     def summary(self) -> dict:
+        evaluator = self.evaluator + (f" (mpmath.iv on {self.fallback} regions needing infinite "
+                                      "endpoints)" if self.fallback else "")
         return {"status": self.status, "scaling_powers": self.k, "regions": self.regions,
                 "regions_proved": self.proved_regions, "undecided_regions": self.undecided[:10],
                 "boxes_evaluated": self.boxes, "seconds": round(self.seconds, 3),
-                "evaluator": MPMATH_IV.name,
+                "evaluator": evaluator,
+                "piecewise_resolved": f"{self.resolved} regions: every Piecewise condition decided on "
+                                      "the whole region (mpmath.iv, its branch substituted)",
+                "dropped_terms": [{"term": term, "regions": n, "why": "≥ 0 branch by branch (sympy), "
+                                   "so left out of the lower bound"} for term, n in self.dropped.items()],
+                "floored_terms": [{"term": term, "lower_bound": low, "regions": n, "why": "free of the "
+                                   "coordinates outside the box there: bounded below on the box ∩ 𝒳 by "
+                                   "paving, replaced by that bound"} for term, (low, n) in self.floored.items()],
                 "method": "compactification z_S = c_S + w/t of each region outside the search box"}
 
 
-def _branch_and_bound(test, lo, hi, budget, deadline):
+def _branch_and_bound(test, lo, hi, max_boxes, max_depth, deadline):
     """Split boxes until ``test(lo, hi)`` says "done" for each, best first by the key it
-    returns, or the budget ends. ``test`` returns ("done" | "split" | witness point, key).
+    returns, or the budget ends. ``test(lo, hi, depth)`` returns ("done" | "split" | witness
+    point, key).
     Returns (complete, boxes, witness-or-None)."""
     scale = np.where(hi > lo, hi - lo, 1.0)
     heap, counter, boxes, complete = [(-np.inf, 0, lo, hi, 0)], 1, 0, True
     while heap:
-        if boxes >= budget.max_boxes or time.perf_counter() > deadline:
+        if boxes >= max_boxes or time.perf_counter() > deadline:
             return False, boxes, None
         _, _, a, b, depth = heapq.heappop(heap)
         boxes += 1
-        verdict, key = test(a, b)
+        verdict, key = test(a, b, depth)
         if isinstance(verdict, np.ndarray):
             return False, boxes, verdict
         if verdict == "done":
             continue
-        if depth >= budget.max_depth * len(a):
+        if depth >= max_depth * len(a):
             complete = False  # left undecided; keep looking for a witness elsewhere
             continue
         k = int(np.argmax((b - a) / scale))
@@ -255,115 +541,143 @@ def _branch_and_bound(test, lo, hi, budget, deadline):
     return complete, boxes, None
 
 
-def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1):
-    """Prove tᵏ·E > 0 on every region outside the search box (so E > 0 there, and E ≥ α·tᵏ⁻¹
-    … grows like ‖z‖ᵏ when k ≥ 1), or find a far point where the float ``margin`` ≤ 0.
-
-    ``k_min`` = 1 asks for growth (C1); 0 for positivity alone."""
+def _each_region(all_regions, budget, result, run):
+    """``run(region, max_boxes, deadline)`` on every region with a fair share of what is left
+    of the box and time budgets (``deadline()`` gives the time share once the region's forms
+    are compiled); stops at a witness. ``run`` returns (complete, boxes, witness) or a string
+    (why the region is undecided before any box)."""
     start = time.perf_counter()
     deadline = start + budget.seconds
-    result = ExteriorResult("undecided")
-    per_set = {}
-    all_regions = regions(q)
-    for region in all_regions:
+    for index, region in enumerate(all_regions):
         result.regions += 1
-        if region.outside not in per_set:
-            per_set[region.outside] = compactify(expr, q, region.outside)
-        comp = per_set[region.outside]
-        names = [str(c) for c in q.coordinates]
-        if comp is None or comp.k < k_min:
-            result.undecided.append(region.describe(names) + (": not compactifiable" if comp is None
-                                                              else f": no growth (k = {comp.k})"))
+        left = len(all_regions) - index
+        share = lambda: (lambda now: now + max(0.0, deadline - now) / left)(time.perf_counter())
+        outcome = run(region, max(1, (budget.max_boxes - result.boxes) // left), share)
+        if isinstance(outcome, str):
+            result.undecided.append(outcome)
             continue
-        result.k[",".join(names[j] for j in region.outside)] = comp.k
-        form = _RegionForm(q, comp, region)
-        lowest = [np.inf]
-
-        def test(a, b, form=form, lowest=lowest):
-            box = MPMATH_IV.box(a, b)
-            if form.where(box) == "out":
-                return "done", 0.0
-            low = MPMATH_IV.lower(form.form(box)[0])
-            if low > 0:
-                lowest[0] = min(lowest[0], low)
-                return "done", low
-            mid = (a + b) / 2
-            z = form.points(mid)
-            if mid[region.lead] > 0 and q.compiled().in_domain(z)[0]:
-                with np.errstate(all="ignore"):
-                    value = float(margin(z)[0])
-                if np.isfinite(value) and value <= 0:
-                    return z[0], low
-            return "split", low
-
-        lo, hi = form.box
-        share = start + (deadline - start) * result.regions / len(all_regions)
-        complete, boxes, witness = _branch_and_bound(test, lo, hi, budget, share)
+        complete, boxes, witness = outcome
         result.boxes += boxes
         if witness is not None:
             result.status, result.witness = "refuted", witness
             break
         if complete:
             result.proved_regions += 1
-            result.lower_bound = min(result.lower_bound, lowest[0])
         else:
-            result.undecided.append(region.describe(names))
+            result.undecided.append(region)
     if result.status != "refuted":
         result.status = "proved" if result.proved_regions == result.regions else "undecided"
     result.seconds = time.perf_counter() - start
+
+
+def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator=ARB):
+    """Prove tᵏ·E > 0 on every region outside the search box (so E > 0 there, and E ≥ α·t⁻ᵏ
+    grows like ‖z‖ᵏ when k ≥ 1), or find a far point where the float ``margin`` ≤ 0.
+
+    ``k_min`` = 1 asks for growth (C1); 0 for positivity alone. ``evaluator``: :data:`ARB`, or
+    :data:`MPMATH_IV` for the independent re-run."""
+    ext = _Exterior(q, evaluator)
+    result = ExteriorResult("undecided", evaluator=evaluator.name)
+    names = [str(c) for c in q.coordinates]
+    expr = sp.sympify(expr).subs(q.parameters)
+    cq = q.compiled()
+
+    def run(region, max_boxes, deadline):
+        chart = _Chart(ext, region)
+        resolved = chart.resolve(expr)
+        result.resolved += not resolved.has(sp.Piecewise) and expr.has(sp.Piecewise)
+        kept, moving = [], {q.coordinates[j] for j in region.outside}
+        for term in sp.Add.make_args(resolved):
+            if term.has(sp.Piecewise) and not term.free_symbols & moving:
+                low = ext.floor(term)
+                if np.isfinite(low):
+                    result.floored.setdefault(str(term), [low, 0])[1] += 1
+                    kept.append(sp.Rational(Fraction(low)) if low < 0 else sp.Integer(0))
+                    continue
+            if not ext.carried(term, region.outside) and _nonnegative(term):
+                result.dropped[str(term)] = result.dropped.get(str(term), 0) + 1
+            else:
+                kept.append(term)
+        comp, form = ext.form(sp.Add(*kept), region.outside)
+        if comp is None or comp.k < k_min:
+            return region.describe(names) + (": not compactifiable" if comp is None
+                                             else f": no growth (k = {comp.k})")
+        key = ",".join(names[j] for j in region.outside)
+        result.k[key] = min(result.k.get(key, comp.k), comp.k)
+        result.fallback += form.evaluator is not evaluator
+        ev, lowest = form.evaluator, [np.inf]
+
+        def test(a, b, depth):
+            if chart.where(a, b) == "out":
+                return "done", 0.0
+            value = form(chart, a, b)
+            low = ev.lower(value)
+            if low > 0:
+                lowest[0] = min(lowest[0], low)
+                return "done", low
+            if depth % len(a) and not ev.upper(value) <= 0:
+                return "split", low  # a candidate once per round of halvings, or where certain
+            mid = (a + b) / 2
+            z = chart.points(mid)
+            if mid[region.lead] > 0 and cq.in_domain(z)[0]:
+                with np.errstate(all="ignore"):
+                    value = float(margin(z)[0])
+                if np.isfinite(value) and value <= 0:
+                    return z[0], low
+            return "split", low
+
+        complete, boxes, witness = _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth,
+                                                     deadline())
+        if complete:
+            result.lower_bound = min(result.lower_bound, lowest[0])
+        return complete, boxes, witness
+
+    _each_region(regions(q), budget, result, run)
+    result.undecided = [r.describe(names) if isinstance(r, Region) else r for r in result.undecided]
     return result
 
 
-def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None):
+def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluator=ARB):
     """Prove that on every region outside the search box some expression of ``exprs`` is
     non-zero: on each box some t^{k_i}·E_i has an enclosure without 0. With ``coordinates``
     (expressions that depend on those coordinates only, e.g. h(x)), the regions are those where
     only they leave the box: the statement is then "E ≠ 0 wherever these coordinates do"."""
-    start = time.perf_counter()
-    deadline = start + budget.seconds
-    result = ExteriorResult("undecided")
+    ext = _Exterior(q, evaluator)
+    result = ExteriorResult("undecided", evaluator=evaluator.name)
     names = [str(c) for c in q.coordinates]
     wanted = None if coordinates is None else {q.coordinates.index(c) for c in coordinates}
     if wanted is not None and any(sp.sympify(e).free_symbols & (set(q.coordinates) - set(coordinates))
                                   for e in exprs):
         wanted = None
-    all_regions = [r for r in regions(q) if wanted is None or set(r.outside) <= wanted]
-    per_set = {}
-    for region in all_regions:
-        result.regions += 1
-        if region.outside not in per_set:
-            comps = [compactify(e, q, region.outside) for e in exprs]
-            per_set[region.outside] = None if any(c is None for c in comps) else comps
-        comps = per_set[region.outside]
-        if comps is None:
-            result.undecided.append(region.describe(names) + ": not compactifiable")
-            continue
-        forms = [_RegionForm(q, c, region) for c in comps]
+    exprs = [sp.sympify(e).subs(q.parameters) for e in exprs]
 
-        def test(a, b, forms=forms):
-            box = MPMATH_IV.box(a, b)
-            if forms[0].where(box) == "out":
+    def run(region, max_boxes, deadline):
+        chart = _Chart(ext, region)
+        resolved = [chart.resolve(e) for e in exprs]
+        result.resolved += any(e.has(sp.Piecewise) for e in exprs) and not any(
+            e.has(sp.Piecewise) for e in resolved)
+        forms = [ext.form(e, region.outside)[1] for e in resolved]
+        if any(f is None for f in forms):
+            return region.describe(names) + ": not compactifiable"
+        result.fallback += any(f.evaluator is not evaluator for f in forms)
+
+        def test(a, b, depth):
+            if chart.where(a, b) == "out":
                 return "done", 0.0
             for form in forms:
-                value = form.form(box)[0]
-                low, high = MPMATH_IV.lower(value), MPMATH_IV.upper(value)
+                value = form(chart, a, b)
+                low, high = form.evaluator.lower(value), form.evaluator.upper(value)
                 if low > 0 or high < 0:
                     return "done", 0.0
             return "split", -float(np.prod(b - a))
 
-        lo, hi = forms[0].box
-        share = start + (deadline - start) * result.regions / len(all_regions)
-        complete, boxes, _ = _branch_and_bound(test, lo, hi, budget, share)
-        result.boxes += boxes
-        if complete:
-            result.proved_regions += 1
-        else:
-            result.undecided.append(region.describe(names))
-    result.status = "proved" if result.proved_regions == result.regions else "undecided"
-    result.seconds = time.perf_counter() - start
+        return _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth, deadline())
+
+    _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result, run)
+    result.undecided = [r.describe(names) if isinstance(r, Region) else r for r in result.undecided]
     return result
 
 
-def exterior_zero_free(q, budget=PavingBudget()):
+def exterior_zero_free(q, budget=PavingBudget(), evaluator=ARB):
     """Prove F ≠ 0 on every region outside the search box (no critical point out there)."""
-    return exterior_nonzero(q, list(q.closed_loop), budget)
+    return exterior_nonzero(q, list(q.closed_loop), budget, evaluator=evaluator)
