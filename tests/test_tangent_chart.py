@@ -74,7 +74,7 @@ def test_a_weak_barrier_is_falsified_with_a_witness_on_the_boundary(quick):
 
 def test_the_record_rechecks_in_mpmath(paper_t):
     q, result = paper_t
-    ok, text = recheck_tangent_chart(q, result.details["interval_engine"][0])
+    ok, text = recheck_tangent_chart(q, result.details["interval_engine"][0], index=0)
     assert ok, text
     assert "leaves of the stored chart paving verified in mpmath.iv" in text
 
@@ -98,11 +98,19 @@ def _set_preorder(record, text):
     (lambda r: r["paving"]["tree"]["root"]["upper"].__setitem__(1, 1.0), "root"),
     (lambda r: r["chart"]["X"].__setitem__(0, "po1 + r_o*cos(varphi)"), "not the rebuilt design's"),
     (lambda r: r.__setitem__("variables", ["varphi"]), "variables"),
-], ids=["leaf verdict", "tree truncated", "tree merged", "chart range", "period", "chart", "variables"])
+    (lambda r: r.__setitem__("rewrites", {}), "rewrites"),
+], ids=["leaf verdict", "tree truncated", "tree merged", "chart range", "period", "chart", "variables",
+         "rewrites"])
 def test_a_tampered_record_fails(paper_t, edit, message):
     q, result = paper_t
     ok, text = recheck_tangent_chart(q, _edit(result.details["interval_engine"][0], edit))
     assert not ok and message in text, text
+
+
+def test_a_record_read_for_another_component_fails(paper_t):
+    q, result = paper_t
+    ok, text = recheck_tangent_chart(q, result.details["interval_engine"][0], index=1)
+    assert not ok and "says component 0" in text, text
 
 
 def test_the_record_fails_on_a_design_where_t_fails(paper_t):
@@ -129,3 +137,16 @@ def test_a_chart_over_half_the_circle_is_refused_and_the_cartesian_route_runs(qu
     (record,) = result.details["interval_engine"]
     assert "route" not in record and record["chart"]["status"] == "not applicable"
     assert result.status != Verdict.FALSIFIED
+
+
+def test_a_rewriting_needs_the_declared_signs():
+    """√((r_o + ε)²) = r_o + ε only for r_o + ε > 0: with a value against r_o's declared sign the
+    chart's radicals are left alone (the paving then proves less, never something false)."""
+    from synverify.checks.tangent_chart import chart_speed
+
+    q = _hybrid("paper")
+    chart = validated_chart(q, 0)
+    assert len(chart_speed(q, 0, chart)[1]) == 2
+    r_o = next(s for s in q.parameters if str(s) == "r_o")
+    wrong = dataclasses.replace(q, parameters={**q.parameters, r_o: -2.0})
+    assert chart_speed(wrong, 0, chart)[1] == {}

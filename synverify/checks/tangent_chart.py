@@ -57,6 +57,17 @@ def _padded(a, b):
     return a - pad, b + pad
 
 
+def _signs_hold(expr, parameters):
+    """Every parameter of ``expr`` has a value of the sign its sympy assumptions declare (sympy
+    simplifies √(s²) to s for a positive s: sound only if the value is positive)."""
+    for symbol in expr.free_symbols & set(parameters):
+        value = float(parameters[symbol])
+        if ((symbol.is_positive and not value > 0) or (symbol.is_negative and not value < 0)
+                or (symbol.is_nonnegative and not value >= 0) or (symbol.is_nonpositive and not value <= 0)):
+            return False
+    return True
+
+
 def chart_speed(q, index, chart):
     """(N on the chart as a sympy expression, the rewritings of its fractional powers)."""
     speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
@@ -66,7 +77,8 @@ def chart_speed(q, index, chart):
         if power.exp.is_Integer or chart.symbol not in power.base.free_symbols:
             continue
         base = sp.trigsimp(sp.factor(power.base))
-        if base.count(chart.symbol) < power.base.count(chart.symbol) and reduces_to_zero(base - power.base):
+        if (base.count(chart.symbol) < power.base.count(chart.symbol) and _signs_hold(base, q.parameters)
+                and reduces_to_zero(base - power.base)):
             rewrites[power] = sp.Pow(base, power.exp)
     return expr.xreplace(rewrites), rewrites
 
@@ -174,21 +186,25 @@ def prove_tangent_chart(q, index, dependence, budget):
     if paving.status != "proved":
         return None, details
     return Argument(True, f"component {index} of ∂𝒳: ∇h·ẋ ≥ {lower:.6g} on {pieces.chart.text} × "
-                    f"{pieces.covered_text()}: {len(paving.proved)} boxes of a paving in arb "
-                    + (f"(rewritten: {', '.join(details['rewrites'].values())})" if pieces.rewrites else "")
-                    ), details
+                    f"{pieces.covered_text()}: {len(paving.proved)} boxes of a paving in arb"
+                    + (f" (rewritten: {', '.join(details['rewrites'].values())})" if pieces.rewrites else "")
+                    + "; that X runs through the whole component is the design's claim, checked on "
+                      "sampled points of it"), details
 
 
-def recheck_tangent_chart(q, record):
+def recheck_tangent_chart(q, record, index=None):
     """Re-verify a chart proof of T on one component (``record`` is its entry of the check's
-    ``details['interval_engine']``) on the rebuilt quadruple ``q``: the chart is the design's and
-    passes its checks, N's dependence on the free coordinates is recomputed (sympy), the stored
-    variables and box are those rebuilt (the chart's range × one period, widened), and every leaf
-    of the stored tree holds in mpmath.iv — N's lower bound ≥ 0 (a ``P`` leaf) or an other
-    component < 0 on it (``O``); without a tree the paving runs again in mpmath.iv.
-    Returns (ok, text): what was verified, or the first failure."""
+    ``details['interval_engine']``, for component ``index`` if given) on the rebuilt quadruple
+    ``q``: the chart is the design's and passes its checks, N's dependence on the free coordinates
+    is recomputed (sympy), the stored variables and box are those rebuilt (the chart's range × one
+    period, widened), and every leaf of the stored tree holds in mpmath.iv — N's lower bound ≥ 0
+    (a ``P`` leaf) or an other component < 0 on it (``O``); without a tree the paving runs again
+    in mpmath.iv. Returns (ok, text): what was verified, or the first failure."""
+
     from .tangent import speed_dependence
 
+    if index is not None and record.get("component") != index:
+        return False, f"the chart record of component {index} says component {record.get('component')}"
     try:
         index = record["component"]
         stored_chart = record["chart"]
@@ -201,15 +217,18 @@ def recheck_tangent_chart(q, record):
         return False, f"the chart record is incomplete: {error!r}"
     except NotCompilable as error:
         return False, f"component {index}: {error}"
-    if record.get("variables") != [str(s) for s in pieces.symbols]:
-        return False, (f"component {index}: the stored variables {record.get('variables')} are not "
-                       f"the rebuilt {[str(s) for s in pieces.symbols]}")
+    rebuilt = pieces.record()
+    for field in ("variables", "rewrites"):
+        if record.get(field) != rebuilt[field]:
+            return False, (f"component {index}: the stored {field} {record.get(field)} are not the "
+                           f"rebuilt {rebuilt[field]}")
     tree = (record.get("paving") or {}).get("tree") or {}
     root = tree.get("root") or {}
     if root.get("lower") != pieces.lo.tolist() or root.get("upper") != pieces.hi.tolist():
         return False, f"component {index}: the stored paving's root is not the chart's range × one period"
     head = (f"component {index}: {pieces.chart.text}; the free coordinates: {pieces.covered_text()} "
-            f"(sympy: {pieces.dependence})")
+            f"(sympy: {pieces.dependence}); {len(pieces.rewrites)} fractional power(s) rewritten, each "
+            "base's difference reducing to 0 (sympy)")
     if not isinstance(tree.get("preorder"), str):
         return _pave_again(pieces, head)
     counts = dict.fromkeys("PO", 0)
