@@ -9,6 +9,11 @@ speed N(x, w) depends on w decides how w is covered, for each component h_i of �
 - affinely, N = a(x) + b(x)·w: exact — T holds for every w iff b = 0 and a ≥ 0, and where
   b ≠ 0 it fails exactly for ‖w‖ > a/‖b‖ (witness: w = −(a/‖b‖ + 10⁻³(1 + a/‖b‖)) b/‖b‖);
 - otherwise: sampled in the box and along rays out to ``FAR`` × the box scale.
+
+The interval engine proves a component through the design's chart x = X(φ) of it when there is
+one and w enters N periodically or not at all (:mod:`synverify.checks.tangent_chart`: a paving of
+the chart × one period), else by paving the boxes of the search box meeting it
+(:func:`~synverify.checks.paving.prove_tangent_component`).
 """
 
 from __future__ import annotations

@@ -85,12 +85,12 @@ def chart_speed(q, index, chart):
 
 class _Paving:
     """The chart paving's pieces for component ``index``: variables (φ, then the free coordinates
-    N depends on), the paved box, N's forms, the region (the other components of 𝒳) and the lift of
+    N depends on), the paved box, N's form, the region (the other components of 𝒳) and the lift of
     chart points to states of (x, θ) in 𝒳."""
 
     def __init__(self, q, index, dependence, evaluator=ARB):
         if dependence not in COVERED:
-            raise NotCompilable(f"the normal speed depends on the free coordinates {dependence}ly: "
+            raise NotCompilable(f"the normal speed's dependence on the free coordinates is {dependence!r}: "
                                 "one period of them does not cover every value")
         chart = validated_chart(q, index)
         if chart is None:
@@ -110,7 +110,6 @@ class _Paving:
         self.form = IntervalForm([self.expr], self.symbols, q.parameters, evaluator)
         others = [h.xreplace(dict(zip(q.x, chart.X))) for j, h in enumerate(q.domain) if j != index]
         self._others = IntervalForm(others, [chart.symbol], q.parameters, evaluator) if others else None
-        self.evaluator = evaluator
 
     def where(self, box):
         """``in`` where every other component's h ≥ 0 on X(box), ``out`` where one is < 0."""
