@@ -206,7 +206,8 @@ def _needs_infinity(expr) -> bool:
 class _Form:
     """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u): each sin/cos of an unbounded
     argument is a symbol u, enclosed by [−1, 1] on a box that reaches t = 0 and by the function
-    itself on the others."""
+    itself on the others. Where the natural enclosure does not decide, the mean-value form
+    f(m) + ∇f(X)·(X − m) over the product box of these (independent) symbols is used too."""
 
     def __init__(self, q, comp: Compactified, S, evaluator):
         expr = comp.expr
@@ -216,20 +217,31 @@ class _Form:
         self.evaluator = MPMATH_IV if _needs_infinity(expr) else evaluator
         rest = [c for j, c in enumerate(q.coordinates) if j not in S]
         symbols = [_T] + [comp.w[j] for j in S] + rest
-        self.form = IntervalForm([expr], symbols + list(self.bounded), {}, self.evaluator)
+        variables = symbols + list(self.bounded)
+        self.form = IntervalForm([expr], variables, {}, self.evaluator)
         self.trig = IntervalForm(trig, symbols, {}, self.evaluator) if trig else None
+        self.gradient = (None if expr.has(sp.Piecewise) else
+                         IntervalForm([sp.diff(expr, v) for v in variables], variables, {}, self.evaluator))
 
-    def __call__(self, chart, a, b):
-        """The enclosure of tᵏ·E on the region box [a, b] (numpy)."""
+    def bounds(self, chart, a, b):
+        """(lower, upper) float bounds of tᵏ·E on the region box [a, b] (numpy); NaN if undefined."""
         ev = self.evaluator
         slots = chart.slots(ev, a, b)
-        if self.trig is None:
-            bounds = []
-        elif a[chart.region.lead] > 0:
-            bounds = self.trig(slots)
-        else:
-            bounds = [ev.interval(-1, 1)] * len(self.bounded)
-        return self.form(slots + bounds)[0]
+        if self.trig is not None:
+            slots += self.trig(slots) if a[chart.region.lead] > 0 else [ev.interval(-1, 1)] * len(self.bounded)
+        value = self.form(slots)[0]
+        low, high = ev.lower(value), ev.upper(value)
+        if self.gradient is None or (low > 0 or high < 0):
+            return low, high
+        mid = [ev.lower(v) + 0.5 * (ev.upper(v) - ev.lower(v)) for v in slots]
+        if not np.all(np.isfinite(mid)):
+            return low, high
+        centre = [ev.interval(m, m) for m in mid]
+        value = self.form(centre)[0]
+        for g, v, m in zip(self.gradient(slots), slots, centre):
+            value = value + g * (v - m)
+        return max(low, ev.lower(value)) if np.isfinite(low) else ev.lower(value), \
+            min(high, ev.upper(value)) if np.isfinite(high) else ev.upper(value)
 
 
 def _exact(ev, fraction):
@@ -541,32 +553,43 @@ def _branch_and_bound(test, lo, hi, max_boxes, max_depth, deadline):
     return complete, boxes, None
 
 
-def _each_region(all_regions, budget, result, run):
-    """``run(region, max_boxes, deadline)`` on every region with a fair share of what is left
-    of the box and time budgets (``deadline()`` gives the time share once the region's forms
-    are compiled); stops at a witness. ``run`` returns (complete, boxes, witness) or a string
-    (why the region is undecided before any box)."""
+FIRST_PASS = 2000
+"""Boxes each region may use before every other region has had its turn."""
+
+
+def _each_region(all_regions, budget, result, prepare):
+    """``prepare(region)`` gives a string (why the region is undecided before any box) or
+    ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. Two passes: every region with
+    at most FIRST_PASS boxes, then the undecided ones again, each with a fair share of what is
+    left of the box and time budgets; stops at a witness."""
     start = time.perf_counter()
     deadline = start + budget.seconds
-    for index, region in enumerate(all_regions):
-        result.regions += 1
-        left = len(all_regions) - index
-        share = lambda: (lambda now: now + max(0.0, deadline - now) / left)(time.perf_counter())
-        outcome = run(region, max(1, (budget.max_boxes - result.boxes) // left), share)
-        if isinstance(outcome, str):
-            result.undecided.append(outcome)
-            continue
-        complete, boxes, witness = outcome
-        result.boxes += boxes
-        if witness is not None:
-            result.status, result.witness = "refuted", witness
-            break
-        if complete:
-            result.proved_regions += 1
-        else:
-            result.undecided.append(region)
-    if result.status != "refuted":
-        result.status = "proved" if result.proved_regions == result.regions else "undecided"
+    result.regions = len(all_regions)
+    solvers, pending = {}, []
+    for region in all_regions:
+        solvers[region] = prepare(region)
+        (result.undecided if isinstance(solvers[region], str) else pending).append(
+            solvers[region] if isinstance(solvers[region], str) else region)
+    for cap in (FIRST_PASS, None):
+        undecided = []
+        for index, region in enumerate(pending):
+            left = len(pending) - index
+            boxes = max(1, (budget.max_boxes - result.boxes) // left)
+            now = time.perf_counter()
+            complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes),
+                                                      now + max(0.0, deadline - now) / left)
+            result.boxes += used
+            if witness is not None:
+                result.status, result.witness = "refuted", witness
+                result.seconds = time.perf_counter() - start
+                return
+            if complete:
+                result.proved_regions += 1
+            else:
+                undecided.append(region)
+        pending = undecided
+    result.undecided += pending
+    result.status = "proved" if result.proved_regions == result.regions else "undecided"
     result.seconds = time.perf_counter() - start
 
 
@@ -582,7 +605,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
     expr = sp.sympify(expr).subs(q.parameters)
     cq = q.compiled()
 
-    def run(region, max_boxes, deadline):
+    def prepare(region):
         chart = _Chart(ext, region)
         resolved = chart.resolve(expr)
         result.resolved += not resolved.has(sp.Piecewise) and expr.has(sp.Piecewise)
@@ -605,17 +628,24 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         key = ",".join(names[j] for j in region.outside)
         result.k[key] = min(result.k.get(key, comp.k), comp.k)
         result.fallback += form.evaluator is not evaluator
-        ev, lowest = form.evaluator, [np.inf]
+        lowest = [np.inf]
+
+        def solve(max_boxes, deadline):
+            lowest[0] = np.inf
+            complete, boxes, witness = _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth,
+                                                         deadline)
+            if complete:
+                result.lower_bound = min(result.lower_bound, lowest[0])
+            return complete, boxes, witness
 
         def test(a, b, depth):
             if chart.where(a, b) == "out":
                 return "done", 0.0
-            value = form(chart, a, b)
-            low = ev.lower(value)
+            low, high = form.bounds(chart, a, b)
             if low > 0:
                 lowest[0] = min(lowest[0], low)
                 return "done", low
-            if depth % len(a) and not ev.upper(value) <= 0:
+            if depth % len(a) and not high <= 0:
                 return "split", low  # a candidate once per round of halvings, or where certain
             mid = (a + b) / 2
             z = chart.points(mid)
@@ -626,13 +656,9 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                     return z[0], low
             return "split", low
 
-        complete, boxes, witness = _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth,
-                                                     deadline())
-        if complete:
-            result.lower_bound = min(result.lower_bound, lowest[0])
-        return complete, boxes, witness
+        return solve
 
-    _each_region(regions(q), budget, result, run)
+    _each_region(regions(q), budget, result, prepare)
     result.undecided = [r.describe(names) if isinstance(r, Region) else r for r in result.undecided]
     return result
 
@@ -651,7 +677,7 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
         wanted = None
     exprs = [sp.sympify(e).subs(q.parameters) for e in exprs]
 
-    def run(region, max_boxes, deadline):
+    def prepare(region):
         chart = _Chart(ext, region)
         resolved = [chart.resolve(e) for e in exprs]
         result.resolved += any(e.has(sp.Piecewise) for e in exprs) and not any(
@@ -665,15 +691,16 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
             if chart.where(a, b) == "out":
                 return "done", 0.0
             for form in forms:
-                value = form(chart, a, b)
-                low, high = form.evaluator.lower(value), form.evaluator.upper(value)
+                low, high = form.bounds(chart, a, b)
                 if low > 0 or high < 0:
                     return "done", 0.0
             return "split", -float(np.prod(b - a))
 
-        return _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth, deadline())
+        return lambda max_boxes, deadline: _branch_and_bound(test, *chart.box, max_boxes,
+                                                             budget.max_depth, deadline)
 
-    _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result, run)
+    _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result,
+                 prepare)
     result.undecided = [r.describe(names) if isinstance(r, Region) else r for r in result.undecided]
     return result
 
