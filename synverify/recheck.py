@@ -1092,6 +1092,11 @@ class _Rechecker:
         iv = interval_forms(q, _iv())
         for index, component in enumerate(components):
             component = _table(component, f"{key}[{index}]")
+            if component.get("route") == "chart":  # paved through the design's chart of ∂𝒳
+                from .checks.tangent_chart import recheck_tangent_chart
+
+                claim.add(PROOF, IV, *recheck_tangent_chart(q, component, index))
+                continue
             self.paved(q, component.get("box"), f"{key}[{index}].box", claim,
                        f"normal speed ≥ 0 on component {index}", iv.normal_speed(index),
                        iv.on_boundary(index), strict=False)

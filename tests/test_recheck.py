@@ -402,3 +402,22 @@ def test_a_paving_tree_gives_back_its_leaves():
     for bad in ("SP", "SPPP", "SPX"):
         with pytest.raises(ValueError):
             list(leaves_of_tree(bad, [0.0, 0.0], [2.0, 1.0]))
+
+
+def test_an_engine_only_certificate_rechecks_its_chart_paving(tmp_path, capsys):
+    """T proved through the design's boundary chart (two-obstacles: one chart per obstacle) is
+    re-checked leaf by leaf in mpmath.iv; a leaf verdict edited in the stored tree fails."""
+    path = tmp_path / "two.json"
+    main(["verify", "--preset", "two-obstacles", "--budget", "quick", "--no-simulate", "--engine-only",
+          "--controller", "hybrid", "--json", str(path)])
+    data = json.loads(path.read_text(encoding="utf-8"))
+    t = data["quadruples"]["hybrid"]["conditions"]["T"]
+    assert t["status"] == "proved" and [c["route"] for c in t["interval_engine"]] == ["chart"] * 2
+    code, out, err = recheck(capsys, tmp_path, data)
+    assert code == 0, out + err
+    assert out.count("leaves of the stored chart paving verified in mpmath.iv") == 2
+    tampered = copy.deepcopy(data)
+    tree = tampered["quadruples"]["hybrid"]["conditions"]["T"]["interval_engine"][1]["paving"]["tree"]
+    tree["preorder"] = tree["preorder"].replace("P", "O", 1)
+    code, out, err = recheck(capsys, tmp_path, tampered)
+    assert code == 1 and line_of(out, "hybrid T")

@@ -49,6 +49,10 @@ V_nav = ((p - p_d).T * (p - p_d))[0, 0] / 2 + barrier      # V at θ = 0
 # ∇_p V = ∇V_nav(p) + p_d − q(θ) and κ = −k_p∇V_nav(p) + k_p σ(θ) with σ(θ) = q(θ) − p_d.
 q_virtual = c1 + rotation(-th1) * (c2 + rotation(-th2) * (p_d - c2) - c1)
 sigma = q_virtual - p_d
+# ∂𝒳 = {d₁ = ε} ∪ {d₂ = ε}: each a circle of radius rᵢ + ε about cᵢ, once around
+boundary_angle = sp.Symbol("varphi", real=True)
+charts = {i: (boundary_angle, c + (r + eps) * sp.Matrix([sp.cos(boundary_angle), sp.sin(boundary_angle)]),
+              (0.0, 2 * math.pi)) for i, (c, r) in enumerate(((c1, r1), (c2, r2)))}
 
 # The blended variant: the paper's one-obstacle attraction ½‖𝒯ᵢ(p, θᵢ) − p_d‖² near obstacle i,
 # ½‖p − p_d‖² away from both, joined by weights wᵢ(p) = β(dᵢ(p)) with disjoint supports.
@@ -143,7 +147,7 @@ def build_quadruple(v: TwoObstacleParameters) -> Quadruple:
         name="hybrid", x=(p1, p2), theta=(th1, th2), f=sp.zeros(2, 1), g=sp.eye(2), V=V_used,
         kappa=-k_p * grad[:2, :], varpi=-k_theta * grad[2:, :], Theta=v.theta_set,
         delta=v.delta, desired=((*v.destination, 0.0, 0.0),), domain=(d1 - eps, d2 - eps),
-        parameters=parameter_values(v), search_box=search_box(v),
+        parameters=parameter_values(v), search_box=search_box(v), charts=charts,
         decomposition=Decomposition(varsigma=-k_p * gradient(V_nav, (p1, p2)),
                                     Upsilon=k_p * sp.eye(2), sigma=sig),
         dissipation=Dissipation(w=grad, Q=-sp.diag(k_p, k_p, k_theta, k_theta)))
