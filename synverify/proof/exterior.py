@@ -160,10 +160,11 @@ def _w_symbol(j):
 def compactify(expr, q, S, k_max=4, parameters=None):
     """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S. The additive terms
     free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
-    multiplying a barrier out would lose its structure); the others are rewritten per
-    Piecewise branch (a branch that cannot be made finite is kept as it is: its enclosure is
-    then wide, which is sound). Returns a :class:`Compactified`, or None when even the last
-    branch fails."""
+    multiplying a barrier out would lose its structure); the Piecewise-free others are
+    rewritten together (so sin² + cos² cancels across terms), each Piecewise term branch by
+    branch (a branch that cannot be made finite is kept as it is: its enclosure is then wide,
+    which is sound). Returns a :class:`Compactified`, or None when the Piecewise-free part or
+    some last branch cannot be made finite."""
     centre, _ = _frame(q)
     coords = q.coordinates
     w = {j: _w_symbol(j) for j in S}
@@ -172,19 +173,38 @@ def compactify(expr, q, S, k_max=4, parameters=None):
     moving = {coords[j] for j in S}
     terms = sp.Add.make_args(expr)
     fixed = sp.Add(*[e for e in terms if not e.free_symbols & moving])
-    expr = sp.piecewise_fold(sp.Add(*[e for e in terms if e.free_symbols & moving]))
-    branches = expr.args if isinstance(expr, sp.Piecewise) else ((expr, sp.true),)
-    default = branches[-1][0].xreplace(into)
-    for k in range(k_max + 1):
-        if _regular(default, k) is None:
+    smooth, scaled, pieces = [], [], []   # scaled: (factors with S, a Piecewise factor without)
+    for e in terms:
+        if not e.free_symbols & moving:
             continue
-        pieces = []
-        for branch, cond in branches:
-            moved = branch.xreplace(into)
-            regular = _regular(moved, k)
-            pieces.append((regular if regular is not None else _T ** k * moved, cond.xreplace(into)))
-        moved = pieces[0][0] if len(pieces) == 1 else sp.Piecewise(*pieces)
-        return Compactified(k, moved + _T ** k * fixed, w)
+        if not e.has(sp.Piecewise):
+            smooth.append(e)
+            continue
+        factors = sp.Mul.make_args(e)
+        free = sp.Mul(*[f for f in factors if not f.free_symbols & moving])
+        dependent = sp.Mul(*[f for f in factors if f.free_symbols & moving])
+        if dependent.has(sp.Piecewise):
+            folded = sp.piecewise_fold(e)
+            (pieces if isinstance(folded, sp.Piecewise) else smooth).append(folded)
+        else:
+            scaled.append((dependent.xreplace(into), free))
+    smooth = sp.Add(*smooth).xreplace(into)
+    for k in range(k_max + 1):
+        main = _regular(smooth, k)
+        if main is None or any(_regular(pw.args[-1][0].xreplace(into), k) is None for pw in pieces):
+            continue
+        rewritten = [(_regular(d, k), f) for d, f in scaled]
+        if any(r is None for r, _ in rewritten):
+            continue
+        main += sp.Add(*[r * f for r, f in rewritten])
+        for pw in pieces:
+            branches = []
+            for branch, cond in pw.args:
+                moved = branch.xreplace(into)
+                regular = _regular(moved, k)
+                branches.append((regular if regular is not None else _T ** k * moved, cond.xreplace(into)))
+            main += sp.Piecewise(*branches)
+        return Compactified(k, main + _T ** k * fixed, w)
     return None
 
 
@@ -197,9 +217,9 @@ def _needs_infinity(expr) -> bool:
     """Whether the evaluation must carry infinite endpoints: a Piecewise with a condition on a
     coordinate outside the box, or a function other than sin/cos of an unbounded argument
     (arb cannot; mpmath.iv can)."""
-    if any(pw.has(_T) for pw in expr.atoms(sp.Piecewise)):
+    if any(cond.has(_T) for pw in expr.atoms(sp.Piecewise) for _, cond in pw.args):
         return True
-    return any(not isinstance(f, _TRIG) and any(_unbounded(a) for a in f.args)
+    return any(not isinstance(f, (*_TRIG, sp.Piecewise)) and any(_unbounded(a) for a in f.args)
                for f in expr.atoms(sp.Function))
 
 
