@@ -565,9 +565,9 @@ class _Rechecker:
                   + (", each a stored point, and every stored point in one" if ok else
                      f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                      f"point, {unenclosed} stored point(s) in none)"))
-        outside = exterior_zero_free(q, PavingBudget(max_boxes=self.budget.proof_boxes,
-                                                     seconds=self.budget.proof_seconds))
-        claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", outside.status == "proved",
+        outside = exterior_zero_free(q, self.exterior_budget(), evaluator=_iv())
+        claim.add(*self.exterior_kind(stored.get("interval_engine_outside_box")),
+                  outside.status == "proved",
                   f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
                   "compactified regions")
 
@@ -1055,14 +1055,27 @@ class _Rechecker:
                   f"{boxes['undecided']} undecided, {boxes['refuted']} refuted"
                   + (f"; {paving.stopped}" if paving.stopped else "") + ")")
 
+    def exterior_budget(self):
+        """The exterior re-runs' budget: the verification's boxes, a generous time cap."""
+        from .proof.paving import PavingBudget
+
+        return PavingBudget(max_boxes=self.budget.proof_boxes, seconds=PAVE_SECONDS)
+
+    @staticmethod
+    def exterior_kind(summary):
+        """How an exterior re-run in mpmath.iv counts, from the stored ``summary`` of the
+        verification's: a second evaluator when that ran in arb, a re-run when in mpmath.iv."""
+        ran = str(summary.get("evaluator", IV)) if isinstance(summary, dict) else IV
+        return (RERUN_OTHER, IV) if not ran.startswith(IV) else (RERUN, f"{IV}, as in the verification")
+
     def exterior(self, q, claim, stored, key, *, growth):
-        """The compactified exterior of V re-run on the rebuilt design (it ran in mpmath.iv during
-        the verification too, so it is a re-run, not a second evaluator) and compared with the
-        stored summary; ``growth`` asks for C1's tᵏV ≥ α > 0 with k ≥ 1."""
-        from .checks.paving import exterior_of_V
+        """The compactified exterior of V re-run on the rebuilt design in mpmath.iv and compared
+        with the stored summary; ``growth`` asks for C1's tᵏV ≥ α > 0 with k ≥ 1."""
+        from .proof.exterior import exterior_positive
 
         stored = _table(stored, key)
-        outside = exterior_of_V(q, self.budget)
+        outside = exterior_positive(q, q.V, q.compiled().V, self.exterior_budget(), k_min=0,
+                                    evaluator=_iv())
         powers = list(outside.k.values())
         holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
                                                                and outside.lower_bound > 0))
@@ -1072,7 +1085,7 @@ class _Rechecker:
         text = (f"the compactified exterior, re-run: tᵏV {'≥ %.4g' % outside.lower_bound if growth else '> 0'}"
                 f" on {outside.proved_regions} of {outside.regions} regions outside the search box"
                 + (f" with k ≥ {min(powers)}" if growth and powers else ""))
-        claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", holds and not differs,
+        claim.add(*self.exterior_kind(stored), holds and not differs,
                   text + ("" if not differs else f"; {key} differs in {', '.join(differs)}"))
 
     def tangent_by_paving(self, q, name, condition, stored, entry, claim):
@@ -1100,10 +1113,9 @@ class _Rechecker:
             self.paved(q, component.get("box"), f"{key}[{index}].box", claim,
                        f"normal speed ≥ 0 on component {index}", iv.normal_speed(index),
                        iv.on_boundary(index), strict=False)
-            inside = exterior_nonzero(q, [q.domain[index]], PavingBudget(
-                max_boxes=self.budget.proof_boxes, seconds=0.25 * self.budget.proof_seconds),
-                coordinates=q.x)
-            claim.add(RERUN, f"{IV}, the exterior argument's own evaluator", inside.status == "proved",
+            inside = exterior_nonzero(q, [q.domain[index]], self.exterior_budget(), coordinates=q.x,
+                                      evaluator=_iv())
+            claim.add(*self.exterior_kind(component.get("component_inside_box")), inside.status == "proved",
                       f"component {index} lies inside the search box (h ≠ 0 on every compactified "
                       f"region where x leaves it), re-run: {inside.status}")
             dependence = _free_dependence(q, index)

@@ -328,7 +328,7 @@ def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_cer
     assert "proof" in claims["C2"]["kinds"]
     assert any("leaves of the stored paving verified in mpmath.iv" in t for t in c2)
     assert any("Hessian positive definite on the stored box in mpmath.iv" in t for t in c2)
-    assert claims["C1"]["kinds"] == ["re-run, same evaluator"]  # the exterior ran in mpmath.iv already
+    assert claims["C1"]["kinds"] == ["re-run, other evaluator"]  # the exterior ran in arb, now mpmath.iv
     assert claims["C3"]["ok"] and "found automatically" in claims["C3"]["steps"][0]["text"]
 
 
