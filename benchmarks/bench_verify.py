@@ -5,8 +5,11 @@
    fastest loop we know) (targets: ≥ 1e6 points/s on one core, ≥ 100× the loop).
 2. Wall time of ``synverify verify --preset paper`` for each budget (targets: quick ≤ 5 s,
    standard ≤ 30 s on the 2-core machine).
+3. The generic engine alone (``--engine-only``, no confirming simulations): wall time to prove
+   the whole paper preset (hybrid, smooth, backstepping) at the standard budget (target ≤ 30 s,
+   10 s the aim) and the CPU seconds of each check, with how many conditions ended proved.
 
-Run: ``python benchmarks/bench_verify.py [--skip-cli]``.
+Run: ``python benchmarks/bench_verify.py [--skip-cli] [--skip-engine]``.
 """
 
 import math
@@ -62,6 +65,21 @@ def cli_times(budgets=("quick", "standard")):
     return out
 
 
+def engine_only(budget_name="standard"):
+    """(wall seconds, {quadruple: {condition: (verdict, CPU seconds)}}) of the engine-only
+    verification of the paper preset, in this process (the design built cold)."""
+    from synverify.registry import preset_design
+    from synverify.search.budget import budget
+    from synverify.verify import certify
+
+    start = time.perf_counter()
+    certificate = certify(preset_design("paper", proofs=False), ("hybrid", "smooth", "backstepping"),
+                          budget(budget_name), 0, simulate=False)
+    wall = time.perf_counter() - start
+    return wall, {name: {c: (r.status.value, r.seconds) for c, r in results.items()}
+                  for name, results in certificate.results.items()}
+
+
 if __name__ == "__main__":
     vec, loop, per_point = vdot_rates()
     print(f"V̇ evaluations/s, one core: vectorized {vec:,.0f}")
@@ -71,3 +89,11 @@ if __name__ == "__main__":
         for name, seconds in cli_times(("quick", "standard", "thorough") if "--thorough" in sys.argv
                                        else ("quick", "standard")).items():
             print(f"synverify verify --preset paper --budget {name}: {seconds:.1f} s wall")
+    if "--skip-engine" not in sys.argv:
+        wall, verdicts = engine_only()
+        proved = sum(v == "proved" for checks in verdicts.values() for v, _ in checks.values())
+        total = sum(len(checks) for checks in verdicts.values())
+        print(f"engine only (--engine-only, standard, no simulation): {wall:.1f} s wall, {proved} of "
+              f"{total} results proved (target ≤ 30 s; smooth and backstepping T are falsified, as they should be)")
+        for name, checks in verdicts.items():
+            print(f"  {name}: " + ", ".join(f"{c} {v} {s:.1f} s" for c, (v, s) in checks.items()))
