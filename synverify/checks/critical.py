@@ -9,7 +9,7 @@ from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_zero_free
 from ..proof.forms import ARB, NotCompilable
-from .paving import not_applicable
+from .paving import domain_axes, engine_budget, not_applicable
 from ..proof.krawczyk import enclose_zeros
 from ..proof.paving import PavingBudget
 from ..search.optimize import find_equilibria
@@ -60,7 +60,7 @@ def _far_starts(cq, budget, seed):
 
 def _zeros_in_box(q, budget, evaluator=ARB):
     """Krawczyk branch and bound over the search box in ``evaluator`` (None when the budget
-    allows no proof)."""
+    allows no proof): ``proof_boxes`` boxes, the time only a safety cap."""
     if not budget.proof_boxes:
         return None
     require_engine(q)
@@ -71,8 +71,8 @@ def _zeros_in_box(q, budget, evaluator=ARB):
     lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
     d = q.n + q.r
     where = iq.where if not extra else (lambda box: iq.where(box[:d]))
-    zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator,
-                          budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
+    zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator, budget=engine_budget(budget),
+                          domain_axes=domain_axes(q, variables))
     if extra:  # back to (x, θ): keep enclosures whose λ may be 0
         zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures
                             if np.all(a[d:] <= 0) and np.all(b[d:] >= 0)]
@@ -84,8 +84,7 @@ def _zero_free_outside(q, budget, zeros):
     """The compactified exterior argument (None unless the box part is complete)."""
     if zeros is None or not zeros.complete:
         return None
-    left = max(budget.proof_seconds - zeros.seconds, 0.2 * budget.proof_seconds)
-    return exterior_zero_free(q, PavingBudget(max_boxes=budget.proof_boxes, seconds=left))
+    return exterior_zero_free(q, PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
 
 
 def _inside_enclosures(points, zeros):

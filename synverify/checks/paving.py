@@ -12,7 +12,8 @@ from ..proof.paving import PavingBudget, pave
 from .common import named
 from .ladder import Argument
 
-__all__ = ["not_applicable", "drawn_boxes", "tree_record", "pave_condition", "prove_positive", "exterior_of_V",
+__all__ = ["not_applicable", "drawn_boxes", "tree_record", "engine_budget", "domain_axes", "pave_condition",
+           "positive_in_box", "prove_positive", "exterior_of_V",
            "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
            "prove_tangent_component", "near_desired_of", "TREE_NODES"]
 
@@ -60,7 +61,9 @@ def tree_record(q, paving) -> dict:
     if len(tree) > TREE_NODES:
         return {**record, "left_off": f"more than {TREE_NODES} nodes"}
     return {**record, "codes": {"S": "halved along its widest coordinate (relative to the root box), "
-                                     "lower half first", **LEAF}, "preorder": tree}
+                                     "lower half first",
+                                "0-9": "halved along that coordinate (0 the first), lower half first",
+                                **LEAF}, "preorder": tree}
 
 
 def _record(q, iq, paving, region) -> dict:
@@ -69,8 +72,25 @@ def _record(q, iq, paving, region) -> dict:
             "drawn": drawn_boxes(q, paving), "tree": tree_record(q, paving)}
 
 
+SAFETY = 4.0
+"""The engine's pavings stop at a box budget; the time (this × the budget's share of
+``proof_seconds``) is only a safety cap, so a loaded machine reaches the same verdict."""
+
+
 def _budget(budget, fraction=1.0):
     return PavingBudget(max_boxes=budget.proof_boxes, seconds=fraction * budget.proof_seconds)
+
+
+def engine_budget(budget, fraction=1.0, boxes=None):
+    """A box budget (``proof_boxes``, or ``boxes``) with the safety time cap of its share."""
+    return PavingBudget(max_boxes=budget.proof_boxes if boxes is None else boxes,
+                        seconds=SAFETY * fraction * budget.proof_seconds)
+
+
+def domain_axes(q, variables=None):
+    """Which of ``variables`` (default q's coordinates) the constraints of 𝒳 depend on."""
+    used = set().union(*(sp.sympify(e).free_symbols for e in (*q.domain, *q.manifold)))
+    return np.array([v in used for v in (q.coordinates if variables is None else variables)])
 
 
 def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, exclude=None,
@@ -92,7 +112,8 @@ def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, 
     lo, hi = q.search_box
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
     paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
-                  strict=strict, budget=_budget(budget, fraction), covered=covered)
+                  strict=strict, budget=engine_budget(budget, fraction), covered=covered,
+                  domain_axes=domain_axes(q))
     summary = _record(q, iq, paving, "the search box ∩ 𝒳")
     if paving.status == "refuted":
         text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
@@ -120,15 +141,15 @@ def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, 
     centre, half = (lo + hi) / 2, (hi - lo) / 2
     fixed = q.periodic_mask
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
-    per_level = PavingBudget(max_boxes=max(budget.proof_boxes // (4 * FAR_LEVELS), 200),
-                             seconds=fraction * budget.proof_seconds / FAR_LEVELS)
+    per_level = engine_budget(budget, fraction / FAR_LEVELS,
+                              boxes=max(budget.proof_boxes // (4 * FAR_LEVELS), 200))
     inner = (lo, hi)
     for level in range(1, FAR_LEVELS + 1):
         grow = np.where(fixed, 1.0, 10.0 ** level)
         box = (centre - grow * half, centre + grow * half)
         a_in, b_in = inner
         paving = pave(expr_form, *box, where=iq.where, margin=margin, in_region=in_region,
-                      strict=strict, budget=per_level,
+                      strict=strict, budget=per_level, domain_axes=domain_axes(q),
                       covered=lambda a, b, a_in=a_in, b_in=b_in: bool(np.all(a >= a_in) and np.all(b <= b_in)))
         if paving.status == "refuted":
             return Argument(False, f"interval paving beyond the search box (half-width × 10^{level}): "
@@ -208,12 +229,12 @@ def near_desired_of(q):
     return lambda Z: cq.distance_to_desired(Z) < 1e-7 * scale
 
 
-def prove_positive(q, budget):
-    """V > 0 on 𝒳 × ℝʳ ∖ 𝒜 by three arguments: a local Hessian box around each point of 𝒜,
-    paving of the search box outside those, and the compactified exterior.
+def positive_in_box(q, budget):
+    """C2's arguments inside the search box: a local Hessian box around each point of 𝒜
+    (:func:`local_minimum_box`) and the paving of the rest of the box for V > 0.
 
-    Returns (argument, details): a holding Argument naming the three, a failing one with a
-    witness, or None with the details saying what was left."""
+    Returns (argument, details): a failing Argument with a witness or None, and the details'
+    ``local`` boxes and ``box`` paving record (its tree included, for ``synverify recheck``)."""
     from ..search.worst import box_scale
 
     require_engine(q)
@@ -227,11 +248,23 @@ def prove_positive(q, budget):
     def covered(lo, hi):
         return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
 
+    refuted, details["box"] = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
+                                             what="V > 0", covered=covered,
+                                             exclude=near_desired_of(q), fraction=0.5)
+    return refuted, details
+
+
+def prove_positive(q, budget):
+    """V > 0 on 𝒳 × ℝʳ ∖ 𝒜 by three arguments: a local Hessian box around each point of 𝒜,
+    paving of the search box outside those (:func:`positive_in_box`), and the compactified
+    exterior.
+
+    Returns (argument, details): a holding Argument naming the three, a failing one with a
+    witness, or None with the details saying what was left."""
+    cq = q.compiled()
+    refuted, details = positive_in_box(q, budget)
+    paving, local = details["box"], details["local"]
     near_desired = near_desired_of(q)
-    refuted, paving = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
-                                     what="V > 0", covered=covered, exclude=near_desired,
-                                     fraction=0.5)
-    details["box"] = paving
     refuted = refuted or far_refutation(q, interval_forms(q).V, cq.V, budget, strict=True,
                                         what="V > 0", exclude=near_desired)
     if refuted is not None:
@@ -241,7 +274,8 @@ def prove_positive(q, budget):
     if outside.status == "refuted":
         return Argument(False, f"compactified exterior: V ≤ 0 at {named(q, outside.witness)}",
                         outside.witness), details
-    if len(boxes) == len(local) and paving["status"] == "proved" and outside.status == "proved":
+    proved_inside = all(b is not None for b in local) and paving["status"] == "proved"
+    if proved_inside and outside.status == "proved":
         text = (f"V > 0 off 𝒜 proved: V(a) = 0, ∇V(a) = 0 exactly and the interval Hessian positive "
                 f"definite on a box around each point of 𝒜; V > 0 on the rest of the search box "
                 f"({paving['boxes']['proved']} boxes, arb); tᵏV > 0 on all {outside.regions} "

@@ -3,8 +3,14 @@
 For a box X with midpoint c and Y ≈ 𝒟F(c)⁻¹ (floating point; any matrix is sound),
 K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c) in interval arithmetic. K(X) ⊂ int X proves that F
 has exactly one zero in X (and it lies in K(X)); K(X) ∩ X = ∅, or an enclosure of some Fᵢ
-on X that excludes 0, proves that X has none. Other boxes are contracted to X ∩ K(X) and
-split. A box the budget leaves is *undecided*: a zero may hide there.
+on X that excludes 0 (natural, or centred Fᵢ(c) + 𝒟Fᵢ(X)(X − c)), proves that X has none.
+Other boxes are contracted to X ∩ K(X) and split. A box the budget leaves is *undecided*: a
+zero may hide there.
+
+A box is halved along the coordinate of the largest smear w_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj|
+(how much of the preconditioned system's width coordinate j carries), so a stiff coordinate is
+halved before a soft one; a box partly outside the region where F's enclosure is not finite,
+along the widest coordinate the region depends on (as :func:`~synverify.proof.paving.pave`).
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ import time
 import numpy as np
 
 from .forms import ARB
-from .paving import PavingBudget, _split
+from .paving import PavingBudget, _split, widest
 
 __all__ = ["ZeroSearch", "enclose_zeros", "krawczyk_step"]
 
@@ -65,26 +71,42 @@ def krawczyk_step(F, J, lo, hi, evaluator=ARB):
     default, or :data:`~synverify.proof.forms.MPMATH_IV`); every interval operation of K is
     that evaluator's, so the same step run in the other arithmetic is an independent check.
     """
+    return _krawczyk(F, J, lo, hi, evaluator)[0]
+
+
+EXCLUDED = "excluded"
+"""What :func:`_krawczyk` returns for K when a centred form already excludes a zero."""
+
+
+def _krawczyk(F, J, lo, hi, evaluator=ARB, centred=False):
+    """(K, smear). K is K(X) as float bounds, None when it cannot be formed, or (``centred``)
+    :data:`EXCLUDED` when the centred form Fᵢ(c) + 𝒟Fᵢ(X)(X − c) of some component excludes 0
+    (the mean value theorem: no zero in X). The smear of coordinate j, (hi − lo)_j · max_i Σ_k |Y_ik|
+    |𝒟F(X)_kj| in floating point, only picks a halving (None without Y)."""
     d = len(lo)
     c = (lo + hi) / 2
-    X = evaluator.box(lo, hi)
-    C = evaluator.box(c, c)
+    X, C = evaluator.box(lo, hi), evaluator.box(c, c)
+    FC, JX = F(C), J(X)
+    if not _finite(evaluator, FC) or not _finite(evaluator, JX):
+        return None, None
+    zero, one = evaluator.interval(0.0, 0.0), evaluator.interval(1.0, 1.0)
+    delta = [X[j] - C[j] for j in range(d)]
+    JX = [JX[i * d:(i + 1) * d] for i in range(d)]
+    if centred and _excludes_zero([FC[i] + sum((JX[i][j] * delta[j] for j in range(d)), zero) for i in range(d)],
+                      evaluator):
+        return EXCLUDED, None
     Jc = np.array([evaluator.upper(v) / 2 + evaluator.lower(v) / 2 for v in J(C)]).reshape(d, d)
     if not np.all(np.isfinite(Jc)):
-        return None
+        return None, None
     try:
         Y = np.linalg.inv(Jc)
     except np.linalg.LinAlgError:
-        return None
+        return None, None
     if not np.all(np.isfinite(Y)) or np.linalg.cond(Jc) > 1e14:
-        return None
-    FC, JX = F(C), J(X)
-    if not _finite(evaluator, FC) or not _finite(evaluator, JX):
-        return None
-    zero, one = evaluator.interval(0.0, 0.0), evaluator.interval(1.0, 1.0)
+        return None, None
+    low, high = _as_float_box([v for row in JX for v in row], evaluator)
+    smear = (hi - lo) * (np.abs(Y) @ np.maximum(-low, high).reshape(d, d)).max(axis=0)
     Ya = [[evaluator.interval(float(Y[i, j]), float(Y[i, j])) for j in range(d)] for i in range(d)]
-    JX = [JX[i * d:(i + 1) * d] for i in range(d)]
-    delta = [X[j] - C[j] for j in range(d)]
     out = []
     for i in range(d):
         value = C[i] - sum((Ya[i][k] * FC[k] for k in range(d)), zero)
@@ -92,7 +114,7 @@ def krawczyk_step(F, J, lo, hi, evaluator=ARB):
             m = (one if i == j else zero) - sum((Ya[i][k] * JX[k][j] for k in range(d)), zero)
             value += m * delta[j]
         out.append(value)
-    return _as_float_box(out, evaluator)
+    return _as_float_box(out, evaluator), smear
 
 
 def _excludes_zero(values, evaluator=ARB):
@@ -101,10 +123,11 @@ def _excludes_zero(values, evaluator=ARB):
     return any(evaluator.lower(v) > 0 or evaluator.upper(v) < 0 for v in values)  # NaN: False
 
 
-def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB):
+def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, domain_axes=None):
     """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
     row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``;
-    F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`)."""
+    F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`);
+    ``domain_axes`` masks the coordinates the region depends on."""
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
@@ -118,13 +141,18 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB):
         a, b, depth = queue.pop()
         out.boxes += 1
         box = evaluator.box(a, b)
-        if where(box) == "out":
+        region = where(box)
+        if region == "out":
             out.outside += 1
             continue
-        if _excludes_zero(F(box), evaluator):
+        values = F(box)
+        if _excludes_zero(values, evaluator):
             out.excluded += 1
             continue
-        K = krawczyk_step(F, J, a, b, evaluator)
+        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True)
+        if K is EXCLUDED:
+            out.excluded += 1
+            continue
         if K is not None:
             k_lo, k_hi = K
             if np.any(k_hi < a) or np.any(k_lo > b):
@@ -141,7 +169,11 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB):
         if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
             out.undecided.append((a, b))
             continue
-        queue.extend((*half, depth + 1) for half in _split(a, b, scale))
+        if domain_axes is not None and region == "partial" and not _finite(evaluator, values):
+            k = widest(a, b, scale, domain_axes)
+        else:
+            k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
+        queue.extend((*half, depth + 1) for half in _split(a, b, scale, k))
     out.enclosures = _merge(F, J, out.enclosures, evaluator)
     out.seconds = time.perf_counter() - start
     return out

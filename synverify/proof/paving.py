@@ -11,6 +11,13 @@ Each box of the region ends in one of four sets:
 The caller gives the region as ``where(box) -> "in" | "out" | "partial"``; a partial box is
 never refuted by a point outside the region. Boxes are numpy (lo, hi) pairs; the evaluator's
 intervals are built from them exactly.
+
+A box is halved along its widest coordinate (relative to the search box), except a box partly
+outside the region on which g's enclosure is not finite (a log or a square root whose argument
+leaves its domain outside 𝒳): that box is halved along the widest of the coordinates the
+region depends on (``domain_axes``), the halvings that separate it from the outside; halving
+the others (an angle, when 𝒳 constrains the position only) keeps the undefined part in every
+half.
 """
 
 from __future__ import annotations
@@ -23,14 +30,19 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "leaves_of_tree"]
+__all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest"]
 
 BATCH = 16
 """Boxes taken from the heap at once (one vectorized midpoint evaluation per batch)."""
 
 LEAF = {"P": "proved", "O": "outside the region", "C": "covered by another argument",
         "R": "refuted", "U": "undecided"}
-"""The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box split in two."""
+"""The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box halved along its
+widest coordinate (relative to the root box), a digit ``k`` a box halved along coordinate k."""
+
+THIN = 2.0 ** -20
+"""A domain coordinate is halved only while it is wider than THIN (relative to the root box);
+then the widest coordinate is, so a box whose enclosure stays undefined still shrinks."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,6 +68,7 @@ class Paving:
     seconds: float = 0.0
     stopped: str = ""
     leaves: dict = dataclasses.field(default_factory=dict)  # path ("0"/"1" per halving) → LEAF code
+    axes: dict = dataclasses.field(default_factory=dict)    # path → coordinate, for a halving off the widest
 
     @staticmethod
     def _volume(boxes):
@@ -81,15 +94,16 @@ class Paving:
                 **({"stopped": self.stopped} if self.stopped else {})}
 
     def tree(self) -> str:
-        """The paving as a pre-order string: ``S`` for a box halved by :func:`_split` (its
-        lower half follows, then its upper half), else the leaf's :data:`LEAF` code. With the
-        search box it gives back every box and its verdict (:func:`leaves_of_tree`)."""
+        """The paving as a pre-order string: ``S`` for a box halved along its widest coordinate,
+        the digit k for one halved along coordinate k (its lower half follows, then its upper
+        half), else the leaf's :data:`LEAF` code. With the search box it gives back every box
+        and its verdict (:func:`leaves_of_tree`)."""
         out, stack = [], [""]
         while stack:
             path = stack.pop()
             code = self.leaves.get(path)
             if code is None:
-                out.append("S")
+                out.append(str(self.axes[path]) if path in self.axes else "S")
                 stack += [path + "1", path + "0"]
             else:
                 out.append(code)
@@ -110,20 +124,30 @@ def leaves_of_tree(tree, lo, hi):
         if not stack:
             raise ValueError(f"the tree ends at node {k} of {len(tree)}")
         a, b = stack.pop()
-        if code == "S":
-            low, high = _split(a, b, scale)
+        if code == "S" or (code.isdigit() and int(code) < len(lo)):
+            low, high = _split(a, b, scale, None if code == "S" else int(code))
             stack += [high, low]
         elif code in LEAF:
             yield code, a, b
         else:
-            raise ValueError(f"node {k} is {code!r}, neither S nor one of {''.join(LEAF)}")
+            raise ValueError(f"node {k} is {code!r}, neither S, a coordinate below {len(lo)} nor one "
+                             f"of {''.join(LEAF)}")
     if stack:
         raise ValueError(f"the tree is incomplete: {len(stack)} box(es) have no node")
 
 
-def _split(lo, hi, scale):
-    """Halve the box along its widest coordinate (relative to ``scale``)."""
-    k = int(np.argmax((hi - lo) / scale))
+def widest(lo, hi, scale, among=None):
+    """The box's widest coordinate relative to ``scale``; with a mask ``among``, the widest of
+    those wider than :data:`THIN` if any is."""
+    width = (hi - lo) / scale
+    if among is not None and np.any(among & (width > THIN)):
+        width = np.where(among, width, -1.0)
+    return int(np.argmax(width))
+
+
+def _split(lo, hi, scale, k=None):
+    """Halve the box along coordinate k (default: its widest relative to ``scale``)."""
+    k = widest(lo, hi, scale) if k is None else k
     mid = 0.5 * (lo[k] + hi[k])
     left_hi, right_lo = hi.copy(), lo.copy()
     left_hi[k], right_lo[k] = mid, mid
@@ -131,7 +155,7 @@ def _split(lo, hi, scale):
 
 
 def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
-         covered=None, evaluator=ARB, candidate=None):
+         covered=None, evaluator=ARB, candidate=None, domain_axes=None):
     """Pave the box [lo, hi] for ``form(box)[0] ≥ 0`` (> 0 if ``strict``).
 
     Parameters
@@ -148,9 +172,14 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     candidate : callable, optional
         ``candidate(points) -> points``: where a box's midpoint is tried as a witness (e.g.
         projected onto ∂𝒳 when the region is a boundary); the identity by default.
+    domain_axes : boolean array, optional
+        The coordinates the region depends on: a partial box with an enclosure that is not
+        finite is halved along the widest of them (see the module's docstring).
     """
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    if domain_axes is not None and len(lo) > 10:
+        raise ValueError("domain_axes: the tree's digits name at most 10 coordinates")
     scale = _scale(lo, hi)
     out = Paving()
     # best first: the box with the lowest enclosure is split next, so a narrow violation is
@@ -171,7 +200,8 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 continue
             out.boxes += 1
             box = evaluator.box(a, b)
-            if where(box) == "out":
+            region = where(box)
+            if region == "out":
                 out.outside += 1
                 out.leaves[path] = "O"
                 continue
@@ -180,7 +210,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 out.proved.append((a, b))
                 out.leaves[path] = "P"
                 continue
-            pending.append((a, b, depth, lower, path))
+            pending.append((a, b, depth, lower, path, region))
         if not pending:
             continue
         mids = np.array([(a + b) / 2 for a, b, *_ in pending])
@@ -188,7 +218,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             if candidate is not None:
                 mids = candidate(mids)
             values, inside = margin(mids), in_region(mids)
-        for (a, b, depth, lower, path), mid, value, ok in zip(pending, mids, values, inside):
+        for (a, b, depth, lower, path, region), mid, value, ok in zip(pending, mids, values, inside):
             if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
                 upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
                 if upper < 0 or (strict and upper <= 0):
@@ -202,7 +232,12 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 out.leaves[path] = "U"
                 continue
             key = lower if np.isfinite(lower) else -np.inf
-            for side, half in zip("01", _split(a, b, scale)):
+            k = widest(a, b, scale)
+            if domain_axes is not None and region == "partial" and not np.isfinite(lower):
+                k_domain = widest(a, b, scale, domain_axes)
+                if k_domain != k:
+                    out.axes[path], k = k_domain, k_domain
+            for side, half in zip("01", _split(a, b, scale, k)):
                 heapq.heappush(heap, (key, counter, *half, depth + 1, path + side))
                 counter += 1
     out.seconds = time.perf_counter() - start

@@ -1,0 +1,108 @@
+"""The interval engine alone inside the search box (issue 9): C2's paving of V > 0 and Ψ's
+Krawczyk branch and bound on the paper's hybrid quadruple without its analytic arguments
+(``proofs=False``), decided within box budgets (the time is only a safety cap)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from synverify.checks.critical import _zeros_in_box
+from synverify.checks.paving import domain_axes, positive_in_box
+from synverify.navigation import analysis
+from synverify.navigation.params import preset
+from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm
+from synverify.proof.paving import PavingBudget, leaves_of_tree, pave
+from synverify.registry import preset_design
+from synverify.search.budget import BUDGETS
+
+BOXES = 40_000
+"""The box budget of these tests: about 9× what C2's paving needs on the paper quadruple
+(4,555 boxes) and 2× what Krawczyk needs (17,839); the standard budget allows 200,000."""
+
+
+@pytest.fixture(scope="module")
+def engine_only():
+    return preset_design("paper", proofs=False).quadruple("hybrid")
+
+
+def _budget(boxes=BOXES):
+    return dataclasses.replace(BUDGETS["standard"], proof_boxes=boxes)
+
+
+def test_c2_paving_of_the_search_box_is_proved(engine_only):
+    """Every box of the paper's search box is proved V > 0, outside 𝒳, or inside the verified
+    Hessian box around 𝒜 — and every proved leaf of the stored tree holds again in mpmath.iv."""
+    from synverify.proof.engine import interval_forms
+
+    q = engine_only
+    refuted, details = positive_in_box(q, _budget())
+    box = details["box"]
+    assert refuted is None
+    assert box["status"] == "proved", box.get("stopped")
+    assert box["boxes"]["refuted"] == box["boxes"]["undecided"] == 0
+    assert box["boxes_evaluated"] < BOXES
+    assert all(local is not None for local in details["local"])
+    tree = box["tree"]
+    assert "preorder" in tree and set(tree["preorder"]) <= set("SPOC0123")
+    iv = interval_forms(q, MPMATH_IV)
+    lo, hi = q.search_box
+    leaves = list(leaves_of_tree(tree["preorder"], lo, hi))
+    assert sum(code == "C" for code, *_ in leaves) >= 1  # the box around 𝒜 is used
+    assert sum(code == "P" for code, *_ in leaves) == box["boxes"]["proved"]
+    for code, a, b in leaves:
+        if code == "P":
+            assert MPMATH_IV.lower(iv.V(MPMATH_IV.box(a, b))[0]) > 0
+        elif code == "O":
+            assert iv.where(MPMATH_IV.box(a, b)) == "out"
+
+
+def test_krawczyk_is_complete_with_the_undesired_point_enclosed(engine_only):
+    """Ψ in the box: every zero of F enclosed, the rest excluded — 𝒜 and p* on the ray behind
+    the obstacle (analysis.critical_point_on_ray, a 1-D root solve, independent of the engine)."""
+    zeros = _zeros_in_box(engine_only, _budget())
+    assert zeros.complete, zeros.summary()
+    assert zeros.boxes < BOXES
+    _, p_star, inside = analysis.critical_point_on_ray(preset("paper"))
+    assert inside and np.allclose(p_star, [0, 7.2690292642546], atol=1e-12)
+    expected = [np.zeros(3), np.array([*p_star, 0.0])]
+    assert len(zeros.enclosures) == 2
+    for point in expected:
+        holding = [(a, b) for a, b in zeros.enclosures
+                   if np.all(a - 1e-12 <= point) and np.all(point <= b + 1e-12)]
+        assert len(holding) == 1
+        a, b = holding[0]
+        assert np.all(b - a < 1e-9)
+
+
+def test_an_undefined_enclosure_partly_outside_the_region_is_halved_along_its_coordinates():
+    """g = log(x) + 1 on 𝒳 = {x ≥ 0.1}: g is undefined on boxes reaching x ≤ 0, and halving y
+    never helps. With the region's coordinates (x) halved first the paving needs a fraction of
+    the boxes, and its tree (a digit for a halving off the widest coordinate) gives back its
+    leaves exactly."""
+    x, y = sp.symbols("x y", real=True)
+    g = IntervalForm([sp.log(x) + 3], (x, y), {})
+    h = IntervalForm([x - sp.Rational(1, 10)], (x, y), {})
+
+    def where(box):
+        v = h(box)[0]
+        return "out" if ARB.upper(v) < 0 else "in" if ARB.lower(v) >= 0 else "partial"
+
+    kwargs = dict(where=where, margin=lambda Z: np.log(Z[:, 0]) + 3, strict=True,
+                  in_region=lambda Z: Z[:, 0] >= 0.1, budget=PavingBudget(max_boxes=20_000))
+    lo, hi = np.array([-1.0, 0.0]), np.array([1.0, 64.0])
+    plain = pave(g, lo, hi, **kwargs)
+    aware = pave(g, lo, hi, domain_axes=np.array([True, False]), **kwargs)
+    assert aware.status == "proved"
+    assert aware.boxes * 4 < plain.boxes
+    tree = aware.tree()
+    assert "0" in tree
+    rebuilt = [(a.tolist(), b.tolist()) for code, a, b in leaves_of_tree(tree, lo, hi) if code == "P"]
+    assert sorted(rebuilt) == sorted((a.tolist(), b.tolist()) for a, b in aware.proved)
+    with pytest.raises(ValueError):
+        list(leaves_of_tree(tree.replace("0", "2", 1), lo, hi))  # no coordinate 2 in the plane
+
+
+def test_domain_axes_are_the_coordinates_of_the_constraints(engine_only):
+    assert domain_axes(engine_only).tolist() == [True, True, False]
