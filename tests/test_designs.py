@@ -51,7 +51,7 @@ def test_circle_preset_is_proved_by_the_engine_at_standard():
     r = cert.results["hybrid"]
     assert {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")} == dict.fromkeys(
         ("C1", "C2", "C3", "C4", "T", "Ψ"), P)
-    assert r["C4"].details["gap_lower_bound_on_enclosures"] == pytest.approx(1 - 0.2 * math.pi ** 2 / 8, abs=1e-9)
+    assert float(r["C4"].details["gap_enclosure"].mid()) == pytest.approx(1 - 0.2 * math.pi ** 2 / 8, abs=1e-9)
     assert cert.exit_code == 0
 
 

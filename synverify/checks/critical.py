@@ -196,7 +196,7 @@ def check_critical_set(q, budget, seed, context=None):
             extra = ~_match(proved, undesired, tol) if len(undesired) else np.zeros(0, bool)
             if seen.all() and not extra.any():
                 status, message = Verdict.PROVED, proof.argument
-                method = "analytic argument; cross-check: " + method
+                method = f"{proof.method}; cross-check: " + method
                 accepted = proof
             else:
                 status = Verdict.INCONCLUSIVE
@@ -236,27 +236,12 @@ def _confirm_gap(cq, z):
     return here - min(others), float(np.linalg.norm(cq.F_point(z)))
 
 
-def _gap_on_enclosures(q, critical, undesired):
-    """min over the undesired points of a lower bound of μ on the Krawczyk enclosure holding
-    each (None unless every undesired point lies in one)."""
-    zeros = critical.zeros
-    if zeros is None or not zeros.complete:
-        return None
-    iq = interval_forms(q)
-    bounds = []
-    for z in undesired:
-        holding = [(a, b) for a, b in zeros.enclosures if np.all(a <= z + 1e-12) and np.all(z - 1e-12 <= b)]
-        if not holding:
-            return None
-        bounds.append(iq.evaluator.lower(iq.mu(*holding[0])))
-    return float(min(bounds)) if bounds else np.inf
-
-
 def check_c4(q, budget, seed, context=None):
     """C4: the synergy gap δ_{V,Θ} = inf over Ψ_V ∖ 𝒜 of μ_{V,Θ} exceeds δ (`eqn:mu_V_delta`).
 
-    Uses the points of :func:`check_critical_set` (run first); an interval enclosure of μ
-    (``proofs['C4']``) upgrades the verdict to proved when Ψ_V was proved too. A point with
+    Uses the points of :func:`check_critical_set` (run first); μ enclosed in arb at the proved
+    points (:func:`~synverify.checks.lifted.mu_at_points`: an analytic Ψ's or the Krawczyk
+    enclosures) upgrades the verdict to proved when Ψ_V was proved. A point with
     μ ≤ δ falsifies only once μ and F = 0 are confirmed by the one-point evaluator.
     """
     context = Context() if context is None else context
@@ -274,11 +259,7 @@ def check_c4(q, budget, seed, context=None):
             margin = gap - q.delta
         details.update(gap=gap, critical_points=[named(q, z) for z in undesired])
         method = "μ_{V,Θ} evaluated at every undesired critical point found"
-        enclosed = _gap_on_enclosures(q, critical, undesired)
-        if enclosed is not None:
-            details["gap_lower_bound_on_enclosures"] = enclosed
-            method += "; μ enclosed (arb) on the Krawczyk enclosures"
-        proof = proof_for(q, "C4", context) if critical.proof is not None else None
+        proof = proof_for(q, "C4", context)  # μ enclosed at the proved points: None unless Ψ is proved
         if proof is not None:
             details["gap_enclosure"] = proof.values.get("gap")
         status = None
@@ -298,12 +279,6 @@ def check_c4(q, budget, seed, context=None):
         elif proof is not None and proof.holds:
             status, message = Verdict.PROVED, proof.argument + f" > δ = {q.delta:g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
-        elif (critical.status == Verdict.PROVED and enclosed is not None and
-              (not len(undesired) or enclosed > q.delta)):
-            status = Verdict.PROVED
-            message = (f"μ ≥ {enclosed:.9g} > δ = {q.delta:g} on the interval enclosure of every "
-                       "undesired critical point (Ψ proved)" if len(undesired) else
-                       "Ψ_V ∖ 𝒜 is empty (proved): the gap condition holds vacuously")
         elif proof is not None:
             status = Verdict.INCONCLUSIVE
             message = f"the enclosure {proof.argument} does not exceed δ = {q.delta:g}; the search does"
@@ -351,7 +326,7 @@ def check_a1(q, budget, seed, context=None):
         affordable = (base_q.delta - q.delta) / gamma_s
         margin = affordable - c_kappa
         details.update(c_kappa=c_kappa, c_kappa_affordable=affordable)
-        proof = proof_for(base_q, "A1", base) if base.critical.proof is not None else None
+        proof = proof_for(base_q, "A1", base)  # σ enclosed at the proved points: None unless Ψ is
         method = "σ evaluated at every undesired critical point of the base and every θ̄ ∈ Θ"
         if proof is not None:
             details["c_kappa_enclosure"] = proof.values["c_kappa"]

@@ -83,7 +83,7 @@ def check_c1(q, budget, seed, context=None):
                 status, message = Verdict.INCONCLUSIVE, "the analytic bound is contradicted by samples"
             else:
                 status, message = Verdict.PROVED, proof.argument
-            method = "analytic argument; cross-check: " + method
+            method = f"{proof.method}; cross-check: " + method
             details.update(analytic_alpha=a, analytic_beta=b)
         elif status == "optimal" and alpha > 1e-9 and violations == 0:
             status = Verdict.PASSED
@@ -177,7 +177,7 @@ def check_c2(q, budget, seed, context=None):
             return dataclasses.replace(zero, seconds=elapsed())
         proof = proof_for(q, "C2", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
-        argument_method, details = "analytic argument", {}
+        argument_method, details = ("analytic argument" if proof is None else proof.method), {}
         if (argument is None or not argument.holds) and budget.proof_boxes:
             sos = _by_sos(sos_positive_definite, q, details)
             if sos is not None:

@@ -21,16 +21,21 @@ from flint import arb
 from ..proof.forms import ARB, IntervalUndecided, enclose
 from .result import Verdict
 
-__all__ = ["Proof", "argument_for", "proved_points", "mu_at_points", "sigma_jump_at_points"]
+__all__ = ["Proof", "argument_for", "proved_points", "mu_at_points", "sigma_jump_at_points",
+           "LIFTED_METHOD"]
+
+LIFTED_METHOD = "Prop. 1/2's argument, lifted from the base's proved verdicts"
 
 
 @dataclasses.dataclass(frozen=True)
 class Proof:
-    """The outcome of an argument: holds (True/False), its text, its numbers."""
+    """The outcome of an argument: holds (True/False), its text, its numbers, and what kind of
+    argument it is (the check's ``method`` names it)."""
 
     holds: bool
     argument: str
     values: dict = dataclasses.field(default_factory=dict)
+    method: str = "analytic argument"
 
 
 def _arb_max(balls):
@@ -44,16 +49,17 @@ def _arb_max(balls):
 def proved_points(q, critical) -> list | None:
     """The points of Ψ_V ∖ 𝒜 of ``q`` as arb boxes in q's coordinates, when Ψ is proved: the
     accepted argument's points (a construction's are its base's, lifted in arb), or the
-    Krawczyk enclosure holding each undesired point. None when Ψ is not proved."""
+    Krawczyk enclosure (a box with a unique zero) holding each undesired point the search
+    found. None when Ψ is not proved.""" 
     if critical is None or critical.status != Verdict.PROVED:
         return None
     if critical.proof is not None:
         points = critical.proof.values["points"]
         return [_lift(q, p) for p in points] if q.base is not None else list(points)
-    zeros = critical.zeros
     boxes = []
-    for z in critical.undesired:
-        holding = [(a, b) for a, b in zeros.enclosures if np.all(a <= z) and np.all(z <= b)]
+    for z in critical.undesired:  # the search's point of each, within 10⁻⁹ of its enclosure
+        holding = [(a, b) for a, b in critical.zeros.enclosures
+                   if np.all(np.abs(z - np.clip(z, a, b)) <= 1e-9 * (1 + np.abs(a) + np.abs(b)))]
         if not holding:
             return None
         boxes.append(ARB.box(*holding[0]))
@@ -110,9 +116,9 @@ def _from_base(condition, text):
     def argument(q, context):
         status = context.base_results[condition].status
         if status == Verdict.PROVED:
-            return Proof(True, text)
+            return Proof(True, text, method=LIFTED_METHOD)
         return Proof(False, f"the lifted argument needs the base's {condition}, which is "
-                     f"{status.value} for the {q.base.name} quadruple")
+                     f"{status.value} for the {q.base.name} quadruple", method=LIFTED_METHOD)
     return argument
 
 
@@ -129,7 +135,7 @@ def _lifted_critical(q, context):
            "The base's Ψ_V was proved by the interval engine (every zero of F enclosed by Krawczyk).")
     return Proof(True, "The certificate w_* = (w, η − σ[, u − κ̄]) with Q_* ≺ 0 gives 𝓔_* = {w = 0, "
                  "η = σ[, u = κ̄]}: the base's critical set lifted (proofs of Prop. 1/2). " + how,
-                 {"points": points})
+                 {"points": points}, LIFTED_METHOD)
 
 
 _LIFTED = {

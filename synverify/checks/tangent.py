@@ -286,7 +286,7 @@ def check_tangent(q, budget, seed, context=None):
                            uncovered=uncovered)
         proof = proof_for(q, "T", context)
         argument = None if proof is None else Argument(proof.holds, proof.argument)
-        argument_method = "analytic argument (arb)"
+        argument_method = "analytic argument (arb)" if proof is None else f"{proof.method} (arb)"
         if (argument is None or not argument.holds) and witness is None and budget.proof_boxes:
             try:
                 engine, left = _engine(q, components, budget)
