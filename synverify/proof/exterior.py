@@ -157,14 +157,16 @@ def _w_symbol(j):
     return _W.setdefault(j, sp.Dummy(f"w{j}", real=True))
 
 
-def compactify(expr, q, S, k_max=4, parameters=None):
+def compactify(expr, q, S, k_max=4, parameters=None, whole=frozenset()):
     """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S. The additive terms
     free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
     multiplying a barrier out would lose its structure); the Piecewise-free others are
     rewritten together (so sin² + cos² cancels across terms), each Piecewise term branch by
     branch (a branch that cannot be made finite is kept as it is: its enclosure is then wide,
-    which is sound). Returns a :class:`Compactified`, or None when the Piecewise-free part or
-    some last branch cannot be made finite."""
+    which is sound) — unless its Piecewise factors are free of S's coordinates: then, as for a
+    term with a symbol of ``whole`` (a bounded factor), its factors free of them multiply the
+    rewriting of the others. Returns a :class:`Compactified`, or None when the Piecewise-free
+    part or some last branch cannot be made finite."""
     centre, _ = _frame(q)
     coords = q.coordinates
     w = {j: _w_symbol(j) for j in S}
@@ -173,11 +175,11 @@ def compactify(expr, q, S, k_max=4, parameters=None):
     moving = {coords[j] for j in S}
     terms = sp.Add.make_args(expr)
     fixed = sp.Add(*[e for e in terms if not e.free_symbols & moving])
-    smooth, scaled, pieces = [], [], []   # scaled: (factors with S, a Piecewise factor without)
+    smooth, scaled, pieces = [], [], []   # scaled: (factors with S, those without: Piecewise, bounded)
     for e in terms:
         if not e.free_symbols & moving:
             continue
-        if not e.has(sp.Piecewise):
+        if not e.has(sp.Piecewise) and not e.free_symbols & whole:
             smooth.append(e)
             continue
         factors = sp.Mul.make_args(e)
@@ -223,13 +225,99 @@ def _needs_infinity(expr) -> bool:
                for f in expr.atoms(sp.Function))
 
 
-class _Form:
-    """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u): each sin/cos of an unbounded
-    argument is a symbol u, enclosed by [−1, 1] on a box that reaches t = 0 and by the function
-    itself on the others. Where the natural enclosure does not decide, the mean-value form
-    f(m) + ∇f(X)·(X − m) over the product box of these (independent) symbols is used too."""
+def _scalar_argument(pw, coordinates):
+    """(g, f) with pw = f(g(z)) for one scalar subexpression g (a distance …) and f a function
+    of one variable s (a sympy Piecewise in s), or None."""
+    s = sp.Dummy("s", real=True)
+    for g in sp.preorder_traversal(pw):
+        if not isinstance(g, sp.Expr) or g.is_number or isinstance(g, sp.Piecewise):
+            continue
+        f = pw.xreplace({g: s})
+        if not f.free_symbols & set(coordinates):
+            return g, (s, f)
+    return None
 
-    def __init__(self, q, comp: Compactified, S, evaluator):
+
+class _Table:
+    """A certified 1-D table of a Piecewise factor F = f(g(z)) over the search box: the range
+    [e₀, e_N] ⊇ g(box) cut into cells [eᵢ, eᵢ₊₁] (the widest enclosure of f halved first, ≤
+    CELLS cells), each with an enclosure of f over it. On a box, F is in the hull of the cells
+    meeting g's enclosure there: nearly the exact range of F, where F's own enclosure takes the
+    hull of its branches' enclosures (a smoothstep's polynomial branch is wide over a box
+    straddling a step, however small)."""
+
+    CELLS = 1024
+
+    def __init__(self, g, s, f, edges, low, high):
+        self.g, self.s, self.f = g, s, f
+        self.edges, self.low, self.high = edges, low, high
+
+    @classmethod
+    def build(cls, pw, q, evaluator):
+        """The table of pw over q's search box, or None (pw not f(g), or f not finite on a cell)."""
+        found = _scalar_argument(pw, q.coordinates)
+        if found is None:
+            return None
+        g, (s, f) = found
+        ev = evaluator
+        lo, hi = (np.asarray(b, float) for b in q.search_box)
+        g_range = IntervalForm([g], q.coordinates, {}, ev)(ev.box(lo, hi))[0]
+        a, b = ev.lower(g_range), ev.upper(g_range)
+        if not (np.isfinite(a) and np.isfinite(b)):
+            return None
+        form = IntervalForm([f], [s], {}, ev)
+
+        def cell(a, b):
+            value = form([ev.interval(a, b)])[0]
+            low, high = ev.lower(value), ev.upper(value)
+            width = high - low
+            return (-width if np.isfinite(width) else -np.inf), a, b, low, high
+
+        heap = [cell(a, b)]
+        while len(heap) < cls.CELLS:
+            widest = heap[0]
+            span = max(c[4] for c in heap) - min(c[3] for c in heap)
+            if np.isfinite(widest[0]) and -widest[0] <= 1e-3 * span:
+                break
+            _, a, b, _, _ = heapq.heappop(heap)
+            mid = 0.5 * (a + b)
+            if not a < mid < b:
+                return None
+            heapq.heappush(heap, cell(a, mid))
+            heapq.heappush(heap, cell(mid, b))
+        cells = sorted(heap, key=lambda c: c[1])
+        low, high = np.array([c[3] for c in cells]), np.array([c[4] for c in cells])
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            return None
+        return cls(g, s, f, np.array([c[1] for c in cells] + [cells[-1][2]]), low, high)
+
+    @property
+    def range(self):
+        return float(self.low.min()), float(self.high.max())
+
+    def enclose(self, ev, value):
+        """F's enclosure where g's is ``value`` (the cells meeting it; every g of the box is
+        in [e₀, e_N], so the clipped interval is enough)."""
+        a, b = ev.lower(value), ev.upper(value)
+        if not (a <= b):  # NaN: g undefined there, F still in its range
+            a, b = self.edges[0], self.edges[-1]
+        first = int(np.searchsorted(self.edges[1:], a, side="left"))
+        last = int(np.searchsorted(self.edges[:-1], b, side="right")) - 1
+        first, last = min(first, len(self.low) - 1), max(last, 0)
+        if first > last:
+            first, last = last, first
+        return ev.interval(float(self.low[first:last + 1].min()), float(self.high[first:last + 1].max()))
+
+
+class _Form:
+    """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u, y): each sin/cos of an
+    unbounded argument is a symbol u, enclosed by [−1, 1] on a box that reaches t = 0 and by the
+    function itself on the others; each bounded factor y = F(z_{∖S}) (``factors``: y → its
+    :class:`_Table`) by the table's cells that g's enclosure on the box meets.
+    Where the natural enclosure does not decide, the mean-value form f(m) + ∇f(X)·(X − m) over
+    the product box of these (independent) symbols is used too."""
+
+    def __init__(self, q, comp: Compactified, S, evaluator, factors=None):
         expr = comp.expr
         trig = sorted((f for f in expr.atoms(*_TRIG) if _unbounded(f.args[0])), key=sp.default_sort_key)
         self.bounded = {sp.Dummy(f"u{i}", real=True): f for i, f in enumerate(trig)}
@@ -237,9 +325,12 @@ class _Form:
         self.evaluator = MPMATH_IV if _needs_infinity(expr) else evaluator
         rest = [c for j, c in enumerate(q.coordinates) if j not in S]
         symbols = [_T] + [comp.w[j] for j in S] + rest
-        variables = symbols + list(self.bounded)
+        self.factors = [(y, table) for y, table in (factors or {}).items() if y in expr.free_symbols]
+        variables = symbols + list(self.bounded) + [y for y, _ in self.factors]
         self.form = IntervalForm([expr], variables, {}, self.evaluator)
         self.trig = IntervalForm(trig, symbols, {}, self.evaluator) if trig else None
+        self.arguments = (IntervalForm([table.g for _, table in self.factors], symbols, {}, self.evaluator)
+                          if self.factors else None)
         self.gradient = (None if expr.has(sp.Piecewise) else
                          IntervalForm([sp.diff(expr, v) for v in variables], variables, {}, self.evaluator))
 
@@ -247,8 +338,11 @@ class _Form:
         """(lower, upper) float bounds of tᵏ·E on the region box [a, b] (numpy); NaN if undefined."""
         ev = self.evaluator
         slots = chart.slots(ev, a, b)
+        own = list(slots)
         if self.trig is not None:
-            slots += self.trig(slots) if a[chart.region.lead] > 0 else [ev.interval(-1, 1)] * len(self.bounded)
+            slots += self.trig(own) if a[chart.region.lead] > 0 else [ev.interval(-1, 1)] * len(self.bounded)
+        if self.arguments is not None:
+            slots += [table.enclose(ev, g) for g, (_, table) in zip(self.arguments(own), self.factors)]
         value = self.form(slots)[0]
         low, high = ev.lower(value), ev.upper(value)
         if self.gradient is None or (low > 0 or high < 0):
@@ -416,6 +510,7 @@ class _Exterior:
                             for index, h in enumerate(list(q.domain) + list(q.manifold))]
         self._constraint_forms, self._exact = {}, {}
         self._conditions, self._forms, self._floors = {}, {}, {}
+        self._tables, self._symbols, self._factors = {}, {}, {}   # F -> table, F -> y, y -> table
 
     def exact(self, ev, j):
         """(c_j, h_j) as the evaluator's enclosures of the exact fractions."""
@@ -448,9 +543,30 @@ class _Exterior:
         """(Compactified, _Form) of tᵏ·expr on S, or (None, None) if not compactifiable."""
         key = (S, expr)
         if key not in self._forms:
-            comp = compactify(expr, self.q, S, parameters={})
-            self._forms[key] = (comp, None if comp is None else _Form(self.q, comp, S, self.evaluator))
+            comp = compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors))
+            self._forms[key] = (comp, None if comp is None else
+                                _Form(self.q, comp, S, self.evaluator, self._factors))
         return self._forms[key]
+
+    def bound_factors(self, term, moving):
+        """The term with each Piecewise factor F = f(g) free of the coordinates ``moving``
+        (outside the box) that multiplies a non-constant factor — a smoothstep weight of a
+        distance times a trigonometric polynomial — as a symbol y enclosed through F's
+        :class:`_Table`. Returns (term, {F: table} used)."""
+        factors = sp.Mul.make_args(term)
+        used = {}
+        for f in factors:
+            if (not isinstance(f, sp.Piecewise) or f.free_symbols & moving
+                    or sp.Mul(*[g for g in factors if g is not f]).is_number):
+                continue
+            if f not in self._tables:
+                self._tables[f] = _Table.build(f, self.q, self.evaluator)
+                if self._tables[f] is not None:
+                    self._symbols[f] = sp.Dummy(f"y{len(self._symbols)}", real=True)
+                    self._factors[self._symbols[f]] = self._tables[f]
+            if self._tables[f] is not None:
+                used[f] = self._tables[f]
+        return term.xreplace({f: self._symbols[f] for f in used}), used
 
     FLOOR_BOXES = 2000
 
@@ -524,6 +640,7 @@ class ExteriorResult:
     resolved: int = 0               # regions on which every Piecewise was decided region-wide
     dropped: dict = dataclasses.field(default_factory=dict)     # term -> regions it was left out on
     floored: dict = dataclasses.field(default_factory=dict)     # term -> [lower bound, regions]
+    bounded: dict = dataclasses.field(default_factory=dict)     # factor -> [g, cells, range, regions]
 
     def summary(self) -> dict:
         evaluator = self.evaluator + (f" (mpmath.iv on {self.fallback} regions needing infinite "
@@ -539,38 +656,49 @@ class ExteriorResult:
                 "floored_terms": [{"term": term, "lower_bound": low, "regions": n, "why": "free of the "
                                    "coordinates outside the box there: bounded below on the box ∩ 𝒳 by "
                                    "paving, replaced by that bound"} for term, (low, n) in self.floored.items()],
+                "bounded_factors": [{"factor": f, "argument": g, "cells": cells, "range": list(span),
+                                     "regions": n, "why": "a Piecewise factor f(g) free of the "
+                                     "coordinates outside the box there: enclosed on each box by the "
+                                     "cells of its certified table of f that g's enclosure meets"}
+                                    for f, (g, cells, span, n) in self.bounded.items()],
                 "method": "compactification z_S = c_S + w/t of each region outside the search box"}
 
 
-def _branch_and_bound(test, lo, hi, max_boxes, max_depth, deadline):
-    """Split boxes until ``test(lo, hi)`` says "done" for each, best first by the key it
-    returns, or the budget ends. ``test(lo, hi, depth)`` returns ("done" | "split" | witness
-    point, key).
-    Returns (complete, boxes, witness-or-None)."""
-    scale = np.where(hi > lo, hi - lo, 1.0)
-    heap, counter, boxes, complete = [(-np.inf, 0, lo, hi, 0)], 1, 0, True
-    while heap:
-        if boxes >= max_boxes or time.perf_counter() > deadline:
-            return False, boxes, None
-        _, _, a, b, depth = heapq.heappop(heap)
-        boxes += 1
-        verdict, key = test(a, b, depth)
-        if isinstance(verdict, np.ndarray):
-            return False, boxes, verdict
-        if verdict == "done":
-            continue
-        if depth >= max_depth * len(a):
-            complete = False  # left undecided; keep looking for a witness elsewhere
-            continue
-        k = int(np.argmax((b - a) / scale))
-        mid = 0.5 * (a[k] + b[k])
-        left_hi, right_lo = b.copy(), a.copy()
-        left_hi[k], right_lo[k] = mid, mid
-        key = key if np.isfinite(key) else -np.inf
-        heapq.heappush(heap, (key, counter, a, left_hi, depth + 1))
-        heapq.heappush(heap, (key, counter + 1, right_lo, b, depth + 1))
-        counter += 2
-    return complete, boxes, None
+class _Paving:
+    """Best-first splitting of one box until ``test(lo, hi, depth)`` says "done" for each box;
+    ``test`` returns ("done" | "split" | witness point, key), the key ordering the halves.
+    Resumable: :meth:`run` goes on from the boxes the last run left."""
+
+    def __init__(self, test, lo, hi, max_depth):
+        self.test, self.max_depth = test, max_depth
+        self.scale = np.where(hi > lo, hi - lo, 1.0)
+        self.heap, self.counter, self.capped = [(-np.inf, 0, lo, hi, 0)], 1, False
+
+    def run(self, max_boxes, deadline):
+        """At most ``max_boxes`` more boxes until ``deadline``: (complete, boxes, witness-or-None)."""
+        boxes = 0
+        while self.heap:
+            if boxes >= max_boxes or time.perf_counter() > deadline:
+                return False, boxes, None
+            _, _, a, b, depth = heapq.heappop(self.heap)
+            boxes += 1
+            verdict, key = self.test(a, b, depth)
+            if isinstance(verdict, np.ndarray):
+                return False, boxes, verdict
+            if verdict == "done":
+                continue
+            if depth >= self.max_depth * len(a):
+                self.capped = True  # left undecided; keep looking for a witness elsewhere
+                continue
+            k = int(np.argmax((b - a) / self.scale))
+            mid = 0.5 * (a[k] + b[k])
+            left_hi, right_lo = b.copy(), a.copy()
+            left_hi[k], right_lo[k] = mid, mid
+            key = key if np.isfinite(key) else -np.inf
+            heapq.heappush(self.heap, (key, self.counter, a, left_hi, depth + 1))
+            heapq.heappush(self.heap, (key, self.counter + 1, right_lo, b, depth + 1))
+            self.counter += 2
+        return not self.capped, boxes, None
 
 
 FIRST_PASS = 2000
@@ -578,10 +706,10 @@ FIRST_PASS = 2000
 
 
 def _each_region(all_regions, budget, result, prepare):
-    """``prepare(region)`` gives a string (why the region is undecided before any box) or
-    ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. Two passes: every region with
-    at most FIRST_PASS boxes, then the undecided ones again, each with a fair share of what is
-    left of the box and time budgets; stops at a witness."""
+    """``prepare(region)`` gives a string (why the region is undecided before any box) or a
+    resumable ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. Two passes: every
+    region with at most FIRST_PASS boxes, then the undecided ones go on, each with a fair share
+    of what is left of the box and time budgets; stops at a witness."""
     start = time.perf_counter()
     deadline = start + budget.seconds
     result.regions = len(all_regions)
@@ -631,6 +759,9 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         result.resolved += not resolved.has(sp.Piecewise) and expr.has(sp.Piecewise)
         kept, moving = [], {q.coordinates[j] for j in region.outside}
         for term in sp.Add.make_args(resolved):
+            term, used = ext.bound_factors(term, moving)
+            for f, table in used.items():
+                result.bounded.setdefault(str(f), [str(table.g), len(table.low), table.range, 0])[3] += 1
             if term.has(sp.Piecewise) and not term.free_symbols & moving:
                 low = ext.floor(term)
                 if np.isfinite(low):
@@ -651,9 +782,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         lowest = [np.inf]
 
         def solve(max_boxes, deadline):
-            lowest[0] = np.inf
-            complete, boxes, witness = _branch_and_bound(test, *chart.box, max_boxes, budget.max_depth,
-                                                         deadline)
+            complete, boxes, witness = paving.run(max_boxes, deadline)
             if complete:
                 result.lower_bound = min(result.lower_bound, lowest[0])
             return complete, boxes, witness
@@ -676,6 +805,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                     return z[0], low
             return "split", low
 
+        paving = _Paving(test, *chart.box, budget.max_depth)
         return solve
 
     _each_region(regions(q), budget, result, prepare)
@@ -716,8 +846,7 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
                     return "done", 0.0
             return "split", -float(np.prod(b - a))
 
-        return lambda max_boxes, deadline: _branch_and_bound(test, *chart.box, max_boxes,
-                                                             budget.max_depth, deadline)
+        return _Paving(test, *chart.box, budget.max_depth).run
 
     _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result,
                  prepare)
