@@ -68,11 +68,12 @@ def figure_times(certificate):
     from synverify.registry import preset_design
     from synverify.report import catalog
     from synverify.report.figures import FONTS, _save
-    from synverify.report.page import _runs
+    from synverify.report.runs import reference_starts, simulate_runs
 
     design = preset_design("paper")
     data = json.loads(Path(certificate).read_text("utf-8"))
-    context = catalog.ReportContext(design, data, _runs(design, design.hybrid, data, None))
+    starts = reference_starts(design, data)
+    context = catalog.ReportContext(design, data, simulate_runs(design, data, starts), None, starts)
     rows = []
     with tempfile.TemporaryDirectory() as directory, matplotlib.rc_context(FONTS):
         for spec in catalog.FIGURES:

@@ -1,15 +1,22 @@
 """The report's figures as numbers: the normal speed along ∂𝒳 and the region where T holds
-(ρ* of the paper preset), the HyEQ hybrid-time figure and its automatic log-time rule, the
-constructions' lifted planes, and the figure registry."""
+(ρ* of the paper preset), the runs of every controller from the reference starts, the HyEQ
+hybrid-time figure and its automatic log-time rule, the constructions' lifted planes, and the
+figure registry."""
+
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from synverify.navigation.analysis import smooth_tangent_radius
 from synverify.registry import preset_design
-from synverify.report import boundary, catalog, hybrid_time
+from synverify.report import boundary, catalog, hybrid_time, plots, runs
+from synverify.report.figures import CONTROLLER_COLORS
 from synverify.simulation import HybridArc
 from synverify.simulation.closed_loop import simulate
+
+PAPER_CERTIFICATE = Path(__file__).resolve().parents[1] / "reports" / "paper" / "certificate.json"
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +36,7 @@ def _data(design, **T):
 def context(paper):
     rho = smooth_tangent_radius(paper.params)
     run = simulate(paper.hybrid, np.array([12.0, 0.0, 0.0]), 100.0, 100)
-    return catalog.ReportContext(paper, _data(paper, holds_within_exact=rho), [("paper_stated_start", run)])
+    return catalog.ReportContext(paper, _data(paper, holds_within_exact=rho), [runs.Run("paper_stated_start", "hybrid", run)])
 
 
 def test_boundary_samples_lie_on_the_margin_circle_in_angle_order(paper, context):
@@ -77,30 +84,94 @@ def _arc(settles_at, horizon=100.0):
     return HybridArc(t=t, j=np.zeros_like(t, dtype=int), x=np.exp(-5 * t / settles_at)[:, None])
 
 
-class _Run:
-    def __init__(self, arc):
-        self.arc = arc
-
-
 def test_log_time_is_automatic_when_the_motion_is_early():
-    def V(x):
-        return x[:, 0]
-
-    early, late = [("a", _Run(_arc(1.0)))], [("a", _Run(_arc(60.0)))]
-    assert hybrid_time.settle_time(early[0][1].arc, V(early[0][1].arc.x)) == pytest.approx(0.6, abs=0.05)
-    wanted, threshold = hybrid_time.log_time_wanted(early, V)
+    early, late = _arc(1.0), _arc(60.0)
+    assert hybrid_time.settle_time(early, early.x[:, 0]) == pytest.approx(0.6, abs=0.05)
+    wanted, threshold = hybrid_time.log_time_wanted([(early, early.x[:, 0])])
     assert wanted and threshold == 0.01          # a power of ten below a tenth of the settle time
-    assert not hybrid_time.log_time_wanted(late, V)[0]
-    assert hybrid_time.log_time_wanted(late, V, forced=True)[0]
+    assert not hybrid_time.log_time_wanted([(late, late.x[:, 0])])[0]
+    assert hybrid_time.log_time_wanted([(late, late.x[:, 0])], forced=True)[0]
+
+
+def _texts(figure):
+    return [t.get_text() for ax in figure.axes for t in ax.texts]
 
 
 def test_hybrid_time_figure_is_hyeq_style(context):
+    """One start: a row of a t panel and a j panel per quantity, one axes each; the t panel's
+    ticks are logarithmic (the paper start settles in about a second)."""
     figure = hybrid_time.figure_hybrid_time(context)
     axes = figure.axes
-    assert len(axes) == 6
-    assert [ax.get_ylabel() for ax in axes[::2]] == ["‖p − p_d‖ (m)", "θ (rad)", "V"]
-    assert axes[4].get_xscale() == "symlog"       # the paper start settles in about a second
-    assert axes[5].get_xlabel() == "jump counter j"
+    assert [ax.get_ylabel() for ax in axes] == ["‖p − p_d‖ (m)", "θ (rad)", "V"]
+    ticks = [t.get_text() for t in axes[-1].get_xticklabels()]
+    assert ticks == ["0", "0.01", "0.1", "1", "10", "100", "0"]   # t, then j (no jump)
+    assert {"flow time t (s), logarithmic beyond 0.01 s", "jump counter j"} <= set(_texts(figure))
+
+
+@pytest.fixture(scope="module")
+def paper_runs(paper):
+    data = json.loads(PAPER_CERTIFICATE.read_text("utf-8"))
+    starts = runs.reference_starts(paper, data)
+    return data, starts, runs.simulate_runs(paper, data, starts)
+
+
+def test_every_controller_runs_from_the_reference_starts(paper, paper_runs):
+    """The nominal quadruple's named starts, each with every controller the design defines (a
+    construction from its lift), then the smooth quadruple's own start."""
+    data, starts, _ = paper_runs
+    hybrid = [a["label"] for a in data["confirmations"]["hybrid"]["arcs"]]
+    smooth = [a["label"] for a in data["confirmations"]["smooth"]["arcs"]]
+    assert list(starts) == hybrid + [label for label in smooth if label not in hybrid]
+    for label in hybrid:
+        assert list(starts[label]) == list(paper.controllers) == ["hybrid", "smooth", "backstepping"]
+        z0 = starts[label]["backstepping"]
+        q = paper.quadruple("backstepping")
+        assert np.allclose(z0, q.lift_points(starts[label]["hybrid"][None])[0])  # η₀ = σ, u₀ = κ̄
+    assert list(starts[smooth[-1]]) == ["smooth"]
+
+
+def test_runs_end_as_the_certificate_s_arcs(paper_runs):
+    """LSODA's runs have the jumps, termination and end state of the confirmations (DOP853,
+    rtol 1e-8) to 10⁻³; the unverified backstepping runs end at T."""
+    data, starts, drawn = paper_runs
+    assert len(drawn) == sum(len(by) for by in starts.values())
+    arcs = {(a["label"], name): a for name, c in data["confirmations"].items() for a in c["arcs"]}
+    for run in drawn:
+        arc = arcs.get((run.label, run.controller))
+        if arc is None:
+            assert run.controller == "backstepping" and run.solution.termination_cause.name == "TIME_REACHED"
+            continue
+        assert run.solution.arc.jump_count == arc["jumps"] and run.solution.termination_cause.name == arc["cause"]
+        assert np.allclose(run.solution.final_state, arc["final_state"], rtol=1e-3, atol=1e-3)
+
+
+def test_a_run_that_disagrees_with_the_certificate_is_solved_as_the_confirmation(paper, monkeypatch):
+    """An arc whose recorded jumps differ from the figure solver's run: that run is solved again
+    with simulate's defaults (DOP853, rtol 1e-8); the others keep the figure solver."""
+    import synverify.simulation.closed_loop as closed_loop
+
+    data = json.loads(PAPER_CERTIFICATE.read_text("utf-8"))
+    data["confirmations"]["hybrid"]["arcs"][0]["jumps"] += 1
+    starts = {label: {"hybrid": z["hybrid"]} for label, z in list(runs.reference_starts(paper, data).items())[:2]}
+    calls = []
+    solve = closed_loop.simulate
+    monkeypatch.setattr(closed_loop, "simulate", lambda *a, **k: calls.append(k.get("method")) or solve(*a, **k))
+    runs.simulate_runs(paper, data, starts)
+    assert calls == ["LSODA", None, "LSODA"]
+
+
+def test_trajectories_draw_every_controller_in_each_start_s_panel(paper, paper_runs):
+    data, starts, drawn = paper_runs
+    ctx = catalog.ReportContext(paper, data, drawn, None, starts)
+    figure = plots.figure_trajectories(ctx)
+    panels = [ax for ax in figure.axes if ax.get_visible()]
+    assert len(panels) == len(starts)
+    for ax, (label, by_controller) in zip(panels, starts.items()):
+        colors = {line.get_color() for line in ax.get_lines()}
+        assert {CONTROLLER_COLORS[name] for name in by_controller} <= colors
+        assert ax.get_title().startswith(f"{list(starts).index(label) + 1} · from {label.replace('_', ' ')}")
+    legend = [t.get_text() for t in figure.legends[0].get_texts()]
+    assert legend[:3] == ["hybrid", "smooth (Prop. 1)", "backstepping (Prop. 2), not in this certificate"]
 
 
 def test_constructions_are_drawn_on_their_lift(paper, context):
@@ -108,9 +179,11 @@ def test_constructions_are_drawn_on_their_lift(paper, context):
     assert plane.slice == "η = σ(x, θ), θ = 0"
     sigma = paper.hybrid.compiled().sigma(context.plane("hybrid").Z)
     assert np.allclose(plane.Z[:, 2:4], sigma)
+    assert plots.same_V_on_lift(context, "smooth")  # Prop. 1's added term vanishes on the lift
     figure = catalog.FIGURES[[s.stem for s in catalog.FIGURES].index("maps")].draw(context)
     titles = [ax.get_title() for ax in figure.axes if ax.get_title()]
-    assert titles[2:] == ["smooth: level sets of V\nslice η = σ(x, θ), θ = 0", "smooth: μ_V,Θ and D\nslice η = σ(x, θ), θ = 0"]
+    assert titles == ["hybrid (and smooth on the lift): level sets of V\nslice θ = 0",
+                      "hybrid: μ_V,Θ and D\nslice θ = 0", "smooth: μ_V,Θ and D\nslice η = σ(x, θ), θ = 0"]
 
 
 def test_registry_stems_are_unique_and_every_figure_has_a_caption(context):

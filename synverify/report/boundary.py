@@ -26,7 +26,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from .figures import CONTROLLER_COLORS
-from .plots import START_COLORS, bottom_legend, coordinate, plain_figure
+from .plots import bottom_legend, coordinate, plain_figure
 
 __all__ = ["boundary_samples", "theta_values", "normal_speeds", "tangent_map", "figure_boundary"]
 
@@ -115,8 +115,8 @@ def tangent_map(ctx, name, B, index):
 def _speed_panel(ax, ctx, phi, B, index, unit):
     handles, negative = [], np.zeros(len(phi), bool)
     names = ctx.verified
-    for k, name in enumerate(names):
-        color = CONTROLLER_COLORS.get(name, START_COLORS[k % len(START_COLORS)])
+    for name in names:
+        color = CONTROLLER_COLORS[name]
         speeds = normal_speeds(ctx, name, B, index)
         for j, (theta, N) in enumerate(zip(theta_values(ctx.quadruple("hybrid")), speeds)):
             nominal = ctx.quadruple(name).base is None

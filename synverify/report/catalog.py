@@ -24,16 +24,29 @@ __all__ = ["ReportContext", "FigureSpec", "FIGURES", "Rendered", "render", "Back
 @dataclasses.dataclass
 class ReportContext:
     """What every figure is drawn from: the design, the certificate's JSON data, the runs
-    ``[(label, HybridSolution)]`` of the nominal quadruple and the time axis asked for
-    (``log_time``: True forces a logarithmic axis, None applies the automatic rule)."""
+    (:class:`~synverify.report.runs.Run`: every controller from every reference start), the
+    time axis asked for (``log_time``: True forces a logarithmic axis, None applies the
+    automatic rule) and the starts ``{label: {controller: z₀}}`` (known before the runs are
+    simulated; by default those of the runs)."""
 
     design: object
     data: dict
     runs: list
     log_time: bool | None = None
+    starts: dict | None = None
 
     def __post_init__(self):
         self._planes, self._points = {}, {}
+        if self.starts is None:
+            self.starts = {}
+            for run in self.runs:
+                self.starts.setdefault(run.label, {})[run.controller] = run.solution.arc.x[0]
+
+    @property
+    def controllers(self) -> tuple:
+        """The controllers the runs are of, in the design's order."""
+        present = {name for by_controller in self.starts.values() for name in by_controller}
+        return tuple(name for name in self.design.controllers if name in present)
 
     @cached_property
     def units(self) -> dict:
@@ -121,14 +134,34 @@ def _boundary_caption(ctx):
             "dashed line is the certificate's threshold ρ*" + (f" ({thresholds})." if thresholds else "."))
 
 
+def _solver_text():
+    from .runs import FIGURE_SOLVER
+
+    return (f"solved again for the figures by {FIGURE_SOLVER['method']} (rtol {FIGURE_SOLVER['rtol']:g}; "
+            "a run whose end, jumps or termination differ from the certificate's arc is solved as the "
+            "confirmation solved it: DOP853, rtol 1e-8)")
+
+
+def _controllers_text(ctx):
+    unverified = [name for name in ctx.controllers if name not in ctx.verified]
+    return ("" if not unverified else
+            f" {' and '.join(unverified)} {'is' if len(unverified) == 1 else 'are'} defined by the design but "
+            "not verified in this certificate: drawn for comparison.")
+
+
 def _trajectories_caption(ctx):
-    return ("The hybrid closed loop from each confirmation start of the certificate (one panel each), "
-            "simulated again for the figure (rtol 10⁻⁶); crosses mark jumps.")
+    styles = {"hybrid": "solid", "smooth": "dashed", "backstepping": "dotted"}
+    drawn = ", ".join(f"{name} {styles[name]}" for name in ctx.controllers)
+    construction = ("; a construction's path is its base coordinates "
+                    f"({', '.join(plots.coordinate(n) for n in ctx.plane('hybrid').names)}) of its longer state"
+                    if len(ctx.controllers) > 1 else "")
+    return (f"Every controller of the design from each reference start of the certificate (one panel "
+            f"per start, numbered as in every figure and the table below): {drawn}{construction}. "
+            f"Runs {_solver_text()}; crosses mark jumps.{_controllers_text(ctx)}")
 
 
 def _hybrid_time_caption(ctx):
-    V = ctx.quadruple("hybrid").compiled().V
-    logarithmic, threshold = hybrid_time.log_time_wanted(ctx.runs, V, ctx.log_time)
+    logarithmic, threshold = hybrid_time.log_time_wanted(hybrid_time.run_values(ctx), ctx.log_time)
     names = ", ".join(name.split(" (")[0] for name, _ in hybrid_time.quantities(ctx))
     unit = f" {ctx.units['t']}" if "t" in ctx.units else ""
     if not logarithmic:
@@ -139,10 +172,11 @@ def _hybrid_time_caption(ctx):
         axis = (f"logarithmic beyond {threshold:g}{unit}, chosen automatically: every run settles "
                 f"within {hybrid_time.SETTLED:.0%} of its V decrease before {hybrid_time.EARLY:.0%} "
                 "of the horizon")
-    return (f"{names} along the same runs in the HyEQ convention, against flow time t (time axis "
-            f"{axis}) and against the jump counter j; flows solid, jumps dashed from the pre-jump "
-            "value (open) to the post-jump value (filled). V does not increase in flows and drops "
-            "by at least δ at every jump.")
+    return (f"{names} along the same runs in the HyEQ convention, one block per start, every controller "
+            f"in its color: against flow time t (time axis {axis}) and against the jump counter j; flows "
+            "solid, jumps dashed from the pre-jump value (open) to the post-jump value (filled). Each "
+            "controller's V is its own quadruple's: it does not increase in flows and drops by at least "
+            f"that quadruple's δ at every jump.{_controllers_text(ctx)}")
 
 
 def _pavings_caption(ctx):
@@ -157,7 +191,7 @@ FIGURES = (
     FigureSpec("boundary", "Along ∂𝒳: normal speed and where T holds", boundary.figure_boundary,
                _boundary_caption),
     FigureSpec("certified_region", "Certified start region {V < c*}", region.figure_certified_region,
-               region.caption, uses_runs=True),
+               region.caption),
     FigureSpec("trajectories", "Trajectories", plots.figure_trajectories, _trajectories_caption,
                uses_runs=True),
     FigureSpec("hybrid_time", "Hybrid time: against t and j", hybrid_time.figure_hybrid_time,

@@ -45,6 +45,9 @@ __all__ = [
     "FONTS",
     "draw_against_j",
     "draw_flows_and_jumps",
+    "draw_hyeq",
+    "hyeq_against_j",
+    "hyeq_against_t",
     "draw_obstacle",
     "plot_distance_and_theta",
     "plot_hybrid_arc",
@@ -173,45 +176,66 @@ def _broken_at_jumps(arc: HybridArc, s: np.ndarray, y: np.ndarray):
     return np.insert(s.astype(float), at, np.nan), np.insert(y.astype(float), at, np.nan)
 
 
+def hyeq_against_t(arc: HybridArc, y, x=None):
+    """The HyEQ picture of y along the arc against t (``plotFlows``), as arrays: (flows,
+    jumps, pre, post), each an (xs, ys) pair — the flows broken at every jump (NaN), each jump
+    a vertical connector from its pre-jump value to its post-jump value (NaN-separated), the
+    pre-jump points (drawn open) and the post-jump points (filled). ``x`` replaces t by a
+    monotone image of it (default t itself)."""
+    y = np.asarray(y, dtype=float)
+    x = arc.t if x is None else np.asarray(x, dtype=float)
+    pre = arc.jumps
+    return (_broken_at_jumps(arc, x, y), _connectors(x[pre], y[pre], x[pre + 1], y[pre + 1]),
+            (x[pre], y[pre]), (x[pre + 1], y[pre + 1]))
+
+
+def hyeq_against_j(arc: HybridArc, y, x=None):
+    """The same against the jump counter j (HyEQ ``plotJumps``): each flow segment the vertical
+    line its values make at its j, each jump a connector from ``(j, y⁻)`` to ``(j + 1, y⁺)``;
+    open markers at each segment's end (the pre-jump value), filled ones at its start. ``x``
+    replaces j by an image of it."""
+    y = np.asarray(y, dtype=float)
+    x = arc.j if x is None else np.asarray(x, dtype=float)
+    pre = arc.jumps
+    starts, ends = np.r_[0, pre + 1], np.r_[pre, arc.t.size - 1]
+    return (_broken_at_jumps(arc, x, y), _connectors(x[pre], y[pre], x[pre + 1], y[pre + 1]),
+            (x[ends], y[ends]), (x[starts], y[starts]))
+
+
+def _connectors(x0, y0, x1, y1):
+    nan = np.full(len(x0), np.nan)
+    return np.column_stack([x0, x1, nan]).ravel(), np.column_stack([y0, y1, nan]).ravel()
+
+
+def draw_hyeq(ax, parts, *, color, linestyle="-", label=None, connector="--", linewidth=None,
+              markersize=5.0, zorder=2):
+    """Draw :func:`hyeq_against_t` / :func:`hyeq_against_j` arrays: four artists whatever the
+    number of jumps (or of arcs, their arrays joined with NaN between them)."""
+    (flows, jumps, pre, post) = parts
+    ax.plot(*flows, color=color, linestyle=linestyle, label=label, linewidth=linewidth, zorder=zorder)
+    if jumps[0].size:
+        ax.plot(*jumps, linestyle=connector, color=color, linewidth=1.0, zorder=zorder)
+    if pre[0].size:
+        ax.plot(*pre, "o", markerfacecolor="white", markeredgecolor=color, markersize=markersize,
+                linestyle="none", zorder=zorder + 0.5)
+    if post[0].size:
+        ax.plot(*post, "o", color=color, markersize=markersize, linestyle="none", zorder=zorder + 0.5)
+
+
 def draw_flows_and_jumps(ax, arc: HybridArc, y, *, color, linestyle="-", label=None,
                           connector=":", markersize=5.0):
-    """y along the arc against t: flows broken at jumps; each jump a vertical ``connector``
-    from its pre-jump value (open marker) to its post-jump value (filled marker)."""
-    y = np.asarray(y, dtype=float)
-    ax.plot(*_broken_at_jumps(arc, arc.t, y), color=color, linestyle=linestyle, label=label)
+    """y along the arc against t (:func:`hyeq_against_t`); a single sample is a marker."""
+    draw_hyeq(ax, hyeq_against_t(arc, y), color=color, linestyle=linestyle, label=label,
+              connector=connector, markersize=markersize)
     if arc.t.size == 1:
-        ax.plot(arc.t, y, "o", color=color, markersize=markersize)
-    pre = arc.jumps
-    if not pre.size:
-        return
-    post = pre + 1
-    tj = np.repeat(arc.t[pre], 3)
-    tj[2::3] = np.nan
-    yj = np.column_stack([y[pre], y[post], np.full(pre.size, np.nan)]).ravel()
-    ax.plot(tj, yj, linestyle=connector, color=color, linewidth=1.0)
-    ax.plot(arc.t[pre], y[pre], "o", markerfacecolor="white", markeredgecolor=color,
-            markersize=markersize, linestyle="none")
-    ax.plot(arc.t[post], y[post], "o", color=color, markersize=markersize, linestyle="none")
+        ax.plot(arc.t, np.asarray(y, dtype=float), "o", color=color, markersize=markersize)
 
 
 def draw_against_j(ax, arc: HybridArc, y, *, color, linestyle="-", label=None, linewidth=1.5,
                    markersize=5.0):
-    """y along the arc against the jump counter j (HyEQ ``plotJumps``): each flow segment is the
-    vertical line its values make at its j, from its start (filled marker) to its end (open
-    marker: the pre-jump value), and each jump a dashed connector from ``(j, y⁻)`` to
-    ``(j + 1, y⁺)``."""
-    y = np.asarray(y, dtype=float)
-    starts, ends = np.r_[0, arc.jumps + 1], np.r_[arc.jumps, arc.t.size - 1]
-    ax.plot(*_broken_at_jumps(arc, arc.j, y), color=color, linestyle=linestyle, linewidth=linewidth,
-            label=label)
-    ax.plot(arc.j[starts], y[starts], "o", color=color, markersize=markersize, linestyle="none")
-    ax.plot(arc.j[ends], y[ends], "o", markerfacecolor="white", markeredgecolor=color,
-            markersize=markersize, linestyle="none")
-    if arc.jump_count:
-        pre = arc.jumps
-        jj = np.column_stack([arc.j[pre], arc.j[pre + 1], np.full(pre.size, np.nan)]).ravel()
-        yj = np.column_stack([y[pre], y[pre + 1], np.full(pre.size, np.nan)]).ravel()
-        ax.plot(jj, yj, "--", color=color, linewidth=1.0)
+    """y along the arc against the jump counter j (:func:`hyeq_against_j`)."""
+    draw_hyeq(ax, hyeq_against_j(arc, y), color=color, linestyle=linestyle, label=label,
+              linewidth=linewidth, markersize=markersize)
 
 
 def _jump_legend_handles(connector=":"):

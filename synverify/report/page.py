@@ -25,11 +25,10 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-import numpy as np
-
 from .. import __version__
 from ..verify import CONDITIONS
 from . import catalog, plots
+from .runs import reference_starts, simulate_runs
 from .table import _witness
 
 __all__ = ["write_report", "design_digest", "FORMATS", "ALL_FORMATS", "DEPENDENCIES"]
@@ -213,14 +212,24 @@ def _content(design, data, figures, runs, provenance):
     for item in figures:
         figure_blocks.append(("figure", item.spec.stem, item.spec.title, item.caption))
         if item.spec.stem == "trajectories":  # the runs it draws, as numbers
-            names = [str(c) for c in design.hybrid.coordinates]
-            figure_blocks.append(("table", ["start", "initial state", "jumps", "end", "termination"],
-                                  [[label.replace("_", " "), _witness(dict(zip(names, map(float, s.arc.x[0])))),
-                                    str(s.arc.jump_count), _witness(dict(zip(names, map(float, s.final_state)))),
-                                    s.termination_cause.value] for label, s in runs], None))
+            figure_blocks.append(("table", ["start", "controller", "initial state", "jumps", "end", "termination"],
+                                  _run_rows(design, runs), None))
     sections.append(("Figures", "figures", figure_blocks))
     sections.append(("Provenance", "provenance", provenance))
     return sections
+
+
+def _run_rows(design, runs):
+    """One row per run: the start (numbered as in the figures), controller, z₀, jumps, end."""
+    numbers = {label: k + 1 for k, label in enumerate(dict.fromkeys(run.label for run in runs))}
+    rows = []
+    for run in runs:
+        names = [str(c) for c in design.quadruple(run.controller).coordinates]
+        s = run.solution
+        rows.append([f"{numbers[run.label]} · {run.label.replace('_', ' ')}", run.controller,
+                     _witness(dict(zip(names, map(float, s.arc.x[0])))), str(s.arc.jump_count),
+                     _witness(dict(zip(names, map(float, s.final_state)))), s.termination_cause.value])
+    return rows
 
 
 def _provenance(data, command, timings):
@@ -378,42 +387,6 @@ def _markdown(data, sections, title):
 # ---------------------------------------------------------------------------------------------
 # Writing
 
-RUN_TOLERANCES = (1e-6, 1e-8)
-"""rtol, atol of the runs drawn: a figure's accuracy (the confirmations solve to 1e-8, 1e-10;
-on the presets the jumps are the same and the end states agree to 1e-7)."""
-
-
-MAX_RUNS = 9
-"""At most this many runs are drawn (one panel each)."""
-
-
-def _runs(design, q, data, progress):
-    """The hybrid closed loop from the certificate's named confirmation starts, at most
-    :data:`MAX_RUNS` (else the design's)."""
-    from ..search.budget import budget as named_budget
-    from ..simulation.closed_loop import simulate
-
-    effort = named_budget(data["budget"])
-    arcs = data.get("confirmations", {}).get("hybrid", {}).get("arcs")
-    if arcs:
-        # the named starts, not the sampled ones a thorough budget adds by the thousand
-        named = [a for a in arcs if not str(a["label"]).startswith("sampled_")] or arcs
-        starts = {a["label"]: np.asarray(a["z0"], float) for a in named[:MAX_RUNS]}
-    else:
-        names = [str(c) for c in q.coordinates]
-        undesired = np.array([[p["point"][n] for n in names] for p in
-                              data["quadruples"]["hybrid"]["critical_set"].get("critical_points", [])
-                              if not p["desired"]]).reshape(-1, len(names))
-        starts = design.confirmation_starts(q, min(effort.arcs, MAX_RUNS), undesired, data["seed"])
-    runs = []
-    for label, z0 in starts.items():
-        if progress is not None:
-            progress(f"report: simulating from {label}")
-        runs.append((label, simulate(q, z0, effort.horizon, 10_000, rtol=RUN_TOLERANCES[0],
-                                     atol=RUN_TOLERANCES[1])))
-    return runs
-
-
 def write_report(design, data, out, formats=FORMATS, command="", progress=None, log_time=None) -> dict:
     """Write the report of certificate ``data`` (JSON form) of ``design`` into the directory
     ``out`` in ``formats`` (of :data:`ALL_FORMATS`); ``log_time`` as for
@@ -425,7 +398,7 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     timings = {}
     t0 = time.perf_counter()
     nominal = "hybrid" in data["quadruples"]
-    context = catalog.ReportContext(design, data, [], log_time)
+    context = catalog.ReportContext(design, data, [], log_time, reference_starts(design, data) if nominal else {})
     specs = catalog.FIGURES if nominal else ()
     # the figures that do not draw the runs: in a child while the runs are simulated, then
     # shared (not for the PDF, which needs every Figure in this process)
@@ -433,7 +406,7 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     background = catalog.Background.start(context, figures_dir, early)
     if background is None:
         early = []
-    context.runs = _runs(design, design.hybrid, data, progress) if nominal else []
+    context.runs = simulate_runs(design, data, context.starts, progress)
     timings["simulation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

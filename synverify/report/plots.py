@@ -26,17 +26,13 @@ from matplotlib.patches import Patch
 
 from .figures import draw_obstacle
 
-__all__ = ["UNITS", "START_COLORS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate",
-           "draw_scene", "scene_handles", "start_label",
-           "critical_points", "figure_maps", "figure_trajectories"]
+__all__ = ["UNITS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate",
+           "draw_scene", "scene_handles", "controller_label", "start_title", "plane_indices",
+           "critical_points", "map_panels", "same_V_on_lift", "figure_maps", "figure_trajectories"]
 
 UNITS = {"navigation": {"p1": "m", "p2": "m", "theta": "rad", "t": "s"},
          "circle": {"theta": "rad"}}
 """Units of the coordinates (and of t) where the instance states them (the paper's §IV-C: m)."""
-
-START_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf",
-                "#bcbd22", "#7f7f7f", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5", "#c49c94")
-"""One color per confirmation start, the same in every figure (red is for undesired points)."""
 
 LIFT_SLICE = {"smooth": "η = σ(x, θ)", "backstepping": "η = σ(x, θ), u = κ̄(x, η)"}
 """Where a constructed quadruple's maps are drawn: the lift of its base's plane (Props. 1, 2)."""
@@ -70,9 +66,9 @@ def coordinate(name):
     return _GREEK.get(base, base) + index.translate(_SUBSCRIPT)
 
 
-def _fixed(value):
-    """A coordinate for a label: rounding-level values (|v| < 1e-12) print as 0."""
-    return f"{0.0 if abs(value) < 1e-12 else value + 0.0:.4g}"
+def _fixed(value, scale=1.0):
+    """A coordinate for a label: values below 10⁻⁶ of ``scale`` (the plane's extent) print as 0."""
+    return f"{0.0 if abs(value) < 1e-6 * scale else value + 0.0:.4g}"
 
 
 def plane_of(q):
@@ -221,7 +217,7 @@ def scene_handles(ctx, plane, points):
 
 
 def _colorbar(figure, mappable, ax, label):
-    figure.colorbar(mappable, ax=ax, fraction=0.046, pad=0.03, format="%.3g", label=label)
+    return figure.colorbar(mappable, ax=ax, fraction=0.046, pad=0.03, format="%.3g", label=label)
 
 
 def _levels_panel(figure, ax, q, plane, points):
@@ -237,7 +233,8 @@ def _levels_panel(figure, ax, q, plane, points):
         filled = ax.contourf(plane.U, plane.W, V, levels=levels, cmap="viridis", alpha=0.85,
                              extend="max", zorder=0)
         filled.set_rasterized(True)
-        ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
+        lines = ax.contour(plane.U, plane.W, V, levels=levels, colors="white", linewidths=0.4, zorder=0)
+        lines.set_rasterized(True)
         _colorbar(figure, filled, ax, "V")
     drawn = sorted({point["V"] for point in points if not point["desired"] and point["V"] is not None
                     and finite.min() < point["V"] < finite.max()})
@@ -249,47 +246,105 @@ def _levels_panel(figure, ax, q, plane, points):
     return handles
 
 
-def _mu_panel(figure, ax, q, plane):
-    """μ_{V,Θ} (rasterized, with a colorbar) and the jump set D = {μ ≥ δ} hatched red with its
-    boundary μ = δ. Returns the legend handles of what it drew."""
-    mu = plane.grid(q.compiled().mu(plane.Z))
+def _mu_values(ctx, name):
+    plane = ctx.plane(name)
+    return plane.grid(ctx.quadruple(name).compiled().mu(plane.Z))
+
+
+def _mu_range(ctx, names):
+    """One color scale for every μ map: the 1 %–99 % quantiles of all, and 0.5 δ … 1.5 δ of each."""
+    low, high = np.inf, -np.inf
+    for name in names:
+        finite, delta = _mu_values(ctx, name).compressed(), ctx.quadruple(name).delta
+        if finite.size:
+            q_low, q_high = np.quantile(finite, [0.01, 0.99])
+            low, high = min(low, q_low, delta * 0.5 - 1e-12), max(high, q_high, delta * 1.5)
+    return (low, high) if low < high else (-1.0, 1.0)
+
+
+def _mu_panel(ax, ctx, name, low, high):
+    """μ_{V,Θ} on the color scale [low, high] (rasterized) and the jump set D = {μ ≥ δ} hatched
+    red with its boundary μ = δ. Returns (the legend handles of what it drew, the filled map)."""
+    q, plane = ctx.quadruple(name), ctx.plane(name)
+    mu = _mu_values(ctx, name)
     finite = mu.compressed()
     if not finite.size:
-        return []
-    low, high = np.quantile(finite, [0.01, 0.99])
-    low, high = min(low, q.delta * 0.5 - 1e-12), max(high, q.delta * 1.5)
+        return [], None
     filled = ax.contourf(plane.U, plane.W, np.ma.clip(mu, low, high), levels=np.linspace(low, high, 21),
                          cmap="Blues_r", alpha=0.9, zorder=0)
     filled.set_rasterized(True)
-    _colorbar(figure, filled, ax, "μ_V,Θ")
     if finite.max() < q.delta:
-        return [Patch(facecolor="none", edgecolor="none", label=f"{q.name}: D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")]
+        return [Patch(facecolor="none", edgecolor="none", label=f"{q.name}: D = {{μ ≥ δ = {q.delta:g}}} does not meet this slice")], filled
     ax.contourf(plane.U, plane.W, mu, levels=[q.delta, finite.max() + 1.0], colors=["#d62728"],
                 alpha=0.35, hatches=["//"], zorder=1)
     ax.contour(plane.U, plane.W, mu, levels=[q.delta], colors="#d62728", linewidths=1.2, zorder=2)
-    return [Patch(facecolor="#d62728", alpha=0.35, hatch="//", label=f"{q.name}: jump set D = {{μ ≥ δ = {q.delta:g}}}")]
+    return [Patch(facecolor="#d62728", alpha=0.35, hatch="//", label=f"{q.name}: jump set D = {{μ ≥ δ = {q.delta:g}}}")], filled
+
+
+def same_V_on_lift(ctx, name) -> bool:
+    """Whether construction ``name``'s V on its lift equals its base's V on the base's plane at
+    every grid point (Props. 1, 2: the terms they add vanish on η = σ, u = κ̄); its level sets
+    are then drawn once, with the base's."""
+    q = ctx.quadruple(name)
+    if q.base is None:
+        return False
+    V = ctx.plane(name).grid(q.compiled().V(ctx.plane(name).Z))
+    W = ctx.plane(q.base.name).grid(q.base.compiled().V(ctx.plane(q.base.name).Z))
+    if not np.array_equal(np.ma.getmaskarray(V), np.ma.getmaskarray(W)):
+        return False
+    both = V.compressed(), W.compressed()
+    return bool(np.allclose(*both, rtol=1e-9, atol=1e-12 * (1.0 + np.abs(both[1]).max(initial=0.0))))
+
+
+def map_panels(ctx):
+    """[(kind, quadruple)] of the maps figure: V and μ of the nominal quadruple, then for each
+    verified construction its V (only where it differs from its base's on the lift) and its μ."""
+    names = [name for name in ctx.verified if name == "hybrid" or ctx.quadruple(name).base is not None]
+    panels = []
+    for name in names:
+        if name == "hybrid" or not same_V_on_lift(ctx, name):
+            panels.append(("V", name))
+        panels.append(("μ", name))
+    return panels
 
 
 def figure_maps(ctx):
-    """One row per verified quadruple — the nominal one, then each construction of Prop. 1 and
-    Prop. 2 on its lift: V's level sets with every critical point and its type (left), and
-    μ_{V,Θ} with the quadruple's own jump set D = {μ ≥ δ} (`eqn:mu_V_delta`) (right)."""
-    names = [name for name in ctx.verified if name == "hybrid" or ctx.quadruple(name).base is not None]
-    rows = len(names)
-    height = 4.8 * rows + 1.9
-    figure, _ = plain_figure((12.5, height))
-    axes = figure.subplots(rows, 2, squeeze=False, sharex=True, sharey=True)
-    figure.subplots_adjust(left=0.06, right=0.91, top=1 - 0.55 / height, bottom=1.5 / height,
-                           wspace=0.38, hspace=0.3)
+    """V's level sets with every critical point and its type, and μ_{V,Θ} with each quadruple's
+    own jump set D = {μ ≥ δ} (`eqn:mu_V_delta`): the nominal quadruple's, then each
+    construction's of Prop. 1 and Prop. 2 on its lift (its V only where it is not the base's
+    there). The μ maps share one color scale and colorbar."""
+    panels = map_panels(ctx)
+    ncols = 2 if len(panels) in (2, 4) else 3
+    nrows = -(-len(panels) // ncols)
+    width = 4.5 * ncols + 0.9
+    height = 3.9 * nrows + 2.2
+    figure, _ = plain_figure((width, height))
+    axes = figure.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True).ravel()
+    figure.subplots_adjust(left=0.75 / width, right=1 - 0.8 / width, top=1 - 0.6 / height,
+                           bottom=1.6 / height, wspace=0.32, hspace=0.32)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    same = [name for kind, name in panels if kind == "μ" and ("V", name) not in panels]
+    low, high = _mu_range(ctx, [name for kind, name in panels if kind == "μ"])
     handles = scene_handles(ctx, ctx.plane("hybrid"), ctx.points("hybrid"))
-    for (ax_v, ax_mu), name in zip(axes, names):
-        q, plane, points = ctx.quadruple(name), ctx.plane(name), ctx.points(name)
-        handles += _levels_panel(figure, ax_v, q, plane, points)
-        handles += _mu_panel(figure, ax_mu, q, plane)
-        for ax, title in ((ax_v, f"{name}: level sets of V"), (ax_mu, f"{name}: μ_V,Θ and D")):
-            draw_scene(ax, ctx, plane, points)
-            plane.frame(ax, title)
-            ax.label_outer()  # shared limits: tick labels on the outer panels only
+    mu_axes, filled = [], None
+    for ax, (kind, name) in zip(axes, panels):
+        plane, points = ctx.plane(name), ctx.points(name)
+        if kind == "V":
+            handles += _levels_panel(figure, ax, ctx.quadruple(name), plane, points)
+            also = f" (and {', '.join(same)} on the lift)" if name == "hybrid" and same else ""
+            title = f"{name}{also}: level sets of V"
+        else:
+            drawn, mappable = _mu_panel(ax, ctx, name, low, high)
+            handles += drawn
+            filled = mappable or filled
+            mu_axes.append(ax)
+            title = f"{name}: μ_V,Θ and D"
+        draw_scene(ax, ctx, plane, points)
+        plane.frame(ax, title)
+        ax.label_outer()  # shared limits: tick labels on the outer panels only
+    if filled is not None:
+        _colorbar(figure, filled, mu_axes, "μ_V,Θ")
     unique = {}
     for handle in handles:  # the scene and each level or D once
         unique.setdefault(handle.get_label(), handle)
@@ -297,9 +352,29 @@ def figure_maps(ctx):
     return figure
 
 
-def start_label(label, solution):
-    jumps = solution.arc.jump_count
-    return f"from {label.replace('_', ' ')} ({jumps} jump{'s' if jumps != 1 else ''})"
+def controller_label(ctx, name):
+    """A controller's name as the report writes it: the quadruple's name, the proposition that
+    constructs it, and whether the certificate verified it."""
+    text = name + {"smooth": " (Prop. 1)", "backstepping": " (Prop. 2)"}.get(name, "")
+    return text if name in ctx.verified else text + ", not in this certificate"
+
+
+def start_title(ctx, k, label):
+    """'2 · from behind obstacle on ray, (p₁, p₂) = (0, 12)': the start's number (the same in
+    every figure and the runs table), its label and its point in the plane."""
+    plane = ctx.plane("hybrid")
+    controller, z0 = next(iter(ctx.starts[label].items()))
+    point = np.asarray(z0, float)[plane_indices(ctx, controller)]
+    scale = float(np.max(np.abs(np.r_[plane.lo, plane.hi])))
+    values = ", ".join(_fixed(v, scale) for v in point)
+    coordinates = ", ".join(coordinate(name) for name in plane.names)
+    return f"{k + 1} · from {label.replace('_', ' ')}, ({coordinates}) = ({values})"
+
+
+def plane_indices(ctx, controller):
+    """Where the plane's two coordinates are in the state of quadruple ``controller``."""
+    names = [str(c) for c in ctx.quadruple(controller).coordinates]
+    return [names.index(name) for name in ctx.plane("hybrid").names]
 
 
 def _paths_box(ctx, plane, points):
@@ -311,8 +386,8 @@ def _paths_box(ctx, plane, points):
         p = ctx.design.params
         reach = p.obstacle_radius + p.r_s
         keep += [np.asarray(p.obstacle_center) - reach, np.asarray(p.obstacle_center) + reach]
-    for _, solution in ctx.runs:
-        xy = solution.arc.x[:, list(plane.axes)]
+    for run in ctx.runs:
+        xy = run.solution.arc.x[:, plane_indices(ctx, run.controller)]
         xy = xy[np.isfinite(xy).all(axis=1)]
         if xy.size:
             keep += [xy.min(axis=0), xy.max(axis=0)]
@@ -324,15 +399,19 @@ def _paths_box(ctx, plane, points):
     return low - pad, high + pad
 
 
-def _path_panel(ax, arc, plane, color):
+PATH_STYLES = {"hybrid": ("-", 2.6), "smooth": ((0, (4.0, 2.0)), 1.5), "backstepping": ((0, (1.0, 1.6)), 1.9)}
+"""(line style, width) of each controller's path: the hybrid's wide and solid under the
+constructions' dashed and dotted ones, which track it (Props. 1, 2)."""
+
+
+def _path(ax, arc, columns, color, style):
     """One path: flows broken at jumps, the start an open circle, each jump a dotted segment
     from its pre-jump point (cross) to its post-jump point."""
-    xy = arc.x[:, list(plane.axes)]
+    xy = arc.x[:, columns]
     at = arc.jumps + 1
+    linestyle, width = style
     ax.plot(np.insert(xy[:, 0], at, np.nan), np.insert(xy[:, 1], at, np.nan), color=color,
-            linewidth=1.6, zorder=4)
-    ax.plot(*xy[0], "o", markerfacecolor="none", markeredgecolor=color, markeredgewidth=1.8,
-            markersize=9, zorder=7)  # above a critical point it starts next to
+            linestyle=linestyle, linewidth=width, zorder=4)
     if arc.jump_count:
         pre = arc.jumps
         segments = np.stack([xy[pre], xy[pre + 1], np.full((pre.size, 2), np.nan)], axis=1).reshape(-1, 2)
@@ -340,27 +419,47 @@ def _path_panel(ax, arc, plane, color):
         ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=7)
 
 
+def _outcome(ctx, runs):
+    """A panel's second title line: each controller's jumps, and how a run ended when not at T."""
+    parts = []
+    for run in runs:
+        jumps = run.solution.arc.jump_count
+        part = f"{run.controller} {jumps} jump{'s' if jumps != 1 else ''}"
+        if run.solution.termination_cause.name != "TIME_REACHED":
+            part += f" ({run.solution.termination_cause.value})"
+        parts.append(part)
+    return "; ".join(parts)
+
+
 def figure_trajectories(ctx):
-    """One panel per confirmation start: the hybrid closed loop's path in the plane."""
+    """One panel per reference start: every controller's path in the plane of the nominal
+    state (a construction's drawn in its base coordinates), in the controller's color."""
     if not ctx.runs:
         return None
+    from .figures import CONTROLLER_COLORS
+
     plane, points = ctx.plane("hybrid"), ctx.points("hybrid")
-    count = len(ctx.runs)
-    ncols = min(count, 3)
+    labels = list(ctx.starts)
+    count = len(labels)
+    ncols = {1: 1, 2: 2, 4: 2}.get(count, 3)
     nrows = -(-count // ncols)
     low, high = _paths_box(ctx, plane, points)
-    height = 4.4 * nrows + 1.9
-    figure, _ = plain_figure((4.4 * ncols + 0.4, height))
+    height = 4.3 * nrows + 2.0
+    figure, _ = plain_figure((4.5 * ncols + 0.4, height))
     axes = figure.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True).ravel()
-    figure.subplots_adjust(left=0.07, right=0.98, top=1 - 0.75 / height, bottom=1.75 / height,
-                           wspace=0.12, hspace=0.3)
-    for k, ax in enumerate(axes):
-        if k >= count:
-            ax.set_visible(False)
-            continue
-        label, solution = ctx.runs[k]
+    figure.subplots_adjust(left=0.5 / (4.5 * ncols), right=0.99, top=1 - 0.75 / height,
+                           bottom=1.85 / height, wspace=0.1, hspace=0.32)
+    for ax in axes[count:]:
+        ax.set_visible(False)
+    for k, (label, ax) in enumerate(zip(labels, axes)):
+        runs = [run for run in ctx.runs if run.label == label]
         draw_scene(ax, ctx, plane, points)
-        _path_panel(ax, solution.arc, plane, START_COLORS[k % len(START_COLORS)])
+        for run in runs:
+            _path(ax, run.solution.arc, plane_indices(ctx, run.controller),
+                  CONTROLLER_COLORS[run.controller], PATH_STYLES[run.controller])
+        z0 = runs[0].solution.arc.x[0, plane_indices(ctx, runs[0].controller)]
+        ax.plot(*z0, "o", markerfacecolor="none", markeredgecolor="black", markeredgewidth=1.5,
+                markersize=10, zorder=7)  # above a critical point it starts next to
         ax.set_xlim(low[0], high[0])
         ax.set_ylim(low[1], high[1])
         if ctx.quadruple("hybrid").n >= 2:
@@ -369,13 +468,16 @@ def figure_trajectories(ctx):
         ax.set_ylabel(plane.label(1))
         ax.label_outer()  # shared limits: tick labels on the outer panels only
         ax.grid(True, alpha=0.3)
-        ax.set_title(f"{start_label(label, solution)}\n"
-                     f"{solution.message}", fontsize=9)
-    handles = scene_handles(ctx, plane, points)
+        ax.set_title(f"{start_title(ctx, k, label)}\n{_outcome(ctx, runs)}", fontsize=9)
+    handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linestyle=PATH_STYLES[name][0],
+                      linewidth=PATH_STYLES[name][1], label=controller_label(ctx, name))
+               for name in ctx.controllers]
     handles += [Line2D([], [], marker="o", markerfacecolor="white", markeredgecolor="black",
-                       linestyle="none", markersize=8, label="start"),
-                Line2D([], [], marker="x", color="black", linestyle=":", markersize=8,
-                       label="jump: × before it, dotted to the state after it")]
-    figure.suptitle("Hybrid closed loop from each confirmation start", fontsize=11)
-    bottom_legend(figure, handles)
+                       linestyle="none", markersize=9, label="start")]
+    if any(run.solution.arc.jump_count for run in ctx.runs):
+        handles.append(Line2D([], [], marker="x", color="black", linestyle=":", markersize=8,
+                              label="jump: × before it, dotted to the state after it"))
+    handles += scene_handles(ctx, plane, points)
+    figure.suptitle("Every controller from each reference start", fontsize=11)
+    bottom_legend(figure, handles, ncols=2)
     return figure

@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from .plots import START_COLORS, bottom_legend, coordinate, plain_figure
+from .plots import bottom_legend, coordinate, plain_figure
 
 __all__ = ["certified_levels", "figure_certified_region", "caption"]
 
@@ -32,13 +32,10 @@ def certified_levels(ctx) -> dict:
 
 
 def _starts(ctx):
-    """The reference starts: the navigation instance's, else the runs' first states."""
-    if ctx.design.name == "navigation":
-        from ..navigation.scenarios import reference_starts
-
-        return [(f"p₀ = ({p[0]:g}, {p[1]:g})", np.asarray(p, float))
-                for p in reference_starts(ctx.design.params).values()]
-    return [(label, np.asarray(solution.arc.x[0][:2], float)) for label, solution in ctx.runs]
+    """[(number, (x₁, x₂))]: the reference starts of the nominal quadruple, numbered as in every
+    figure (a construction's own starts are off the lift this plane shows)."""
+    return [(k + 1, np.asarray(by_controller["hybrid"][:2], float))
+            for k, by_controller in enumerate(ctx.starts.values()) if "hybrid" in by_controller]
 
 
 def figure_certified_region(ctx):
@@ -60,6 +57,7 @@ def figure_certified_region(ctx):
         h = cq.h(Z).min(axis=1).reshape(X1.shape) if base.domain else np.ones_like(V)
     V = np.where(inside, V, np.nan)
     kept = _sublevel_keeping(ctx)
+    starts = _starts(ctx)
     figure, _ = plain_figure((max(4.6 * len(levels), 7.0), 5.4))
     unit = ctx.length_unit.strip()
     for k, (name, level) in enumerate(levels.items()):
@@ -73,9 +71,9 @@ def figure_certified_region(ctx):
             ax.contourf(X1, X2, np.where(V <= kept, 1.0, np.nan), levels=[0.5, 1.5], colors=["#31a354"])
         ax.contourf(X1, X2, np.where(h < 0, 1.0, np.nan), levels=[0.5, 1.5], colors=["#969696"])
         ax.contour(X1, X2, h, levels=[0.0], colors=["k"], linewidths=0.8)
-        for i, (label, p) in enumerate(_starts(ctx)):
-            ax.plot(*p[:2], "o", color=START_COLORS[i % len(START_COLORS)], markersize=6,
-                    markeredgecolor="k", label=label)
+        for number, p in starts:
+            ax.plot(*p, "o", color="white", markersize=6, markeredgecolor="k", zorder=5)
+            ax.annotate(str(number), p, xytext=(4, 3), textcoords="offset points", fontsize=8, zorder=5)
         witness = level.get("witness") or {}
         names = [str(s) for s in base.x[:2]]
         if all(n in witness for n in names):
@@ -95,8 +93,9 @@ def figure_certified_region(ctx):
                 Patch(color="#969696", label="outside 𝒳")]
     if kept is not None:
         handles.insert(1, Patch(color="#31a354", label="{V ≤ ϱφ(ε)}: kept by the sublevel set alone"))
-    handles += [Line2D([], [], color=START_COLORS[i % len(START_COLORS)], marker="o", markeredgecolor="k",
-                       linestyle="none", label=label) for i, (label, _) in enumerate(_starts(ctx))]
+    if starts:
+        handles.append(Line2D([], [], color="white", marker="o", markeredgecolor="k", linestyle="none",
+                              label="reference starts, numbered as in the trajectories"))
     bottom_legend(figure, handles, ncols=2 if len(levels) == 1 else 3)
     return figure
 
