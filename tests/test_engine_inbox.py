@@ -19,7 +19,7 @@ from synverify.search.budget import BUDGETS
 
 BOXES = 40_000
 """The box budget of these tests: about 9× what C2's paving needs on the paper quadruple
-(4,555 boxes) and 2× what Krawczyk needs (17,839); the standard budget allows 200,000."""
+(4,555 boxes) and 1.9× what Krawczyk needs (21,559); the standard budget allows 200,000."""
 
 
 @pytest.fixture(scope="module")
@@ -106,3 +106,25 @@ def test_an_undefined_enclosure_partly_outside_the_region_is_halved_along_its_co
 
 def test_domain_axes_are_the_coordinates_of_the_constraints(engine_only):
     assert domain_axes(engine_only).tolist() == [True, True, False]
+
+
+def test_krawczyk_never_excludes_a_zero_across_a_jump():
+    """F(x) = x for x ≤ 0, x + 1 beyond: a jump at the zero x = 0. On [−0.01, 0.3] the centred
+    form F(c) + F'(X)(X − c) = 1.145 + [−0.155, 0.155] excludes 0, wrongly (the mean value
+    theorem fails across the jump); with the branch guard only the natural enclosure may
+    exclude where the condition is undecided, so the zero is never ruled out."""
+    from synverify.proof.forms import BranchGuard
+    from synverify.proof.krawczyk import enclose_zeros
+
+    x = sp.Symbol("x", real=True)
+    F_expr = [sp.Piecewise((x, x <= 0), (x + 1, True))]
+    F = IntervalForm(F_expr, [x])
+    J = IntervalForm([sp.diff(F_expr[0], x)], [x])
+    box = (np.array([-0.01]), np.array([0.3]))
+    budget = PavingBudget(max_boxes=2_000, seconds=30)
+    everywhere = lambda intervals: "in"
+    blind = enclose_zeros(F, J, *box, where=everywhere, budget=budget)
+    assert blind.complete and not blind.enclosures  # what the guard is for: 0 ruled out
+    guarded = enclose_zeros(F, J, *box, where=everywhere, budget=budget, smooth=BranchGuard(F_expr, [x]))
+    assert not guarded.complete or any(a[0] <= 0 <= b[0] for a, b in guarded.enclosures)
+    assert any(a[0] <= 0 <= b[0] for a, b in guarded.undecided + guarded.enclosures)

@@ -72,7 +72,7 @@ def _zeros_in_box(q, budget, evaluator=ARB):
     d = q.n + q.r
     where = iq.where if not extra else (lambda box: iq.where(box[:d]))
     zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator, budget=engine_budget(budget),
-                          domain_axes=domain_axes(q, variables))
+                          domain_axes=domain_axes(q, variables), smooth=iq.critical_guard)
     if extra:  # back to (x, θ): keep enclosures whose λ may be 0
         zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures
                             if np.all(a[d:] <= 0) and np.all(b[d:] >= 0)]

@@ -34,7 +34,7 @@ from ..model.compiled import cached_answer, vectorize
 from ..model.constructions import GAMMA_B, GAMMA_S
 from ..model.quadruple import gradient
 from ..proof.engine import interval_forms, require_engine
-from ..proof.forms import ARB, MPMATH_IV, IntervalForm, NotCompilable
+from ..proof.forms import ARB, MPMATH_IV, BranchGuard, IntervalForm, NotCompilable
 from ..proof.paving import PavingBudget, pave
 from ..search.sampling import boundary_points
 from ..search.worst import box_scale
@@ -286,7 +286,9 @@ def _onto(cq0, z, index, steps=6):
 class _Centered:
     """The mean-value form of the reduced level g − c on a box: g(m) + ∇g(box)·(box − m), m the
     midpoint, or the natural enclosure when that is tighter. Second order near a minimum, so a
-    margin of 10⁻⁷·c* is reached in a few halvings instead of millions of boxes."""
+    margin of 10⁻⁷·c* is reached in a few halvings instead of millions of boxes. Only on boxes
+    where no branch of the level changes (:class:`~synverify.proof.forms.BranchGuard`): the
+    mean value theorem does not hold across a jump."""
 
     def __init__(self, frame, red, c):
         M = red.M
@@ -296,14 +298,15 @@ class _Centered:
                 for a, b, c_ in zip(gradient_of(red.q.base.V), gradient_of(red.weight), gradient_of(red.N))]
         self.value = IntervalForm([red.level_in(frame)], frame.symbols, red.q.parameters)
         self.grad = IntervalForm(grad, frame.symbols, red.q.parameters)
+        self.smooth = BranchGuard([red.level_in(frame)], frame.symbols, red.q.parameters)
         self.c = ARB.number(float(c))
 
     def __call__(self, box):
         from flint import arb
 
         natural = self.value(box)[0] - self.c
-        if ARB.lower(natural) > 0:
-            return [natural]  # decided without the gradient
+        if ARB.lower(natural) > 0 or not self.smooth(box):
+            return [natural]  # decided without the gradient, or a branch may change in the box
         mids = [arb(v.mid()) for v in box]
         centered = self.value(mids)[0] + sum((g * (v - m) for g, v, m in zip(self.grad(box), box, mids)),
                                              arb(0)) - self.c

@@ -7,7 +7,7 @@ from functools import cached_property
 import sympy as sp
 
 from ..model.quadruple import gradient
-from .forms import ARB, IntervalForm, NotCompilable
+from .forms import ARB, BranchGuard, IntervalForm, NotCompilable
 
 __all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "eigenvalue_floor", "MAX_DIMENSION"]
 
@@ -106,6 +106,13 @@ class IntervalQuadruple:
         variables = tuple(q.coordinates) + tuple(self.multipliers)
         form = lambda exprs: IntervalForm(list(exprs), variables, q.parameters, self.evaluator)
         return form(G), form(G.jacobian(sp.Matrix(variables))), variables
+
+    @cached_property
+    def critical_guard(self) -> BranchGuard:
+        """Where the critical system's expressions are one branch (Krawczyk's premise)."""
+        q, variables = self.q, self.critical_system[2]
+        exprs = list(q.closed_loop) + list(q.manifold)
+        return BranchGuard(exprs, variables, q.parameters, self.evaluator)
 
     def positive_definite_on(self, lo, hi, hessian) -> bool:
         """True if every symmetric matrix in the interval matrix ``hessian`` (a form of d²

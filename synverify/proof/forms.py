@@ -27,7 +27,7 @@ from flint import arb
 from ..model.compiled import expression_key, lambdify_by_key, structure_digest
 
 __all__ = ["Evaluator", "ARB", "MPMATH_IV", "IntervalForm", "compile_form", "to_arb", "enclose",
-           "IntervalUndecided", "NotCompilable"]
+           "IntervalUndecided", "NotCompilable", "switching_functions", "BranchGuard"]
 
 
 class IntervalUndecided(ArithmeticError):
@@ -405,6 +405,43 @@ class IntervalForm:
         """(lower, upper) float bounds of every expression (NaN where not finite)."""
         values = self(box)
         return ([self.evaluator.lower(v) for v in values], [self.evaluator.upper(v) for v in values])
+
+
+_STEPS = (sp.sign, sp.Heaviside, sp.floor, sp.ceiling, sp.frac)
+
+
+def switching_functions(exprs) -> list:
+    """The functions whose sign selects a branch somewhere in ``exprs``: lhs − rhs of every
+    Piecewise condition, the argument of every sign, Heaviside, floor, ceiling and frac. Where
+    none of them vanishes on a box, each expression is one analytic branch on all of it."""
+    out = []
+    for expr in exprs:
+        expr = sp.sympify(expr)
+        for pw in expr.atoms(sp.Piecewise):
+            for _, cond in pw.args:
+                if isinstance(cond, sp.logic.boolalg.Boolean) and cond not in (sp.true, sp.false):
+                    out += [r.lhs - r.rhs for r in cond.atoms(sp.core.relational.Relational)]
+        out += [f.args[0] for f in expr.atoms(*_STEPS)]
+    return list(dict.fromkeys(out))
+
+
+class BranchGuard:
+    """``guard(box)``: True where the mean value theorem holds for the expressions on the box,
+    because no switching function (:func:`switching_functions`) can vanish there, so no branch
+    changes — the premise of every derivative-based step (Krawczyk, centred and mean-value
+    forms), which a jump across a branch boundary would make unsound. Always True for
+    expressions without branches."""
+
+    def __init__(self, exprs, symbols, parameters=None, evaluator=ARB):
+        switching = switching_functions(exprs)
+        self.evaluator = evaluator
+        self._form = IntervalForm(switching, symbols, parameters, evaluator) if switching else None
+
+    def __call__(self, box) -> bool:
+        if self._form is None:
+            return True
+        lower, upper = self.evaluator.lower, self.evaluator.upper
+        return all(lower(v) > 0 or upper(v) < 0 for v in self._form(box))
 
 
 @functools.lru_cache(maxsize=512)

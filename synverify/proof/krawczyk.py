@@ -123,11 +123,16 @@ def _excludes_zero(values, evaluator=ARB):
     return any(evaluator.lower(v) > 0 or evaluator.upper(v) < 0 for v in values)  # NaN: False
 
 
-def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, domain_axes=None):
+def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, domain_axes=None,
+                  smooth=None):
     """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
     row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``;
     F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`);
-    ``domain_axes`` masks the coordinates the region depends on."""
+    ``domain_axes`` masks the coordinates the region depends on. ``smooth(intervals)`` (a
+    :class:`~synverify.proof.forms.BranchGuard` of F) says where F is one branch: elsewhere
+    only the natural enclosure may exclude a box, since the Krawczyk operator and the centred
+    form rest on the mean value theorem, which a jump between branches breaks."""
+    smooth = (lambda box: True) if smooth is None else smooth
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
@@ -149,7 +154,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         if _excludes_zero(values, evaluator):
             out.excluded += 1
             continue
-        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True)
+        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True) if smooth(box) else (None, None)
         if K is EXCLUDED:
             out.excluded += 1
             continue
@@ -161,7 +166,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             if np.all(k_lo > a) and np.all(k_hi < b):
                 out.enclosures.append(_tighten(F, J, k_lo, k_hi, evaluator=evaluator))
                 continue
-            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi), evaluator)
+            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi), evaluator, smooth)
             if inflated is not None:
                 out.enclosures.append(inflated)
                 continue
@@ -174,12 +179,12 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         else:
             k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
         queue.extend((*half, depth + 1) for half in _split(a, b, scale, k))
-    out.enclosures = _merge(F, J, out.enclosures, evaluator)
+    out.enclosures = _merge(F, J, out.enclosures, evaluator, smooth)
     out.seconds = time.perf_counter() - start
     return out
 
 
-def _inflate(F, J, lo, hi, evaluator=ARB):
+def _inflate(F, J, lo, hi, evaluator=ARB, smooth=lambda box: True):
     """ε-inflation: a contracted box around a zero rarely contains K strictly; its slightly
     inflated copy usually does (the zero is then unique in the inflated box, which may reach
     a little beyond the box being searched)."""
@@ -188,6 +193,8 @@ def _inflate(F, J, lo, hi, evaluator=ARB):
         return None
     pad = 1.1 * radius + 1e-12 * (1 + np.abs(centre))
     lo, hi = centre - pad, centre + pad
+    if not smooth(evaluator.box(lo, hi)):
+        return None
     K = krawczyk_step(F, J, lo, hi, evaluator)
     if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
         return _tighten(F, J, *K, evaluator=evaluator)
@@ -204,7 +211,7 @@ def _tighten(F, J, lo, hi, rounds=8, evaluator=ARB):
     return lo, hi
 
 
-def _merge(F, J, enclosures, evaluator=ARB):
+def _merge(F, J, enclosures, evaluator=ARB, smooth=lambda box: True):
     """One enclosure per zero: a zero on a split face is found from both sides; two overlapping
     enclosures are merged when Krawczyk proves a unique zero in their (inflated) hull."""
     merged = []
@@ -213,7 +220,8 @@ def _merge(F, J, enclosures, evaluator=ARB):
             if np.all(lo <= m_hi) and np.all(m_lo <= hi):
                 h_lo, h_hi = np.minimum(lo, m_lo), np.maximum(hi, m_hi)
                 pad = 1e-9 * (1 + np.abs(h_lo) + np.abs(h_hi)) + (h_hi - h_lo)
-                K = krawczyk_step(F, J, h_lo - pad, h_hi + pad, evaluator)
+                smooth_hull = smooth(evaluator.box(h_lo - pad, h_hi + pad))
+                K = krawczyk_step(F, J, h_lo - pad, h_hi + pad, evaluator) if smooth_hull else None
                 if K is not None and np.all(K[0] > h_lo - pad) and np.all(K[1] < h_hi + pad):
                     merged[index] = K
                     break
