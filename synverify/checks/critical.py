@@ -11,7 +11,6 @@ from ..proof.exterior import exterior_zero_free
 from ..proof.forms import ARB, NotCompilable
 from .paving import domain_axes, engine_budget, not_applicable
 from ..proof.krawczyk import enclose_zeros
-from ..proof.paving import PavingBudget
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
@@ -84,7 +83,7 @@ def _zero_free_outside(q, budget, zeros):
     """The compactified exterior argument (None unless the box part is complete)."""
     if zeros is None or not zeros.complete:
         return None
-    return exterior_zero_free(q, PavingBudget(max_boxes=budget.proof_boxes, seconds=budget.proof_seconds))
+    return exterior_zero_free(q, engine_budget(budget))
 
 
 def _inside_enclosures(points, zeros):

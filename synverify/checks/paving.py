@@ -77,10 +77,6 @@ SAFETY = 4.0
 ``proof_seconds``) is only a safety cap, so a loaded machine reaches the same verdict."""
 
 
-def _budget(budget, fraction=1.0):
-    return PavingBudget(max_boxes=budget.proof_boxes, seconds=fraction * budget.proof_seconds)
-
-
 def engine_budget(budget, fraction=1.0, boxes=None):
     """A box budget (``proof_boxes``, or ``boxes``) with the safety time cap of its share."""
     return PavingBudget(max_boxes=budget.proof_boxes if boxes is None else boxes,
@@ -217,7 +213,7 @@ def exterior_of_V(q, budget):
     require_engine(q)
     key = ("exterior_V", budget.name)
     if key not in q.cache:
-        q.cache[key] = exterior_positive(q, q.V, q.compiled().V, _budget(budget, 0.5), k_min=0)
+        q.cache[key] = exterior_positive(q, q.V, q.compiled().V, engine_budget(budget, 0.5), k_min=0)
     return q.cache[key]
 
 
@@ -316,14 +312,14 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
     in_region = lambda Z: cq.in_domain(Z) & (np.abs(cq.h(Z)[:, index]) <= tol)
     paving = pave(iq.normal_speed(index), lo, hi, where=iq.on_boundary(index),
                   margin=lambda Z: normal_velocity(cq, Z, index), in_region=in_region,
-                  strict=False, budget=_budget(budget, 0.5),
+                  strict=False, budget=engine_budget(budget, 0.5),
                   candidate=lambda Z: _onto_boundary(cq, Z, index))
     details = {"box": _record(q, iq, paving, f"the boxes of the search box meeting {{h_{index} = 0}}")}
     if paving.status == "refuted":
         return Argument(False, f"interval paving of ∂𝒳 (component {index}): the flow leaves 𝒳 at "
                         f"{named(q, paving.witness)} (normal speed {paving.witness_value:.6g}, "
                         "certain in arb there)", paving.witness), details
-    bounded = exterior_nonzero(q, [q.domain[index]], _budget(budget, 0.25), coordinates=q.x)
+    bounded = exterior_nonzero(q, [q.domain[index]], engine_budget(budget, 0.25), coordinates=q.x)
     details["component_inside_box"] = bounded.summary()
     covered_free = dependence in ("none", "periodic")
     details["free_coordinates_covered"] = covered_free
