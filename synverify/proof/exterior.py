@@ -165,7 +165,9 @@ def compactify(expr, q, S, k_max=4, parameters=None, whole=frozenset()):
     branch (a branch that cannot be made finite is kept as it is: its enclosure is then wide,
     which is sound) — unless its Piecewise factors are free of S's coordinates: then, as for a
     term with a symbol of ``whole`` (a bounded factor), its factors free of them multiply the
-    rewriting of the others. Returns a :class:`Compactified`, or None when the Piecewise-free
+    rewriting of the others, or tᵏ times the others as written where they are finite at t = 0
+    already (a trigonometric polynomial keeps its (z − c) factors: multiplied out, c·sin θ is
+    subtracted from z·sin θ over a box, and the dependency costs). Returns a :class:`Compactified`, or None when the Piecewise-free
     part or some last branch cannot be made finite."""
     centre, _ = _frame(q)
     coords = q.coordinates
@@ -195,7 +197,7 @@ def compactify(expr, q, S, k_max=4, parameters=None, whole=frozenset()):
         main = _regular(smooth, k)
         if main is None or any(_regular(pw.args[-1][0].xreplace(into), k) is None for pw in pieces):
             continue
-        rewritten = [(_regular(d, k), f) for d, f in scaled]
+        rewritten = [(_T ** k * d if not _negative_t_power(_expand(d)) else _regular(d, k), f) for d, f in scaled]
         if any(r is None for r, _ in rewritten):
             continue
         main += sp.Add(*[r * f for r, f in rewritten])
