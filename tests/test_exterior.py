@@ -98,3 +98,43 @@ def test_domain_component_lies_inside_the_box(paper):
     result = exterior_nonzero(paper, [paper.domain[0]], PavingBudget(max_boxes=20_000, seconds=60),
                               coordinates=paper.x)
     assert result.status == "proved" and result.regions == 12  # S ⊆ {p1, p2}: 4 + 8
+
+
+def _smoothstep_weight():
+    """1 for r ≤ 1, 0 for r ≥ 2, 1 − τ³(10 − 15τ + 6τ²) between (τ = r − 1, r = ‖(x, y)‖)."""
+    r = sp.sqrt(x ** 2 + y ** 2)
+    tau = r - 1
+    return sp.Piecewise((1, r <= 1), (1 - tau ** 3 * (10 - 15 * tau + 6 * tau ** 2), r < 2), (0, True))
+
+
+@pytest.mark.parametrize("c, proved", [(sp.Rational(1, 4), True), (sp.Rational(3, 4), False)])
+def test_smoothstep_factor_is_tabulated(c, proved):
+    """V = ‖z‖²/2 − c·w(x, y)·θ²: the weight w (a Piecewise of r = ‖(x, y)‖, in the box) times
+    θ² (outside it) is enclosed through w's 1-D table, whose range is [0, 1] within the table's
+    tolerance. c = 1/4: V ≥ ‖z‖²/2 − θ²/4 grows, proved (with the weight's branch hull the
+    polynomial branch makes the bound useless: 20,000 boxes were not enough); c = 3/4: V < 0
+    at x = y = 0 for large θ, refuted there (never proved)."""
+    q = _quad("weighted", V=(x ** 2 + y ** 2 + th ** 2) / 2 - c * _smoothstep_weight() * th ** 2)
+    result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=20_000, seconds=120), k_min=1)
+    (factor,) = result.summary()["bounded_factors"]
+    assert factor["argument"] == "sqrt(x**2 + y**2)" and factor["regions"] == 2  # θ < box, θ > box
+    low, high = factor["range"]
+    assert -0.01 < low <= 0 and 1 <= high < 1.01
+    if proved:
+        assert result.status == "proved" and result.proved_regions == 54
+    else:
+        assert result.status == "refuted" and np.hypot(*result.witness[:2]) <= 1
+
+
+def test_two_obstacles_exterior_is_proved():
+    """The two-obstacles preset (blended transform): V = ½‖p − p_d‖² + barriers + Σ wᵢAᵢ +
+    ½θᵀΓθ is positive on all 216 regions outside the box within the standard box budget;
+    where only θ leaves the box, the smoothstep weights wᵢ(dᵢ) times the trigonometric Aᵢ are
+    tabulated (12 regions each) and the barriers floored."""
+    q = preset_design("two-obstacles", proofs=False).quadruple("hybrid")
+    result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=100_000, seconds=600), k_min=0)
+    assert result.status == "proved" and result.regions == result.proved_regions == 216
+    summary = result.summary()
+    assert summary["evaluator"] == "arb (python-flint)"
+    assert len(summary["bounded_factors"]) == 2 and all(f["regions"] == 12 for f in summary["bounded_factors"])
+    assert len(summary["floored_terms"]) == 2 and all("log" in f["term"] for f in summary["floored_terms"])
