@@ -456,8 +456,15 @@ class _Chart:
         return answers.pop() if len(answers) == 1 else None
 
     def condition(self, cond):
-        """True / False if the Piecewise condition is decided on the whole region ∩ 𝒳, else None."""
+        """True / False if the Piecewise condition is decided on the whole region ∩ 𝒳, else None.
+        A condition free of S's coordinates, where no constraint has them either, sees the same
+        sub-boxes of z_{∖S} on every region of the set S: decided once for them all."""
         form = self.ext.condition_form(cond)
+        moving = {self.ext.q.coordinates[j] for j in self.region.outside}
+        shared = not (cond.free_symbols | {s for h, _ in self.ext.constraints for s in h.free_symbols}) & moving
+        key = (cond, self.region.outside)
+        if shared and key in self.ext.decided:
+            return self.ext.decided[key]
 
         def test(a, b):
             if not self.inside and self._where(a, b) == "out":
@@ -465,7 +472,10 @@ class _Chart:
             value = form(self.z(a, b))[0]
             low, high = MPMATH_IV.lower(value), MPMATH_IV.upper(value)
             return True if low == high == 1 else False if low == high == 0 else None
-        return self._decide(test)
+        decided = self._decide(test)
+        if shared:
+            self.ext.decided[key] = decided
+        return decided
 
     def resolve(self, expr):
         """Every Piecewise of ``expr`` replaced by the branch the region decides (else kept)."""
@@ -513,6 +523,7 @@ class _Exterior:
         self._constraint_forms, self._exact = {}, {}
         self._conditions, self._forms, self._floors = {}, {}, {}
         self._tables, self._symbols, self._factors = {}, {}, {}   # F -> table, F -> y, y -> table
+        self.decided = {}   # (condition, S) -> region-wide decision shared by S's regions
 
     def exact(self, ev, j):
         """(c_j, h_j) as the evaluator's enclosures of the exact fractions."""
