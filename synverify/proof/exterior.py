@@ -21,7 +21,9 @@ On each region an expression E is made finite at t = 0 in four sound steps:
    ≥ 0 branch by branch is left out, E ≥ E_rest — the result records which and why;
 3. *compactification*: with w_j = t(z_j − c_j), tᵏ·E is rewritten without negative powers of t —
    expansion, sin²ⁿ = (1 − cos²)ⁿ (so sin² + cos² cancels), Bʳ = t^{−mr}(t^m·B)ʳ for t > 0;
-4. sin/cos of an unbounded argument (a coordinate of S inside) is enclosed by [−1, 1].
+4. sin/cos of an unbounded argument (a coordinate of S inside) is enclosed by [−1, 1], and a
+   Piecewise factor f(g(z_{∖S})) multiplying a non-constant factor (a smoothstep weight of a
+   distance) by a certified 1-D table of f over g's range (:class:`_Table`).
 
 tᵏ·E_rest is then evaluated in (t, w, z_{∖S}), by default in arb; a region whose expression
 still needs infinite endpoints (an undecided Piecewise condition, exp of −w²/t² …) falls back
@@ -250,9 +252,8 @@ class _Table:
 
     CELLS = 1024
 
-    def __init__(self, g, s, f, edges, low, high):
-        self.g, self.s, self.f = g, s, f
-        self.edges, self.low, self.high = edges, low, high
+    def __init__(self, g, edges, low, high):
+        self.g, self.edges, self.low, self.high = g, edges, low, high
 
     @classmethod
     def build(cls, pw, q, evaluator):
@@ -291,10 +292,11 @@ class _Table:
         low, high = np.array([c[3] for c in cells]), np.array([c[4] for c in cells])
         if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
             return None
-        return cls(g, s, f, np.array([c[1] for c in cells] + [cells[-1][2]]), low, high)
+        return cls(g, np.array([c[1] for c in cells] + [cells[-1][2]]), low, high)
 
     @property
     def range(self):
+        """The hull of the cells: F's values on the whole box lie in it."""
         return float(self.low.min()), float(self.high.max())
 
     def enclose(self, ev, value):
