@@ -41,7 +41,7 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
-from .forms import ARB, MPMATH_IV, IntervalForm
+from .forms import ARB, MPMATH_IV, IntervalForm, switching_functions
 from .paving import PavingBudget
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
@@ -335,7 +335,7 @@ class _Form:
         self.trig = IntervalForm(trig, symbols, {}, self.evaluator) if trig else None
         self.arguments = (IntervalForm([table.g for _, table in self.factors], symbols, {}, self.evaluator)
                           if self.factors else None)
-        self.gradient = (None if expr.has(sp.Piecewise) else
+        self.gradient = (None if switching_functions([expr]) else  # the mean value theorem needs one branch
                          IntervalForm([sp.diff(expr, v) for v in variables], variables, {}, self.evaluator))
 
     def bounds(self, chart, a, b):
