@@ -103,8 +103,8 @@ def test_hybrid_time_figure_is_hyeq_style(context):
     figure = hybrid_time.figure_hybrid_time(context)
     axes = figure.axes
     assert [ax.get_ylabel() for ax in axes] == ["‖p − p_d‖ (m)", "θ (rad)", "V"]
-    ticks = [t.get_text() for t in axes[-1].get_xticklabels()]
-    assert ticks == ["0", "0.01", "0.1", "1", "10", "100", "0"]   # t, then j (no jump)
+    labels = [t.get_text() for t in axes[-1].texts if t.get_ha() == "center" and not hasattr(t, "xy")]  # under the row
+    assert labels == ["0", "0.01", "0.1", "1", "10", "100", "0"]   # t, then j (no jump)
     assert {"flow time t (s), logarithmic beyond 0.01 s", "jump counter j"} <= set(_texts(figure))
 
 
@@ -170,7 +170,7 @@ def test_trajectories_draw_every_controller_in_each_start_s_panel(paper, paper_r
         colors = {line.get_color() for line in ax.get_lines()}
         assert {CONTROLLER_COLORS[name] for name in by_controller} <= colors
         assert ax.get_title().startswith(f"{list(starts).index(label) + 1} · from {label.replace('_', ' ')}")
-    legend = [t.get_text() for t in figure.legends[0].get_texts()]
+    legend = [t.get_text() for t in figure.texts if t.get_ha() == "left"]  # the legend's labels
     assert legend[:3] == ["hybrid", "smooth (Prop. 1)", "backstepping (Prop. 2), not in this certificate"]
 
 
@@ -194,16 +194,26 @@ def test_registry_stems_are_unique_and_every_figure_has_a_caption(context):
 
 
 @pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="no fork on this platform")
-def test_background_draws_each_figure_once_and_hands_back_its_errors(context, tmp_path):
-    specs = [spec for spec in catalog.FIGURES if not spec.uses_runs][:2]  # maps, boundary
-    rendered = catalog.Background.start(context, tmp_path, specs).finish()
+def test_background_simulates_hands_over_the_runs_and_draws_each_figure_once(context, tmp_path):
+    """The child's runs reach this process (for the captions and the runs table), every figure is
+    drawn once by one of the two, and an error of either the figures or the simulation is raised
+    here with the child's traceback."""
+    specs = [spec for spec in catalog.FIGURES if spec.stem in ("maps", "boundary", "hybrid_time")]
+    runs_drawn = context.runs
+    ctx = catalog.ReportContext(context.design, context.data, [], None, context.starts)
+    background = catalog.Background.start(ctx, tmp_path, specs, lambda: runs_drawn)
+    rendered = background.finish()
     assert sorted(item.spec.stem for item in rendered) == sorted(spec.stem for spec in specs)
+    assert [run.label for run in ctx.runs] == [run.label for run in runs_drawn]
+    assert np.array_equal(ctx.runs[0].solution.arc.x, runs_drawn[0].solution.arc.x)
     for item in rendered:
         assert item.svg == (tmp_path / f"{item.spec.stem}.svg").read_bytes()
         assert (tmp_path / f"{item.spec.stem}.png").is_file()
     broken = catalog.FigureSpec("broken", "", lambda ctx: 1 / 0, lambda ctx: "")
     with pytest.raises((RuntimeError, ZeroDivisionError), match="ZeroDivisionError|division"):
-        catalog.Background.start(context, tmp_path, [broken, broken]).finish()
+        catalog.Background.start(ctx, tmp_path, [broken, broken], lambda: runs_drawn).finish()
+    with pytest.raises(RuntimeError, match="ValueError: no runs"):
+        catalog.Background.start(ctx, tmp_path, specs, lambda: (_ for _ in ()).throw(ValueError("no runs"))).finish()
 
 
 def test_certified_region_panels_follow_the_level_status(paper):

@@ -27,6 +27,7 @@ from matplotlib.patches import Patch
 
 from .figures import CONTROLLER_COLORS
 from .plots import bottom_legend, coordinate, plain_figure
+from .ticks import auto_ticks, colorbar_ticks, grid_lines, text_ticks
 
 __all__ = ["boundary_samples", "theta_values", "normal_speeds", "tangent_map", "figure_boundary"]
 
@@ -134,8 +135,7 @@ def _speed_panel(ax, ctx, phi, B, index, unit):
         ax.fill_between(phi, low, 0.0, where=negative, color="#d62728", alpha=0.15, step="mid")
         handles.append(Patch(facecolor="#d62728", alpha=0.15, label=f"speed < 0: the velocity points out of 𝒳"))
     ax.set_ylabel(f"normal speed into 𝒳{unit}")
-    ax.set_title(f"Normal speed of the closed loop along ∂𝒳 (component {index})", fontsize=10)
-    ax.grid(True, alpha=0.3)
+    ax.set_title(f"Normal speed of the closed loop along ∂𝒳 (component {index})", fontsize=10, y=1.0)
     return handles
 
 
@@ -145,7 +145,7 @@ def _map_panel(figure, ax, ctx, name, phi, tmap, unit):
     span = max(float(np.abs(finite).max()) if finite.size else 1.0, 1e-12)
     image = ax.pcolormesh(phi, radii, speed, cmap="RdBu", norm=TwoSlopeNorm(0.0, -span, span),
                           shading="auto", rasterized=True)
-    figure.colorbar(image, ax=ax, pad=0.01, label=f"smallest normal speed{unit}")
+    colorbar_ticks(figure.colorbar(image, ax=ax, pad=0.01, label=f"smallest normal speed{unit}"))
     if finite.size and finite.min() < 0 < finite.max():
         ax.contour(phi, radii, speed, levels=[0.0], colors="black", linewidths=1.4)
     handles = [Line2D([], [], color="black", linewidth=1.4, label="speed = 0: T holds below, fails above")]
@@ -156,7 +156,7 @@ def _map_panel(figure, ax, ctx, name, phi, tmap, unit):
     handles.append(Line2D([], [], color="0.3", linewidth=1.4, label="‖w‖ on the lift η = σ(x, θ) (where the construction's 𝒜 and Ψ lie)"))
     free = [coordinate(str(c)) for c, f in zip(ctx.quadruple(name).coordinates, _free_x(ctx.quadruple(name))) if f]
     ax.set_ylabel(f"r = ‖w‖, w = ({', '.join(free)})")
-    ax.set_title(f"{name}: where T holds — the smallest normal speed over ‖w‖ = r", fontsize=10)
+    ax.set_title(f"{name}: where T holds — the smallest normal speed over ‖w‖ = r", fontsize=10, y=1.0)
     ax.set_xlim(phi[0], phi[-1])
     ax.set_ylim(0.0, radii[-1])
     return handles
@@ -190,7 +190,11 @@ def figure_boundary(ctx):
                  else _map_panel(figure, ax, ctx, kind, phi, tmap, unit))
         handles += [h for h in drawn if h.get_label() not in {k.get_label() for k in handles}]
         ax.set_xlim(-180, 180)
-        ax.set_xticks(np.arange(-180, 181, 45))
+        angles = list(range(-180, 181, 45))
+        ys = auto_ticks(ax.get_ylim())
+        text_ticks(ax, (angles, [str(a).replace("-", "−") for a in angles]), ys)
+        if kind == "speed":
+            grid_lines(ax, angles, ys[0])
     axes[-1].set_xlabel("boundary angle φ (degrees) about the centre of the component"
                         + (" (p_o)" if ctx.design.name == "navigation" else ""))
     bottom_legend(figure, handles, ncols=2)

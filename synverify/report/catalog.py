@@ -239,31 +239,37 @@ def render(ctx: ReportContext, directory, specs=FIGURES, progress=None, claim=No
 
 
 class Background:
-    """Figures drawn by a forked child (POSIX) while this process simulates the runs and draws
-    the figures that need them; then both take what is left, the child from the front and this
-    process from the back. Each figure is claimed once, by creating its file in a private
-    directory (``O_CREAT | O_EXCL`` is atomic), so each is drawn exactly once.
+    """The runs and the figures shared by two processes (POSIX fork). The child simulates the
+    runs (``simulate()``), hands them to this process through a pipe, then draws the figures
+    that need them, the last first, and then the others; this process draws the figures that do
+    not need the runs until those arrive, then takes what is left from the back. Each figure is
+    claimed once, by creating its file in a private directory (``O_CREAT | O_EXCL`` is atomic),
+    so each is drawn exactly once, whichever process gets to it first.
 
-    :meth:`start` returns None where a fork is not available or not safe; :meth:`finish`
-    returns the :class:`Rendered` figures of both processes (the child's with ``figure`` None:
-    it lived in the child) and raises the child's error with its traceback.
+    :meth:`start` returns None where a fork is not available or not safe; :meth:`finish` returns
+    the :class:`Rendered` figures of both processes (the child's with ``figure`` None: it lived
+    in the child) with ``ctx.runs`` set, and raises the child's error with its traceback.
     """
 
-    def __init__(self, ctx, directory, specs):
+    def __init__(self, ctx, directory, specs, simulate):
         import os
         import tempfile
 
         self.ctx, self.directory, self.specs = ctx, directory, list(specs)
+        self.simulation = 0.0
         self.claims = tempfile.mkdtemp(prefix="synverify-figures-")
         self.read, write = os.pipe()
+        self.runs_read, runs_write = os.pipe()
         self.pid = os.fork()
         if self.pid == 0:
             os.close(self.read)
-            self._child(write)
+            os.close(self.runs_read)
+            self._child(write, runs_write, simulate)
         os.close(write)
+        os.close(runs_write)
 
     @classmethod
-    def start(cls, ctx, directory, specs):
+    def start(cls, ctx, directory, specs, simulate):
         """None without fork, with nothing to draw, or with other Python threads running (a
         fork copies only this thread: a lock another one holds would stay locked in the child)."""
         import os
@@ -271,7 +277,7 @@ class Background:
 
         if not specs or not hasattr(os, "fork") or threading.active_count() > 1:
             return None
-        return cls(ctx, directory, specs)
+        return cls(ctx, directory, specs, simulate)
 
     def claim(self, stem) -> bool:
         import os
@@ -282,13 +288,26 @@ class Background:
             return False
         return True
 
-    def _child(self, write):
-        """Draw, tell the parent which stems were written (or the traceback), never return."""
+    def _child(self, write, runs_write, simulate):
+        """Simulate and hand the runs over (None if that failed), draw, tell the parent which
+        stems were written (or the traceback), never return."""
         import os
+        import pickle
+        import time
 
-        code = 1
+        code, message, runs = 1, "", None
         try:
-            message = " ".join(item.spec.stem for item in render(self.ctx, self.directory, self.specs,
+            try:
+                start = time.perf_counter()
+                runs = simulate()
+                with open(os.path.join(self.claims, _RUNS), "wb") as file:  # a pipe would block
+                    pickle.dump((_portable(runs), time.perf_counter() - start), file)
+            finally:
+                with os.fdopen(runs_write, "wb") as pipe:
+                    pipe.write(b"1" if runs is not None else b"0")
+            self.ctx.runs = runs
+            order = [s for s in self.specs if s.uses_runs][::-1] + [s for s in self.specs if not s.uses_runs]
+            message = " ".join(item.spec.stem for item in render(self.ctx, self.directory, order,
                                                                claim=self.claim))
             code = 0
         except BaseException:  # noqa: BLE001 - handed to the parent, which raises it
@@ -302,16 +321,42 @@ class Background:
 
     def finish(self, progress=None) -> list:
         import os
+        import pickle
+        import select
         import shutil
 
+        payload = None
         try:
-            mine = render(self.ctx, self.directory, self.specs[::-1], progress, claim=self.claim)
+            mine = []
+            with os.fdopen(self.runs_read, "rb") as runs:
+                for spec in (s for s in self.specs if not s.uses_runs):
+                    if select.select([runs], [], [], 0)[0]:  # the runs are there (or the child failed)
+                        break
+                    mine += render(self.ctx, self.directory, [spec], progress, claim=self.claim)
+                if runs.read(1) == b"1":  # empty when the child died first
+                    with open(os.path.join(self.claims, _RUNS), "rb") as file:
+                        payload = pickle.load(file)
+            if payload is not None:
+                self.ctx.runs, self.simulation = payload
+                mine += render(self.ctx, self.directory, self.specs[::-1], progress, claim=self.claim)
         finally:  # the child is always waited for, also when this process's figure failed
             with os.fdopen(self.read, "r", encoding="utf-8") as pipe:
                 message = pipe.read()
             status = os.waitpid(self.pid, 0)[1]
             shutil.rmtree(self.claims, ignore_errors=True)
-        if os.waitstatus_to_exitcode(status) != 0:
-            raise RuntimeError(f"drawing the figures {[s.stem for s in self.specs]} failed:\n{message}")
+        if os.waitstatus_to_exitcode(status) != 0 or payload is None:
+            raise RuntimeError(f"simulating the runs or drawing the figures {[s.stem for s in self.specs]} "
+                               f"failed:\n{message}")
         by_stem = {spec.stem: spec for spec in self.specs}
         return mine + [_saved(self.ctx, by_stem[stem], self.directory, None) for stem in message.split()]
+
+
+_RUNS = "runs.pickle"  # in the claims directory: not a figure's stem
+
+
+def _portable(runs) -> list:
+    """The runs as the figures read them: the samples without their dense interpolants."""
+    from ..simulation.hybrid import HybridArc
+
+    return [run._replace(solution=dataclasses.replace(run.solution, arc=HybridArc(
+        run.solution.arc.t, run.solution.arc.j, run.solution.arc.x))) for run in runs]

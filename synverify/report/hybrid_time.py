@@ -22,10 +22,11 @@ import math
 import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.scale import SymmetricalLogTransform
-from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
+from matplotlib.ticker import MaxNLocator
 
 from .figures import draw_hyeq, hyeq_against_j, hyeq_against_t
 from .plots import bottom_legend, controller_label, coordinate, plain_figure, start_title
+from .ticks import auto_ticks, text_ticks
 
 __all__ = ["SETTLED", "EARLY", "settle_time", "log_time_wanted", "run_values", "quantities", "figure_hybrid_time"]
 
@@ -111,12 +112,13 @@ def _offsets(i):
 def _width(z):
     """Line width of the ``z``-th controller: each drawn thinner over the ones before it, so
     that tracking arcs (Props. 1, 2) stay visible on top of each other."""
-    return (3.0, 1.9, 0.8)[min(z, 2)]
+    return (3.4, 2.2, 0.9)[min(z, 2)]
 
 
 def _joined(parts):
     """The :func:`hyeq_against_t` / ``_j`` arrays of several arcs as one set: each kind's
-    points in sequence, NaN between arcs."""
+    points in sequence, NaN between arcs (a Matplotlib line costs ~1,300 Python calls per
+    format; one per kind and controller in a row instead of one per arc and panel)."""
     out = []
     for kind in zip(*parts):  # flows, jumps, pre, post: that kind of every arc
         xs, ys = zip(*kind)
@@ -127,21 +129,35 @@ def _joined(parts):
 _LIMITS = (-0.03, _PER_ROW * (_T + _INNER + _J + _OUTER) - _OUTER + 0.01)
 
 
+def _panels(count):
+    """(left, right) in x of the t and j panels of ``count`` starts in a row."""
+    return [(left, left + width) for i in range(count) for left, width in zip(_offsets(i), (_T, _J))]
+
+
 def _frames(ax, count):
-    """The frames of ``count`` starts' panels (one artist), white outside them (over the row's
-    grid lines), and the row's x limits."""
-    xs, ys, edges = [], [], [_LIMITS[0]]
-    for i in range(count):
-        for left, width in zip(_offsets(i), (_T, _J)):
-            xs += [left, left + width, left + width, left, left, np.nan]
-            ys += [0, 0, 1, 1, 0, np.nan]
-            edges += [left, left + width]
-    edges.append(_LIMITS[1])
-    for a, b in zip(edges[::2], edges[1::2]):
-        ax.axvspan(a, b, color="white", zorder=1.6, linewidth=0)
+    """The frames of ``count`` starts' panels, one artist; the row's x limits."""
+    xs, ys = [], []
+    for left, right in _panels(count):
+        xs += [left, right, right, left, left, np.nan]
+        ys += [0, 0, 1, 1, 0, np.nan]
     ax.plot(xs, ys, color="0.15", linewidth=0.8, transform=ax.get_xaxis_transform(), clip_on=False, zorder=5)
     ax.set_frame_on(False)
     ax.set_xlim(*_LIMITS)
+
+
+def _axis(ax, count, positions, labels):
+    """The row's y tick labels, its t and j tick labels (``positions``, ``labels``; None above
+    the bottom row) and its grid inside the panels only, one artist (call it once the y limits
+    are final: they are shared by the rows of a quantity)."""
+    from matplotlib.collections import LineCollection
+
+    low, high = ax.get_ylim()
+    ys = auto_ticks((low, high), 4)
+    text_ticks(ax, None if labels is None else (positions, labels), ys)
+    lines = [[(x, low), (x, high)] for x in positions]
+    lines += [[(left, y), (right, y)] for left, right in _panels(count) for y in ys[0]]
+    ax.add_collection(LineCollection(lines, colors="#b0b0b0", alpha=0.3, linewidths=0.8, zorder=0.5),
+                      autolim=False)
 
 
 def figure_hybrid_time(ctx):
@@ -173,7 +189,7 @@ def figure_hybrid_time(ctx):
     t_unit = ctx.units.get("t", "")
     t_label = "flow time t" + (f" ({t_unit})" if t_unit else "") + (
         f", logarithmic beyond {threshold:g}" + (f" {t_unit}" if t_unit else "") if logarithmic else "")
-    axes = []
+    axes, rows_axes = [], []
     for g in range(groups):
         members = labels[g * _PER_ROW:(g + 1) * _PER_ROW]
         for i, (name, values) in enumerate(rows):
@@ -196,12 +212,8 @@ def figure_hybrid_time(ctx):
                     draw_hyeq(ax, _joined(parts[controller]), color=CONTROLLER_COLORS[controller],
                               connector="--", linewidth=_width(z), markersize=4.5, zorder=2 + z)
             _frames(ax, len(members))
-            ax.xaxis.set_major_locator(FixedLocator(positions))
-            ax.xaxis.set_major_formatter(FixedFormatter(tick_labels))
-            ax.tick_params(labelsize=8, labelbottom=i == m - 1)
-            ax.yaxis.set_major_locator(MaxNLocator(4))
+            rows_axes.append((ax, len(members), positions, tick_labels if i == m - 1 else None))
             ax.set_ylabel(name, fontsize=9)
-            ax.grid(True, alpha=0.3)
             for k, label in enumerate(members):
                 t0, j0 = _offsets(k)
                 if i == 0:
@@ -209,8 +221,10 @@ def figure_hybrid_time(ctx):
                                 xycoords=("data", "axes fraction"), textcoords="offset points", fontsize=9)
                 if i == m - 1:
                     for x, text in ((t0 + _T / 2, t_label), (j0 + _J / 2, "jump counter j")):
-                        ax.annotate(text, (x, 0), xytext=(0, -17), xycoords=("data", "axes fraction"),
+                        ax.annotate(text, (x, 0), xytext=(0, -15), xycoords=("data", "axes fraction"),
                                     textcoords="offset points", ha="center", va="top", fontsize=8.5)
+    for row in rows_axes:
+        _axis(*row)
     handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linewidth=_width(z),
                       label=controller_label(ctx, name)) for z, name in enumerate(ctx.controllers)]
     if any(run.solution.arc.jump_count for run in ctx.runs):

@@ -391,7 +391,8 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     """Write the report of certificate ``data`` (JSON form) of ``design`` into the directory
     ``out`` in ``formats`` (of :data:`ALL_FORMATS`); ``log_time`` as for
     :class:`~synverify.report.catalog.ReportContext`. Returns the seconds spent per step
-    ({"simulation", "figures", "pages"})."""
+    ({"simulation", "figures", "pages"}; with a forked child the simulation overlaps the first
+    figures, and "figures" is the rest of that phase)."""
     out = Path(out)
     figures_dir = out / "figures"
     figures_dir.mkdir(parents=True, exist_ok=True)
@@ -400,22 +401,20 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     nominal = "hybrid" in data["quadruples"]
     context = catalog.ReportContext(design, data, [], log_time, reference_starts(design, data) if nominal else {})
     specs = catalog.FIGURES if nominal else ()
-    # the figures that do not draw the runs: in a child while the runs are simulated, then
-    # shared (not for the PDF, which needs every Figure in this process)
-    early = [spec for spec in specs if not spec.uses_runs] if "pdf" not in formats else []
-    background = catalog.Background.start(context, figures_dir, early)
+    # the runs and the figures shared with a forked child (not for the PDF, which needs every
+    # Figure in this process)
+    background = None if "pdf" in formats else catalog.Background.start(
+        context, figures_dir, specs, lambda: simulate_runs(design, data, context.starts))
     if background is None:
-        early = []
-    context.runs = simulate_runs(design, data, context.starts, progress)
-    timings["simulation"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    rendered = catalog.render(context, figures_dir, [s for s in specs if s not in early], progress)
-    if background is not None:
-        rendered += background.finish(progress)
+        context.runs = simulate_runs(design, data, context.starts, progress)
+        timings["simulation"] = time.perf_counter() - t0
+        rendered = catalog.render(context, figures_dir, specs, progress)
+    else:
+        rendered = background.finish(progress)
+        timings["simulation"] = background.simulation
     rendered.sort(key=lambda item: specs.index(item.spec))
     runs = context.runs
-    timings["figures"] = time.perf_counter() - t0
+    timings["figures"] = time.perf_counter() - t0 - timings["simulation"]
 
     t0 = time.perf_counter()
     name = data["design"].get("name") or Path(str(data["design"].get("module", "design"))).name

@@ -76,7 +76,7 @@ def figure_pavings(ctx):
         counts = ", ".join(f"{summary['boxes'][kind]} {kind}" for kind in KINDS)
         left = sum(record["left_off"].values())
         ax.set_title(f"{name} {condition}: {summary['status']}\n{counts}"
-                     + (f" ({left} smallest not drawn)" if left else ""), fontsize=9)
+                     + (f" ({left} smallest not drawn)" if left else ""), fontsize=9, y=1.0)
     for ax in axes[len(records):]:
         ax.set_visible(False)
     figure.suptitle("Interval engine boxes, projected onto the plane", fontsize=10)

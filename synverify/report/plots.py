@@ -25,8 +25,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from .figures import draw_obstacle
+from .legend import bottom_legend
+from .ticks import auto_ticks, colorbar_ticks, grid_lines, text_ticks
 
-__all__ = ["UNITS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate",
+__all__ = ["UNITS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate", "plane_ticks",
            "draw_scene", "scene_handles", "controller_label", "start_title", "plane_indices",
            "critical_points", "map_panels", "same_V_on_lift", "figure_maps", "figure_trajectories"]
 
@@ -52,9 +54,20 @@ def plain_figure(size, rect=None):
     return figure, (figure.add_axes(rect) if rect is not None else None)
 
 
-def bottom_legend(figure, handles, ncols=2):
-    figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.005), ncols=ncols,
-                  fontsize=8, frameon=False)
+def plane_ticks(axes, ncols, grid=False):
+    """Panels of one plane (the same limits) in rows of ``ncols``: tick labels and axis labels on
+    the outer sides only — the bottom panel of each column, the left column — as texts
+    (:mod:`synverify.report.ticks`); ``grid``: grid lines at the ticks in every panel."""
+    xs, ys = auto_ticks(axes[0].get_xlim()), auto_ticks(axes[0].get_ylim())
+    for k, ax in enumerate(axes):
+        bottom, left = k + ncols >= len(axes), k % ncols == 0
+        text_ticks(ax, xs if bottom else None, ys if left else None)
+        if not bottom:
+            ax.set_xlabel("")
+        if not left:
+            ax.set_ylabel("")
+        if grid:
+            grid_lines(ax, xs[0], ys[0])
 
 
 def coordinate(name):
@@ -123,13 +136,15 @@ class Plane:
         return np.ma.masked_where(~self.inside | ~np.isfinite(values), values)
 
     def frame(self, ax, title):
+        """Limits, aspect, labels and the title (at a fixed y, as every title of the report:
+        Matplotlib's automatic title position measures the axes' decorations at each save)."""
         ax.set_xlim(self.lo[0], self.hi[0])
         ax.set_ylim(self.lo[1], self.hi[1])
         if self.q.n >= 2:
             ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(self.label(0))
         ax.set_ylabel(self.label(1))
-        ax.set_title(title + (f"\nslice {self.slice}" if self.slice else ""), fontsize=10)
+        ax.set_title(title + (f"\nslice {self.slice}" if self.slice else ""), fontsize=10, y=1.0)
 
 
 def critical_points(q, critical_set: dict) -> list:
@@ -217,7 +232,7 @@ def scene_handles(ctx, plane, points):
 
 
 def _colorbar(figure, mappable, ax, label):
-    return figure.colorbar(mappable, ax=ax, fraction=0.046, pad=0.03, format="%.3g", label=label)
+    colorbar_ticks(figure.colorbar(mappable, ax=ax, fraction=0.046, pad=0.03, label=label))
 
 
 def _levels_panel(figure, ax, q, plane, points):
@@ -319,7 +334,7 @@ def figure_maps(ctx):
     width = 4.5 * ncols + 0.9
     height = 3.9 * nrows + 2.2
     figure, _ = plain_figure((width, height))
-    axes = figure.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True).ravel()
+    axes = figure.subplots(nrows, ncols, squeeze=False).ravel()  # one plane: the same limits
     figure.subplots_adjust(left=0.75 / width, right=1 - 0.8 / width, top=1 - 0.6 / height,
                            bottom=1.6 / height, wspace=0.32, hspace=0.32)
     for ax in axes[len(panels):]:
@@ -342,7 +357,7 @@ def figure_maps(ctx):
             title = f"{name}: μ_V,Θ and D"
         draw_scene(ax, ctx, plane, points)
         plane.frame(ax, title)
-        ax.label_outer()  # shared limits: tick labels on the outer panels only
+    plane_ticks(axes[:len(panels)], ncols)
     if filled is not None:
         _colorbar(figure, filled, mu_axes, "μ_V,Θ")
     unique = {}
@@ -446,7 +461,7 @@ def figure_trajectories(ctx):
     low, high = _paths_box(ctx, plane, points)
     height = 4.3 * nrows + 2.0
     figure, _ = plain_figure((4.5 * ncols + 0.4, height))
-    axes = figure.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True).ravel()
+    axes = figure.subplots(nrows, ncols, squeeze=False).ravel()  # the same limits in every panel
     figure.subplots_adjust(left=0.5 / (4.5 * ncols), right=0.99, top=1 - 0.75 / height,
                            bottom=1.85 / height, wspace=0.1, hspace=0.32)
     for ax in axes[count:]:
@@ -466,9 +481,8 @@ def figure_trajectories(ctx):
             ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(plane.label(0))
         ax.set_ylabel(plane.label(1))
-        ax.label_outer()  # shared limits: tick labels on the outer panels only
-        ax.grid(True, alpha=0.3)
-        ax.set_title(f"{start_title(ctx, k, label)}\n{_outcome(ctx, runs)}", fontsize=9)
+        ax.set_title(f"{start_title(ctx, k, label)}\n{_outcome(ctx, runs)}", fontsize=9, y=1.0)
+    plane_ticks(axes[:count], ncols, grid=True)
     handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linestyle=PATH_STYLES[name][0],
                       linewidth=PATH_STYLES[name][1], label=controller_label(ctx, name))
                for name in ctx.controllers]

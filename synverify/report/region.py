@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from .plots import bottom_legend, coordinate, plain_figure
+from .plots import bottom_legend, coordinate, plain_figure, plane_ticks
 
 __all__ = ["certified_levels", "figure_certified_region", "caption"]
 
@@ -84,7 +84,7 @@ def figure_certified_region(ctx):
         ax.set_xlabel(coordinate(names[0]) + (f" ({unit})" if unit else ""))
         ax.set_ylabel(coordinate(names[1]) + (f" ({unit})" if unit else ""))
         bound = f"c* ≥ {c:.7g}" if proved else f"c* ≤ {c:.7g} (lower bound not proved)"
-        ax.set_title(f"{name}: {bound}", fontsize=9)
+        ax.set_title(f"{name}: {bound}", fontsize=9, y=1.0)
     statuses = {level["status"] for level in levels.values()}
     handles = ([Patch(color="#9ecae1", label="{V < c*}: certified to stay in 𝒳")] if "proved" in statuses else [])
     handles += ([Patch(color="#fdd0a2", label="{V < c* upper bound}: not certified")]
@@ -96,6 +96,7 @@ def figure_certified_region(ctx):
     if starts:
         handles.append(Line2D([], [], color="white", marker="o", markeredgecolor="k", linestyle="none",
                               label="reference starts, numbered as in the trajectories"))
+    plane_ticks(figure.axes, len(levels))
     bottom_legend(figure, handles, ncols=2 if len(levels) == 1 else 3)
     return figure
 
