@@ -1,13 +1,15 @@
 """Benchmark of ``synverify report`` (numbers printed, nothing asserted).
 
 1. The README's command, ``synverify report --preset paper --budget quick``: the verification's
-   time beside the report's and their ratio (target: the report adds ≤ 20 %), with the report's
-   own split (simulation, figures, pages).
-2. The same in one process, in CPU seconds (what a busy machine does not inflate): the
-   verification's, and the report's in this process and in its forked child (see
-   ``catalog.Background``); on an idle machine the report's wall time is about the larger of
-   the two.
-3. Each figure of the registry: drawing, SVG and PNG, from the certificate just written.
+   wall time beside the report's and their ratio, with the report's own split (simulation,
+   figures, pages).
+2. The measure of the target (the report adds ≤ 20 % of the verification), in CPU seconds, which
+   a busy machine inflates less than wall time: in one process, the verification's CPU time, and
+   the report's in this process and in its forked child (``catalog.Background``: the child
+   simulates the runs and both draw the figures); on an idle two-core machine the report's wall
+   time is about the larger of the two. Printed per repeat, then the median and the best ratio.
+3. Each figure of the registry: drawing, SVG and PNG (CPU seconds), and the Python calls of all
+   three — a count that does not depend on the machine's load.
 
 Run: ``python benchmarks/bench_report.py [--repeat N] [--baseline DIR]``; with ``--baseline`` the
 command also runs, alternately, on the synverify package found in DIR (e.g. an earlier commit
@@ -18,6 +20,7 @@ import argparse
 import json
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -63,6 +66,10 @@ def cpu_seconds():
 
 
 def figure_times(certificate):
+    """(stem, draw s, SVG s, PNG s, Python calls) of every figure, after one warm-up pass."""
+    import cProfile
+    import pstats
+
     import matplotlib
 
     from synverify.registry import preset_design
@@ -73,19 +80,29 @@ def figure_times(certificate):
     design = preset_design("paper")
     data = json.loads(Path(certificate).read_text("utf-8"))
     starts = reference_starts(design, data)
-    context = catalog.ReportContext(design, data, simulate_runs(design, data, starts), None, starts)
+    runs = simulate_runs(design, data, starts)
     rows = []
     with tempfile.TemporaryDirectory() as directory, matplotlib.rc_context(FONTS):
+        catalog.render(catalog.ReportContext(design, data, runs, None, starts), directory)  # fonts, caches
+        context = catalog.ReportContext(design, data, runs, None, starts)
         for spec in catalog.FIGURES:
-            start = time.perf_counter()
+            profile = cProfile.Profile()
+            start = time.process_time()
+            profile.enable()
             figure = spec.draw(context)
+            profile.disable()
             if figure is None:
                 continue
-            drawn = time.perf_counter()
+            drawn = time.process_time()
+            profile.enable()
             _save(figure, (Path(directory) / "f.svg", "svg"))
-            svg = time.perf_counter()
+            profile.disable()
+            svg = time.process_time()
+            profile.enable()
             _save(figure, (Path(directory) / "f.png", "png"))
-            rows.append((spec.stem, drawn - start, svg - drawn, time.perf_counter() - svg))
+            profile.disable()
+            calls = sum(entry[1] for entry in pstats.Stats(profile).stats.values())
+            rows.append((spec.stem, drawn - start, svg - drawn, time.process_time() - svg, calls))
     return rows
 
 
@@ -93,7 +110,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--baseline", metavar="DIR", help="also time the synverify package in DIR")
+    parser.add_argument("--cpu-once", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.cpu_once:
+        print(json.dumps(cpu_seconds()))
+        return
     codes = {"this checkout": None} | ({"baseline": Path(args.baseline).resolve()} if args.baseline else {})
     with tempfile.TemporaryDirectory() as directory:
         out = Path(directory) / "paper"
@@ -110,13 +131,22 @@ def main():
             best = min(rows, key=lambda r: r[1] / r[0])
             print(f"{name}: best ratio {best[1] / best[0]:.1%} (target ≤ 20 %)")
         print()
-        verify, report, child = cpu_seconds()
-        print(f"CPU seconds: verification {verify:.2f}, report {report:.2f} here + {child:.2f} in the child "
-              f"(total {(report + child) / verify:.1%} of the verification; the larger part "
-              f"{max(report, child) / verify:.1%})\n")
-        print(f"{'figure':<15}{'draw s':>8}{'svg s':>8}{'png s':>8}")
-        for stem, draw, svg, png in figure_times(out / "certificate.json"):
-            print(f"{stem:<15}{draw:8.3f}{svg:8.3f}{png:8.3f}")
+        ratios = []
+        print(f"{'CPU seconds':<14}{'verify':>8} {'report':>8} {'child':>8} {'ratio':>7}  (the larger of report and child / verify)")
+        for _ in range(args.repeat):  # each in a fresh process, as the command runs
+            once = subprocess.run([sys.executable, __file__, "--cpu-once"], capture_output=True, text=True,
+                                  check=True)
+            verify, report, child = json.loads(once.stdout.splitlines()[-1])
+            ratios.append(max(report, child) / verify)
+            print(f"{'':<14}{verify:8.2f} {report:8.2f} {child:8.2f} {ratios[-1]:7.1%}")
+        print(f"report / verification (CPU): median {statistics.median(ratios):.1%}, best {min(ratios):.1%} "
+              "(target ≤ 20 %)\n")
+        print(f"{'figure':<17}{'draw s':>8}{'svg s':>8}{'png s':>8}{'calls':>10}")
+        rows = figure_times(out / "certificate.json")
+        for stem, draw, svg, png, calls in rows:
+            print(f"{stem:<17}{draw:8.3f}{svg:8.3f}{png:8.3f}{calls:10,d}")
+        print(f"{'total':<17}{sum(r[1] for r in rows):8.3f}{sum(r[2] for r in rows):8.3f}"
+              f"{sum(r[3] for r in rows):8.3f}{sum(r[4] for r in rows):10,d}")
 
 
 if __name__ == "__main__":

@@ -98,14 +98,19 @@ def _texts(figure):
 
 
 def test_hybrid_time_figure_is_hyeq_style(context):
-    """One start: a row of a t panel and a j panel per quantity, one axes each; the t panel's
+    """One start: a t panel and a j panel per quantity, the whole figure one axes; the t
     ticks are logarithmic (the paper start settles in about a second)."""
+    from synverify.report.ticks import FONTSIZE
+
     figure = hybrid_time.figure_hybrid_time(context)
-    axes = figure.axes
-    assert [ax.get_ylabel() for ax in axes] == ["‖p − p_d‖ (m)", "θ (rad)", "V"]
-    labels = [t.get_text() for t in axes[-1].texts if t.get_ha() == "center" and not hasattr(t, "xy")]  # under the row
-    assert labels == ["0", "0.01", "0.1", "1", "10", "100", "0"]   # t, then j (no jump)
+    (ax,) = figure.axes
+    assert [t.get_text() for t in ax.texts if t.get_rotation() == 90] == ["‖p − p_d‖ (m)", "θ (rad)", "V"]
+    below = [t.get_text() for t in ax.texts if t.get_va() == "top" and t.get_fontsize() == FONTSIZE]
+    assert below == ["0", "0.01", "0.1", "1", "10", "100", "0"]   # t, then j (no jump)
     assert {"flow time t (s), logarithmic beyond 0.01 s", "jump counter j"} <= set(_texts(figure))
+    y = np.concatenate([line.get_ydata() for line in ax.get_lines() if line.get_color() == CONTROLLER_COLORS["hybrid"]])
+    low, high = ax.get_ylim()
+    assert np.all((y[np.isfinite(y)] > low) & (y[np.isfinite(y)] < high))   # every band inside the canvas
 
 
 @pytest.fixture(scope="module")

@@ -23,10 +23,13 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.scale import SymmetricalLogTransform
 from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import ScaledTranslation
 
 from .figures import draw_hyeq, hyeq_against_j, hyeq_against_t
 from .plots import bottom_legend, controller_label, coordinate, plain_figure, start_title
-from .ticks import auto_ticks, text_ticks
+from .ticks import FONTSIZE, auto_ticks
+
+_PAD = 3.0  # points between a panel and its tick labels
 
 __all__ = ["SETTLED", "EARLY", "settle_time", "log_time_wanted", "run_values", "quantities", "figure_hybrid_time"]
 
@@ -127,6 +130,7 @@ def _joined(parts):
 
 
 _LIMITS = (-0.03, _PER_ROW * (_T + _INNER + _J + _OUTER) - _OUTER + 0.01)
+_BAND_GAP, _GROUP_GAP = 0.1, _HEAD / _ROW  # in band heights: between quantities, rows of starts
 
 
 def _panels(count):
@@ -134,37 +138,71 @@ def _panels(count):
     return [(left, left + width) for i in range(count) for left, width in zip(_offsets(i), (_T, _J))]
 
 
-def _frames(ax, count):
-    """The frames of ``count`` starts' panels, one artist; the row's x limits."""
-    xs, ys = [], []
-    for left, right in _panels(count):
-        xs += [left, right, right, left, left, np.nan]
-        ys += [0, 0, 1, 1, 0, np.nan]
-    ax.plot(xs, ys, color="0.15", linewidth=0.8, transform=ax.get_xaxis_transform(), clip_on=False, zorder=5)
-    ax.set_frame_on(False)
-    ax.set_xlim(*_LIMITS)
+def _range(values):
+    """A quantity's band: its values' range with Matplotlib's 5 % margins."""
+    finite = np.concatenate([v[np.isfinite(v)] for v in values] or [np.zeros(1)])
+    low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    pad = 0.05 * (high - low) if high > low else max(abs(low), 1.0) * 0.05
+    return low - pad, high + pad
 
 
-def _axis(ax, count, positions, labels):
-    """The row's y tick labels, its t and j tick labels (``positions``, ``labels``; None above
-    the bottom row) and its grid inside the panels only, one artist (call it once the y limits
-    are final: they are shared by the rows of a quantity)."""
-    from matplotlib.collections import LineCollection
+def _shifted(ax, dx, dy):
+    """Data coordinates moved by (dx, dy) points."""
+    return ax.transData + ScaledTranslation(dx / 72, dy / 72, ax.figure.dpi_scale_trans)
 
-    low, high = ax.get_ylim()
-    ys = auto_ticks((low, high), 4)
-    text_ticks(ax, None if labels is None else (positions, labels), ys)
-    lines = [[(x, low), (x, high)] for x in positions]
-    lines += [[(left, y), (right, y)] for left, right in _panels(count) for y in ys[0]]
-    ax.add_collection(LineCollection(lines, colors="#b0b0b0", alpha=0.3, linewidths=0.8, zorder=0.5),
-                      autolim=False)
+
+class _Canvas:
+    """The whole figure in one axes: a band of height 1 per quantity and row of starts, top to
+    bottom; a quantity's values scaled into its band by its :func:`_range` (the same in every
+    row of starts). Frames, grid lines and tick labels are drawn here, once for all panels."""
+
+    def __init__(self, figure, groups, m, top, bottom):
+        self.m = m
+        self.bottoms = []  # per row of starts, per quantity: the band's bottom
+        y = groups * m + groups * (m - 1) * _BAND_GAP + (groups - 1) * _GROUP_GAP
+        self.height = y
+        for _ in range(groups):
+            row = []
+            for _ in range(m):
+                y -= 1.0
+                row.append(y)
+                y -= _BAND_GAP
+            self.bottoms.append(row)
+            y += _BAND_GAP - _GROUP_GAP
+        self.ax = figure.add_axes([0.085, bottom, 0.9, top - bottom])
+        self.ax.set_xlim(*_LIMITS)
+        self.ax.set_ylim(0.0, self.height)
+        self.ax.set_axis_off()
+        self.frames, self.grid = ([], []), []
+
+    def band(self, g, i, panels, limits, positions):
+        """Band (row of starts ``g``, quantity ``i``): its frames and grid, and the y tick
+        (positions, labels) of ``limits`` in it."""
+        y0 = self.bottoms[g][i]
+        low, high = limits
+        ticks, labels = auto_ticks(limits, 4)
+        ys = [y0 + (t - low) / (high - low) for t in ticks]
+        for left, right in panels:
+            self.frames[0].extend([left, right, right, left, left, np.nan])
+            self.frames[1].extend([y0, y0, y0 + 1, y0 + 1, y0, np.nan])
+            self.grid += [[(left, y), (right, y)] for y in ys]
+        self.grid += [[(x, y0), (x, y0 + 1)] for x in positions]
+        return ys, labels
+
+    def finish(self):
+        from matplotlib.collections import LineCollection
+
+        self.ax.plot(*self.frames, color="0.15", linewidth=0.8, zorder=5)
+        self.ax.add_collection(LineCollection(self.grid, colors="#b0b0b0", alpha=0.3, linewidths=0.8, zorder=0.5),
+                               autolim=False)
 
 
 def figure_hybrid_time(ctx):
     """Rows of :data:`_PER_ROW` starts; for each start a t panel and a j panel per quantity,
-    every controller in its color (flows solid, jumps dashed, HyEQ). The panels of one row of
-    starts share an axes (a Matplotlib axes costs ~50 ms per format; 24 of them made this the
-    slowest figure), each controller's arcs of a row one artist per kind."""
+    every controller in its color (flows solid, jumps dashed, HyEQ). The whole figure is one
+    axes (:class:`_Canvas`: a Matplotlib axes costs ~25,000 Python calls to make and ~10,000
+    per save; 24 of them made this the slowest figure), each controller's arcs one artist per
+    kind, its ticks texts (:mod:`synverify.report.ticks`)."""
     if not ctx.runs:
         return None
     from .figures import CONTROLLER_COLORS
@@ -175,56 +213,60 @@ def figure_hybrid_time(ctx):
     horizon = max(float(run.solution.arc.t[-1]) for run in ctx.runs) or 1.0
     t_of, t_ticks = _time_axis(logarithmic, threshold, horizon)
     j_high = max(int(run.solution.arc.j[-1]) for run in ctx.runs)
-    j_ticks = list(MaxNLocator(4, integer=True).tick_values(0, j_high))
-    j_ticks = [j for j in j_ticks if 0 <= j <= j_high]
+    j_ticks = [int(j) for j in MaxNLocator(4, integer=True).tick_values(0, j_high) if 0 <= j <= j_high]
 
     def j_of(j):
         return (np.asarray(j, float) + 0.5) / (j_high + 1)
 
-    ratios = ([1.0] * m + [_HEAD / _ROW]) * groups
-    height = _ROW * sum(ratios[:-1]) + 1.95
+    values = {(run.label, run.controller): [values(run.controller, run.solution.arc.x) for _, values in rows]
+              for run in ctx.runs}
+    limits = [_range([v[i] for v in values.values()]) for i in range(m)]
+    units = groups * m + groups * (m - 1) * _BAND_GAP + (groups - 1) * _GROUP_GAP
+    height = _ROW * units + 1.95
     figure, _ = plain_figure((11.0, height))
-    grid = figure.add_gridspec(len(ratios) - 1, 1, height_ratios=ratios[:-1], left=0.085, right=0.985,
-                               top=1 - 0.5 / height, bottom=1.45 / height, hspace=0.12)
+    canvas = _Canvas(figure, groups, m, 1 - 0.5 / height, 1.45 / height)
+    ax = canvas.ax
     t_unit = ctx.units.get("t", "")
     t_label = "flow time t" + (f" ({t_unit})" if t_unit else "") + (
         f", logarithmic beyond {threshold:g}" + (f" {t_unit}" if t_unit else "") if logarithmic else "")
-    axes, rows_axes = [], []
+    parts = {}
     for g in range(groups):
         members = labels[g * _PER_ROW:(g + 1) * _PER_ROW]
-        for i, (name, values) in enumerate(rows):
-            ax = figure.add_subplot(grid[g * (m + 1) + i, 0], sharey=axes[i] if g else None)
-            axes.append(ax)
-            positions, tick_labels = [], []
-            parts = {}
+        positions, tick_labels = [], []
+        for k, label in enumerate(members):
+            t0, j0 = _offsets(k)
+            positions += [t0 + _T * t_of(t) for t in t_ticks] + [j0 + _J * j_of(j) for j in j_ticks]
+            tick_labels += [f"{t:g}" for t in t_ticks] + [str(j) for j in j_ticks]
+        for i, (name, _) in enumerate(rows):
+            y0, (low, high) = canvas.bottoms[g][i], limits[i]
             for k, label in enumerate(members):
                 t0, j0 = _offsets(k)
-                positions += [t0 + _T * t_of(t) for t in t_ticks] + [j0 + _J * j_of(j) for j in j_ticks]
-                tick_labels += [f"{t:g}" for t in t_ticks] + [str(int(j)) for j in j_ticks]
                 for run in (r for r in ctx.runs if r.label == label):
                     arc = run.solution.arc
-                    y = values(run.controller, arc.x)
-                    for part in (hyeq_against_t(arc, y, t0 + _T * t_of(arc.t)),
-                                 hyeq_against_j(arc, y, j0 + _J * j_of(arc.j))):
-                        parts.setdefault(run.controller, []).append(part)
-            for z, controller in enumerate(ctx.controllers):
-                if controller in parts:
-                    draw_hyeq(ax, _joined(parts[controller]), color=CONTROLLER_COLORS[controller],
-                              connector="--", linewidth=_width(z), markersize=4.5, zorder=2 + z)
-            _frames(ax, len(members))
-            rows_axes.append((ax, len(members), positions, tick_labels if i == m - 1 else None))
-            ax.set_ylabel(name, fontsize=9)
-            for k, label in enumerate(members):
-                t0, j0 = _offsets(k)
-                if i == 0:
-                    ax.annotate(start_title(ctx, labels.index(label), label), (t0, 1), xytext=(0, 5),
-                                xycoords=("data", "axes fraction"), textcoords="offset points", fontsize=9)
-                if i == m - 1:
-                    for x, text in ((t0 + _T / 2, t_label), (j0 + _J / 2, "jump counter j")):
-                        ax.annotate(text, (x, 0), xytext=(0, -15), xycoords=("data", "axes fraction"),
-                                    textcoords="offset points", ha="center", va="top", fontsize=8.5)
-    for row in rows_axes:
-        _axis(*row)
+                    y = y0 + (values[(label, run.controller)][i] - low) / (high - low)
+                    parts.setdefault(run.controller, []).extend(
+                        [hyeq_against_t(arc, y, t0 + _T * t_of(arc.t)), hyeq_against_j(arc, y, j0 + _J * j_of(arc.j))])
+            ys, y_labels = canvas.band(g, i, _panels(len(members)), limits[i], positions)
+            for y, text in zip(ys, y_labels):
+                ax.text(0, y, text, transform=_shifted(ax, -_PAD, 0), ha="right", va="center", fontsize=FONTSIZE)
+            width = 0.6 * FONTSIZE * max(len(text) for text in y_labels)
+            ax.text(0, y0 + 0.5, name, transform=_shifted(ax, -(_PAD + width + 4), 0), rotation=90,
+                    rotation_mode="anchor", ha="center", va="bottom", fontsize=9)
+        bottom = canvas.bottoms[g][-1]
+        below = _shifted(ax, 0, -_PAD)
+        for x, text in zip(positions, tick_labels):
+            ax.text(x, bottom, text, transform=below, ha="center", va="top", fontsize=FONTSIZE)
+        for k, label in enumerate(members):
+            t0, j0 = _offsets(k)
+            ax.text(t0, bottom + m + (m - 1) * _BAND_GAP, start_title(ctx, labels.index(label), label),
+                    transform=_shifted(ax, 0, 5), fontsize=9)
+            for x, text in ((t0 + _T / 2, t_label), (j0 + _J / 2, "jump counter j")):
+                ax.text(x, bottom, text, transform=_shifted(ax, 0, -15), ha="center", va="top", fontsize=9)
+    for z, controller in enumerate(ctx.controllers):
+        if controller in parts:
+            draw_hyeq(ax, _joined(parts[controller]), color=CONTROLLER_COLORS[controller], connector="--",
+                      linewidth=_width(z), markersize=4.5, zorder=2 + z)
+    canvas.finish()
     handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linewidth=_width(z),
                       label=controller_label(ctx, name)) for z, name in enumerate(ctx.controllers)]
     if any(run.solution.arc.jump_count for run in ctx.runs):
