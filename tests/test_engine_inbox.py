@@ -128,3 +128,99 @@ def test_krawczyk_never_excludes_a_zero_across_a_jump():
     guarded = enclose_zeros(F, J, *box, where=everywhere, budget=budget, smooth=BranchGuard(F_expr, [x]))
     assert not guarded.complete or any(a[0] <= 0 <= b[0] for a, b in guarded.enclosures)
     assert any(a[0] <= 0 <= b[0] for a, b in guarded.undecided + guarded.enclosures)
+
+
+# ---- Piecewise functions of one distance through certified tables (two-obstacles) ----------
+
+@pytest.fixture(scope="module")
+def two_obstacles():
+    return preset_design("two-obstacles", proofs=False).quadruple("hybrid")
+
+
+def test_a_split_piecewise_is_the_piecewise(two_obstacles):
+    """Σ u·f(g) of every Piecewise of V and of the closed loop equals it at random points (the
+    split is an identity: expansion after g → s, the radicand → s²), to rounding."""
+    from synverify.model.compiled import vectorize
+    from synverify.proof.factored import exact_parameters, split_piecewise
+
+    q = two_obstacles
+    values = exact_parameters(q.parameters)
+    pieces = set()
+    for e in [q.V, *q.closed_loop]:
+        pieces |= sp.sympify(e).xreplace(values).atoms(sp.Piecewise)
+    rng = np.random.default_rng(3)
+    lo, hi = q.search_box
+    Z = lo + rng.random((400, 4)) * (hi - lo)
+    Z[:200, :2] = [4.0, 0.5] + rng.uniform(-2.6, 2.6, (200, 2))   # near obstacle 1's thresholds
+    split = 0
+    for pw in pieces:
+        found = split_piecewise(pw, q.coordinates)
+        if found is None:
+            continue
+        g, s, parts = found
+        total = sum((u * f.xreplace({s: g}) for u, f in parts), sp.Integer(0))
+        with np.errstate(all="ignore"):
+            a, b = (vectorize([e], q.coordinates, {})(Z)[:, 0] for e in (pw, total))
+        ok = np.isfinite(a)
+        assert np.allclose(a[ok], b[ok], rtol=1e-9, atol=1e-9)
+        split += 1
+    assert split >= 6
+
+
+def test_the_factored_form_encloses_v_and_is_tight_across_a_threshold(two_obstacles):
+    """On boxes straddling obstacle 1's weight support (d₁ = 1.5), the factored enclosure of V
+    contains V at every sampled point and its lower bound is far above the natural one (which
+    evaluates the smoothstep polynomial beyond its interval); in mpmath.iv too."""
+    from synverify.checks.paving import factored_V
+    from synverify.proof.engine import interval_forms
+    from synverify.model.compiled import vectorize
+
+    q = two_obstacles
+    rng = np.random.default_rng(5)
+    V = vectorize([q.V], q.coordinates, q.parameters)
+    for ev in (ARB, MPMATH_IV):
+        form, natural = factored_V(q, ev), interval_forms(q, ev).V
+        assert form is not None and len(form.tables) == 2
+        for lo in ([6.4, 1.0, -7.3, -2.6], [5.0, 2.0, 1.0, 0.0], [1.2, 2.1, -0.5, 0.3]):
+            lo = np.array(lo)
+            hi = lo + [1.5, 1.5, 1.0, 0.5]
+            box = ev.box(lo, hi)
+            low, high = ev.lower(form(box)[0]), ev.upper(form(box)[0])
+            values = V(lo + rng.random((2000, 4)) * (hi - lo))[:, 0]
+            assert low <= values.min() and values.max() <= high
+            assert low > ev.lower(natural(box)[0]) + 10
+
+
+def test_a_box_beyond_the_tables_takes_the_piecewise_enclosure(two_obstacles):
+    """g's enclosure leaving the range a table covers (a box beyond the search box) falls back
+    to the Piecewise's own enclosure: still an enclosure of V."""
+    from synverify.checks.paving import factored_V
+    from synverify.model.compiled import vectorize
+
+    q = two_obstacles
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    a, b = hi - 1.0, hi + 3.0
+    value = factored_V(q)(ARB.box(a, b))[0]
+    V = vectorize([q.V], q.coordinates, q.parameters)
+    points = V(a + np.random.default_rng(0).random((500, 4)) * (b - a))[:, 0]
+    assert ARB.lower(value) <= points.min() and points.max() <= ARB.upper(value)
+
+
+def test_two_obstacles_c2_in_the_box_is_proved_by_the_factored_leaves(two_obstacles):
+    """C2's paving of the two-obstacles search box is proved within 60,000 boxes (it needs
+    49,829; the natural form alone left 130,886 undecided boxes at 200,000), many leaves by the
+    factored form (``F``); each of a sample of them holds again in mpmath.iv, and a leaf
+    around 𝒜 does not."""
+    from synverify.checks.paving import factored_leaf_failure
+
+    q = two_obstacles
+    refuted, details = positive_in_box(q, _budget(60_000))
+    box = details["box"]
+    assert refuted is None and box["status"] == "proved"
+    tree = box["tree"]
+    leaves = [(a, b) for code, a, b in leaves_of_tree(tree["preorder"], *q.search_box) if code == "F"]
+    assert len(leaves) > 1000
+    for k in np.random.default_rng(1).choice(len(leaves), 25, replace=False):
+        assert factored_leaf_failure(q, *leaves[k]) == ""
+    assert "lower bound" in factored_leaf_failure(q, np.full(4, -0.5), np.full(4, 0.5))
+    assert len(box["factored"]) == 2    # the record names the tables: one weight per obstacle

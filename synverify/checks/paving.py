@@ -7,7 +7,8 @@ import sympy as sp
 
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
-from ..proof.forms import ARB
+from ..proof.factored import FactoredForm, Intersection
+from ..proof.forms import ARB, MPMATH_IV
 from ..proof.paving import PavingBudget, pave
 from .common import named
 from .ladder import Argument
@@ -15,7 +16,8 @@ from .ladder import Argument
 __all__ = ["not_applicable", "drawn_boxes", "tree_record", "engine_budget", "domain_axes", "pave_condition",
            "positive_in_box", "prove_positive", "exterior_of_V",
            "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
-           "prove_tangent_component", "near_desired_of", "TREE_NODES"]
+           "prove_tangent_component", "near_desired_of", "TREE_NODES", "factored_V",
+           "factored_leaf_failure", "critical_forms"]
 
 
 def not_applicable(error) -> dict:
@@ -90,10 +92,11 @@ def domain_axes(q, variables=None):
 
 
 def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, exclude=None,
-                   fraction=1.0):
+                   fraction=1.0, tighter=None):
     """Pave q's search box ∩ 𝒳 for g ≥ 0 (> 0 if strict), g the first expression of
     ``expr_form`` and ``margin(Z)`` its float evaluation; ``covered(lo, hi)`` marks boxes
-    another argument covers and ``exclude(Z)`` the points no witness may come from.
+    another argument covers and ``exclude(Z)`` the points no witness may come from;
+    ``tighter`` a second enclosure of g where the natural one does not decide (leaves ``F``).
 
     Returns (argument, summary): a failing :class:`~synverify.checks.ladder.Argument` with the
     refuting point when a box is refuted (its witness is confirmed in floating point and in
@@ -109,7 +112,7 @@ def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, 
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
     paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
                   strict=strict, budget=engine_budget(budget, fraction), covered=covered,
-                  domain_axes=domain_axes(q))
+                  domain_axes=domain_axes(q), tighter=tighter)
     summary = _record(q, iq, paving, "the search box ∩ 𝒳")
     if paving.status == "refuted":
         text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
@@ -246,8 +249,56 @@ def positive_in_box(q, budget):
 
     refuted, details["box"] = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
                                              what="V > 0", covered=covered,
-                                             exclude=near_desired_of(q), fraction=0.5)
+                                             exclude=near_desired_of(q), fraction=0.5,
+                                             tighter=factored_V(q))
+    if details["box"] is not None and factored_V(q) is not None:
+        details["box"]["factored"] = factored_V(q).describe()
     return refuted, details
+
+
+def factored_V(q, evaluator=ARB):
+    """V's :class:`~synverify.proof.factored.FactoredForm` (its Piecewise functions of one
+    distance through certified tables), or None when V has none (cached in ``q.cache``)."""
+    key = ("factored_V", evaluator.name)
+    if key not in q.cache:
+        form = FactoredForm(q, [q.V], evaluator=evaluator)
+        q.cache[key] = form if form.tables else None
+    return q.cache[key]
+
+
+def critical_forms(q, evaluator=ARB):
+    """(G, 𝒟G, variables) of Ψ's zero search with each of G and 𝒟G the intersection of its
+    natural and its factored enclosure (:class:`~synverify.proof.factored.Intersection`), so
+    a box straddling a weight's threshold is excluded by the tables' nearly exact ranges of
+    the weight and its derivatives; the natural system when there is nothing to factor or q
+    has a manifold (Lagrange multipliers). Cached in ``q.cache``."""
+    key = ("critical_forms", evaluator.name)
+    if key not in q.cache:
+        iq = interval_forms(q, evaluator)
+        G, jac_G, variables = iq.critical_system
+        if not q.manifold:
+            F = sp.Matrix(q.closed_loop)
+            fG = FactoredForm(q, list(F), evaluator=evaluator)
+            fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
+            if fG.tables:
+                G = Intersection(G, fG, evaluator=evaluator)
+            if fJ.tables:
+                jac_G = Intersection(jac_G, fJ, evaluator=evaluator)
+        q.cache[key] = (G, jac_G, variables)
+    return q.cache[key]
+
+
+def factored_leaf_failure(q, lo, hi, strict=True):
+    """Why a leaf ``F`` of C2's paving does not hold in mpmath.iv ('' when it does): V's
+    factored form rebuilt with mpmath.iv (its tables too) must be > 0 (≥ 0 unless strict) on
+    the leaf — ``synverify recheck``'s second evaluator for the leaves the natural form
+    does not prove."""
+    form = factored_V(q, MPMATH_IV)
+    if form is None:
+        return "V has no Piecewise of one argument: a leaf F cannot have been proved"
+    lower = MPMATH_IV.lower(form(MPMATH_IV.box(lo, hi))[0])
+    holds = lower > 0 or (not strict and lower >= 0)
+    return "" if holds else f"the factored enclosure's lower bound is {lower:.6g} (mpmath.iv)"
 
 
 def prove_positive(q, budget):

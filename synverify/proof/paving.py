@@ -2,7 +2,9 @@
 
 Each box of the region ends in one of four sets:
 
-- *proved*: the interval enclosure of g on the box is ≥ 0 (> 0 if strict);
+- *proved*: the interval enclosure of g on the box is ≥ 0 (> 0 if strict) — the natural one, or
+  where it does not decide the caller's second enclosure (``tighter``: the factored form of
+  :mod:`~synverify.proof.factored`), and the leaf says which (``P`` or ``F``);
 - *refuted*: a point of the box, in 𝒳, violates: g < 0 in floating point and, at that exact
   point, the interval enclosure is < 0 (a witness checked twice);
 - *undecided*: the budget (boxes, depth) ran out before either;
@@ -35,8 +37,8 @@ __all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "THIN", "leaves_of
 BATCH = 16
 """Boxes taken from the heap at once (one vectorized midpoint evaluation per batch)."""
 
-LEAF = {"P": "proved", "O": "outside the region", "C": "covered by another argument",
-        "R": "refuted", "U": "undecided"}
+LEAF = {"P": "proved", "F": "proved by the second (factored) enclosure", "O": "outside the region",
+        "C": "covered by another argument", "R": "refuted", "U": "undecided"}
 """The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box halved along its
 widest coordinate (relative to the root box), a digit ``k`` a box halved along coordinate k."""
 
@@ -155,7 +157,7 @@ def _split(lo, hi, scale, k=None):
 
 
 def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
-         covered=None, evaluator=ARB, candidate=None, domain_axes=None):
+         covered=None, evaluator=ARB, candidate=None, domain_axes=None, tighter=None):
     """Pave the box [lo, hi] for ``form(box)[0] ≥ 0`` (> 0 if ``strict``).
 
     Parameters
@@ -175,6 +177,10 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     domain_axes : boolean array, optional
         The coordinates the region depends on: a partial box with an enclosure that is not
         finite is halved along the widest of them (see the module's docstring).
+    tighter : callable, optional
+        A second enclosure of g (``tighter(box)[0]``, same evaluator), tried where the natural
+        one does not decide; a box it proves is a leaf ``F``, and the larger of the two lower
+        bounds orders the heap.
     """
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -205,10 +211,14 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 out.outside += 1
                 out.leaves[path] = "O"
                 continue
-            lower = evaluator.lower(form(box)[0])
+            lower, code = evaluator.lower(form(box)[0]), "P"
+            if tighter is not None and not (lower > 0 or (not strict and lower >= 0)):
+                second = evaluator.lower(tighter(box)[0])
+                if second > lower or not np.isfinite(lower):
+                    lower, code = second, "F"
             if lower > 0 or (not strict and lower >= 0):
                 out.proved.append((a, b))
-                out.leaves[path] = "P"
+                out.leaves[path] = code
                 continue
             pending.append((a, b, depth, lower, path, region))
         if not pending:
