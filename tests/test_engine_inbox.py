@@ -224,3 +224,44 @@ def test_two_obstacles_c2_in_the_box_is_proved_by_the_factored_leaves(two_obstac
         assert factored_leaf_failure(q, *leaves[k]) == ""
     assert "lower bound" in factored_leaf_failure(q, np.full(4, -0.5), np.full(4, 0.5))
     assert len(box["factored"]) == 2    # the record names the tables: one weight per obstacle
+
+
+def test_critical_forms_enclose_the_closed_loop_and_its_jacobian(two_obstacles):
+    """Ψ's system with the factored enclosures intersected in: on boxes straddling obstacle 1's
+    weight thresholds G and 𝒟G contain every sampled value, and G is no wider than the natural
+    enclosure (narrower somewhere); a box the natural G cannot exclude is excluded."""
+    from synverify.checks.paving import critical_forms
+    from synverify.model.compiled import vectorize
+    from synverify.proof.engine import interval_forms
+
+    q = two_obstacles
+    G, J, _ = critical_forms(q)
+    natural = interval_forms(q).critical_system[0]
+    F = sp.Matrix(q.closed_loop)
+    f = vectorize(list(F), q.coordinates, q.parameters)
+    jac = vectorize(list(F.jacobian(sp.Matrix(q.coordinates))), q.coordinates, q.parameters)
+    rng = np.random.default_rng(7)
+    narrower, excluded = 0, 0
+    for _ in range(30):
+        lo = np.concatenate([[4.0, 0.5] + rng.uniform(-2.8, 2.4, 2), rng.uniform(-4, 4, 2)])
+        hi = lo + [0.4, 0.4, 0.3, 0.3]
+        box = ARB.box(lo, hi)
+        Z = lo + rng.random((300, 4)) * (hi - lo)
+        Z = Z[q.compiled().in_domain(Z)]
+        for form, fn in ((G, f), (J, jac)):
+            values, enclosures = fn(Z), form(box)
+            low = np.array([ARB.lower(v) for v in enclosures])
+            high = np.array([ARB.upper(v) for v in enclosures])
+            finite = np.isfinite(low) & np.isfinite(high)
+            if len(Z):
+                assert np.all(low[finite] <= values.min(axis=0)[finite])
+                assert np.all(values.max(axis=0)[finite] <= high[finite])
+        width = np.array([ARB.upper(v) - ARB.lower(v) for v in G(box)])
+        wide = np.array([ARB.upper(v) - ARB.lower(v) for v in natural(box)])
+        assert not np.any(width > wide * (1 + 1e-6) + 1e-12)   # a ball's rounding; NaN compares False
+        narrower += bool(np.any(width < 0.5 * wide))
+    assert narrower >= 10
+    # a box on obstacle 1's outer threshold (d₁ ≈ 1.5) where the natural search stalled
+    centre, half = np.array([5.3657, 2.5461, 3.4460, -0.0975]), np.array([0.046, 0.046, 0.065, 0.0325])
+    box = ARB.box(centre - half, centre + half)
+    assert all(v.contains(0) for v in natural(box)[:3]) and not all(v.contains(0) for v in G(box))
