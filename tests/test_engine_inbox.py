@@ -265,3 +265,18 @@ def test_critical_forms_enclose_the_closed_loop_and_its_jacobian(two_obstacles):
     centre, half = np.array([5.3657, 2.5461, 3.4460, -0.0975]), np.array([0.046, 0.046, 0.065, 0.0325])
     box = ARB.box(centre - half, centre + half)
     assert all(v.contains(0) for v in natural(box)[:3]) and not all(v.contains(0) for v in G(box))
+
+
+def test_split_piecewise_separates_coordinate_factors_and_refuses_mixed_functions():
+    """x(g − 1)² + y/g below g = 1, x above: x·f₁(g) + y·f₂(g); log(g·x + 2) mixes g with a
+    coordinate inside one function and is not split."""
+    from synverify.proof.factored import split_piecewise
+
+    x, y = sp.symbols("x y", real=True)
+    g = sp.sqrt(x ** 2 + y ** 2)
+    found = split_piecewise(sp.Piecewise((x * (g - 1) ** 2 + y / g, g < 1), (x, True)), (x, y))
+    assert found is not None and found[0] == g
+    _, s, parts = found
+    assert dict(parts) == {x: sp.Piecewise(((s - 1) ** 2, s < 1), (1, True)),
+                           y: sp.Piecewise((1 / s, s < 1), (0, True))}
+    assert split_piecewise(sp.Piecewise((sp.log(g * x + 2), g < 1), (0, True)), (x, y)) is None

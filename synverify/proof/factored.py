@@ -96,6 +96,8 @@ def split_piecewise(pw, coordinates):
     parts = [(u.xreplace(back), sp.Piecewise(*[(sp.sympify(by.get(k, 0)).xreplace(back), cond)
                                                 for k, cond in enumerate(branches)]))
              for u, by in groups.items()]
+    if any(s in u.free_symbols for u, _ in parts):
+        return None   # a function of g and the coordinates together (log(g·z) …): no split
     return g, s, parts
 
 
