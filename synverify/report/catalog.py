@@ -11,6 +11,7 @@ and the files in ``figures/`` follow the registry's order.
 from __future__ import annotations
 
 import dataclasses
+import math
 from functools import cached_property
 from pathlib import Path
 from typing import Callable
@@ -137,9 +138,13 @@ def _boundary_caption(ctx):
 def _solver_text():
     from .runs import FIGURE_SOLVER
 
-    return (f"solved again for the figures by {FIGURE_SOLVER['method']} (rtol {FIGURE_SOLVER['rtol']:g}; "
+    exponent = round(math.log10(FIGURE_SOLVER["rtol"]))
+    return (f"solved again for the figures by {FIGURE_SOLVER['method']} (rtol 10{str(exponent).translate(_SUPERSCRIPT)}; "
             "a run whose end, jumps or termination differ from the certificate's arc is solved as the "
-            "confirmation solved it: DOP853, rtol 1e-8)")
+            "confirmation solved it: DOP853, rtol 10⁻⁸)")
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
 def _controllers_text(ctx):
@@ -152,7 +157,7 @@ def _controllers_text(ctx):
 def _trajectories_caption(ctx):
     styles = {"hybrid": "solid", "smooth": "dashed", "backstepping": "dotted"}
     drawn = ", ".join(f"{name} {styles[name]}" for name in ctx.controllers)
-    construction = ("; a construction's path is its base coordinates "
+    construction = ("; a construction's path is drawn in the nominal coordinates "
                     f"({', '.join(plots.coordinate(n) for n in ctx.plane('hybrid').names)}) of its longer state"
                     if len(ctx.controllers) > 1 else "")
     return (f"Every controller of the design from each reference start of the certificate (one panel "
