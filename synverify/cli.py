@@ -590,7 +590,7 @@ ENGINE_ONLY_HELP = ("prove with the generic engine alone: leave out the design's
                     "(the presets' hand-written proofs of §IV); a user's design has none")
 
 
-def _report_command(args, data, default_controllers):
+def _report_command(args, data, default_controllers, design):
     """The command that writes this report again (verifying again, with the certificate's seed
     and budget)."""
     import shlex
@@ -607,7 +607,7 @@ def _report_command(args, data, default_controllers):
         words += ["--format", ",".join(args.format)]
     if args.log_time:
         words.append("--log-time")
-    if data.get("analytic_arguments") is False:
+    if data.get("analytic_arguments") is False and design.has_proofs:
         words.append("--engine-only")
     words += ["--out", args.out]
     return " ".join(shlex.quote(w) for w in words)
@@ -659,7 +659,7 @@ def _report(args) -> int:
     start = time.perf_counter()
     progress = Progress()
     try:
-        timings = write_report(design, data, out, args.format, _report_command(args, data, default), progress,
+        timings = write_report(design, data, out, args.format, _report_command(args, data, default, design), progress,
                                log_time=True if args.log_time else None)
     except OSError as exc:  # checked writable first; the disk can still fill up
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None

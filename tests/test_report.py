@@ -233,9 +233,8 @@ def test_user_design_reports(user_design):
     assert "index.html" not in _files(out) and "report.md" in _files(out)
     text = (out / "report.md").read_text("utf-8")
     assert "(x, θ)" in text and "saddle of V" in text      # the (x, θ) plane: the hump
-    # (--engine-only where the certificate records no analytic arguments: a user design has none)
-    assert re.search(r"synverify report my_design\.toml --budget quick --seed 0 --format md --log-time "
-                     r"(--engine-only )?--out r", text)
+    # (no --engine-only: a user design has no analytic arguments to leave out)
+    assert "synverify report my_design.toml --budget quick --seed 0 --format md --log-time --out r" in text
     assert "asked for with --log-time" in text
 
 
