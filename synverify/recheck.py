@@ -943,9 +943,8 @@ class _Rechecker:
         """C2 by the engine's three arguments: each local box around 𝒜 again (V(a) = 0, ∇V(a) = 0
         exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored paving of
         the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
+        from .checks.paving import factored_leaf_failure, near_desired_of
         from .proof.engine import interval_forms
-
-        from .checks.paving import near_desired_of
 
         key = f"quadruples.{name}.conditions.C2.interval_engine"
         engine = _table(stored.get("interval_engine"), key)
@@ -955,7 +954,8 @@ class _Rechecker:
         iv, cq, near = interval_forms(q, _iv()), q.compiled(), near_desired_of(q)
         covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
         self.paved(q, engine.get("box"), f"{key}.box", claim, "V > 0", iv.V, iv.where, strict=True,
-                   covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z))
+                   covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z),
+                   factored=lambda a, b: factored_leaf_failure(q, a, b, strict=True))
         self.exterior(q, claim, engine.get("outside_box"), f"{key}.outside_box", growth=False)
 
     def growth(self, q, name, condition, stored, entry, claim):
@@ -996,9 +996,10 @@ class _Rechecker:
         return None if failed else boxes
 
     def paved(self, q, record, key, claim, what, form, where, *, strict, covered=None, margin=None,
-              in_region=None):
+              in_region=None, factored=None):
         """The stored paving of the search box for ``what`` in mpmath.iv: every leaf of its tree
-        verified (proof), or, with no tree stored, the paving run again in mpmath.iv."""
+        verified (proof), or, with no tree stored, the paving run again in mpmath.iv.
+        ``factored(a, b)`` verifies a leaf ``F`` (proved by a factored form, C2 only)."""
         from .proof.paving import leaves_of_tree
 
         record = _table(record, key)
@@ -1013,27 +1014,29 @@ class _Rechecker:
             claim.add(CONSISTENCY, BOOK, False, f"{key}.tree.root is not the rebuilt design's search box "
                       f"{_show_box(lo, hi)}")
             return
-        counts, volume = dict.fromkeys("POC", 0), 0.0
+        counts, volume = dict.fromkeys("POCF", 0), 0.0
         try:
             for index, (code, a, b) in enumerate(leaves_of_tree(tree["preorder"], lo, hi)):
-                failure = _leaf_failure(code, a, b, form, where, strict, covered)
+                failure = _leaf_failure(code, a, b, form, where, strict, covered, factored)
                 if failure:
                     claim.add(PROOF, IV, False, f"{what}: leaf {index} {_show_box(a, b)} of {key}.tree "
                               f"({code}): {failure}")
                     return
                 counts[code] += 1
-                volume += float(np.prod(b - a)) if code == "P" else 0.0
+                volume += float(np.prod(b - a)) if code in "PF" else 0.0
         except ValueError as error:
             claim.add(PROOF, BOOK, False, f"{key}.tree.preorder: {error}")
             return
         leaves = sum(counts.values())
         claim.add(PROOF, IV, True, f"{what}: all {leaves} leaves of the stored paving verified in "
-                  f"mpmath.iv ({counts['P']} proved on the whole box, {counts['O']} outside the region"
+                  f"mpmath.iv ({counts['P']} proved on the whole box"
+                  + (f", {counts['F']} by the factored form" if counts["F"] else "")
+                  + f", {counts['O']} outside the region"
                   + (f", {counts['C']} inside a verified local box" if covered is not None else "")
                   + "); the leaves are the halvings of the search box, so they cover it")
         boxes = record.get("boxes") or {}
         stored_volume = (record.get("volume") or {}).get("proved")
-        same = (boxes.get("proved") == counts["P"] and boxes.get("outside") == counts["O"]
+        same = (boxes.get("proved") == counts["P"] + counts["F"] and boxes.get("outside") == counts["O"]
                 and isinstance(stored_volume, (int, float))
                 and abs(stored_volume - volume) <= 1e-9 * (1 + abs(volume)))
         claim.add(CONSISTENCY, BOOK, same, f"the stored counts and proved volume ({stored_volume}) "
@@ -1206,7 +1209,7 @@ def _free_dependence(q, index):
     return dependence
 
 
-def _leaf_failure(code, a, b, form, where, strict, covered):
+def _leaf_failure(code, a, b, form, where, strict, covered, factored=None):
     """Why a leaf of a proved paving does not hold in mpmath.iv ('' when it does)."""
     ev = _iv()
     box = ev.box(a, b)
@@ -1218,6 +1221,8 @@ def _leaf_failure(code, a, b, form, where, strict, covered):
         return "" if where(box) == "out" else "the box is not certainly outside the region"
     if code == "C":
         return "" if covered is not None and covered(a, b) else "the box is not inside a verified local box"
+    if code == "F" and factored is not None:
+        return factored(a, b)
     from .proof.paving import LEAF
 
     return f"a proved paving cannot have a leaf {LEAF.get(code, code)}"

@@ -9,7 +9,7 @@ from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_zero_free
 from ..proof.forms import ARB, NotCompilable
-from .paving import domain_axes, engine_budget, not_applicable
+from .paving import critical_forms, domain_axes, engine_budget, not_applicable
 from ..proof.krawczyk import enclose_zeros
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
@@ -64,7 +64,7 @@ def _zeros_in_box(q, budget, evaluator=ARB):
         return None
     require_engine(q)
     iq = interval_forms(q, evaluator)
-    G, jac_G, variables = iq.critical_system
+    G, jac_G, variables = critical_forms(q, evaluator)
     lo, hi = (np.asarray(b, float) for b in q.search_box)
     extra = len(variables) - len(lo)  # Lagrange multipliers: λ = 0 at every critical point
     lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
