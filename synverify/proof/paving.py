@@ -34,8 +34,9 @@ from .forms import ARB
 
 __all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest"]
 
-BATCH = 16
-"""Boxes taken from the heap at once (one vectorized midpoint evaluation per batch)."""
+BATCH = 64
+"""Boxes taken from the heap at once (one vectorized midpoint evaluation per batch: the float
+check costs about as much per call for 16 points as for 64)."""
 
 LEAF = {"P": "proved", "F": "proved by the second (factored) enclosure", "O": "outside the region",
         "C": "covered by another argument", "R": "refuted", "U": "undecided"}
@@ -190,23 +191,24 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     out = Paving()
     # best first: the box with the lowest enclosure is split next, so a narrow violation is
     # reached in depth × 2 boxes, not after the whole box is refined to its width
-    heap, counter = [(-np.inf, 0, lo, hi, 0, "")], 1
+    # a box inside a box certainly in the region is in it too: ``where`` runs once per branch
+    heap, counter = [(-np.inf, 0, lo, hi, 0, False, "")], 1
     while heap:
         if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
             out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            out.undecided.extend((a, b) for _, _, a, b, _, _ in heap)
+            out.undecided.extend((a, b) for _, _, a, b, *_ in heap)
             out.leaves.update((path, "U") for *_, path in heap)
             break
         # a small batch of the lowest boxes: their midpoints are tried in one numpy call
         batch = [heapq.heappop(heap) for _ in range(min(BATCH, len(heap)))]
         pending = []
-        for _, _, a, b, depth, path in batch:
+        for _, _, a, b, depth, inside, path in batch:
             if covered is not None and covered(a, b):
                 out.leaves[path] = "C"
                 continue
             out.boxes += 1
             box = evaluator.box(a, b)
-            region = where(box)
+            region = "in" if inside else where(box)
             if region == "out":
                 out.outside += 1
                 out.leaves[path] = "O"
@@ -248,7 +250,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 if k_domain != k:
                     out.axes[path], k = k_domain, k_domain
             for side, half in zip("01", _split(a, b, scale, k)):
-                heapq.heappush(heap, (key, counter, *half, depth + 1, path + side))
+                heapq.heappush(heap, (key, counter, *half, depth + 1, region == "in", path + side))
                 counter += 1
     out.seconds = time.perf_counter() - start
     return out
