@@ -1000,7 +1000,7 @@ class _Rechecker:
         """The stored paving of the search box for ``what`` in mpmath.iv: every leaf of its tree
         verified (proof), or, with no tree stored, the paving run again in mpmath.iv.
         ``factored(a, b)`` verifies a leaf ``F`` (proved by a factored form, C2 only)."""
-        from .proof.paving import leaves_of_tree
+        from .proof.paving import leaf_failure, leaves_of_tree
 
         record = _table(record, key)
         tree = _table(record.get("tree") or {}, f"{key}.tree")
@@ -1017,7 +1017,8 @@ class _Rechecker:
         counts, volume = dict.fromkeys("POCF", 0), 0.0
         try:
             for index, (code, a, b) in enumerate(leaves_of_tree(tree["preorder"], lo, hi)):
-                failure = _leaf_failure(code, a, b, form, where, strict, covered, factored)
+                failure = leaf_failure(code, a, b, form, where, strict=strict, evaluator=_iv(),
+                                       covered=covered, factored=factored)
                 if failure:
                     claim.add(PROOF, IV, False, f"{what}: leaf {index} {_show_box(a, b)} of {key}.tree "
                               f"({code}): {failure}")
@@ -1194,39 +1195,19 @@ def _pad(a, b):
 
 def _free_dependence(q, index):
     """How the normal speed on component ``index`` of ∂𝒳 depends on the coordinates 𝒳 leaves
-    free (:func:`~synverify.model.domain.free_dependence`; an affine one whose coefficients
-    vanish is none)."""
+    free, as the check computes it (:func:`~synverify.checks.tangent.speed_dependence`); an
+    affine one whose coefficients vanish is none."""
     import sympy as sp
 
-    from .model.domain import free_dependence
+    from .checks.tangent import speed_dependence
     from .model.quadruple import gradient
 
+    dependence = speed_dependence(q, index)
+    if dependence != "affine":
+        return dependence
     free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
     speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
-    dependence = free_dependence(speed, free)
-    if dependence == "affine" and all(sp.simplify(sp.diff(speed, c)) == 0 for c in free):
-        return "none"
-    return dependence
-
-
-def _leaf_failure(code, a, b, form, where, strict, covered, factored=None):
-    """Why a leaf of a proved paving does not hold in mpmath.iv ('' when it does)."""
-    ev = _iv()
-    box = ev.box(a, b)
-    if code == "P":
-        lower = ev.lower(form(box)[0])
-        holds = lower > 0 or (not strict and lower >= 0)
-        return "" if holds else f"the enclosure's lower bound is {lower:.6g}"
-    if code == "O":
-        return "" if where(box) == "out" else "the box is not certainly outside the region"
-    if code == "C":
-        return "" if covered is not None and covered(a, b) else "the box is not inside a verified local box"
-    if code == "F" and factored is not None:
-        return factored(a, b)
-    from .proof.paving import LEAF
-
-    return f"a proved paving cannot have a leaf {LEAF.get(code, code)}"
-
+    return "none" if all(sp.simplify(sp.diff(speed, c)) == 0 for c in free) else dependence
 
 def _floats(value, size, key):
     if not isinstance(value, list) or len(value) != size:

@@ -55,7 +55,10 @@ def proved_points(q, critical) -> list | None:
         return None
     if critical.proof is not None:
         points = critical.proof.values["points"]
-        return [_lift(q, p) for p in points] if q.base is not None else list(points)
+        try:
+            return [_lift(q, p) for p in points] if q.base is not None else list(points)
+        except IntervalUndecided:  # the lift not finite in arb: no enclosure, not a crash
+            return None
     boxes = []
     for z in critical.undesired:  # the search's point of each, within 10⁻⁹ of its enclosure
         holding = [(a, b) for a, b in critical.zeros.enclosures
@@ -100,12 +103,15 @@ def sigma_jump_at_points(q, context):
         return None
     sigma = q.decomposition.sigma
     values = []
-    for point in points:
-        at = {**q.parameters, **dict(zip(q.coordinates, point))}
-        here = [enclose(e, at) for e in sigma]
-        for theta_bar in q.Theta:
-            there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
-            values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+    try:
+        for point in points:
+            at = {**q.parameters, **dict(zip(q.coordinates, point))}
+            here = [enclose(e, at) for e in sigma]
+            for theta_bar in q.Theta:
+                there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
+                values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+    except IntervalUndecided:  # σ not finite in arb at a point: no argument, not a crash
+        return None
     c_kappa = _arb_max(values) if values else arb(0)
     return Proof(True, "σ enclosed in arb at the enclosed points of Ψ_V ∖ 𝒜 and every θ̄ ∈ Θ.",
                  {"c_kappa": c_kappa})

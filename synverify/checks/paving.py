@@ -247,12 +247,13 @@ def positive_in_box(q, budget):
     def covered(lo, hi):
         return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
 
+    factored = factored_V(q)
     refuted, details["box"] = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
                                              what="V > 0", covered=covered,
                                              exclude=near_desired_of(q), fraction=0.5,
-                                             tighter=factored_V(q))
-    if details["box"] is not None and factored_V(q) is not None:
-        details["box"]["factored"] = factored_V(q).describe()
+                                             tighter=factored)
+    if details["box"] is not None and factored is not None:
+        details["box"]["factored"] = factored.describe()
     return refuted, details
 
 

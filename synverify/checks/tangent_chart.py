@@ -30,7 +30,7 @@ from ..model.compiled import vectorize
 from ..model.identity import reduces_to_zero
 from ..model.quadruple import gradient
 from ..proof.forms import ARB, MPMATH_IV, IntervalForm, NotCompilable
-from ..proof.paving import LEAF, PavingBudget, leaves_of_tree, pave
+from ..proof.paving import LEAF, PavingBudget, leaf_failure, leaves_of_tree, pave
 from ..search.sampling import inside_boundary
 from .common import named
 from .ladder import Argument
@@ -233,7 +233,8 @@ def recheck_tangent_chart(q, record, index=None):
     counts = dict.fromkeys("PO", 0)
     try:
         for k, (code, lo, hi) in enumerate(leaves_of_tree(tree["preorder"], pieces.lo, pieces.hi)):
-            failure = _leaf_failure(pieces, code, lo, hi)
+            failure = leaf_failure(code, lo, hi, pieces.form, pieces.where, strict=False,
+                                   evaluator=MPMATH_IV)
             if failure:
                 return False, f"component {index}: leaf {k} ({code}) of the chart paving: {failure}"
             counts[code] += 1
@@ -241,16 +242,6 @@ def recheck_tangent_chart(q, record, index=None):
         return False, f"component {index}: the chart paving's tree: {error}"
     return True, (f"{head}; all {sum(counts.values())} leaves of the stored chart paving verified in "
                   f"mpmath.iv ({counts['P']} with ∇h·ẋ ≥ 0, {counts['O']} outside 𝒳)")
-
-
-def _leaf_failure(pieces, code, lo, hi):
-    box = MPMATH_IV.box(lo, hi)
-    if code == "P":
-        lower = MPMATH_IV.lower(pieces.form(box)[0])
-        return "" if lower >= 0 else f"the enclosure's lower bound is {lower:.6g}"
-    if code == "O":
-        return "" if pieces.where(box) == "out" else "the box is not certainly outside 𝒳"
-    return f"a proved paving cannot have a leaf {LEAF.get(code, code)}"
 
 
 def _pave_again(pieces, head):

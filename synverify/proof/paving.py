@@ -139,6 +139,25 @@ def leaves_of_tree(tree, lo, hi):
         raise ValueError(f"the tree is incomplete: {len(stack)} box(es) have no node")
 
 
+def leaf_failure(code, a, b, form, where, *, strict, evaluator, covered=None, factored=None) -> str:
+    """Why the leaf ``code`` over [a, b] of a proved paving does not hold with ``evaluator``
+    ('' when it does): ``P`` the form's lower bound > 0 (≥ 0 unless strict), ``O`` the box
+    certainly outside the region, ``C`` inside a box ``covered`` verifies, ``F`` the second
+    enclosure ``factored(a, b)`` verifies (it returns its own failure text)."""
+    box = evaluator.box(a, b)
+    if code == "P":
+        lower = evaluator.lower(form(box)[0])
+        holds = lower > 0 or (not strict and lower >= 0)
+        return "" if holds else f"the enclosure's lower bound is {lower:.6g}"
+    if code == "O":
+        return "" if where(box) == "out" else "the box is not certainly outside the region"
+    if code == "C" and covered is not None:
+        return "" if covered(a, b) else "the box is not inside a verified local box"
+    if code == "F" and factored is not None:
+        return factored(a, b)
+    return f"a proved paving cannot have a leaf {LEAF.get(code, code)}"
+
+
 def widest(lo, hi, scale, among=None):
     """The box's widest coordinate relative to ``scale``; with a mask ``among``, the widest of
     those wider than :data:`THIN` if any is."""
