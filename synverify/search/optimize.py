@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares, minimize
+from scipy.optimize import least_squares
 
-__all__ = ["refine_minimum", "find_equilibria"]
+__all__ = ["refine_minimum", "nelder_mead", "find_equilibria"]
 
 
 def _pattern_search(objective, starts, cq, free, step, iterations, keep=None):
@@ -36,11 +36,84 @@ def _safe(objective, Z, cq, keep=None):
     return np.where(np.isfinite(values), values, np.inf)
 
 
+class _Exhausted(Exception):
+    """The evaluation budget of :func:`nelder_mead` is spent."""
+
+
+def _sorted(sim, fsim):
+    order = np.argsort(fsim)
+    return np.take(sim, order, 0), np.take(fsim, order, 0)
+
+
+def nelder_mead(batch, x0, maxfev, xatol, fatol):
+    """scipy's Nelder–Mead (``minimize(method="Nelder-Mead")``, standard coefficients, no
+    bounds) step for step, with every point one iteration may need — reflection, expansion,
+    both contractions and the shrunk simplex — evaluated in one call ``batch(Y) -> (K,)``.
+
+    ``batch`` must evaluate each row on its own (as every vectorized margin does). Only the
+    evaluations scipy makes are used and counted, so the result is scipy's bit for bit.
+    Returns (x, f(x), evaluations) = scipy's (res.x, res.fun, res.nfev).
+    """
+    rho, chi, psi, sigma = 1, 2, 0.5, 0.5
+    N = len(x0)
+    sim = np.repeat(np.asarray(x0, float)[None], N + 1, axis=0)
+    for k in range(N):
+        sim[k + 1, k] = (1 + 0.05) * x0[k] if x0[k] != 0 else 0.00025
+    calls = [0]
+
+    def take(value):
+        if calls[0] >= maxfev:
+            raise _Exhausted
+        calls[0] += 1
+        return value
+
+    fsim = np.full(N + 1, np.inf)
+    try:
+        for k, value in enumerate(batch(sim)):
+            fsim[k] = take(value)
+    except _Exhausted:
+        pass
+    sim, fsim = _sorted(*_sorted(sim, fsim))  # twice, as scipy does (ties may be reordered)
+    while calls[0] < maxfev:
+        try:
+            if (np.max(np.ravel(np.abs(sim[1:] - sim[0]))) <= xatol
+                    and np.max(np.abs(fsim[0] - fsim[1:])) <= fatol):
+                break
+            xbar = np.add.reduce(sim[:-1], 0) / N
+            trial = np.vstack([(1 + rho) * xbar - rho * sim[-1],                # reflection
+                               (1 + rho * chi) * xbar - rho * chi * sim[-1],    # expansion
+                               (1 + psi * rho) * xbar - psi * rho * sim[-1],    # outside contraction
+                               (1 - psi) * xbar + psi * sim[-1],                # inside contraction
+                               sim[0] + sigma * (sim[1:] - sim[0])])            # shrink
+            values = batch(trial)
+            fxr = take(values[0])
+            if fxr < fsim[0]:
+                fxe = take(values[1])
+                sim[-1], fsim[-1] = (trial[1], fxe) if fxe < fxr else (trial[0], fxr)
+            elif fxr < fsim[-2]:
+                sim[-1], fsim[-1] = trial[0], fxr
+            else:
+                outside = fxr < fsim[-1]
+                j = 2 if outside else 3
+                fx = take(values[j])
+                if (fx <= fxr) if outside else (fx < fsim[-1]):
+                    sim[-1], fsim[-1] = trial[j], fx
+                else:
+                    for k in range(1, N + 1):
+                        sim[k] = trial[3 + k]
+                        fsim[k] = take(values[3 + k])
+        except _Exhausted:
+            pass
+        sim, fsim = _sorted(sim, fsim)
+    return sim[0], np.min(fsim), calls[0]
+
+
 def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     """Minimize ``objective(Z) -> (N,)`` locally from each start.
 
-    A vectorized compass search moves all starts together; scipy's Nelder–Mead then polishes
-    the best of them. ``fixed`` (bool mask over coordinates) keeps coordinates at their start.
+    A vectorized compass search moves all starts together; Nelder–Mead (:func:`nelder_mead`,
+    one objective call per iteration) then polishes the best of them. ``fixed`` (bool mask over
+    coordinates) keeps coordinates at their start.
     Returns (best point, best value, number of evaluations).
     """
     starts = np.array(np.atleast_2d(starts), dtype=float)
@@ -49,18 +122,17 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     Z, values, evaluations = _pattern_search(objective, starts, cq, free, step, iterations, keep)
     start = Z[int(np.argmin(values))]
 
-    def f(y):
-        z = start.copy()
-        z[free] = y
-        return _safe(objective, cq.project(z[None]), cq, keep)[0]
+    def batch(Y):
+        Z = np.repeat(start[None], len(Y), axis=0)
+        Z[:, free] = Y
+        return _safe(objective, cq.project(Z), cq, keep)
 
-    res = minimize(f, start[free], method="Nelder-Mead",
-                   options={"maxfev": 100 * int(free.sum()), "xatol": 1e-12, "fatol": 1e-15})
+    x, fun, nfev = nelder_mead(batch, start[free], 100 * int(free.sum()), xatol=1e-12, fatol=1e-15)
     best = start.copy()
-    if res.fun <= values.min():
-        best[free] = res.x
+    if fun <= values.min():
+        best[free] = x
         best = cq.project(best[None])[0]
-    return best, float(min(res.fun, values.min())), evaluations + res.nfev
+    return best, float(min(fun, values.min())), evaluations + nfev
 
 
 def _solve(A, b):
