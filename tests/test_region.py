@@ -81,6 +81,41 @@ def test_paper_level_is_proved_tight_and_matches_an_independent_reduction(paper_
     assert lower > 72.0
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["smooth", "backstepping"])
+def test_paper_level_paving_reaches_its_margin_in_few_boxes(paper_levels, name):
+    """The second-order Taylor form on the simplified chart expressions proves the level's
+    margin of 8·10⁻⁷·c* in a few thousand boxes (the mean-value form on the raw expressions
+    needed 55,000)."""
+    paving = paper_levels[1][name]["components"][0]["arguments"]["paving"]
+    assert paving["status"] == "proved" and paving["boxes_evaluated"] <= 5000, paving
+
+
+def test_chart_simplification_rewrites_the_distance_and_keeps_the_function():
+    import sympy as sp
+
+    from synverify.checks.region import _Frame, _Reduced, _Taylor, _agree
+    from synverify.proof.forms import ARB
+
+    q = _design().quadruple("smooth")
+    frame, red = _Frame(q, 0), _Reduced(q, 0)
+    x, named = q.base.x, {str(p): p for p in q.parameters}
+    distance = sp.sqrt((x[0] - named["po1"]) ** 2 + (x[1] - named["po2"]) ** 2)
+    assert frame.simplified(distance) == named["r_o"] + named["epsilon"]
+    phi = frame.symbols[0]
+    assert not _agree(sp.sin(phi) ** 2, sp.Integer(1), phi, 0.0, 6.3, q.parameters)  # refused
+    # the Taylor form's enclosure of g − c contains g − c at points of random boxes
+    level_fn, c = frame.fn(red.level_in(frame)), 72.0
+    form, rng = _Taylor(frame, red, c), np.random.default_rng(1)
+    for _ in range(40):
+        centre = rng.uniform([0.0, -np.pi], [2 * np.pi, np.pi])
+        half = rng.uniform(1e-4, 0.05) * np.array([1.0, 4.0])
+        lo, hi = centre - half, centre + half
+        enclosure = form(ARB.box(lo, hi))[0]
+        values = level_fn(rng.uniform(lo, hi, size=(64, 2)))[:, 0] - c
+        assert ARB.lower(enclosure) <= values.min() + 1e-9 and values.max() <= ARB.upper(enclosure) + 1e-9
+
+
 def test_witness_points_out_and_lies_on_the_boundary(paper_levels):
     design, levels = paper_levels
     q = design.quadruple("smooth")

@@ -17,10 +17,10 @@ b = ΥᵀG, the normal speed of the construction is affine in η and u, and V_k 
 (the distance from σ, resp. κ̄, to the half-space where the normal speed is negative, weighted
 by V_k's quadratic term). So c* is the minimum of a function of the base coordinates on ∂𝒳:
 an upper bound is the value at a violating state (a witness, re-evaluated on the construction
-itself), a lower bound is proved with the interval engine — a Taylor box with a positive
-definite interval Hessian of the augmented Lagrangian around each minimizer, a paving of the
-rest of ∂𝒳 ∩ box, the free coordinates beyond the box by mpmath.iv on unbounded slabs, and the
-component's x-part inside the box by the compactified exterior.
+itself), a lower bound is proved with the interval engine — a best-first paving of ∂𝒳 ∩ box
+(over the design's chart of the component where it has one) in the second-order Taylor form,
+the free coordinates beyond the box by mpmath.iv on unbounded slabs, and the component inside
+the box (a chart covers it; otherwise h has one sign on the unbounded slabs beyond it).
 """
 
 from __future__ import annotations
@@ -215,11 +215,34 @@ class _Frame:
     def expr(self, e):
         return sp.sympify(e).subs(self.to_base) if self.to_base else sp.sympify(e)
 
+    def simplified(self, e):
+        """``expr(e)`` for the interval forms: on a chart, every power (other than a positive
+        integer one) of a function of the chart's parameter alone simplified by trigsimp, e.g.
+        the distance sqrt(r²cos²φ + r²sin²φ) = r, so that φ occurs less often (an enclosure
+        over a box of φ widens with every occurrence); each rewrite confirmed at 17 angles."""
+        e = self.expr(e)
+        if not self.to_base:
+            return e
+        phi, known = self.symbols[0], getattr(self, "_rewrites", {})
+        self._rewrites = known
+
+        def target(a):
+            return (a.is_Pow and not (a.exp.is_Integer and a.exp > 0)
+                    and a.base.free_symbols - set(self.q.parameters) == {phi})
+
+        def rewrite(a):
+            if a not in known:
+                b = sp.Pow(sp.trigsimp(a.base), a.exp)
+                known[a] = b if _agree(a, b, phi, self.lo[0], self.hi[0], self.q.parameters) else a
+            return known[a]
+
+        return e.replace(target, rewrite)
+
     def fn(self, e):
         return vectorize([self.expr(e)], self.symbols, self.q.parameters)
 
     def form(self, e, evaluator=ARB):
-        return IntervalForm([self.expr(e)], self.symbols, self.q.parameters, evaluator)
+        return IntervalForm([self.simplified(e)], self.symbols, self.q.parameters, evaluator)
 
     def base_points(self, Z):
         """Frame points → base coordinates (x, θ)."""
@@ -234,6 +257,12 @@ class _Frame:
 
             return sobol_box(self.lo, self.hi, count, seed)
         return boundary_points(self.q.base.compiled(), count, seed, self.index)
+
+
+def _agree(a, b, phi, lo, hi, parameters):
+    """a = b (functions of φ) at 17 angles of [lo, hi], to rounding."""
+    A, B = vectorize([a, b], [phi], parameters)(np.linspace(lo, hi, 17)[:, None]).T
+    return bool(np.all(np.isfinite(A)) and np.all(np.abs(A - B) <= 1e-12 * (1 + np.abs(A))))
 
 
 def _covers(X, a, b, cq0, index, scale, samples=256, grid=4096):
@@ -283,34 +312,82 @@ def _onto(cq0, z, index, steps=6):
     return z
 
 
-class _Centered:
-    """The mean-value form of the reduced level g − c on a box: g(m) + ∇g(box)·(box − m), m the
-    midpoint, or the natural enclosure when that is tighter. Second order near a minimum, so a
-    margin of 10⁻⁷·c* is reached in a few halvings instead of millions of boxes. Only on boxes
-    where no branch of the level changes (:class:`~synverify.proof.forms.BranchGuard`): the
-    mean value theorem does not hold across a jump."""
+class _Second:
+    """∇g at a point and ∇²g (upper triangle) over a box, of one branch g, with the guard of
+    its own switching functions (those of the derivatives too: an Abs gives a sign); None-like
+    (``usable`` False) when a second derivative has a point mass (DiracDelta)."""
+
+    def __init__(self, g, symbols, parameters):
+        grad = [sp.diff(g, v) for v in symbols]
+        n = len(symbols)
+        self.pairs = [(i, j) for i in range(n) for j in range(i, n)]
+        hessian = [sp.diff(grad[i], symbols[j]) for i, j in self.pairs]
+        self.usable = not any(e.has(sp.DiracDelta) for e in hessian)
+        if self.usable:
+            self.guard = BranchGuard([g] + grad + hessian, symbols, parameters)
+            self.grad = IntervalForm(grad, symbols, parameters)
+            self.hessian = IntervalForm(hessian, symbols, parameters)
+
+    def quadratic(self, mids, box):
+        """∇g(m)·d + ½ dᵀ∇²g(box) d, d = box − m (the square terms as [0, dᵢ²])."""
+        from flint import arb
+
+        d = [v - m for v, m in zip(box, mids)]
+        linear = sum((g * di for g, di in zip(self.grad(mids), d)), arb(0))
+        quad = sum(((d[i] * d[i]).nonnegative_part() / 2 if i == j else d[i] * d[j]) * h
+                   for (i, j), h in zip(self.pairs, self.hessian(box)))
+        return linear + quad
+
+
+class _Taylor:
+    """Enclosures of the reduced level g − c on a box, tried in turn until one decides: the
+    natural one; where no branch of a Piecewise changes (:class:`~synverify.proof.forms.BranchGuard`:
+    the premise of every derivative-based form) and max(N, 0) is one branch (N of one sign), the
+    second-order Taylor form g(m) + ∇g(m)·d + ½ dᵀ∇²g(box) d, m the midpoint, d = box − m;
+    where N changes sign, the mean-value form g(m) + ∇g(box)·d (M² = max(N, 0)² is C¹). The
+    level is a small difference of large terms (V and w·N², N ~ 10²), so ∇g(box) and ∇²g(box)
+    are loose; the Taylor form is exact to first order at m, and a margin of 10⁻⁷·c* is reached
+    in a few thousand boxes (the mean-value form needed 55,000 on the paper's level). The forms
+    see the frame's simplified expressions (:meth:`_Frame.simplified`)."""
 
     def __init__(self, frame, red, c):
-        M = red.M
-        gradient_of = lambda e: [sp.diff(frame.expr(e), v) for v in frame.symbols]
-        # ∇(V + wM²) = ∇V + M²∇w + 2wM∇N (M = max(N, 0) has derivative ∇N where N > 0, and M = 0 else)
-        grad = [red.with_max(a + M ** 2 * b + 2 * frame.expr(red.weight) * M * c_, frame)
-                for a, b, c_ in zip(gradient_of(red.q.base.V), gradient_of(red.weight), gradient_of(red.N))]
-        self.value = IntervalForm([red.level_in(frame)], frame.symbols, red.q.parameters)
-        self.grad = IntervalForm(grad, frame.symbols, red.q.parameters)
-        self.smooth = BranchGuard([red.level_in(frame)], frame.symbols, red.q.parameters)
+        S, P, ex = frame.symbols, red.q.parameters, frame.simplified
+        V, w, N = ex(red.q.base.V), ex(red.weight), ex(red.N)
+        M = sp.Max(N, 0, evaluate=False)
+        level = V + w * M ** 2
+        # ∇(V + wM²) = ∇V + M²∇w + 2wM∇N (M = max(N, 0) has derivative ∇N where N > 0, and 0 else)
+        grad = [sp.diff(V, v) + M ** 2 * sp.diff(w, v) + 2 * w * M * sp.diff(N, v) for v in S]
+        self.value = IntervalForm([level], S, P)
+        self.grad = IntervalForm(grad, S, P)
+        self.N = IntervalForm([N], S, P)
+        self.smooth = BranchGuard([level], S, P)
+        self._branches = {1: lambda: V + w * N ** 2, -1: lambda: V}
+        self._compiled = {}
+        self.symbols, self.parameters = S, P
         self.c = ARB.number(float(c))
+
+    def _branch(self, sign):
+        """The branch N > 0 (sign 1: g = V + wN²) or N < 0 (g = V), compiled on first use."""
+        if sign not in self._compiled:
+            self._compiled[sign] = _Second(self._branches[sign](), self.symbols, self.parameters)
+        return self._compiled[sign]
 
     def __call__(self, box):
         from flint import arb
 
         natural = self.value(box)[0] - self.c
         if ARB.lower(natural) > 0 or not self.smooth(box):
-            return [natural]  # decided without the gradient, or a branch may change in the box
+            return [natural]  # decided without derivatives, or a branch may change in the box
         mids = [arb(v.mid()) for v in box]
-        centered = self.value(mids)[0] + sum((g * (v - m) for g, v, m in zip(self.grad(box), box, mids)),
-                                             arb(0)) - self.c
-        return [centered if ARB.lower(centered) > ARB.lower(natural) else natural]
+        at_mid = self.value(mids)[0] - self.c
+        N = self.N(box)[0]
+        sign = 1 if ARB.lower(N) > 0 else -1 if ARB.upper(N) < 0 else 0
+        second = self._branch(sign) if sign else None
+        if second is not None and second.usable and second.guard(box):
+            form = at_mid + second.quadratic(mids, box)
+        else:
+            form = at_mid + sum((g * (v - m) for g, v, m in zip(self.grad(box), box, mids)), arb(0))
+        return [form if ARB.lower(form) > ARB.lower(natural) else natural]
 
 
 class _Shifted:
@@ -425,21 +502,21 @@ def _component(q, index, budget, seed):
             f"lower bound not attempted: the budget's engine share ({seconds:g} s) is below the "
             f"{MIN_SECONDS:g} s it needs (use --budget standard)"))
         return out
-    # the proved lower bound: paving (mean-value form), free coordinates, the component in the frame
+    # the proved lower bound: paving (Taylor form), free coordinates, the component in the frame
     lower = float(best_value) * (1 - RELATIVE) if best_value > 0 else float(best_value) - RELATIVE
     frame.lo, frame.hi, tail_ok, tail_boxes = _tail(
         frame, base.V, lower, PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=SAFETY * seconds))
     # a box budget, not a time budget: the same boxes decide on a loaded machine (the time is a
     # safety cap only)
-    paving = pave(_Centered(frame, red, lower), frame.lo, frame.hi, where=frame.where,
+    paving = pave(_Taylor(frame, red, lower), frame.lo, frame.hi, where=frame.where,
                   margin=lambda Z: level_fn(Z)[:, 0] - lower, in_region=frame.in_region,
                   budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=SAFETY * seconds),
                   candidate=frame.candidate)
     inside = _component_inside(frame)
     free_names = ", ".join(str(frame.symbols[j]) for j in frame.free) or "none"
     out["arguments"] = {
-        "paving": {**paving.summary(), "region": frame.text, "form": "mean-value form",
-                   "evaluator": ARB.name},
+        "paving": {**paving.summary(), "region": frame.text, "evaluator": ARB.name,
+                   "form": "second-order Taylor form (the mean-value form where N changes sign)"},
         "free_coordinates": {"status": "proved" if tail_ok else "undecided", "box": [
             [float(frame.lo[j]), float(frame.hi[j])] for j in frame.free], "text": (
             f"V > {lower:.10g} where ({free_names}) leave the box (paving of the unbounded slabs, "
@@ -516,6 +593,6 @@ def regional_tangent(result):
     return dataclasses.replace(
         result, status=Verdict.PROVED if proved else Verdict.INCONCLUSIVE,
         margin=level["level_lower"] if proved else None, witness=level["witness"],
-        method="certified start level: closed-form infimum over the added coordinates, mean-value "
+        method="certified start level: closed-form infimum over the added coordinates, Taylor-form "
                "paving of ∂𝒳 (arb), unbounded slabs (mpmath.iv)", message=text,
         details={**result.details, "claim": "region", "as_stated": as_stated})
