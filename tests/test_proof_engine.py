@@ -46,6 +46,54 @@ def test_squares_and_rationals_are_tight():
     assert Fraction(low[0]) <= Fraction(1, 3) <= Fraction(high[0])  # exact 1/3, not the float
 
 
+def test_intervals_and_integer_powers_enclose_the_exact_values():
+    """A box's balls contain its endpoints; x**n (n = −3 … 4) on a ball contains the exact
+    n-th power of both endpoints and of points between (rational arithmetic), with the
+    endpoint-tight lower bound 0 of an even power across 0."""
+    from flint import arb
+
+    rng = np.random.default_rng(3)
+    powers = list(range(-3, 5))
+    form = IntervalForm([x ** n for n in powers], (x,), {})
+    for lo in rng.uniform(-3, 3, 40):
+        hi = lo + 10.0 ** rng.uniform(-12, 0.5)
+        (ball,) = ARB.box([lo], [hi])
+        assert ball.contains(arb(lo)) and ball.contains(arb(hi))
+        values = form(ARB.box([lo], [hi]))
+        for n, v in zip(powers, values):
+            if n < 0 and lo <= 0 <= hi:
+                continue
+            for t in (lo, hi, *rng.uniform(lo, hi, 5)):
+                exact = Fraction(t) ** n
+                assert Fraction(ARB.lower(v)) <= exact <= Fraction(ARB.upper(v)), (n, lo, hi, t)
+            if n % 2 == 0 and n > 0 and lo < 0 < hi:
+                assert ARB.lower(v) == 0.0
+
+
+def test_paving_evaluates_each_box_on_its_own_intervals():
+    """pave keeps a box's intervals with it (a half shares all but the halved one with its
+    parent): every leaf of the tree was evaluated on exactly ``evaluator.box`` of that leaf."""
+    from synverify.proof.paving import leaves_of_tree
+
+    g = x ** 2 + y ** 2 - sp.Rational(1, 10)
+    inner = IntervalForm([g], (x, y), {})
+    seen = set()
+
+    def form(box):
+        seen.add(tuple((b.mid().str(30), b.rad().str(30)) for b in box))
+        return inner(box)
+
+    margin = sp.lambdify((x, y), g, "numpy")
+    paving = pave(form, [-0.3, -0.7], [0.9, 0.5], where=lambda box: "in", strict=True,
+                  margin=lambda Z: margin(Z[:, 0], Z[:, 1]), in_region=lambda Z: np.ones(len(Z), bool),
+                  budget=PavingBudget(max_boxes=400))
+    leaves = list(leaves_of_tree(paving.tree(), [-0.3, -0.7], [0.9, 0.5]))
+    assert paving.status == "refuted" and len(leaves) > 20
+    for code, a, b in leaves:
+        if code != "U":
+            assert tuple((v.mid().str(30), v.rad().str(30)) for v in ARB.box(a, b)) in seen
+
+
 def test_undecided_piecewise_takes_both_branches():
     form = IntervalForm([sp.Piecewise((5, x <= 0), (-5, True))], (x,), {})
     (low,), (high,) = form.bounds(ARB.box([-1.0], [1.0]))

@@ -130,6 +130,9 @@ class Evaluator:
 
 # ---- arb ------------------------------------------------------------------------------------
 
+_ZERO, _ONE = arb(0), arb(1)
+
+
 def _arb_lower(v):
     return float(v.lower()) if v.is_finite() else math.nan
 
@@ -141,23 +144,26 @@ def _arb_upper(v):
 def _arb_abs(v):
     if not v.is_finite():
         return v
-    if v >= 0:
+    if v >= _ZERO:
         return v
-    if v <= 0:
+    if v <= _ZERO:
         return -v
-    return arb(0).union(v.abs_upper()).nonnegative_part()
+    return _ZERO.union(v.abs_upper()).nonnegative_part()
 
 
 def _arb_ipow(v, n):
-    n = int(n)
-    if n == 1:  # the translation writes sqrt(b) as _ipow(sqrt(b), 1)
+    v = v if type(v) is arb else arb(v)  # an int or float constant of the expression
+    if n == 2:
+        return _arb_square(v)
+    if n == 1:
         return v
     if n < 0:
         return 1 / _arb_ipow(v, -n)
     if n == 0:
-        return arb(1)
+        return _ONE
     if not v.is_finite():
         return arb.nan()
+    n = int(n)
     if n % 2 == 0:
         v = _arb_abs(v)
     low, high = v.lower(), v.upper()
@@ -165,8 +171,18 @@ def _arb_ipow(v, n):
     return result.nonnegative_part() if n % 2 == 0 else result
 
 
+def _arb_square(v):
+    """v² from the bounds of |v|: [l², u²] with l = min |v| (0 if v contains 0), u = max |v|;
+    the squares most forms are made of, so the one power with its own short path."""
+    if not v.is_finite():
+        return arb.nan()
+    low, high = v.abs_lower(), v.abs_upper()
+    out = (_ONE * (low * low)).union(_ONE * (high * high))  # × 1 rounds as the general power does
+    return out if out >= _ZERO else out.nonnegative_part()  # the union's rounding may dip below 0
+
+
 def _arb_power_of_point(v, n):
-    result, square = arb(1), v
+    result, square = _ONE, v
     while n:
         if n & 1:
             result = result * square
@@ -178,9 +194,9 @@ def _arb_power_of_point(v, n):
 def _arb_sign(d, strict):
     if not d.is_finite():
         return None
-    if d > 0 or (not strict and d >= 0):
+    if d > _ZERO or (not strict and d >= _ZERO):
         return True
-    if d < 0 or (strict and d <= 0):
+    if d < _ZERO or (strict and d <= _ZERO):
         return False
     return None
 
@@ -208,13 +224,6 @@ def _tri_or(*parts):
     return None if any(p is None for p in parts) else False
 
 
-def _arb_domain(fn, low):
-    """A function defined for arguments > low (≥ low if low is 0 for sqrt): NaN outside."""
-    def guarded(v):
-        return fn(v) if v.is_finite() and v.lower() >= low else arb.nan()
-    return guarded
-
-
 def _arb_minmax(pick):
     def fn(*args):
         args = [a if isinstance(a, arb) else arb(a) for a in args]  # Max(N, 0) passes the integer 0
@@ -226,36 +235,62 @@ def _arb_minmax(pick):
 
 
 def _arb_interval(lo, hi):
-    return arb(float(lo)).union(arb(float(hi)))
+    """A ball containing [lo, hi]: mid m = (lo + hi)/2 and radius r ≥ max(hi − m, m − lo) in
+    floating point (each difference rounded to nearest, so one ulp up bounds it), which arb
+    rounds up again; the union of the endpoints where that fails (an infinite or NaN one)."""
+    lo, hi = float(lo), float(hi)
+    if lo == hi:
+        return arb(lo)
+    mid = 0.5 * (lo + hi)
+    rad = math.nextafter(max(hi - mid, mid - lo), math.inf)
+    if lo <= mid <= hi and rad < math.inf:
+        return arb(mid, rad)
+    return arb(lo).union(arb(hi))
 
 
-def _coerced(fn):
-    """fn applied to arb balls: a Python number argument (a constant the translation left as
-    an int or float) is made an exact ball first."""
-    def wrapped(v, *rest):
-        return fn(v if isinstance(v, arb) else arb(v), *rest)
-    return wrapped
+def _arb_unary(method):
+    """method(v) on a ball; a Python number (a constant the translation left as an int or
+    float) is made an exact ball first."""
+    def fn(v):
+        return method(v if type(v) is arb else arb(v))
+    return fn
 
 
-_ARB_UNARY = ("_ipow", "_nonneg", "abs", "sqrt", "exp", "log", "cos", "sin", "tan", "atan", "tanh",
-              "cosh", "sinh")
+def _arb_sqrt(v):
+    v = v if type(v) is arb else arb(v)  # an int or float constant of the expression
+    return v.sqrt() if v.is_finite() and v >= _ZERO else arb.nan()
+
+
+def _arb_log(v):
+    v = v if type(v) is arb else arb(v)  # an int or float constant of the expression
+    return v.log() if v.is_finite() and v > _ZERO else arb.nan()
+
+
+def _arb_nonneg(v):
+    v = v if type(v) is arb else arb(v)  # an int or float constant of the expression
+    return v.nonnegative_part() if v.is_finite() else v
+
+
+@functools.lru_cache(maxsize=4096)
+def _arb_q(p, q):
+    """The ball of the exact rational p/q (cached: the generated code asks for it per call)."""
+    return arb(p) / arb(q)
+
+
+_ARB_METHODS = {name: getattr(arb, name) for name in ("exp", "cos", "sin", "tan", "atan", "tanh", "cosh",
+                                                      "sinh")}
 
 ARB = Evaluator(
     name="arb (python-flint)",
     interval=_arb_interval,
     number=lambda value: arb(value if isinstance(value, str) else repr(float(value))),
     lower=_arb_lower, upper=_arb_upper,
-    functions={"_ipow": _arb_ipow, "_nonneg": lambda v: v.nonnegative_part() if v.is_finite() else v, "_q": lambda p, q: arb(p) / arb(q), "_pw": _arb_pw,
-               "_sign": _arb_sign, "_and": _tri_and, "_or": _tri_or,
-               "sqrt": _arb_domain(lambda v: v.sqrt(), 0), "exp": lambda v: v.exp(),
-               "log": lambda v: v.log() if v.is_finite() and v > 0 else arb.nan(),
-               "cos": lambda v: v.cos(), "sin": lambda v: v.sin(), "tan": lambda v: v.tan(),
-               "atan": lambda v: v.atan(), "tanh": lambda v: v.tanh(),
-               "cosh": lambda v: v.cosh(), "sinh": lambda v: v.sinh(),
+    functions={"_ipow": _arb_ipow, "_q": _arb_q, "_pw": _arb_pw, "_nonneg": _arb_nonneg,
+               "_sign": _arb_sign, "_and": _tri_and, "_or": _tri_or, "sqrt": _arb_sqrt, "log": _arb_log,
+               **{name: _arb_unary(method) for name, method in _ARB_METHODS.items()},
                "min": _arb_minmax(lambda a, b: a.min(b)), "max": _arb_minmax(lambda a, b: a.max(b)),
-               "abs": _arb_abs, "pi": arb.pi(), "e": arb(1).exp()},
+               "abs": _arb_unary(_arb_abs), "pi": arb.pi(), "e": arb(1).exp()},
 )
-ARB.functions.update({name: _coerced(ARB.functions[name]) for name in _ARB_UNARY})
 
 
 # ---- mpmath.iv --------------------------------------------------------------------------------

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import heapq
+import math
 import time
 
 import numpy as np
@@ -159,21 +160,37 @@ def leaf_failure(code, a, b, form, where, *, strict, evaluator, covered=None, fa
 
 
 def widest(lo, hi, scale, among=None):
-    """The box's widest coordinate relative to ``scale``; with a mask ``among``, the widest of
-    those wider than :data:`THIN` if any is."""
-    width = (hi - lo) / scale
-    if among is not None and np.any(among & (width > THIN)):
-        width = np.where(among, width, -1.0)
-    return int(np.argmax(width))
+    """The box's widest coordinate relative to ``scale`` (the first of equals); with a mask
+    ``among``, the widest of those wider than :data:`THIN` if any is. Plain Python on the few
+    coordinates of a box (numpy's per-call cost is larger than the work)."""
+    width = [(b - a) / s for a, b, s in zip(lo, hi, scale)]
+    if among is not None and any(m and w > THIN for m, w in zip(among, width)):
+        width = [w if m else -1.0 for m, w in zip(among, width)]
+    return max(range(len(width)), key=width.__getitem__)
+
+
+def _with(v, k, x):
+    """v with coordinate k set to x (a new tuple, or a copy of an array)."""
+    if isinstance(v, tuple):
+        return v[:k] + (x,) + v[k + 1:]
+    v = v.copy()
+    v[k] = x
+    return v
 
 
 def _split(lo, hi, scale, k=None):
     """Halve the box along coordinate k (default: its widest relative to ``scale``)."""
     k = widest(lo, hi, scale) if k is None else k
     mid = 0.5 * (lo[k] + hi[k])
-    left_hi, right_lo = hi.copy(), lo.copy()
-    left_hi[k], right_lo[k] = mid, mid
-    return (lo, left_hi), (right_lo, hi)
+    return (lo, _with(hi, k, mid)), (_with(lo, k, mid), hi)
+
+
+def _as_arrays(boxes):
+    """[(lo, hi)] of tuples as [(lo, hi)] of numpy arrays (rows of one array each)."""
+    if not boxes:
+        return []
+    lows, highs = (np.array(side, float) for side in zip(*boxes))
+    return list(zip(lows, highs))
 
 
 def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
@@ -206,27 +223,32 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     if domain_axes is not None and len(lo) > 10:
         raise ValueError("domain_axes: the tree's digits name at most 10 coordinates")
-    scale = _scale(lo, hi)
+    scale = tuple(_scale(lo, hi).tolist())
+    among = None if domain_axes is None else tuple(bool(m) for m in domain_axes)
+    deepest = budget.max_depth * len(lo)
+    interval = evaluator.interval
     out = Paving()
+    proved, refuted, undecided = [], [], []  # boxes as tuples of floats, arrays at the end
     # best first: the box with the lowest enclosure is split next, so a narrow violation is
-    # reached in depth × 2 boxes, not after the whole box is refined to its width
-    # a box inside a box certainly in the region is in it too: ``where`` runs once per branch
-    heap, counter = [(-np.inf, 0, lo, hi, 0, False, "")], 1
+    # reached in depth × 2 boxes, not after the whole box is refined to its width. An entry
+    # keeps its box's intervals: a half shares all but the halved one with its parent, and a
+    # box inside a box certainly in the region is in it too (``where`` runs once per branch)
+    root = (tuple(lo.tolist()), tuple(hi.tolist()))
+    heap, counter = [(-math.inf, 0, *root, evaluator.box(*root), 0, False, "")], 1
     while heap:
         if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
             out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            out.undecided.extend((a, b) for _, _, a, b, *_ in heap)
+            undecided.extend((a, b) for _, _, a, b, *_ in heap)
             out.leaves.update((path, "U") for *_, path in heap)
             break
         # a small batch of the lowest boxes: their midpoints are tried in one numpy call
         batch = [heapq.heappop(heap) for _ in range(min(BATCH, len(heap)))]
         pending = []
-        for _, _, a, b, depth, inside, path in batch:
-            if covered is not None and covered(a, b):
+        for _, _, a, b, box, depth, inside, path in batch:
+            if covered is not None and covered(np.array(a), np.array(b)):
                 out.leaves[path] = "C"
                 continue
             out.boxes += 1
-            box = evaluator.box(a, b)
             region = "in" if inside else where(box)
             if region == "out":
                 out.outside += 1
@@ -235,41 +257,44 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             lower, code = evaluator.lower(form(box)[0]), "P"
             if tighter is not None and not (lower > 0 or (not strict and lower >= 0)):
                 second = evaluator.lower(tighter(box)[0])
-                if second > lower or not np.isfinite(lower):
+                if second > lower or not math.isfinite(lower):
                     lower, code = second, "F"
             if lower > 0 or (not strict and lower >= 0):
-                out.proved.append((a, b))
+                proved.append((a, b))
                 out.leaves[path] = code
                 continue
-            pending.append((a, b, depth, lower, path, region))
+            pending.append((a, b, box, depth, lower, path, region))
         if not pending:
             continue
-        mids = np.array([(a + b) / 2 for a, b, *_ in pending])
+        mids = (np.array([p[0] for p in pending]) + np.array([p[1] for p in pending])) / 2
         with np.errstate(all="ignore"):
             if candidate is not None:
                 mids = candidate(mids)
             values, inside = margin(mids), in_region(mids)
-        for (a, b, depth, lower, path, region), mid, value, ok in zip(pending, mids, values, inside):
+        for (a, b, box, depth, lower, path, region), mid, value, ok in zip(pending, mids, values, inside):
             if ok and np.isfinite(value) and (value < 0 or (strict and value <= 0)):
                 upper = evaluator.upper(form(evaluator.box(mid, mid))[0])
                 if upper < 0 or (strict and upper <= 0):
-                    out.refuted.append((a, b))
+                    refuted.append((a, b))
                     out.leaves[path] = "R"
                     if out.witness is None or value < out.witness_value:
                         out.witness, out.witness_value = mid, float(value)
                     continue
-            if depth >= budget.max_depth * len(a):
-                out.undecided.append((a, b))
+            if depth >= deepest:
+                undecided.append((a, b))
                 out.leaves[path] = "U"
                 continue
-            key = lower if np.isfinite(lower) else -np.inf
+            key = lower if math.isfinite(lower) else -math.inf
             k = widest(a, b, scale)
-            if domain_axes is not None and region == "partial" and not np.isfinite(lower):
-                k_domain = widest(a, b, scale, domain_axes)
+            if among is not None and region == "partial" and not math.isfinite(lower):
+                k_domain = widest(a, b, scale, among)
                 if k_domain != k:
                     out.axes[path], k = k_domain, k_domain
-            for side, half in zip("01", _split(a, b, scale, k)):
-                heapq.heappush(heap, (key, counter, *half, depth + 1, region == "in", path + side))
+            for side, (c, e) in zip("01", _split(a, b, scale, k)):
+                half = box.copy()
+                half[k] = interval(c[k], e[k])  # the other intervals are the parent's
+                heapq.heappush(heap, (key, counter, c, e, half, depth + 1, region == "in", path + side))
                 counter += 1
+    out.proved, out.refuted, out.undecided = _as_arrays(proved), _as_arrays(refuted), _as_arrays(undecided)
     out.seconds = time.perf_counter() - start
     return out
