@@ -3,11 +3,15 @@
 1. Wall and CPU seconds of ``synverify verify --preset paper`` per budget, whole process:
    cold (an empty cache directory), warm (the same directory again) and ``--no-cache``,
    alternated, median of ``--repeats`` (target of issue 12: quick ≤ 3 s, standard ≤ 10 s wall).
-2. Where a warm run's time goes (quick, in this process, under cProfile): the compilations
+2. CPU seconds of building each preset's design (its modules imported, its quadruples and
+   their ∇V, F and V̇ formed) in a fresh process after the verify path's imports: cold, warm
+   and ``SYNVERIFY_NO_CACHE=1``, median of ``--repeats``.
+3. Where a warm run's time goes (quick, in this process, under cProfile): the compilations
    still done (sympy.lambdify calls that were not cache hits) and the seconds spent in sympy,
    by the synverify function calling it.
 
-Run: ``python benchmarks/bench_cache.py [--budgets quick,standard] [--repeats 3]``.
+Run: ``python benchmarks/bench_cache.py [--budgets quick,standard] [--repeats 3]
+[--presets paper,two-obstacles]`` (``--budgets ""`` skips part 1).
 """
 
 import argparse
@@ -58,6 +62,38 @@ def print_cold_warm(budget, runs):
     print(f"  warm saves {statistics.median(saved):.2f} CPU s per run")
 
 
+BUILD = """
+import time
+import synverify.verify  # the verify path's imports (numpy, scipy, sympy …): not counted
+from synverify.registry import preset_design
+start = time.process_time()
+for q in preset_design({preset!r}).quadruples.values():
+    if q is not None:
+        q.grad_V, q.closed_loop, q.V_dot
+print(time.process_time() - start)
+"""
+
+
+def build_seconds(preset, cache_dir, enabled=True):
+    """CPU seconds of building ``preset`` in a fresh process (see BUILD)."""
+    env = {**os.environ, cache.DIR_ENV: cache_dir, cache.NO_CACHE_ENV: "0" if enabled else "1"}
+    out = subprocess.run([sys.executable, "-c", BUILD.format(preset=preset)], env=env, check=True,
+                         capture_output=True, text=True).stdout
+    return float(out.split()[-1])
+
+
+def print_builds(presets, repeats):
+    print("design build, CPU s in a fresh process (median of %d): cold / warm / no cache" % repeats)
+    for preset in presets:
+        runs = collections.defaultdict(list)
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as folder:
+                runs["cold"].append(build_seconds(preset, folder))
+                runs["warm"].append(build_seconds(preset, folder))
+                runs["no cache"].append(build_seconds(preset, folder, enabled=False))
+        print(f"  {preset:14s} " + " / ".join(f"{statistics.median(v):.3f}" for v in runs.values()))
+
+
 def warm_profile(cache_dir):
     """(lambdify calls that compiled, {synverify caller: sympy seconds}) of a warm quick run."""
     os.environ[cache.DIR_ENV] = cache_dir
@@ -94,9 +130,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--budgets", default="quick,standard")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--presets", default="paper,two-obstacles")
     options = parser.parse_args()
-    for budget in options.budgets.split(","):
+    for budget in filter(None, options.budgets.split(",")):
         print_cold_warm(budget, cold_warm(budget, options.repeats))
+    print_builds(options.presets.split(","), options.repeats)
     with tempfile.TemporaryDirectory() as folder:
         timed_run("quick", folder)  # fills the cache
         misses, by_caller = warm_profile(folder)

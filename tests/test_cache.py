@@ -229,3 +229,102 @@ def test_a_directory_others_can_write_to_is_neither_read_nor_written(tmp_path, m
     assert cache.get("k") == b"payload"
     folder.chmod(0o770)
     assert cache.get("k") is None
+
+
+# ------------------------------------------------------------------ symbolic results (issue 12)
+
+from synverify.model import constructions, quadruple  # noqa: E402
+from synverify.model.quadruple import Decomposition, Dissipation, Quadruple, cached_expressions  # noqa: E402
+
+
+@pytest.fixture
+def symbolic_work(monkeypatch):
+    """The symbolic computations done (gradients, the constructions' expressions): a hit does none."""
+    calls = []
+
+    def counted(module, name):
+        real = getattr(module, name)
+
+        def wrapper(*args, **kwargs):
+            calls.append(name)
+            return real(*args, **kwargs)
+
+        monkeypatch.setattr(module, name, wrapper)
+
+    counted(quadruple, "gradient")
+    counted(constructions, "_smooth_expressions")
+    counted(constructions, "_backstepping_expressions")
+    return calls
+
+
+def symbolic_digests(quadruples):
+    """The structure digest of every expression of each quadruple, derived ones included."""
+    return {name: quadruple._digest((q.x, quadruple.symbolic_inputs(q), q.grad_V, q.closed_loop, q.V_dot))
+            for name, q in quadruples.items() if q is not None}
+
+
+def test_a_second_build_of_a_design_does_no_symbolic_work(cache_dir, symbolic_work, monkeypatch):
+    first = symbolic_digests(build_quadruples(preset("paper"), proofs=False))
+    assert {"gradient", "_smooth_expressions", "_backstepping_expressions"} <= set(symbolic_work)
+    done = len(symbolic_work)
+    second = symbolic_digests(build_quadruples(preset("paper"), proofs=False))
+    assert len(symbolic_work) == done  # every expression came from the cache
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+    assert first == second == symbolic_digests(build_quadruples(preset("paper"), proofs=False))
+
+
+def test_a_changed_construction_parameter_value_is_bound_anew(cache_dir, symbolic_work):
+    """γ_s is a symbol of the cached expressions, its value a parameter: a hit carries the new value."""
+    hybrid = build_quadruples(preset("paper"), proofs=False)["hybrid"]
+    constructions.smooth(hybrid, 2.0, 1.0, 0.01)
+    done = len(symbolic_work)
+    q = constructions.smooth(hybrid, 5.0, 1.0, 0.01)
+    assert len(symbolic_work) == done and q.parameters[constructions.GAMMA_S] == 5.0
+
+
+def small_quadruple(weight, extra=0):
+    """A one-state quadruple whose numbers sit in its expressions (as a user's builder may write)."""
+    t = sp.Symbol("t", real=True)
+    V = weight * x ** 2 / 2 + t ** 2 / 2 + extra
+    kappa = sp.Matrix([-weight * x])
+    return Quadruple(
+        name="hybrid", x=(x,), theta=(t,), f=sp.zeros(1, 1), g=sp.eye(1), V=V, kappa=kappa,
+        varpi=sp.Matrix([-t]), Theta=((0.0,), (1.0,)), delta=0.1, desired=((0.0, 0.0),), domain=(),
+        parameters={}, search_box=(np.array([-1.0, -1.0]), np.array([1.0, 1.0])),
+        decomposition=Decomposition(varsigma=kappa, Upsilon=sp.eye(1), sigma=sp.Matrix([t * 0])),
+        dissipation=Dissipation(w=sp.Matrix([weight * x, t]), Q=-sp.eye(2)))
+
+
+@pytest.mark.parametrize("changed", [small_quadruple(sp.Float(3.0)), small_quadruple(2, extra=x ** 4)],
+                         ids=["a number in an expression", "a term"])
+def test_a_changed_value_or_term_in_an_expression_misses(cache_dir, symbolic_work, monkeypatch, changed):
+    constructions.smooth(small_quadruple(2), 1.0, 1.0, 0.05).V_dot
+    done = len(symbolic_work)
+    warm = constructions.smooth(changed, 1.0, 1.0, 0.05)
+    assert len(symbolic_work) > done  # computed, not read
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+    fresh = constructions.smooth(changed, 1.0, 1.0, 0.05)
+    assert symbolic_digests({"s": warm}) == symbolic_digests({"s": fresh})
+    assert sp.simplify(warm.V_dot - fresh.V_dot) == 0
+
+
+def test_a_stored_value_that_does_not_rebuild_its_tree_is_not_used(cache_dir):
+    """The digest of the stored trees is kept with them: an entry that unpickles to another tree
+    (another sympy's evaluation, a forged entry) is computed anew and rewritten."""
+    import pickle
+
+    assert cached_expressions("test", (x,), lambda: x + 1) == x + 1
+    (name,) = entries(cache_dir)
+    cache.put(name, pickle.dumps(("not the digest", x + 2)))
+    assert cached_expressions("test", (x,), lambda: x + 1) == x + 1
+    assert cached_expressions("test", (x,), lambda: pytest.fail("computed again")) == x + 1
+
+
+def test_a_cached_symbolic_result_is_code_only_in_a_private_directory(tmp_path, monkeypatch):
+    folder = tmp_path / "shared"
+    folder.mkdir()
+    folder.chmod(0o777)
+    monkeypatch.setenv(cache.DIR_ENV, str(folder))
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "0")
+    assert cached_expressions("test", (y,), lambda: y * 3) == y * 3
+    assert not any(folder.iterdir())

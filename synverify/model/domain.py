@@ -40,8 +40,16 @@ def bounded_x_box(q):
     """A box (2, n) containing the x-part of 𝒳, or None if no constraint shows it bounded.
 
     Only constraints with parameter values bound are examined (symbols → q.parameters); an
-    equality e = 0 bounds x when {e ≥ 0} or {−e ≥ 0} does.
+    equality e = 0 bounds x when {e ≥ 0} or {−e ≥ 0} does. Computed once per quadruple (kept
+    in ``q.cache``; each call gets its own copy).
     """
+    if "bounded_x_box" not in q.cache:
+        q.cache["bounded_x_box"] = _bounded_x_box(q)
+    box = q.cache["bounded_x_box"]
+    return None if box is None else box.copy()
+
+
+def _bounded_x_box(q):
     constraints = list(q.domain) + [s * e for e in q.manifold for s in (1, -1)]
     boxes = [_ellipsoid_box(sp.sympify(h).subs(q.parameters), q.x) for h in constraints]
     boxes = [b for b in boxes if b is not None]

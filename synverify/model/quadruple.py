@@ -4,20 +4,27 @@ A :class:`Quadruple` holds sympy expressions in the state symbols ``x`` (x ∈ �
 switching symbols ``theta`` (θ ∈ ℝʳ) and free parameter symbols whose values live in
 ``parameters``. Everything numeric (sampling, optimisation, simulation) is compiled from it
 (:mod:`synverify.model.compiled`); derivatives are taken by sympy, never copied by hand.
+
+Symbolic work that depends on nothing but expressions (gradients, V̇, the constructions of
+:mod:`synverify.model.constructions`) goes through :func:`cached_expressions`, which keeps the
+result in the persistent cache (:mod:`synverify.cache`) keyed by the inputs' structure.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import pickle
 from collections.abc import Mapping
 from functools import cached_property
 
 import numpy as np
 import sympy as sp
 
+from .. import cache
 from ..errors import ModelError
 
-__all__ = ["Quadruple", "Decomposition", "Dissipation", "gradient", "jacobian"]
+__all__ = ["Quadruple", "Decomposition", "Dissipation", "gradient", "jacobian", "cached_gradient",
+           "cached_expressions", "symbolic_inputs"]
 
 
 def gradient(expr, symbols) -> sp.Matrix:
@@ -28,6 +35,60 @@ def gradient(expr, symbols) -> sp.Matrix:
 def jacobian(vector: sp.Matrix, symbols) -> sp.Matrix:
     """𝒟 vector = ∂vector/∂symbolsᵀ (the paper's Jacobian convention)."""
     return vector.jacobian(sp.Matrix(list(symbols))) if symbols else sp.zeros(vector.rows, 0)
+
+
+def _digest(value) -> str:
+    """The structure digest of a nest of tuples/lists of expressions, matrices (with their
+    shape) and None, distinguishing every level of nesting."""
+    from .compiled import structure_digest
+
+    if value is None:
+        return "None"
+    if isinstance(value, (tuple, list)):
+        return "(" + ",".join(map(_digest, value)) + ")"
+    if isinstance(value, sp.MatrixBase):
+        return f"Matrix{value.shape}" + structure_digest(list(value))
+    return structure_digest([value])
+
+
+def cached_expressions(name, inputs, compute, sources=()):
+    """``compute()`` — a nest of tuples of sympy expressions and matrices that depends on
+    nothing but the expressions ``inputs`` — kept (pickled) in the persistent cache.
+
+    The key covers the inputs' structure (:func:`~synverify.model.compiled.structure_digest`),
+    ``name``, the sympy/numpy versions and the code of this module, of the compiled module
+    and of ``sources`` (the caller's module). A stored value is used only if unpickling
+    rebuilds exactly the trees that were stored (their digest is stored with them): the
+    result is then the very expression a fresh computation gives.
+    """
+    from .compiled import expression_key
+
+    key = expression_key("expressions", name, _digest(inputs), sources=(__file__, *sources))
+    stored = cache.get(key)
+    if stored is not None:
+        try:
+            digest, value = pickle.loads(stored)
+        except Exception:  # an entry of another sympy build: a miss
+            digest, value = None, None
+        if digest is not None and digest == _digest(value):
+            return value
+    value = compute()
+    cache.put(key, pickle.dumps((_digest(value), value), protocol=pickle.HIGHEST_PROTOCOL))
+    return value
+
+
+def cached_gradient(expr, symbols) -> sp.Matrix:
+    """:func:`gradient` through the persistent cache (:func:`cached_expressions`)."""
+    symbols = tuple(symbols)
+    return cached_expressions("gradient", (expr, symbols), lambda: gradient(expr, symbols))
+
+
+def symbolic_inputs(q) -> tuple:
+    """Every expression of ``q`` a symbolic construction may read (the key of its result)."""
+    dec, dis = q.decomposition, q.dissipation
+    return (q.x, q.theta, q.f, q.g, q.V, q.kappa, q.varpi,
+            None if dec is None else (dec.varsigma, dec.Upsilon, dec.sigma),
+            None if dis is None else (dis.w, dis.Q), q.lift)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -190,17 +251,19 @@ class Quadruple:
     @cached_property
     def grad_V(self) -> sp.Matrix:
         """∇V over (x, θ)."""
-        return gradient(self.V, self.coordinates)
+        return cached_gradient(self.V, self.coordinates)
 
     @cached_property
     def closed_loop(self) -> sp.Matrix:
         """F = (f + g κ, ϖ): the flow of `eqn:hybrid_closed_F`."""
-        return (self.f + self.g * self.kappa).col_join(self.varpi)
+        return cached_expressions("closed_loop", (self.f, self.g, self.kappa, self.varpi),
+                                  lambda: (self.f + self.g * self.kappa).col_join(self.varpi))
 
     @cached_property
     def V_dot(self) -> sp.Expr:
-        """⟨∇V, f_c + g_c κ⟩ of `eqn:prop_kappa`."""
-        return (self.grad_V.T * self.closed_loop)[0, 0]
+        """⟨∇V, f_c + g_c κ⟩ of `eqn:prop_kappa` (on a cache hit neither factor is formed)."""
+        inputs = (self.coordinates, self.V, self.f, self.g, self.kappa, self.varpi)
+        return cached_expressions("V_dot", inputs, lambda: (self.grad_V.T * self.closed_loop)[0, 0])
 
     def with_changes(self, **changes) -> "Quadruple":
         """A copy with some fields replaced (for deliberately broken designs, tuning).

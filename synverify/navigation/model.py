@@ -13,7 +13,7 @@ import numpy as np
 import sympy as sp
 
 from ..model.constructions import backstepping, smooth
-from ..model.quadruple import Decomposition, Dissipation, Quadruple, gradient
+from ..model.quadruple import Decomposition, Dissipation, Quadruple, cached_gradient
 from .params import NavigationParameters
 
 __all__ = ["build_design", "build_quadruples", "SYMBOLS", "phi", "rotation"]
@@ -80,10 +80,10 @@ def build_quadruples(params: NavigationParameters, proofs=True) -> dict:
     ``proofs=False`` leaves out the analytic arguments of :mod:`synverify.navigation.analysis`
     (used to test the search backends on their own).
     """
-    grad = gradient(V_nav_synergistic, (p1, p2, theta))
+    grad = cached_gradient(V_nav_synergistic, (p1, p2, theta))
     kappa = -k_p * grad[:2, :]                                        # eqn:second_order_kappa
     varpi = -k_theta * grad[2:, :]                                    # eqn:second_order_varpi
-    decomposition = Decomposition(varsigma=-k_p * gradient(V_nav, (p1, p2)),
+    decomposition = Decomposition(varsigma=-k_p * cached_gradient(V_nav, (p1, p2)),
                                   Upsilon=k_p * sp.eye(2), sigma=sigma_theta)
     hybrid = Quadruple(
         name="hybrid", x=(p1, p2), theta=(theta,), f=sp.zeros(2, 1), g=sp.eye(2),

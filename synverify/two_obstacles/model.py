@@ -11,7 +11,7 @@ import math
 import numpy as np
 import sympy as sp
 
-from ..model.quadruple import Decomposition, Dissipation, Quadruple, gradient
+from ..model.quadruple import Decomposition, Dissipation, Quadruple, cached_gradient
 from .params import TwoObstacleParameters
 
 __all__ = ["build_quadruple", "phi", "rotation", "SYMBOLS", "search_box", "c4_level", "theta_radius",
@@ -140,14 +140,14 @@ def build_quadruple(v: TwoObstacleParameters) -> Quadruple:
     """The nominal quadruple (V, κ = −k_p∇_pV, ϖ = −k_θ∇_θV, Θ) relative to 𝒜 = {(p_d, 0)}."""
     coords = (p1, p2, th1, th2)
     V_used = V_blend if v.transform == "blend" else V_compose
-    grad = gradient(V_used, coords)
+    grad = cached_gradient(V_used, coords)
     # κ = −k_p∇V_nav + k_p σ: σ = q(θ) − p_d (composed), σ = −∇_p(w₁A₁ + w₂A₂) (blended)
-    sig = -gradient(w1 * A1 + w2 * A2, (p1, p2)) if v.transform == "blend" else sigma
+    sig = -cached_gradient(w1 * A1 + w2 * A2, (p1, p2)) if v.transform == "blend" else sigma
     return Quadruple(
         name="hybrid", x=(p1, p2), theta=(th1, th2), f=sp.zeros(2, 1), g=sp.eye(2), V=V_used,
         kappa=-k_p * grad[:2, :], varpi=-k_theta * grad[2:, :], Theta=v.theta_set,
         delta=v.delta, desired=((*v.destination, 0.0, 0.0),), domain=(d1 - eps, d2 - eps),
         parameters=parameter_values(v), search_box=search_box(v), charts=charts,
-        decomposition=Decomposition(varsigma=-k_p * gradient(V_nav, (p1, p2)),
+        decomposition=Decomposition(varsigma=-k_p * cached_gradient(V_nav, (p1, p2)),
                                     Upsilon=k_p * sp.eye(2), sigma=sig),
         dissipation=Dissipation(w=grad, Q=-sp.diag(k_p, k_p, k_theta, k_theta)))
