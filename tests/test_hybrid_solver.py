@@ -465,3 +465,57 @@ def test_a_flow_map_whose_shape_changes_mid_flow_is_refused():
     system = HybridSystem(flow_map=flow, jump_map=lambda x: x, flow_set=None, jump_set=lambda x: -1.0)
     with pytest.raises(ValueError, match="shape"):
         solve_hybrid(system, [0.0, 0.0], T=10.0, J=1)
+
+
+# --- the flows are solve_ivp's ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853", "LSODA", "Radau"])
+@pytest.mark.parametrize("t_bound", [2.0, 30.0])  # the run ends at t_bound, or at an event
+@pytest.mark.parametrize("dense_output", [True, False])
+def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, t_bound, dense_output):
+    """`_integrate` runs solve_ivp's loop: the same samples, event time, nfev and interpolant."""
+    from scipy.integrate import solve_ivp
+
+    from synverify.simulation.hybrid import _Guard, _integrate, _solver_class
+
+    def pendulum(t, x):
+        return np.array([x[1], -np.sin(x[0]) - 0.1 * x[1]])
+
+    def events():  # leave C = {x0 >= -2.5}, or enter D = {x1 >= 1.9}, as solve_hybrid's guards
+        return [_Guard(lambda x: x[0] + 2.5, direction=-1.0), _Guard(lambda x: x[1] - 1.9, direction=1.0)]
+
+    options = dict(rtol=1e-8, atol=1e-10, max_step=np.inf)
+    ours = _integrate(pendulum, 0.0, t_bound, np.array([1.0, -1.5]), events(), _solver_class(method),
+                      dense_output, **options)
+    reference = solve_ivp(pendulum, (0.0, t_bound), np.array([1.0, -1.5]), method=method, events=events(),
+                          dense_output=dense_output, **options)
+    assert ours.status == reference.status and ours.nfev == reference.nfev
+    np.testing.assert_array_equal(ours.t, reference.t)
+    np.testing.assert_array_equal(ours.x, reference.y.T)
+    fired = [k for k, times in enumerate(reference.t_events) if times.size]
+    assert ours.event == (fired[0] if fired else None)
+    if dense_output:
+        t = np.linspace(0.0, ours.t[-1], 997)
+        np.testing.assert_array_equal(ours.sol(t), reference.sol(t))
+
+
+def test_the_dense_states_of_a_dop853_flow_are_its_interpolants_values():
+    """FlowSegment.state_at evaluates DOP853 steps together (`_dop853_values`): bit for bit
+    what the OdeSolution gives, point by point or all at once."""
+    system = HybridSystem(flow_map=lambda x: np.array([x[1], -np.sin(x[0])]), jump_map=lambda x: x,
+                          flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
+    segment = solve_hybrid(system, [2.0, 0.0], T=40.0, J=1, method="DOP853", rtol=1e-9, atol=1e-12).arc.segments[0]
+    t = np.linspace(segment.t[0], segment.t[-1], 8 * segment.t.size)
+    np.testing.assert_array_equal(segment.state_at(t), segment.interpolant(t).T)
+    np.testing.assert_array_equal(segment.state_at(segment.t), segment.interpolant(segment.t).T)  # the step ends
+    assert np.array_equal(segment.state_at(t[5]), segment.interpolant(t[5]))
+
+
+def test_a_failed_flow_names_the_non_finite_value_it_met():
+    """Non-finite values are looked for only when a flow fails (its second, checked run)."""
+    system = HybridSystem(flow_map=lambda x: np.array([1.0 / (1.0 - x[0]) if x[0] < 1.0 else np.nan]),
+                          jump_map=lambda x: x, flow_set=None, jump_set=lambda x: -1.0)
+    sol = solve_hybrid(system, [0.0], T=5.0, J=1)
+    assert sol.termination_cause is TerminationCause.NON_FINITE_STATE
+    assert "flow_map(x) = [nan]" in sol.message

@@ -11,10 +11,13 @@ executes that source instead of printing the expressions again.
 
 from __future__ import annotations
 
+import ast
+import copy
 import hashlib
 import importlib
 import json
 import linecache
+import math
 from functools import cached_property
 
 import numpy as np
@@ -23,7 +26,7 @@ import sympy as sp
 from .. import cache
 from .quadruple import Quadruple, gradient
 
-__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "lambdify",
+__all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "point_functions", "lambdify",
            "lambdify_by_key", "expression_key", "structure_digest"]
 
 
@@ -159,21 +162,161 @@ def vectorize(exprs, symbols, parameters):
     return _numpy_function(raw, [float(parameters[p]) for p in params])
 
 
-def scalarize(exprs, symbols, parameters):
-    """Compile expressions into ``fn(z) -> ndarray`` for one point (``math`` module: no array
-    overhead, for ODE right-hand sides and event functions). Domain errors give NaN."""
-    exprs = [sp.sympify(e) for e in exprs]
+_FLOAT = np.dtype(float)
+
+
+def _source(fn) -> str:
+    return "".join(linecache.getlines(fn.__code__.co_filename))
+
+
+def _integral(node) -> bool:
+    """An integer literal (possibly signed), as lambdify prints x**2 or x**(-2)."""
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        node = node.operand
+    return isinstance(node, ast.Constant) and type(node.value) in (int, float) and float(node.value).is_integer()
+
+
+class _RealPowers(ast.NodeTransformer):
+    """``a ** b`` → ``_real_pow(a, b)`` (math.pow) where b is not an integer literal: on Python
+    floats a negative base would give a complex number silently; math.pow raises instead, and
+    is C's pow where it is defined, as ``**`` is on Python floats and on numpy scalars."""
+
+    changed = False
+
+    def visit_BinOp(self, node):
+        self.generic_visit(node)
+        if isinstance(node.op, ast.Pow) and not _integral(node.right):
+            self.changed = True
+            return ast.copy_location(ast.Call(ast.Name("_real_pow", ast.Load()), [node.left, node.right], []), node)
+        return node
+
+
+def _from_tree(tree, namespace: dict, name: str):
+    """The function ``name`` that ``tree`` defines, executed in a copy of ``namespace``, its source
+    registered for tracebacks."""
+    source = ast.unparse(ast.fix_missing_locations(tree)) + "\n"
+    filename, found = f"<synverify-point-{_sha256(source)[:16]}>", {}
+    exec(compile(source, filename, "exec"), dict(namespace), found)
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    return found[name]
+
+
+def _on_floats(raw):
+    """``raw`` made fit for Python floats (:class:`_RealPowers`); ``raw`` itself when it has no
+    power to change (the usual case: lambdify prints √ as sqrt)."""
+    powers = _RealPowers()
+    tree = powers.visit(ast.parse(_source(raw)))
+    if not powers.changed:
+        return raw
+    return _from_tree(tree, {**raw.__globals__, "_real_pow": math.pow}, raw.__name__)
+
+
+def _generated(exprs, symbols, parameters):
+    """The ``math`` module's generated ``raw(*symbols, *parameters)`` and the parameters' values."""
     params = list(parameters)
-    raw = lambdify(list(symbols) + params, exprs, "math")
-    values = [float(parameters[p]) for p in params]
+    raw = lambdify(list(symbols) + params, [sp.sympify(e) for e in exprs], "math")
+    return raw, tuple(float(parameters[p]) for p in params)
+
+
+def _point_pair(raw, values, size):
+    """``(fast, safe)`` of :func:`point_functions` for ``raw`` with ``values`` bound last."""
+    failed = [np.nan] * size
+
+    def on_numpy_scalars(z):
+        return raw(*np.asarray(z, dtype=float), *values)
+
+    def safe(z):
+        try:
+            return on_numpy_scalars(z)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return list(failed)
+
+    real = _on_floats(raw)
+
+    def on_floats(z):
+        return real(*z.tolist(), *values)
+
+    return on_floats, safe
+
+
+def point_functions(exprs, symbols, parameters):
+    """``(fast, safe)``: the expressions' values at one point z (1-D float array) as a list, by
+    the ``math`` module's generated code (no array overhead: ODE right-hand sides, event functions).
+
+    ``safe(z)`` runs it on numpy scalars: ±inf where they give it (1/0, an overflow), NaN for
+    every value on a domain error. ``fast(z)`` gives the same values or raises (a caller falls
+    back on ``safe`` then): it runs the code on Python floats, 2–3× faster — the same IEEE
+    operations and libm calls, but 1/0, overflows, a negative base to a fractional power
+    (:class:`_RealPowers`) and a list z raise.
+    """
+    raw, values = _generated(exprs, symbols, parameters)
+    return _point_pair(raw, values, len(exprs))
+
+
+def scalarize(exprs, symbols, parameters):
+    """Compile expressions into ``fn(z) -> ndarray`` for one point (the values of
+    :func:`point_functions`: Python floats, numpy scalars where those raise). Domain errors give NaN."""
+    fast, safe = point_functions(exprs, symbols, parameters)
 
     def fn(z):
         try:
-            return np.array(raw(*z, *values), dtype=float)
-        except (ValueError, ZeroDivisionError, OverflowError):
-            return np.full(len(exprs), np.nan)
+            out = np.array(fast(z))
+        except Exception:  # 1/0, an overflow, a list z: as numpy scalars compute it
+            out = np.array(safe(z))
+        return out if out.dtype is _FLOAT else out.astype(float)  # e.g. all entries the integer 0
 
     return fn
+
+
+class _Renamed(ast.NodeTransformer):
+    def __init__(self, names: dict):
+        self.names = names
+
+    def visit_Name(self, node):
+        return ast.copy_location(ast.Name(self.names.get(node.id, node.id), node.ctx), node)
+
+
+def _repeated(raw, replaced: range, groups: int):
+    """``raw`` (one value, generated by lambdify) repeated on other arguments, as Python source:
+    ``f(*args, *bars) -> [e, e₁, …, e_groups]``, eᵢ raw's value with its arguments at the
+    positions ``replaced`` taken from the i-th group of ``bars`` (appended, ``len(replaced)`` each).
+
+    Statements free of ``replaced`` are computed once; the others are repeated with renamed
+    targets, the very operations of raw, so eᵢ is bit for bit raw's value at those arguments.
+    None when raw is not of lambdify's form (assignments, then ``return [value]``).
+    """
+    tree = ast.parse(_source(raw))
+    function = tree.body[0] if len(tree.body) == 1 else None
+    if not (isinstance(function, ast.FunctionDef) and function.body
+            and all(isinstance(st, ast.Assign) and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name)
+                    for st in function.body[:-1])
+            and isinstance(function.body[-1], ast.Return) and isinstance(function.body[-1].value, ast.List)
+            and len(function.body[-1].value.elts) == 1):
+        return None
+    statements, value = function.body[:-1], function.body[-1].value.elts[0]
+    taken = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)} | {a.arg for a in function.args.args}
+    replaced = [function.args.args[k].arg for k in replaced]
+    dependent = set(replaced)
+    for statement in statements:
+        if any(isinstance(node, ast.Name) and node.id in dependent for node in ast.walk(statement.value)):
+            dependent.add(statement.targets[0].id)
+    body, values, bars = list(statements), [value], []
+    for i in range(groups):
+        names = {name: _fresh(f"{name}_{i}", taken) for name in dependent}
+        bars += [names[name] for name in replaced]
+        rename = _Renamed(names)
+        body += [rename.visit(copy.deepcopy(st)) for st in statements if st.targets[0].id in dependent]
+        values.append(rename.visit(copy.deepcopy(value)))
+    function.args.args += [ast.arg(name) for name in bars]
+    function.body = body + [ast.Return(ast.List(values, ast.Load()))]
+    return _from_tree(tree, raw.__globals__, function.name)
+
+
+def _fresh(name: str, taken: set) -> str:
+    while name in taken:
+        name += "_"
+    taken.add(name)
+    return name
 
 
 def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
@@ -259,15 +402,34 @@ class CompiledQuadruple:
         """V at one point z (1-D), returned as a 1-element array."""
         return scalarize([self.q.V], self.q.coordinates, self.q.parameters)
 
+    @cached_property
+    def _V_over_Theta_point(self):
+        """``fast`` of :func:`point_functions` for [V(x, θ), V(x, θ̄₁), …, V(x, θ̄_L)] at one point
+        z = (x, θ): V_point's generated code repeated over Θ (:func:`_repeated`), each value bit
+        for bit V_point's, x's common parts computed once (else V_point per θ̄)."""
+        q = self.q
+        raw, values = _generated([q.V], q.coordinates, q.parameters)
+        over = _repeated(raw, range(q.n, q.n + q.r), len(self.theta_values))
+        if over is None:
+            return self._V_over_Theta_by_loop
+        return _point_pair(over, values + tuple(self.theta_values.ravel().tolist()), 1 + len(self.theta_values))[0]
+
     def mu_point(self, z):
-        """μ_{V,Θ} at one point (event functions of the simulation)."""
+        """μ_{V,Θ} at one point (event functions of the simulation), a float."""
+        try:
+            here, *others = self._V_over_Theta_point(z)
+        except Exception:  # Python floats raise where numpy scalars give ±inf (1/0, an overflow)
+            here, *others = self._V_over_Theta_by_loop(z)
+        return here - min(others)
+
+    def _V_over_Theta_by_loop(self, z) -> list:
+        """[V(x, θ), V(x, θ̄₁), …, V(x, θ̄_L)] by V_point, one θ̄ at a time."""
         z = np.array(z, dtype=float)
-        here = self.V_point(z)[0]
-        others = []
+        values = [self.V_point(z)[0]]
         for theta in self.theta_values:
             z[self.q.n:] = theta
-            others.append(self.V_point(z)[0])
-        return here - min(others)
+            values.append(self.V_point(z)[0])
+        return values
 
     def V(self, Z):
         """V at each point, shape (N,)."""

@@ -1,4 +1,4 @@
-"""Hybrid-equation solver with HyEQ Toolbox semantics, built on `scipy.integrate.solve_ivp`.
+"""Hybrid-equation solver with HyEQ Toolbox semantics, built on scipy's ODE solvers (`solve_ivp`'s loop).
 
 A hybrid system (paper, ``eqn:hybrid_closed_loop1``) is the data ``(f, C, g, D)``::
 
@@ -6,7 +6,8 @@ A hybrid system (paper, ``eqn:hybrid_closed_loop1``) is the data ``(f, C, g, D)`
     x+ = g(x)   for x in D = {x : jump_set(x) >= 0}
 
 `solve_hybrid` computes one solution on a hybrid time domain ``(t, j)``. Flows are integrated by
-`solve_ivp`; jumps are located by its event machinery on the *signed* guards ``jump_set`` (upward
+scipy's ODE solvers, stepped by `solve_ivp`'s own loop (`_integrate`: the same steps, samples and
+event times); jumps are located by its event machinery on the *signed* guards ``jump_set`` (upward
 crossing of 0) and ``flow_set`` (downward crossing of 0), so jump times are accurate to solver
 tolerance without restricting the step size.
 
@@ -31,6 +32,7 @@ A bouncing ball with restitution 0.5 dropped from height 1:
 from __future__ import annotations
 
 import enum
+import inspect
 import math
 import operator
 from dataclasses import dataclass, field
@@ -38,7 +40,9 @@ from functools import cached_property
 from typing import Any, Callable, NamedTuple
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
+from scipy.integrate._ivp.rk import Dop853DenseOutput
+from scipy.optimize import brentq
 
 __all__ = [
     "ArcCheck",
@@ -75,7 +79,7 @@ class TerminationCause(enum.Enum):
     NON_FINITE_STATE = "the flow map or the jump map produced a non-finite value"
     FINITE_ESCAPE = "the state blew up in finite flow time"
     WORK_LIMIT_REACHED = "the limit on flow-map evaluations was reached (a stiff flow?)"
-    SOLVER_FAILED = "solve_ivp failed"
+    SOLVER_FAILED = "the ODE solver failed"
 
     @property
     def success(self) -> bool:
@@ -146,6 +150,34 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
+_CHUNK = 4096  # points per gather of step coefficients in _dop853_values
+
+
+def _dop853_values(solution, t: np.ndarray) -> np.ndarray | None:
+    """``solution(t).T`` for an ascending `OdeSolution` of DOP853 steps, the points evaluated
+    together instead of one Python call per step: OdeSolution's choice of step and
+    ``Dop853DenseOutput``'s sum, the same operations on every point, so the same values. None
+    for any other solution (then it is called itself)."""
+    steps = getattr(solution, "interpolants", None)
+    if not (isinstance(solution, OdeSolution) and solution.ascending and steps
+            and all(type(step) is Dop853DenseOutput for step in steps)):
+        return None
+    flat = t.reshape(-1)
+    k = np.clip(np.searchsorted(solution.ts_sorted, flat, side=solution.side) - 1, 0, solution.n_segments - 1)
+    t_old, h = np.array([[step.t_old, step.h] for step in steps]).T
+    F, y_old = np.stack([step.F for step in steps]), np.stack([step.y_old for step in steps])
+    out = np.empty((flat.size, y_old.shape[1]))
+    for start in range(0, flat.size, _CHUNK):
+        rows = k[start:start + _CHUNK]
+        x = ((flat[start:start + _CHUNK] - t_old[rows]) / h[rows])[:, None]
+        y = np.zeros((rows.size, y_old.shape[1]))
+        for i, f in enumerate(np.moveaxis(F[rows, ::-1], 1, 0)):
+            y += f
+            y *= x if i % 2 == 0 else 1 - x
+        out[start:start + _CHUNK] = y + y_old[rows]
+    return out.reshape(t.shape + y_old.shape[1:])
+
+
 @dataclass(frozen=True, eq=False)
 class FlowSegment:
     """The part of a hybrid arc with one jump counter ``j``.
@@ -157,7 +189,7 @@ class FlowSegment:
     t, x : ndarray
         Samples, shapes ``(m,)`` and ``(m, n)``; ``m == 1`` for a segment without flow.
     interpolant : callable or None
-        ``solve_ivp``'s dense output on ``[t[0], t[-1]]``, or None (then `state_at` interpolates
+        The solver's dense output (an ``OdeSolution``, as ``solve_ivp``'s) on ``[t[0], t[-1]]``, or None (then `state_at` interpolates
         the samples linearly).
     """
 
@@ -175,7 +207,8 @@ class FlowSegment:
         """State at time(s) ``t`` in ``[t[0], t[-1]]``, shape ``np.shape(t) + (n,)`` (not range-checked)."""
         tq = np.asarray(t, dtype=float)
         if self.interpolant is not None:
-            return self.interpolant(tq).T
+            values = _dop853_values(self.interpolant, tq)
+            return self.interpolant(tq).T if values is None else values
         if self.t.size == 1:
             return np.broadcast_to(self.x[0], tq.shape + self.x.shape[1:]).copy()
         k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, self.t.size - 2)
@@ -337,7 +370,7 @@ class HybridSolution:
     message : str
         Human-readable account of the termination, with time, jump counter and values.
     nfev : int
-        Flow-map evaluations summed over all `solve_ivp` calls.
+        Flow-map evaluations summed over all flows (each counted as `solve_ivp` counts them).
     """
 
     arc: HybridArc
@@ -385,12 +418,17 @@ class _Stop(NamedTuple):
 # solve_ivp locates an event by brentq with xtol = rtol = 4 eps: the ends of its last bracket lie
 # within 4 eps (1 + |t|) of each other. Evaluations farther than twice that from the located time
 # are not part of the crossing's bracket.
-_BRACKET = 8.0 * np.finfo(float).eps
+_ROOT_TOLERANCE = 4.0 * np.finfo(float).eps
+_BRACKET = 2.0 * _ROOT_TOLERANCE
 
 # Finite escape (see solve_hybrid): solve_ivp gave up at a state _ESCAPE_GROWTH times larger than
 # at the start of the flow, whose own time scale |x| / |f(x)| is at most _ESCAPE_TIME * max(1, |t|).
 _ESCAPE_GROWTH = 1e6
 _ESCAPE_TIME = 1e-6
+
+_METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+# solve_ivp gives OdeSolution alt_segment=True for BDF and LSODA where scipy has the option (>= 1.12)
+_ALT_SEGMENT = "alt_segment" in inspect.signature(OdeSolution).parameters
 
 
 class _Guard:
@@ -428,6 +466,13 @@ class _Guard:
             self.before = (t, x)
         return value
 
+    def crosses(self, g, g_new) -> bool:
+        """Whether the value went from ``g`` to ``g_new`` across 0 in the guard's direction
+        (solve_ivp's ``find_active_events`` for one event)."""
+        if self.direction > 0:
+            return g <= 0 and g_new >= 0
+        return g >= 0 and g_new <= 0
+
     def bracket(self, t: float) -> list[tuple[float, np.ndarray]]:
         """The recorded ends within the root finder's resolution of ``t``: ``after`` first."""
         width = _BRACKET * (1.0 + abs(t))
@@ -439,37 +484,98 @@ class _WorkLimit(Exception):
 
 
 class _FlowField:
-    """``flow_map`` as a `solve_ivp` right-hand side that records the last non-finite value
-    and stops the integration (:class:`_WorkLimit`) after ``budget`` evaluations."""
+    """``flow_map`` as an ODE right-hand side: checks the shape of every value (a (1,) value would
+    broadcast silently) and stops the integration (:class:`_WorkLimit`) after ``budget``
+    evaluations. Non-finite values are not looked for here (this runs at every stage of every
+    step): a flow that fails is integrated again with `_CheckedFlowField` to tell why."""
 
     def __init__(self, flow_map, shape: tuple[int, ...], budget=math.inf):
         self.flow_map = flow_map
         self.shape = shape
-        self.non_finite = None
         self.budget, self.calls = budget, 0
-        self.checked = False  # the last value was a float array of the right shape
 
     def __call__(self, t, x):
         self.calls += 1
         if self.calls > self.budget:
             raise _WorkLimit
         dx = self.flow_map(x)
-        # This runs at every stage of every step: the shape is compared on every call (a (1,)
-        # value would broadcast silently), the type once per flow; dx . dx is finite when every
-        # entry is (one fast call); only when it is not (a non-finite entry, an overflow) look closer.
-        self.checked = getattr(dx, "shape", None) == self.shape and (
-            self.checked or (isinstance(dx, np.ndarray) and dx.dtype.kind == "f"))
-        if self.checked:
-            if not math.isfinite(dx.dot(dx)) and not np.isfinite(dx).all():
-                self.non_finite = dx
-            return dx
-        if np.shape(dx) != self.shape:
-            raise ValueError(
-                f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}."
-            )
+        if getattr(dx, "shape", None) != self.shape and np.shape(dx) != self.shape:
+            raise ValueError(f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}.")
+        return dx
+
+
+class _CheckedFlowField(_FlowField):
+    """`_FlowField` that also records the last non-finite value of ``flow_map``."""
+
+    non_finite = None
+
+    def __call__(self, t, x):
+        dx = super().__call__(t, x)
         if not np.isfinite(dx).all():
             self.non_finite = np.asarray(dx)
         return dx
+
+
+class _Flow(NamedTuple):
+    """One flow as `_integrate` computed it (the fields of solve_ivp's result that are used)."""
+
+    t: np.ndarray            # (m,) sample times: the start, every step's end, the located event
+    x: np.ndarray            # (m, n) states there
+    sol: OdeSolution | None  # the steps' dense output, with dense_output
+    status: int              # 0: t_bound reached, 1: an event fired, -1: the solver failed
+    message: str | None      # the solver's, when it failed
+    nfev: int
+    event: int | None        # index of the event that fired
+
+
+def _solver_class(method):
+    if isinstance(method, str) and method in _METHODS:
+        return _METHODS[method]
+    if inspect.isclass(method) and issubclass(method, OdeSolver):
+        return method
+    raise ValueError(f"method must be one of {', '.join(_METHODS)} or an OdeSolver class, got {method!r}.")
+
+
+def _integrate(fun, t0: float, t_bound: float, y0, events, method, dense_output: bool, **options) -> _Flow:
+    """`solve_ivp`'s loop for terminal events (`_Guard`) without t_eval, and without its bookkeeping
+    in arrays: the same solver, steps, samples and interpolants; the events are evaluated at
+    every step's end and, where one crossed 0, located by the same brentq on the step's dense
+    output (xtol = rtol = 4 eps), the earliest ending the flow."""
+    solver = method(fun, t0, y0, t_bound, vectorized=False, **options)
+    ts, ys, interpolants = [t0], [y0], []
+    g = [event(t0, y0) for event in events]
+    status = message = fired = None
+    while status is None:
+        message = solver.step()
+        if solver.status == "finished":
+            status = 0
+        elif solver.status == "failed":
+            status = -1
+            break
+        t_old, t, y = solver.t_old, solver.t, solver.y
+        sol = solver.dense_output() if dense_output else None
+        if dense_output:
+            interpolants.append(sol)
+        g_new = [event(t, y) for event in events]
+        active = [k for k, event in enumerate(events) if event.crosses(g[k], g_new[k])]
+        if active:
+            sol = solver.dense_output() if sol is None else sol
+            roots = [brentq(lambda s, event=events[k]: event(s, sol(s)), t_old, t,
+                            xtol=_ROOT_TOLERANCE, rtol=_ROOT_TOLERANCE) for k in active]
+            first = min(range(len(roots)), key=roots.__getitem__)
+            fired, t, status = active[first], roots[first], 1
+            y = sol(t)
+        g = g_new
+        if len(ts) > 1 and ts[-1] == t and dense_output:
+            interpolants.pop()
+        else:
+            ts.append(t)
+            ys.append(y)
+    dense = None
+    if dense_output:
+        alt = {"alt_segment": True} if _ALT_SEGMENT and method in (BDF, LSODA) else {}
+        dense = OdeSolution(ts, interpolants, **alt)
+    return _Flow(np.array(ts), np.array(ys), dense, status, message, solver.nfev, fired)
 
 
 def _checked_state(x0) -> np.ndarray:
@@ -594,51 +700,64 @@ class _Run:
                 )
         return self.classify(f"state after jump {self.j}", values)
 
-    def flow(self) -> _Action | _Stop:
+    def guards(self) -> list[_Guard]:
+        """The events of a flow: leaving C, and (jump priority, C not D's complement) entering D."""
         system = self.system
-        complement = isinstance(system.flow_set, _Complement)
-        leave_c = _Guard(system.jump_set, direction=1.0) if complement else _Guard(system.flow_set, direction=-1.0)
-        events = [leave_c]  # with C = {jump_set ≤ 0}, leaving C is entering D: one event
-        if system.priority is Priority.JUMP and not complement:
+        if isinstance(system.flow_set, _Complement):  # C = {jump_set ≤ 0}: leaving C is entering D
+            return [_Guard(system.jump_set, direction=1.0)]
+        events = [_Guard(system.flow_set, direction=-1.0)]
+        if system.priority is Priority.JUMP:
             events.append(_Guard(system.jump_set, direction=1.0))
-        field = _FlowField(system.flow_map, self.x.shape, self.max_nfev - self.nfev)
-        x_start = self.x
+        return events
+
+    def integrate(self, field, events, t0, x0) -> _Flow:
+        return _integrate(field, t0, self.T, x0, events, **self.solver_options)
+
+    def non_finite_value(self, t0, x0):
+        """The last non-finite value of flow_map in the flow from ``(t0, x0)`` that just ended, or
+        None: the flow integrated again (the same evaluations) by a `_CheckedFlowField`."""
+        field = _CheckedFlowField(self.system.flow_map, x0.shape)
+        self.integrate(field, self.guards(), t0, x0)
+        return field.non_finite
+
+    def flow(self) -> _Action | _Stop:
+        events = self.guards()
+        field = _FlowField(self.system.flow_map, self.x.shape, self.max_nfev - self.nfev)
+        t_start, x_start = self.t, self.x
         try:
-            sol = solve_ivp(field, (self.t, self.T), self.x, events=events, **self.solver_options)
+            run = self.integrate(field, events, t_start, x_start)
         except _WorkLimit:
             self.nfev += field.calls - 1
             return _Stop(TerminationCause.WORK_LIMIT_REACHED,
                          f"{self.nfev} flow-map evaluations (the limit) were spent; this flow, "
                          f"from {self.where()}, is not kept (a stiff flow: try method='Radau').")
-        self.nfev += sol.nfev
+        self.nfev += run.nfev
 
-        finite = np.isfinite(sol.y).all(axis=0)
-        increasing = np.diff(sol.t) > 0
-        if finite.all() and increasing.all():
-            t, x = sol.t, sol.y.T
-        else:  # up to the first non-finite sample, without repeated times
+        t, x = run.t, run.x
+        finite = np.isfinite(x).all(axis=1)
+        increasing = t[1:] > t[:-1]
+        if not (finite.all() and increasing.all()):  # up to the first non-finite sample, without repeated times
             keep = np.logical_and.accumulate(finite)
             keep[1:] &= increasing
-            t, x = sol.t[keep], sol.y[:, keep].T
-        self.segments[-1] = (t, x, sol.sol if t.size > 1 else None)
+            t, x = t[keep], x[keep]
+        self.segments[-1] = (t, x, run.sol if t.size > 1 else None)
         self.t, self.x = float(t[-1]), x[-1]
 
-        if not finite.all() or (sol.status == -1 and field.non_finite is not None):
-            detail = "" if field.non_finite is None else f": flow_map(x) = {field.non_finite}"
+        non_finite = self.non_finite_value(t_start, x_start) if run.status == -1 or not finite.all() else None
+        if not finite.all() or non_finite is not None:
+            detail = "" if non_finite is None else f": flow_map(x) = {non_finite}"
             return _Stop(
                 TerminationCause.NON_FINITE_STATE,
                 f"The flow map returned a non-finite value after {self.where()}{detail}.",
             )
-        if sol.status == -1:
-            return self.escape(x_start, sol.message) or _Stop(
-                TerminationCause.SOLVER_FAILED, f"solve_ivp failed at {self.where()}: {sol.message}"
+        if run.status == -1:
+            return self.escape(x_start, run.message) or _Stop(
+                TerminationCause.SOLVER_FAILED, f"the solver failed at {self.where()}: {run.message}"
             )
-        if sol.status == 0:  # t == T: run() reports TIME_REACHED
+        if run.status == 0:  # t == T: run() reports TIME_REACHED
             return _Action.FLOW
-        if complement:
-            return self.end_of_flow(leave_c, True)
-        entered_d = len(events) == 2 and sol.t_events[1].size > 0
-        return self.end_of_flow(events[1] if entered_d else leave_c, entered_d)
+        entered_d = run.event == 1 or isinstance(self.system.flow_set, _Complement)
+        return self.end_of_flow(events[run.event], entered_d)
 
     def end_segment_at(self, t_end: float, x_end: np.ndarray) -> None:
         """Make ``(t_end, x_end)`` the last sample of the current flow segment."""
@@ -700,7 +819,7 @@ class _Run:
             TerminationCause.FINITE_ESCAPE,
             f"The state blew up in finite time: max|x| grew from {start:.3g} to {size:.3g} during the "
             f"flow ending at {self.where()}, where |x| / |flow_map(x)| = {time_scale:.3g} "
-            f"(solve_ivp: {message}).",
+            f"(the solver: {message}).",
         )
 
     def arc(self) -> HybridArc:
@@ -747,7 +866,7 @@ def solve_hybrid(
     ``j >= J``, HyEQ's rule): no jump happens at ``t = T``, ``T = 0`` or ``J = 0`` returns the
     initial state alone, and the jump that reaches J ends the arc even if it also completes a Zeno
     run or lands outside C ∪ D. `TerminationCause.FINITE_ESCAPE` is reported instead of
-    `TerminationCause.SOLVER_FAILED` when `solve_ivp` gives up (its step size collapses) at a
+    `TerminationCause.SOLVER_FAILED` when the ODE solver gives up (its step size collapses) at a
     state whose largest component has grown at least ``1e6``-fold during the flow (from
     ``max(1, max|x|)`` at its start) and whose own time scale ``max|x| / max|f(x)|`` is at most
     ``1e-6 * max(1, |t|)``: the solution heads for infinity within a time the integrator cannot
@@ -764,11 +883,12 @@ def solve_hybrid(
     J : int or math.inf
         Largest jump count, >= 0.
     rtol, atol : float, optional
-        Passed to `solve_ivp`.
+        Tolerances of the ODE solver, as in `solve_ivp`.
     method : str or OdeSolver, optional
-        Integration method, passed to `solve_ivp`.
+        Integration method: a name of `solve_ivp`'s ("RK45", "DOP853", "LSODA", …) or an
+        `OdeSolver` class; each flow takes the steps `solve_ivp` would take.
     max_step : float, optional
-        Passed to `solve_ivp`; not needed for locating jumps.
+        Passed to the solver; not needed for locating jumps.
     zeno_jumps : int, optional
         Zeno rule: stop with `TerminationCause.ZENO` once the last ``zeno_jumps`` jumps (>= 2)
         occurred within a flow-time window of length ``zeno_time``; this also catches jumps that
@@ -776,7 +896,7 @@ def solve_hybrid(
     zeno_time : float, optional
         Window of the Zeno rule, in flow time.
     dense_output : bool, optional
-        Keep `solve_ivp`'s interpolant of each flow for `HybridArc.at`.
+        Keep the solver's interpolant of each flow for `HybridArc.at`.
     max_nfev : int or math.inf, optional
         Largest number of flow-map evaluations of the whole run; when it is spent the arc ends
         with `TerminationCause.WORK_LIMIT_REACHED` at the start of the flow under way (a stiff
@@ -810,7 +930,7 @@ def solve_hybrid(
         _checked_state(x0),
         _checked_number(T, "T", minimum=0.0),
         _checked_count(J, "J", minimum=0, allow_inf=True),
-        dict(method=method, rtol=rtol, atol=atol, max_step=max_step, dense_output=dense_output),
+        dict(method=_solver_class(method), rtol=rtol, atol=atol, max_step=max_step, dense_output=dense_output),
         zeno_jumps=_checked_count(zeno_jumps, "zeno_jumps", minimum=2),
         zeno_time=_checked_number(zeno_time, "zeno_time", minimum=0.0),
         max_nfev=_checked_count(max_nfev, "max_nfev", minimum=1, allow_inf=True),
