@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
@@ -30,12 +29,28 @@ def _match(points, reference, tol):
 
 
 def _local_minima(Z, values, q, count, neighbours=12):
-    """Samples whose value is the smallest among their nearest neighbours (box-normalized)."""
+    """The ``count`` lowest samples whose value is the smallest among their ``neighbours``
+    nearest samples (box-normalized), lowest first (ties by index). Only the lowest samples are
+    asked for their neighbours, in growing prefixes of the values' order until ``count`` minima
+    are found below every sample left: the neighbour queries stay a few times ``count`` however
+    many samples there are (a k-d tree over all of them, O(N log N))."""
+    from scipy.spatial import cKDTree
+
     lo, hi = (np.asarray(b, float) for b in q.search_box)
-    tree = cKDTree((Z - lo) / (hi - lo))
-    _, index = tree.query((Z - lo) / (hi - lo), k=min(neighbours, len(Z)))
-    minima = np.flatnonzero(values <= values[index].min(axis=1))
-    return Z[minima[np.argsort(values[minima])][:count]]
+    U = (Z - lo) / (hi - lo)
+    tree, k = cKDTree(U), min(neighbours, len(Z))
+    order = np.argsort(values, kind="stable")
+    minima, done, size = [], 0, 4 * count
+    while done < len(Z) and len(minima) < count:
+        # a prefix ends past every sample tied with its last: all later samples are higher
+        end = int(np.searchsorted(values[order], values[order[min(size, len(Z)) - 1]], side="right"))
+        chunk = order[done:end]
+        _, index = tree.query(U[chunk], k=k)
+        index = index.reshape(len(chunk), -1)
+        minima.extend(chunk[values[chunk] <= values[index].min(axis=1)])
+        done, size = end, 2 * size
+    minima = np.sort(np.array(minima, int))
+    return Z[minima[np.argsort(values[minima], kind="stable")][:count]]
 
 
 def _samples_with_flow_norm(cq, budget, seed):
