@@ -15,6 +15,7 @@ import ast
 import copy
 import hashlib
 import importlib
+import inspect
 import json
 import linecache
 import math
@@ -32,6 +33,11 @@ __all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "
 
 def _sha256(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _source(fn) -> str:
+    """The source of a generated function (kept in linecache by lambdify and by this module)."""
+    return "".join(linecache.getlines(fn.__code__.co_filename))
 
 
 def structure_digest(exprs) -> str:
@@ -78,36 +84,64 @@ def cached_answer(name, exprs, compute, choices, sources=()) -> str:
     return answer
 
 
+def _binding(name: str, value):
+    """How to bind ``value`` as ``name`` again without lambdify: ["module", m], ["float", repr]
+    or ["attr", m, a] (checked to import the very object); None if it cannot be."""
+    if inspect.ismodule(value):
+        return ["module", value.__name__]
+    if type(value) is float:
+        return ["float", repr(value)]
+    module = getattr(value, "__module__", None)
+    for attr in dict.fromkeys([name, getattr(value, "__name__", None)]):
+        try:
+            if module and attr and getattr(importlib.import_module(module), attr, None) is value:
+                return ["attr", module, attr]
+        except ImportError:
+            return None
+    return None
+
+
 def _namespace(modules) -> dict:
     """The names ``sp.lambdify`` binds for ``modules`` (their functions, builtins, range)."""
     return sp.lambdify((), (), modules=modules).__globals__
 
 
-def _imports(fn, modules):
-    """[(module, name)] binding what ``fn``'s namespace has beyond :func:`_namespace` (a
-    function the printer imported, e.g. functools' reduce for Max), each checked to import the
-    very object lambdify bound; None if one does not."""
-    pairs = []
-    for name in sorted(fn.__globals__.keys() - _namespace(modules).keys()):
-        value = fn.__globals__[name]
-        module = getattr(value, "__module__", None)
-        try:
-            same = module is not None and getattr(importlib.import_module(module), name, None) is value
-        except ImportError:
-            same = False
-        if not same:
-            return None
-        pairs.append((module, name))
-    return pairs
+def _bindings(fn, modules):
+    """``(bindings, rest)``: {name: binding} for the global names ``fn``'s code loads from the
+    namespace lambdify gave it (numpy's or math's functions and constants, a function the
+    printer imported such as functools' reduce for Max), and whether some of them can only be
+    had from lambdify's namespace for ``modules`` again (e.g. the functions of a dict);
+    None if a name is in neither (then nothing is cached).
+
+    Binding just these names spares a later process lambdify's namespace: for numpy, a
+    ``from numpy import *`` that imports numpy.testing, numpy.f2py, numpy.ma …"""
+    codes, names = [fn.__code__], set()
+    while codes:  # the function's code and any nested in it
+        code = codes.pop()
+        names.update(n for n in code.co_names if n in fn.__globals__ and not n.startswith("__"))
+        codes += [c for c in code.co_consts if inspect.iscode(c)]
+    bindings = {name: _binding(name, fn.__globals__[name]) for name in sorted(names)}
+    rest = {name for name, binding in bindings.items() if binding is None}
+    if rest and not rest <= _namespace(modules).keys():
+        return None
+    return {name: binding for name, binding in bindings.items() if binding is not None}, bool(rest)
+
+
+def _bound(binding):
+    kind, *where = binding
+    if kind == "float":
+        return float(where[0])
+    module = importlib.import_module(where[0])
+    return module if kind == "module" else getattr(module, where[1])
 
 
 def _from_source(entry: dict, modules, key: str):
-    """The function a cache entry ({"source", "imports"}) describes, in the namespace
-    lambdify would give it."""
+    """The function a cache entry ({"source", "bindings", "namespace"}) describes, its global
+    names bound to the objects lambdify bound them to (in lambdify's namespace for ``modules``
+    where the entry needs it)."""
     source, filename, found = entry["source"], f"<synverify-cache-{key[:16]}>", {}
-    namespace = _namespace(modules)
-    namespace.update({name: getattr(importlib.import_module(module), name)
-                      for module, name in entry["imports"]})
+    namespace = _namespace(modules) if entry["namespace"] else {}
+    namespace.update({name: _bound(binding) for name, binding in entry["bindings"].items()})
     exec(compile(source, filename, "exec"), namespace, found)
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
     return found["_lambdifygenerated"]
@@ -117,16 +151,16 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     """``sp.lambdify(args, build(), modules=modules, cse=cse)``, its generated source kept in
     the persistent cache under ``key``, which must cover everything ``build()`` depends on.
 
-    On a hit the cached source is executed in the namespace lambdify would give it and
-    ``build`` is never called (so the expressions need not even be formed).
+    On a hit the cached source is executed with its global names bound as lambdify bound them
+    (:func:`_bindings`) and ``build`` is never called (so the expressions need not even be formed).
     """
     stored = cache.get(key)
     if stored is not None:
         return _from_source(json.loads(stored), modules, key)
     fn = sp.lambdify(args, build(), modules=modules, cse=cse)
-    source, imports = "".join(linecache.getlines(fn.__code__.co_filename)), _imports(fn, modules)
-    if source and imports is not None:
-        cache.put(key, json.dumps({"source": source, "imports": imports}).encode())
+    source, bound = _source(fn), _bindings(fn, modules)
+    if source and bound is not None:
+        cache.put(key, json.dumps({"source": source, "bindings": bound[0], "namespace": bound[1]}).encode())
     return fn
 
 
@@ -163,10 +197,6 @@ def vectorize(exprs, symbols, parameters):
 
 
 _FLOAT = np.dtype(float)
-
-
-def _source(fn) -> str:
-    return "".join(linecache.getlines(fn.__code__.co_filename))
 
 
 def _integral(node) -> bool:
