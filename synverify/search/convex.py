@@ -1,10 +1,10 @@
-"""Convex programs (cvxpy + Clarabel): the growth bound of C1 as a linear program."""
+"""Convex programs (cvxpy + Clarabel): the growth bound of C1 as a linear program (cvxpy is
+imported when a program is solved: loading it takes about a second)."""
 
 from __future__ import annotations
 
 import warnings
 
-import cvxpy as cp
 import numpy as np
 
 __all__ = ["fit_growth_bound"]
@@ -15,6 +15,8 @@ def fit_growth_bound(values, radii_squared, scale):
 
     Returns (α, β, solver status string).
     """
+    import cvxpy as cp
+
     alpha, beta = cp.Variable(nonneg=True), cp.Variable(nonneg=True)
     weight = 1.0 / (1.0 + radii_squared)  # row scaling: every coefficient in [0, 1] …
     # … but V/(1 + r²): with α ≤ 10⁶ a row with V/(1 + r²) > 2·10⁶ can never bind, so clipping

@@ -1,15 +1,17 @@
-"""hypothesis as a search backend: ``target()`` steers generation toward the worst margin."""
+"""hypothesis as a search backend: ``target()`` steers generation toward the worst margin
+(hypothesis is imported when a search runs, not with the module)."""
 
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import HealthCheck, Phase, assume, given, seed as hseed, settings, strategies as st, target
 
 __all__ = ["hypothesis_minimum", "box_points"]
 
 
 def box_points(lower, upper):
     """Strategy of points (numpy arrays) in the box [lower, upper]."""
+    from hypothesis import strategies as st
+
     return st.tuples(*[st.floats(float(a), float(b), allow_nan=False, allow_infinity=False)
                        for a, b in zip(lower, upper)]).map(np.array)
 
@@ -19,6 +21,8 @@ def hypothesis_minimum(margin, cq, examples, seed, label, box=None, keep=None):
 
     Returns (best point or None, best value, number of valid examples).
     """
+    from hypothesis import HealthCheck, Phase, assume, given, seed as hseed, settings, target
+
     lo, hi = box if box is not None else cq.q.search_box
     record = {"z": None, "v": np.inf, "count": 0}
 

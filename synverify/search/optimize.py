@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
 
 __all__ = ["refine_minimum", "nelder_mead", "find_equilibria"]
 
@@ -45,32 +44,67 @@ def _sorted(sim, fsim):
     return np.take(sim, order, 0), np.take(fsim, order, 0)
 
 
+def _trials(sim):
+    """The points one iteration may evaluate from a sorted simplex ``sim`` (N + 1, N), or from
+    each of a stack of them (…, N + 1, N): reflection, expansion, outside and inside
+    contraction, then the N shrunk vertices (scipy's coefficients ρ, χ, ψ, σ = 1, 2, ½, ½)."""
+    rho, chi, psi, sigma = 1, 2, 0.5, 0.5
+    N = sim.shape[-1]
+    xbar = (np.add.reduce(sim[..., :-1, :], -2) / N)[..., None, :]
+    worst, best = sim[..., -1:, :], sim[..., :1, :]
+    return np.concatenate([(1 + rho) * xbar - rho * worst, (1 + rho * chi) * xbar - rho * chi * worst,
+                           (1 + psi * rho) * xbar - psi * rho * worst, (1 - psi) * xbar + psi * worst,
+                           best + sigma * (sim[..., 1:, :] - best)], axis=-2)
+
+
+def _successors(sim, trial):
+    """The sorted simplices an iteration may leave when a trial point replaces the worst vertex,
+    one for each rank its value may take: the expansion point only as the best, the reflection
+    point anywhere but last, a contraction point anywhere. Shape (3N + 3, N + 1, N)."""
+    N = sim.shape[1]
+    vertices = np.concatenate([sim[:-1], trial[:4]])  # row N + j: trial point j
+    outcomes = [(1, 0), *((0, k) for k in range(N)), *((j, k) for j in (2, 3) for k in range(N + 1))]
+    return vertices[[[*range(k), N + j, *range(k, N)] for j, k in outcomes]]
+
+
 def nelder_mead(batch, x0, maxfev, xatol, fatol):
     """scipy's Nelder–Mead (``minimize(method="Nelder-Mead")``, standard coefficients, no
-    bounds) step for step, with every point one iteration may need — reflection, expansion,
-    both contractions and the shrunk simplex — evaluated in one call ``batch(Y) -> (K,)``.
+    bounds) step for step, two iterations per call of ``batch(Y) -> (K,)``: with the points
+    one iteration may need (:func:`_trials`) go those the next may need after every outcome
+    but a shrink (:func:`_successors`); a point not among them is evaluated when asked for.
 
     ``batch`` must evaluate each row on its own (as every vectorized margin does). Only the
     evaluations scipy makes are used and counted, so the result is scipy's bit for bit.
     Returns (x, f(x), evaluations) = scipy's (res.x, res.fun, res.nfev).
     """
-    rho, chi, psi, sigma = 1, 2, 0.5, 0.5
     N = len(x0)
     sim = np.repeat(np.asarray(x0, float)[None], N + 1, axis=0)
     for k in range(N):
         sim[k + 1, k] = (1 + 0.05) * x0[k] if x0[k] != 0 else 0.00025
-    calls = [0]
+    calls, known = [0], {}
 
-    def take(value):
+    def count():
         if calls[0] >= maxfev:
             raise _Exhausted
         calls[0] += 1
-        return value
+
+    def take(trial, j):
+        """batch at trial point j, counted. A point not known yet is evaluated with the whole
+        trial and, unless it is a shrunk vertex, with the first four points of the next
+        iteration after every outcome but a shrink."""
+        count()
+        if trial[j].tobytes() not in known:
+            ahead = [_trials(_successors(sim, trial))[:, :4].reshape(-1, N)] if j < 4 else []
+            P = np.vstack([trial, *ahead])
+            known.clear()
+            known.update(zip((p.tobytes() for p in P), batch(P)))
+        return known[trial[j].tobytes()]
 
     fsim = np.full(N + 1, np.inf)
     try:
         for k, value in enumerate(batch(sim)):
-            fsim[k] = take(value)
+            count()
+            fsim[k] = value
     except _Exhausted:
         pass
     sim, fsim = _sorted(*_sorted(sim, fsim))  # twice, as scipy does (ties may be reordered)
@@ -79,29 +113,23 @@ def nelder_mead(batch, x0, maxfev, xatol, fatol):
             if (np.max(np.ravel(np.abs(sim[1:] - sim[0]))) <= xatol
                     and np.max(np.abs(fsim[0] - fsim[1:])) <= fatol):
                 break
-            xbar = np.add.reduce(sim[:-1], 0) / N
-            trial = np.vstack([(1 + rho) * xbar - rho * sim[-1],                # reflection
-                               (1 + rho * chi) * xbar - rho * chi * sim[-1],    # expansion
-                               (1 + psi * rho) * xbar - psi * rho * sim[-1],    # outside contraction
-                               (1 - psi) * xbar + psi * sim[-1],                # inside contraction
-                               sim[0] + sigma * (sim[1:] - sim[0])])            # shrink
-            values = batch(trial)
-            fxr = take(values[0])
+            trial = _trials(sim)
+            fxr = take(trial, 0)
             if fxr < fsim[0]:
-                fxe = take(values[1])
+                fxe = take(trial, 1)
                 sim[-1], fsim[-1] = (trial[1], fxe) if fxe < fxr else (trial[0], fxr)
             elif fxr < fsim[-2]:
                 sim[-1], fsim[-1] = trial[0], fxr
             else:
                 outside = fxr < fsim[-1]
                 j = 2 if outside else 3
-                fx = take(values[j])
+                fx = take(trial, j)
                 if (fx <= fxr) if outside else (fx < fsim[-1]):
                     sim[-1], fsim[-1] = trial[j], fx
                 else:
                     for k in range(1, N + 1):
                         sim[k] = trial[3 + k]
-                        fsim[k] = take(values[3 + k])
+                        fsim[k] = take(trial, 3 + k)
         except _Exhausted:
             pass
         sim, fsim = _sorted(sim, fsim)
@@ -146,25 +174,32 @@ def _solve(A, b):
 
 def _batched_levenberg_marquardt(cq, Z, iterations):
     """Damped Gauss–Newton on F(z) = 0 for all points at once (per-point damping λ, scaled by
-    diag(JᵀJ) so that slow coordinates such as θ move as readily as fast ones)."""
+    diag(JᵀJ) so that slow coordinates such as θ move as readily as fast ones). The residuals
+    of an accepted trial point are kept, its Jacobian evaluated once it is needed: one
+    evaluation of the residuals and one of the Jacobians at the moved points per iteration."""
     d = Z.shape[1]
     lam = np.full(len(Z), 1e-3)
-    residual = np.linalg.norm(np.nan_to_num(cq.F(Z), nan=1e12), axis=1)
+    R = np.nan_to_num(_residuals(cq, Z), nan=1e12)
+    residual = np.linalg.norm(R[:, :d], axis=1)
+    J, stale = None, np.ones(len(Z), bool)
     for _ in range(iterations):
-        F = np.nan_to_num(_residuals(cq, Z), nan=1e12)
-        J = np.nan_to_num(_residual_jacobians(cq, Z))
+        if J is None:
+            J = np.nan_to_num(_residual_jacobians(cq, Z))
+        elif stale.any():
+            J[stale] = np.nan_to_num(_residual_jacobians(cq, Z[stale]))
         JT = np.transpose(J, (0, 2, 1))
         JTJ = JT @ J
         diag = np.einsum("kii->ki", JTJ) + 1e-300
         A = JTJ + lam[:, None, None] * (np.eye(d) * diag[:, None, :])  # Marquardt scaling
-        step = _solve(A, JT @ F[:, :, None])[:, :, 0]
+        step = _solve(A, JT @ R[:, :, None])[:, :, 0]
         trial = cq.project(Z - step)
-        trial_res = np.where(cq.in_domain(trial),
-                             np.linalg.norm(np.nan_to_num(cq.F(trial), nan=1e12), axis=1), np.inf)
-        better = trial_res < residual
-        Z = np.where(better[:, None], trial, Z)
-        residual = np.where(better, trial_res, residual)
-        lam = np.where(better, lam / 3, lam * 4)
+        R_trial = np.nan_to_num(_residuals(cq, trial), nan=1e12)
+        trial_res = np.where(cq.in_domain(trial), np.linalg.norm(R_trial[:, :d], axis=1), np.inf)
+        stale = trial_res < residual
+        Z = np.where(stale[:, None], trial, Z)
+        R = np.where(stale[:, None], R_trial, R)
+        residual = np.where(stale, trial_res, residual)
+        lam = np.where(stale, lam / 3, lam * 4)
     return Z, residual
 
 
@@ -204,6 +239,8 @@ def find_equilibria(cq, starts, tol=1e-10, iterations=100):
     polished by scipy's ``least_squares``.
     Returns the converged, in-domain, de-duplicated points, shape (K, n + r).
     """
+    from scipy.optimize import least_squares  # scipy.optimize loads in about a second
+
     starts = cq.project(np.array(np.atleast_2d(starts), dtype=float))
     norm_F = lambda Z: np.linalg.norm(cq.F(Z), axis=1)
     step = 0.01 * (1.0 + np.abs(starts).max(axis=1))  # per start: far starts take far steps

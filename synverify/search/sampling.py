@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import qmc
 
 __all__ = ["FAR", "sobol_box", "domain_points", "boundary_points", "near_boundary_points",
            "radial_points"]
@@ -15,6 +14,8 @@ log-uniformly (a compactified sample of the unbounded directions)."""
 
 def sobol_box(lower, upper, n, seed):
     """``n`` scrambled Sobol points in the box [lower, upper] (n rounded up to a power of 2)."""
+    from scipy.stats import qmc  # scipy.stats loads in about a second: only when sampling
+
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     m = max(1, int(np.ceil(np.log2(max(n, 2)))))
     unit = qmc.Sobol(len(lower), scramble=True, seed=seed).random_base2(m)
