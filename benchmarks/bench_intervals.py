@@ -232,8 +232,10 @@ def paving_rates(q):
 
 def pave_parts(q, n=N_BOXES):
     """Section 2: CPU µs per box of each step of the arb paving, on n boxes of 1/16 of the
-    large sub-box's edge inside it: box construction, ``where``, the −V̇ enclosure, and the
-    float check at the midpoint (``margin`` + ``in_region`` on one point, numpy or math)."""
+    large sub-box's edge inside it: the interval of the halved coordinate (a half shares the
+    others with its parent), ``where`` (run once per branch where the region is certain), the −V̇
+    enclosure, and the float check at the midpoint (``margin`` + ``in_region`` on one point,
+    numpy or math; the paving does it for 64 boxes at once)."""
     iq, cq = interval_forms(q), q.compiled()
     margin, in_region = _scalar_checks(q)
     lo, hi = (np.asarray(v, float) for v in SUB_BOXES[LARGE])
@@ -242,7 +244,7 @@ def pave_parts(q, n=N_BOXES):
     pairs = list(zip(lows, lows + edge))
     boxes = [ARB.box(a, b) for a, b in pairs]
     mids = [((a + b) / 2)[None] for a, b in pairs]
-    parts = {"box": lambda: [ARB.box(a, b) for a, b in pairs],
+    parts = {"halved interval": lambda: [ARB.interval(a[0], b[0]) for a, b in pairs],
              "where": lambda: [iq.where(box) for box in boxes],
              "−V̇ enclosure": lambda: [ARB.lower(iq.minus_V_dot(box)[0]) for box in boxes],
              "midpoint check numpy": lambda: [(float(-cq.V_dot(m)[0]), bool(cq.in_domain(m)[0]))

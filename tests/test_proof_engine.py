@@ -101,6 +101,24 @@ def test_undecided_piecewise_takes_both_branches():
     assert form.bounds(ARB.box([0.5], [1.0])) == ([-5.0], [-5.0])
 
 
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+def test_nested_piecewise_evaluates_the_selected_branches(evaluator):
+    """Branches are evaluated lazily (a decided condition skips the other branch), each
+    condition under its own name: nested Piecewise give the branch or the hull of both."""
+    inner = lambda a, b: sp.Piecewise((a, y <= 0), (b, True))
+    form = IntervalForm([sp.Piecewise((inner(1, 2), x <= 0), (inner(3, 4) * sp.log(x), True))], (x, y), {},
+                        evaluator)
+    cases = {((-1, -1), (-0.5, -0.5)): (1, 1), ((-1, 0.5), (-0.5, 1)): (2, 2), ((-1, -1), (-0.5, 1)): (1, 2),
+             ((2, -1), (2, 1)): (3 * np.log(2), 4 * np.log(2)), ((-1, 0.5), (np.e, 1)): (None, None),
+             ((-1, -1), (np.e, -0.5)): (None, None)}
+    for (lo, hi), (low, high) in cases.items():
+        (lower,), (upper,) = form.bounds(evaluator.box(lo, hi))
+        if low is None:  # log of x ≤ 0 on part of the box: undefined
+            assert not (np.isfinite(lower) and np.isfinite(upper))
+        else:
+            assert lower == pytest.approx(low, rel=1e-8) and upper == pytest.approx(high, rel=1e-8)
+
+
 def test_log_of_a_possibly_negative_argument_is_undefined_not_a_number():
     form = IntervalForm([sp.log(x)], (x,), {})
     assert np.isnan(form.bounds(ARB.box([-1e-9], [1.0]))[0][0])

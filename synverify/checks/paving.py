@@ -149,7 +149,7 @@ def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, 
         a_in, b_in = inner
         paving = pave(expr_form, *box, where=iq.where, margin=margin, in_region=in_region,
                       strict=strict, budget=per_level, domain_axes=domain_axes(q),
-                      covered=lambda a, b, a_in=a_in, b_in=b_in: bool(np.all(a >= a_in) and np.all(b <= b_in)))
+                      covered=lambda a, b, a_in=a_in, b_in=b_in: bool((a >= a_in).all() and (b <= b_in).all()))
         if paving.status == "refuted":
             return Argument(False, f"interval paving beyond the search box (half-width × 10^{level}): "
                             f"{what} fails at {named(q, paving.witness)} (value "

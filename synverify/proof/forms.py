@@ -48,7 +48,17 @@ class _q(sp.Function):
 
 
 class _pw(sp.Function):
-    """_pw(condition, a, b): a where the condition holds, b where it does not."""
+    """_pw(condition, a, b): a where the condition holds, b where it does not.
+
+    Printed lazily: the condition is evaluated first, then a unless it is certainly false and
+    b unless it is certainly true (``None`` in their place), so a decided condition skips the
+    other branch's work; each condition has its own name, as a branch may hold another _pw."""
+
+    def _pythoncode(self, printer):  # the printer lambdify uses with a dict of functions
+        printer._pw_count = getattr(printer, "_pw_count", 0) + 1
+        c = f"_pw_condition{printer._pw_count}"
+        condition, a, b = (printer._print(arg) for arg in self.args)
+        return f"_pw(({c} := {condition}), (({a}) if {c} != 0 else None), (({b}) if {c} != 1 else None))"
 
 
 class _sign(sp.Function):

@@ -166,7 +166,7 @@ def widest(lo, hi, scale, among=None):
     width = [(b - a) / s for a, b, s in zip(lo, hi, scale)]
     if among is not None and any(m and w > THIN for m, w in zip(among, width)):
         width = [w if m else -1.0 for m, w in zip(among, width)]
-    return max(range(len(width)), key=width.__getitem__)
+    return width.index(max(width))
 
 
 def _with(v, k, x):
