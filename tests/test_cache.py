@@ -328,3 +328,18 @@ def test_a_cached_symbolic_result_is_code_only_in_a_private_directory(tmp_path, 
     monkeypatch.setenv(cache.NO_CACHE_ENV, "0")
     assert cached_expressions("test", (y,), lambda: y * 3) == y * 3
     assert not any(folder.iterdir())
+
+
+def test_a_hit_knows_the_assumptions_sympy_had_worked_out(cache_dir):
+    """A fresh tree knows no assumptions; a hit gets those its original knew (asking them
+    again costs more than the products they speed up)."""
+    def compute():
+        expr = (x ** 2 + 1) * sp.exp(y) + sp.Symbol("b", positive=True)
+        assert expr.is_positive
+        return (expr,)
+
+    cached_expressions("facts", (x, y), compute)
+    sp.core.cache.clear_cache()
+    (loaded,) = cached_expressions("facts", (x, y), lambda: pytest.fail("computed again"))
+    assert loaded._assumptions is not type(loaded).default_assumptions
+    assert loaded._assumptions.get("positive") is True
