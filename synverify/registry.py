@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import sys
-from importlib import metadata, resources
+from importlib import resources
 from pathlib import Path
 
 from .errors import ParameterError
@@ -68,9 +68,12 @@ def _import(target: str, key: str, base: Path | None = None):
 
 
 def design_class(name: str):
-    """The Design class (or builder) registered under ``name``."""
+    """The Design class (or builder) registered under ``name`` (entry points are looked up only
+    for a name that is not built in: importing importlib.metadata costs a third of ``--help``)."""
     if name in BUILTIN:
         return _import(BUILTIN[name], "design.name")
+    from importlib import metadata
+
     for entry in metadata.entry_points(group=ENTRY_POINTS):
         if entry.name == name:
             return entry.load()

@@ -176,7 +176,7 @@ def test_an_entry_point_registers_a_design(monkeypatch):
 
     point = metadata.EntryPoint("my-circle", "x:y", registry.ENTRY_POINTS)
     monkeypatch.setattr(metadata.EntryPoint, "load", lambda self: Renamed)
-    monkeypatch.setattr(registry.metadata, "entry_points",
+    monkeypatch.setattr(metadata, "entry_points",
                         lambda group=None: [point] if group == registry.ENTRY_POINTS else [])
     circle = preset_design("circle").parameters
     design = design_from_data({"design": {"name": "my-circle"}, **circle})
