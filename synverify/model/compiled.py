@@ -250,23 +250,25 @@ def _generated(exprs, symbols, parameters):
 
 def _point_pair(raw, values, size):
     """``(fast, safe)`` of :func:`point_functions` for ``raw`` with ``values`` bound last."""
-    failed = [np.nan] * size
+    real, safe = _on_floats(raw), _on_numpy_scalars(raw, values, size)
 
-    def on_numpy_scalars(z):
-        return raw(*np.asarray(z, dtype=float), *values)
+    def fast(z):
+        return real(*z.tolist(), *values)
+
+    return fast, safe
+
+
+def _on_numpy_scalars(raw, values, size):
+    """``safe`` of :func:`point_functions`: ``raw`` on numpy scalars, NaN on a domain error."""
+    failed = [np.nan] * size
 
     def safe(z):
         try:
-            return on_numpy_scalars(z)
+            return raw(*np.asarray(z, dtype=float), *values)
         except (ValueError, ZeroDivisionError, OverflowError):
             return list(failed)
 
-    real = _on_floats(raw)
-
-    def on_floats(z):
-        return real(*z.tolist(), *values)
-
-    return on_floats, safe
+    return safe
 
 
 def point_functions(exprs, symbols, parameters):
@@ -286,13 +288,15 @@ def point_functions(exprs, symbols, parameters):
 def scalarize(exprs, symbols, parameters):
     """Compile expressions into ``fn(z) -> ndarray`` for one point (the values of
     :func:`point_functions`: Python floats, numpy scalars where those raise). Domain errors give NaN."""
-    fast, safe = point_functions(exprs, symbols, parameters)
+    raw, values = _generated(exprs, symbols, parameters)
+    safe = _on_numpy_scalars(raw, values, len(exprs))
+    real, array = _on_floats(raw), np.array  # fast's work inline: this runs at every stage of every step
 
     def fn(z):
         try:
-            out = np.array(fast(z))
+            out = array(real(*z.tolist(), *values))
         except Exception:  # 1/0, an overflow, a list z: as numpy scalars compute it
-            out = np.array(safe(z))
+            out = array(safe(z))
         return out if out.dtype is _FLOAT else out.astype(float)  # e.g. all entries the integer 0
 
     return fn

@@ -25,9 +25,14 @@ def hybrid_closed_loop(q, priority=Priority.JUMP) -> HybridSystem:
         z[n:] = cq.theta_values[int(np.argmin(cq.V_over_Theta(z[None])[0]))]
         return z
 
+    mu, delta = cq.mu_point, q.delta
+
+    def jump_set(z):  # μ − δ: evaluated at every step and root-finder iterate
+        return mu(z) - delta
+
     # C = {μ ≤ δ} is the closure of D's complement: one event (μ − δ upward) per solver step
-    return HybridSystem(flow_map=cq.F_point, jump_map=jump_map, flow_set=None,
-                        jump_set=lambda z: cq.mu_point(z) - q.delta, priority=priority)
+    return HybridSystem(flow_map=cq.F_point, jump_map=jump_map, flow_set=None, jump_set=jump_set,
+                        priority=priority)
 
 
 def nonhybrid_closed_loop(q) -> HybridSystem:
