@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from synverify.search.optimize import nelder_mead
+from synverify.search.optimize import _safe, nelder_mead
 
 
 def _rosenbrock(Y):
@@ -53,3 +53,37 @@ def test_nelder_mead_stops_where_scipy_does_at_every_budget(fun):
         res = minimize(lambda y: fun(y[None])[0], x0, method="Nelder-Mead",
                        options={"maxfev": maxfev, "xatol": 1e-12, "fatol": 1e-15})
         assert np.array_equal(x, res.x) and value == res.fun and nfev == res.nfev, maxfev
+
+
+def _sequential_refinement(objective, start, cq, free, maxfev):
+    """refine_minimum's polish as it was: scipy's minimize, one point per call."""
+    def f(y):
+        z = start.copy()
+        z[free] = y
+        return _safe(objective, cq.project(z[None]), cq)[0]
+
+    return minimize(f, start[free], method="Nelder-Mead",
+                    options={"maxfev": maxfev, "xatol": 1e-12, "fatol": 1e-15})
+
+
+@pytest.mark.parametrize("fixed", [None, np.array([False, False, True])])
+def test_refinement_on_a_manifold_is_the_sequential_one(fixed):
+    """On S¹ (every point projected onto the manifold) and with a fixed coordinate, the
+    batched polish of refine_minimum returns scipy's point and value."""
+    from synverify.circle import CircleDesign
+    from synverify.search.optimize import _pattern_search, refine_minimum
+
+    design = CircleDesign({"circle": {"gamma": 0.2, "k": 1.0, "k_theta": 1.0, "delta": 0.3,
+                                      "theta_set": [-np.pi / 2, np.pi / 2]}})
+    cq = design.quadruple(design.controllers[0]).compiled()
+    starts = cq.project(np.array([[0.3, -0.9, 1.0], [-0.8, 0.1, -2.0], [0.6, 0.6, 0.2]]))
+    free = np.ones(3, bool) if fixed is None else ~fixed
+    step = 0.05 * (1.0 + np.abs(starts[:, free]).max())
+    Z, values, _ = _pattern_search(cq.V, starts, cq, free, step, 40)
+    res = _sequential_refinement(cq.V, Z[int(np.argmin(values))], cq, free, 100 * int(free.sum()))
+    best, value, _ = refine_minimum(cq.V, starts, cq, fixed=fixed)
+    assert value == min(res.fun, values.min())
+    if res.fun <= values.min():
+        expected = Z[int(np.argmin(values))].copy()
+        expected[free] = res.x
+        assert np.array_equal(best, cq.project(expected[None])[0])
