@@ -5,9 +5,10 @@
    fastest loop we know) (targets: ≥ 1e6 points/s on one core, ≥ 100× the loop).
 2. Wall time of ``synverify verify --preset paper`` for each budget (targets: quick ≤ 5 s,
    standard ≤ 30 s on the 2-core machine).
-3. The generic engine alone (``--engine-only``, no confirming simulations): wall time to prove
-   the whole paper preset (hybrid, smooth, backstepping) at the standard budget (target ≤ 30 s,
-   10 s the aim) and the CPU seconds of each check, with how many conditions ended proved.
+3. The generic engine alone (``--engine-only``, no confirming simulations): wall and CPU time
+   to prove the whole paper preset (hybrid, smooth, backstepping) at the standard budget
+   (target ≤ 30 s, 10 s the aim), the CPU seconds of each check, how many conditions ended
+   proved, and the boxes of the certified level's paving (smooth and backstepping T).
 
 Run: ``python benchmarks/bench_verify.py [--skip-cli] [--skip-engine]``.
 """
@@ -66,18 +67,51 @@ def cli_times(budgets=("quick", "standard")):
 
 
 def engine_only(budget_name="standard"):
-    """(wall seconds, {quadruple: {condition: (verdict, CPU seconds)}}) of the engine-only
-    verification of the paper preset, in this process (the design built cold)."""
+    """(wall seconds, CPU seconds, {quadruple: {condition: (verdict, CPU seconds)}}, {quadruple:
+    boxes of the certified level's paving}) of the engine-only verification of the paper preset,
+    in this process (the design built cold)."""
     from synverify.registry import preset_design
     from synverify.search.budget import budget
     from synverify.verify import certify
 
-    start = time.perf_counter()
+    cpu_of = _cpu_per_check()
+    start, cpu = time.perf_counter(), time.process_time()
     certificate = certify(preset_design("paper", proofs=False), ("hybrid", "smooth", "backstepping"),
                           budget(budget_name), 0, simulate=False)
-    wall = time.perf_counter() - start
-    return wall, {name: {c: (r.status.value, r.seconds) for c, r in results.items()}
-                  for name, results in certificate.results.items()}
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    verdicts = {name: {c: (r.status.value, cpu_of.get((name, r.condition), math.nan))
+                       for c, r in results.items()}
+                for name, results in certificate.results.items()}
+    return wall, cpu, verdicts, {name: _level_boxes(results) for name, results in certificate.results.items()}
+
+
+def _cpu_per_check():
+    """{(quadruple, condition): CPU seconds}, filled as verify_quadruple runs its checks (each
+    check function in synverify.verify wrapped; the checks time themselves in wall seconds)."""
+    import synverify.verify as verify
+
+    out = {}
+
+    def timed(check):
+        def run(q, *args, **kwargs):
+            cpu = time.process_time()
+            result = check(q, *args, **kwargs)
+            out[q.name, result.condition] = time.process_time() - cpu
+            return result
+        return run
+
+    for name in ("check_c1", "check_c2", "check_c3", "check_critical_set", "check_c4", "check_a1",
+                 "check_tangent"):
+        setattr(verify, name, timed(getattr(verify, name)))
+    return out
+
+
+def _level_boxes(results):
+    """Boxes the certified level's lower-bound paving evaluated (None without one)."""
+    level = results.get("T") and results["T"].details.get("certified_level")
+    parts = (level or {}).get("components") or []
+    boxes = [p["arguments"]["paving"]["boxes_evaluated"] for p in parts if "arguments" in p]
+    return sum(boxes) if boxes else None
 
 
 if __name__ == "__main__":
@@ -90,10 +124,12 @@ if __name__ == "__main__":
                                        else ("quick", "standard")).items():
             print(f"synverify verify --preset paper --budget {name}: {seconds:.1f} s wall")
     if "--skip-engine" not in sys.argv:
-        wall, verdicts = engine_only()
+        wall, cpu, verdicts, boxes = engine_only()
         proved = sum(v == "proved" for checks in verdicts.values() for v, _ in checks.values())
         total = sum(len(checks) for checks in verdicts.values())
-        print(f"engine only (--engine-only, standard, no simulation): {wall:.1f} s wall, {proved} of "
-              f"{total} results proved (target ≤ 30 s; smooth and backstepping T are falsified, as they should be)")
+        print(f"engine only (--engine-only, standard, no simulation): {wall:.1f} s wall, {cpu:.1f} s CPU, "
+              f"{proved} of {total} results proved (target ≤ 30 s; smooth and backstepping T are "
+              "falsified, as they should be)")
         for name, checks in verdicts.items():
-            print(f"  {name}: " + ", ".join(f"{c} {v} {s:.1f} s" for c, (v, s) in checks.items()))
+            level = "" if boxes[name] is None else f" (certified level: {boxes[name]:,} boxes)"
+            print(f"  {name}: " + ", ".join(f"{c} {v} {s:.1f} s CPU" for c, (v, s) in checks.items()) + level)
