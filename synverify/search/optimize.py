@@ -40,6 +40,7 @@ class _Exhausted(Exception):
 
 
 def _sorted(sim, fsim):
+    """The simplex and its values in the order of ``np.argsort`` of the values, as scipy sorts."""
     order = np.argsort(fsim)
     return np.take(sim, order, 0), np.take(fsim, order, 0)
 
@@ -140,7 +141,7 @@ def refine_minimum(objective, starts, cq, fixed=None, iterations=40, keep=None):
     """Minimize ``objective(Z) -> (N,)`` locally from each start.
 
     A vectorized compass search moves all starts together; Nelder–Mead (:func:`nelder_mead`,
-    one objective call per iteration) then polishes the best of them. ``fixed`` (bool mask over
+    about one objective call per two iterations) then polishes the best of them. ``fixed`` (bool mask over
     coordinates) keeps coordinates at their start.
     Returns (best point, best value, number of evaluations).
     """
