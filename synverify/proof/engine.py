@@ -92,27 +92,65 @@ class IntervalQuadruple:
         return tuple(sp.Dummy(f"lambda{j}", real=True) for j in range(len(self.q.manifold)))
 
     @cached_property
-    def critical_system(self):
-        """(G, 𝒟G, variables) whose zeros are the critical points: F itself, or on a manifold
-        {e = 0} the square system G = (f + gκ + ∇eᵀλ, ϖ, e) in (x, θ, λ) — F tangent to the
-        manifold makes λ = 0 at every zero with F = 0."""
+    def critical_expressions(self):
+        """(G, 𝒟G, variables) as sympy lists: the zeros of G are the critical points — G is F
+        itself, or on a manifold {e = 0} the square system (f + gκ + ∇eᵀλ, ϖ, e) in (x, θ, λ)
+        (F tangent to the manifold makes λ = 0 at every zero with F = 0). Parameters are their
+        exact decimals and G and 𝒟G are regrouped (:func:`~synverify.proof.factored.regroup`):
+        the same functions, enclosed more tightly."""
+        from .factored import exact_parameters, regroup
+
         q = self.q
-        if not q.manifold:
-            return self.F, self.jac_F, q.coordinates
-        lam = sp.Matrix(self.multipliers)
-        E = sp.Matrix(list(q.manifold))
-        x_part = q.closed_loop[: q.n, :] + E.jacobian(sp.Matrix(q.x)).T * lam
-        G = x_part.col_join(q.closed_loop[q.n:, :]).col_join(E)
-        variables = tuple(q.coordinates) + tuple(self.multipliers)
-        form = lambda exprs: IntervalForm(list(exprs), variables, q.parameters, self.evaluator)
-        return form(G), form(G.jacobian(sp.Matrix(variables))), variables
+        G, variables = sp.Matrix(q.closed_loop), tuple(q.coordinates)
+        if q.manifold:
+            lam = sp.Matrix(self.multipliers)
+            E = sp.Matrix(list(q.manifold))
+            x_part = G[: q.n, :] + E.jacobian(sp.Matrix(q.x)).T * lam
+            G = x_part.col_join(G[q.n:, :]).col_join(E)
+            variables += tuple(self.multipliers)
+        values = exact_parameters(q.parameters)
+        G = sp.Matrix([regroup(e.xreplace(values), variables) for e in G])
+        return list(G), [regroup(e, variables) for e in G.jacobian(sp.Matrix(variables))], variables
+
+    @cached_property
+    def critical_system(self):
+        """(G, 𝒟G, variables) of :attr:`critical_expressions` as interval forms."""
+        G, jac, variables = self.critical_expressions
+        form = lambda exprs: IntervalForm(exprs, variables, {}, self.evaluator)
+        return form(G), form(jac), variables
+
+    @cached_property
+    def critical_search(self):
+        """(G, 𝒟G, variables) of Ψ's zero search: :attr:`critical_system` with each of G and 𝒟G
+        also enclosed through the tables of its Piecewise functions of one distance (over the
+        part of the search box in 𝒳, :class:`~synverify.proof.factored.FactoredForm`), the two
+        enclosures intersected (:class:`~synverify.proof.factored.Intersection`); the natural
+        system where nothing is tabled or q has a manifold (Lagrange multipliers)."""
+        from .factored import FactoredForm, Intersection, excludes_zero
+
+        natural = self.critical_system
+        if self.q.manifold:
+            return natural
+        ev, out = self.evaluator, []
+        decided = (lambda values: excludes_zero(ev, values), None)  # G: once it excludes 0
+        for form, exprs, until in zip(natural[:2], self.critical_expressions[:2], decided):
+            factored = FactoredForm(self.q, exprs, evaluator=ev, within_domain=True, regrouped=True)
+            out.append(Intersection(form, factored, evaluator=ev, decided=until) if factored.tables else form)
+        return (*out, natural[2])
 
     @cached_property
     def critical_guard(self) -> BranchGuard:
-        """Where the critical system's expressions are one branch (Krawczyk's premise)."""
+        """Where the critical system is continuous and piecewise C¹ (the premise of Krawczyk
+        and the centred form, the mean value inclusion): no switching function of a term it may
+        jump across can vanish (:func:`~synverify.proof.factored.jumps`; a Piecewise proved
+        continuous, as a smoothstep weight or a barrier that vanishes at its threshold, is
+        not one)."""
+        from .factored import exact_parameters, jumps
+
         q, variables = self.q, self.critical_system[2]
-        exprs = list(q.closed_loop) + list(q.manifold)
-        return BranchGuard(exprs, variables, q.parameters, self.evaluator)
+        values = exact_parameters(q.parameters)
+        exprs = [sp.sympify(e).xreplace(values) for e in (*q.closed_loop, *q.manifold)]
+        return BranchGuard(jumps(exprs, variables), variables, {}, self.evaluator)
 
     def positive_definite_on(self, lo, hi, hessian) -> bool:
         """True if every symmetric matrix in the interval matrix ``hessian`` (a form of d²

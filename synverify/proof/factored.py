@@ -15,11 +15,18 @@ search box (:class:`~synverify.proof.exterior._Table`) that g's enclosure on the
 range nearly exactly. A box reaching beyond the table's range (an ε-inflated Krawczyk box) takes
 the Piecewise's own enclosure instead, so the form is an enclosure on every box. Where no
 Piecewise factors (or its table is not finite: a barrier's log below its pole), it stays as is.
+
+:func:`regroup` rewrites an expression (identically) for a tighter natural enclosure: a
+rotation's sin² + cos² cancels once products are distributed (R(θ)ᵀR(θ) = I, which interval
+arithmetic on the unexpanded form does not see), and common factors are then taken out again.
 """
 
 from __future__ import annotations
 
+import bisect
+import math
 import types
+from collections import Counter
 
 import numpy as np
 import sympy as sp
@@ -27,13 +34,90 @@ import sympy as sp
 from .exterior import _Table
 from .forms import ARB, IntervalForm
 
-__all__ = ["FactoredForm", "Intersection", "exact_parameters", "split_piecewise"]
+__all__ = ["FactoredForm", "Intersection", "exact_parameters", "excludes_zero", "jumps", "regroup",
+           "split_piecewise"]
 
 
 def exact_parameters(parameters) -> dict:
     """Parameter → the exact rational of the decimal it is written as (what the interval forms
     enclose: ``number(repr(float(value)))``)."""
     return {s: sp.Rational(repr(float(v))) for s, v in parameters.items()}
+
+
+def _hide(e, atoms, trig):
+    """e with each subexpression other than a sum, a product, a positive integer power (and,
+    if ``trig``, a sin or cos) replaced by a dummy recorded in ``atoms`` (its arguments kept)."""
+    if e.is_Atom:
+        return e
+    if e.is_Add or e.is_Mul or (e.is_Pow and e.exp.is_Integer and e.exp > 0):
+        return e.func(*[_hide(a, atoms, trig) for a in e.args])
+    if trig and isinstance(e, (sp.sin, sp.cos)):
+        return e
+    return atoms.setdefault(e, sp.Dummy(f"a{len(atoms)}"))
+
+
+def _pythagoras(e):
+    """sinⁿ(a) → sinⁿ⁻²(a)(1 − cos²(a)) for n ≥ 2 (then sin² + cos² cancels on expansion)."""
+    return e.replace(lambda x: x.is_Pow and isinstance(x.base, sp.sin) and x.exp.is_Integer and x.exp >= 2,
+                     lambda x: x.base ** (x.exp - 2) * (1 - sp.cos(x.base.args[0]) ** 2))
+
+
+def _monomial(m):
+    return sp.Mul(*[g ** k for g, k in m])
+
+
+def _nest(terms):
+    """Σ c·m (m a monomial of generators, as sorted (g, k) pairs) with the generator in the
+    most terms factored out, recursively; terms sharing no generator are grouped by their
+    coefficient's primitive part (c·(1 − cos θ) rather than c − c·cos θ). Factoring never
+    widens an interval enclosure: a·(b + c) ⊆ a·b + a·c."""
+    counts = Counter(g for m, _ in terms for g, _ in m)
+    if counts and max(counts.values()) >= 2:
+        g = max(sorted(counts, key=sp.default_sort_key), key=counts.__getitem__)
+        inner, outer = [], []
+        for m, c in terms:
+            if g in dict(m):
+                rest = tuple((h, k - (h == g)) for h, k in m if h != g or k > 1)
+                inner.append((rest, c))
+            else:
+                outer.append((m, c))
+        return g * _nest(inner) + _nest(outer)
+    shared = {}
+    for m, c in terms:
+        content, primitive = sp.sympify(c).as_content_primitive()
+        if primitive.could_extract_minus_sign():
+            content, primitive = -content, -primitive
+        if primitive.is_number:
+            content, primitive = c, sp.Integer(1)
+        shared.setdefault(primitive, []).append(content * _monomial(m))
+    return sp.Add(*[p * sp.Add(*ms) for p, ms in shared.items()])
+
+
+def regroup(expr, coordinates):
+    """expr rewritten identically for a tighter natural enclosure: products distributed over
+    sums with every other subexpression (Piecewise, sqrt, log …) kept whole as one generator,
+    as are sin and cos (sin² = 1 − cos² first) and every symbol not in ``coordinates``; each
+    generator monomial's coefficient, a polynomial in the coordinates, factored over ℚ; then
+    the generators factored out again (:func:`_nest`). Parameters must be numbers already
+    (:func:`exact_parameters`): symbolic ones would multiply out."""
+    atoms = {}
+    e = sp.expand(_pythagoras(sp.expand(_hide(sp.sympify(expr), atoms, True))))
+    e = sp.expand(_hide(e, atoms, False))
+    coordinates = set(coordinates)
+    generators = set(atoms.values()) | (e.free_symbols - coordinates)
+    by = {}
+    for term in sp.Add.make_args(e):
+        m, c = {}, []
+        for f in sp.Mul.make_args(term):
+            base, k = f.as_base_exp()
+            if base in generators:
+                m[base] = m.get(base, 0) + int(k)
+            else:
+                c.append(f)
+        key = tuple(sorted(m.items(), key=lambda gk: sp.default_sort_key(gk[0])))
+        by[key] = by.get(key, 0) + sp.Mul(*c)
+    terms = [(m, sp.factor(c) if c.free_symbols else c) for m, c in by.items() if c != 0]
+    return _nest(terms).xreplace({d: a for a, d in atoms.items()})
 
 
 _S_REAL, _S_ROOT = sp.Dummy("s", real=True), sp.Dummy("s", nonnegative=True)
@@ -101,14 +185,105 @@ def split_piecewise(pw, coordinates):
     return g, s, parts
 
 
+_STEPS = (sp.sign, sp.Heaviside, sp.floor, sp.ceiling, sp.frac)
+"""The step functions (as :func:`~synverify.proof.forms.switching_functions` lists them)."""
+
+
+def _thresholds(f, s):
+    """The sorted real s where a condition of the Piecewise f(s) can switch (the roots of each
+    relational's lhs − rhs, a polynomial in s), or None unless every root is found exactly."""
+    cuts = set()
+    for _, condition in f.args:
+        for rel in sp.sympify(condition).atoms(sp.core.relational.Relational):
+            difference = sp.expand(rel.lhs - rel.rhs)
+            if not difference.is_polynomial(s):
+                return None
+            poly = sp.Poly(difference, s)
+            roots = sp.roots(poly) if poly.degree() > 0 else {}
+            if sum(roots.values()) != max(poly.degree(), 0) or any(r.is_real is None for r in roots):
+                return None
+            cuts.update(r for r in roots if r.is_real)
+    return sorted(cuts, key=float)
+
+
+def _branch_at(f, s, point):
+    """The branch expression f selects at s = point (exact), or None if undecided."""
+    for expr, condition in f.args:
+        truth = sp.sympify(condition).xreplace({s: point})
+        if truth is sp.true:
+            return expr
+        if truth is not sp.false:
+            return None
+    return None
+
+
+def continuous_in_one_argument(f, s) -> bool:
+    """True when the Piecewise f(s) is proved continuous: at every threshold c the branches
+    selected just left of c, at c and just right of c take one exact value at c (each branch
+    is elementary, :data:`_CONTINUOUS`, so continuous where it is defined). Between thresholds
+    no condition switches (each is a polynomial in s, of constant sign between its roots)."""
+    if not all(_elementary(a) for a, _ in f.args):
+        return False
+    cuts = _thresholds(f, s)
+    if cuts is None:
+        return False
+    probes = [cuts[0] - 1] + [(a + b) / 2 for a, b in zip(cuts, cuts[1:])] + [cuts[-1] + 1] if cuts else []
+    for k, c in enumerate(cuts):
+        branches = [_branch_at(f, s, x) for x in (probes[k], c, probes[k + 1])]
+        if any(b is None for b in branches):
+            return False
+        values = [sp.sympify(b).xreplace({s: c}) for b in branches]
+        if not all(v.is_finite for v in values) or not all(_zero(v - values[0]) for v in values[1:]):
+            return False
+    return True
+
+
+_CONTINUOUS = (sp.exp, sp.log, sp.sin, sp.cos, sp.tan, sp.atan, sp.tanh, sp.sinh, sp.cosh, sp.Abs,
+               sp.Max, sp.Min)
+"""Functions continuous wherever they are defined (a branch made of these, sums, products and
+powers is continuous at every point where it has a finite value)."""
+
+
+def _elementary(e) -> bool:
+    return all(isinstance(x, _CONTINUOUS) for x in sp.preorder_traversal(sp.sympify(e))
+               if isinstance(x, sp.Function))
+
+
+def _zero(number) -> bool:
+    """The exact number is 0: it simplifies to 0 and its 50-digit value is 0."""
+    return sp.simplify(number) == 0 and abs(sp.N(number, 50)) < sp.Float("1e-40", 50)
+
+
+def jumps(exprs, coordinates) -> list:
+    """The subexpressions of ``exprs`` across which they may jump: every step function (sign,
+    Heaviside …) and every Piecewise not proved continuous — one of a single argument g
+    (:func:`split_piecewise`) whose every part is continuous in g is continuous in the
+    coordinates (Σ uₖ fₖ(g), each factor continuous), so it is left out. Parameters must be
+    exact numbers (:func:`exact_parameters`). Where none of the returned functions switches, the
+    expressions are continuous and piecewise C¹: the mean value inclusion
+    F(x) ∈ F(c) + 𝒟F(X)(x − c) holds with 𝒟F(X) the hull of the branches' derivatives."""
+    out = []
+    for expr in exprs:
+        expr = sp.sympify(expr)
+        out += list(expr.atoms(*_STEPS))
+        for pw in sorted(expr.atoms(sp.Piecewise), key=sp.default_sort_key):
+            found = split_piecewise(pw, coordinates)
+            if found is None or not all(continuous_in_one_argument(f, found[1]) for _, f in found[2]
+                                        if isinstance(f, sp.Piecewise)):
+                out.append(pw)
+    return list(dict.fromkeys(out))
+
+
 class FactoredForm:
     """Interval enclosures of ``exprs`` over boxes of ``variables`` (q's coordinates first) with
     each Piecewise of one scalar argument through certified tables (see the module).
 
     Parameters substituted as their exact decimals; tables over g's range on q's search box, in
-    ``evaluator``. ``tables`` lists (y, g, f, table)."""
+    ``evaluator`` — ``within_domain``: over the part of it in 𝒳 (:func:`_domain_range`; a barrier's
+    log is finite there), ``regrouped``: the expressions with the table symbols put in then
+    regrouped (:func:`regroup`). ``tables`` lists (y, g, f, table)."""
 
-    def __init__(self, q, exprs, variables=None, evaluator=ARB):
+    def __init__(self, q, exprs, variables=None, evaluator=ARB, within_domain=False, regrouped=False):
         self.evaluator = evaluator
         variables = list(q.coordinates if variables is None else variables)
         values = exact_parameters(q.parameters)
@@ -122,11 +297,12 @@ class FactoredForm:
                 if found is None:
                     continue
                 g, s, parts = found
+                cut = _domain_range(q, g, s, values) if within_domain else (-np.inf, np.inf)
                 for _, f in parts:
                     if f.is_number:
                         built[f, g] = (f, None)   # a constant part (the zero branches' sum)
                     elif (f, g) not in built:
-                        built[f, g] = self._table(f, s, g, q.coordinates)
+                        built[f, g] = self._table(f, s, g, q.coordinates, cut)
                         if built[f, g] is not None:
                             self.tables.append((built[f, g][0], g, f, built[f, g][1]))
                             fallbacks.append(f.xreplace({s: g}))
@@ -135,19 +311,25 @@ class FactoredForm:
                 total = sp.Add(*[u * built[f, g][0] for u, f in parts])
                 replace[pw] = total
         self.exprs = [e.xreplace(replace) for e in exprs]
+        if regrouped:
+            self.exprs = [regroup(e, variables) for e in self.exprs]
         used = set().union(*(e.free_symbols for e in self.exprs))
         keep = [k for k, (y, *_) in enumerate(self.tables) if y in used]
         self.tables, fallbacks = [self.tables[k] for k in keep], [fallbacks[k] for k in keep]
         self._form = IntervalForm(self.exprs, variables + [y for y, *_ in self.tables], {}, evaluator)
-        self._arguments = (IntervalForm([g for _, g, _, _ in self.tables] + fallbacks, variables, {}, evaluator)
-                           if self.tables else None)
+        self._lookups = [_Lookup(table) for *_, table in self.tables]
+        arguments = list(dict.fromkeys(g for _, g, _, _ in self.tables))
+        self._argument_of = [arguments.index(g) for _, g, _, _ in self.tables]
+        self._arguments = IntervalForm(arguments, variables, {}, evaluator)
+        self._fallbacks = IntervalForm(fallbacks, variables, {}, evaluator)
 
-    def _table(self, f, s, g, coordinates):
-        """(y, table) for f over g's range on the search box, or None (not finite there)."""
+    def _table(self, f, s, g, coordinates, cut=(-np.inf, np.inf)):
+        """(y, table) for f over g's range on the search box (within ``cut``), or None (not
+        finite there)."""
         ev = self.evaluator
         g_range = IntervalForm([g], coordinates, {}, ev)(self._box)[0]
-        a, b = ev.lower(g_range), ev.upper(g_range)
-        if not (np.isfinite(a) and np.isfinite(b)):
+        a, b = max(ev.lower(g_range), cut[0]), min(ev.upper(g_range), cut[1])
+        if not (np.isfinite(a) and np.isfinite(b) and a < b):
             return None
         pad = 1e-9 * (1 + abs(a) + abs(b))   # the float bounds may round inward
         line = types.SimpleNamespace(coordinates=(s,), search_box=(np.array([a - pad]), np.array([b + pad])))
@@ -162,39 +344,107 @@ class FactoredForm:
     def __call__(self, box):
         if not self.tables:
             return self._form(box)
-        ev, n = self.evaluator, len(self.tables)
-        values = self._arguments(box)
-        ys = [table.enclose(ev, g) if _within(ev, g, table.edges[0], table.edges[-1]) else own
-              for (*_, table), g, own in zip(self.tables, values[:n], values[n:])]
+        ev = self.evaluator
+        bounds = [(math.nextafter(ev.lower(g), -math.inf), math.nextafter(ev.upper(g), math.inf))
+                  for g in self._arguments(box)]  # rounded outward
+        ys = [lookup.enclose(ev, *bounds[k]) if lookup.within(*bounds[k]) else None
+              for lookup, k in zip(self._lookups, self._argument_of)]
+        if None in ys:  # a box beyond a table: that Piecewise's own enclosure
+            ys = [own if y is None else y for y, own in zip(ys, self._fallbacks(box))]
         return self._form(list(box) + ys)
 
 
-def _within(ev, v, lo, hi) -> bool:
-    """The interval v lies in [lo, hi] (exact endpoints; False where v is not finite)."""
-    if ev is ARB:
-        return bool(v.is_finite() and v.lower() >= lo and v.upper() <= hi)
-    return bool(v.a >= lo and v.b <= hi)
+class _Lookup:
+    """A table's cells for fast queries: f's enclosure where g's is [a, b] is the hull of the
+    cells meeting it (:meth:`~synverify.proof.exterior._Table.enclose`), found by bisection
+    and a sparse table of cell minima and maxima (each query O(1) after it, no numpy call)."""
+
+    def __init__(self, table):
+        self.edges = table.edges.tolist()
+        self.inner_right, self.inner_left = self.edges[1:], self.edges[:-1]
+        low, high = table.low, table.high
+        self.low, self.high = [low.tolist()], [high.tolist()]
+        width, cells = 1, len(low)
+        while 2 * width <= cells:
+            low = np.minimum(low[:-width], low[width:])
+            high = np.maximum(high[:-width], high[width:])
+            self.low.append(low.tolist())
+            self.high.append(high.tolist())
+            width *= 2
+
+    def within(self, a, b) -> bool:
+        return self.edges[0] <= a and b <= self.edges[-1]   # False for NaN
+
+    def enclose(self, ev, a, b):
+        """The hull of the cells meeting [a, b] (a ≤ b inside the table's range)."""
+        first = bisect.bisect_left(self.inner_right, a)
+        last = bisect.bisect_right(self.inner_left, b) - 1
+        first, last = min(first, len(self.low[0]) - 1), max(last, 0)
+        if first > last:
+            first, last = last, first
+        level = (last - first + 1).bit_length() - 1
+        other = last - (1 << level) + 1
+        return ev.interval(min(self.low[level][first], self.low[level][other]),
+                           max(self.high[level][first], self.high[level][other]))
+
+
+def _domain_range(q, g, s, values):
+    """(lo, hi): the values g takes on 𝒳 as far as q's domain constraints that are affine
+    functions of g alone say (h = αg + β ≥ 0), as floats rounded outward; (−∞, ∞) without one."""
+    lo, hi = -np.inf, np.inf
+    into = {g: s, **({g.base: s ** 2} if _is_sqrt(g) else {})}
+    for h in q.domain:
+        h = sp.expand(sp.sympify(h).xreplace(values).xreplace(into))
+        if h.free_symbols != {s} or not h.is_polynomial(s) or sp.degree(h, s) != 1:
+            continue
+        alpha, beta = sp.Poly(h, s).all_coeffs()
+        bound = float(-beta / alpha)
+        if alpha > 0:
+            lo = max(lo, float(np.nextafter(bound, -np.inf)))
+        else:
+            hi = min(hi, float(np.nextafter(bound, np.inf)))
+    return lo, hi
 
 
 class Intersection:
     """Several enclosures of the same expressions as one form: each expression's enclosure is
-    the intersection of the finite ones (each contains the true range, so does their meet)."""
+    the intersection of the finite ones (each contains the true range, so does their meet).
 
-    def __init__(self, *forms, evaluator=ARB):
-        self.forms, self.evaluator = forms, evaluator
+    The forms are evaluated in turn and the rest skipped once ``decided(values)`` holds for
+    the meet so far (Ψ's G: once a component excludes 0); on a point box only the first form
+    is evaluated (the natural form selects one branch there, exactly)."""
+
+    def __init__(self, *forms, evaluator=ARB, decided=None):
+        self.forms, self.evaluator, self.decided = forms, evaluator, decided
 
     def __call__(self, box):
         ev = self.evaluator
-        out = []
-        for values in zip(*(form(box) for form in self.forms)):
-            finite = [v for v in values if _finite(ev, v)]
-            out.append(_meet(ev, finite) if finite else values[0])
+        out = self.forms[0](box)
+        if all(ev.lower(v) == ev.upper(v) for v in box):
+            return out
+        for form in self.forms[1:]:
+            if self.decided is not None and self.decided(out):
+                break
+            out = [_meet_finite(ev, pair) for pair in zip(out, form(box))]
         return out
 
 
+def excludes_zero(ev, values) -> bool:
+    """Some enclosure of ``values`` excludes 0 (a NaN bound compares False)."""
+    return any(ev.lower(v) > 0 or ev.upper(v) < 0 for v in values)
+
+
 def _finite(ev, v) -> bool:
+    if ev is ARB:
+        return v.is_finite()
     a, b = ev.lower(v), ev.upper(v)
     return a == a and b == b and abs(a) != float("inf") and abs(b) != float("inf")
+
+
+def _meet_finite(ev, values):
+    """The intersection of the finite enclosures among ``values`` (the first if none is)."""
+    finite = [v for v in values if _finite(ev, v)]
+    return _meet(ev, finite) if finite else values[0]
 
 
 def _meet(ev, values):

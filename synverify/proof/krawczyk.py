@@ -1,6 +1,6 @@
 """Every zero of F in a box, enclosed: branch and bound with the Krawczyk operator.
 
-For a box X with midpoint c and Y ≈ 𝒟F(c)⁻¹ (floating point; any matrix is sound),
+For a box X with midpoint c and Y ≈ (mid 𝒟F(X))⁻¹ (floating point; any matrix is sound),
 K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c) in interval arithmetic. K(X) ⊂ int X proves that F
 has exactly one zero in X (and it lies in K(X)); K(X) ∩ X = ∅, or an enclosure of some Fᵢ
 on X that excludes 0 (natural, or centred Fᵢ(c) + 𝒟Fᵢ(X)(X − c)), proves that X has none.
@@ -78,43 +78,43 @@ EXCLUDED = "excluded"
 """What :func:`_krawczyk` returns for K when a centred form already excludes a zero."""
 
 
-def _krawczyk(F, J, lo, hi, evaluator=ARB, centred=False):
+def _objects(values, shape=None):
+    """Intervals as a numpy object array (its @ and + run the evaluator's operations)."""
+    out = np.empty(len(values), dtype=object)
+    out[:] = list(values)
+    return out if shape is None else out.reshape(shape)
+
+
+def _krawczyk(F, J, lo, hi, evaluator=ARB, centred=False, X=None):
     """(K, smear). K is K(X) as float bounds, None when it cannot be formed, or (``centred``)
     :data:`EXCLUDED` when the centred form Fᵢ(c) + 𝒟Fᵢ(X)(X − c) of some component excludes 0
-    (the mean value theorem: no zero in X). The smear of coordinate j, (hi − lo)_j · max_i Σ_k |Y_ik|
-    |𝒟F(X)_kj| in floating point, only picks a halving (None without Y)."""
+    (the mean value theorem: no zero in X). Y is the inverse of 𝒟F(X)'s midpoint matrix. The
+    smear of coordinate j, (hi − lo)_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj| in floating point, only
+    picks a halving (None without Y). ``X``: the box's intervals, if already made."""
     d = len(lo)
     c = (lo + hi) / 2
-    X, C = evaluator.box(lo, hi), evaluator.box(c, c)
+    X, C = evaluator.box(lo, hi) if X is None else X, evaluator.box(c, c)
     FC, JX = F(C), J(X)
     if not _finite(evaluator, FC) or not _finite(evaluator, JX):
         return None, None
-    zero, one = evaluator.interval(0.0, 0.0), evaluator.interval(1.0, 1.0)
-    delta = [X[j] - C[j] for j in range(d)]
-    JX = [JX[i * d:(i + 1) * d] for i in range(d)]
-    if centred and _excludes_zero([FC[i] + sum((JX[i][j] * delta[j] for j in range(d)), zero) for i in range(d)],
-                      evaluator):
+    FC, JX, C = _objects(FC), _objects(JX, (d, d)), _objects(C)
+    delta = _objects(X) - C
+    if centred and _excludes_zero(FC + JX @ delta, evaluator):
         return EXCLUDED, None
-    Jc = np.array([evaluator.upper(v) / 2 + evaluator.lower(v) / 2 for v in J(C)]).reshape(d, d)
-    if not np.all(np.isfinite(Jc)):
-        return None, None
+    low, high = (b.reshape(d, d) for b in _as_float_box(JX.ravel(), evaluator))
+    Jm = low / 2 + high / 2
     try:
-        Y = np.linalg.inv(Jc)
+        Y = np.linalg.inv(Jm)
     except np.linalg.LinAlgError:
         return None, None
-    if not np.all(np.isfinite(Y)) or np.linalg.cond(Jc) > 1e14:
-        return None, None
-    low, high = _as_float_box([v for row in JX for v in row], evaluator)
-    smear = (hi - lo) * (np.abs(Y) @ np.maximum(-low, high).reshape(d, d)).max(axis=0)
-    Ya = [[evaluator.interval(float(Y[i, j]), float(Y[i, j])) for j in range(d)] for i in range(d)]
-    out = []
+    if not np.all(np.isfinite(Y)) or np.abs(Jm).sum(axis=0).max() * np.abs(Y).sum(axis=0).max() > 1e14:
+        return None, None   # the 1-norm condition number: Y is no preconditioner
+    smear = (hi - lo) * (np.abs(Y) @ np.maximum(-low, high)).max(axis=0)
+    Ya = _objects([evaluator.interval(y, y) for y in Y.ravel().tolist()], (d, d))
+    M = -(Ya @ JX)
     for i in range(d):
-        value = C[i] - sum((Ya[i][k] * FC[k] for k in range(d)), zero)
-        for j in range(d):
-            m = (one if i == j else zero) - sum((Ya[i][k] * JX[k][j] for k in range(d)), zero)
-            value += m * delta[j]
-        out.append(value)
-    return _as_float_box(out, evaluator), smear
+        M[i, i] = M[i, i] + evaluator.interval(1.0, 1.0)
+    return _as_float_box(C - Ya @ FC + M @ delta, evaluator), smear
 
 
 def _excludes_zero(values, evaluator=ARB):
@@ -154,7 +154,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         if _excludes_zero(values, evaluator):
             out.excluded += 1
             continue
-        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True) if smooth(box) else (None, None)
+        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True, X=box) if smooth(box) else (None, None)
         if K is EXCLUDED:
             out.excluded += 1
             continue
