@@ -140,7 +140,7 @@ class _Complement:
 def _guard_value(fun, x, name: str) -> float:
     """Evaluate a set function and return its value as a float."""
     value = fun(x)
-    if np.ndim(value) != 0:
+    if type(value) is not float and np.ndim(value) != 0:
         raise ValueError(f"system.{name} must return a scalar, got an array of shape {np.shape(value)}.")
     return float(value)
 
@@ -677,7 +677,7 @@ class _Run:
     def jump(self) -> _Action | _Stop:
         x_new, values = self.image if self.image is not None else (self.jump_image(self.x), None)
         self.image = None
-        if not np.isfinite(x_new).all():
+        if values is None and not np.isfinite(x_new).all():  # (end_of_flow gives values of finite images only)
             return _Stop(
                 TerminationCause.NON_FINITE_STATE,
                 f"The jump map returned the non-finite state {x_new} at {self.where()} "
@@ -736,15 +736,16 @@ class _Run:
         t, x = run.t, run.x
         finite = np.isfinite(x).all(axis=1)
         increasing = t[1:] > t[:-1]
-        if not (finite.all() and increasing.all()):  # up to the first non-finite sample, without repeated times
+        all_finite = bool(finite.all())
+        if not (all_finite and increasing.all()):  # up to the first non-finite sample, without repeated times
             keep = np.logical_and.accumulate(finite)
             keep[1:] &= increasing
             t, x = t[keep], x[keep]
         self.segments[-1] = (t, x, run.sol if t.size > 1 else None)
         self.t, self.x = float(t[-1]), x[-1]
 
-        non_finite = self.non_finite_value(t_start, x_start) if run.status == -1 or not finite.all() else None
-        if not finite.all() or non_finite is not None:
+        non_finite = self.non_finite_value(t_start, x_start) if run.status == -1 or not all_finite else None
+        if not all_finite or non_finite is not None:
             detail = "" if non_finite is None else f": flow_map(x) = {non_finite}"
             return _Stop(
                 TerminationCause.NON_FINITE_STATE,
