@@ -9,7 +9,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -312,19 +311,13 @@ HEAVY = ("numpy", "scipy", "sympy", "matplotlib", "flint", "hypothesis")
 
 
 @pytest.mark.parametrize("flag", ["--version", "--help"])
-def test_version_and_help_are_fast_and_import_nothing_heavy(flag):
+def test_version_and_help_import_nothing_heavy(flag):
+    """(How fast they are: benchmarks/bench_startup.py.)"""
     code = (f"import sys; from synverify.cli import main; code = main([{flag!r}]); "
             f"heavy = [m for m in {HEAVY!r} if m in sys.modules]; "
             "assert code == 0 and not heavy, heavy")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
-    best = float("inf")
-    for _ in range(5):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "synverify.cli", flag], capture_output=True, timeout=60,
-                       check=True)
-        best = min(best, time.perf_counter() - t0)
-    assert best <= 0.3, f"synverify {flag} took {best:.3f} s (whole process, best of 5)"
 
 
 def test_one_line_contract_in_a_real_process(tmp_path):
