@@ -119,6 +119,30 @@ def test_nested_piecewise_evaluates_the_selected_branches(evaluator):
             assert lower == pytest.approx(low, rel=1e-8) and upper == pytest.approx(high, rel=1e-8)
 
 
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+def test_branch_only_subexpressions_give_the_eager_values(evaluator):
+    """Common subexpressions needed only in one branch are computed only where that branch is
+    (forms._lazy_cse): on boxes where the conditions hold, fail or are undecided, every value is
+    the one of the plainly generated code, which computes everything."""
+    from synverify.proof import forms
+
+    r = sp.sqrt(x ** 2 + y ** 2)
+    shared = sp.log(r) * r ** 2
+    exprs = [sp.Piecewise((shared * x, r <= 1), (0, True)) + sp.Piecewise((shared * y, r <= 1), (x, True)),
+             sp.Piecewise((sp.Piecewise((shared, x <= 0), (shared ** 2, True)), y <= 0), (r, True)),
+             shared + sp.Piecewise((shared * x, r <= 1), (1, True))]
+    lazy = IntervalForm(exprs, (x, y), {}, evaluator)
+    translated = [forms._translate(e) for e in forms._with_signs(exprs, (x, y), {})]
+    eager = sp.lambdify((x, y), translated, modules=[evaluator.functions], cse=True)
+    for lo, hi in [((0.1, 0.1), (0.3, 0.2)), ((2.0, 2.0), (3.0, 3.0)), ((0.5, 0.5), (0.9, 0.9)),
+                   ((-0.3, -0.4), (0.2, -0.1)), ((-2.0, -0.1), (0.5, 0.3))]:
+        box = evaluator.box(lo, hi)
+        got = [(evaluator.lower(v), evaluator.upper(v)) for v in lazy(box)]
+        want = [(evaluator.lower(v), evaluator.upper(v)) for v in
+                (evaluator.number(v) if isinstance(v, (int, float)) else v for v in eager(*box))]
+        np.testing.assert_array_equal(got, want, err_msg=str((lo, hi)))
+
+
 def test_log_of_a_possibly_negative_argument_is_undefined_not_a_number():
     form = IntervalForm([sp.log(x)], (x,), {})
     assert np.isnan(form.bounds(ARB.box([-1e-9], [1.0]))[0][0])

@@ -61,6 +61,63 @@ class _pw(sp.Function):
         return f"_pw(({c} := {condition}), (({a}) if {c} != 0 else None), (({b}) if {c} != 1 else None))"
 
 
+class _when(sp.Function):
+    """_when(c, side, e): a subexpression needed only in one branch of Piecewise with the
+    condition c — side 0 the branch taken unless c is certainly false, 1 unless it is certainly
+    true — computed only then (None otherwise, where that branch is skipped too)."""
+
+    def _pythoncode(self, printer):
+        condition, side, expr = self.args
+        skip = 0 if side == 0 else 1
+        return f"(({printer._print(expr)}) if {printer._print(condition)} != {skip} else None)"
+
+
+def _branch_guards(replacements, reduced):
+    """{symbol: (condition, side)} for the common subexpressions of ``sp.cse`` needed only in
+    one branch of Piecewise whose condition is an earlier subexpression computed everywhere;
+    the others are computed everywhere. A reverse pass: a subexpression's uses are known when
+    it is reached, those inside a guarded one counting as that one's branch."""
+    index = {symbol: i for i, (symbol, _) in enumerate(replacements)}
+    never = set()
+    while True:
+        uses = {symbol: set() for symbol in index}
+        guards = {}
+
+        def visit(expr, context):
+            if expr in uses:
+                uses[expr].add(context)
+            elif isinstance(expr, _pw) and expr.args[0] in index:
+                condition, a, b = expr.args
+                visit(condition, context)
+                visit(a, (condition, 0))
+                visit(b, (condition, 1))
+            else:
+                for arg in expr.args:
+                    visit(arg, context)
+
+        for expr in reduced:
+            visit(expr, None)
+        for symbol, expr in reversed(replacements):
+            (context,) = uses[symbol] if len(uses[symbol]) == 1 else (None,)
+            if context is not None and symbol not in never and index[context[0]] < index[symbol]:
+                guards[symbol] = context
+            visit(expr, guards.get(symbol))
+        conditional = {symbol for symbol, (condition, _) in guards.items() if condition in guards}
+        if not conditional:
+            return guards
+        never |= conditional  # a guard's condition must itself be computed everywhere
+
+
+def _lazy_cse(exprs):
+    """``sp.cse`` for the generated code, with :func:`_branch_guards`' subexpressions computed
+    only where their branch is: a decided Piecewise condition skips the other branch's shared
+    work too (lambdify's ``cse`` argument)."""
+    replacements, reduced = sp.cse(exprs, list=False)
+    guards = _branch_guards(replacements, reduced)
+    return [(symbol, _when(*guards[symbol], expr) if symbol in guards else expr)
+            for symbol, expr in replacements], reduced
+
+
 class _sign(sp.Function):
     """_sign(d, strict): whether d ≥ 0 (d > 0 if strict) on the box: True, False or undecided."""
 
@@ -435,7 +492,8 @@ class IntervalForm:
 
         try:  # the source is cached (synverify.cache): on a hit nothing is translated
             self._fn = lambdify_by_key(_form_key(exprs, symbols, parameters, evaluator),
-                                       list(symbols) + params, translated, [evaluator.functions])
+                                       list(symbols) + params, translated, [evaluator.functions],
+                                       cse=_lazy_cse)
         except (TypeError, NotImplementedError) as error:  # incl. sympy's PrintMethodNotImplementedError
             raise NotCompilable(f"not expressible in interval arithmetic: {error}".splitlines()[0]) from error
         self._values = [evaluator.number(parameters[p]) for p in params]
