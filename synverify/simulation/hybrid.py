@@ -41,8 +41,12 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
-from scipy.integrate._ivp.rk import Dop853DenseOutput
 from scipy.optimize import brentq
+
+try:  # scipy's private class of a DOP853 step's interpolant (_dop853_values reads its fields)
+    from scipy.integrate._ivp.rk import Dop853DenseOutput
+except ImportError:  # then every OdeSolution is called itself
+    Dop853DenseOutput = None
 
 __all__ = [
     "ArcCheck",
@@ -159,8 +163,8 @@ def _dop853_values(solution, t: np.ndarray) -> np.ndarray | None:
     ``Dop853DenseOutput``'s sum, the same operations on every point, so the same values. None
     for any other solution (then it is called itself)."""
     steps = getattr(solution, "interpolants", None)
-    if not (isinstance(solution, OdeSolution) and solution.ascending and steps
-            and all(type(step) is Dop853DenseOutput for step in steps)):
+    if not (Dop853DenseOutput is not None and isinstance(solution, OdeSolution) and solution.ascending
+            and steps and all(type(step) is Dop853DenseOutput for step in steps)):
         return None
     flat = t.reshape(-1)
     k = np.clip(np.searchsorted(solution.ts_sorted, flat, side=solution.side) - 1, 0, solution.n_segments - 1)
