@@ -27,10 +27,12 @@ from pathlib import Path
 
 from . import __version__
 
-__all__ = ["key", "get", "put", "enabled", "directory", "NoCache", "DIR_ENV", "NO_CACHE_ENV"]
+__all__ = ["key", "get", "put", "enabled", "directory", "keep_hypothesis_here", "NoCache", "DIR_ENV",
+           "NO_CACHE_ENV"]
 
 DIR_ENV = "SYNVERIFY_CACHE_DIR"
 NO_CACHE_ENV = "SYNVERIFY_NO_CACHE"
+HYPOTHESIS_ENV = "HYPOTHESIS_STORAGE_DIRECTORY"
 _MAGIC = b"synverify-cache-1 "
 _source_digests: dict = {}
 
@@ -116,6 +118,31 @@ def put(name: str, payload: bytes) -> None:
         os.replace(temporary, folder / name)
     except OSError:
         Path(temporary).unlink(missing_ok=True)
+
+
+def keep_hypothesis_here() -> None:
+    """Point hypothesis's storage (it caches the constants it draws from in ``.hypothesis/``,
+    by default in the current directory) at ``hypothesis/`` under :func:`directory`, or at a
+    temporary directory removed at exit when the cache is off, so that a command run anywhere
+    leaves nothing behind there. A user's own ``HYPOTHESIS_STORAGE_DIRECTORY`` is kept. For the
+    command line only: a test session's hypothesis settings are the user's."""
+    if os.environ.get(HYPOTHESIS_ENV):
+        return
+    folder = directory()
+    try:
+        if not enabled():
+            raise OSError
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        place = str(folder / "hypothesis") if _private(folder) else None
+    except OSError:
+        place = None
+    if place is None:
+        import atexit
+        import shutil
+
+        place = tempfile.mkdtemp(prefix="synverify-hypothesis-")
+        atexit.register(shutil.rmtree, place, ignore_errors=True)
+    os.environ[HYPOTHESIS_ENV] = place
 
 
 class NoCache(argparse.Action):

@@ -946,6 +946,9 @@ def main(argv=None) -> int:
             args = _parse(_parser(), argv)
         except SystemExit as exc:  # --help, --version
             return exc.code if isinstance(exc.code, int) else 0
+        from .cache import keep_hypothesis_here
+
+        keep_hypothesis_here()
         if args.command == "verify":
             return _verify(args)
         if args.command == "report":

@@ -2,6 +2,7 @@
 never meets a stale entry, a damaged entry is not trusted, the switches turn it off, and two
 processes writing one key leave a whole entry."""
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -343,3 +344,20 @@ def test_a_hit_knows_the_assumptions_sympy_had_worked_out(cache_dir):
     (loaded,) = cached_expressions("facts", (x, y), lambda: pytest.fail("computed again"))
     assert loaded._assumptions is not type(loaded).default_assumptions
     assert loaded._assumptions.get("positive") is True
+
+
+@pytest.mark.parametrize("switch", [[], ["--no-cache"]])
+def test_a_verify_run_leaves_no_hypothesis_directory_where_it_runs(tmp_path, switch):
+    """hypothesis stores its constants cache in .hypothesis/ of the current directory unless told
+    otherwise: the command line puts it in synverify's cache directory (a temporary one, removed,
+    when the cache is off)."""
+    here, home = tmp_path / "here", tmp_path / "cache"
+    here.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in (cache.HYPOTHESIS_ENV, cache.NO_CACHE_ENV)}
+    env[cache.DIR_ENV] = str(home)
+    done = subprocess.run([sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper",
+                           "--controller", "hybrid", "--budget", "quick", "--no-simulate", *switch],
+                          cwd=here, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert list(here.iterdir()) == []
+    assert (home / "hypothesis").is_dir() == (not switch)
