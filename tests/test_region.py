@@ -103,7 +103,8 @@ def test_chart_simplification_rewrites_the_distance_and_keeps_the_function():
     distance = sp.sqrt((x[0] - named["po1"]) ** 2 + (x[1] - named["po2"]) ** 2)
     assert frame.simplified(distance) == named["r_o"] + named["epsilon"]
     phi = frame.symbols[0]
-    assert not _agree(sp.sin(phi) ** 2, sp.Integer(1), phi, 0.0, 6.3, q.parameters)  # refused
+    assert _agree(sp.sin(phi) ** 2 + sp.cos(phi) ** 2, sp.Integer(1))
+    assert not _agree(sp.sin(phi) ** 2, sp.Integer(1))  # refused
     # the Taylor form's enclosure of g − c contains g − c at points of random boxes
     level_fn, c = frame.fn(red.level_in(frame)), 72.0
     form, rng = _Taylor(frame, red, c), np.random.default_rng(1)

@@ -219,7 +219,8 @@ class _Frame:
         """``expr(e)`` for the interval forms: on a chart, every power (other than a positive
         integer one) of a function of the chart's parameter alone simplified by trigsimp, e.g.
         the distance sqrt(r²cos²φ + r²sin²φ) = r, so that φ occurs less often (an enclosure
-        over a box of φ widens with every occurrence); each rewrite confirmed at 17 angles."""
+        over a box of φ widens with every occurrence); a rewrite is kept only if the sound zero test
+        (:func:`~synverify.model.identity.reduces_to_zero`) confirms it."""
         e = self.expr(e)
         if not self.to_base:
             return e
@@ -232,8 +233,8 @@ class _Frame:
 
         def rewrite(a):
             if a not in known:
-                b = sp.Pow(sp.trigsimp(a.base), a.exp)
-                known[a] = b if _agree(a, b, phi, self.lo[0], self.hi[0], self.q.parameters) else a
+                base = sp.trigsimp(a.base)
+                known[a] = sp.Pow(base, a.exp) if _agree(a.base, base) else a
             return known[a]
 
         return e.replace(target, rewrite)
@@ -259,10 +260,11 @@ class _Frame:
         return boundary_points(self.q.base.compiled(), count, seed, self.index)
 
 
-def _agree(a, b, phi, lo, hi, parameters):
-    """a = b (functions of φ) at 17 angles of [lo, hi], to rounding."""
-    A, B = vectorize([a, b], [phi], parameters)(np.linspace(lo, hi, 17)[:, None]).T
-    return bool(np.all(np.isfinite(A)) and np.all(np.abs(A - B) <= 1e-12 * (1 + np.abs(A))))
+def _agree(a, b) -> bool:
+    """a ≡ b, shown by the sound zero test (a sympy rewrite is not trusted on its own)."""
+    from ..model.identity import reduces_to_zero
+
+    return a == b or reduces_to_zero(a - b)
 
 
 def _covers(X, a, b, cq0, index, scale, samples=256, grid=4096):
