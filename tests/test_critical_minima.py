@@ -1,4 +1,4 @@
-"""The local-minimum filter of Ψ's root-finder starts (synverify.checks.critical._local_minima):
+"""The local-minimum filter of Ψ's root-finder starts (synverify.checks.critical.local_minima):
 the same starts as asking every sample for its neighbours, in a fraction of the queries."""
 
 import types
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from synverify.checks.critical import _local_minima
+from synverify.checks.critical import local_minima
 
 
 def _every_sample_asked(Z, values, q, count, neighbours=12):
@@ -26,10 +26,10 @@ def test_same_starts_as_every_sample_asked(d, n, count):
     Z = rng.uniform(-1, 2, size=(n, d))
     values = np.sin(3 * Z).sum(axis=1) ** 2 + 0.1 * rng.random(n)
     values[rng.integers(0, n, n // 10)] = values.min()  # ties, at the lowest value too
-    assert np.array_equal(_local_minima(Z, values, q, count), _every_sample_asked(Z, values, q, count))
+    assert np.array_equal(local_minima(Z, values, q, count), _every_sample_asked(Z, values, q, count))
 
 
 def test_one_sample():
     q = types.SimpleNamespace(search_box=(np.zeros(2), np.ones(2)))
     Z = np.array([[0.5, 0.5]])
-    assert np.array_equal(_local_minima(Z, np.array([1.0]), q, 3), Z)
+    assert np.array_equal(local_minima(Z, np.array([1.0]), q, 3), Z)

@@ -17,7 +17,7 @@ from .common import named, proof_for, timer
 from .context import Context, CriticalSet
 from .result import CheckResult, Verdict
 
-__all__ = ["check_critical_set", "critical_set", "check_c4", "check_a1", "base_context"]
+__all__ = ["check_critical_set", "critical_set", "check_c4", "check_a1", "base_context", "local_minima"]
 
 
 def _match(points, reference, tol):
@@ -28,7 +28,7 @@ def _match(points, reference, tol):
     return dist.min(axis=1) <= tol
 
 
-def _local_minima(Z, values, q, count, neighbours=12):
+def local_minima(Z, values, q, count, neighbours=12):
     """The ``count`` lowest samples whose value is the smallest among their ``neighbours``
     nearest samples (box-normalized), lowest first (ties by index). Only the lowest samples are
     asked for their neighbours, in growing prefixes of the values' order until ``count`` minima
@@ -134,7 +134,7 @@ def check_critical_set(q, budget, seed, context=None):
     with timer() as elapsed:
         cq = q.compiled()
         Z, norm_F = _samples_with_flow_norm(cq, budget, seed)
-        starts = [_local_minima(Z, norm_F, q, budget.starts * 32) if len(Z) else Z, cq.desired,
+        starts = [local_minima(Z, norm_F, q, budget.starts * 32) if len(Z) else Z, cq.desired,
                   _far_starts(cq, budget, seed)]
         if q.base is not None:  # the base's critical points, lifted and nudged (see Prop. 1/2 proofs)
             base = base_context(q, budget, seed, context)

@@ -131,21 +131,11 @@ def at_A_tolerance(q):
 
 # ------------------------------------------------------------------ critical points
 
-def _local_minima(q, Z, values, count, neighbours=12):
-    """Samples whose value is the smallest among their nearest neighbours (box-normalized)."""
-    from scipy.spatial import cKDTree
-
-    lo, hi = (np.asarray(b, float) for b in q.search_box)
-    U = (Z - lo) / (hi - lo)
-    _, index = cKDTree(U).query(U, k=min(neighbours, len(Z)))
-    minima = np.flatnonzero(values <= values[index].min(axis=1))
-    return Z[minima[np.argsort(values[minima])][:count]]
-
-
 def _equilibria_from_samples(q, flow_q, thetas, count):
     """Equilibria of ``flow_q``'s flow (a quadruple on the same state space as ``q``) from the
     local minima of its ‖F‖ over Sobol points of 𝒳 and a layer next to ∂𝒳 (θ set to each of
     ``thetas`` when given), and from 𝒜."""
+    from ..checks.critical import local_minima
     from ..search.optimize import find_equilibria
     from ..search.sampling import domain_points, near_boundary_points
     from ..search.worst import box_scale
@@ -162,7 +152,7 @@ def _equilibria_from_samples(q, flow_q, thetas, count):
             norm_F = np.linalg.norm(fq.F(S), axis=1)
         finite = np.isfinite(norm_F)
         if finite.any():
-            starts.append(_local_minima(q, S[finite], norm_F[finite], count))
+            starts.append(local_minima(S[finite], norm_F[finite], q, count))
     return find_equilibria(fq, np.vstack(starts), iterations=40)
 
 
