@@ -76,39 +76,6 @@ def test_krawczyk_is_complete_with_the_undesired_point_enclosed(engine_only):
         assert np.all(b - a < 1e-9)
 
 
-def test_the_search_system_tables_the_barrier_over_the_domain(engine_only):
-    """Ψ's search system (natural ∩ factored): the barrier's part of F has a log pole at
-    d = r_o, so it has no table over the search box, but one over the part of it in 𝒳
-    (d ≥ r_o + ε = 2.1); G and 𝒟G still contain F and its Jacobian at points sampled in boxes
-    across the barrier's threshold and across ∂𝒳 (where the table gives way to the Piecewise)."""
-    from synverify.model.compiled import vectorize
-    from synverify.proof.engine import interval_forms
-
-    q = engine_only
-    G, J, variables = interval_forms(q).critical_search
-    tables = G.forms[1].tables
-    assert len(tables) == 1 and 2.1 - 1e-6 < tables[0][3].edges[0] <= 2.1
-    F = sp.Matrix(q.closed_loop)
-    f = vectorize(list(F), q.coordinates, q.parameters)
-    jac = vectorize(list(F.jacobian(sp.Matrix(q.coordinates))), q.coordinates, q.parameters)
-    rng = np.random.default_rng(11)
-    for _ in range(40):
-        angle, d = rng.uniform(0, 2 * np.pi), rng.uniform(2.0, 2.7)
-        lo = np.array([d * np.cos(angle), 5 + d * np.sin(angle), rng.uniform(-3, 2.9)])
-        hi = lo + rng.uniform(0.01, 0.3, 3)
-        Z = lo + rng.random((300, 3)) * (hi - lo)
-        Z = Z[q.compiled().in_domain(Z)]
-        for form, fn in ((G, f), (J, jac)):
-            values, enclosures = fn(Z), form(ARB.box(lo, hi))
-            low = np.array([ARB.lower(v) for v in enclosures])
-            high = np.array([ARB.upper(v) for v in enclosures])
-            finite = np.isfinite(low) & np.isfinite(high)
-            slack = 1e-9 * (1 + np.abs(values).max(axis=0, initial=0))   # the float reference's rounding
-            if len(Z):
-                assert np.all(low[finite] <= values.min(axis=0)[finite] + slack[finite]), (lo, hi)
-                assert np.all(values.max(axis=0)[finite] <= high[finite] + slack[finite]), (lo, hi)
-
-
 def test_an_undefined_enclosure_partly_outside_the_region_is_halved_along_its_coordinates():
     """g = log(x) + 1 on 𝒳 = {x ≥ 0.1}: g is undefined on boxes reaching x ≤ 0, and halving y
     never helps. With the region's coordinates (x) halved first the paving needs a fraction of

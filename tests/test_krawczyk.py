@@ -1,13 +1,12 @@
 """Ψ's zero search (issue 9): the regrouped critical system, the continuity analysis that
-decides where Krawczyk may run, the lazy intersection of natural and factored enclosures, and
-the object-array Krawczyk step in both arithmetics."""
+decides where Krawczyk may run, the intersection of natural and factored enclosures, and the
+object-array Krawczyk step in both arithmetics."""
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from synverify.proof.factored import (Intersection, continuous_in_one_argument, excludes_zero, jumps,
-                                      regroup)
+from synverify.proof.factored import Intersection, continuous_in_one_argument, jumps, regroup
 from synverify.proof.forms import ARB, MPMATH_IV, BranchGuard, IntervalForm
 from synverify.proof.krawczyk import enclose_zeros, krawczyk_step
 from synverify.proof.paving import PavingBudget
@@ -105,7 +104,7 @@ def test_krawczyk_runs_across_a_kink_and_finds_both_zeros():
     assert not BranchGuard(jumps(jump, [x]), [x])(ARB.box([-0.01], [0.3]))
 
 
-def test_the_intersection_stops_once_decided_and_takes_the_natural_form_at_a_point():
+def test_the_intersection_takes_the_natural_form_at_a_point_and_meets_elsewhere():
     calls = []
 
     def counted(form, name):
@@ -116,15 +115,12 @@ def test_the_intersection_stops_once_decided_and_takes_the_natural_form_at_a_poi
 
     tight = IntervalForm([x - 2], [x])
     wide = IntervalForm([x - 2 + sp.Mul(x, 1 - x, evaluate=False) + x ** 2 - x], [x])  # x − x² + x² − x
-    both = Intersection(counted(wide, "wide"), counted(tight, "tight"),
-                        decided=lambda values: excludes_zero(ARB, values))
-    both(ARB.box([-3.0], [-2.5]))   # the first form excludes 0 already
-    assert calls == ["wide"]
+    both = Intersection(counted(wide, "wide"), counted(tight, "tight"))
     value = both(ARB.box([1.5], [2.5]))[0]
-    assert calls == ["wide", "wide", "tight"]
+    assert calls == ["wide", "tight"]
     assert ARB.lower(value) >= -0.5 - 1e-6 and ARB.upper(value) <= 0.5 + 1e-6   # a ball's radius rounds up
     both(ARB.box([1.25], [1.25]))
-    assert calls[-1] == "wide" and len(calls) == 4
+    assert calls == ["wide", "tight", "wide"]
 
 
 @pytest.mark.parametrize("ev", [ARB, MPMATH_IV], ids=["arb", "mpmath"])

@@ -120,25 +120,6 @@ class IntervalQuadruple:
         return form(G), form(jac), variables
 
     @cached_property
-    def critical_search(self):
-        """(G, 𝒟G, variables) of Ψ's zero search: :attr:`critical_system` with each of G and 𝒟G
-        also enclosed through the tables of its Piecewise functions of one distance (over the
-        part of the search box in 𝒳, :class:`~synverify.proof.factored.FactoredForm`), the two
-        enclosures intersected (:class:`~synverify.proof.factored.Intersection`); the natural
-        system where nothing is tabled or q has a manifold (Lagrange multipliers)."""
-        from .factored import FactoredForm, Intersection, excludes_zero
-
-        natural = self.critical_system
-        if self.q.manifold:
-            return natural
-        ev, out = self.evaluator, []
-        decided = (lambda values: excludes_zero(ev, values), None)  # G: once it excludes 0
-        for form, exprs, until in zip(natural[:2], self.critical_expressions[:2], decided):
-            factored = FactoredForm(self.q, exprs, evaluator=ev, within_domain=True, regrouped=True)
-            out.append(Intersection(form, factored, evaluator=ev, decided=until) if factored.tables else form)
-        return (*out, natural[2])
-
-    @cached_property
     def critical_guard(self) -> BranchGuard:
         """Where the critical system is continuous and piecewise C¹ (the premise of Krawczyk
         and the centred form, the mean value inclusion): no switching function of a term it may

@@ -34,8 +34,7 @@ import sympy as sp
 from .exterior import _Table
 from .forms import ARB, IntervalForm
 
-__all__ = ["FactoredForm", "Intersection", "exact_parameters", "excludes_zero", "jumps", "regroup",
-           "split_piecewise"]
+__all__ = ["FactoredForm", "Intersection", "exact_parameters", "jumps", "regroup", "split_piecewise"]
 
 
 def exact_parameters(parameters) -> dict:
@@ -279,11 +278,9 @@ class FactoredForm:
     each Piecewise of one scalar argument through certified tables (see the module).
 
     Parameters substituted as their exact decimals; tables over g's range on q's search box, in
-    ``evaluator`` — ``within_domain``: over the part of it in 𝒳 (:func:`_domain_range`; a barrier's
-    log is finite there), ``regrouped``: the expressions with the table symbols put in then
-    regrouped (:func:`regroup`). ``tables`` lists (y, g, f, table)."""
+    ``evaluator``. ``tables`` lists (y, g, f, table)."""
 
-    def __init__(self, q, exprs, variables=None, evaluator=ARB, within_domain=False, regrouped=False):
+    def __init__(self, q, exprs, variables=None, evaluator=ARB):
         self.evaluator = evaluator
         variables = list(q.coordinates if variables is None else variables)
         values = exact_parameters(q.parameters)
@@ -297,12 +294,11 @@ class FactoredForm:
                 if found is None:
                     continue
                 g, s, parts = found
-                cut = _domain_range(q, g, s, values) if within_domain else (-np.inf, np.inf)
                 for _, f in parts:
                     if f.is_number:
                         built[f, g] = (f, None)   # a constant part (the zero branches' sum)
                     elif (f, g) not in built:
-                        built[f, g] = self._table(f, s, g, q.coordinates, cut)
+                        built[f, g] = self._table(f, s, g, q.coordinates)
                         if built[f, g] is not None:
                             self.tables.append((built[f, g][0], g, f, built[f, g][1]))
                             fallbacks.append(f.xreplace({s: g}))
@@ -311,8 +307,6 @@ class FactoredForm:
                 total = sp.Add(*[u * built[f, g][0] for u, f in parts])
                 replace[pw] = total
         self.exprs = [e.xreplace(replace) for e in exprs]
-        if regrouped:
-            self.exprs = [regroup(e, variables) for e in self.exprs]
         used = set().union(*(e.free_symbols for e in self.exprs))
         keep = [k for k, (y, *_) in enumerate(self.tables) if y in used]
         self.tables, fallbacks = [self.tables[k] for k in keep], [fallbacks[k] for k in keep]
@@ -323,13 +317,12 @@ class FactoredForm:
         self._arguments = IntervalForm(arguments, variables, {}, evaluator)
         self._fallbacks = IntervalForm(fallbacks, variables, {}, evaluator)
 
-    def _table(self, f, s, g, coordinates, cut=(-np.inf, np.inf)):
-        """(y, table) for f over g's range on the search box (within ``cut``), or None (not
-        finite there)."""
+    def _table(self, f, s, g, coordinates):
+        """(y, table) for f over g's range on the search box, or None (not finite there)."""
         ev = self.evaluator
         g_range = IntervalForm([g], coordinates, {}, ev)(self._box)[0]
-        a, b = max(ev.lower(g_range), cut[0]), min(ev.upper(g_range), cut[1])
-        if not (np.isfinite(a) and np.isfinite(b) and a < b):
+        a, b = ev.lower(g_range), ev.upper(g_range)
+        if not (np.isfinite(a) and np.isfinite(b)):
             return None
         pad = 1e-9 * (1 + abs(a) + abs(b))   # the float bounds may round inward
         line = types.SimpleNamespace(coordinates=(s,), search_box=(np.array([a - pad]), np.array([b + pad])))
@@ -388,50 +381,20 @@ class _Lookup:
                            max(self.high[level][first], self.high[level][other]))
 
 
-def _domain_range(q, g, s, values):
-    """(lo, hi): the values g takes on 𝒳 as far as q's domain constraints that are affine
-    functions of g alone say (h = αg + β ≥ 0), as floats rounded outward; (−∞, ∞) without one."""
-    lo, hi = -np.inf, np.inf
-    into = {g: s, **({g.base: s ** 2} if _is_sqrt(g) else {})}
-    for h in q.domain:
-        h = sp.expand(sp.sympify(h).xreplace(values).xreplace(into))
-        if h.free_symbols != {s} or not h.is_polynomial(s) or sp.degree(h, s) != 1:
-            continue
-        alpha, beta = sp.Poly(h, s).all_coeffs()
-        bound = float(-beta / alpha)
-        if alpha > 0:
-            lo = max(lo, float(np.nextafter(bound, -np.inf)))
-        else:
-            hi = min(hi, float(np.nextafter(bound, np.inf)))
-    return lo, hi
-
-
 class Intersection:
     """Several enclosures of the same expressions as one form: each expression's enclosure is
     the intersection of the finite ones (each contains the true range, so does their meet).
+    On a point box only the first form is evaluated (the natural form selects one branch
+    there, exactly; a table's cell is wider)."""
 
-    The forms are evaluated in turn and the rest skipped once ``decided(values)`` holds for
-    the meet so far (Ψ's G: once a component excludes 0); on a point box only the first form
-    is evaluated (the natural form selects one branch there, exactly)."""
-
-    def __init__(self, *forms, evaluator=ARB, decided=None):
-        self.forms, self.evaluator, self.decided = forms, evaluator, decided
+    def __init__(self, *forms, evaluator=ARB):
+        self.forms, self.evaluator = forms, evaluator
 
     def __call__(self, box):
         ev = self.evaluator
-        out = self.forms[0](box)
         if all(ev.lower(v) == ev.upper(v) for v in box):
-            return out
-        for form in self.forms[1:]:
-            if self.decided is not None and self.decided(out):
-                break
-            out = [_meet_finite(ev, pair) for pair in zip(out, form(box))]
-        return out
-
-
-def excludes_zero(ev, values) -> bool:
-    """Some enclosure of ``values`` excludes 0 (a NaN bound compares False)."""
-    return any(ev.lower(v) > 0 or ev.upper(v) < 0 for v in values)
+            return self.forms[0](box)
+        return [_meet_finite(ev, values) for values in zip(*(form(box) for form in self.forms))]
 
 
 def _finite(ev, v) -> bool:
