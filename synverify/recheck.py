@@ -347,6 +347,9 @@ class _Rechecker:
         if _excludes_zero(G(ev.box(lo, hi)), ev):
             return _Zero(False, "F has no zero in the box around the stored point (an enclosure "
                          "of F excludes 0)")
+        if not iq.critical_guard(ev.box(lo, hi)):
+            return _Zero(False, "F may jump in the box around the stored point (a switching function "
+                         "can vanish there): the mean value inclusion Krawczyk rests on fails")
         K = krawczyk_step(G, jac_G, lo, hi, ev)
         if K is None:
             return _Zero(False, "the Krawczyk operator cannot be formed on the box around the stored "

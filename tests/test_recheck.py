@@ -421,3 +421,24 @@ def test_an_engine_only_certificate_rechecks_its_chart_paving(tmp_path, capsys):
     tree["preorder"] = tree["preorder"].replace("P", "O", 1)
     code, out, err = recheck(capsys, tmp_path, tampered)
     assert code == 1 and line_of(out, "hybrid T")
+
+
+def test_a_stored_zero_across_a_jump_of_f_is_not_accepted():
+    """κ = −(x − a) + ε for x ≤ a, −(x − a) − ε beyond (ε = 10⁻⁸, inside the recheck's 10⁻⁷ box):
+    F changes sign at a without vanishing. Krawczyk from the midpoint a would 'prove' a unique
+    zero there (K = a + ε ⊂ int X), since the mean value inclusion it rests on fails across
+    the jump; the recheck must refuse to use it on a box where a switching function can vanish."""
+    import sympy as sp
+
+    from synverify.model.quadruple import Quadruple
+    from synverify.recheck import _Rechecker
+
+    x, th = sp.symbols("x theta", real=True)
+    a, eps = sp.Rational(1, 2), sp.Float(1e-8)
+    kappa = sp.Piecewise((-(x - a) + eps, x <= a), (-(x - a) - eps, True))
+    q = Quadruple(name="jump", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
+                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([kappa]), varpi=sp.Matrix([-th]),
+                  Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0),), domain=(), parameters={},
+                  search_box=(np.array([-2.0, -2.0]), np.array([2.0, 2.0])))
+    zero = _Rechecker({"seed": 0}, None, {})._zero(q, np.array([0.5, 0.0]))
+    assert not zero.ok and "jump" in zero.text
