@@ -176,3 +176,32 @@ def test_krawczyk_encloses_the_paper_critical_set_in_the_box(paper_design):
     assert np.allclose(centres[0], [0, 0, 0], atol=1e-12)
     assert np.allclose(centres[1], [0, 7.2690292642546, 0], atol=1e-10)
     assert all(np.all(b - a < 1e-9) for a, b in found.enclosures)
+
+
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+def test_step_functions_enclose_every_value_on_a_box_across_their_switch(evaluator):
+    """lambdify prints sign as copysign(1, d) and Heaviside as float tests, which read a ball's
+    midpoint: sign over [−0.1, 0.2] came out as exactly 1. They are enclosed as the Piecewise
+    they are."""
+    x = sp.Symbol("x", real=True)
+    box = evaluator.box(np.array([-0.1]), np.array([0.2]))
+    for expr, values in [(sp.sign(x), (-1, 0, 1)), (sp.Heaviside(x), (0, 0.5, 1)),
+                         (sp.diff(sp.Abs(x), x), (-1, 1))]:
+        v = IntervalForm([expr], [x], {}, evaluator)(box)[0]
+        assert all(evaluator.lower(v) <= a <= evaluator.upper(v) for a in values), (expr, v)
+    v = IntervalForm([sp.sign(x)], [x], {}, evaluator)(evaluator.box(np.array([0.1]), np.array([0.2])))[0]
+    assert evaluator.lower(v) == evaluator.upper(v) == 1
+
+
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("make", [sp.acos, sp.asin, sp.erf, sp.floor, lambda x: sp.atan2(1, x)],
+                         ids=["acos", "asin", "erf", "floor", "atan2"])
+def test_a_function_without_an_interval_enclosure_is_not_compilable(evaluator, make):
+    """A function the evaluator has no enclosure for used to fall through to lambdify's math
+    module, which evaluates a ball at its midpoint (acos over [0.1, 0.5] gave one number):
+    no form is made, so no proof can rest on it."""
+    from synverify.proof.forms import NotCompilable
+
+    x = sp.Symbol("x", real=True)
+    with pytest.raises(NotCompilable):
+        IntervalForm([make(x) + x], [x], {}, evaluator)

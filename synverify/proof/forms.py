@@ -152,6 +152,17 @@ def _relational(rel):
     raise TypeError(f"condition {rel} is not supported by the interval engine")
 
 
+def _as_piecewise(step):
+    """sign(d) and Heaviside(d) as the Piecewise they are, so that an undecided sign of d gives
+    the hull of the values (lambdify prints them as float tests, copysign(1, d), which read a
+    ball's midpoint: sign([−0.1, 0.2]) would be 1)."""
+    d = step.args[0]
+    if isinstance(step, sp.sign):
+        return sp.Piecewise((1, d > 0), (-1, d < 0), (0, True))
+    at_zero = step.args[1] if len(step.args) > 1 else sp.Rational(1, 2)
+    return sp.Piecewise((1, d > 0), (0, d < 0), (at_zero, True))
+
+
 def _translate(expr):
     """The expression with every construct the evaluators treat specially made explicit."""
     if isinstance(expr, _Rename):
@@ -161,6 +172,10 @@ def _translate(expr):
         return _q(expr.p, expr.q)
     if not expr.args:
         return expr
+    if isinstance(expr, (sp.sign, sp.Heaviside)):
+        return _translate(_as_piecewise(expr))
+    if isinstance(expr, (sp.floor, sp.ceiling, sp.frac)):
+        raise TypeError(f"{expr.func.__name__} has no enclosure in the interval engine")
     if isinstance(expr, sp.Piecewise):
         (branch, cond), rest = expr.args[0], expr.args[1:]
         if cond in (sp.true, True) or not rest:
@@ -496,6 +511,10 @@ class IntervalForm:
                                        cse=_lazy_cse)
         except (TypeError, NotImplementedError) as error:  # incl. sympy's PrintMethodNotImplementedError
             raise NotCompilable(f"not expressible in interval arithmetic: {error}".splitlines()[0]) from error
+        unsound = sorted(set(self._fn.__code__.co_names) - set(evaluator.functions))
+        if unsound:  # lambdify's fallbacks (math.acos, copysign, floor …) read a ball's midpoint
+            raise NotCompilable(f"not expressible in {evaluator.name}: no enclosure of "
+                                f"{', '.join(unsound)}")
         self._values = [evaluator.number(parameters[p]) for p in params]
 
     def __call__(self, box):
