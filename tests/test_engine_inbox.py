@@ -280,3 +280,20 @@ def test_split_piecewise_separates_coordinate_factors_and_refuses_mixed_function
     assert dict(parts) == {x: sp.Piecewise(((s - 1) ** 2, s < 1), (1, True)),
                            y: sp.Piecewise((1 / s, s < 1), (0, True))}
     assert split_piecewise(sp.Piecewise((sp.log(g * x + 2), g < 1), (0, True)), (x, y)) is None
+
+
+def test_a_controller_with_a_sign_is_verified_not_crashed():
+    """κ = −x − sign(x)/10: F's Jacobian holds DiracDelta, which the float code used to fail on
+    (NameError: an internal error). V̇ = −x² − |x|/10 − θ² ≤ 0 holds; no check may refute it,
+    and the engine, which has no enclosure across the switch, decides nothing it cannot."""
+    from synverify.model.quadruple import Quadruple
+    from synverify.verify import verify_quadruple
+
+    x, th = sp.symbols("x theta", real=True)
+    q = Quadruple(name="sign", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
+                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-x - sp.sign(x) / 10]),
+                  varpi=sp.Matrix([-th]), Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0),),
+                  domain=(), parameters={}, search_box=(np.array([-3.0, -3.0]), np.array([3.0, 3.0])))
+    results = verify_quadruple(q, BUDGETS["quick"], 0)
+    assert not any(r.status.value == "falsified" for r in results.values()), results
+    assert results["C3"].status.value in ("proved", "passed", "inconclusive")

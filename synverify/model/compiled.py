@@ -153,11 +153,17 @@ def lambdify_by_key(key, args, build, modules, cse=True):
 
     On a hit the cached source is executed with its global names bound as lambdify bound them
     (:func:`_bindings`) and ``build`` is never called (so the expressions need not even be formed).
+    For the floating-point modules (``modules`` a name) DiracDelta, in the derivatives of sign,
+    Heaviside and Abs, is evaluated as 0: its value at every float but an exact zero of its
+    argument (evidence, as every float evaluation is; the interval forms have no enclosure of it).
     """
     stored = cache.get(key)
     if stored is not None:
         return _from_source(json.loads(stored), modules, key)
-    fn = sp.lambdify(args, build(), modules=modules, cse=cse)
+    exprs = build()
+    if isinstance(modules, str):
+        exprs = [_without_delta(sp.sympify(e)) for e in exprs]
+    fn = sp.lambdify(args, exprs, modules=modules, cse=cse)
     source, bound = _source(fn), _bindings(fn, modules)
     if source and bound is not None:
         cache.put(key, json.dumps({"source": source, "bindings": bound[0], "namespace": bound[1]}).encode())
@@ -169,6 +175,10 @@ def lambdify(args, exprs, modules, cse=True):
     module name: the key names it)."""
     key = expression_key("lambdify", modules, str(cse), structure_digest(args), structure_digest(exprs))
     return lambdify_by_key(key, args, lambda: exprs, modules, cse)
+
+
+def _without_delta(expr):
+    return expr.replace(sp.DiracDelta, lambda *args: sp.Integer(0)) if expr.has(sp.DiracDelta) else expr
 
 
 def _numpy_function(raw, values):
