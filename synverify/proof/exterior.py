@@ -756,6 +756,20 @@ def _each_region(all_regions, budget, result, prepare):
     result.seconds = time.perf_counter() - start
 
 
+def _bounded_terms(ext, result, expr, moving) -> list:
+    """The terms of ``expr`` with each bounded Piecewise factor free of the ``moving``
+    coordinates replaced by a symbol its certified table encloses (:meth:`_Exterior.bound_factors`;
+    an identity on the region: two-sided, so for positivity and for non-vanishing alike),
+    counted in ``result``."""
+    out = []
+    for term in sp.Add.make_args(expr):
+        term, used = ext.bound_factors(term, moving)
+        for f, table in used.items():
+            result.bounded.setdefault(str(f), [str(table.g), len(table.low), table.range, 0])[3] += 1
+        out.append(term)
+    return out
+
+
 def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator=ARB):
     """Prove tᵏ·E > 0 on every region outside the search box (so E > 0 there, and E ≥ α·t⁻ᵏ
     grows like ‖z‖ᵏ when k ≥ 1), or find a far point where the float ``margin`` ≤ 0.
@@ -773,10 +787,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         resolved = chart.resolve(expr)
         result.resolved += not resolved.has(sp.Piecewise) and expr.has(sp.Piecewise)
         kept, moving = [], {q.coordinates[j] for j in region.outside}
-        for term in sp.Add.make_args(resolved):
-            term, used = ext.bound_factors(term, moving)
-            for f, table in used.items():
-                result.bounded.setdefault(str(f), [str(table.g), len(table.low), table.range, 0])[3] += 1
+        for term in _bounded_terms(ext, result, resolved, moving):
             if term.has(sp.Piecewise) and not term.free_symbols & moving:
                 low = ext.floor(term)
                 if np.isfinite(low):
@@ -847,7 +858,9 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
         resolved = [chart.resolve(e) for e in exprs]
         result.resolved += any(e.has(sp.Piecewise) for e in exprs) and not any(
             e.has(sp.Piecewise) for e in resolved)
-        forms = [ext.form(e, region.outside)[1] for e in resolved]
+        moving = {q.coordinates[j] for j in region.outside}
+        bounded = [sp.Add(*_bounded_terms(ext, result, e, moving)) for e in resolved]
+        forms = [ext.form(e, region.outside)[1] for e in bounded]
         if any(f is None for f in forms):
             return region.describe(names) + ": not compactifiable"
         result.fallback += any(f.evaluator is not evaluator for f in forms)
