@@ -5,6 +5,7 @@ Krawczyk runs where a Piecewise switches inside the box (the continuity guard)."
 from __future__ import annotations
 
 import math
+import re
 import sys
 import warnings
 from fractions import Fraction
@@ -112,6 +113,50 @@ def test_lazy_piecewise_agrees_with_each_expression_alone(ev):
             a, b = form.bounds(box)
             if np.isfinite(a[0]) and np.isfinite(b[0]):
                 assert np.isfinite(lower[k]) and np.isfinite(upper[k]), (k, lo, hi)
+
+
+def _random_piecewise(rng, count):
+    """``count`` random expressions of depth 3 over a pool of leaves (undefined somewhere: log,
+    sqrt, a pole) and of the Piecewise built so far, so that subexpressions — whole Piecewise
+    among them — recur across branches, conditions and expressions (what _lazy_cse guards)."""
+    third = sp.Rational(1, 3)
+    leaves = [x, y, x - y, x ** 2 + y ** 2, sp.log(x + 2), sp.sqrt(1 - x ** 2), 1 / (y - third),
+              sp.exp(x * y), sp.sin(3 * x), sp.Abs(x + y), sp.Max(x, y - 1)]
+    conditions = [x > 0, y < third, sp.log(x + 2) < third, x - y >= -1, x ** 2 + y ** 2 > 1]  # recurring
+    pool = list(leaves)
+
+    def build(depth):
+        if depth == 0:
+            return pool[rng.integers(len(pool))]
+        op, a, b = rng.integers(4), build(depth - 1), build(depth - 1)
+        if op < 3:
+            return [a + b, a * b, a - b * sp.Rational(int(rng.integers(1, 5)), 3)][op]
+        condition = conditions[rng.integers(len(conditions))]
+        twin = sp.Piecewise((2 * a + 1, condition), (b - 1, True))  # a and b again under the condition
+        pool.extend([twin, sp.Piecewise((a, condition), (b, True))])
+        return pool[-1]
+
+    out = []
+    for _ in range(count):
+        out.append(build(3))
+        pool.append(out[-1])
+    return out
+
+
+@EVALUATORS
+def test_random_shared_piecewise_enclose_dense_samples(ev):
+    import inspect
+
+    rng = np.random.default_rng(4242)
+    checked = guarded = 0
+    for _ in range(10):
+        exprs = _random_piecewise(rng, 4)
+        form = IntervalForm(exprs, [x, y], evaluator=ev)
+        guarded += len(re.findall(r"(?m)^ +x\d+ = \(\(.*\) if x\d+ != [01] else None\)$",
+                                  inspect.getsource(form._fn)))  # branch-only subexpressions
+        fn = sp.lambdify([x, y], exprs, "numpy")
+        checked += sum(_assert_encloses(form, fn, lo, hi, rng, n=32) for lo, hi in _random_boxes(rng, 20))
+    assert checked > 300 and guarded > 5, (checked, guarded)
 
 
 # ---- integer powers and box balls (_arb_ipow, _arb_square, _arb_interval) -------------------
@@ -258,6 +303,8 @@ def test_a_jump_of_one_part_in_1e30_is_not_continuous():
     # (zeros 1/2 on the constant branch and (3 + √5)/2 on the other, whose pole 3 is outside the box)
     ([sp.Piecewise((1 / (x - 3), x > 1), (-sp.Rational(1, 2), True)) + x], [-2.0], [2.9],
      [[0.5], [(3 + math.sqrt(5)) / 2]]),
+    # a branch undefined beyond its threshold (sqrt), infinite slope there: zeros 0 and 4
+    ([sp.Piecewise((sp.sqrt(x), x > 0), (x, True)) - x / 2], [-1.0], [5.0], [[0.0], [4.0]]),
     # ReLU of two coordinates: zeros of (relu(x − y) − 1/4, x + y) at x = −y = 1/8
     ([sp.Piecewise((x - y, x - y > 0), (0, True)) - sp.Rational(1, 4), x + y], [-1.0, -1.0], [1.0, 1.0],
      [[0.125, -0.125]]),
