@@ -430,3 +430,29 @@ def test_taylor_level_form_encloses_samples(paper_frame, shift):
         assert np.all(ARB.lower(enclosure) <= values + slack), (lo, hi, ARB.lower(enclosure), values.min())
         assert np.all(values - slack <= ARB.upper(enclosure)), (lo, hi, ARB.upper(enclosure), values.max())
     assert straddling >= (10 if shift else 0) and tighter >= 10
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "engine.IntervalQuadruple.critical_guard lists the jumps of the closed loop and of the "
+    "manifold e, but the critical system G = (f + gκ + ∇eᵀλ, ϖ, e) also holds ∇e: a manifold "
+    "continuous at a kink (e = 2u for u > 0, u else: not a jump) has a gradient that jumps "
+    "(2 ↔ 1), so the guard calls a box across u = 0 smooth and the centred form "
+    "G₁(c) + 𝒟G₁(X)(X − c) = −1 + [1, 2]·[−0.1, 0.1] excludes the box u ∈ [−0.01, 0.3], "
+    "λ ∈ [−1.1, −0.9], which holds the zero (u, λ) = (0, −1) (G = (1 + e'(u)λ, e(u))). "
+    "Fix: take the jumps of the critical expressions G themselves (or add E.jacobian's entries)."))
+def test_critical_guard_sees_the_jumps_of_the_manifold_gradient():
+    import types
+
+    from synverify.proof.engine import IntervalQuadruple
+
+    u = sp.Symbol("u", real=True)
+    e = sp.Piecewise((2 * u, u > 0), (u, True))
+    q = types.SimpleNamespace(closed_loop=sp.Matrix([1]), manifold=[e], coordinates=(u,), x=(u,), n=1,
+                              parameters={}, cache={})
+    iq = IntervalQuadruple(q)
+    G, J, _ = iq.critical_system
+    lo, hi = np.array([-0.01, -1.1]), np.array([0.3, -0.9])
+    assert all(v.contains(0) for v in G(ARB.box([0.0, -1.0], [0.0, -1.0])))  # the zero
+    assert not iq.critical_guard(ARB.box(lo, hi))  # ∇e jumps in the box
+    result = enclose_zeros(G, J, lo, hi, where=EVERYWHERE, budget=BUDGET, smooth=iq.critical_guard)
+    assert _covers(result, [0.0, -1.0]), result.summary()
