@@ -409,7 +409,7 @@ def _level_form(frame, red, shift, c=72.0):
     return form, sp.lambdify(frame.symbols, level.xreplace(values), "numpy")
 
 
-@pytest.mark.parametrize("shift", [0, 490])
+@pytest.mark.parametrize("shift", [0, 490, 600])
 def test_taylor_level_form_encloses_samples(paper_frame, shift):
     frame, red = paper_frame
     form, fn = _level_form(frame, red, shift)
