@@ -189,7 +189,7 @@ def test_integer_powers_contain_the_exact_range(ev, c):
         for n, a, b in zip(_POWERS, lower, upper):
             exact = _exact_bounds(lo, hi, n, cq)
             if exact is None or math.isnan(a) or math.isnan(b) or any(0 < abs(e) < tiny for e in exact):
-                continue  # a pole inside, no claim, or subnormal (xfail test below)
+                continue  # a pole inside, no claim, or subnormal (its own test below)
             # a bound beyond the largest double is ±inf: sound against every finite number
             big = Fraction(sys.float_info.max)
             assert Fraction(a) <= exact[0] if math.isfinite(a) else a < 0 or exact[0] > big, (n, lo, hi, a)
@@ -331,12 +331,12 @@ def test_krawczyk_never_claims_a_zero_across_a_jump_or_a_pole(ev):
 
 
 @EVALUATORS
-@pytest.mark.xfail(strict=True, reason=(
-    "factored.continuous_in_one_argument compares the branches' values at a Float threshold in "
-    "sympy Float arithmetic: Float(0.1) − 1/10 rounds to 0 at 53 bits, so Piecewise((x − 0.1, "
-    "x < 0.1), (x − 1/10, True)) — a jump from below 0 to 0.1d − 1/10 ≈ +5.55e-18 > 0 at x = 0.1d, "
-    "no zero at all — is 'continuous', the guard allows Krawczyk and enclose_zeros claims a "
-    "unique zero in [0.1, 0.1]. Fix: compare exactly (Floats as their exact binary rationals)."))
+# A soundness bug found by this test and fixed: factored.continuous_in_one_argument compares the
+# branches' values at a Float threshold in sympy Float arithmetic: Float(0.1) − 1/10 rounds to 0
+# at 53 bits, so Piecewise((x − 0.1, x < 0.1), (x − 1/10, True)) — a jump from below 0 to 0.1d −
+# 1/10 ≈ +5.55e-18 > 0 at x = 0.1d, no zero at all — is 'continuous', the guard allows Krawczyk
+# and enclose_zeros claims a unique zero in [0.1, 0.1]. Fix: compare exactly (Floats as their
+# exact binary rationals).
 def test_no_unique_zero_claimed_across_a_jump_below_rounding(ev):
     t = sp.Float(0.1)
     F_expr = [sp.Piecewise((x - t, x < t), (x - sp.Rational(1, 10), True))]
@@ -345,12 +345,11 @@ def test_no_unique_zero_claimed_across_a_jump_below_rounding(ev):
 
 
 @EVALUATORS
-@pytest.mark.xfail(strict=True, reason=(
-    "forms: a sympy Float is printed by lambdify's Python printer with 15 significant digits, "
-    "so x − Float(math.pi) compiles to x − 3.14159265358979 and its enclosure at x = math.pi is "
-    "[3.1e-15, 3.1e-15], excluding the true value 0 (likewise Float(1/3) → 0.333333333333333, "
-    "3.3e-16 off). Fix: translate a Float into the exact rational of its binary value "
-    "(_q(p, q) of sp.Rational(expr)), as rationals are."))
+# A soundness bug found by this test and fixed: forms: a sympy Float is printed by lambdify's
+# Python printer with 15 significant digits, so x − Float(math.pi) compiles to x −
+# 3.14159265358979 and its enclosure at x = math.pi is [3.1e-15, 3.1e-15], excluding the true
+# value 0 (likewise Float(1/3) → 0.333333333333333, 3.3e-16 off). Fix: translate a Float into the
+# exact rational of its binary value (_q(p, q) of sp.Rational(expr)), as rationals are.
 def test_a_float_constant_is_enclosed_exactly(ev):
     for value in (math.pi, 1 / 3, math.sqrt(2) / 2, 0.1):
         form = IntervalForm([x - sp.Float(value)], [x], evaluator=ev)
@@ -359,15 +358,14 @@ def test_a_float_constant_is_enclosed_exactly(ev):
 
 
 @EVALUATORS
-@pytest.mark.xfail(strict=True, reason=(
-    "forms: the float bounds of an enclosure are its endpoints converted to the nearest double, "
-    "which is not outward in the subnormal range: an endpoint below the smallest subnormal "
-    "converts to ±0.0 (ARB: float(v.upper()); mpmath: float(v.b)) — x² on [1e-300, 1e-300] has "
-    "upper bound 0.0 although x² = 1e-600 > 0, and −x² there has lower bound −0.0, which passes "
-    "a `lower >= 0` test (IntervalQuadruple.where counts such a box 'in' although h < 0 on it) — "
-    "and 1/x on [1e308, 1.7e308] has lower bound 5.88235294117647e-309 > 1/1.7e308. Fix: round "
-    "the converted bound outward (nextafter toward ∓inf unless the double is below/above the "
-    "endpoint)."))
+# A soundness bug found by this test and fixed: forms: the float bounds of an enclosure are its
+# endpoints converted to the nearest double, which is not outward in the subnormal range: an
+# endpoint below the smallest subnormal converts to ±0.0 (ARB: float(v.upper()); mpmath:
+# float(v.b)) — x² on [1e-300, 1e-300] has upper bound 0.0 although x² = 1e-600 > 0, and −x² there
+# has lower bound −0.0, which passes a `lower >= 0` test (IntervalQuadruple.where counts such a
+# box 'in' although h < 0 on it) — and 1/x on [1e308, 1.7e308] has lower bound
+# 5.88235294117647e-309 > 1/1.7e308. Fix: round the converted bound outward (nextafter toward ∓inf
+# unless the double is below/above the endpoint).
 def test_float_bounds_round_outward_below_the_subnormals(ev):
     form = IntervalForm([x ** 2, -x ** 2, x ** -2], [x], evaluator=ev)
     t = Fraction(1e-300)
@@ -432,14 +430,13 @@ def test_taylor_level_form_encloses_samples(paper_frame, shift):
     assert straddling >= (10 if shift else 0) and tighter >= 10
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine.IntervalQuadruple.critical_guard lists the jumps of the closed loop and of the "
-    "manifold e, but the critical system G = (f + gκ + ∇eᵀλ, ϖ, e) also holds ∇e: a manifold "
-    "continuous at a kink (e = 2u for u > 0, u else: not a jump) has a gradient that jumps "
-    "(2 ↔ 1), so the guard calls a box across u = 0 smooth and the centred form "
-    "G₁(c) + 𝒟G₁(X)(X − c) = −1 + [1, 2]·[−0.1, 0.1] excludes the box u ∈ [−0.01, 0.3], "
-    "λ ∈ [−1.1, −0.9], which holds the zero (u, λ) = (0, −1) (G = (1 + e'(u)λ, e(u))). "
-    "Fix: take the jumps of the critical expressions G themselves (or add E.jacobian's entries)."))
+# A soundness bug found by this test and fixed: engine.IntervalQuadruple.critical_guard lists the
+# jumps of the closed loop and of the manifold e, but the critical system G = (f + gκ + ∇eᵀλ, ϖ,
+# e) also holds ∇e: a manifold continuous at a kink (e = 2u for u > 0, u else: not a jump) has a
+# gradient that jumps (2 ↔ 1), so the guard calls a box across u = 0 smooth and the centred form
+# G₁(c) + 𝒟G₁(X)(X − c) = −1 + [1, 2]·[−0.1, 0.1] excludes the box u ∈ [−0.01, 0.3], λ ∈ [−1.1,
+# −0.9], which holds the zero (u, λ) = (0, −1) (G = (1 + e'(u)λ, e(u))). Fix: take the jumps of
+# the critical expressions G themselves (or add E.jacobian's entries).
 def test_critical_guard_sees_the_jumps_of_the_manifold_gradient():
     import types
 

@@ -125,12 +125,13 @@ class IntervalQuadruple:
         and the centred form, the mean value inclusion): no switching function of a term it may
         jump across can vanish (:func:`~synverify.proof.factored.jumps`; a Piecewise proved
         continuous, as a smoothstep weight or a barrier that vanishes at its threshold, is
-        not one)."""
+        not one) — of F, and on a manifold of e and of ∇e, which G holds too."""
         from .factored import exact_parameters, jumps
 
         q, variables = self.q, self.critical_system[2]
         values = exact_parameters(q.parameters)
-        exprs = [sp.sympify(e).xreplace(values) for e in (*q.closed_loop, *q.manifold)]
+        gradient_e = list(sp.Matrix(list(q.manifold)).jacobian(sp.Matrix(q.x))) if q.manifold else []
+        exprs = [sp.sympify(e).xreplace(values) for e in (*q.closed_loop, *q.manifold, *gradient_e)]
         return BranchGuard(jumps(exprs, variables), variables, {}, self.evaluator)
 
     def positive_definite_on(self, lo, hi, hessian) -> bool:

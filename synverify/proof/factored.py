@@ -231,7 +231,8 @@ def continuous_in_one_argument(f, s) -> bool:
         branches = [_branch_at(f, s, x) for x in (probes[k], c, probes[k + 1])]
         if any(b is None for b in branches):
             return False
-        values = [sp.sympify(b).xreplace({s: c}) for b in branches]
+        at = _exact_floats(sp.sympify(c))  # exact before any arithmetic: Float + Rational rounds
+        values = [_exact_floats(sp.sympify(b)).xreplace({s: at}) for b in branches]
         if not all(v.is_finite for v in values) or not all(_zero(v - values[0]) for v in values[1:]):
             return False
     return True
@@ -246,6 +247,12 @@ powers is continuous at every point where it has a finite value)."""
 def _elementary(e) -> bool:
     return all(isinstance(x, _CONTINUOUS) for x in sp.preorder_traversal(sp.sympify(e))
                if isinstance(x, sp.Function))
+
+
+def _exact_floats(expr):
+    """Each Float as the exact rational of its binary value (sympy's arithmetic on Floats rounds:
+    Float(0.1) − 1/10 came out 0, hiding a jump of 5.6·10⁻¹⁸)."""
+    return expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
 
 
 def _zero(number) -> bool:

@@ -170,6 +170,9 @@ def _translate(expr):
     expr = sp.sympify(expr)
     if expr.is_Rational and not expr.is_Integer:
         return _q(expr.p, expr.q)
+    if expr.is_Float:  # lambdify would print 15 digits: its exact binary value instead
+        exact = sp.Rational(expr)
+        return exact if exact.is_Integer else _q(exact.p, exact.q)
     if not expr.args:
         return expr
     if isinstance(expr, (sp.sign, sp.Heaviside)):
@@ -215,12 +218,38 @@ class Evaluator:
 _ZERO, _ONE = arb(0), arb(1)
 
 
+_TINY = 2.2250738585072014e-308   # the smallest normal double
+
+
+def _float_below(f: float, exact) -> float:
+    """``f`` = float(exact) moved one step down if it rounded above ``exact``. At 53-bit
+    precision (python-flint's and mpmath's default) only an underflow (|f| < the smallest normal
+    double) or an overflow rounds, so only those are compared."""
+    if abs(f) < _TINY or math.isinf(f):
+        if f > exact:
+            return math.nextafter(f, -math.inf)
+    return f
+
+
+def _float_above(f: float, exact) -> float:
+    if abs(f) < _TINY or math.isinf(f):
+        if f < exact:
+            return math.nextafter(f, math.inf)
+    return f
+
+
 def _arb_lower(v):
-    return float(v.lower()) if v.is_finite() else math.nan
+    if not v.is_finite():
+        return math.nan
+    low = v.lower()
+    return _float_below(float(low), low)
 
 
 def _arb_upper(v):
-    return float(v.upper()) if v.is_finite() else math.nan
+    if not v.is_finite():
+        return math.nan
+    high = v.upper()
+    return _float_above(float(high), high)
 
 
 def _arb_abs(v):
@@ -440,8 +469,8 @@ def _mpmath_iv():
         name="mpmath.iv",
         interval=lambda lo, hi: iv.mpf([float(lo), float(hi)]),
         number=lambda value: iv.mpf(value if isinstance(value, str) else repr(float(value))),
-        lower=lambda v: float(v.a) if defined(v) else math.nan,
-        upper=lambda v: float(v.b) if defined(v) else math.nan,
+        lower=lambda v: _float_below(float(v.a), v.a) if defined(v) else math.nan,
+        upper=lambda v: _float_above(float(v.b), v.b) if defined(v) else math.nan,
         functions=functions)
 
 
