@@ -194,8 +194,8 @@ def check_critical_set(q, budget, seed, context=None):
                 message = (f"{len(undesired)} undesired and {int(desired.sum())} desired critical "
                            f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
                            f"({zeros.boxes} boxes, arb); outside the box F ≠ 0 on all {outside.regions} "
-                           f"compactified regions ({outside.boxes} boxes, mpmath.iv)")
-                method += "; compactified exterior (mpmath.iv)"
+                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})")
+                method += f"; compactified exterior ({outside.evaluator})"
             else:
                 status = Verdict.INCONCLUSIVE
                 message = ("the root finder found an equilibrium outside every Krawczyk enclosure: "

@@ -722,9 +722,10 @@ FIRST_PASS = 2000
 
 def _each_region(all_regions, budget, result, prepare):
     """``prepare(region)`` gives a string (why the region is undecided before any box) or a
-    resumable ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. Two passes: every
-    region with at most FIRST_PASS boxes, then the undecided ones go on, each with a fair share
-    of what is left of the box and time budgets; stops at a witness."""
+    resumable ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. A first pass gives
+    every region at most FIRST_PASS boxes; then the undecided ones go on, pass after pass, each
+    with a fair share of what is left of the box and time budgets (what a region leaves unused
+    goes to the others in the next pass), until no region can use more; stops at a witness."""
     start = time.perf_counter()
     deadline = start + budget.seconds
     result.regions = len(all_regions)
@@ -733,8 +734,9 @@ def _each_region(all_regions, budget, result, prepare):
         solvers[region] = prepare(region)
         (result.undecided if isinstance(solvers[region], str) else pending).append(
             solvers[region] if isinstance(solvers[region], str) else region)
-    for cap in (FIRST_PASS, None):
-        undecided = []
+    cap, working = FIRST_PASS, True
+    while pending and working and result.boxes < budget.max_boxes and time.perf_counter() < deadline:
+        undecided, working = [], False
         for index, region in enumerate(pending):
             left = len(pending) - index
             boxes = max(1, (budget.max_boxes - result.boxes) // left)
@@ -742,6 +744,7 @@ def _each_region(all_regions, budget, result, prepare):
             complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes),
                                                       now + max(0.0, deadline - now) / left)
             result.boxes += used
+            working |= used > 0 and not complete
             if witness is not None:
                 result.status, result.witness = "refuted", witness
                 result.seconds = time.perf_counter() - start
@@ -750,7 +753,7 @@ def _each_region(all_regions, budget, result, prepare):
                 result.proved_regions += 1
             else:
                 undecided.append(region)
-        pending = undecided
+        pending, cap = undecided, None
     result.undecided += pending
     result.status = "proved" if result.proved_regions == result.regions else "undecided"
     result.seconds = time.perf_counter() - start
