@@ -219,3 +219,24 @@ def test_bad_parameters_give_one_line_naming_the_key(changes, key):
         TwoObstaclesDesign(variant(**changes))
     message = str(info.value)
     assert message.startswith(key + ":") and "\n" not in message
+
+
+@pytest.mark.slow
+def test_the_engine_alone_proves_every_condition_at_the_standard_budget():
+    """No analytic argument exists for this design: at the standard budget the generic engine
+    proves Ψ complete (every zero of F in the search box enclosed by Krawczyk, F ≠ 0 on every
+    compactified region outside it), so C4 rests on μ enclosed in arb at each enclosure; the
+    enclosure of the gap holds μ at the saddle behind obstacle 1 recomputed by hand (~110 s)."""
+    cert = certify(TwoObstaclesDesign(preset_data()), budget=budget("standard"), seed=0, simulate=False)
+    r = cert.results["hybrid"]
+    assert {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")} == dict.fromkeys(
+        ("C1", "C2", "C3", "C4", "T", "Ψ"), Verdict.PROVED)
+    assert cert.exit_code == 0
+    outside = r["Ψ"].details["interval_engine_outside_box"]
+    assert outside["status"] == "proved" and outside["regions_proved"] == outside["regions"] == 216
+    (_, s1, D1), _ = reference_saddles()
+    from synverify.proof.forms import ARB
+
+    gap = r["C4"].details["gap_enclosure"]
+    lo, hi = ARB.lower(gap), ARB.upper(gap)
+    assert lo <= s1 * D1 * (1 - math.cos(1.0)) - 0.5 <= hi and hi - lo < 1e-9
