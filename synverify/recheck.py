@@ -75,6 +75,8 @@ FOUND_AUTOMATICALLY = "found automatically"
 """How a check's method begins when the interval engine proved it (C2, T; C1's growth)."""
 PAVE_SECONDS = 120.0
 """A paving the certificate does not store is paved again in mpmath.iv for at most this long."""
+RERUN_SLOWDOWN = 20.0
+"""mpmath.iv's time per box over arb's is 10–15×: an exterior re-run may take 20× the stored time."""
 SPOT_BOXES, SPOT_FAR = 160, 40
 """Random small boxes of a spot check: in the search box, and far out along rays."""
 SPOT_RADIUS = 1e-9
@@ -568,7 +570,8 @@ class _Rechecker:
                   + (", each a stored point, and every stored point in one" if ok else
                      f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                      f"point, {unenclosed} stored point(s) in none)"))
-        outside = exterior_zero_free(q, self.exterior_budget(), evaluator=_iv())
+        outside = exterior_zero_free(q, self.exterior_budget(stored.get("interval_engine_outside_box")),
+                                     evaluator=_iv())
         claim.add(*self.exterior_kind(stored.get("interval_engine_outside_box")),
                   outside.status == "proved",
                   f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
@@ -1062,11 +1065,15 @@ class _Rechecker:
                   f"{boxes['undecided']} undecided, {boxes['refuted']} refuted"
                   + (f"; {paving.stopped}" if paving.stopped else "") + ")")
 
-    def exterior_budget(self):
-        """The exterior re-runs' budget: the verification's boxes, a generous time cap."""
+    def exterior_budget(self, stored=None):
+        """The exterior re-runs' budget: the verification's boxes, and time only as a safety
+        cap — PAVE_SECONDS, or RERUN_SLOWDOWN × the seconds the ``stored`` summary says the
+        verification took (mpmath.iv is the slower evaluator: a re-run must not fail on time)."""
         from .proof.paving import PavingBudget
 
-        return PavingBudget(max_boxes=self.budget.proof_boxes, seconds=PAVE_SECONDS)
+        took = _number(stored.get("seconds", 0.0), "the exterior's seconds") if isinstance(stored, dict) else 0.0
+        return PavingBudget(max_boxes=self.budget.proof_boxes,
+                            seconds=max(PAVE_SECONDS, RERUN_SLOWDOWN * took))
 
     @staticmethod
     def exterior_kind(summary):
@@ -1081,7 +1088,7 @@ class _Rechecker:
         from .proof.exterior import exterior_positive
 
         stored = _table(stored, key)
-        outside = exterior_positive(q, q.V, q.compiled().V, self.exterior_budget(), k_min=0,
+        outside = exterior_positive(q, q.V, q.compiled().V, self.exterior_budget(stored), k_min=0,
                                     evaluator=_iv())
         powers = list(outside.k.values())
         holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
@@ -1120,7 +1127,8 @@ class _Rechecker:
             self.paved(q, component.get("box"), f"{key}[{index}].box", claim,
                        f"normal speed ≥ 0 on component {index}", iv.normal_speed(index),
                        iv.on_boundary(index), strict=False)
-            inside = exterior_nonzero(q, [q.domain[index]], self.exterior_budget(), coordinates=q.x,
+            inside = exterior_nonzero(q, [q.domain[index]], self.exterior_budget(
+                component.get("component_inside_box")), coordinates=q.x,
                                       evaluator=_iv())
             claim.add(*self.exterior_kind(component.get("component_inside_box")), inside.status == "proved",
                       f"component {index} lies inside the search box (h ≠ 0 on every compactified "
