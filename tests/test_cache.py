@@ -348,16 +348,21 @@ def test_a_hit_knows_the_assumptions_sympy_had_worked_out(cache_dir):
 
 @pytest.mark.parametrize("switch", [[], ["--no-cache"]])
 def test_a_verify_run_leaves_no_hypothesis_directory_where_it_runs(tmp_path, switch):
-    """hypothesis stores its constants cache in .hypothesis/ of the current directory unless told
-    otherwise: the command line puts it in synverify's cache directory (a temporary one, removed,
-    when the cache is off)."""
-    here, home = tmp_path / "here", tmp_path / "cache"
+    """hypothesis caches the number literals of the loaded local modules (a user's design
+    module, say) in .hypothesis/ of the current directory unless told otherwise: the command
+    line puts it in synverify's cache directory (a temporary one, removed, when the cache is
+    off). A local module with a literal is loaded first, so that hypothesis has one to cache."""
+    here, home, lib = tmp_path / "here", tmp_path / "cache", tmp_path / "lib"
     here.mkdir()
+    lib.mkdir()
+    (lib / "design_constants.py").write_text("GAIN = 123456.789\n")
     env = {k: v for k, v in os.environ.items() if k not in (cache.HYPOTHESIS_ENV, cache.NO_CACHE_ENV)}
-    env[cache.DIR_ENV] = str(home)
-    done = subprocess.run([sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper",
-                           "--controller", "hybrid", "--budget", "quick", "--no-simulate", *switch],
-                          cwd=here, env=env, capture_output=True, text=True, timeout=600)
+    env.update({cache.DIR_ENV: str(home), "PYTHONPATH": str(lib)})
+    argv = ["verify", "--preset", "paper", "--controller", "hybrid", "--budget", "quick",
+            "--no-simulate", *switch]
+    code = f"import sys, design_constants; from synverify.cli import main; sys.exit(main({argv!r}))"
+    done = subprocess.run([sys.executable, "-c", code], cwd=here, env=env, capture_output=True,
+                          text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert list(here.iterdir()) == []
     assert (home / "hypothesis").is_dir() == (not switch)
