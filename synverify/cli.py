@@ -223,8 +223,8 @@ def _build_parser():
     common = dict(epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
                   allow_abbrev=False)
     verify = commands.add_parser("verify", help="certify or falsify a design's conditions",
-                                 description="Certify or falsify C1–C4, A1 and T of a design of the "
-                                 "navigation instance, then simulate to confirm.", **common)
+                                 description="Certify or falsify C1–C4, A1 and T of a design (a preset, "
+                                 "a parameter file or a user's own module), then simulate to confirm.", **common)
     _source(verify)
     verify.add_argument("--json", metavar="PATH", type=_path_text,
                         help="write the JSON certificate here (checked writable before any work)")
