@@ -420,6 +420,7 @@ class _Rechecker:
     # -- the claims ------------------------------------------------------------------------------
 
     def claim(self, q, name, condition, stored, entry):
+        from .proof.forms import NotCompilable
         from .proof.sos import METHOD as SOS_METHOD
 
         claim = ClaimRecheck(name, condition)
@@ -440,7 +441,10 @@ class _Rechecker:
             route = self.growth
         if route is None:
             route = self.rerun
-        route(q, name, condition, stored, entry, claim)
+        try:
+            route(q, name, condition, stored, entry, claim)
+        except NotCompilable as error:  # e.g. atan: arb encloses it, mpmath.iv does not
+            claim.add(PROOF, IV, False, f"no second evaluator for it: {error}")
         return claim
 
     def base_claim_ok(self, q, condition):

@@ -7,6 +7,7 @@ one line naming the claim); a file that is not a certificate is a user error (ex
 
 import copy
 import json
+import math
 
 import numpy as np
 import pytest
@@ -442,3 +443,22 @@ def test_a_stored_zero_across_a_jump_of_f_is_not_accepted():
                   search_box=(np.array([-2.0, -2.0]), np.array([2.0, 2.0])))
     zero = _Rechecker({"seed": 0}, None, {})._zero(q, np.array([0.5, 0.0]))
     assert not zero.ok and "jump" in zero.text
+
+
+def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
+    """F = −atan(x): arb encloses atan, mpmath.iv (the recheck's evaluator) does not. The Ψ claim
+    cannot be re-proved independently: it fails, saying why (it used to raise: exit 4)."""
+    import sympy as sp
+
+    from synverify.model.quadruple import Quadruple
+    from synverify.recheck import _Rechecker
+
+    x, th = sp.symbols("x theta", real=True)
+    q = Quadruple(name="atan", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
+                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-sp.atan(x) - sp.Rational(1, 2)]),
+                  varpi=sp.Matrix([-th]), Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0),), domain=(),
+                  parameters={}, search_box=(np.array([-2.0, -2.0]), np.array([2.0, 2.0])))
+    stored = {"status": "proved", "critical_points": [
+        {"point": {"x": -math.tan(0.5), "theta": 0.0}, "desired": False}]}
+    claim = _Rechecker({"seed": 0}, None, {}).claim(q, "hybrid", "Ψ", stored, {})
+    assert not claim.ok and any("no second evaluator" in step.text for step in claim.steps)
