@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .sobol import scrambled_sobol
+
 __all__ = ["FAR", "sobol_box", "domain_points", "boundary_points", "near_boundary_points",
            "radial_points"]
 
@@ -13,12 +15,12 @@ log-uniformly (a compactified sample of the unbounded directions)."""
 
 
 def sobol_box(lower, upper, n, seed):
-    """``n`` scrambled Sobol points in the box [lower, upper] (n rounded up to a power of 2)."""
-    from scipy.stats import qmc  # scipy.stats loads in about a second: only when sampling
-
+    """``n`` scrambled Sobol points in the box [lower, upper] (n rounded up to a power of 2):
+    scipy's ``qmc.Sobol(d, scramble=True, seed=seed).random_base2(m)``, bit for bit, without
+    importing scipy.stats (:func:`~synverify.search.sobol.scrambled_sobol`)."""
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     m = max(1, int(np.ceil(np.log2(max(n, 2)))))
-    unit = qmc.Sobol(len(lower), scramble=True, seed=seed).random_base2(m)
+    unit = scrambled_sobol(len(lower), m, seed)
     return lower + (upper - lower) * unit
 
 
