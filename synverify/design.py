@@ -94,6 +94,12 @@ class Design(abc.ABC):
 
         return generic_starts(q, count, critical_points, seed)
 
+    def starts_before_checks(self, q, count: int, seed: int = 0) -> dict | None:
+        """`confirmation_starts` when they do not depend on what the checks find (their arcs can
+        then run beside the checks), else None: the default, since the generic starts lie next
+        to the critical points Ψ finds."""
+        return None
+
     def summary(self, name: str, results: dict) -> list:
         """Instance-specific sentences for the summary (e.g. what keeps a robot safe)."""
         return []

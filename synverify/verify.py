@@ -122,54 +122,72 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     defines), add what the design knows (its hooks), then (``simulate=True``) confirm by
     simulating each closed loop from ``budget.arcs`` starts. ``claim="region"`` judges T on
     the certified start level's sublevel set instead of all of ∂𝒳 (the theorem's T is kept in
-    its details). Returns a Certificate."""
+    its details). Returns a Certificate.
+
+    The confirming arcs go to a `WorkPool` as soon as their starts are known (before the checks,
+    when the design knows them without; else after the quadruple's checks), so on a second core
+    they run while the checks go on."""
     from .certificate import Certificate
     from .search.budget import budget as named_budget
-    from .simulation.confirm import confirm
+    from .simulation.confirm import PendingConfirmation
+    from .simulation.pool import WorkPool
 
     budget = named_budget("standard") if budget is None else budget
     controllers = design.controllers if controllers is None else tuple(controllers)
     quadruples = {name: design.quadruple(name) for name in controllers}  # missing ones: now
     timings, results, contexts = {}, {}, {}
     start = time.perf_counter()
-    for name, q in quadruples.items():
-        t0 = time.perf_counter()
-        base = None
-        if q.base is design.hybrid and "hybrid" in results:
-            base = (results["hybrid"], contexts["hybrid"])
-        contexts[name] = Context()
-        results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
-                                         progress=progress)
-        if claim == "region" and "T" in results[name]:
-            from .checks.region import regional_tangent
-
-            results[name]["T"] = regional_tangent(results[name]["T"])
-        design.annotate(name, results[name])
-        timings[name] = time.perf_counter() - t0
-    summary = []
-    for name, res in results.items():
-        summary += explain(quadruples[name], res) + design.summary(name, res)
-    confirmations = {}
-    if simulate:
-        t0 = time.perf_counter()
+    with WorkPool(quadruples, workers=None if simulate else 0) as pool:
+        known = {name: design.starts_before_checks(q, budget.arcs, seed) if simulate else None
+                 for name, q in quadruples.items()}  # their arcs run beside the checks
+        pending = {name: PendingConfirmation(q, pool, name, budget.horizon).add(known[name] or {})
+                   for name, q in quadruples.items()} if simulate else {}
         for name, q in quadruples.items():
-            critical = contexts[name].critical
-            undesired = None if critical is None else critical.undesired
-            starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
-            level = results[name].get("T") and results[name]["T"].details.get("certified_level")
-            if level and level.get("inside_start") is not None:  # on ∂𝒳, just below c*
-                import numpy as np
+            t0 = time.perf_counter()
+            base = None
+            if q.base is design.hybrid and "hybrid" in results:
+                base = (results["hybrid"], contexts["hybrid"])
+            contexts[name] = Context()
+            results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
+                                             progress=progress)
+            if claim == "region" and "T" in results[name]:
+                from .checks.region import regional_tangent
 
-                starts["just inside the certified level, on ∂𝒳"] = np.asarray(level["inside_start"], float)
-            confirmations[name] = design.annotate_confirmation(
-                name, confirm(q, starts, budget.horizon, progress=progress))
-            summary.append(f"{name}: simulation {confirmations[name].status.value}: "
-                           f"{confirmations[name].message} (a simulation confirms or contradicts; "
-                           "it proves nothing beyond its arcs).")
-        timings["simulation"] = time.perf_counter() - t0
+                results[name]["T"] = regional_tangent(results[name]["T"])
+            design.annotate(name, results[name])
+            if simulate:
+                pending[name].add(_starts_from_checks(design, q, results[name], contexts[name], budget,
+                                                      seed, known[name] is not None))
+            timings[name] = time.perf_counter() - t0
+        summary = []
+        for name, res in results.items():
+            summary += explain(quadruples[name], res) + design.summary(name, res)
+        t0 = time.perf_counter()
+        confirmations = {name: design.annotate_confirmation(name, confirmation.result(progress))
+                         for name, confirmation in pending.items()}
+    for name, confirmation in confirmations.items():
+        summary.append(f"{name}: simulation {confirmation.status.value}: {confirmation.message} "
+                       "(a simulation confirms or contradicts; it proves nothing beyond its arcs).")
+    if simulate:
+        timings["simulation"] = time.perf_counter() - t0  # what was left after the checks
     timings["total"] = time.perf_counter() - start
     return Certificate(design=design.spec, parameters=design.parameters, seed=seed,
                        budget=budget.name, results=results, sufficient=design.sufficient(results),
                        summary=summary, paper_notes=design.paper_notes(), timings=timings,
                        confirmations=confirmations, analytic=design.proofs)
 
+
+def _starts_from_checks(design, q, results, context, budget, seed, known: bool) -> dict:
+    """The confirmation starts the checks give: the design's (next to the undesired critical
+    points Ψ found, …) unless they were ``known`` before the checks, and, when T certified a
+    start level, one on ∂𝒳 just below it."""
+    starts = {}
+    if not known:
+        undesired = None if context.critical is None else context.critical.undesired
+        starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
+    level = results.get("T") and results["T"].details.get("certified_level")
+    if level and level.get("inside_start") is not None:
+        import numpy as np
+
+        starts["just inside the certified level, on ∂𝒳"] = np.asarray(level["inside_start"], float)
+    return starts

@@ -21,8 +21,9 @@ from ..checks.result import Verdict, jsonable
 from .batch import simulate_batch
 from .closed_loop import simulate
 from .hybrid import ArcRule, check_against_data, check_hybrid_time_domain
+from .pool import WorkPool
 
-__all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm"]
+__all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm", "PendingConfirmation", "arc_report", "batch_reports"]
 
 FLOW_TOLERANCE = 1e-6  # relative to max(1, V(z₀)); the solver runs at rtol 1e-8 (100× margin)
 STALL_SPEED = 1e-6     # ‖F‖ ≤ this × (1 + ‖z‖) at the end of an arc that missed 𝒜: it stalled
@@ -236,28 +237,56 @@ def _batch_readings(q, Z0, batch) -> list:
             for k in range(N)]
 
 
-def _simulated(q, labels, Z0, T, J, progress) -> list:
-    """One `ArcReport` per start: `simulate_batch` over all of them from `BATCH_FROM` starts on,
-    else one `solve_hybrid` arc each."""
-    if len(labels) >= BATCH_FROM:
+def arc_report(q, label, z0, T, J) -> list:
+    """[the `ArcReport`] of one start's arc by `solve_hybrid` (a `WorkPool` task)."""
+    return [confirm_arc(q, simulate(q, z0, T, J), label, z0)]
+
+
+def batch_reports(q, labels, Z0, T, J) -> list:
+    """The `ArcReport` of every start, by one `simulate_batch` checked over all samples at once
+    (a `WorkPool` task)."""
+    batch = simulate_batch(q, Z0, T, J)
+    return [_judge(q, label, Z0[k], batch.causes[k], batch.final_states[k], batch.jump_times(k), r)
+            for k, (label, r) in enumerate(zip(labels, _batch_readings(q, Z0, batch)))]
+
+
+class PendingConfirmation:
+    """`confirm` under way in a `WorkPool` (``pool.shared[key]`` is ``q``): `add` submits arcs,
+    `result` waits for them and judges them."""
+
+    def __init__(self, q, pool, key, T: float, J: int = 10_000):
+        self.q, self.pool, self.key, self.T, self.J = q, pool, key, T, J
+        self.tasks, self.arcs = [], 0
+
+    def add(self, starts: dict):
+        """Submit the arcs from ``starts`` ({label: full state}): one `solve_hybrid` arc per
+        task, or one `simulate_batch` of them all from `BATCH_FROM` starts on."""
+        q, labels = self.q, list(starts)
+        Z0 = np.array([np.asarray(starts[label], dtype=float) for label in labels]).reshape(len(labels), q.n + q.r)
+        if len(labels) >= BATCH_FROM:
+            self.tasks.append(self.pool.submit(batch_reports, self.key, labels, Z0, self.T, self.J))
+        else:
+            self.tasks += [self.pool.submit(arc_report, self.key, label, z0, self.T, self.J)
+                           for label, z0 in zip(labels, Z0)]
+        self.arcs += len(labels)
+        return self
+
+    def result(self, progress=None) -> Confirmation:
         if progress is not None:
-            progress(f"{q.name}: {len(labels)} simulations at once")
-        batch = simulate_batch(q, Z0, T, J)
-        return [_judge(q, label, Z0[k], batch.causes[k], batch.final_states[k], batch.jump_times(k), r)
-                for k, (label, r) in enumerate(zip(labels, _batch_readings(q, Z0, batch)))]
-    reports = []
-    for label, z0 in zip(labels, Z0):
-        if progress is not None:
-            progress(f"{q.name} simulation from {label}")
-        reports.append(confirm_arc(q, simulate(q, z0, T, J), label, z0))
-    return reports
+            progress(f"{self.q.name}: {self.arcs} simulations")
+        return _verdict(self.q, [report for reports in WorkPool.results(self.tasks) for report in reports])
 
 
 def confirm(q, starts: dict, T: float, J: int = 10_000, progress=None) -> Confirmation:
-    """Simulate ``q``'s hybrid closed loop from every start ({label: full state}) and check each arc."""
-    labels = list(starts)
-    Z0 = np.array([np.asarray(starts[label], dtype=float) for label in labels]).reshape(len(labels), q.n + q.r)
-    reports = _simulated(q, labels, Z0, T, J, progress)
+    """Simulate ``q``'s hybrid closed loop from every start ({label: full state}) and check each
+    arc, in this process."""
+    with WorkPool({q.name: q}, workers=0) as pool:
+        return PendingConfirmation(q, pool, q.name, T, J).add(starts).result(progress)
+
+
+def _verdict(q, reports) -> Confirmation:
+    """The confirmation of ``q`` by its checked arcs: falsified if one contradicts, inconclusive
+    if one could not be checked to the end."""
     bad = [r for r in reports if r.failures]
     stuck = [r for r in reports if r.trouble and not r.failures]
     if bad:

@@ -1,0 +1,133 @@
+"""WorkPool: tasks computed by a forked worker give what this process would; tasks no worker
+started are taken back; a worker's error reaches the caller; a dead worker's task is computed
+here; SYNVERIFY_JOBS is read as documented. And a verification's confirmations come out the
+same with the pool as without it."""
+
+import multiprocessing
+import os
+import time
+
+import numpy as np
+import pytest
+
+from synverify.errors import ParameterError
+from synverify.simulation import pool as pool_module
+from synverify.simulation.pool import WorkPool, jobs
+
+fork = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="needs fork")
+
+
+def where_and_what(shared, k):
+    """(pid of the process that ran it, a value of the shared object and k)."""
+    return os.getpid(), float(shared[k] ** 2)
+
+
+def fails(shared, k):
+    raise ValueError(f"task {k} fails")
+
+
+def dies_in_worker(shared, parent):
+    if os.getpid() != parent:
+        os._exit(3)
+    return "computed here"
+
+
+def sleeps(shared, seconds):
+    time.sleep(seconds)
+    return seconds
+
+
+@fork
+def test_worker_results_equal_and_in_order():
+    data = np.linspace(0.0, 1.0, 7)
+    with WorkPool({"x": data}, workers=1) as pool:
+        tasks = [pool.submit(where_and_what, "x", k) for k in range(7)]
+        time.sleep(0.5)  # let the worker take the first ones
+        results = WorkPool.results(tasks)
+    assert [value for _, value in results] == [float(data[k] ** 2) for k in range(7)]
+    pids = {pid for pid, _ in results}
+    assert os.getpid() != results[0][0]  # the first task was the worker's
+    assert pids <= {os.getpid(), results[0][0]}
+
+
+def test_without_workers_everything_runs_here_on_demand():
+    with WorkPool({"x": np.arange(3.0)}, workers=0) as pool:
+        tasks = [pool.submit(where_and_what, "x", k) for k in range(3)]
+        assert not any(task.done for task in tasks)  # nothing computed before it is asked for
+        results = WorkPool.results(tasks)
+    assert results == [(os.getpid(), 0.0), (os.getpid(), 1.0), (os.getpid(), 4.0)]
+
+
+@fork
+def test_tasks_no_worker_started_are_taken_back():
+    with WorkPool({"x": np.ones(1)}, workers=1) as pool:
+        slow = pool.submit(sleeps, "x", 2.0)
+        time.sleep(0.3)
+        rest = [pool.submit(where_and_what, "x", 0) for _ in range(6)]
+        results = WorkPool.results([slow] + rest)
+    assert results[0] == 2.0
+    # the worker holds the slow one and at most two queued; the rest were computed here
+    assert sum(pid == os.getpid() for pid, _ in results[1:]) >= 4
+
+
+@fork
+def test_a_workers_error_reaches_the_caller():
+    with WorkPool({"x": None}, workers=1) as pool:
+        task = pool.submit(fails, "x", 4)
+        time.sleep(0.5)
+        with pytest.raises(ValueError, match="task 4 fails"):
+            task.result()
+
+
+@fork
+def test_a_dead_workers_task_is_computed_here():
+    with WorkPool({"x": None}, workers=1) as pool:
+        task = pool.submit(dies_in_worker, "x", os.getpid())
+        time.sleep(0.5)
+        assert task.result() == "computed here"
+
+
+@fork
+def test_leaving_on_an_error_stops_the_worker():
+    with pytest.raises(KeyError):
+        with WorkPool({"x": None}, workers=1) as pool:
+            pool.submit(sleeps, "x", 60.0)
+            time.sleep(0.3)
+            processes = list(pool._executor._processes.values())
+            raise KeyError("a check failed")
+    for process in processes:
+        process.join(timeout=10)
+        assert not process.is_alive()
+    assert pool_module._SHARED == {}
+
+
+def test_jobs_reads_the_environment(monkeypatch):
+    monkeypatch.setenv("SYNVERIFY_JOBS", "1")
+    assert jobs() == 1
+    assert WorkPool({}).workers == 0
+    monkeypatch.setenv("SYNVERIFY_JOBS", "3")
+    assert jobs() == 3
+    for bad in ("0", "two", "-1", "1.5"):
+        monkeypatch.setenv("SYNVERIFY_JOBS", bad)
+        with pytest.raises(ParameterError, match="SYNVERIFY_JOBS"):
+            jobs()
+    monkeypatch.delenv("SYNVERIFY_JOBS")
+    assert 1 <= jobs() <= pool_module.MAX_JOBS
+
+
+@fork
+def test_confirmations_are_the_same_beside_the_checks(monkeypatch):
+    """certify with a worker (arcs submitted before the checks and after them) gives the
+    confirmations of certify in one process, number for number."""
+    from synverify.registry import preset_design
+    from synverify.search.budget import budget
+    from synverify.verify import certify
+
+    design = preset_design("paper")
+    runs = {}
+    for count in ("1", "2"):
+        monkeypatch.setenv("SYNVERIFY_JOBS", count)
+        certificate = certify(design, ("hybrid", "smooth"), budget("quick"), 0)
+        runs[count] = {name: c.to_json() for name, c in certificate.confirmations.items()}
+    assert runs["1"] == runs["2"]
+    assert [a["label"] for a in runs["2"]["smooth"]["arcs"]][-1] == "just inside the certified level, on ∂𝒳"
