@@ -430,6 +430,11 @@ _BRACKET = 2.0 * _ROOT_TOLERANCE
 _ESCAPE_GROWTH = 1e6
 _ESCAPE_TIME = 1e-6
 
+_FLOAT = np.dtype(float)
+# Solvers whose steps and dense output call the right-hand side as ``self.fun`` alone, never
+# ``fun_single`` or ``fun_vectorized`` (scipy's rk.py: ``rk_step``, DOP853's ``_dense_output_impl``):
+# `_integrate` lets them call a `_FlowField` directly (issue 12)
+_RUNGE_KUTTA = (RK23, RK45, DOP853)
 _METHODS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
 # solve_ivp gives OdeSolution alt_segment=True for BDF and LSODA where scipy has the option (>= 1.12)
 _ALT_SEGMENT = "alt_segment" in inspect.signature(OdeSolution).parameters
@@ -488,10 +493,12 @@ class _WorkLimit(Exception):
 
 
 class _FlowField:
-    """``flow_map`` as an ODE right-hand side: checks the shape of every value (a (1,) value would
-    broadcast silently) and stops the integration (:class:`_WorkLimit`) after ``budget``
-    evaluations. Non-finite values are not looked for here (this runs at every stage of every
-    step): a flow that fails is integrated again with `_CheckedFlowField` to tell why."""
+    """``flow_map`` as an ODE right-hand side, as scipy's wrapper of ``fun`` sees it: the value is
+    ``np.asarray(value, dtype=float)`` (called only for a value that is not a float array, which
+    it returns unchanged), its shape is checked at every call (a (1,) value would broadcast
+    silently), ``calls`` counts the evaluations and :class:`_WorkLimit` stops the integration after
+    ``budget`` of them. Non-finite values are not looked for here (this runs at every stage of
+    every step): a flow that fails is integrated again with `_CheckedFlowField` to tell why."""
 
     def __init__(self, flow_map, shape: tuple[int, ...], budget=math.inf):
         self.flow_map = flow_map
@@ -503,8 +510,10 @@ class _FlowField:
         if self.calls > self.budget:
             raise _WorkLimit
         dx = self.flow_map(x)
-        if getattr(dx, "shape", None) != self.shape and np.shape(dx) != self.shape:
-            raise ValueError(f"system.flow_map must return an array of shape {self.shape}, got {np.shape(dx)}.")
+        if dx.__class__ is not np.ndarray or dx.dtype is not _FLOAT:
+            dx = np.asarray(dx, dtype=float)
+        if dx.shape != self.shape:
+            raise ValueError(f"system.flow_map must return an array of shape {self.shape}, got {dx.shape}.")
         return dx
 
 
@@ -516,7 +525,7 @@ class _CheckedFlowField(_FlowField):
     def __call__(self, t, x):
         dx = super().__call__(t, x)
         if not np.isfinite(dx).all():
-            self.non_finite = np.asarray(dx)
+            self.non_finite = dx
         return dx
 
 
@@ -546,6 +555,11 @@ def _integrate(fun, t0: float, t_bound: float, y0, events, method, dense_output:
     every step's end and, where one crossed 0, located by the same brentq on the step's dense
     output (xtol = rtol = 4 eps), the earliest ending the flow."""
     solver = method(fun, t0, y0, t_bound, vectorized=False, **options)
+    # A Runge–Kutta solver's steps call a `_FlowField` itself, not scipy's two wrappers of it (nfev += 1;
+    # np.asarray(value, dtype=float), which the field does): the same arrays, and nfev is fun.calls.
+    direct = isinstance(fun, _FlowField) and method in _RUNGE_KUTTA
+    if direct:
+        solver.fun = fun.__call__
     ts, ys, interpolants = [t0], [y0], []
     g = [event(t0, y0) for event in events]
     status = message = fired = None
@@ -579,7 +593,7 @@ def _integrate(fun, t0: float, t_bound: float, y0, events, method, dense_output:
     if dense_output:
         alt = {"alt_segment": True} if _ALT_SEGMENT and method in (BDF, LSODA) else {}
         dense = OdeSolution(ts, interpolants, **alt)
-    return _Flow(np.array(ts), np.array(ys), dense, status, message, solver.nfev, fired)
+    return _Flow(np.array(ts), np.array(ys), dense, status, message, fun.calls if direct else solver.nfev, fired)
 
 
 def _checked_state(x0) -> np.ndarray:

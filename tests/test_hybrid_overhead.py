@@ -1,0 +1,102 @@
+"""The Runge–Kutta solvers call `_FlowField` directly, without scipy's two wrappers of ``fun``
+(issue 12): the flows stay solve_ivp's bit for bit, nfev is still solve_ivp's count, and a
+wrong value of the flow map still gets its clear error."""
+
+import math
+import re
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from synverify.simulation.hybrid import (
+    HybridSystem,
+    TerminationCause,
+    _FlowField,
+    _Guard,
+    _integrate,
+    _solver_class,
+    solve_hybrid,
+)
+
+
+def pendulum(x):
+    return np.array([x[1], -np.sin(x[0]) - 0.1 * x[1]])
+
+
+def pendulum_list(x):  # a list of Python floats: converted as scipy's wrapper converts it
+    return [float(x[1]), -math.sin(x[0]) - 0.1 * float(x[1])]
+
+
+def events():  # leave C = {x0 >= -2.5}, or enter D = {x1 >= 1.9}, as solve_hybrid's guards
+    return [_Guard(lambda x: x[0] + 2.5, direction=-1.0), _Guard(lambda x: x[1] - 1.9, direction=1.0)]
+
+
+@pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853", "Radau"])
+@pytest.mark.parametrize("flow_map", [pendulum, pendulum_list])
+@pytest.mark.parametrize("t_bound", [2.0, 30.0])  # the run ends at t_bound, or at an event
+@pytest.mark.parametrize("dense_output", [True, False])
+def test_a_flow_field_takes_solve_ivps_steps_event_nfev_and_dense_output(method, flow_map, t_bound, dense_output):
+    options = dict(rtol=1e-8, atol=1e-10, max_step=np.inf)
+    field = _FlowField(flow_map, (2,))
+    ours = _integrate(field, 0.0, t_bound, np.array([1.0, -1.5]), events(), _solver_class(method),
+                      dense_output, **options)
+    reference = solve_ivp(lambda t, x: flow_map(x), (0.0, t_bound), np.array([1.0, -1.5]), method=method,
+                          events=events(), dense_output=dense_output, **options)
+    assert ours.status == reference.status and ours.nfev == reference.nfev
+    if method != "Radau":  # (Radau's Jacobian estimates call the field too, uncounted, as in solve_ivp)
+        assert ours.nfev == field.calls
+    np.testing.assert_array_equal(ours.t, reference.t)
+    np.testing.assert_array_equal(ours.x, reference.y.T)
+    fired = [k for k, times in enumerate(reference.t_events) if times.size]
+    assert ours.event == (fired[0] if fired else None)
+    if dense_output:
+        t = np.linspace(0.0, ours.t[-1], 997)
+        np.testing.assert_array_equal(ours.sol(t), reference.sol(t))
+
+
+@pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853"])
+@pytest.mark.parametrize("bad_call", [1, 5, 16])  # at construction, in a step, in DOP853's dense output
+@pytest.mark.parametrize("bad_value", [np.array([1.0]), 1.0, np.ones(3)])
+def test_a_wrong_shaped_value_is_refused_with_its_shape_at_any_call(method, bad_call, bad_value):
+    calls = []
+
+    def flow(x):
+        calls.append(1)
+        return np.array([1.0, 0.0]) if len(calls) != bad_call else bad_value
+
+    system = HybridSystem(flow_map=flow, jump_map=lambda x: x, flow_set=None, jump_set=lambda x: -1.0)
+    with pytest.raises(ValueError, match=re.escape(f"shape (2,), got {np.shape(bad_value)}")):
+        solve_hybrid(system, [0.0, 0.0], T=10.0, J=1, method=method)
+    assert len(calls) == bad_call
+
+
+@pytest.mark.parametrize("method", ["RK23", "DOP853"])
+def test_nfev_counts_every_flow_map_evaluation_of_the_run(method):
+    """A bouncing ball: solve_hybrid's nfev is the number of calls of flow_map (every flow's)."""
+    calls = []
+
+    def flow(x):
+        calls.append(1)
+        return np.array([x[1], -9.81])
+
+    ball = HybridSystem(flow_map=flow, jump_map=lambda x: np.array([x[0], -0.5 * x[1]]),
+                        flow_set=lambda x: x[0], jump_set=lambda x: min(-x[0], -x[1]))
+    sol = solve_hybrid(ball, [1.0, 0.0], T=2.0, J=6, method=method)
+    assert sol.arc.jump_count == 6 and sol.nfev == len(calls) > 0
+
+
+def test_the_work_limit_still_ends_a_stiff_flow_under_dop853():
+    stiff = HybridSystem(flow_map=lambda x: -1e6 * (x - 1.0), jump_map=lambda x: x,
+                         flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
+    sol = solve_hybrid(stiff, [0.0], T=10.0, J=math.inf, method="DOP853", max_nfev=5_000)
+    assert sol.termination_cause is TerminationCause.WORK_LIMIT_REACHED and sol.nfev == 5_000
+
+
+def test_a_non_finite_value_is_named_under_dop853():
+    """The checked re-run (`_CheckedFlowField`) is called directly by the solver too."""
+    system = HybridSystem(flow_map=lambda x: np.array([1.0 / (1.0 - x[0]) if x[0] < 1.0 else np.nan]),
+                          jump_map=lambda x: x, flow_set=None, jump_set=lambda x: -1.0)
+    sol = solve_hybrid(system, [0.0], T=5.0, J=1, method="DOP853")
+    assert sol.termination_cause is TerminationCause.NON_FINITE_STATE
+    assert "flow_map(x) = [nan]" in sol.message
