@@ -6,38 +6,28 @@ or ±inf; callers treat those as "no evidence", never as a pass.
 
 Every compilation goes through :func:`lambdify_by_key`, which keeps the source code sympy
 generates in the persistent cache (:mod:`synverify.cache`): a second run of the same design
-executes that source instead of printing the expressions again.
+executes that source instead of printing the expressions again. Running generated code needs no
+sympy (:mod:`synverify.model.generated`, which also defines the evaluators a simulation reads).
 """
 
 from __future__ import annotations
 
-import ast
-import copy
-import hashlib
 import importlib
 import inspect
 import json
-import linecache
-import math
 from functools import cached_property
 
 import numpy as np
 import sympy as sp
 
 from .. import cache
+from . import generated
+from .generated import (SIMULATION_FUNCTIONS, Evaluators, _numpy_function, _point_pair, _scalar_function,
+                        _sha256, _source, _vectorized, from_source)
 from .quadruple import Quadruple, gradient
 
 __all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "point_functions", "lambdify",
-           "lambdify_by_key", "expression_key", "structure_digest"]
-
-
-def _sha256(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _source(fn) -> str:
-    """The source of a generated function (kept in linecache by lambdify and by this module)."""
-    return "".join(linecache.getlines(fn.__code__.co_filename))
+           "lambdify_by_key", "expression_key", "structure_digest", "generated_entry"]
 
 
 def structure_digest(exprs) -> str:
@@ -66,9 +56,10 @@ def structure_digest(exprs) -> str:
 
 
 def expression_key(*parts, sources=()) -> str:
-    """A :func:`synverify.cache.key` that also covers sympy's and numpy's versions and this
-    module's code (and that of the ``sources`` files: the caller's module)."""
-    return cache.key(sp.__version__, np.__version__, *parts, sources=(__file__, *sources))
+    """A :func:`synverify.cache.key` that also covers sympy's and numpy's versions, this module's
+    code and that of :mod:`~synverify.model.generated`, which runs the entries (and that of the
+    ``sources`` files: the caller's module)."""
+    return cache.key(sp.__version__, np.__version__, *parts, sources=(__file__, generated.__file__, *sources))
 
 
 def cached_answer(name, exprs, compute, choices, sources=()) -> str:
@@ -127,24 +118,12 @@ def _bindings(fn, modules):
     return {name: binding for name, binding in bindings.items() if binding is not None}, bool(rest)
 
 
-def _bound(binding):
-    kind, *where = binding
-    if kind == "float":
-        return float(where[0])
-    module = importlib.import_module(where[0])
-    return module if kind == "module" else getattr(module, where[1])
-
-
 def _from_source(entry: dict, modules, key: str):
     """The function a cache entry ({"source", "bindings", "namespace"}) describes, its global
     names bound to the objects lambdify bound them to (in lambdify's namespace for ``modules``
     where the entry needs it)."""
-    source, filename, found = entry["source"], f"<synverify-cache-{key[:16]}>", {}
     namespace = _namespace(modules) if entry["namespace"] else {}
-    namespace.update({name: _bound(binding) for name, binding in entry["bindings"].items()})
-    exec(compile(source, filename, "exec"), namespace, found)
-    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-    return found["_lambdifygenerated"]
+    return from_source(entry, f"<synverify-cache-{key[:16]}>", namespace)
 
 
 def lambdify_by_key(key, args, build, modules, cse=True):
@@ -181,104 +160,33 @@ def _without_delta(expr):
     return expr.replace(sp.DiracDelta, lambda *args: sp.Integer(0)) if expr.has(sp.DiracDelta) else expr
 
 
-def _numpy_function(raw, values):
-    """``fn(Z) -> (N, k)`` around a lambdified ``raw(*coordinates, *parameters)``."""
-    def fn(Z):
-        Z = np.atleast_2d(np.asarray(Z, dtype=float))
-        with np.errstate(all="ignore"):
-            out = raw(*Z.T, *values)
-        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
-                        axis=-1)
-
-    return fn
-
-
 def vectorize(exprs, symbols, parameters):
     """Compile a list of sympy expressions into ``fn(Z) -> (N, len(exprs))`` float arrays.
 
     ``Z`` has one column per symbol; parameter values are bound at compile time.
     """
+    return _vectorized(_generated(exprs, symbols, parameters, "numpy"))
+
+
+def _generated(exprs, symbols, parameters, modules="math"):
+    """``modules``' generated ``raw(*symbols, *parameters)`` and the parameters' values; None for
+    no expressions (e.g. no domain constraints)."""
     exprs = [sp.sympify(e) for e in exprs]
-    if not exprs:  # e.g. no domain constraints: an (N, 0) array
-        return lambda Z: np.zeros((len(np.atleast_2d(Z)), 0))
+    if not exprs:
+        return None
     params = list(parameters)
-    raw = lambdify(list(symbols) + params, exprs, "numpy")
-    return _numpy_function(raw, [float(parameters[p]) for p in params])
-
-
-_FLOAT = np.dtype(float)
-
-
-def _integral(node) -> bool:
-    """An integer literal (possibly signed), as lambdify prints x**2 or x**(-2)."""
-    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
-        node = node.operand
-    return isinstance(node, ast.Constant) and type(node.value) in (int, float) and float(node.value).is_integer()
-
-
-class _RealPowers(ast.NodeTransformer):
-    """``a ** b`` → ``_real_pow(a, b)`` (math.pow) where b is not an integer literal: on Python
-    floats a negative base would give a complex number silently; math.pow raises instead, and
-    is C's pow where it is defined, as ``**`` is on Python floats and on numpy scalars."""
-
-    changed = False
-
-    def visit_BinOp(self, node):
-        self.generic_visit(node)
-        if isinstance(node.op, ast.Pow) and not _integral(node.right):
-            self.changed = True
-            return ast.copy_location(ast.Call(ast.Name("_real_pow", ast.Load()), [node.left, node.right], []), node)
-        return node
-
-
-def _from_tree(tree, namespace: dict, name: str):
-    """The function ``name`` that ``tree`` defines, executed in a copy of ``namespace``, its source
-    registered for tracebacks."""
-    source = ast.unparse(ast.fix_missing_locations(tree)) + "\n"
-    filename, found = f"<synverify-point-{_sha256(source)[:16]}>", {}
-    exec(compile(source, filename, "exec"), dict(namespace), found)
-    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-    return found[name]
-
-
-def _on_floats(raw):
-    """``raw`` made fit for Python floats (:class:`_RealPowers`); ``raw`` itself when it has no
-    power to change (the usual case: lambdify prints √ as sqrt)."""
-    powers = _RealPowers()
-    tree = powers.visit(ast.parse(_source(raw)))
-    if not powers.changed:
-        return raw
-    return _from_tree(tree, {**raw.__globals__, "_real_pow": math.pow}, raw.__name__)
-
-
-def _generated(exprs, symbols, parameters):
-    """The ``math`` module's generated ``raw(*symbols, *parameters)`` and the parameters' values."""
-    params = list(parameters)
-    raw = lambdify(list(symbols) + params, [sp.sympify(e) for e in exprs], "math")
+    raw = lambdify(list(symbols) + params, exprs, modules)
     return raw, tuple(float(parameters[p]) for p in params)
 
 
-def _point_pair(raw, values, size):
-    """``(fast, safe)`` of :func:`point_functions` for ``raw`` with ``values`` bound last."""
-    real, safe = _on_floats(raw), _on_numpy_scalars(raw, values, size)
-
-    def fast(z):
-        return real(*z.tolist(), *values)
-
-    return fast, safe
-
-
-def _on_numpy_scalars(raw, values, size):
-    """``safe`` of :func:`point_functions`: ``raw`` on numpy scalars, NaN on a domain error."""
-    failed = [np.nan] * size
-
-    def safe(z):
-        try:
-            return raw(*np.asarray(z, dtype=float), *values)
-        except (ValueError, ZeroDivisionError, OverflowError):
-            return list(failed)
-
-    return safe
+def generated_entry(raw, modules) -> dict | None:
+    """What :func:`~synverify.model.generated.from_source` needs to make ``raw`` (lambdify's
+    function for ``modules``, or one this module made from the cache) again without sympy:
+    {"source", "bindings"}; None if some global name of it can only come from lambdify."""
+    source, bound = _source(raw), _bindings(raw, modules)
+    if not source or bound is None or bound[1]:
+        return None
+    return {"source": source, "bindings": bound[0]}
 
 
 def point_functions(exprs, symbols, parameters):
@@ -289,7 +197,7 @@ def point_functions(exprs, symbols, parameters):
     every value on a domain error. ``fast(z)`` gives the same values or raises (a caller falls
     back on ``safe`` then): it runs the code on Python floats, 2–3× faster — the same IEEE
     operations and libm calls, but 1/0, overflows, a negative base to a fractional power
-    (:class:`_RealPowers`) and a list z raise.
+    (:class:`~synverify.model.generated._RealPowers`) and a list z raise.
     """
     raw, values = _generated(exprs, symbols, parameters)
     return _point_pair(raw, values, len(exprs))
@@ -298,69 +206,7 @@ def point_functions(exprs, symbols, parameters):
 def scalarize(exprs, symbols, parameters):
     """Compile expressions into ``fn(z) -> ndarray`` for one point (the values of
     :func:`point_functions`: Python floats, numpy scalars where those raise). Domain errors give NaN."""
-    raw, values = _generated(exprs, symbols, parameters)
-    safe = _on_numpy_scalars(raw, values, len(exprs))
-    real, array = _on_floats(raw), np.array  # fast's work inline: this runs at every stage of every step
-
-    def fn(z):
-        try:
-            out = array(real(*z.tolist(), *values))
-        except Exception:  # 1/0, an overflow, a list z: as numpy scalars compute it
-            out = array(safe(z))
-        return out if out.dtype is _FLOAT else out.astype(float)  # e.g. all entries the integer 0
-
-    return fn
-
-
-class _Renamed(ast.NodeTransformer):
-    def __init__(self, names: dict):
-        self.names = names
-
-    def visit_Name(self, node):
-        return ast.copy_location(ast.Name(self.names.get(node.id, node.id), node.ctx), node)
-
-
-def _repeated(raw, replaced: range, groups: int):
-    """``raw`` (one value, generated by lambdify) repeated on other arguments, as Python source:
-    ``f(*args, *bars) -> [e, e₁, …, e_groups]``, eᵢ raw's value with its arguments at the
-    positions ``replaced`` taken from the i-th group of ``bars`` (appended, ``len(replaced)`` each).
-
-    Statements free of ``replaced`` are computed once; the others are repeated with renamed
-    targets, the very operations of raw, so eᵢ is bit for bit raw's value at those arguments.
-    None when raw is not of lambdify's form (assignments, then ``return [value]``).
-    """
-    tree = ast.parse(_source(raw))
-    function = tree.body[0] if len(tree.body) == 1 else None
-    if not (isinstance(function, ast.FunctionDef) and function.body
-            and all(isinstance(st, ast.Assign) and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name)
-                    for st in function.body[:-1])
-            and isinstance(function.body[-1], ast.Return) and isinstance(function.body[-1].value, ast.List)
-            and len(function.body[-1].value.elts) == 1):
-        return None
-    statements, value = function.body[:-1], function.body[-1].value.elts[0]
-    taken = {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)} | {a.arg for a in function.args.args}
-    replaced = [function.args.args[k].arg for k in replaced]
-    dependent = set(replaced)
-    for statement in statements:
-        if any(isinstance(node, ast.Name) and node.id in dependent for node in ast.walk(statement.value)):
-            dependent.add(statement.targets[0].id)
-    body, values, bars = list(statements), [value], []
-    for i in range(groups):
-        names = {name: _fresh(f"{name}_{i}", taken) for name in dependent}
-        bars += [names[name] for name in replaced]
-        rename = _Renamed(names)
-        body += [rename.visit(copy.deepcopy(st)) for st in statements if st.targets[0].id in dependent]
-        values.append(rename.visit(copy.deepcopy(value)))
-    function.args.args += [ast.arg(name) for name in bars]
-    function.body = body + [ast.Return(ast.List(values, ast.Load()))]
-    return _from_tree(tree, raw.__globals__, function.name)
-
-
-def _fresh(name: str, taken: set) -> str:
-    while name in taken:
-        name += "_"
-    taken.add(name)
-    return name
+    return _scalar_function(*_generated(exprs, symbols, parameters), len(exprs))
 
 
 def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
@@ -371,20 +217,24 @@ def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
     return q.cache["compiled"]
 
 
-class CompiledQuadruple:
-    """Vectorized evaluators of V, ∇V, F, V̇, μ_{V,Θ}, κ, σ and the domain constraints."""
+class CompiledQuadruple(Evaluators):
+    """Vectorized evaluators of V, ∇V, F, V̇, μ_{V,Θ}, κ, σ and the domain constraints; those a
+    simulation reads (:class:`~synverify.model.generated.Evaluators`) from :meth:`_generate`."""
 
-    def __init__(self, q: Quadruple):
-        self.q = q
-        self.theta_values = np.asarray(q.Theta, dtype=float)          # (L, r)
-        self.desired = np.asarray(q.desired, dtype=float).reshape(-1, q.n + q.r)
+    def _generate(self, name):
+        q, modules = self.q, SIMULATION_FUNCTIONS[name]
+        if name == "lift":
+            return None if q.base is None else _generated(list(q.lift), q.base.coordinates, q.base.parameters, modules)
+        if name == "nonhybrid_point":
+            dec = q.decomposition
+            return None if dec is None else _generated(list(q.f + q.g * dec.varsigma), q.coordinates, q.parameters)
+        exprs = {"V": lambda: [q.V], "V_point": lambda: [q.V], "F_point": lambda: list(q.closed_loop),
+                 "h": lambda: list(q.domain), "e": lambda: list(q.manifold),
+                 "grad_e": lambda: [d for e in q.manifold for d in gradient(e, q.x)]}[name]()
+        return _generated(exprs, q.coordinates, q.parameters, modules)
 
     def _fn(self, exprs):
         return vectorize(exprs, self.q.coordinates, self.q.parameters)
-
-    @cached_property
-    def _V(self):
-        return self._fn([self.q.V])
 
     @cached_property
     def _grad_V(self):
@@ -417,67 +267,12 @@ class CompiledQuadruple:
         return self._fn(list(self.q.decomposition.sigma))
 
     @cached_property
-    def _h(self):
-        return self._fn(list(self.q.domain))
-
-    @cached_property
     def _grad_h(self):
         return self._fn([d for h in self.q.domain for d in gradient(h, self.q.x)])
 
     @cached_property
-    def _e(self):
-        return self._fn(list(self.q.manifold))
-
-    @cached_property
-    def _grad_e(self):
-        return self._fn([d for e in self.q.manifold for d in gradient(e, self.q.x)])
-
-    @cached_property
     def _w(self):
         return self._fn(list(self.q.dissipation.w))
-
-    @cached_property
-    def F_point(self):
-        """F at one point z (1-D), for ODE solvers."""
-        return scalarize(list(self.q.closed_loop), self.q.coordinates, self.q.parameters)
-
-    @cached_property
-    def V_point(self):
-        """V at one point z (1-D), returned as a 1-element array."""
-        return scalarize([self.q.V], self.q.coordinates, self.q.parameters)
-
-    @cached_property
-    def _V_over_Theta_point(self):
-        """``fast`` of :func:`point_functions` for [V(x, θ), V(x, θ̄₁), …, V(x, θ̄_L)] at one point
-        z = (x, θ): V_point's generated code repeated over Θ (:func:`_repeated`), each value bit
-        for bit V_point's, x's common parts computed once (else V_point per θ̄)."""
-        q = self.q
-        raw, values = _generated([q.V], q.coordinates, q.parameters)
-        over = _repeated(raw, range(q.n, q.n + q.r), len(self.theta_values))
-        if over is None:
-            return self._V_over_Theta_by_loop
-        return _point_pair(over, values + tuple(self.theta_values.ravel().tolist()), 1 + len(self.theta_values))[0]
-
-    def mu_point(self, z):
-        """μ_{V,Θ} at one point (event functions of the simulation), a float."""
-        try:
-            here, *others = self._V_over_Theta_point(z)
-        except Exception:  # Python floats raise where numpy scalars give ±inf (1/0, an overflow)
-            here, *others = self._V_over_Theta_by_loop(z)
-        return here - min(others)
-
-    def _V_over_Theta_by_loop(self, z) -> list:
-        """[V(x, θ), V(x, θ̄₁), …, V(x, θ̄_L)] by V_point, one θ̄ at a time."""
-        z = np.array(z, dtype=float)
-        values = [self.V_point(z)[0]]
-        for theta in self.theta_values:
-            z[self.q.n:] = theta
-            values.append(self.V_point(z)[0])
-        return values
-
-    def V(self, Z):
-        """V at each point, shape (N,)."""
-        return self._V(Z)[:, 0]
 
     def grad_V(self, Z):
         return self._grad_V(Z)
@@ -504,78 +299,6 @@ class CompiledQuadruple:
     def w(self, Z):
         return self._w(Z)
 
-    def with_theta(self, Z, theta):
-        """Copies of the points with θ replaced by ``theta`` (r,)."""
-        Z = np.array(Z, dtype=float, copy=True)
-        Z[:, self.q.n:] = theta
-        return Z
-
-    def V_over_Theta(self, Z):
-        """V(x, θ̄) for every θ̄ ∈ Θ, shape (N, L)."""
-        Z = np.atleast_2d(Z)
-        N, L = len(Z), len(self.theta_values)
-        stacked = np.repeat(Z[None], L, axis=0)
-        stacked[:, :, self.q.n:] = self.theta_values[:, None, :]
-        return self.V(stacked.reshape(L * N, -1)).reshape(L, N).T
-
-    def mu(self, Z):
-        """μ_{V,Θ}(x, θ) = V(x, θ) − min_{θ̄∈Θ} V(x, θ̄) (`eqn:mu_V`), shape (N,)."""
-        return self.V(Z) - self.V_over_Theta(Z).min(axis=1)
-
-    def h(self, Z):
-        """Domain constraint values h_i(x), shape (N, k); 𝒳 = {h ≥ 0}."""
-        return self._h(Z)
-
     def grad_h(self, Z):
         """∇ₓ h_i, shape (N, k, n)."""
         return self._grad_h(Z).reshape(len(np.atleast_2d(Z)), len(self.q.domain), self.q.n)
-
-    def e(self, Z):
-        """Equality constraint values e_j(x), shape (N, k); on the manifold e = 0."""
-        return self._e(Z)
-
-    def grad_e(self, Z):
-        """∇ₓ e_j, shape (N, k, n)."""
-        return self._grad_e(Z).reshape(len(np.atleast_2d(Z)), len(self.q.manifold), self.q.n)
-
-    MANIFOLD_TOL = 1e-10
-    """|e_j(x)| ≤ MANIFOLD_TOL·(1 + ‖x‖_∞) counts as on the manifold (projection reaches ~1e-15)."""
-
-    def project(self, Z, iterations=30):
-        """Points moved onto {e = 0} by Gauss–Newton steps x ← x − ∇eᵀ(∇e∇eᵀ)⁻¹e (θ untouched);
-        the identity without equality constraints."""
-        Z = np.array(np.atleast_2d(Z), dtype=float, copy=True)
-        if not self.q.manifold:
-            return Z
-        n = self.q.n
-        for _ in range(iterations):
-            e = self.e(Z)
-            G = self.grad_e(Z)
-            with np.errstate(all="ignore"):
-                step = np.einsum("nkj,nk->nj", G, np.linalg.solve(
-                    G @ np.transpose(G, (0, 2, 1)) + 1e-300 * np.eye(len(self.q.manifold)), e[:, :, None])[:, :, 0])
-            Z[:, :n] -= step
-        return Z
-
-    def in_domain(self, Z):
-        """True where x ∈ 𝒳 (h ≥ 0, and e = 0 to MANIFOLD_TOL) and every coordinate is finite."""
-        Z = np.atleast_2d(Z)
-        ok = np.all(np.isfinite(Z), axis=1)
-        if self.q.domain:
-            h = self.h(Z)
-            ok &= np.all(np.isfinite(h) & (h >= 0), axis=1)
-        if self.q.manifold:
-            e = self.e(Z)
-            size = 1 + np.abs(Z[:, : self.q.n]).max(axis=1, initial=0)
-            ok &= np.all(np.isfinite(e) & (np.abs(e) <= self.MANIFOLD_TOL * size[:, None]), axis=1)
-        return ok
-
-    def distance_to_desired(self, Z):
-        """Euclidean distance from each point to the finite set 𝒜, shape (N,); along periodic
-        coordinates the difference is taken modulo 2π (into [−π, π))."""
-        Z = np.atleast_2d(Z)
-        difference = Z[:, None, :] - self.desired[None]
-        if self.q.periodic:
-            mask = self.q.periodic_mask
-            difference[..., mask] = (difference[..., mask] + np.pi) % (2 * np.pi) - np.pi
-        return np.min(np.linalg.norm(difference, axis=2), axis=1)

@@ -311,17 +311,9 @@ class Quadruple:
         changes.setdefault("dissipation", None)
         return dataclasses.replace(self, **changes)
 
-    @cached_property
-    def _lift_fn(self):
-        from .compiled import vectorize
-
-        return vectorize(list(self.lift), self.base.coordinates, self.base.parameters)
-
     def lift_points(self, Z):
         """Base points (N, n₀ + r) in this quadruple's coordinates (identity without a base)."""
-        if self.base is None:
-            return np.atleast_2d(np.asarray(Z, float))
-        return self._lift_fn(Z)
+        return self.compiled().lift_points(Z)
 
     def compiled(self):
         """The numpy backend of this quadruple (cached)."""

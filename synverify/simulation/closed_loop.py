@@ -38,11 +38,9 @@ def hybrid_closed_loop(q, priority=Priority.JUMP) -> HybridSystem:
 def nonhybrid_closed_loop(q) -> HybridSystem:
     """u = κ_o(x) = ς(x) (the decomposition's θ-free part, `eqn:kappa_decomp2`): a plain ODE on
     z = (x, θ) with θ frozen and no jumps."""
-    from ..model.compiled import scalarize
-
-    if q.decomposition is None:
+    x_dot = q.compiled().nonhybrid_point
+    if x_dot is None:
         raise ValueError("nonhybrid: the quadruple has no decomposition κ = ς + Υσ")
-    x_dot = scalarize(list(q.f + q.g * q.decomposition.varsigma), q.coordinates, q.parameters)
 
     def flow_map(z):
         return np.concatenate([x_dot(z), np.zeros(q.r)])
