@@ -6,8 +6,10 @@
 2. Whole processes: ``synverify simulate --preset paper --controller hybrid --x0 0,12 --T 100``
    against ``benchmarks/plain_hybrid_run.py`` (V, F and μ written by hand, the same solver
    settings), CPU seconds (user + sys) and wall, median over fresh processes. Target: ≤ 1.2×.
-3. Where the command's CPU goes: imports (those the command makes), the design's build, the
-   run (one fresh process).
+   The command runs on the user's cache, warm after the warm-up (its frozen design restored
+   without sympy); the same command with ``--no-cache`` is shown beside it (builds the design).
+3. Where the command's CPU goes: imports (those the command makes), the design (restored or
+   built), the run (one fresh process).
 
 Bytecode is cached under a temporary PYTHONPYCACHEPREFIX (as an installed package has its .pyc
 files), the first process of each kind is a warm-up. Prints numbers, asserts nothing. Run:
@@ -37,23 +39,23 @@ COMMANDS = {
                            "simulate", "--preset", "paper", "--controller", "hybrid", "--x0", "0,12", "--T", "100"],
     "plain_hybrid_run.py": [sys.executable, str(HERE / "plain_hybrid_run.py"), "0", "12", "100"],
 }
+UNCACHED = COMMANDS["synverify simulate"] + ["--no-cache"]
 STAGES = """
-import time
+import sys, time
 clock = time.process_time
 marks = [("start", clock())]
 import numpy, scipy.integrate
 marks.append(("numpy, scipy.integrate", clock()))
-import sympy
-marks.append(("sympy", clock()))
 from synverify import cli
 from synverify.navigation import runs, scenarios
 marks.append(("synverify's modules", clock()))
-from synverify.registry import preset_design
-design = preset_design("paper", proofs=False)
-marks.append(("design build", clock()))
+from synverify.registry import simulation_design
+design = simulation_design("paper", controller="hybrid")
+marks.append((f"the design ({type(design).__name__})", clock()))
 runs.run_controller(design, "hybrid", (0.0, 12.0), 100.0)
 marks.append(("the run", clock()))
-print("; ".join(f"{b[0]} {b[1] - a[1]:.3f}" for a, b in zip(marks, marks[1:])))
+print("; ".join(f"{b[0]} {b[1] - a[1]:.3f}" for a, b in zip(marks, marks[1:]))
+      + f"; sympy imported: {'sympy' in sys.modules}")
 """
 
 
@@ -129,6 +131,9 @@ def whole_processes(repeats, env):
               f"(CPU per run: {', '.join(f'{c:.2f}' for _, c in runs)})")
     ours, plain = cpu.values()
     print(f"  ratio (CPU): {ours / plain:.2f}")
+    uncached = statistics.median(process_times(UNCACHED, env)[1] for _ in range(max(1, repeats // 2)))
+    print(f"  synverify simulate --no-cache: {uncached:.3f} s CPU (median of {max(1, repeats // 2)}), "
+          f"ratio {uncached / plain:.2f}")
 
 
 def stages(env):

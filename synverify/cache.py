@@ -27,8 +27,8 @@ from pathlib import Path
 
 from . import __version__
 
-__all__ = ["key", "get", "put", "enabled", "directory", "keep_hypothesis_here", "NoCache", "DIR_ENV",
-           "NO_CACHE_ENV"]
+__all__ = ["key", "get", "put", "enabled", "directory", "package_sources", "keep_hypothesis_here", "NoCache",
+           "DIR_ENV", "NO_CACHE_ENV"]
 
 DIR_ENV = "SYNVERIFY_CACHE_DIR"
 NO_CACHE_ENV = "SYNVERIFY_NO_CACHE"
@@ -57,6 +57,12 @@ def _source_digest(path) -> str:
     if path not in _source_digests:
         _source_digests[path] = hashlib.sha256(Path(path).read_bytes()).hexdigest()
     return _source_digests[path]
+
+
+def package_sources() -> tuple:
+    """The path of every Python module of the synverify package, sorted: the ``sources`` of a value
+    that any of them may shape (a frozen design, :func:`synverify.registry.simulation_design`)."""
+    return tuple(sorted(str(path) for path in Path(__file__).parent.rglob("*.py")))
 
 
 def key(*parts: str, sources=()) -> str:

@@ -275,6 +275,7 @@ def _build_parser():
     simulate.add_argument("--certificate", metavar="CERT.json", type=_path_text,
                           help="a certificate of this design (verify --json): mark each start inside "
                                "or outside its certified start region {V < c*}")
+    simulate.add_argument("--no-cache", action=NoCache)
     report = commands.add_parser("report", help="write a report of a certificate (HTML, Markdown, figures)",
                                  description="Verify a design (or read its certificate) and write "
                                  "a report: index.html (self-contained), report.md, certificate.json "
@@ -772,7 +773,9 @@ def _simulate(args) -> int:
         _check_output("--out", args.out, directory=True)
     if args.json is not None:
         _check_output("--json", args.json, directory=False, source=args.file)
-    design = _load(args, proofs=False)
+    from .registry import simulation_design
+
+    design = simulation_design(args.preset, args.file, args.controller)
     navigation = design.name == "navigation"
     if args.controller == "all":
         controllers = tuple(c for c in ("hybrid", "smooth", "nonhybrid", "backstepping")

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import json
 import sys
 from importlib import resources
 from pathlib import Path
 
+from . import cache
 from .errors import ParameterError
 
-__all__ = ["BUILTIN", "PRESETS", "design_class", "design_from_data", "load_design", "preset_design"]
+__all__ = ["BUILTIN", "PRESETS", "design_class", "design_from_data", "load_design", "preset_design",
+           "simulation_design"]
 
 BUILTIN = {
     "navigation": "synverify.navigation.design:NavigationDesign",
@@ -130,11 +133,86 @@ def load_design(path, proofs: bool = True):
     return design_from_data(read_toml(path), Path(path).resolve().parent, proofs)
 
 
-def preset_design(name: str, proofs: bool = True):
-    """A built-in design file of ``synverify/presets`` (``paper``, ``fig2``, ``circle`` …)."""
+def _preset_data(name: str) -> dict:
     from .tomlfile import parse_toml
 
     if not isinstance(name, str) or name not in PRESETS:
         raise ParameterError("preset", f"unknown preset; choose one of {', '.join(PRESETS)}", name)
-    text = resources.files("synverify").joinpath("presets", f"{name}.toml").read_text(encoding="utf-8")
-    return design_from_data(parse_toml(text), proofs=proofs)
+    return parse_toml(resources.files("synverify").joinpath("presets", f"{name}.toml").read_text(encoding="utf-8"))
+
+
+def preset_design(name: str, proofs: bool = True):
+    """A built-in design file of ``synverify/presets`` (``paper``, ``fig2``, ``circle`` …)."""
+    return design_from_data(_preset_data(name), proofs=proofs)
+
+
+FROZEN_FORMAT = "frozen-design-1"
+
+
+def simulation_design(preset: str | None = None, path=None, controller: str = "hybrid"):
+    """The design of a preset or a design file for ``synverify simulate --controller controller``:
+    its frozen copy (:mod:`synverify.model.frozen`, restored without sympy) from the persistent
+    cache when there is one, else the design built without proofs (as ``preset_design(preset,
+    False)`` or ``load_design(path, False)``), frozen into the cache for the next run."""
+    from .tomlfile import read_toml
+
+    if preset is not None:
+        data, base = _preset_data(preset), None
+    else:
+        data, base = read_toml(path), Path(path).resolve().parent
+    key = _frozen_key(data, controller)
+    design = None if key is None else _thawed(cache.get(key), data)
+    if design is None:
+        design = design_from_data(data, base, proofs=False)
+        if key is not None:
+            _freeze(key, design, controller)
+    return design
+
+
+def _frozen_key(data, controller: str) -> str | None:
+    """The cache key of the frozen design of ``data`` for ``controller``: the data itself, the
+    controller, the format, sympy's and numpy's versions and the source of every synverify module
+    (:func:`~synverify.cache.key` adds synverify's and Python's versions). None when the cache is
+    off or the design is not frozen: a design other than the navigation instance (a user's module
+    or an entry point is code the key cannot cover), or data that JSON cannot print."""
+    navigation = isinstance(data, dict) and data.get("design", {"name": "navigation"}) == {"name": "navigation"}
+    if not (cache.enabled() and navigation):
+        return None
+    from importlib import metadata
+
+    try:
+        text = json.dumps(data, sort_keys=True, allow_nan=False)
+        versions = [metadata.version(name) for name in ("sympy", "numpy")]
+    except (TypeError, ValueError, metadata.PackageNotFoundError):
+        return None
+    return cache.key(FROZEN_FORMAT, text, controller, *versions, sources=cache.package_sources())
+
+
+def _thawed(stored: bytes | None, data: dict):
+    """The FrozenDesign of a stored entry, with the navigation instance's parsed parameters (as
+    NavigationDesign has them); None for no entry or one this code cannot read (a miss)."""
+    from .model.frozen import FrozenDesign
+    from .navigation.params import parse_parameters
+
+    if stored is None:
+        return None
+    parameters = {name: value for name, value in data.items() if name != "design"}
+    try:
+        design = FrozenDesign.from_data(json.loads(stored), parameters)
+    except Exception:  # noqa: BLE001 - the cache is an optimisation: an unreadable entry is a miss
+        return None
+    design.params = parse_parameters(parameters)
+    return design
+
+
+def _freeze(key: str, design, controller: str) -> None:
+    """Store the frozen copy of ``design`` for ``controller`` under ``key`` (nothing if some of
+    its code cannot be frozen)."""
+    from .model.frozen import freeze
+    from .navigation.runs import frozen_parts
+
+    functions, facts = frozen_parts(design, controller)
+    quadruples = {name: freeze(design.quadruple(name), functions.get(name, ())) for name in design.controllers}
+    if None not in quadruples.values():
+        data = {"name": design.name, "spec": design.spec, "quadruples": quadruples, "facts": facts}
+        cache.put(key, json.dumps(data).encode())

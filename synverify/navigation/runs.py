@@ -12,9 +12,8 @@ import dataclasses
 import numpy as np
 
 from ..simulation.closed_loop import initial_state, simulate
-from .analysis import critical_point_on_ray
 
-__all__ = ["CONTROLLERS", "Run", "run_controller", "outcome"]
+__all__ = ["CONTROLLERS", "Run", "run_controller", "outcome", "ray_critical_point", "frozen_parts"]
 
 CONTROLLERS = ("hybrid", "smooth", "nonhybrid", "backstepping")
 LABELS = {"hybrid": "Hybrid", "smooth": "Smooth-Hybrid", "nonhybrid": "Non-Hybrid",
@@ -44,9 +43,44 @@ class Run:
                 "message": self.solution.message, "outcome": self.outcome}
 
 
-def outcome(params, p_final, final_distance, tol=1e-2):
-    """"converged to p_d", "stalled at p*" or "did not converge" (tolerance in metres)."""
-    _, p_star, inside = critical_point_on_ray(params)
+RUN_FUNCTIONS = {"hybrid": ("V", "V_point", "F_point", "h", "e", "grad_e", "lift"),
+                 "nonhybrid": ("V", "h", "e", "grad_e", "lift", "nonhybrid_point")}
+"""The generated functions (synverify.model.generated) a run of each closed loop evaluates: its
+start's lift and domain test, the flow, μ and the jump map, V for the figures and certificates."""
+
+
+def ray_critical_point(design):
+    """critical_point_on_ray(design.params), (z*, p*, in 𝒳?): as a frozen design recorded it
+    (:func:`frozen_parts`; computing it imports navigation.analysis, and with it sympy), else computed."""
+    recorded = getattr(design, "facts", {}).get("critical_point_on_ray")
+    if recorded is not None:
+        z, p, inside = recorded
+        return z, np.array(p), inside
+    from .analysis import critical_point_on_ray
+
+    return critical_point_on_ray(design.params)
+
+
+def frozen_parts(design, controller):
+    """What a frozen copy of ``design`` needs for ``synverify simulate --controller controller``
+    (:func:`synverify.registry.simulation_design`): {quadruple: the functions of
+    :data:`RUN_FUNCTIONS` its runs evaluate} for the quadruples the design has, and the facts
+    :func:`run_controller` reads."""
+    chosen = CONTROLLERS if controller == "all" else (controller,)
+    functions = {}
+    for name in chosen:
+        loop, quadruple = ("nonhybrid", "hybrid") if name == "nonhybrid" else ("hybrid", name)
+        if quadruple in design.controllers:
+            functions.setdefault(quadruple, set()).update(RUN_FUNCTIONS[loop])
+    z, p, inside = ray_critical_point(design)
+    return ({name: sorted(names) for name, names in functions.items()},
+            {"critical_point_on_ray": [z, p.tolist(), inside]})
+
+
+def outcome(critical, p_final, final_distance, tol=1e-2):
+    """"converged to p_d", "stalled at p*" or "did not converge" (tolerance in metres);
+    ``critical`` is :func:`ray_critical_point`'s (z*, p*, in 𝒳?)."""
+    _, p_star, inside = critical
     if final_distance <= tol:
         return "converged to p_d"
     if inside and np.linalg.norm(np.asarray(p_final) - p_star) <= tol:
@@ -70,4 +104,4 @@ def run_controller(design, controller, p0, T, J=10_000) -> Run:
                       - params.obstacle_radius)
     return Run(controller, tuple(map(float, p0)), solution, tuple(map(str, q.coordinates)),
                final_distance, float(solution.final_state[-1]), clearance,
-               outcome(params, p[-1], final_distance))
+               outcome(ray_critical_point(design), p[-1], final_distance))

@@ -6,10 +6,6 @@ import math
 
 import numpy as np
 
-from ..simulation.closed_loop import initial_state
-from ..simulation.starts import sampled_starts
-from .analysis import critical_point_on_ray
-
 __all__ = ["reference_starts", "confirmation_starts"]
 
 
@@ -26,6 +22,10 @@ def confirmation_starts(q, params, count, critical_points=None, seed=0):
     ordinary starts, next to the undesired critical point, on ∂𝒳, and in the jump set D; for a
     count beyond the hand-picked ones, `sampled_starts` of the same kinds, next to ``critical_points`` (full
     states; default: p* of the critical-point ray, lifted)."""
+    from ..simulation.closed_loop import initial_state
+    from ..simulation.starts import sampled_starts
+    from .analysis import critical_point_on_ray
+
     po, pd = np.asarray(params.obstacle_center), np.asarray(params.destination)
     u = (po - pd) / np.linalg.norm(po - pd)
     normal = np.array([-u[1], u[0]])
