@@ -87,3 +87,21 @@ def test_a_fractional_power_of_a_negative_base_is_nan_not_complex():
 def test_constant_values_come_back_as_floats():
     out = scalarize([sp.Integer(0), sp.Integer(3)], [x], {})(np.array([1.0]))
     assert out.dtype == float and out.tolist() == [0.0, 3.0]
+
+
+def test_vectorized_values_broadcast_constants_and_keep_their_shape():
+    """fn(Z) is (N, k) float with a constant entry repeated over the points, one point or many,
+    and an integer-valued entry as a float (the evaluator writes each value into its column)."""
+    from synverify.model.compiled import vectorize
+
+    x, y = sp.symbols("x y")
+    fn = vectorize([x * y, sp.Integer(3), x - x, sp.sin(y)], (x, y), {})
+    Z = np.array([[1.0, 2.0], [3.0, -1.0], [0.5, 0.25]])
+    values = fn(Z)
+    assert values.shape == (3, 4) and values.dtype == np.float64
+    np.testing.assert_array_equal(values[:, 0], Z[:, 0] * Z[:, 1])
+    np.testing.assert_array_equal(values[:, 1], [3.0, 3.0, 3.0])
+    np.testing.assert_array_equal(values[:, 2], [0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(values[:, 3], np.sin(Z[:, 1]))
+    assert fn(Z[0]).shape == (1, 4)
+    assert fn(Z[:0]).shape == (0, 4)

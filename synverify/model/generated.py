@@ -56,8 +56,10 @@ def _numpy_function(raw, values):
         Z = np.atleast_2d(np.asarray(Z, dtype=float))
         with np.errstate(all="ignore"):
             out = raw(*Z.T, *values)
-        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), Z.shape[:1]) for o in out],
-                        axis=-1)
+        values_at = np.empty((len(Z), len(out)))
+        for k, o in enumerate(out):  # a constant's scalar broadcasts over the points
+            values_at[:, k] = np.asarray(o, dtype=float)
+        return values_at
 
     return fn
 
