@@ -975,5 +975,25 @@ def main(argv=None) -> int:
         return EXIT_BUG
 
 
+def run() -> None:
+    """The ``synverify`` command: :func:`main`, then leave without the interpreter's teardown.
+
+    Freeing every module's objects one by one (sympy's, numpy's …) takes about 0.3 s after a
+    verification. Once the exit handlers have run (the temporary directories', the worker
+    pools') and the output is flushed, the teardown has nothing left to write, so the process
+    leaves by ``os._exit``. Every file synverify writes is closed where it is written.
+    """
+    import atexit
+
+    code = main()
+    atexit._run_exitfuncs()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:  # e.g. a closed pipe: exit the usual way, which reports it
+        sys.exit(code)
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

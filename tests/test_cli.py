@@ -348,3 +348,22 @@ def test_default_starts_inside_a_large_obstacle_are_left_out(tmp_path, capsys):
     code, out, err = run(capsys, ["simulate", path, "--controller", "hybrid", "--T", "1"])
     assert_usage_error(code, out, err, "--x0")
     assert "no default start lies in the free space" in err
+
+
+def test_the_command_leaves_fast_with_everything_written_and_cleaned_up(tmp_path):
+    """The console command (`run`) exits by os._exit after main: the exit handlers still ran
+    (the temporary hypothesis directory of a --no-cache run is gone), the piped output is whole
+    and the certificate is complete JSON; the exit code is main's."""
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    out = tmp_path / "certificate.json"
+    env = {k: v for k, v in os.environ.items() if k != "HYPOTHESIS_STORAGE_DIRECTORY"}
+    env["TMPDIR"] = str(temporary)
+    done = subprocess.run([sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper",
+                           "--controller", "hybrid", "--budget", "quick", "--no-simulate", "--no-cache",
+                           "--json", str(out)], capture_output=True, text=True, timeout=600, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.rstrip().splitlines()[-1] == f"certificate written to {out}"
+    assert "result: every condition passed or proved (exit 0)" in done.stdout
+    assert json.loads(out.read_text())["exit_code"] == 0
+    assert not list(temporary.glob("synverify-hypothesis-*"))
