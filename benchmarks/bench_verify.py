@@ -3,8 +3,9 @@
 1. V̇ evaluations per second: the vectorized compiled model vs two per-point Python loops,
    one calling the same compiled function per point, one with a scalar ``math`` lambdify (the
    fastest loop we know) (targets: ≥ 1e6 points/s on one core, ≥ 100× the loop).
-2. Wall time of ``synverify verify --preset paper`` for each budget (targets: quick ≤ 5 s,
-   standard ≤ 30 s on the 2-core machine).
+2. Wall time of ``synverify verify --preset paper`` for each budget, median of 3 warm processes,
+   with the confirming arcs beside the checks and in one process (``SYNVERIFY_JOBS=1``)
+   (targets, issue 12: quick ≤ 3 s, standard ≤ 10 s on the 2-core machine).
 3. The generic engine alone (``--engine-only``, no confirming simulations): wall and CPU time
    to prove the whole paper preset (hybrid, smooth, backstepping) at the standard budget
    (target ≤ 30 s, 10 s the aim), the CPU seconds of each check, how many conditions ended
@@ -56,13 +57,30 @@ def _timed(fn):
     return time.perf_counter() - start
 
 
-def cli_times(budgets=("quick", "standard")):
+TARGETS = {"quick": 3.0, "standard": 10.0, "thorough": math.inf}
+
+
+def cli_times(budgets=("quick", "standard"), repeats=3):
+    """{(budget, jobs): median wall seconds} of whole ``synverify verify --preset paper`` processes
+    (warm cache, after one warm-up), with the confirming arcs beside the checks (jobs "auto") and
+    all in one process (``SYNVERIFY_JOBS=1``)."""
+    import os
+    import statistics
+
+    command = [sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper", "--budget"]
+    subprocess.run(command + ["quick"], check=False, capture_output=True)
     out = {}
     for name in budgets:
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "synverify.cli", "verify", "--preset", "paper",
-                        "--budget", name], check=False, capture_output=True)
-        out[name] = time.perf_counter() - start
+        for jobs in ("auto", "1"):
+            env = {k: v for k, v in os.environ.items() if k != "SYNVERIFY_JOBS"}
+            if jobs != "auto":
+                env["SYNVERIFY_JOBS"] = jobs
+            walls = []
+            for _ in range(repeats):
+                start = time.perf_counter()
+                subprocess.run(command + [name], check=False, capture_output=True, env=env)
+                walls.append(time.perf_counter() - start)
+            out[name, jobs] = statistics.median(walls)
     return out
 
 
@@ -120,9 +138,13 @@ if __name__ == "__main__":
     print(f"  loop over points calling the compiled numpy function: {per_point:,.0f} ({vec / per_point:,.0f}×)")
     print(f"  loop over points with a scalar math-module lambdify:   {loop:,.0f} ({vec / loop:,.0f}×)")
     if "--skip-cli" not in sys.argv:
-        for name, seconds in cli_times(("quick", "standard", "thorough") if "--thorough" in sys.argv
-                                       else ("quick", "standard")).items():
-            print(f"synverify verify --preset paper --budget {name}: {seconds:.1f} s wall")
+        times = cli_times(("quick", "standard", "thorough") if "--thorough" in sys.argv else ("quick", "standard"))
+        for (name, jobs), seconds in times.items():
+            if jobs == "auto":
+                alone = times[name, "1"]
+                print(f"synverify verify --preset paper --budget {name}: {seconds:.1f} s wall, median of 3 "
+                      f"(target ≤ {TARGETS[name]:g} s: {seconds / TARGETS[name]:.2f}×); in one process "
+                      f"(SYNVERIFY_JOBS=1) {alone:.1f} s ({alone / seconds:.2f}× that)")
     if "--skip-engine" not in sys.argv:
         wall, cpu, verdicts, boxes = engine_only()
         proved = sum(v == "proved" for checks in verdicts.values() for v, _ in checks.values())

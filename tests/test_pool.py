@@ -131,3 +131,34 @@ def test_confirmations_are_the_same_beside_the_checks(monkeypatch):
         runs[count] = {name: c.to_json() for name, c in certificate.confirmations.items()}
     assert runs["1"] == runs["2"]
     assert [a["label"] for a in runs["2"]["smooth"]["arcs"]][-1] == "just inside the certified level, on ∂𝒳"
+
+
+@fork
+def test_no_worker_beside_other_threads_or_in_a_daemon():
+    """A fork beside another thread copies its locks but not the thread; a daemonic process may
+    have no children: then every task runs here."""
+    import threading
+
+    release = threading.Event()
+    thread = threading.Thread(target=release.wait)
+    thread.start()
+    try:
+        with WorkPool({"x": np.arange(2.0)}, workers=1) as pool:
+            tasks = [pool.submit(where_and_what, "x", k) for k in range(2)]
+            assert pool.workers == 0
+            assert [pid for pid, _ in WorkPool.results(tasks)] == [os.getpid()] * 2
+    finally:
+        release.set()
+        thread.join()
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_pool_in_a_daemon, args=(queue,), daemon=True)
+    child.start()
+    assert queue.get(timeout=60) == "ran here"
+    child.join(timeout=60)
+
+
+def _pool_in_a_daemon(queue):
+    with WorkPool({"x": np.arange(1.0)}, workers=1) as pool:
+        task = pool.submit(where_and_what, "x", 0)
+        queue.put("ran here" if task.result()[0] == os.getpid() and pool.workers == 0 else "forked")
