@@ -26,8 +26,11 @@ def conditions_of(q) -> tuple:
     return tuple(c for c in CONDITIONS if c != "A1")
 
 
-def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None):
-    """Run C3, C1, C2, Ψ, C4, (A1,) T on ``q``; returns {condition: CheckResult} including "Ψ".
+def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None, on_result=None):
+    """Run T, C3, C1, C2, Ψ, C4, (A1) on ``q``; returns {condition: CheckResult} including "Ψ"
+    (T last, as before it went first). T needs nothing the others find and runs first,
+    so that what it gives (a certified start level's confirming arc) can be used early;
+    ``on_result(condition, result)`` is told each result as it comes.
 
     For a constructed quadruple (``q.base`` set) the lifted arguments hold only if the base's
     do: ``base = (results, context)`` of the base when it was verified already (pass a
@@ -40,8 +43,8 @@ def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None)
             base = ({name: check(q.base, budget, seed) for name, check in
                      (("C1", check_c1), ("C2", check_c2))}, Context())
         context.base_results, context.base = base
-    steps = {"C3": check_c3, "C1": check_c1, "C2": check_c2, "Ψ": check_critical_set,
-             "C4": check_c4, "A1": check_a1, "T": check_tangent}
+    steps = {"T": check_tangent, "C3": check_c3, "C1": check_c1, "C2": check_c2,
+             "Ψ": check_critical_set, "C4": check_c4, "A1": check_a1}
     wanted = conditions_of(q)
     results = {}
     for condition, check in steps.items():
@@ -50,7 +53,10 @@ def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None)
         if progress is not None:
             progress(f"{q.name} {condition}")
         results[condition] = check(q, budget, seed, context)
-    return results
+        if on_result is not None:
+            on_result(condition, results[condition])
+    order = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")  # as they were run before T went first
+    return {condition: results[condition] for condition in order if condition in results}
 
 
 def theorem_of(q) -> str:
@@ -124,9 +130,9 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     the certified start level's sublevel set instead of all of ∂𝒳 (the theorem's T is kept in
     its details). Returns a Certificate.
 
-    The confirming arcs go to a `WorkPool` as soon as their starts are known (before the checks,
-    when the design knows them without; else after the quadruple's checks), so on a second core
-    they run while the checks go on."""
+    The confirming arcs go to a `WorkPool` as soon as their starts are known (before the checks
+    when the design knows them without, and the certified level's as soon as T gives it; else
+    after the quadruple's checks), so on a second core they run while the checks go on."""
     from .certificate import Certificate
     from .search.budget import budget as named_budget
     from .simulation.confirm import PendingConfirmation
@@ -148,16 +154,15 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
             if q.base is design.hybrid and "hybrid" in results:
                 base = (results["hybrid"], contexts["hybrid"])
             contexts[name] = Context()
+            submit = _confirming(design, q, budget, seed, pending[name], known[name], contexts[name]) \
+                if simulate else None
             results[name] = verify_quadruple(q, budget, seed, base=base, context=contexts[name],
-                                             progress=progress)
+                                             progress=progress, on_result=submit)
             if claim == "region" and "T" in results[name]:
                 from .checks.region import regional_tangent
 
                 results[name]["T"] = regional_tangent(results[name]["T"])
             design.annotate(name, results[name])
-            if simulate:
-                pending[name].add(_starts_from_checks(design, q, results[name], contexts[name], budget,
-                                                      seed, known[name] is not None))
             timings[name] = time.perf_counter() - t0
         summary = []
         for name, res in results.items():
@@ -177,17 +182,19 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
                        confirmations=confirmations, analytic=design.proofs)
 
 
-def _starts_from_checks(design, q, results, context, budget, seed, known: bool) -> dict:
-    """The confirmation starts the checks give: the design's (next to the undesired critical
-    points Ψ found, …) unless they were ``known`` before the checks, and, when T certified a
-    start level, one on ∂𝒳 just below it."""
-    starts = {}
-    if not known:
-        undesired = None if context.critical is None else context.critical.undesired
-        starts = design.confirmation_starts(q, budget.arcs, undesired, seed)
-    level = results.get("T") and results["T"].details.get("certified_level")
-    if level and level.get("inside_start") is not None:
-        import numpy as np
+def _confirming(design, q, budget, seed, pending, known, context):
+    """``on_result`` for `verify_quadruple`: submits to ``pending`` the confirming arcs the
+    checks give, as soon as they give them: the design's starts next to the undesired critical
+    points once Ψ has run (unless ``known`` before the checks), and, once T has certified a start
+    level, one on ∂𝒳 just below it (after the design's starts in the confirmation)."""
+    def submit(condition, result):
+        if condition == "Ψ" and known is None:
+            undesired = None if context.critical is None else context.critical.undesired
+            pending.add(design.confirmation_starts(q, budget.arcs, undesired, seed))
+        level = result.details.get("certified_level") if condition == "T" else None
+        if level and level.get("inside_start") is not None:
+            import numpy as np
 
-        starts["just inside the certified level, on ∂𝒳"] = np.asarray(level["inside_start"], float)
-    return starts
+            start = np.asarray(level["inside_start"], float)
+            pending.add({"just inside the certified level, on ∂𝒳": start}, after=True)
+    return submit

@@ -117,20 +117,23 @@ def test_jobs_reads_the_environment(monkeypatch):
 
 @fork
 def test_confirmations_are_the_same_beside_the_checks(monkeypatch):
-    """certify with a worker (arcs submitted before the checks and after them) gives the
-    confirmations of certify in one process, number for number."""
+    """certify with a worker gives the confirmations of certify in one process, number for
+    number and in the same order: the paper's arcs submitted before the checks and the certified
+    level's when T gives it (T runs first), the circle's when Ψ has given its points."""
     from synverify.registry import preset_design
     from synverify.search.budget import budget
     from synverify.verify import certify
 
-    design = preset_design("paper")
     runs = {}
-    for count in ("1", "2"):
-        monkeypatch.setenv("SYNVERIFY_JOBS", count)
-        certificate = certify(design, ("hybrid", "smooth"), budget("quick"), 0)
-        runs[count] = {name: c.to_json() for name, c in certificate.confirmations.items()}
-    assert runs["1"] == runs["2"]
-    assert [a["label"] for a in runs["2"]["smooth"]["arcs"]][-1] == "just inside the certified level, on ∂𝒳"
+    for preset in ("paper", "circle"):  # starts known before the checks; given by Ψ's points
+        design = preset_design(preset)
+        for count in ("1", "2"):
+            monkeypatch.setenv("SYNVERIFY_JOBS", count)
+            certificate = certify(design, design.controllers[:2], budget("quick"), 0)
+            runs[preset, count] = {name: c.to_json() for name, c in certificate.confirmations.items()}
+        assert runs[preset, "1"] == runs[preset, "2"]
+    labels = [a["label"] for a in runs["paper", "2"]["smooth"]["arcs"]]
+    assert labels[-1] == "just inside the certified level, on ∂𝒳" and len(labels) == 4
 
 
 @fork

@@ -256,25 +256,29 @@ class PendingConfirmation:
 
     def __init__(self, q, pool, key, T: float, J: int = 10_000):
         self.q, self.pool, self.key, self.T, self.J = q, pool, key, T, J
-        self.tasks, self.arcs = [], 0
+        self.tasks, self.arcs = [], 0  # tasks: (after, submission index, task)
 
-    def add(self, starts: dict):
+    def add(self, starts: dict, after: bool = False):
         """Submit the arcs from ``starts`` ({label: full state}): one `solve_hybrid` arc per
-        task, or one `simulate_batch` of them all from `BATCH_FROM` starts on."""
+        task, or one `simulate_batch` of them all from `BATCH_FROM` starts on. ``after``: they
+        come after the others in the confirmation, whenever they were submitted."""
         q, labels = self.q, list(starts)
         Z0 = np.array([np.asarray(starts[label], dtype=float) for label in labels]).reshape(len(labels), q.n + q.r)
         if len(labels) >= BATCH_FROM:
-            self.tasks.append(self.pool.submit(batch_reports, self.key, labels, Z0, self.T, self.J))
+            tasks = [self.pool.submit(batch_reports, self.key, labels, Z0, self.T, self.J)]
         else:
-            self.tasks += [self.pool.submit(arc_report, self.key, label, z0, self.T, self.J)
-                           for label, z0 in zip(labels, Z0)]
+            tasks = [self.pool.submit(arc_report, self.key, label, z0, self.T, self.J)
+                     for label, z0 in zip(labels, Z0)]
+        self.tasks += [(after, len(self.tasks) + k, task) for k, task in enumerate(tasks)]
         self.arcs += len(labels)
         return self
 
     def result(self, progress=None) -> Confirmation:
         if progress is not None:
             progress(f"{self.q.name}: {self.arcs} simulations")
-        return _verdict(self.q, [report for reports in WorkPool.results(self.tasks) for report in reports])
+        done = WorkPool.results([task for _, _, task in self.tasks])
+        ordered = sorted(zip(self.tasks, done), key=lambda pair: pair[0][:2])
+        return _verdict(self.q, [report for _, reports in ordered for report in reports])
 
 
 def confirm(q, starts: dict, T: float, J: int = 10_000, progress=None) -> Confirmation:
