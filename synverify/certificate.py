@@ -18,10 +18,10 @@ import json
 import time
 
 from . import __version__
-from .checks.result import CheckResult, jsonable
+from .checks.result import CheckResult, Verdict, jsonable
 from .errors import ParameterError
 
-__all__ = ["SCHEMA", "Certificate", "load_certificate", "design_of", "parameters_sha256"]
+__all__ = ["SCHEMA", "Certificate", "load_certificate", "verdicts_exit_code", "design_of", "parameters_sha256"]
 
 SCHEMA = "synverify-certificate/1"
 
@@ -92,6 +92,23 @@ def load_certificate(path) -> dict:
         if key not in data:
             raise ParameterError(f"certificate.{key}", "missing: the file is not a complete certificate")
     return data
+
+
+def verdicts_exit_code(data: dict) -> int:
+    """The exit code a certificate's data gives by its verdicts (as `Certificate.exit_code`): 1 if
+    a condition or a confirmation is falsified, else 3 if one is inconclusive, else 0."""
+    from .verify import CONDITIONS
+
+    try:
+        statuses = [checks["conditions"][c]["status"] for checks in data["quadruples"].values()
+                    for c in CONDITIONS if c in checks["conditions"]]
+        statuses += [c["status"] for c in (data.get("confirmations") or {}).values()]
+    except (AttributeError, KeyError, TypeError):
+        raise ParameterError("certificate.quadruples", "missing or malformed verdicts: the file is not "
+                             "a complete certificate") from None
+    if Verdict.FALSIFIED.value in statuses:
+        return 1
+    return 3 if Verdict.INCONCLUSIVE.value in statuses else 0
 
 
 def design_of(data: dict):

@@ -25,13 +25,14 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .errors import OptionError, OutputError, SynverifyError, _one_line, shown
+from .errors import OptionError, OutputError, ParameterError, SynverifyError, _one_line, shown
 
 __all__ = ["main", "EXIT_PASSED", "EXIT_FALSIFIED", "EXIT_USAGE", "EXIT_INCONCLUSIVE", "EXIT_BUG",
            "INTERNAL_ERROR"]
 
 EXIT_PASSED, EXIT_FALSIFIED, EXIT_USAGE, EXIT_INCONCLUSIVE, EXIT_BUG = 0, 1, 2, 3, 4
 EXIT_INTERRUPTED = 130
+EXIT_PIPE = 141  # as a shell reports a process that SIGPIPE ended: the output's reader left
 INTERNAL_ERROR = "synverify: internal error — this is a bug in synverify, please report it"
 
 from .registry import PRESETS  # noqa: E402 - stdlib only, cheap
@@ -637,6 +638,12 @@ def _report(args) -> int:
         from .search.budget import budget
 
         budget(data.get("budget"))  # a certificate of an unknown budget: one line, before any work
+        from .certificate import verdicts_exit_code
+
+        if data.get("exit_code") != verdicts_exit_code(data):  # report what the verdicts say
+            raise ParameterError("certificate.exit_code", f"its verdicts give exit {verdicts_exit_code(data)}: "
+                                 "the file was edited or damaged (synverify recheck checks one)",
+                                 data.get("exit_code"))
         verify_seconds = float((data.get("timings") or {}).get("total") or 0.0)
         verb = "read"
     else:
@@ -967,6 +974,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("synverify: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader of the output left (… | head): nothing more to say
+        return _output_closed()
     except Exception:  # noqa: BLE001 - anything else is a bug, reported as one
         import traceback
 
@@ -975,13 +984,23 @@ def main(argv=None) -> int:
         return EXIT_BUG
 
 
+def _output_closed() -> int:
+    """Point stdout at the null device (what is still buffered can go nowhere) and return
+    `EXIT_PIPE`."""
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, sys.stdout.fileno())
+    os.close(null)
+    return EXIT_PIPE
+
+
 def run() -> None:
     """The ``synverify`` command: :func:`main`, then leave without the interpreter's teardown.
 
     Freeing every module's objects one by one (sympy's, numpy's …) takes about 0.3 s after a
-    verification. Once the exit handlers have run (the temporary directories', the worker
-    pools') and the output is flushed, the teardown has nothing left to write, so the process
-    leaves by ``os._exit``. Every file synverify writes is closed where it is written.
+    verification. Once the exit handlers have run (the temporary directories') and the output is
+    flushed, the teardown has nothing left to write, so the process leaves by ``os._exit``.
+    Every file synverify writes is closed where it is written, and a verification's worker pool
+    when it ends.
     """
     import atexit
 
@@ -989,10 +1008,16 @@ def run() -> None:
     atexit._run_exitfuncs()
     try:
         sys.stdout.flush()
+    except BrokenPipeError:
+        code = _output_closed()
+    except OSError as exc:  # e.g. stdout redirected to a full disk
+        print(f"synverify: error: stdout: cannot write the output ({exc.strerror or exc})", file=sys.stderr)
+        code = EXIT_USAGE
+    try:
         sys.stderr.flush()
-    except OSError:  # e.g. a closed pipe: exit the usual way, which reports it
-        sys.exit(code)
-    os._exit(code)
+    except OSError:
+        pass  # nowhere left to say it
+    os._exit(code if isinstance(code, int) and 0 <= code <= 255 else EXIT_BUG)
 
 
 if __name__ == "__main__":

@@ -367,3 +367,33 @@ def test_the_command_leaves_fast_with_everything_written_and_cleaned_up(tmp_path
     assert "result: every condition passed or proved (exit 0)" in done.stdout
     assert json.loads(out.read_text())["exit_code"] == 0
     assert not list(temporary.glob("synverify-hypothesis-*"))
+
+
+@pytest.mark.parametrize("buffered", [True, False])
+def test_a_closed_output_pipe_is_exit_141_without_a_traceback(buffered):
+    """Output to a pipe whose reader left: exit 141 and nothing on stderr, whether the write
+    fails in a print (unbuffered) or at the final flush (buffered)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    done = subprocess.Popen([sys.executable, "-m", "synverify.cli", "simulate", "--preset", "paper",
+                             "--controller", "hybrid", "--x0", "0,12", "--T", "1"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    done.stdout.close()  # before the command writes: its reader is gone
+    assert done.wait(timeout=120) == 141
+    assert done.stderr.read() == ""
+
+
+def test_report_refuses_a_certificate_whose_exit_code_is_not_its_verdicts(tmp_path):
+    """A certificate edited to exit 0 while a condition is falsified: report says so in one line
+    (exit 2) instead of printing "every condition passed"."""
+    from synverify.registry import preset_design
+    from synverify.search.budget import budget
+    from synverify.verify import certify
+
+    data = certify(preset_design("paper"), ("hybrid", "smooth"), budget("quick"), 0, simulate=False).to_json()
+    assert data["exit_code"] == 1  # smooth T is falsified
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps({**data, "exit_code": 0}))
+    code = main(["report", "--preset", "paper", "--certificate", str(edited), "--out", str(tmp_path / "out")])
+    assert code == 2

@@ -165,3 +165,55 @@ def _pool_in_a_daemon(queue):
     with WorkPool({"x": np.arange(1.0)}, workers=1) as pool:
         task = pool.submit(where_and_what, "x", 0)
         queue.put("ran here" if task.result()[0] == os.getpid() and pool.workers == 0 else "forked")
+
+
+@fork
+def test_after_a_worker_died_every_task_is_computed_here():
+    """A dead worker breaks the executor: later submissions run here (no crash)."""
+    with WorkPool({"x": np.arange(3.0)}, workers=1) as pool:
+        first = pool.submit(dies_in_worker, "x", os.getpid())
+        time.sleep(0.5)
+        later = [pool.submit(where_and_what, "x", k) for k in range(3)]
+        assert first.result() == "computed here"
+        assert WorkPool.results(later) == [(os.getpid(), float(k * k)) for k in range(3)]
+
+
+@fork
+def test_a_worker_leaves_when_its_parent_is_killed(tmp_path):
+    """A worker whose parent died (SIGKILL: no exit handler ran) exits instead of waiting."""
+    import signal
+    import subprocess
+    import sys
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import os, sys, time\n"
+        "from synverify.simulation.pool import WorkPool\n"
+        "def pid(shared):\n    return os.getpid()\n"
+        "pool = WorkPool({'x': None}, workers=1)\n"
+        "print(pool.submit(pid, 'x').future.result(), flush=True)\n"
+        "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    worker = int(parent.stdout.readline())
+    parent.send_signal(signal.SIGKILL)
+    parent.wait(timeout=30)
+    for _ in range(100):
+        if not _running(worker):
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(worker, signal.SIGKILL)
+        pytest.fail("the worker outlived its parent by 10 s")
+
+
+def _running(pid) -> bool:
+    """The process exists and is not a zombie (exited, not yet reaped)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return True

@@ -53,8 +53,9 @@ class NavigationDesign(Design):
         return confirmation_starts(q, self.params, count, critical_points, seed)
 
     def starts_before_checks(self, q, count, seed=0):
-        """The hand-picked starts, when ``count`` of them are admissible: they use the critical
-        point of the closed form (Lemma 3's ray), not Ψ's; only sampled starts lie next to Ψ's."""
+        """The hand-picked starts (those of the first ``count`` that are admissible), when no
+        sampled start is needed: they use the critical point of the closed form (Lemma 3's ray),
+        not Ψ's; only sampled starts lie next to Ψ's."""
         import numpy as np
 
         starts = self.confirmation_starts(q, count, np.zeros((0, q.n + q.r)), seed)

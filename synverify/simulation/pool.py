@@ -42,6 +42,22 @@ def _run(fn, key, args):
     return fn(_SHARED[key], *args)
 
 
+def _worker_setup():
+    """In a worker: ^C is the parent's to handle (it stops the workers), and a worker whose
+    parent is gone (killed) leaves too, instead of waiting for tasks forever."""
+    import multiprocessing.connection
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        def leave_with_parent():
+            multiprocessing.connection.wait([parent.sentinel])
+            os._exit(1)
+
+        threading.Thread(target=leave_with_parent, daemon=True).start()
+
+
 class _Task:
     """One task: its future in a worker, or (no worker, or taken back) computed here on demand."""
 
@@ -87,13 +103,23 @@ class WorkPool:
             return
         _SHARED.clear()
         _SHARED.update(self.shared)
-        self._executor = ProcessPoolExecutor(self.workers, multiprocessing.get_context("fork"))
+        self._executor = ProcessPoolExecutor(self.workers, multiprocessing.get_context("fork"),
+                                             initializer=_worker_setup)
 
     def submit(self, fn, key, *args) -> _Task:
-        """``fn(shared[key], *args)``, computed by a worker, or here when its result is asked for."""
+        """``fn(shared[key], *args)``, computed by a worker, or here when its result is asked for
+        (also from now on once a worker has died: killed, out of memory)."""
+        from concurrent.futures.process import BrokenProcessPool
+
         if self._executor is None and self.workers:
             self._start()
-        future = None if self._executor is None else self._executor.submit(_run, fn, key, args)
+        future = None
+        if self._executor is not None:
+            try:
+                future = self._executor.submit(_run, fn, key, args)
+            except BrokenProcessPool:
+                self._executor.shutdown(wait=False, cancel_futures=True)
+                self._executor, self.workers = None, 0
         return _Task(self, fn, key, args, future)
 
     @staticmethod
