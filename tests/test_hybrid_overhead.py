@@ -1,58 +1,15 @@
 """The Runge–Kutta solvers call `_FlowField` directly, without scipy's two wrappers of ``fun``
-(issue 12): the flows stay solve_ivp's bit for bit, nfev is still solve_ivp's count, and a
-wrong value of the flow map still gets its clear error."""
+(issue 12): nfev counts every evaluation, the work limit and the non-finite diagnosis still
+hold, and a wrong value of the flow map still gets its clear error (that the flows stay
+solve_ivp's bit for bit: tests/test_hybrid_solver.py)."""
 
 import math
 import re
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from synverify.simulation.hybrid import (
-    HybridSystem,
-    TerminationCause,
-    _FlowField,
-    _Guard,
-    _integrate,
-    _solver_class,
-    solve_hybrid,
-)
-
-
-def pendulum(x):
-    return np.array([x[1], -np.sin(x[0]) - 0.1 * x[1]])
-
-
-def pendulum_list(x):  # a list of Python floats: converted as scipy's wrapper converts it
-    return [float(x[1]), -math.sin(x[0]) - 0.1 * float(x[1])]
-
-
-def events():  # leave C = {x0 >= -2.5}, or enter D = {x1 >= 1.9}, as solve_hybrid's guards
-    return [_Guard(lambda x: x[0] + 2.5, direction=-1.0), _Guard(lambda x: x[1] - 1.9, direction=1.0)]
-
-
-@pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853", "Radau"])
-@pytest.mark.parametrize("flow_map", [pendulum, pendulum_list])
-@pytest.mark.parametrize("t_bound", [2.0, 30.0])  # the run ends at t_bound, or at an event
-@pytest.mark.parametrize("dense_output", [True, False])
-def test_a_flow_field_takes_solve_ivps_steps_event_nfev_and_dense_output(method, flow_map, t_bound, dense_output):
-    options = dict(rtol=1e-8, atol=1e-10, max_step=np.inf)
-    field = _FlowField(flow_map, (2,))
-    ours = _integrate(field, 0.0, t_bound, np.array([1.0, -1.5]), events(), _solver_class(method),
-                      dense_output, **options)
-    reference = solve_ivp(lambda t, x: flow_map(x), (0.0, t_bound), np.array([1.0, -1.5]), method=method,
-                          events=events(), dense_output=dense_output, **options)
-    assert ours.status == reference.status and ours.nfev == reference.nfev
-    if method != "Radau":  # (Radau's Jacobian estimates call the field too, uncounted, as in solve_ivp)
-        assert ours.nfev == field.calls
-    np.testing.assert_array_equal(ours.t, reference.t)
-    np.testing.assert_array_equal(ours.x, reference.y.T)
-    fired = [k for k, times in enumerate(reference.t_events) if times.size]
-    assert ours.event == (fired[0] if fired else None)
-    if dense_output:
-        t = np.linspace(0.0, ours.t[-1], 997)
-        np.testing.assert_array_equal(ours.sol(t), reference.sol(t))
+from synverify.simulation.hybrid import HybridSystem, TerminationCause, solve_hybrid
 
 
 @pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853"])

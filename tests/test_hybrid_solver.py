@@ -470,27 +470,39 @@ def test_a_flow_map_whose_shape_changes_mid_flow_is_refused():
 # --- the flows are solve_ivp's ------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("method", ["RK45", "DOP853", "LSODA", "Radau"])
+@pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853", "LSODA", "Radau"])
+@pytest.mark.parametrize("kind", ["callable", "flow field", "flow field of a list"])
 @pytest.mark.parametrize("t_bound", [2.0, 30.0])  # the run ends at t_bound, or at an event
 @pytest.mark.parametrize("dense_output", [True, False])
-def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, t_bound, dense_output):
-    """`_integrate` runs solve_ivp's loop: the same samples, event time, nfev and interpolant."""
+def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, kind, t_bound, dense_output):
+    """`_integrate` runs solve_ivp's loop: the same samples, event time, nfev and interpolant,
+    for a plain right-hand side and for a `_FlowField` (which the Runge–Kutta solvers call
+    directly, without scipy's wrappers; a list value converted as scipy converts it)."""
+    import math
+
     from scipy.integrate import solve_ivp
 
-    from synverify.simulation.hybrid import _Guard, _integrate, _solver_class
+    from synverify.simulation.hybrid import _FlowField, _Guard, _integrate, _solver_class
 
-    def pendulum(t, x):
+    def pendulum(x):
         return np.array([x[1], -np.sin(x[0]) - 0.1 * x[1]])
+
+    def pendulum_list(x):
+        return [float(x[1]), -math.sin(x[0]) - 0.1 * float(x[1])]
 
     def events():  # leave C = {x0 >= -2.5}, or enter D = {x1 >= 1.9}, as solve_hybrid's guards
         return [_Guard(lambda x: x[0] + 2.5, direction=-1.0), _Guard(lambda x: x[1] - 1.9, direction=1.0)]
 
+    flow_map = pendulum_list if kind == "flow field of a list" else pendulum
+    fun = (lambda t, x: pendulum(x)) if kind == "callable" else _FlowField(flow_map, (2,))
     options = dict(rtol=1e-8, atol=1e-10, max_step=np.inf)
-    ours = _integrate(pendulum, 0.0, t_bound, np.array([1.0, -1.5]), events(), _solver_class(method),
+    ours = _integrate(fun, 0.0, t_bound, np.array([1.0, -1.5]), events(), _solver_class(method),
                       dense_output, **options)
-    reference = solve_ivp(pendulum, (0.0, t_bound), np.array([1.0, -1.5]), method=method, events=events(),
-                          dense_output=dense_output, **options)
+    reference = solve_ivp(lambda t, x: flow_map(x), (0.0, t_bound), np.array([1.0, -1.5]), method=method,
+                          events=events(), dense_output=dense_output, **options)
     assert ours.status == reference.status and ours.nfev == reference.nfev
+    if kind != "callable" and method not in ("Radau", "LSODA"):  # their Jacobians call it too, uncounted
+        assert ours.nfev == fun.calls
     np.testing.assert_array_equal(ours.t, reference.t)
     np.testing.assert_array_equal(ours.x, reference.y.T)
     fired = [k for k, times in enumerate(reference.t_events) if times.size]
