@@ -105,3 +105,32 @@ def test_vectorized_values_broadcast_constants_and_keep_their_shape():
     np.testing.assert_array_equal(values[:, 3], np.sin(Z[:, 1]))
     assert fn(Z[0]).shape == (1, 4)
     assert fn(Z[:0]).shape == (0, 4)
+
+
+def test_the_generated_codes_select_is_numpys():
+    """_select, bound for numpy.select in the generated code: numpy's values, dtype and shape
+    for every kind of argument lambdify prints (arrays, Python and numpy scalars, a True
+    otherwise-branch, NaN default), and numpy's errors where numpy raises."""
+    from synverify.model.generated import _select
+
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=7)
+    cases = [
+        ([x < -1, x < 0.5, True], [x ** 2, np.sin(x), 3.0], np.nan),
+        ([x < 0, True], [0, x], np.nan),                         # a scalar first choice
+        ([True, False], [2.5, x], 0),                            # scalar conditions, array choice
+        ([np.bool_(False), True], [1, 2], 0),                    # all scalars: a 0-d result
+        ([x[:1] > 0], [x[:1]], np.nan),                          # one point
+        ([x > 0, x > 1], [x.astype(np.float32), 1], -1),         # dtypes promoted as numpy does
+        ([x > 0], [x + 1j], np.nan),
+        ([x[:, None] > 0, x[None, :] > 0], [1.0, x[None, :]], 0.0),  # broadcast to (7, 7)
+    ]
+    for conds, choices, default in cases:
+        ours, numpys = _select(conds, choices, default), np.select(conds, choices, default)
+        assert ours.dtype == numpys.dtype and ours.shape == numpys.shape
+        np.testing.assert_array_equal(ours, numpys)
+    for conds, choices in [([x], [x]), ([x > 0], [x, x]), ([], [])]:  # not bool; lengths; empty
+        with pytest.raises((TypeError, ValueError)) as numpys:
+            np.select(conds, choices)
+        with pytest.raises(type(numpys.value)):
+            _select(conds, choices)

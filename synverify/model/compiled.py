@@ -130,8 +130,10 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     """``sp.lambdify(args, build(), modules=modules, cse=cse)``, its generated source kept in
     the persistent cache under ``key``, which must cover everything ``build()`` depends on.
 
-    On a hit the cached source is executed with its global names bound as lambdify bound them
-    (:func:`_bindings`) and ``build`` is never called (so the expressions need not even be formed).
+    The source is executed with its global names bound as lambdify bound them (:func:`_bindings`;
+    numpy.select as its faster twin, `~synverify.model.generated._select`), on a miss too, so a
+    cold run runs the code of a warm one; on a hit ``build`` is never called (so the expressions
+    need not even be formed).
     For the floating-point modules (``modules`` a name) DiracDelta, in the derivatives of sign,
     Heaviside and Abs, is evaluated as 0: its value at every float but an exact zero of its
     argument (evidence, as every float evaluation is; the interval forms have no enclosure of it).
@@ -144,9 +146,11 @@ def lambdify_by_key(key, args, build, modules, cse=True):
         exprs = [_without_delta(sp.sympify(e)) for e in exprs]
     fn = sp.lambdify(args, exprs, modules=modules, cse=cse)
     source, bound = _source(fn), _bindings(fn, modules)
-    if source and bound is not None:
-        cache.put(key, json.dumps({"source": source, "bindings": bound[0], "namespace": bound[1]}).encode())
-    return fn
+    if not source or bound is None:
+        return fn
+    entry = {"source": source, "bindings": bound[0], "namespace": bound[1]}
+    cache.put(key, json.dumps(entry).encode())
+    return _from_source(entry, modules, key)  # what a hit runs: the same code, the same bindings
 
 
 def lambdify(args, exprs, modules, cse=True):
