@@ -5,6 +5,7 @@ same with the pool as without it."""
 
 import multiprocessing
 import os
+import sys
 import time
 
 import numpy as np
@@ -14,7 +15,7 @@ from synverify.errors import ParameterError
 from synverify.simulation import pool as pool_module
 from synverify.simulation.pool import WorkPool, jobs
 
-fork = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="needs fork")
+fork = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers are forked on Linux only")
 
 
 def where_and_what(shared, k):

@@ -3,16 +3,18 @@ goes on (a verification simulates its confirming arcs while its later checks run
 
 A task is ``fn(shared[key], *args)`` with ``fn`` a module-level function: the shared objects
 (quadruples, with their compiled code) reach the workers by ``fork``, never through a pipe, so
-only the key, the small arguments and the result are pickled. Every task runs here, when its
-result is asked for (what the verification did before), without ``fork`` or a second usable
-core, with ``SYNVERIFY_JOBS=1``, in a daemonic process (it may have no children) or beside
-other threads (a fork would copy their locks but not them). A task's result does not depend on
+only the key, the small arguments and the result are pickled. Off Linux (Windows has no
+``fork``, and macOS' system libraries are not safe across one), without a second usable core,
+with ``SYNVERIFY_JOBS=1``, in a daemonic process (it may have no children) or beside other
+threads (a fork would copy their locks but not them), every task runs here when its result is
+asked for, which is what the verification did before. A task's result does not depend on
 the process that computed it (the same code on the same inputs, no shared random state).
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import threading
 
 __all__ = ["WorkPool", "jobs"]
@@ -96,7 +98,7 @@ class WorkPool:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        if (self.workers < 1 or "fork" not in multiprocessing.get_all_start_methods()
+        if (self.workers < 1 or not sys.platform.startswith("linux")  # macOS' libraries are not fork-safe
                 or multiprocessing.current_process().daemon  # may not have children
                 or threading.active_count() > 1):  # a fork copies no other thread, but their locks
             self.workers = 0
