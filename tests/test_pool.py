@@ -184,7 +184,6 @@ def test_a_worker_leaves_when_its_parent_is_killed(tmp_path):
     """A worker whose parent died (SIGKILL: no exit handler ran) exits instead of waiting."""
     import signal
     import subprocess
-    import sys
 
     script = tmp_path / "parent.py"
     script.write_text(
