@@ -1003,8 +1003,11 @@ def run() -> None:
     when it ends.
     """
     import atexit
+    import threading
 
     code = main()
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        sys.exit(code)  # a thread the interpreter would wait for (a user's design may start one)
     atexit._run_exitfuncs()
     try:
         sys.stdout.flush()

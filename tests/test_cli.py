@@ -397,3 +397,22 @@ def test_report_refuses_a_certificate_whose_exit_code_is_not_its_verdicts(tmp_pa
     edited.write_text(json.dumps({**data, "exit_code": 0}))
     code = main(["report", "--preset", "paper", "--certificate", str(edited), "--out", str(tmp_path / "out")])
     assert code == 2
+
+
+def test_the_command_waits_for_a_thread_the_interpreter_would_wait_for(tmp_path):
+    """run() leaves by os._exit only when no non-daemon thread is left: one that a design module
+    started still finishes (here: writes its file) before the process ends."""
+    done_file = tmp_path / "done.txt"
+    code = ("import sys, threading, time\n"
+            "import synverify.cli as cli\n"
+            "def late():\n"
+            f"    time.sleep(0.5); open({str(done_file)!r}, 'w').write('finished')\n"
+            "real = cli.main\n"
+            "def main():\n"
+            "    threading.Thread(target=late).start()\n"
+            "    return real(['--version'])\n"
+            "cli.main = main\n"
+            "cli.run()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done_file.read_text() == "finished"
