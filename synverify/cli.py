@@ -1000,7 +1000,7 @@ def run() -> None:
     verification. Once the exit handlers have run (the temporary directories') and the output is
     flushed, the teardown has nothing left to write, so the process leaves by ``os._exit``.
     Every file synverify writes is closed where it is written, and a verification's worker pool
-    when it ends.
+    when it ends. While a thread the interpreter would wait for is alive, it exits the usual way.
     """
     import atexit
     import threading
