@@ -95,20 +95,18 @@ def load_certificate(path) -> dict:
 
 
 def verdicts_exit_code(data: dict) -> int:
-    """The exit code a certificate's data gives by its verdicts (as `Certificate.exit_code`): 1 if
-    a condition or a confirmation is falsified, else 3 if one is inconclusive, else 0."""
-    from .verify import CONDITIONS
+    """The exit code a certificate's data gives by its verdicts, as `Certificate.exit_code` does
+    (:func:`~synverify.verify.statuses_exit_code` of its conditions and confirmations)."""
+    from .verify import CONDITIONS, statuses_exit_code
 
     try:
         statuses = [checks["conditions"][c]["status"] for checks in data["quadruples"].values()
                     for c in CONDITIONS if c in checks["conditions"]]
         statuses += [c["status"] for c in (data.get("confirmations") or {}).values()]
-    except (AttributeError, KeyError, TypeError):
+        return statuses_exit_code([Verdict(status) for status in statuses])
+    except (AttributeError, KeyError, TypeError, ValueError):
         raise ParameterError("certificate.quadruples", "missing or malformed verdicts: the file is not "
                              "a complete certificate") from None
-    if Verdict.FALSIFIED.value in statuses:
-        return 1
-    return 3 if Verdict.INCONCLUSIVE.value in statuses else 0
 
 
 def design_of(data: dict):

@@ -12,7 +12,7 @@ from .checks.result import Verdict
 from .checks.tangent import check_tangent
 
 __all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "exit_code",
-           "certify"]
+           "certify", "statuses_exit_code"]
 
 CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
 
@@ -114,12 +114,14 @@ def exit_code(results_by_quadruple, confirmations=None) -> int:
     """0 all passed/proved, 1 any falsified (by a check or by a simulation), 3 none falsified
     but some inconclusive."""
     statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS if c in r]
-    statuses += [c.status for c in (confirmations or {}).values()]
+    return statuses_exit_code(statuses + [c.status for c in (confirmations or {}).values()])
+
+
+def statuses_exit_code(statuses) -> int:
+    """The exit code of these verdicts: 1 any falsified, else 3 any inconclusive, else 0."""
     if Verdict.FALSIFIED in statuses:
         return 1
-    if Verdict.INCONCLUSIVE in statuses:
-        return 3
-    return 0
+    return 3 if Verdict.INCONCLUSIVE in statuses else 0
 
 
 def certify(design, controllers=None, budget=None, seed=0, progress=None, simulate=True,
@@ -130,9 +132,10 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     the certified start level's sublevel set instead of all of ∂𝒳 (the theorem's T is kept in
     its details). Returns a Certificate.
 
-    The confirming arcs go to a `WorkPool` as soon as their starts are known (before the checks
-    when the design knows them without, and the certified level's as soon as T gives it; else
-    after the quadruple's checks), so on a second core they run while the checks go on."""
+    The confirming arcs go to a `WorkPool` as soon as their starts are known: before the checks
+    when the design knows them without (`Design.starts_before_checks`), else once Ψ has given
+    its points; the certified level's once T (which runs first) gives it. On a second core they
+    run while the checks go on."""
     from .certificate import Certificate
     from .search.budget import budget as named_budget
     from .simulation.confirm import PendingConfirmation

@@ -397,6 +397,11 @@ def test_report_refuses_a_certificate_whose_exit_code_is_not_its_verdicts(tmp_pa
     edited.write_text(json.dumps({**data, "exit_code": 0}))
     code = main(["report", "--preset", "paper", "--certificate", str(edited), "--out", str(tmp_path / "out")])
     assert code == 2
+    garbled = json.loads(json.dumps(data))
+    garbled["quadruples"]["hybrid"]["conditions"]["C3"]["status"] = "probably"  # no verdict
+    edited.write_text(json.dumps(garbled))
+    code = main(["report", "--preset", "paper", "--certificate", str(edited), "--out", str(tmp_path / "out")])
+    assert code == 2
 
 
 def test_the_command_waits_for_a_thread_the_interpreter_would_wait_for(tmp_path):

@@ -23,7 +23,8 @@ from .closed_loop import simulate
 from .hybrid import ArcRule, check_against_data, check_hybrid_time_domain
 from .pool import WorkPool
 
-__all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm", "PendingConfirmation", "arc_report", "batch_reports"]
+__all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm", "PendingConfirmation", "arc_report",
+           "batch_reports"]
 
 FLOW_TOLERANCE = 1e-6  # relative to max(1, V(z₀)); the solver runs at rtol 1e-8 (100× margin)
 STALL_SPEED = 1e-6     # ‖F‖ ≤ this × (1 + ‖z‖) at the end of an arc that missed 𝒜: it stalled
@@ -256,7 +257,7 @@ class PendingConfirmation:
 
     def __init__(self, q, pool, key, T: float, J: int = 10_000):
         self.q, self.pool, self.key, self.T, self.J = q, pool, key, T, J
-        self.tasks, self.arcs = [], 0  # tasks: (after, submission index, task)
+        self.tasks, self.arcs = [], 0  # tasks: (after, task), in submission order
 
     def add(self, starts: dict, after: bool = False):
         """Submit the arcs from ``starts`` ({label: full state}): one `solve_hybrid` arc per
@@ -269,15 +270,15 @@ class PendingConfirmation:
         else:
             tasks = [self.pool.submit(arc_report, self.key, label, z0, self.T, self.J)
                      for label, z0 in zip(labels, Z0)]
-        self.tasks += [(after, len(self.tasks) + k, task) for k, task in enumerate(tasks)]
+        self.tasks += [(after, task) for task in tasks]
         self.arcs += len(labels)
         return self
 
     def result(self, progress=None) -> Confirmation:
         if progress is not None:
             progress(f"{self.q.name}: {self.arcs} simulations")
-        done = WorkPool.results([task for _, _, task in self.tasks])
-        ordered = sorted(zip(self.tasks, done), key=lambda pair: pair[0][:2])
+        done = zip((after for after, _ in self.tasks), WorkPool.results([task for _, task in self.tasks]))
+        ordered = sorted(done, key=lambda pair: pair[0])  # stable: in submission order otherwise
         return _verdict(self.q, [report for _, reports in ordered for report in reports])
 
 
