@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from compare import comparable, verdicts
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -50,15 +51,7 @@ def _without_volatile(text):
 
 
 def _certificate(path):
-    def strip(value):
-        if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items()
-                    if k not in ("created", "synverify_version", "timings", "seconds")}
-        if isinstance(value, list):
-            return [strip(v) for v in value]
-        return value
-
-    return strip(json.loads(path.read_text("utf-8")))
+    return comparable(json.loads(path.read_text("utf-8")))
 
 
 def _versions(index):
@@ -73,11 +66,17 @@ def test_committed_paper_report_is_the_readme_commands_output(paper_report):
     assert files == sorted(p.relative_to(fresh).as_posix() for p in fresh.rglob("*") if p.is_file())
     assert {"index.html", "report.md", "certificate.json"} <= set(files)
     assert {f"figures/{stem}.{ext}" for stem in FIGURES for ext in ("svg", "png")} <= set(files)
-    assert _certificate(COMMITTED / "certificate.json") == _certificate(fresh / "certificate.json")
+    committed, now = _certificate(COMMITTED / "certificate.json"), _certificate(fresh / "certificate.json")
+    # every verdict and how it was reached, whatever the versions
+    assert verdicts(committed) == verdicts(now)
+    assert committed["exit_code"] == now["exit_code"]
     if _versions(COMMITTED / "index.html") != _versions(fresh / "index.html"):
+        # the searches' numbers (worst samples, witnesses) follow hypothesis', numpy's and scipy's
+        # releases; no tolerance bounds them across versions, so only the verdicts are compared
         pytest.skip("reports/paper was written with other versions of synverify or its dependencies "
-                    f"({_versions(COMMITTED / 'index.html')}); the certificates agree, the figures' bytes "
-                    "are not compared")
+                    f"({_versions(COMMITTED / 'index.html')}); its verdicts agree, its numbers and "
+                    "figures are not compared")
+    assert committed == now
     for name in ("index.html", "report.md"):
         assert _without_volatile((COMMITTED / name).read_text("utf-8")) == \
             _without_volatile((fresh / name).read_text("utf-8")), f"{name} differs; regenerate reports/paper"
