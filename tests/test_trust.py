@@ -17,6 +17,7 @@ from synverify.checks.definition import check_c1, verify_dissipation
 from synverify.checks.result import Verdict
 from synverify.checks.tangent import check_tangent, normal_velocity
 from synverify.model.constructions import smooth
+from synverify.checks.common import identity_points
 from synverify.model.identity import check_identity, reduces_to_zero
 from synverify.navigation.analysis import smooth_tangent_radius
 from synverify.navigation.certify import certify_design
@@ -60,7 +61,7 @@ def test_a_correct_decomposition_is_never_falsified(quick):
     """κ ≡ ς + Υσ written so that plain expansion does not reach 0 (was 'A1 falsified')."""
     q = _circle_with_a_zero_term()
     dec = q.decomposition
-    identity = check_identity(q, "κ", q.kappa, dec.varsigma + dec.Upsilon * dec.sigma)
+    identity = check_identity(q, "κ", q.kappa, dec.varsigma + dec.Upsilon * dec.sigma, identity_points)
     assert identity.status == "holds", identity
     a1 = check_a1(smooth(q, 0.1, 1.0, 0.05), quick, 0)
     assert a1.status != Verdict.FALSIFIED, a1
@@ -71,7 +72,7 @@ def test_an_unprovable_identity_is_unknown_not_false():
     q = circle()
     extra = sp.cosh(x1) ** 2 - sp.sinh(x1) ** 2 - 1
     assert not reduces_to_zero(extra)
-    identity = check_identity(q, "κ", q.kappa + sp.Matrix([extra]), q.kappa)
+    identity = check_identity(q, "κ", q.kappa + sp.Matrix([extra]), q.kappa, identity_points)
     assert identity.status == "unknown", identity
 
 

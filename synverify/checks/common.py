@@ -7,7 +7,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["named", "timer", "proof_for"]
+__all__ = ["named", "timer", "proof_for", "identity_points"]
 
 
 def named(q, z):
@@ -31,3 +31,11 @@ def proof_for(q, condition, context):
 
     argument = argument_for(q, condition)
     return None if argument is None else argument(q, context)
+
+
+def identity_points(q, count=64, seed=0):
+    """``count`` Sobol points of 𝒳 in the search box, at which an identity that does not reduce
+    symbolically is compared in 40-digit arithmetic (:func:`~synverify.model.identity.check_identity`)."""
+    from ..search.sampling import domain_points
+
+    return domain_points(q.compiled(), 4 * count, seed)[:count]

@@ -23,6 +23,8 @@ class CriticalSet:
     proof: object             # the accepted analytic argument, or None
     effort: dict              # what the search covered
     zeros: object = None      # the interval engine's ZeroSearch over the search box, if it ran
+    boxes: list = dataclasses.field(default_factory=list)
+    """One entry per undesired point: its unique-zero box (lo, hi), or None where none is proved."""
 
 
 @dataclasses.dataclass

@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import numpy as np
+from flint import arb
 
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_zero_free
-from ..proof.forms import ARB, NotCompilable
+from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import critical_forms, domain_axes, engine_budget, not_applicable
-from ..proof.krawczyk import enclose_zeros
+from ..proof.krawczyk import enclose_zero_near, enclose_zeros
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
-from .common import named, proof_for, timer
+from .common import identity_points, named, proof_for, timer
 from .context import Context, CriticalSet
+from .lifted import sigma_jump_at
 from .result import CheckResult, Verdict
 
 __all__ = ["check_critical_set", "critical_set", "check_c4", "check_a1", "base_context", "local_minima"]
@@ -101,22 +103,100 @@ def _zero_free_outside(q, budget, zeros):
     return exterior_zero_free(q, engine_budget(budget))
 
 
-def _inside_enclosures(points, zeros):
-    """Whether each point lies in one of the Krawczyk enclosures (to 1e-9 relative)."""
-    out = np.zeros(len(points), bool)
-    for a, b in zeros.enclosures:
+def _holding(points, boxes):
+    """For each point, the index of the first box that holds it (to 1e-9 relative: a root
+    finder's point next to the tightened enclosure of its zero), or −1."""
+    out = np.full(len(points), -1)
+    for index in range(len(boxes) - 1, -1, -1):
+        a, b = boxes[index]
         pad = 1e-9 * (1 + np.abs(a) + np.abs(b))
-        out |= np.all((points >= a - pad) & (points <= b + pad), axis=1)
+        out[np.all((points >= a - pad) & (points <= b + pad), axis=1)] = index
     return out
 
 
-def _enclosed_points(q, cq, zeros):
-    """The centres of the zero enclosures that lie in 𝒳 (an enclosure straddling ∂𝒳 counts)."""
+def _engine_boxes(q, zeros):
+    """The engine's unique-zero boxes that may meet 𝒳 (one straddling ∂𝒳 counts)."""
     if zeros is None or not zeros.enclosures:
-        return np.zeros((0, q.n + q.r))
+        return []
     iq = interval_forms(q)
-    keep = [(a + b) / 2 for a, b in zeros.enclosures if iq.where(iq.evaluator.box(a, b)) != "out"]
-    return np.array(keep).reshape(-1, q.n + q.r)
+    return [(a, b) for a, b in zeros.enclosures if iq.where(iq.evaluator.box(a, b)) != "out"]
+
+
+def _coordinate_holds(lo, hi, value, periodic):
+    """Whether [lo, hi] holds ``value`` (True/False), or on a periodic coordinate value ± 2π,
+    which floating point gives only to rounding: None when such a shift lies that close to a face."""
+    if lo <= value <= hi:
+        return True
+    if not periodic:
+        return False
+    unsure = False
+    for shifted in (value - 2 * np.pi, value + 2 * np.pi):
+        margin = 1e-15 * (1 + abs(shifted))
+        if lo + margin <= shifted <= hi - margin:
+            return True
+        unsure |= lo - margin <= shifted <= hi + margin
+    return None if unsure else False
+
+
+def holds_desired(q, lo, hi):
+    """Whether the unique-zero box [lo, hi] of F (in (x, θ)) is a point of 𝒜: True when it holds
+    a point a of 𝒜 at which F's arb enclosure contains 0 — its zero is then a, since C2 and C3
+    make every point of 𝒜 an equilibrium (V = 0 only on the finite 𝒜 and V̇ ≤ 0 keep a flow from
+    a at a); False when it holds none, so its zero is not in 𝒜; None when a periodic shift of a
+    point of 𝒜 lies within rounding of a face. Exact comparisons: a point near 𝒜 is not in 𝒜."""
+    iq, mask = interval_forms(q), q.periodic_mask
+    verdict = False
+    for a in np.asarray(q.desired, float).reshape(-1, q.n + q.r):
+        holds = [_coordinate_holds(l, h, v, p) for l, h, v, p in zip(lo, hi, a, mask)]
+        if False in holds:
+            continue
+        if None in holds:
+            verdict = None
+            continue
+        values = iq.F(iq.evaluator.box(a, a))
+        if not any(v.is_finite() and not v.contains(0) for v in values):
+            return True
+    return verdict
+
+
+def unique_zero_box(q, z):
+    """A box in (x, θ) around the point z holding exactly one zero of Ψ's system (a critical
+    point), by :func:`~synverify.proof.krawczyk.enclose_zero_near` in arb; None when it cannot
+    be proved (not compilable, a branch switch there, or no contraction). On a manifold the
+    multipliers start at 0 and their enclosure must hold 0."""
+    try:
+        G, jac_G, variables = critical_forms(q)
+    except NotCompilable:
+        return None
+    d = q.n + q.r
+    start = np.concatenate([np.asarray(z, float), np.zeros(len(variables) - d)])
+    box = enclose_zero_near(G, jac_G, start, smooth=interval_forms(q).critical_guard)
+    if box is None or not (np.all(box[0][d:] <= 0) and np.all(box[1][d:] >= 0)):
+        return None
+    return box[0][:d], box[1][:d]
+
+
+def _classify(q, cq, found, holder, boxes, tol, prove):
+    """Each point of Ψ as the search and the engine give it: (points, boxes, desired, near) with
+    ``boxes[i]`` its unique-zero box (None if unproved), ``desired[i]`` True only when that box
+    is proved to be a point of 𝒜 (:func:`holds_desired`; None when that is unsure), and
+    ``near[i]`` for an unproved point within ``tol`` of 𝒜: neither desired nor shown undesired.
+    One entry per engine box (the root finder's point in it, else its centre), then the root
+    finder's points outside every box (``holder`` from :func:`_holding`), each with a box of its
+    own if ``prove`` and :func:`unique_zero_box` finds one."""
+    points, point_boxes = [], []
+    for index, box in enumerate(boxes):
+        inside = found[holder == index]
+        points.append(inside[0] if len(inside) else (box[0] + box[1]) / 2)
+        point_boxes.append(box)
+    for z in found[holder < 0]:
+        points.append(z)
+        point_boxes.append(unique_zero_box(q, z) if prove else None)
+    points = np.array(points).reshape(-1, q.n + q.r)
+    desired = [False if box is None else holds_desired(q, *box) for box in point_boxes]
+    near = (cq.distance_to_desired(points) <= tol) if len(points) else np.zeros(0, bool)
+    near &= np.array([box is None for box in point_boxes], bool)
+    return points, point_boxes, desired, near
 
 
 def check_critical_set(q, budget, seed, context=None):
@@ -126,9 +206,12 @@ def check_critical_set(q, budget, seed, context=None):
     from far points (out to ``FAR`` × the box scale) and, for a constructed quadruple, from
     its base's critical points lifted and nudged. The interval engine (Krawczyk branch and
     bound, :mod:`synverify.proof.krawczyk`) encloses every zero of F in the search box or
-    leaves undecided boxes; the zeros it encloses join the search's. Proof
-    (``proofs['critical']``): an analytic description of Ψ_V ∖ 𝒜, accepted only if every
-    proved point is found and nothing else is. Records the outcome as ``context.critical``.
+    leaves undecided boxes; the zeros it encloses join the search's. A zero is desired only
+    when its unique-zero box is proved to be a point of 𝒜 (:func:`holds_desired`). *Proved*
+    needs every zero enclosed and the exterior zero-free, or an analytic description of
+    Ψ_V ∖ 𝒜 (``proofs['critical']``) that the search agrees with; otherwise the points found
+    are a lower bound on Ψ_V and the verdict is *inconclusive*, never *passed*. Records the
+    outcome as ``context.critical``.
     """
     context = Context() if context is None else context
     with timer() as elapsed:
@@ -141,7 +224,7 @@ def check_critical_set(q, budget, seed, context=None):
             base_points = np.vstack([base.critical.undesired, q.base.compiled().desired])
             starts.append(q.lift_points(base_points) * (1 + 1e-3) + 1e-3)
         starts = np.vstack(starts)
-        found = find_equilibria(cq, starts)
+        found = find_equilibria(cq, starts).reshape(-1, q.n + q.r)
         scale = box_scale(q)
         tol = 1e-6 * scale
         # the interval engine runs where no analytic argument decides Ψ (search first, then proof)
@@ -150,12 +233,13 @@ def check_critical_set(q, budget, seed, context=None):
             zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
         except NotCompilable as error:
             zeros, engine_note = None, not_applicable(error)
-        enclosed = _enclosed_points(q, cq, zeros)
-        new = ~_match(found, enclosed, tol) if len(enclosed) else np.zeros(0, bool)
-        if new.any():  # zeros the root finder missed
-            found = np.vstack([found.reshape(-1, q.n + q.r), enclosed[new]])
-        desired = cq.distance_to_desired(found) <= tol if len(found) else np.zeros(0, bool)
-        undesired = found[~desired]
+        boxes = _engine_boxes(q, zeros)
+        holder = _holding(found, boxes)
+        points, point_boxes, desired, near = _classify(q, cq, found, holder, boxes, tol,
+                                                       prove="critical" not in q.proofs)
+        shown_desired = np.array([d is True for d in desired], bool)
+        undesired = points[~shown_desired & ~near]
+        undesired_boxes = [b for b, d, n in zip(point_boxes, shown_desired, near) if not d and not n]
         effort = {"samples": int(len(Z)), "root_finder_starts": int(len(starts)),
                   "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
@@ -180,26 +264,35 @@ def check_critical_set(q, budget, seed, context=None):
         if zeros is not None and not zeros.complete:
             completeness += (f" (the interval engine left {len(zeros.undecided)} undecided box(es) "
                              f"in the search box: {zeros.stopped or 'depth limit'})")
-        if new.any():
-            completeness += f"; {int(new.sum())} found only by the interval engine"
+        found_by_engine = len(boxes) - len(np.unique(holder[holder >= 0]))
+        if found_by_engine:
+            completeness += f"; {found_by_engine} found only by the interval engine"
+        if near.any():
+            completeness += (f"; {int(near.sum())} found within {tol:.2g} of 𝒜 but not proved to be "
+                             "a point of 𝒜 (no unique-zero enclosure holding it): not counted as desired")
         proof = proof_for(q, "critical", context)
         accepted = None
-        status, message = Verdict.PASSED, (f"{len(undesired)} undesired and {int(desired.sum())} desired "
-                                           f"critical point(s) found; {completeness}")
-        if zeros is not None:  # the sound method applied and did not decide: no pass
-            status = Verdict.INCONCLUSIVE
+        status = Verdict.INCONCLUSIVE  # a search is a lower bound on Ψ_V, never all of it
+        unproved = sum(box is None for box in undesired_boxes)
+        message = (f"lower bound: {len(undesired) - unproved} undesired and {int(shown_desired.sum())} "
+                   f"desired critical point(s) proved (each in a unique-zero Krawczyk box)"
+                   + (f", and {unproved} point(s) where ‖F‖ is small but no such box was proved"
+                      if unproved else "") + f"; {completeness}")
         if outside is not None and outside.status == "proved":
-            if _inside_enclosures(found, zeros).all():
-                status = Verdict.PROVED
-                message = (f"{len(undesired)} undesired and {int(desired.sum())} desired critical "
-                           f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
-                           f"({zeros.boxes} boxes, arb); outside the box F ≠ 0 on all {outside.regions} "
-                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})")
-                method += f"; compactified exterior ({outside.evaluator})"
-            else:
-                status = Verdict.INCONCLUSIVE
+            if (holder < 0).any():
                 message = ("the root finder found an equilibrium outside every Krawczyk enclosure: "
                            "the search and the interval engine disagree")
+            elif any(d is None for d in desired):
+                message = ("a Krawczyk enclosure lies within rounding of a periodic shift of a point "
+                           "of 𝒜: whether its zero is desired is not decided")
+            else:
+                status = Verdict.PROVED
+                message = (f"{len(undesired)} undesired and {int(shown_desired.sum())} desired critical "
+                           f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
+                           f"({zeros.boxes} boxes, arb), a desired one only where its enclosure holds a "
+                           f"point of 𝒜; outside the box F ≠ 0 on all {outside.regions} "
+                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})")
+                method += f"; compactified exterior ({outside.evaluator})"
         if not len(Z):
             status, message = Verdict.INCONCLUSIVE, ("no point of 𝒳 with a finite flow was found by "
                                                      "sampling: the critical set was not searched")
@@ -216,12 +309,13 @@ def check_critical_set(q, budget, seed, context=None):
                 status = Verdict.INCONCLUSIVE
                 message = (f"the analytic critical set and the search disagree "
                            f"({int((~seen).sum())} proved point(s) not found, {int(extra.sum())} extra)")
-        points = [{"point": named(q, z), "desired": bool(d), "V": float(cq.V(z[None])[0]),
-                   "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None])))}
-                  for z, d in zip(found, desired)]
-        context.critical = CriticalSet(undesired, status, accepted, effort, zeros)
+        entries = [{"point": named(q, z), "desired": d is True, "V": float(cq.V(z[None])[0]),
+                    "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None]))),
+                    "enclosed": box is not None, **({"near_desired_unproved": True} if n else {})}
+                   for z, d, box, n in zip(points, desired, point_boxes, near)]
+        context.critical = CriticalSet(undesired, status, accepted, effort, zeros, undesired_boxes)
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
-                           {"critical_points": points, **details})
+                           {"critical_points": entries, **details})
 
 
 def critical_set(q, budget, seed, context) -> CriticalSet:
@@ -250,13 +344,46 @@ def _confirm_gap(cq, z):
     return here - min(others), float(np.linalg.norm(cq.F_point(z)))
 
 
+def proved_undesired(q, z, box=None):
+    """(lo, hi) of a box proved to hold exactly one critical point, in 𝒳 and not a point of 𝒜,
+    around the searched point z (``box`` when Ψ's engine already gave it), or None. Only such a
+    point can witness against C4 or Assumption 1: a small ‖F‖ is not a zero."""
+    box = unique_zero_box(q, z) if box is None else box
+    if box is None:
+        return None
+    iq = interval_forms(q)
+    if iq.where(iq.evaluator.box(*box)) != "in" or holds_desired(q, *box) is not False:
+        return None
+    return box
+
+
+def _c4_witness(q, cq, critical):
+    """The first undesired point found with μ ≤ δ by the search that is a proved critical point
+    with μ ≤ δ enclosed in arb on its box: (z, box, μ enclosure), or None."""
+    if not len(critical.undesired):
+        return None
+    mu = cq.mu(critical.undesired)
+    delta = arb(repr(float(q.delta)))
+    for i in np.argsort(np.where(np.isfinite(mu), mu, np.inf), kind="stable"):
+        if not mu[i] <= q.delta:
+            break
+        box = proved_undesired(q, critical.undesired[i], critical.boxes[i] if critical.boxes else None)
+        if box is None:
+            continue
+        enclosure = interval_forms(q).mu(*box)
+        if enclosure <= delta:  # certain for every point of the ball
+            return critical.undesired[i], box, enclosure
+    return None
+
+
 def check_c4(q, budget, seed, context=None):
     """C4: the synergy gap δ_{V,Θ} = inf over Ψ_V ∖ 𝒜 of μ_{V,Θ} exceeds δ (`eqn:mu_V_delta`).
 
-    Uses the points of :func:`check_critical_set` (run first); μ enclosed in arb at the proved
-    points (:func:`~synverify.checks.lifted.mu_at_points`: an analytic Ψ's or the Krawczyk
-    enclosures) upgrades the verdict to proved when Ψ_V was proved. A point with
-    μ ≤ δ falsifies only once μ and F = 0 are confirmed by the one-point evaluator.
+    Uses the points of :func:`check_critical_set` (run first). *Proved*: Ψ_V proved and μ
+    enclosed in arb above δ at its every undesired point (:func:`~synverify.checks.lifted.mu_at_points`).
+    *Falsified*: a proved undesired critical point (:func:`proved_undesired`) with μ ≤ δ enclosed
+    in arb on its box. Otherwise *inconclusive*: over an unproved Ψ the points found are only a
+    lower bound, and an empty search never makes C4 hold.
     """
     context = Context() if context is None else context
     with timer() as elapsed:
@@ -276,18 +403,30 @@ def check_c4(q, budget, seed, context=None):
         proof = proof_for(q, "C4", context)  # μ enclosed at the proved points: None unless Ψ is proved
         if proof is not None:
             details["gap_enclosure"] = proof.values.get("gap")
-        status = None
-        if np.isfinite(margin) and margin <= 0:
+        against = _c4_witness(q, cq, critical) if np.isfinite(margin) and margin <= 0 else None
+        if against is not None:
+            witness, box, enclosure = against
+            mu_again, residual = _confirm_gap(cq, witness)
+            details.update(confirmed_mu=mu_again, confirmed_residual_F=residual, witness_box=
+                           [np.asarray(box[0]).tolist(), np.asarray(box[1]).tolist()], mu_enclosure=enclosure)
+            margin = float(cq.mu(witness[None])[0]) - q.delta
+            status = Verdict.FALSIFIED
+            message = (f"μ ∈ {enclosure.str(8)} ≤ δ = {q.delta:g} at an undesired critical point: a box "
+                       f"proved (Krawczyk, arb) to hold exactly one zero of F, in 𝒳 and off 𝒜 (one-point "
+                       f"re-evaluation: μ = {mu_again:.6g}, ‖F‖ = {residual:.2g})")
+            method = "Krawczyk enclosure of the critical point and μ enclosed on it (arb)"
+        elif proof is not None and proof.values.get("gap") is not None and \
+                proof.values["gap"] <= arb(repr(float(q.delta))):
+            status = Verdict.FALSIFIED
+            message = (f"{proof.argument} ≤ δ = {q.delta:g}: some proved point of Ψ_V ∖ 𝒜 has μ ≤ δ")
+            method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
+        elif np.isfinite(margin) and margin <= 0:
             mu_again, residual = _confirm_gap(cq, witness)
             details.update(confirmed_mu=mu_again, confirmed_residual_F=residual)
-            if mu_again - q.delta <= 0 and residual <= 1e-8 * (1 + np.linalg.norm(witness)):
-                status = Verdict.FALSIFIED
-                message = (f"gap {gap:.6g} ≤ δ = {q.delta:g} at an undesired critical point "
-                           f"(re-evaluated: μ = {mu_again:.6g}, ‖F‖ = {residual:.2g})")
-            else:
-                status = Verdict.INCONCLUSIVE
-                message = (f"μ = {gap:.6g} ≤ δ at a critical point found, but the re-evaluation gives "
-                           f"μ = {mu_again:.6g}, ‖F‖ = {residual:.2g}")
+            status = Verdict.INCONCLUSIVE
+            message = (f"μ = {gap:.6g} ≤ δ at a point the search found (one-point re-evaluation: μ = "
+                       f"{mu_again:.6g}, ‖F‖ = {residual:.2g}), but it is not a proved critical point: "
+                       "no box around it was proved to hold exactly one zero of F, in 𝒳 and off 𝒜")
         elif not np.isfinite(gap) and len(undesired):
             status, message = Verdict.INCONCLUSIVE, "μ is not finite at the undesired critical points"
         elif proof is not None and proof.holds:
@@ -296,14 +435,30 @@ def check_c4(q, budget, seed, context=None):
         elif proof is not None:
             status = Verdict.INCONCLUSIVE
             message = f"the enclosure {proof.argument} does not exceed δ = {q.delta:g}; the search does"
-        elif critical.status == Verdict.INCONCLUSIVE:
-            status, message = Verdict.INCONCLUSIVE, "the critical set is unresolved"
         else:
-            status = Verdict.PASSED
-            message = (f"gap {gap:.6g} > δ = {q.delta:g} over the critical points found"
-                       if np.isfinite(gap) else "no undesired critical point found by the search")
+            status = Verdict.INCONCLUSIVE
+            found = (f"gap {gap:.6g} > δ = {q.delta:g} over the {len(undesired)} undesired critical "
+                     "point(s) found" if np.isfinite(gap) else "no undesired critical point found")
+            message = (f"{found}, but Ψ_V is {critical.status.value}: the points found are a lower "
+                       "bound on Ψ_V, so C4 is decided only once Ψ_V is proved")
         return CheckResult("C4", status, None if not np.isfinite(margin) else margin,
                            named(q, witness), method, message, critical.effort, elapsed(), details)
+
+
+def _a1_witness(base_q, critical, affordable):
+    """A proved undesired critical point of the base where ½‖σ(x, θ) − σ(x, θ̄)‖², enclosed in arb
+    on its box for the worst θ̄, certainly exceeds ``affordable``: (z, enclosure), or None."""
+    for i, z in enumerate(critical.undesired):
+        box = proved_undesired(base_q, z, critical.boxes[i] if critical.boxes else None)
+        if box is None:
+            continue
+        try:
+            enclosure = sigma_jump_at(base_q, ARB.box(*box))
+        except IntervalUndecided:
+            continue
+        if enclosure > affordable:
+            return z, enclosure
+    return None
 
 
 def check_a1(q, budget, seed, context=None):
@@ -320,7 +475,7 @@ def check_a1(q, budget, seed, context=None):
         base_q = q.base
         dec = base_q.decomposition
         identity = check_identity(base_q, "κ ≡ ς + Υσ (eqn:kappa_decomp)", base_q.kappa,
-                                  dec.varsigma + dec.Upsilon * dec.sigma)
+                                  dec.varsigma + dec.Upsilon * dec.sigma, identity_points)
         details = {"decomposition": identity.message}
         if identity.status == "fails":
             return CheckResult("A1", Verdict.FALSIFIED, None, identity.witness,
@@ -344,19 +499,33 @@ def check_a1(q, budget, seed, context=None):
         method = "σ evaluated at every undesired critical point of the base and every θ̄ ∈ Θ"
         if proof is not None:
             details["c_kappa_enclosure"] = proof.values["c_kappa"]
-        if margin < 0:
+        falsifier = _a1_witness(base_q, base.critical, affordable) if margin < 0 else None
+        if proof is not None and proof.values["c_kappa"] > affordable:  # certain in arb
             status = Verdict.FALSIFIED
-            message = (f"smallest c_κ = {c_kappa:.6g} exceeds what the construction affords, "
-                       f"(δ − δ_*)/γ_s = {affordable:.6g}")
+            message = (f"smallest c_κ ∈ {proof.values['c_kappa'].str(10)} (arb, at the proved critical "
+                       f"set) exceeds what the construction affords, (δ − δ_*)/γ_s = {affordable:.6g}")
+            method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
+        elif falsifier is not None:
+            witness, enclosure = falsifier
+            status = Verdict.FALSIFIED
+            message = (f"½‖σ(x, θ) − σ(x, θ̄)‖² ∈ {enclosure.str(8)} at an undesired critical point of "
+                       f"the base (a box proved by Krawczyk to hold exactly one zero of F, in 𝒳 and off 𝒜) "
+                       f"exceeds what the construction affords, (δ − δ_*)/γ_s = {affordable:.6g}")
+            method = "Krawczyk enclosure of the base's critical point and σ enclosed on it (arb)"
+        elif margin < 0:
+            status = Verdict.INCONCLUSIVE
+            message = (f"c_κ = {c_kappa:.6g} > {affordable:.6g} at a point the search found, but it is not "
+                       "a proved critical point of the base (no unique-zero box around it)")
         elif proof is not None and identity.holds and proof.values["c_kappa"] < affordable:
             status = Verdict.PROVED
             message = f"smallest c_κ ∈ {proof.values['c_kappa'].str(10)} (arb) < {affordable:.6g}"
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
-        elif base.critical.status == Verdict.INCONCLUSIVE:
-            status, message = Verdict.INCONCLUSIVE, "the base's critical set is unresolved"
         else:
-            status = Verdict.PASSED
-            message = (f"smallest c_κ = {c_kappa:.6g} ≤ {affordable:.6g} over the critical points found"
+            status = Verdict.INCONCLUSIVE
+            message = (f"smallest c_κ = {c_kappa:.6g} ≤ {affordable:.6g} over the critical points found, but "
+                       + (f"the base's Ψ_V is {base.critical.status.value}: the points found are a lower "
+                          "bound on it" if proof is None else
+                          "the enclosure at the proved critical set does not decide")
                        + ("" if identity.holds else f"; {identity.message}"))
         return CheckResult("A1", status, margin, named(base_q, witness), method, message,
                            base.critical.effort, elapsed(), details)

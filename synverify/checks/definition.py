@@ -11,7 +11,7 @@ from ..model.identity import check_identity
 from ..search.convex import fit_growth_bound
 from ..search.sampling import FAR, domain_points, radial_points
 from ..search.worst import box_scale, describe_box, worst_case
-from .common import named, proof_for, timer
+from .common import identity_points, named, proof_for, timer
 from .ladder import Argument, decide
 from ..proof.forms import NotCompilable
 from ..proof.sos import METHOD as SOS_METHOD, sos_nonincreasing, sos_positive_definite
@@ -26,8 +26,9 @@ def check_c1(q, budget, seed, context=None):
 
     A growth bound V ≥ α‖z − z_𝒜‖² − β is fitted as an LP (cvxpy/Clarabel) on one half of the
     samples (box and radial, out to ``FAR`` × the box scale; only along the coordinates 𝒳
-    leaves unbounded) and checked on the other half. Only an analytic argument
-    (``proofs['C1']``) can say *proved*.
+    leaves unbounded) and checked on the other half: a search result, never a verdict on its
+    own (C1 claims every sublevel set). *Proved* needs an analytic argument (``proofs['C1']``) or
+    the compactified exterior (:func:`_growth_by_engine`); otherwise *inconclusive*.
     """
     with timer() as elapsed:
         cq = q.compiled()
@@ -86,9 +87,12 @@ def check_c1(q, budget, seed, context=None):
             method = f"{proof.method}; cross-check: " + method
             details.update(analytic_alpha=a, analytic_beta=b)
         elif status == "optimal" and alpha > 1e-9 and violations == 0:
-            status = Verdict.PASSED
+            # a bound fitted on samples says nothing where they did not go (a valley to infinity)
+            status = Verdict.INCONCLUSIVE
             message = (f"V ≥ {alpha:.4g}‖z − z_𝒜‖² − {beta:.4g} on every sample up to radius "
-                       f"{radius:.3g} (a growth bound found by search, not a proof)")
+                       f"{radius:.3g}: a growth bound fitted by search, which covers only the samples "
+                       "(C1 claims every sublevel set); the compactified exterior argument would decide")
+            details["search_growth_bound"] = True
         else:
             shell = r2 >= np.quantile(r2, 0.99)
             level = float(V[shell].min())
@@ -98,12 +102,13 @@ def check_c1(q, budget, seed, context=None):
             details["unbounded_level"] = level
         if proof is not None and not proof.holds:
             details["argument"] = proof.argument
-        engine_may_help = status == Verdict.PASSED or "unbounded_level" in details
+        engine_may_help = "search_growth_bound" in details or "unbounded_level" in details
         if (proof is None or not proof.holds) and budget.proof_boxes and engine_may_help:
             try:
                 status, message, method = _growth_by_engine(q, budget, details, message, method)
             except NotCompilable as error:
                 details["interval_engine_outside_box"] = not_applicable(error)
+                message += f" (it does not apply here: {error})"
         return CheckResult("C1", status, alpha if fitted else None, named(q, Z[tight]), method,
                            message, effort, elapsed(), details)
 
@@ -111,7 +116,7 @@ def check_c1(q, budget, seed, context=None):
 def _growth_by_engine(q, budget, details, message, method):
     """C1 by the compactified exterior: tᵏV ≥ α > 0 with k ≥ 1 on every region outside the
     search box means V ≥ α‖z − c‖_∞ᵏ there, so with V continuous on the closed 𝒳 every
-    sublevel set is closed and bounded. Otherwise the sampled pass is not enough."""
+    sublevel set is closed and bounded. Otherwise the samples' growth bound is not enough."""
     outside = exterior_of_V(q, budget)
     details["interval_engine_outside_box"] = outside.summary()
     powers = list(outside.k.values())
@@ -125,8 +130,8 @@ def _growth_by_engine(q, budget, details, message, method):
     if "unbounded_level" in details:
         return Verdict.INCONCLUSIVE, message, method
     return (Verdict.INCONCLUSIVE,
-            f"{message}; but no sound argument covers growth beyond the box: {undecided} of "
-            f"{outside.regions} compactified regions undecided", method)
+            f"{message}; it did not: {undecided} of {outside.regions} compactified regions "
+            "undecided", method)
 
 
 def check_c2(q, budget, seed, context=None):
@@ -279,7 +284,8 @@ def verify_dissipation(q, diss=None):
         return False, False, "no dissipation certificate"
     if diss.Q.free_symbols & set(q.coordinates):
         return False, False, "Q depends on the state; only constant Q is accepted"
-    identity = check_identity(q, "V̇ ≡ wᵀQw", q.V_dot, (diss.w.T * diss.Q * diss.w)[0, 0])
+    identity = check_identity(q, "V̇ ≡ wᵀQw", q.V_dot, (diss.w.T * diss.Q * diss.w)[0, 0],
+                              identity_points)
     if not identity.holds:
         where = "" if identity.witness is None else f" at {identity.witness}"
         return False, False, f"certificate not usable: {identity.message}{where}"

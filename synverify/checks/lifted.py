@@ -21,7 +21,7 @@ from flint import arb
 from ..proof.forms import ARB, IntervalUndecided, enclose
 from .result import Verdict
 
-__all__ = ["Proof", "argument_for", "proved_points", "mu_at_points", "sigma_jump_at_points",
+__all__ = ["Proof", "argument_for", "proved_points", "mu_at_points", "sigma_jump_at", "sigma_jump_at_points",
            "LIFTED_METHOD"]
 
 LIFTED_METHOD = "Prop. 1/2's argument, lifted from the base's proved verdicts"
@@ -49,8 +49,8 @@ def _arb_max(balls):
 def proved_points(q, critical) -> list | None:
     """The points of Ψ_V ∖ 𝒜 of ``q`` as arb boxes in q's coordinates, when Ψ is proved: the
     accepted argument's points (a construction's are its base's, lifted in arb), or the
-    Krawczyk enclosure (a box with a unique zero) holding each undesired point the search
-    found. None when Ψ is not proved.""" 
+    Krawczyk enclosure (a box with a unique zero) of each undesired point. None when Ψ is not
+    proved."""
     if critical is None or critical.status != Verdict.PROVED:
         return None
     if critical.proof is not None:
@@ -59,14 +59,9 @@ def proved_points(q, critical) -> list | None:
             return [_lift(q, p) for p in points] if q.base is not None else list(points)
         except IntervalUndecided:  # the lift not finite in arb: no enclosure, not a crash
             return None
-    boxes = []
-    for z in critical.undesired:  # the search's point of each, within 10⁻⁹ of its enclosure
-        holding = [(a, b) for a, b in critical.zeros.enclosures
-                   if np.all(np.abs(z - np.clip(z, a, b)) <= 1e-9 * (1 + np.abs(a) + np.abs(b)))]
-        if not holding:
-            return None
-        boxes.append(ARB.box(*holding[0]))
-    return boxes
+    if any(box is None for box in critical.boxes):
+        return None
+    return [ARB.box(*box) for box in critical.boxes]
 
 
 def _lift(q, base_point):
@@ -95,21 +90,28 @@ def mu_at_points(q, context):
                  f"μ enclosed in arb at every point of Ψ_V ∖ 𝒜: gap ∈ {gap.str(12)}", {"gap": gap})
 
 
+def sigma_jump_at(q, point):
+    """max_θ̄ ½‖σ(x, θ) − σ(x, θ̄)‖² (Assumption 1) enclosed in arb at ``point`` (arb balls in q's
+    coordinates; a box's balls enclose it over the box). Raises IntervalUndecided where σ is
+    not finite in arb."""
+    sigma = q.decomposition.sigma
+    at = {**q.parameters, **dict(zip(q.coordinates, point))}
+    here = [enclose(e, at) for e in sigma]
+    values = []
+    for theta_bar in q.Theta:
+        there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
+        values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+    return _arb_max(values)
+
+
 def sigma_jump_at_points(q, context):
     """Assumption 1 on q (a base with a decomposition): c_κ = max over the proved points of
     Ψ_V ∖ 𝒜 and θ̄ ∈ Θ of ½‖σ(x, θ) − σ(x, θ̄)‖², enclosed in arb."""
     points = proved_points(q, context.critical)
     if points is None:
         return None
-    sigma = q.decomposition.sigma
-    values = []
     try:
-        for point in points:
-            at = {**q.parameters, **dict(zip(q.coordinates, point))}
-            here = [enclose(e, at) for e in sigma]
-            for theta_bar in q.Theta:
-                there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
-                values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+        values = [sigma_jump_at(q, point) for point in points]
     except IntervalUndecided:  # σ not finite in arb at a point: no argument, not a crash
         return None
     c_kappa = _arb_max(values) if values else arb(0)

@@ -97,17 +97,6 @@ def _reduces_to_zero(expr) -> bool:
     return sp.expand(remainder) == 0
 
 
-_SAMPLES = 64
-
-
-def _sample_points(q, seed=0):
-    """Finite points of 𝒳 in the search box at which both sides are compared."""
-    from ..search.sampling import domain_points
-
-    Z = domain_points(q.compiled(), 4 * _SAMPLES, seed)
-    return Z[:_SAMPLES]
-
-
 def _mp_values(exprs, q, Z, digits):
     """The expressions at the points, in ``digits``-digit mpmath arithmetic (None where undefined)."""
     import mpmath
@@ -125,24 +114,26 @@ def _mp_values(exprs, q, Z, digits):
     return out
 
 
-def check_identity(q, label, lhs, rhs) -> Identity:
+def check_identity(q, label, lhs, rhs, points) -> Identity:
     """Is ``lhs ≡ rhs`` (sympy matrices or scalars over q's coordinates and parameters)?
+    ``points(q)`` gives the points of 𝒳, (N, n + r), at which the two sides are compared when
+    the identity does not reduce symbolically (the caller's sampler: the model does not search).
 
     Cached in ``q.cache``, so a checked quadruple is not kept alive by a module-level cache.
     """
     cache = q.cache.setdefault("identities", {})
     if label not in cache:
         cache[label] = _decide(q, label, sp.Matrix([lhs]) if not hasattr(lhs, "shape") else lhs,
-                               sp.Matrix([rhs]) if not hasattr(rhs, "shape") else rhs)
+                               sp.Matrix([rhs]) if not hasattr(rhs, "shape") else rhs, points)
     return cache[label]
 
 
-def _decide(q, label, lhs, rhs):
+def _decide(q, label, lhs, rhs, points):
     lhs, rhs = list(lhs), list(rhs)
     residual = [sp.sympify(a) - sp.sympify(b) for a, b in zip(lhs, rhs)]
     if all(reduces_to_zero(r) for r in residual):
         return Identity("holds", f"{label}: reduces to 0 symbolically (for every parameter value)")
-    Z = _sample_points(q)
+    Z = points(q)
     if not len(Z):
         return Identity("unknown", f"{label}: not shown symbolically, and no point of 𝒳 to compare at")
     left, right = _mp_values(lhs, q, Z, 40), _mp_values(rhs, q, Z, 40)

@@ -23,7 +23,7 @@ import numpy as np
 from .forms import ARB
 from .paving import PavingBudget, _split, widest
 
-__all__ = ["ZeroSearch", "enclose_zeros", "krawczyk_step"]
+__all__ = ["ZeroSearch", "enclose_zeros", "enclose_zero_near", "krawczyk_step"]
 
 
 @dataclasses.dataclass
@@ -228,3 +228,21 @@ def _merge(F, J, enclosures, evaluator=ARB, smooth=lambda box: True):
         else:
             merged.append((lo, hi))
     return merged
+
+
+def enclose_zero_near(F, J, z, *, smooth=None, evaluator=ARB):
+    """A box around the point ``z`` holding exactly one zero of F, or None: the Krawczyk test
+    K(X) ⊂ int X on X = z ± ρ(1 + |z|) for ρ = 10⁻¹⁰, 10⁻⁸ … 10⁻³, the first that passes
+    tightened (the zero stays in every K). A searched point where ‖F‖ is small becomes a
+    proved critical point only through such a box. ``smooth(intervals)`` as in
+    :func:`enclose_zeros`: where it fails, K rests on no mean value theorem and is not tried."""
+    z = np.asarray(z, float)
+    for rho in (1e-10, 1e-8, 1e-6, 1e-4, 1e-3):
+        radius = rho * (1 + np.abs(z))
+        lo, hi = z - radius, z + radius
+        if smooth is not None and not smooth(evaluator.box(lo, hi)):
+            continue
+        K = krawczyk_step(F, J, lo, hi, evaluator)
+        if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
+            return _tighten(F, J, *K, evaluator=evaluator)
+    return None
