@@ -119,3 +119,12 @@ def test_a_small_F_is_not_a_zero(quick):
         results = run(q, quick, check_c3, check_critical_set, check_c4)
         assert results["C4"].status == Verdict.INCONCLUSIVE, (q.name, results["C4"].message)
         assert results["Ψ"].status == Verdict.INCONCLUSIVE
+
+
+def test_no_set_valued_claim_of_the_paper_certificate_is_passed(paper_certificate):
+    """Ψ, C4 and A1 (and C1) of every paper quadruple are proved there; none is ever passed."""
+    for name, quadruple in paper_certificate.to_json()["quadruples"].items():
+        for condition, result in quadruple["conditions"].items():
+            if condition in ("C1", "C4", "A1"):
+                assert result["status"] != "passed", (name, condition, result["message"])
+        assert quadruple["critical_set"]["status"] != "passed", name
