@@ -26,6 +26,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import OptionError, OutputError, ParameterError, SynverifyError, _one_line, shown
+from .progress import reporter  # the status line on a terminal (stdlib only)
 
 __all__ = ["main", "EXIT_PASSED", "EXIT_FALSIFIED", "EXIT_USAGE", "EXIT_INCONCLUSIVE", "EXIT_BUG",
            "INTERNAL_ERROR"]
@@ -59,28 +60,6 @@ parameter files: docs/format.md; verdicts and exit codes: docs/verdicts.md"""
 
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
-
-
-class Progress:
-    """One status line on a terminal (stderr), shown once a run has taken more than ~2 s."""
-
-    def __init__(self, stream=None, after=2.0):
-        stream = sys.stderr if stream is None else stream
-        self.stream, self.after, self.start = stream, after, time.perf_counter()
-        self.live = bool(getattr(stream, "isatty", lambda: False)())
-        self.shown = False
-
-    def __call__(self, text):
-        elapsed = time.perf_counter() - self.start
-        if self.live and elapsed >= self.after:
-            self.stream.write(f"\r\033[K[{elapsed:5.1f} s] checking {text} …")
-            self.stream.flush()
-            self.shown = True
-
-    def close(self):
-        if self.shown:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -372,7 +351,7 @@ def _tune(args) -> int:
     design = _load(args)
     from .tune.command import run
 
-    progress = Progress()
+    progress = reporter()
     try:
         return run(design, args, progress)
     finally:
@@ -538,7 +517,7 @@ def _verify(args) -> int:
     from .search.budget import budget
     from .verify import certify
 
-    progress = Progress()
+    progress = reporter()
     try:
         certificate = certify(design, controllers, budget(args.budget), args.seed, progress,
                               simulate=not args.no_simulate, claim=args.claim)
@@ -653,7 +632,7 @@ def _report(args) -> int:
         from .verify import certify
 
         seed = 0 if args.seed is None else args.seed
-        progress = Progress()
+        progress = reporter()
         try:
             certificate = certify(design, controllers, budget(args.budget or "standard"), seed, progress)
         finally:
@@ -665,7 +644,7 @@ def _report(args) -> int:
 
     out = Path(args.out)
     start = time.perf_counter()
-    progress = Progress()
+    progress = reporter()
     try:
         timings = write_report(design, data, out, args.format, _report_command(args, data, default, design), progress,
                                log_time=True if args.log_time else None)
@@ -806,7 +785,7 @@ def _simulate(args) -> int:
 
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     certified = _certified_region(design, args.certificate)
-    progress = Progress()
+    progress = reporter()
     runs = []
     try:
         for p0 in starts:
@@ -863,7 +842,7 @@ def _simulate_design(design, controllers, args) -> int:
             starts[text] = z
     else:
         starts = design.confirmation_starts(base, 3, np.zeros((0, base.n + base.r)), 0)
-    progress = Progress()
+    progress = reporter()
     runs = []
     try:
         for label, z in starts.items():

@@ -10,6 +10,7 @@ from .checks.critical import check_a1, check_c4, check_critical_set
 from .checks.definition import check_c1, check_c2, check_c3
 from .checks.result import Verdict
 from .checks.tangent import check_tangent
+from .progress import activated, as_reporter
 
 __all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "exit_code",
            "certify", "statuses_exit_code"]
@@ -30,7 +31,8 @@ def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None,
     """Run T, C3, C1, C2, Ψ, C4, (A1) on ``q``; returns {condition: CheckResult} including "Ψ"
     (T last, as before it went first). T needs nothing the others find and runs first,
     so that what it gives (a certified start level's confirming arc) can be used early;
-    ``on_result(condition, result)`` is told each result as it comes.
+    ``on_result(condition, result)`` is told each result as it comes, ``progress`` (a
+    :class:`~synverify.progress.Reporter` or a callable taking a text) each check's start and end.
 
     For a constructed quadruple (``q.base`` set) the lifted arguments hold only if the base's
     do: ``base = (results, context)`` of the base when it was verified already (pass a
@@ -46,13 +48,14 @@ def verify_quadruple(q, budget, seed, *, base=None, context=None, progress=None,
     steps = {"T": check_tangent, "C3": check_c3, "C1": check_c1, "C2": check_c2,
              "Ψ": check_critical_set, "C4": check_c4, "A1": check_a1}
     wanted = conditions_of(q)
+    planned = [condition for condition in steps if condition == "Ψ" or condition in wanted]
+    reporter = as_reporter(progress)
     results = {}
-    for condition, check in steps.items():
-        if condition != "Ψ" and condition not in wanted:
-            continue
-        if progress is not None:
-            progress(f"{q.name} {condition}")
-        results[condition] = check(q, budget, seed, context)
+    for index, condition in enumerate(planned):
+        reporter.begin(q.name, condition, index, len(planned))
+        with activated(reporter):  # synverify.progress.advance reports to it meanwhile
+            results[condition] = steps[condition](q, budget, seed, context)
+        reporter.end(q.name, condition, results[condition].status.value)
         if on_result is not None:
             on_result(condition, results[condition])
     order = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")  # as they were run before T went first
