@@ -44,19 +44,23 @@ def _handle_artists(handle, x, y, size):
 
 
 def bottom_legend(figure, handles, ncols=2, fontsize=8):
-    """The ``handles`` (lines and patches with their labels) in ``ncols`` columns, filled column
-    by column, centred at the bottom of ``figure``."""
+    """The ``handles`` (lines and patches with their labels) in ``ncols`` columns (fewer when
+    they would not fit the figure's width), filled column by column, centred at the bottom of
+    ``figure``."""
     if not handles:
         return
     prop = FontProperties(family=FONTS["font.family"], size=fontsize)  # the texts' fonts
     widths = [text_to_path.get_text_width_height_descent(h.get_label(), prop, ismath=False)[0] for h in handles]
-    rows = -(-len(handles) // ncols)
-    columns = [list(range(c * rows, min((c + 1) * rows, len(handles)))) for c in range(ncols)]
-    columns = [column for column in columns if column]
-    slot = (_HANDLE + _TEXT_PAD) * fontsize
-    column_widths = [slot + max(widths[k] for k in column) for column in columns]
-    total = sum(column_widths) + _COLUMN_GAP * fontsize * (len(columns) - 1)
     figure_width = figure.get_figwidth() * 72
+    slot = (_HANDLE + _TEXT_PAD) * fontsize
+    for count in range(ncols, 0, -1):  # fewer columns when the labels are too wide for the figure
+        rows = -(-len(handles) // count)
+        columns = [list(range(c * rows, min((c + 1) * rows, len(handles)))) for c in range(count)]
+        columns = [column for column in columns if column]
+        column_widths = [slot + max(widths[k] for k in column) for column in columns]
+        total = sum(column_widths) + _COLUMN_GAP * fontsize * (len(columns) - 1)
+        if total <= figure_width:
+            break
     points = Affine2D().scale(1 / 72) + figure.dpi_scale_trans
     x = (figure_width - total) / 2
     top = 0.005 * figure.get_figheight() * 72 + 0.4 * fontsize + (rows - 0.5) * _PITCH * fontsize

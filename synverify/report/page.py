@@ -221,12 +221,14 @@ def _content(design, data, figures, runs, provenance):
 
 def _run_rows(design, runs):
     """One row per run: the start (numbered as in the figures), controller, z₀, jumps, end."""
+    from .plots import start_name
+
     numbers = {label: k + 1 for k, label in enumerate(dict.fromkeys(run.label for run in runs))}
     rows = []
     for run in runs:
         names = [str(c) for c in design.quadruple(run.controller).coordinates]
         s = run.solution
-        rows.append([f"{numbers[run.label]} · {run.label.replace('_', ' ')}", run.controller,
+        rows.append([f"{numbers[run.label]} · {start_name(design, run.label)}", run.controller,
                      _witness(dict(zip(names, map(float, s.arc.x[0])))), str(s.arc.jump_count),
                      _witness(dict(zip(names, map(float, s.final_state)))), s.termination_cause.value])
     return rows

@@ -29,7 +29,8 @@ from .legend import bottom_legend
 from .ticks import auto_ticks, colorbar_ticks, grid_lines, text_ticks
 
 __all__ = ["UNITS", "LIFT_SLICE", "plane_of", "Plane", "plain_figure", "bottom_legend", "coordinate", "plane_ticks",
-           "draw_scene", "scene_handles", "controller_label", "start_title", "plane_indices",
+           "draw_scene", "scene_handles", "controller_label", "start_name", "start_title", "plane_indices",
+           "PATH_STYLES",
            "critical_points", "map_panels", "same_V_on_lift", "figure_maps", "figure_trajectories"]
 
 UNITS = {"navigation": {"p1": "m", "p2": "m", "theta": "rad", "t": "s"},
@@ -105,7 +106,8 @@ class Plane:
     def __init__(self, q, units=None):
         self.q = q
         self.units = units or {}
-        base, base_axes, self.names, self.slice = plane_of(q)
+        base, self.base_axes, self.names, self.slice = plane_of(q)
+        base_axes = self.base_axes
         names = [str(c) for c in q.coordinates]
         self.axes = tuple(names.index(name) for name in self.names)
         lo, hi = (np.asarray(b, float) for b in base.search_box)
@@ -124,6 +126,16 @@ class Plane:
             self.h = h.min(axis=1).reshape(self.U.shape)
         self.e = cq.e(self.Z)[:, 0].reshape(self.U.shape) if q.manifold else None
         self.inside = inside.reshape(self.U.shape)
+
+    def on_slice(self, z) -> bool:
+        """Whether the point ``z`` (of this quadruple's state) lies on the plane's slice: its
+        other coordinates those of the lifted plane point at its two coordinates (to 10⁻⁶)."""
+        z = np.asarray(z, float)
+        base = self.q.base if self.q.base is not None else self.q
+        on = np.zeros((1, base.n + base.r))
+        on[0, list(self.base_axes)] = z[list(self.axes)]
+        lifted = self.q.lift_points(on)[0]
+        return bool(np.all(np.abs(lifted - z) <= 1e-6 * (1.0 + np.abs(z))))
 
     def label(self, k):
         name = self.names[k]
@@ -197,10 +209,38 @@ def draw_scene(ax, ctx, plane, points):
         ax.contour(plane.U, plane.W, plane.e, levels=[0.0], colors="black", linewidths=1.4, zorder=2)
     for point in points:
         u, v = point["z"][list(plane.axes)]
-        if point["desired"]:
-            ax.plot(u, v, "*", color="gold", markeredgecolor="black", markersize=15, zorder=6)
-        else:
-            ax.plot(u, v, marker=(6, 2, 0), color="red", markersize=13, markeredgewidth=2.0, zorder=6)
+        ax.plot(u, v, linestyle="none", zorder=6, **_point_style(point, plane.on_slice(point["z"]), 15))
+
+
+def _point_style(point, on_slice, size):
+    """A critical point's marker: the desired one a gold star, an undesired one a red asterisk;
+    hollow (an open red circle) when it lies off the plane's slice (drawn at its projection)."""
+    if not on_slice:
+        return {"marker": "o", "markerfacecolor": "none", "markeredgecolor": "red",
+                "markersize": 0.6 * size, "markeredgewidth": 1.8}
+    if point["desired"]:
+        return {"marker": "*", "color": "gold", "markeredgecolor": "black", "markersize": size}
+    return {"marker": (6, 2, 0), "color": "red", "markersize": size - 2, "markeredgewidth": 2.0}
+
+
+def _off_slice_values(plane, group):
+    """'θ₁ = ±1.3, 3.81; θ₂ = −4.44': where off-slice points are in the base's coordinates that
+    the plane leaves out (each one's distinct non-zero values, at most four)."""
+    base = plane.q.base if plane.q.base is not None else plane.q
+    names = [str(c) for c in plane.q.coordinates]
+    parts = []
+    for name in (str(c) for c in base.coordinates):
+        if name in plane.names:
+            continue
+        k, signs = names.index(name), {}
+        for point in group:
+            value = point["z"][k]
+            if abs(value) > 1e-6 * (1.0 + np.abs(point["z"]).max()):
+                signs.setdefault(float(f"{abs(value):.3g}"), set()).add("−" if value < 0 else "")
+        texts = [("±" if len(sign) == 2 else min(sign)) + f"{value:g}" for value, sign in sorted(signs.items())]
+        if texts:
+            parts.append(f"{coordinate(name)} = {', '.join(texts[:4])}{', …' if len(texts) > 4 else ''}")
+    return "; ".join(parts)
 
 
 def scene_handles(ctx, plane, points):
@@ -218,16 +258,17 @@ def scene_handles(ctx, plane, points):
     if plane.e is not None:
         handles.append(Line2D([], [], color="black", linewidth=1.4, label="𝒳 (the manifold e = 0)"))
     kinds = {}
-    for point in points:  # one entry per kind; the coordinates when it is a single point
-        kinds.setdefault(point["kind"], []).append(point)
-    for kind, group in kinds.items():
+    for point in points:  # one entry per kind and side of the slice; the coordinates of a single point
+        kinds.setdefault((point["kind"], plane.on_slice(point["z"])), []).append(point)
+    for (kind, on_slice), group in kinds.items():
         u, v = group[0]["z"][list(plane.axes)]
         where = f"at ({_fixed(u)}, {_fixed(v)})" if len(group) == 1 else f"× {len(group)} (the table lists them)"
-        style = ({"marker": "*", "color": "gold", "markeredgecolor": "black", "markersize": 12}
-                 if group[0]["desired"] else
-                 {"marker": (6, 2, 0), "color": "red", "markersize": 11, "markeredgewidth": 2.0})
-        label = f"{kind} {where}" if group[0]["desired"] else f"critical point: {kind} {where}"
-        handles.append(Line2D([], [], linestyle="none", label=label, **style))
+        if on_slice:
+            label = f"{kind} {where}" if group[0]["desired"] else f"critical point: {kind} {where}"
+        else:
+            where = f"at ({_fixed(u)}, {_fixed(v)})" if len(group) == 1 else f"× {len(group)}"
+            label = f"critical point off this slice ({_off_slice_values(plane, group)}): {kind.split(',')[0]} {where}"
+        handles.append(Line2D([], [], linestyle="none", label=label, **_point_style(group[0], on_slice, 12)))
     return handles
 
 
@@ -237,7 +278,7 @@ def _colorbar(figure, mappable, ax, label):
 
 def _levels_panel(figure, ax, q, plane, points):
     """V's filled level sets (rasterized) with a colorbar; the level of every undesired critical
-    point red and dashed. Returns the legend handles of what it drew."""
+    point on the slice red and dashed. Returns the legend handles of what it drew."""
     V = plane.grid(q.compiled().V(plane.Z))
     finite = V.compressed()
     handles = []
@@ -252,7 +293,7 @@ def _levels_panel(figure, ax, q, plane, points):
         lines.set_rasterized(True)
         _colorbar(figure, filled, ax, "V")
     drawn = sorted({point["V"] for point in points if not point["desired"] and point["V"] is not None
-                    and finite.min() < point["V"] < finite.max()})
+                    and finite.min() < point["V"] < finite.max() and plane.on_slice(point["z"])})
     if drawn:
         ax.contour(plane.U, plane.W, V, levels=drawn, colors="red", linewidths=1.4, linestyles="--", zorder=3)
         values = f"V = {drawn[0]:.4g}" if len(drawn) == 1 else f"V = {drawn[0]:.4g} … {drawn[-1]:.4g}"
@@ -374,16 +415,48 @@ def controller_label(ctx, name):
     return text if name in ctx.verified else text + ", not in this certificate"
 
 
+_PAPER_START = "paper_stated_start"
+
+
+def start_name(design, label):
+    """A start's label as the figures and the table write it. The navigation instance's
+    ``paper_stated_start`` is the paper's stated start (12, 0) only for the paper's own
+    geometry; any other design gets that point as a default start."""
+    if label == _PAPER_START and design.name == "navigation" and not _paper_geometry(design.params):
+        return "default start (the paper's point)"
+    return label.replace("_", " ")
+
+
+def _paper_geometry(params):
+    from ..navigation.params import preset
+
+    paper = preset("paper")
+    keys = ("obstacle_center", "obstacle_radius", "epsilon", "destination")
+    return all(getattr(params, key) == getattr(paper, key) for key in keys)
+
+
 def start_title(ctx, k, label):
     """'2 · from behind obstacle on ray, (p₁, p₂) = (0, 12)': the start's number (the same in
-    every figure and the runs table), its label and its point in the plane."""
+    every figure and the runs table), its name (:func:`start_name`) and its point in the plane."""
     plane = ctx.plane("hybrid")
     controller, z0 = next(iter(ctx.starts[label].items()))
     point = np.asarray(z0, float)[plane_indices(ctx, controller)]
     scale = float(np.max(np.abs(np.r_[plane.lo, plane.hi])))
     values = ", ".join(_fixed(v, scale) for v in point)
     coordinates = ", ".join(coordinate(name) for name in plane.names)
-    return f"{k + 1} · from {label.replace('_', ' ')}, ({coordinates}) = ({values})"
+    return f"{k + 1} · from {start_name(ctx.design, label)}, ({coordinates}) = ({values})"
+
+
+def _wrapped(parts, separator, width):
+    """``parts`` joined by ``separator`` into lines of at most ``width`` characters where they
+    fit (a part is never broken)."""
+    lines = []
+    for part in parts:
+        if lines and len(lines[-1]) + len(separator) + len(part) <= width:
+            lines[-1] += separator + part
+        else:
+            lines.append(part)
+    return lines
 
 
 def plane_indices(ctx, controller):
@@ -392,8 +465,8 @@ def plane_indices(ctx, controller):
     return [names.index(name) for name in ctx.plane("hybrid").names]
 
 
-def _paths_box(ctx, plane, points):
-    """Limits shared by every panel: the critical points, the obstacle's reach and the paths,
+def _paths_box(ctx, plane, points, runs):
+    """One panel's limits: the critical points, the obstacle's reach and the panel's own paths,
     in a square box when the plane is two state coordinates (equal aspect without matplotlib
     moving the limits), padded by 8 %."""
     keep = [point["z"][list(plane.axes)] for point in points]
@@ -401,7 +474,7 @@ def _paths_box(ctx, plane, points):
         p = ctx.design.params
         reach = p.obstacle_radius + p.r_s
         keep += [np.asarray(p.obstacle_center) - reach, np.asarray(p.obstacle_center) + reach]
-    for run in ctx.runs:
+    for run in runs:
         xy = run.solution.arc.x[:, plane_indices(ctx, run.controller)]
         xy = xy[np.isfinite(xy).all(axis=1)]
         if xy.size:
@@ -414,28 +487,29 @@ def _paths_box(ctx, plane, points):
     return low - pad, high + pad
 
 
-PATH_STYLES = {"hybrid": ("-", 2.6), "smooth": ((0, (4.0, 2.0)), 1.5), "backstepping": ((0, (1.0, 1.6)), 1.9)}
-"""(line style, width) of each controller's path: the hybrid's wide and solid under the
-constructions' dashed and dotted ones, which track it (Props. 1, 2)."""
+PATH_STYLES = {"hybrid": ("-", 4.2), "smooth": ("-", 2.2), "backstepping": ((0, (2.4, 1.6)), 1.1)}
+"""(line style, width) of each controller's path, drawn in this order: the hybrid's widest, the
+smooth one narrower on top of it, the backstepping one thin and dashed on top of both — where
+the constructions track each other (Props. 1, 2) every colour stays visible."""
 
 
-def _path(ax, arc, columns, color, style):
-    """One path: flows broken at jumps, the start an open circle, each jump a dotted segment
-    from its pre-jump point (cross) to its post-jump point."""
+def _path(ax, arc, columns, color, style, zorder):
+    """One path: flows broken at jumps, each jump a dotted segment from its pre-jump point
+    (cross) to its post-jump point."""
     xy = arc.x[:, columns]
     at = arc.jumps + 1
     linestyle, width = style
     ax.plot(np.insert(xy[:, 0], at, np.nan), np.insert(xy[:, 1], at, np.nan), color=color,
-            linestyle=linestyle, linewidth=width, zorder=4)
+            linestyle=linestyle, linewidth=width, zorder=zorder, solid_capstyle="butt")
     if arc.jump_count:
         pre = arc.jumps
         segments = np.stack([xy[pre], xy[pre + 1], np.full((pre.size, 2), np.nan)], axis=1).reshape(-1, 2)
-        ax.plot(segments[:, 0], segments[:, 1], ":", color=color, linewidth=1.2, zorder=4)
+        ax.plot(segments[:, 0], segments[:, 1], ":", color=color, linewidth=1.2, zorder=zorder)
         ax.plot(xy[pre, 0], xy[pre, 1], "x", color=color, markersize=8, markeredgewidth=1.8, zorder=7)
 
 
 def _outcome(ctx, runs):
-    """A panel's second title line: each controller's jumps, and how a run ended when not at T."""
+    """A panel's last title line: each controller's jumps, and how a run ended when not at T."""
     parts = []
     for run in runs:
         jumps = run.solution.arc.jump_count
@@ -446,9 +520,21 @@ def _outcome(ctx, runs):
     return "; ".join(parts)
 
 
+_SIDE, _GAP, _LEFT, _LINE = 3.5, 0.85, 0.7, 0.17  # inches: panel, between panels, left margin, title line
+_WRAP = 50  # characters of a panel title's line
+
+
+def _panel_title(ctx, k, label, runs):
+    """The start's title (:func:`start_title`) and the runs' outcome, in lines that fit a panel."""
+    head, point = start_title(ctx, k, label).split(", (", 1)
+    lines = _wrapped([head, "(" + point], ", ", _WRAP) + _wrapped(_outcome(ctx, runs).split("; "), "; ", _WRAP)
+    return "\n".join(lines)
+
+
 def figure_trajectories(ctx):
-    """One panel per reference start: every controller's path in the plane of the nominal
-    state (a construction's drawn in its base coordinates), in the controller's color."""
+    """One panel per reference start, each with its own limits (that start's paths, the
+    critical points and the obstacle): every controller's path in the plane of the nominal
+    state (a construction's drawn in its base coordinates), in its color and line style."""
     if not ctx.runs:
         return None
     from .figures import CONTROLLER_COLORS
@@ -458,31 +544,50 @@ def figure_trajectories(ctx):
     count = len(labels)
     ncols = {1: 1, 2: 2, 4: 2}.get(count, 3)
     nrows = -(-count // ncols)
-    low, high = _paths_box(ctx, plane, points)
-    height = 4.3 * nrows + 2.0
-    figure, _ = plain_figure((4.5 * ncols + 0.4, height))
-    axes = figure.subplots(nrows, ncols, squeeze=False).ravel()  # the same limits in every panel
-    figure.subplots_adjust(left=0.5 / (4.5 * ncols), right=0.99, top=1 - 0.75 / height,
-                           bottom=1.85 / height, wspace=0.1, hspace=0.32)
-    for ax in axes[count:]:
-        ax.set_visible(False)
-    for k, (label, ax) in enumerate(zip(labels, axes)):
-        runs = [run for run in ctx.runs if run.label == label]
+    by_label = {label: [run for run in ctx.runs if run.label == label] for label in labels}
+    titles = [_panel_title(ctx, k, label, by_label[label]) for k, label in enumerate(labels)]
+    head = _LINE * max(title.count("\n") + 1 for title in titles) + 0.15   # a row's titles
+    foot = 0.6                                                             # its tick labels and x label
+    handles = _trajectory_handles(ctx, plane, points)
+    legend = 0.25 + 0.2 * -(-len(handles) // 2)
+    top = 0.45                                                             # the figure's title
+    width = max(_LEFT + ncols * _SIDE + (ncols - 1) * _GAP + 0.25, 7.5)
+    height = top + nrows * (head + _SIDE + foot) + legend
+    figure, _ = plain_figure((width, height))
+    left0 = (width - (ncols * _SIDE + (ncols - 1) * _GAP) + _LEFT - 0.25) / 2
+    n2 = ctx.quadruple("hybrid").n >= 2
+    for k, label in enumerate(labels):
+        row, col = divmod(k, ncols)
+        bottom = height - top - row * (head + _SIDE + foot) - head - _SIDE
+        ax = figure.add_axes([(left0 + col * (_SIDE + _GAP)) / width, bottom / height, _SIDE / width, _SIDE / height])
+        runs = by_label[label]
         draw_scene(ax, ctx, plane, points)
-        for run in runs:
+        for z, run in enumerate(sorted(runs, key=lambda r: ctx.controllers.index(r.controller))):
             _path(ax, run.solution.arc, plane_indices(ctx, run.controller),
-                  CONTROLLER_COLORS[run.controller], PATH_STYLES[run.controller])
+                  CONTROLLER_COLORS[run.controller], PATH_STYLES[run.controller], 4 + 0.1 * z)
         z0 = runs[0].solution.arc.x[0, plane_indices(ctx, runs[0].controller)]
         ax.plot(*z0, "o", markerfacecolor="none", markeredgecolor="black", markeredgewidth=1.5,
                 markersize=10, zorder=7)  # above a critical point it starts next to
+        low, high = _paths_box(ctx, plane, points, runs)
         ax.set_xlim(low[0], high[0])
         ax.set_ylim(low[1], high[1])
-        if ctx.quadruple("hybrid").n >= 2:
+        if n2:
             ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(plane.label(0))
         ax.set_ylabel(plane.label(1))
-        ax.set_title(f"{start_title(ctx, k, label)}\n{_outcome(ctx, runs)}", fontsize=9, y=1.0)
-    plane_ticks(axes[:count], ncols, grid=True)
+        ax.set_title(titles[k], fontsize=9, y=1.0)
+        xs, ys = auto_ticks(ax.get_xlim()), auto_ticks(ax.get_ylim())
+        text_ticks(ax, xs, ys)
+        grid_lines(ax, xs[0], ys[0])
+    figure.text(0.5, 1 - 0.15 / height, "Every controller from each reference start (each panel its own limits)",
+                ha="center", va="top", fontsize=11)
+    bottom_legend(figure, handles, ncols=2)
+    return figure
+
+
+def _trajectory_handles(ctx, plane, points):
+    from .figures import CONTROLLER_COLORS
+
     handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linestyle=PATH_STYLES[name][0],
                       linewidth=PATH_STYLES[name][1], label=controller_label(ctx, name))
                for name in ctx.controllers]
@@ -491,7 +596,4 @@ def figure_trajectories(ctx):
     if any(run.solution.arc.jump_count for run in ctx.runs):
         handles.append(Line2D([], [], marker="x", color="black", linestyle=":", markersize=8,
                               label="jump: × before it, dotted to the state after it"))
-    handles += scene_handles(ctx, plane, points)
-    figure.suptitle("Every controller from each reference start", fontsize=11)
-    bottom_legend(figure, handles, ncols=2)
-    return figure
+    return handles + scene_handles(ctx, plane, points)
