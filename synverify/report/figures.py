@@ -191,15 +191,15 @@ def hyeq_against_t(arc: HybridArc, y, x=None):
 
 def hyeq_against_j(arc: HybridArc, y, x=None):
     """The same against the jump counter j (HyEQ ``plotJumps``): each flow segment the vertical
-    line its values make at its j, each jump a connector from ``(j, y⁻)`` to ``(j + 1, y⁺)``;
-    open markers at each segment's end (the pre-jump value), filled ones at its start. ``x``
-    replaces j by an image of it."""
+    line its values make at its j, each jump a connector from ``(j, y⁻)`` to ``(j + 1, y⁺)``
+    with, as against t, an open marker at the pre-jump value and a filled one at the post-jump
+    value (the arc's first and last samples, no jump's, get none). ``x`` replaces j by an image
+    of it."""
     y = np.asarray(y, dtype=float)
     x = arc.j if x is None else np.asarray(x, dtype=float)
     pre = arc.jumps
-    starts, ends = np.r_[0, pre + 1], np.r_[pre, arc.t.size - 1]
     return (_broken_at_jumps(arc, x, y), _connectors(x[pre], y[pre], x[pre + 1], y[pre + 1]),
-            (x[ends], y[ends]), (x[starts], y[starts]))
+            (x[pre], y[pre]), (x[pre + 1], y[pre + 1]))
 
 
 def _connectors(x0, y0, x1, y1):

@@ -26,7 +26,7 @@ from matplotlib.ticker import MaxNLocator
 from matplotlib.transforms import ScaledTranslation
 
 from .figures import draw_hyeq, hyeq_against_j, hyeq_against_t
-from .plots import bottom_legend, controller_label, coordinate, plain_figure, start_title
+from .plots import PATH_STYLES, bottom_legend, controller_label, coordinate, plain_figure, start_title
 from .ticks import FONTSIZE, auto_ticks
 
 _PAD = 3.0  # points between a panel and its tick labels
@@ -112,10 +112,11 @@ def _offsets(i):
     return left, left + _T + _INNER
 
 
-def _width(z):
-    """Line width of the ``z``-th controller: each drawn thinner over the ones before it, so
+def _style(z, controller):
+    """(line style, width) of the ``z``-th controller: each drawn thinner over the ones before
+    it, in its :data:`~synverify.report.plots.PATH_STYLES` line style (backstepping dashed), so
     that tracking arcs (Props. 1, 2) stay visible on top of each other."""
-    return (3.4, 2.2, 0.9)[min(z, 2)]
+    return PATH_STYLES.get(controller, ("-",))[0], (3.6, 2.4, 1.0)[min(z, 2)]
 
 
 def _joined(parts):
@@ -264,11 +265,13 @@ def figure_hybrid_time(ctx):
                 ax.text(x, bottom, text, transform=_shifted(ax, 0, -15), ha="center", va="top", fontsize=9)
     for z, controller in enumerate(ctx.controllers):
         if controller in parts:
+            linestyle, width = _style(z, controller)
             draw_hyeq(ax, _joined(parts[controller]), color=CONTROLLER_COLORS[controller], connector="--",
-                      linewidth=_width(z), markersize=4.5, zorder=2 + z)
+                      linestyle=linestyle, linewidth=width, markersize=4.5, zorder=2 + z)
     canvas.finish()
-    handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linewidth=_width(z),
-                      label=controller_label(ctx, name)) for z, name in enumerate(ctx.controllers)]
+    handles = [Line2D([], [], color=CONTROLLER_COLORS[name], linestyle=_style(z, name)[0],
+                      linewidth=_style(z, name)[1], label=controller_label(ctx, name))
+               for z, name in enumerate(ctx.controllers)]
     if any(run.solution.arc.jump_count for run in ctx.runs):
         handles.append(Line2D([], [], color="black", linestyle="--", marker="o", markerfacecolor="white",
                               markersize=5, label="jump: pre-jump (open) → post-jump (filled)"))

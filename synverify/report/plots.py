@@ -137,6 +137,20 @@ class Plane:
         lifted = self.q.lift_points(on)[0]
         return bool(np.all(np.abs(lifted - z) <= 1e-6 * (1.0 + np.abs(z))))
 
+    def zero_sets(self) -> list:
+        """The grid points next to ∂𝒳 (h = 0) and the manifold (e = 0): where the value changes
+        sign to a neighbour, as [(u, v)]."""
+        out = []
+        for values in (self.h, self.e):
+            if values is None:
+                continue
+            a = np.where(np.isfinite(values), values, 0.0)
+            near = np.zeros(a.shape, bool)
+            near[:-1] |= a[:-1] * a[1:] <= 0
+            near[:, :-1] |= a[:, :-1] * a[:, 1:] <= 0
+            out += list(zip(self.U[near], self.W[near]))
+        return out
+
     def label(self, k):
         name = self.names[k]
         unit = self.units.get(name)
@@ -466,14 +480,16 @@ def plane_indices(ctx, controller):
 
 
 def _paths_box(ctx, plane, points, runs):
-    """One panel's limits: the critical points, the obstacle's reach and the panel's own paths,
-    in a square box when the plane is two state coordinates (equal aspect without matplotlib
-    moving the limits), padded by 8 %."""
+    """One panel's limits: the critical points, the obstacle's reach (another design: ∂𝒳 and
+    the manifold), the panel's own paths, in a square box when the plane is two state
+    coordinates (equal aspect without matplotlib moving the limits), padded by 8 %."""
     keep = [point["z"][list(plane.axes)] for point in points]
     if ctx.design.name == "navigation":
         p = ctx.design.params
         reach = p.obstacle_radius + p.r_s
         keep += [np.asarray(p.obstacle_center) - reach, np.asarray(p.obstacle_center) + reach]
+    else:
+        keep += [np.asarray(point) for point in plane.zero_sets()]
     for run in runs:
         xy = run.solution.arc.x[:, plane_indices(ctx, run.controller)]
         xy = xy[np.isfinite(xy).all(axis=1)]
@@ -487,7 +503,7 @@ def _paths_box(ctx, plane, points, runs):
     return low - pad, high + pad
 
 
-PATH_STYLES = {"hybrid": ("-", 4.2), "smooth": ("-", 2.2), "backstepping": ((0, (2.4, 1.6)), 1.1)}
+PATH_STYLES = {"hybrid": ("-", 4.4), "smooth": ("-", 2.4), "backstepping": ((0, (3.0, 2.4)), 1.1)}
 """(line style, width) of each controller's path, drawn in this order: the hybrid's widest, the
 smooth one narrower on top of it, the backstepping one thin and dashed on top of both — where
 the constructions track each other (Props. 1, 2) every colour stays visible."""
