@@ -255,6 +255,8 @@ def _build_parser():
     simulate.add_argument("--certificate", metavar="CERT.json", type=_path_text,
                           help="a certificate of this design (verify --json): mark each start inside "
                                "or outside its certified start region {V < c*}")
+    simulate.add_argument("--log-time", action="store_true",
+                          help="logarithmic time axis (beyond a linear part around 0) in the --out figures")
     simulate.add_argument("--no-cache", action=NoCache)
     report = commands.add_parser("report", help="write a report of a certificate (HTML, Markdown, figures)",
                                  description="Verify a design (or read its certificate) and write "
@@ -805,7 +807,7 @@ def _simulate(args) -> int:
     for note in start_notes + _reproduction_notes(runs):
         print("note: " + note)
     if args.out is not None:
-        _write_runs(design, runs, Path(args.out))
+        _write_runs(design, runs, Path(args.out), args.log_time)
         print(f"arcs and figures written to {args.out}")
     if args.json is not None:
         from .checks.result import jsonable
@@ -868,7 +870,8 @@ def _simulate_design(design, controllers, args) -> int:
             from .report.figures import plot_lyapunov
 
             plot_lyapunov([(f"{c} from {label}", c, sol) for c, label, _, sol in runs],
-                          {c: design.quadruple(c).compiled().V for c in controllers}, out / "lyapunov.png")
+                          {c: design.quadruple(c).compiled().V for c in controllers}, out / "lyapunov.png",
+                          log_time=args.log_time)
         except OSError as exc:
             raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
         print(f"arcs and figures written to {args.out}")
@@ -896,7 +899,7 @@ def _reproduction_notes(runs):
     return notes
 
 
-def _write_runs(design, runs, out):
+def _write_runs(design, runs, out, log_time=False):
     from .report.figures import plot_distance_and_theta, plot_hybrid_arc, plot_lyapunov, plot_paths
     from .simulation.export import write_arc_csv, write_arc_json
 
@@ -911,15 +914,16 @@ def _write_runs(design, runs, out):
             write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=extra)
             figure_runs.append((f"{run.controller} from {run.p0}", run.controller, run.solution))
             if run.solution.arc.jump_count:
-                plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png")
+                plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png",
+                                unit="rad", log_time=log_time)
         plot_paths(design.params, figure_runs, out / "paths.png")
-        plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png")
+        plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png", log_time=log_time)
         simulated = {run.controller for run in runs}
         V = {name: design.quadruple(name).compiled().V for name in ("hybrid", "smooth", "backstepping")
              if name in simulated}
         if "nonhybrid" in simulated:
             V["nonhybrid"] = design.hybrid.compiled().V
-        plot_lyapunov(figure_runs, V, out / "lyapunov.png")
+        plot_lyapunov(figure_runs, V, out / "lyapunov.png", log_time=log_time)
     except OSError as exc:  # checked writable before the runs; the disk can still fill up
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
 

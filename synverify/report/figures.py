@@ -26,6 +26,7 @@ True
 
 from __future__ import annotations
 
+import math
 import operator
 from pathlib import Path
 
@@ -258,6 +259,20 @@ def _finite_or_none(values: np.ndarray):
     return values if values.size else None
 
 
+def _time_axis(ax, arcs, log_time: bool) -> None:
+    """Label the t axis in seconds; with ``log_time`` make it logarithmic beyond a linear part
+    around 0 (symlog: t = 0 and a jump at t = 0 stay visible) reaching the power of ten at or
+    below 10⁻⁴ of the longest arc's flow time."""
+    label = "t (s)"
+    horizon = max((float(np.nanmax(arc.t)) for arc in arcs if arc.t.size), default=0.0)
+    if log_time and horizon > 0:
+        threshold = 10.0 ** math.floor(math.log10(horizon * 1e-4))
+        ax.set_xscale("symlog", linthresh=threshold, linscale=0.6)
+        ax.set_xlim(-0.3 * threshold, 1.05 * horizon)  # no negative decades
+        label += f", logarithmic beyond {threshold:g} s"
+    ax.set_xlabel(label)
+
+
 def _title_from(solution) -> str:
     if isinstance(solution, HybridSolution):
         return solution.message  # the human sentence, not the enum's name
@@ -325,7 +340,7 @@ def plot_paths(params, runs, path) -> Path:
     _, p_star, p_star_in_domain = critical_point_on_ray(params)
 
     figure, (ax,) = _figure(1, (7.5, 7.0))
-    draw_obstacle(ax, params)
+    draw_obstacle(ax, params, " m")
 
     points = [p_o - (r_o + r_s), p_o + (r_o + r_s), p_d, np.asarray(p_star)]
     for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):
@@ -352,8 +367,8 @@ def plot_paths(params, runs, path) -> Path:
     ax.set_xlim(centre[0] - half, centre[0] + half)  # a square box: equal aspect without
     ax.set_ylim(centre[1] - half, centre[1] + half)  # matplotlib overriding the limits
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("$p_1$")
-    ax.set_ylabel("$p_2$")
+    ax.set_xlabel("$p_1$ (m)")
+    ax.set_ylabel("$p_2$ (m)")
     ax.set_title("Robot paths around the obstacle")
     ax.grid(True, alpha=0.3)
 
@@ -367,7 +382,7 @@ def plot_paths(params, runs, path) -> Path:
     return _save(figure, target)
 
 
-def plot_distance_and_theta(params, runs, path) -> Path:
+def plot_distance_and_theta(params, runs, path, *, log_time=False) -> Path:
     """Distance to the destination ``‖p − p_d‖`` and the switching variable θ against t
     (paper Fig. 4b), one line per run, jumps marked.
 
@@ -383,6 +398,8 @@ def plot_distance_and_theta(params, runs, path) -> Path:
         ``x[:, -1]`` (it stays 0 for the nonhybrid controller).
     path : str or os.PathLike
         Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
+    log_time : bool
+        A logarithmic t axis beyond a small linear part around 0 (see `_time_axis`).
 
     Returns
     -------
@@ -417,11 +434,11 @@ def plot_distance_and_theta(params, runs, path) -> Path:
                          label=r"$\theta \in \Theta$" if k == 0 else None)
     ax_theta.axhline(0.0, color="0.7", linewidth=0.6)
 
-    ax_d.set_ylabel(r"$\|p - p_d\|$")
+    ax_d.set_ylabel(r"$\|p - p_d\|$ (m)")
     ax_d.set_ylim(bottom=0.0)
     ax_d.set_title("Distance to the destination and switching variable")
-    ax_theta.set_ylabel(r"$\theta$")
-    ax_theta.set_xlabel("t")
+    ax_theta.set_ylabel(r"$\theta$ (rad)")
+    _time_axis(ax_theta, [arc for _, _, arc in runs], log_time)
     for ax in (ax_d, ax_theta):
         ax.grid(True, alpha=0.3)
     handles, _ = ax_d.get_legend_handles_labels()
@@ -433,7 +450,7 @@ def plot_distance_and_theta(params, runs, path) -> Path:
     return _save(figure, target)
 
 
-def plot_lyapunov(runs, V_functions, path) -> Path:
+def plot_lyapunov(runs, V_functions, path, *, log_time=False) -> Path:
     """The Lyapunov function V along each arc against t: non-increasing during flows
     (`eqn:dot_V`) and dropping at every jump (`eqn:V^+`).
 
@@ -451,6 +468,8 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
         must have one.
     path : str or os.PathLike
         Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
+    log_time : bool
+        A logarithmic t axis beyond a small linear part around 0 (see `_time_axis`).
 
     Returns
     -------
@@ -496,7 +515,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
     finite = _finite_or_none(np.concatenate(values))
     if finite is not None and np.all(finite > 0):
         ax.set_yscale("log")
-    ax.set_xlabel("t")
+    _time_axis(ax, [arc for _, _, arc in runs], log_time)
     ax.set_ylabel("V")
     ax.set_title("Lyapunov function along each arc")
     ax.grid(True, which="major", alpha=0.3)
@@ -508,7 +527,7 @@ def plot_lyapunov(runs, V_functions, path) -> Path:
     return _save(figure, target)
 
 
-def plot_hybrid_arc(solution, index, name, path) -> Path:
+def plot_hybrid_arc(solution, index, name, path, *, unit="", log_time=False) -> Path:
     """One state coordinate along a hybrid arc, HyEQ-style: against t and against j.
 
     Top, against t (HyEQ ``plotFlows``): the flows, one line per segment of constant j, and
@@ -528,6 +547,10 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
         Its name, for the axis labels (e.g. ``"θ"``).
     path : str or os.PathLike
         Destination file; its suffix picks the format (``.png``, ``.svg`` or ``.pdf``).
+    unit : str
+        Its unit for the axis labels (e.g. ``"rad"``), or empty.
+    log_time : bool
+        A logarithmic t axis beyond a small linear part around 0 (see `_time_axis`).
 
     Returns
     -------
@@ -562,9 +585,10 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     color = CONTROLLER_COLORS["hybrid"]
 
     figure, (ax_t, ax_j) = _figure(2, (8.0, 6.5))
+    label = f"{name} ({unit})" if unit else name
     draw_flows_and_jumps(ax_t, arc, y, color=color, connector="--", label="flow")
-    ax_t.set_xlabel("t")
-    ax_t.set_ylabel(name)
+    _time_axis(ax_t, [arc], log_time)
+    ax_t.set_ylabel(label)
     ax_t.set_title(f"{name} against flow time t")
 
     draw_against_j(ax_j, arc, y, color=color, linewidth=2.0)
@@ -572,7 +596,7 @@ def plot_hybrid_arc(solution, index, name, path) -> Path:
     ax_j.set_xlim(j_low - 0.5, j_high + 0.5)
     ax_j.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax_j.set_xlabel("j")
-    ax_j.set_ylabel(name)
+    ax_j.set_ylabel(label)
     ax_j.set_title(f"{name} against jump counter j")
 
     for ax in (ax_t, ax_j):

@@ -77,7 +77,8 @@ def figure_certified_region(ctx):
         witness = level.get("witness") or {}
         names = [str(s) for s in base.x[:2]]
         if all(n in witness for n in names):
-            ax.plot(witness[names[0]], witness[names[1]], "x", color="#d62728", markersize=8, mew=2)
+            ax.plot(witness[names[0]], witness[names[1]], "x", color="#d62728", markersize=9, mew=2.2,
+                    zorder=6)  # above a start drawn at the same point
         ax.set_aspect("equal")
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
