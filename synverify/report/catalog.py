@@ -105,7 +105,8 @@ def _maps_caption(ctx):
     rows = [f"{name} over {_plane_text(ctx, name)}" for name in ctx.verified
             if name == "hybrid" or ctx.quadruple(name).base is not None]
     return ("Left: level sets of V with every critical point of Ψ found and its type (from V's Hessian); "
-            "the red dashed level passes through the undesired critical point. Right: μ_{V,Θ}(z) = "
+            "the red dashed level passes through the undesired critical point; a point off the drawn "
+            "slice is a hollow circle at its projection. Right: μ_{V,Θ}(z) = "
             "V(z) − min_{θ̄∈Θ} V(x, θ̄), hatched red the jump set D = {μ ≥ δ} where the controller "
             "switches θ. One row per quadruple, each with its own δ; a constructed quadruple over its "
             f"base's plane lifted to where its 𝒜 and Ψ lie: {'; '.join(rows)}.")
@@ -155,13 +156,15 @@ def _controllers_text(ctx):
 
 
 def _trajectories_caption(ctx):
-    styles = {"hybrid": "solid", "smooth": "dashed", "backstepping": "dotted"}
+    styles = {"hybrid": "solid and widest", "smooth": "solid, narrower, on top",
+              "backstepping": "thin and dashed, on top of both"}
     drawn = ", ".join(f"{name} {styles[name]}" for name in ctx.controllers)
     construction = ("; a construction's path is drawn in the nominal coordinates "
                     f"({', '.join(plots.coordinate(n) for n in ctx.plane('hybrid').names)}) of its longer state"
                     if len(ctx.controllers) > 1 else "")
     return (f"Every controller of the design from each reference start of the certificate (one panel "
-            f"per start, numbered as in every figure and the table below): {drawn}{construction}. "
+            f"per start with its own limits, numbered as in every figure and the table below): "
+            f"{drawn}{construction}. "
             f"Runs {_solver_text()}; crosses mark jumps.{_controllers_text(ctx)}")
 
 
@@ -178,8 +181,9 @@ def _hybrid_time_caption(ctx):
                 f"within {hybrid_time.SETTLED:.0%} of its V decrease before {hybrid_time.EARLY:.0%} "
                 "of the horizon")
     return (f"{names} along the same runs in the HyEQ convention, one block per start, every controller "
-            f"in its color: against flow time t (time axis {axis}) and against the jump counter j; flows "
-            "solid, jumps dashed from the pre-jump value (open) to the post-jump value (filled). Each "
+            f"in its color (backstepping dashed): against flow time t (time axis {axis}) and against the "
+            "jump counter j; flows solid, jumps dashed from the pre-jump value (open) to the post-jump value "
+            "(filled). Each "
             "controller's V is its own quadruple's: it does not increase in flows and drops by at least "
             f"that quadruple's δ at every jump.{_controllers_text(ctx)}")
 
