@@ -26,6 +26,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import OptionError, OutputError, ParameterError, SynverifyError, _one_line, shown
+from .progress import reporter  # the status line on a terminal (stdlib only)
 
 __all__ = ["main", "EXIT_PASSED", "EXIT_FALSIFIED", "EXIT_USAGE", "EXIT_INCONCLUSIVE", "EXIT_BUG",
            "INTERNAL_ERROR"]
@@ -59,28 +60,6 @@ parameter files: docs/format.md; verdicts and exit codes: docs/verdicts.md"""
 
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
-
-
-class Progress:
-    """One status line on a terminal (stderr), shown once a run has taken more than ~2 s."""
-
-    def __init__(self, stream=None, after=2.0):
-        stream = sys.stderr if stream is None else stream
-        self.stream, self.after, self.start = stream, after, time.perf_counter()
-        self.live = bool(getattr(stream, "isatty", lambda: False)())
-        self.shown = False
-
-    def __call__(self, text):
-        elapsed = time.perf_counter() - self.start
-        if self.live and elapsed >= self.after:
-            self.stream.write(f"\r\033[K[{elapsed:5.1f} s] checking {text} …")
-            self.stream.flush()
-            self.shown = True
-
-    def close(self):
-        if self.shown:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -276,6 +255,8 @@ def _build_parser():
     simulate.add_argument("--certificate", metavar="CERT.json", type=_path_text,
                           help="a certificate of this design (verify --json): mark each start inside "
                                "or outside its certified start region {V < c*}")
+    simulate.add_argument("--log-time", action="store_true",
+                          help="logarithmic time axis (beyond a linear part around 0) in the --out figures")
     simulate.add_argument("--no-cache", action=NoCache)
     report = commands.add_parser("report", help="write a report of a certificate (HTML, Markdown, figures)",
                                  description="Verify a design (or read its certificate) and write "
@@ -372,7 +353,7 @@ def _tune(args) -> int:
     design = _load(args)
     from .tune.command import run
 
-    progress = Progress()
+    progress = reporter()
     try:
         return run(design, args, progress)
     finally:
@@ -538,7 +519,7 @@ def _verify(args) -> int:
     from .search.budget import budget
     from .verify import certify
 
-    progress = Progress()
+    progress = reporter()
     try:
         certificate = certify(design, controllers, budget(args.budget), args.seed, progress,
                               simulate=not args.no_simulate, claim=args.claim)
@@ -653,7 +634,7 @@ def _report(args) -> int:
         from .verify import certify
 
         seed = 0 if args.seed is None else args.seed
-        progress = Progress()
+        progress = reporter()
         try:
             certificate = certify(design, controllers, budget(args.budget or "standard"), seed, progress)
         finally:
@@ -665,7 +646,7 @@ def _report(args) -> int:
 
     out = Path(args.out)
     start = time.perf_counter()
-    progress = Progress()
+    progress = reporter()
     try:
         timings = write_report(design, data, out, args.format, _report_command(args, data, default, design), progress,
                                log_time=True if args.log_time else None)
@@ -806,7 +787,7 @@ def _simulate(args) -> int:
 
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     certified = _certified_region(design, args.certificate)
-    progress = Progress()
+    progress = reporter()
     runs = []
     try:
         for p0 in starts:
@@ -826,7 +807,7 @@ def _simulate(args) -> int:
     for note in start_notes + _reproduction_notes(runs):
         print("note: " + note)
     if args.out is not None:
-        _write_runs(design, runs, Path(args.out))
+        _write_runs(design, runs, Path(args.out), args.log_time)
         print(f"arcs and figures written to {args.out}")
     if args.json is not None:
         from .checks.result import jsonable
@@ -863,7 +844,7 @@ def _simulate_design(design, controllers, args) -> int:
             starts[text] = z
     else:
         starts = design.confirmation_starts(base, 3, np.zeros((0, base.n + base.r)), 0)
-    progress = Progress()
+    progress = reporter()
     runs = []
     try:
         for label, z in starts.items():
@@ -889,7 +870,8 @@ def _simulate_design(design, controllers, args) -> int:
             from .report.figures import plot_lyapunov
 
             plot_lyapunov([(f"{c} from {label}", c, sol) for c, label, _, sol in runs],
-                          {c: design.quadruple(c).compiled().V for c in controllers}, out / "lyapunov.png")
+                          {c: design.quadruple(c).compiled().V for c in controllers}, out / "lyapunov.png",
+                          log_time=args.log_time)
         except OSError as exc:
             raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
         print(f"arcs and figures written to {args.out}")
@@ -917,7 +899,7 @@ def _reproduction_notes(runs):
     return notes
 
 
-def _write_runs(design, runs, out):
+def _write_runs(design, runs, out, log_time=False):
     from .report.figures import plot_distance_and_theta, plot_hybrid_arc, plot_lyapunov, plot_paths
     from .simulation.export import write_arc_csv, write_arc_json
 
@@ -932,15 +914,16 @@ def _write_runs(design, runs, out):
             write_arc_json(run.solution, run.coordinates, out / f"{stem}.json", extra=extra)
             figure_runs.append((f"{run.controller} from {run.p0}", run.controller, run.solution))
             if run.solution.arc.jump_count:
-                plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png")
+                plot_hybrid_arc(run.solution, len(run.coordinates) - 1, "θ", out / f"hyeq_theta_{stem}.png",
+                                unit="rad", log_time=log_time)
         plot_paths(design.params, figure_runs, out / "paths.png")
-        plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png")
+        plot_distance_and_theta(design.params, figure_runs, out / "distance_theta.png", log_time=log_time)
         simulated = {run.controller for run in runs}
         V = {name: design.quadruple(name).compiled().V for name in ("hybrid", "smooth", "backstepping")
              if name in simulated}
         if "nonhybrid" in simulated:
             V["nonhybrid"] = design.hybrid.compiled().V
-        plot_lyapunov(figure_runs, V, out / "lyapunov.png")
+        plot_lyapunov(figure_runs, V, out / "lyapunov.png", log_time=log_time)
     except OSError as exc:  # checked writable before the runs; the disk can still fill up
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
 
