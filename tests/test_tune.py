@@ -255,3 +255,46 @@ def test_a_settling_time_no_design_meets_is_named(tmp_path, capsys):
                         "--constraint", "settling_time<=1", "--out", str(out))
     assert code == 2 and err.count("\n") == 1 and "settling_time<=1" in err
     assert (out / "tune.md").is_file()
+
+
+def test_search_finds_a_small_feasible_region(model):
+    """Fixed γ_θ = 0.20264 and δ = 21 leave only |θ̄| ≳ 2.7 feasible (the largest gap is 21.71
+    at ±3.0864): a population started with no feasible member must still find it (with a flat
+    penalty it had no spread and differential evolution stopped at its first generation)."""
+    lp = InnerLP("gap", {}, {"gamma_theta": 0.20264, "delta": 21.0})
+    scorer = Scorer(model, lp)
+    far, near = (scorer.score(np.array([t]), (1, 1)) for t in (0.5, 2.5))
+    assert far > near > 0  # infeasible Θ are graded by their shortfall
+    found = optimize_theta(scorer, 2, 1, -math.pi + 1e-6, math.pi - 1e-6, seed=0, effort=0.5)
+    assert found.feasible
+    assert found.measures["gap"] == pytest.approx(21.71, abs=0.01)
+
+
+def test_search_starts_from_the_design(model):
+    """Seeded with the design's own Θ, the search never returns a worse Θ of that size."""
+    lp = InnerLP("gap", {}, {"gamma_theta": 2.0264, "delta": 0.0365})
+    found = optimize_theta(Scorer(model, lp), 1, 1, 0.15, 0.25, seed=0, effort=0.1, start=[[0.2]])
+    assert found.feasible and found.measures["gap"] >= PAPER_GAP - 1e-9
+
+
+def test_a_size_without_design_is_named(tmp_path, capsys):
+    """Every size searched gets a line: one the search found no design of says so and why."""
+    out = tmp_path / "none"
+    code, stdout, _ = _run(capsys, "--preset", "paper", "--theta-size", "1,2", "--constraint", "gap>=1000",
+                           "--out", str(out))
+    assert code == 2
+    for size in (1, 2):
+        assert f"|Θ| = {size}: NO DESIGN — the search found no Θ of {size} element(s)" in stdout
+    assert "missing" in json.loads((out / "tune.json").read_text())["sizes"]["2"]
+
+
+@pytest.mark.slow
+def test_two_obstacles_theta_of_two_elements(tmp_path, capsys):
+    """The two-obstacles preset (θ ∈ ℝ², 1.1 % of the default box feasible): |Θ| = 2 is found,
+    with a gap above the preset's own 1.675 (a plain differential evolution finds 5.24)."""
+    out = tmp_path / "two"
+    code, stdout, _ = _run(capsys, "--preset", "two-obstacles", "--vary", "theta_set", "--theta-size", "2",
+                           "--front-points", "2", "--sweep-points", "0", "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    assert data["status"] == "optimal" and code == data["verification"]["exit_code"]
+    assert data["recommended"]["gap"] > 5.0

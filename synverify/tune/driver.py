@@ -163,9 +163,12 @@ def _optimize(problem, model, seed, effort, bounds=None, sizes=None):
     if problem.theta is None:
         T = _initial_theta(problem.design)
         return {len(T): scorer(T, bounds)}
-    lo, hi = problem.theta.lo, problem.theta.hi
-    span = 1e-6 * (hi - lo)
-    return {size: optimize_theta(scorer, size, problem.r, lo + span, hi - span, seed, bounds, effort)
+    lo, hi = problem.theta.lo + 1e-6 * (problem.theta.hi - problem.theta.lo), problem.theta.hi - 1e-6 * (
+        problem.theta.hi - problem.theta.lo)
+    own = _initial_theta(problem.design)
+    own = own if np.all((own >= lo) & (own <= hi)) else None
+    return {size: optimize_theta(scorer, size, problem.r, lo, hi, seed, bounds, effort,
+                                 own if own is not None and len(own) == size else None)
             for size in (sizes or problem.theta.sizes)}
 
 
@@ -189,23 +192,26 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     # -- 2. the optimum: per size of Θ, over the grid of rebuilt knobs (if any)
     explored = _explore(problem, model, seed, front_points, progress)
     timings["search"] = time.perf_counter() - start
-    sizes = {}
-    for scalars, _, by_size in explored:
+    sizes = {}  # per size the best feasible Θ, else the one closest to feasible (smallest shortfall)
+    for scalars, here, by_size in explored:
         for size, c in by_size.items():
-            if c.feasible and (size not in sizes or c.lp.value > sizes[size][1].lp.value):
-                sizes[size] = (scalars, c)
-    ranked = [(s, m, c) for s, m, by in explored for c in by.values() if c.feasible]
+            if size not in sizes or _better(c, sizes[size][1]):
+                sizes[size] = (scalars, c, here)
+    ranked = [(s, m, c) for s, c, m in sizes.values() if c.feasible]
     top = max((c.lp.value for _, _, c in ranked), default=None)
     best_scalars, best_model, best = min(  # the smallest Θ among the equally good ones
         ((s, m, c) for s, m, c in ranked if c.lp.value >= top - 1e-9 * (1 + abs(top))),
         key=lambda t: len(t[2].theta_set), default=(None, model, None))
     if best is None:
-        probe = np.asarray(_initial_theta(design))
-        A, W = model.affine_gap(probe[None])
-        culprit = problem.lp.culprit(A[0], W[0], float(model.c_kappa(probe[None])[0]),
-                                     float(np.max(np.abs(probe)))) or "the bounds of --vary"
-        return _infeasible(problem, f"no design in the bounds meets {culprit}", culprit, [initial_row],
-                           {}, notes, timings, start)
+        _, closest, here = min(sizes.values(), key=lambda t: t[1].lp.shortfall)
+        probe = np.array([np.atleast_1d(t) for t in closest.theta_set], float)
+        A, W = here.affine_gap(probe[None])
+        culprit = problem.lp.culprit(A[0], W[0], float(here.c_kappa(probe[None])[0]),
+                                     float(np.max(np.abs(probe))))
+        message = (f"no design in the bounds meets {culprit}" if culprit else
+                   f"no Θ the search tried meets the conditions: {_missing(closest)}")
+        return _infeasible(problem, message, culprit, [initial_row], _sizes_table(sizes, space),
+                           notes, timings, start)
     # -- 3. the trade-off family, simulated
     t0 = time.perf_counter()
     family = _family(problem, best_scalars, best_model, best, explored, seed, front_points, progress)
@@ -373,15 +379,33 @@ def _describe(row):
     parts = []
     for key, value in row["values"].items():
         if key == "theta_set":
-            parts.append("Θ = {" + ", ".join(f"{t:.6g}" if not isinstance(t, (tuple, list)) else
-                                              "(" + ", ".join(f"{u:.4g}" for u in t) + ")" for t in value) + "}")
+            parts.append("Θ = " + _theta_text(value))
         elif value is not None:
             parts.append(f"{key} = {value:.6g}")
     return ", ".join(parts)
 
 
+def _better(c, other):
+    """c beats other: feasible with a larger objective, or both infeasible and c closer."""
+    if c.feasible != other.feasible:
+        return c.feasible
+    return c.lp.value > other.lp.value if c.feasible else c.lp.shortfall < other.lp.shortfall
+
+
+def _missing(candidate):
+    """Why a size of Θ has no design: the closest Θ the search found and what it lacks."""
+    return (f"the search found no Θ of {len(candidate.theta_set)} element(s) meeting the conditions "
+            f"(closest: Θ = {_theta_text(candidate.theta_set)}, {candidate.lp.message})")
+
+
+def _theta_text(theta_set):
+    return "{" + ", ".join(f"{t:.6g}" if not isinstance(t, (tuple, list)) else
+                           "(" + ", ".join(f"{u:.4g}" for u in t) + ")" for t in theta_set) + "}"
+
+
 def _sizes_table(sizes, space):
-    return {size: _row(f"|Θ| = {size}", c, space, s) for size, (s, c) in sorted(sizes.items())}
+    return {size: {**_row(f"|Θ| = {size}", c, space, s), **({} if c.feasible else {"missing": _missing(c)})}
+            for size, (s, c, _) in sorted(sizes.items())}
 
 
 def _gains(problem):

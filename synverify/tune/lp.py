@@ -14,6 +14,9 @@ One problem per element l (with "θ̄_l attains the maximum" as linear constrain
 once with cvxpy Parameters (DPP) and re-solved for each Θ; which constraint binds is read from
 the duals. A second stage keeps the optimum and centres the remaining freedom: it maximizes
 the smallest slack of the named conditions, so δ (say) is not left at an arbitrary vertex.
+For a Θ no values fit, a third problem measures the *shortfall*: the smallest amount by which
+every named condition would have to be relaxed (bounds kept), so that the outer search sees how
+far a candidate is from feasible instead of a flat penalty.
 """
 
 from __future__ import annotations
@@ -43,6 +46,9 @@ class LPResult:
     element: int
     binding: tuple
     message: str
+    shortfall: float = 0.0
+    """For an infeasible Θ: the smallest uniform relaxation of the named conditions that would
+    admit values in the bounds (0 when feasible)."""
 
     @property
     def ok(self) -> bool:
@@ -84,19 +90,48 @@ class _ElementLP:
         bounds += [(f"{k} ≤ upper bound", self.hi[k] - self.x[k]) for k in names]
         self.constraints = [expr >= 0 for _, expr in named + bounds]
         self.labels = [name for name, _ in named + bounds]
-        goal = gap if objective == "gap" else gap - v["delta"]
+        self.goal = goal = gap if objective == "gap" else gap - v["delta"]
         self.stage1 = cp.Problem(cp.Maximize(goal), self.constraints)
         self.floor, self.t = cp.Parameter(), cp.Variable()
         self.stage2 = cp.Problem(cp.Maximize(self.t), self.constraints + [goal >= self.floor] +
                                  [expr >= self.t for _, expr in named])
+        self.relax = cp.Variable(nonneg=True)
+        self.phase1 = cp.Problem(cp.Minimize(self.relax), [expr + self.relax >= 0 for _, expr in named] +
+                                 [expr >= 0 for _, expr in bounds])
 
-    def solve(self, A, W, c, theta_max2, lo, hi, centre=True):
-        import cvxpy as cp
-
+    def _set(self, A, W, c, theta_max2, lo, hi):
         self.A.value, self.W.value = np.asarray(A, float), np.asarray(W, float)
         self.c.value, self.theta_max2.value = float(c) if np.isfinite(c) else 0.0, float(theta_max2)
         for k in self.lo:
             self.lo[k].value, self.hi[k].value = lo[k], hi[k]
+
+    def _slacks(self):
+        """With nothing to choose (no varied γ_θ, δ, γ_s, δ_s): the named conditions' slacks,
+        evaluated without a solver."""
+        return [float(getattr(expr, "value", expr)) for _, expr in self.named]
+
+    def shortfall(self, A, W, c, theta_max2, lo, hi):
+        """The smallest relaxation of the named conditions admitting values in the bounds (+∞
+        when the solver fails)."""
+        import cvxpy as cp
+
+        self._set(A, W, c, theta_max2, lo, hi)
+        if not self.x:
+            return max(0.0, -min(self._slacks()))
+        try:
+            self.phase1.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return math.inf
+        return float(self.phase1.value) if self.phase1.status in ("optimal", "optimal_inaccurate") else math.inf
+
+    def solve(self, A, W, c, theta_max2, lo, hi, centre=True):
+        import cvxpy as cp
+
+        self._set(A, W, c, theta_max2, lo, hi)
+        if not self.x:
+            slacks = self._slacks()
+            binding = tuple(label for label, slack in zip(self.labels, slacks) if slack == 0)
+            return (float(self.goal.value), {}, binding) if min(slacks) >= 0 else None
         try:
             self.stage1.solve(solver=cp.CLARABEL)
         except cp.error.SolverError:
@@ -162,8 +197,10 @@ class InnerLP:
             if out is not None and (best is None or out[0] > best[0][0]):
                 best = (out, l)
         if best is None:
+            short = min(self._problem(len(A), l).shortfall(A, W, c_kappa, theta_max ** 2, lo, hi)
+                        for l in range(len(A)))
             return LPResult("infeasible", -math.inf, {}, -1, (), "no (γ_θ, δ, γ_s, δ_s) in the bounds "
-                            "meets the conditions for this Θ")
+                            f"meets the conditions for this Θ (shortfall {short:.4g})", short)
         (value, values, binding), l = best
         return LPResult("optimal", value, {**self.fixed, **values}, l, binding,
                         "binding: " + (", ".join(binding) or "none"))

@@ -149,6 +149,9 @@ def summary_lines(result) -> list:
     """The run in a few lines (stdout and the top of tune.md)."""
     lines = [f"tune ({result.path}, objective {result.objective}): {result.status}: {result.message}"]
     for size, row in result.sizes.items():
+        if "missing" in row:
+            lines.append(f"  |Θ| = {size}: NO DESIGN — {row['missing']}")
+            continue
         lines.append(f"  best with |Θ| = {size}: gap {row['gap']:.6g}, Θ = {_theta_text(row['values']['theta_set'])}, "
                      f"binding: {', '.join(row['binding']) or 'none'}")
     lines += [f"  note: {n}" for n in result.notes]

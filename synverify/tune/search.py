@@ -22,7 +22,10 @@ from .lp import InnerLP, LPResult
 __all__ = ["Candidate", "Scorer", "optimize_theta", "measures"]
 
 PENALTY = 1e6
-"""Score of a Θ for which no (γ_θ, δ, γ_s, δ_s) meets the conditions (the search minimizes −value)."""
+"""Score of a Θ for which no (γ_θ, δ, γ_s, δ_s) meets the conditions, plus its shortfall (the
+search minimizes −value; a feasible Θ scores ≤ 0). The shortfall grades the infeasible part of
+the box: with a flat penalty a population with no feasible member has no spread, and
+differential evolution stops at its first generation (its convergence test is the spread)."""
 
 LARGE = 1e12
 """Stands for an infinite gap in the LP (the parameter files' magnitude limit)."""
@@ -72,23 +75,28 @@ class Scorer:
         self.outer = tuple(c for c in constraints if c.measure in OUTER)
 
     def __call__(self, thetas, bounds=None, centre=True) -> Candidate:
+        """The candidate Θ; ``centre=False`` (the search's score) also skips the measures no
+        condition needs (c_κ enters the LP only through Prop. 1 and 4)."""
         T = np.asarray(thetas, float)
         A, W = self.model.affine_gap(T[None])
         A = np.minimum(A, LARGE)  # Ψ_V ∖ 𝒜 empty (gap +∞): the LP sees a gap no bound binds
-        c = float(self.model.c_kappa(T[None])[0])
+        c = float(self.model.c_kappa(T[None])[0]) if centre or self.lp.smooth else 0.0
         result = self.lp.solve(A[0], W[0], c, float(np.max(np.abs(T))), bounds, centre)
         theta_set = _as_set(T)
-        if not result.ok:
+        if not result.ok or not (centre or self.outer):
             return Candidate(theta_set, result, {})
         found = measures(self.model, T, result.values)
-        broken = [str(k) for k in self.outer if not k.slack(found.get(k.measure, math.nan)) >= 0]
+        slacks = {str(k): k.slack(found.get(k.measure, math.nan)) for k in self.outer}
+        broken = [name for name, slack in slacks.items() if not slack >= 0]
         if broken:
-            result = dataclasses.replace(result, status="infeasible", message=f"{broken[0]} fails")
+            short = sum(-slack if math.isfinite(slack) else LARGE for slack in slacks.values() if not slack >= 0)
+            result = dataclasses.replace(result, status="infeasible", message=f"{broken[0]} fails",
+                                         shortfall=short)
         return Candidate(theta_set, result, found)
 
     def score(self, flat, shape, bounds=None) -> float:
         candidate = self(np.reshape(flat, shape), bounds, centre=False)
-        return -candidate.lp.value if candidate.feasible else PENALTY
+        return -candidate.lp.value if candidate.feasible else PENALTY + min(candidate.lp.shortfall, LARGE)
 
 
 def _as_set(T):
@@ -98,16 +106,19 @@ def _as_set(T):
 
 
 def optimize_theta(scorer: Scorer, size: int, r: int, lo: float, hi: float, seed=0, bounds=None,
-                   effort=1.0) -> Candidate:
-    """The best Θ of ``size`` elements in [lo, hi]^r for the scorer (global, then polished)."""
+                   effort=1.0, start=None) -> Candidate:
+    """The best Θ of ``size`` elements in [lo, hi]^r for the scorer (global, then polished);
+    ``start`` (size, r), a Θ the population is seeded with (the design's own), so the search
+    returns nothing worse than it."""
     from scipy.optimize import differential_evolution, minimize
 
     shape = (size, r)
     box = [(lo, hi)] * (size * r)
+    x0 = None if start is None else np.asarray(start, float).ravel()
     result = differential_evolution(scorer.score, box, args=(shape, bounds), seed=seed, tol=1e-10,
                                     atol=0.0, popsize=max(8, int(12 * effort)),
                                     maxiter=max(20, int(60 * effort)), polish=False, init="halton",
-                                    updating="immediate")
+                                    updating="immediate", x0=x0)
     best = scorer(np.reshape(result.x, shape), bounds)
     if not best.feasible:
         return best
