@@ -298,3 +298,66 @@ def test_two_obstacles_theta_of_two_elements(tmp_path, capsys):
     data = json.loads((out / "tune.json").read_text())
     assert data["status"] == "optimal" and code == data["verification"]["exit_code"]
     assert data["recommended"]["gap"] > 5.0
+
+
+def _verdicts(c4, exit_code, simulation=None):
+    from types import SimpleNamespace
+
+    from synverify.checks.result import Verdict
+
+    confirmations = {} if simulation is None else {"hybrid": SimpleNamespace(status=Verdict(simulation))}
+    return SimpleNamespace(results={"hybrid": {"C4": SimpleNamespace(status=Verdict(c4))}},
+                           confirmations=confirmations, exit_code=exit_code)
+
+
+@pytest.mark.parametrize("c4, exit_code, simulation, start, rest", [
+    ("proved", 0, "passed", "certified gap 5 (C4 proved) (×", None),
+    ("proved", 3, "inconclusive", "certified gap 5 (C4 proved); verification inconclusive (exit 3: "
+                                  "hybrid simulation inconclusive)", None),
+    ("passed", 0, None, "gap 5 (C4 passed by search, not proved) (×", None),
+    ("inconclusive", 3, None, "gap (model) 5, C4 inconclusive; verification inconclusive (exit 3: "
+                              "hybrid C4 inconclusive)", None),
+    ("falsified", 1, None, "gap (model) 5, C4 FALSIFIED", "exit 1: hybrid C4 falsified"),
+])
+def test_headline_follows_the_verdicts(c4, exit_code, simulation, start, rest):
+    """"certified" only where the verification proved C4; otherwise the words say what it is."""
+    from synverify.tune.driver import TuneResult
+
+    row = {"gap": 5.0, "settling_time": 10.0, "values": {"gamma_theta": 1.0}}
+    result = TuneResult("optimal", "", "gap", "closed form", {"gap": 1.0, "settling_time": 5.0}, row,
+                        [], {}, [], None)
+    result.record(_verdicts(c4, exit_code, simulation))
+    assert result.message.startswith(start)
+    assert rest is None or rest in result.message
+    assert ("certified" in result.message) == (c4 == "proved")
+
+
+def test_verification_horizon_fits_the_predicted_settling():
+    """Arcs predicted to settle after 90 % of the budget's horizon get a horizon they settle
+    within 90 % of (rounded up to 10 s); none predicted (+∞) keeps the budget's."""
+    from synverify.search.budget import budget
+    from synverify.tune.driver import verification_horizon
+
+    quick = budget("quick")
+    assert verification_horizon(quick, {"confirmation_settling": 68.9}) == quick.horizon
+    assert verification_horizon(quick, {"confirmation_settling": 131.2}) == 150.0
+    assert verification_horizon(quick, {"confirmation_settling": math.inf}) == quick.horizon
+
+
+def test_settling_guard_is_kept_at_a_fixed_gamma(tmp_path, capsys):
+    """γ_θ = 1.2 fixed (not varied): the optimum Θ = {2.84} does not settle within the 150 s
+    simulated; the tuner shrinks Θ until the confirming arcs settle within 135 s (90 % of them),
+    and verifies the file with arcs that fit that settling time: exit 0, no arc cut short."""
+    text = (__import__("importlib.resources").resources.files("synverify") / "presets" / "paper.toml").read_text()
+    lines = ["gamma_theta = 1.2" if line.startswith("gamma_theta") else line for line in text.splitlines()]
+    (tmp_path / "slow.toml").write_text("\n".join(lines) + "\n")
+    out = tmp_path / "fixed"
+    code, stdout, _ = _run(capsys, str(tmp_path / "slow.toml"), "--vary", "theta_set", "--theta-size", "1",
+                           "--front-points", "2", "--sweep-points", "0", "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    best = data["recommended"]
+    assert best["values"]["gamma_theta"] == 1.2
+    assert best["confirmation_settling"] <= 0.9 * 150
+    assert data["horizon"] >= best["confirmation_settling"] / 0.9
+    assert code == data["verification"]["exit_code"] == 0
+    assert f"confirming arcs of {data['horizon']:g} s" in stdout

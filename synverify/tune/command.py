@@ -8,6 +8,7 @@ names the constraint that makes it so, and DIR holds the report of what was trie
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -66,7 +67,9 @@ def run(design, args, status) -> int:
             out.mkdir(parents=True, exist_ok=True)
             path.write_text(toml_text(result.parameters, "Recommended by synverify tune; verified below "
                                       "(tune.md, certificate.json)."), encoding="utf-8")
-            result.verification, table = _verify(path, controllers, effort, args.seed, status)
+            certificate, table = _verify(path, controllers, dataclasses.replace(effort, horizon=result.horizon),
+                                         args.seed, status)
+            result.record(certificate)
             (out / "certificate.json").write_text(
                 __import__("json").dumps(result.verification.to_json(), indent=2, ensure_ascii=False),
                 encoding="utf-8")
@@ -77,12 +80,16 @@ def run(design, args, status) -> int:
         print(line)
     print(f"  sweeps and simulations: {where}; time {result.timings.get('total', 0.0):.1f} s")
     if result.status != "optimal":
-        print(f"synverify: error: --constraint: {result.message}; the report is in {out}/", file=sys.stderr)
+        option = ("--constraint" if result.culprit in {str(c) for c in constraints} else
+                  "--paper-bounds" if result.culprit and "--paper-bounds" in result.culprit else
+                  "--controller" if result.culprit and result.culprit.startswith("Prop. 1") else "--vary")
+        print(f"synverify: error: {option}: {result.message}; the report is in {out}/", file=sys.stderr)
         return 2
     print(table)
     verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
                3: "no condition falsified, some inconclusive"}[result.verification.exit_code]
-    print(f"\nrecommended file {out / 'recommended.toml'} verified ({args.budget} budget, seed {args.seed}): "
+    print(f"\nrecommended file {out / 'recommended.toml'} verified ({args.budget} budget, confirming arcs "
+          f"of {result.horizon:g} s, seed {args.seed}): "
           f"{verdict} (exit {result.verification.exit_code}); report in {out}/tune.md")
     return result.exit_code
 

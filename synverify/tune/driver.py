@@ -26,7 +26,7 @@ from .lp import VARIABLES, InnerLP
 from .search import Scorer, measures, optimize_theta
 from .tasks import closed_loop_task, design_data, gap_task, model_from_data
 
-__all__ = ["TuneResult", "tune", "NAVIGATION_KEYS"]
+__all__ = ["TuneResult", "tune", "verification_horizon", "NAVIGATION_KEYS"]
 
 NAVIGATION_KEYS = ("gamma_theta", "theta_set", "delta", "k_theta", "gamma_s", "delta_s")
 """Knobs the navigation closed forms cover; varying any other key takes the generic path."""
@@ -63,6 +63,8 @@ class TuneResult:
     notes: list = dataclasses.field(default_factory=list)
     timings: dict = dataclasses.field(default_factory=dict)
     verification: object = None
+    horizon: float | None = None
+    """The confirming arcs' horizon the recommended file is verified with (:func:`verification_horizon`)."""
 
     def __repr__(self):
         best = "" if self.recommended is None else f", recommended={self.recommended['values']!r}"
@@ -74,6 +76,11 @@ class TuneResult:
         if self.status != "optimal":
             return 2
         return self.verification.exit_code if self.verification is not None else 0
+
+    def record(self, certificate):
+        """Keep the recommended file's verification; the headline's wording follows its verdicts."""
+        self.verification = certificate
+        self.message = _message(self.recommended, self.initial, certificate)
 
     def front(self, measure):
         """Indices of the family rows on the Pareto front of max gap vs min ``measure``."""
@@ -226,13 +233,14 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     guard = _guard(budget)
     recommended = _refine(problem, rows, limits + [guard], key, best_model, seed, runner, progress)
     if recommended is not None:
-        notes.append(f"{guard} added: the {budget.arcs} confirming arcs of the verification "
-                     f"({budget.name} budget) run {budget.horizon:g} s and must converge")
+        notes.append(f"{guard} added: the confirming arcs of the verification must settle within the "
+                     f"{SIMULATED_SPAN * budget.horizon:g} s the tuner simulates")
     elif not limits or any(_meets(r, limits) for r in rows[1:]):  # the guard alone is missed
         recommended = _refine(problem, rows, limits, key, best_model, seed, runner, progress)
-        notes.append(f"no design found meets {guard} (the {budget.arcs} confirming arcs of the "
-                     f"{budget.name} budget run {budget.horizon:g} s): the verification may be "
-                     "inconclusive on convergence; a longer horizon (--budget standard) would tell")
+        notes.append(f"NO DESIGN FOUND MEETS {guard}: the recommendation's confirming arcs settle in "
+                     f"{recommended['confirmation_settling']:.4g} s, beyond the {SIMULATED_SPAN * budget.horizon:g} s "
+                     "the tuner simulates; its verification may be inconclusive on convergence (a larger "
+                     "--budget simulates longer)")
     if recommended is None:
         worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
         closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
@@ -253,13 +261,59 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
     timings["sweep"] = time.perf_counter() - t0
     parameters = _recommended_parameters(problem, recommended, controllers, notes)
     timings["total"] = time.perf_counter() - start
-    gain = recommended["gap"] / initial_row["gap"] if initial_row["gap"] > 0 else math.inf
-    message = (f"certified gap {recommended['gap']:.6g} (×{gain:.3g} the design's {initial_row['gap']:.6g}) "
-               f"at settling time {recommended['settling_time']:.3g} s (the design's "
-               f"{initial_row['settling_time']:.3g} s), {_describe(recommended)}")
-    return TuneResult("optimal", message, objective, problem.path, rows[0], recommended, rows,
-                      _sizes_table(sizes, space), sensitivity, heatmap, parameters=parameters,
-                      notes=notes, timings=timings)
+    horizon = verification_horizon(budget, recommended)
+    if horizon > budget.horizon:
+        notes.append(f"verified with confirming arcs of {horizon:g} s instead of the {budget.name} budget's "
+                     f"{budget.horizon:g} s: the recommendation's predicted settling time from the confirmation "
+                     f"starts is {recommended['confirmation_settling']:.4g} s")
+    return TuneResult("optimal", _message(recommended, initial_row), objective, problem.path, rows[0],
+                      recommended, rows, _sizes_table(sizes, space), sensitivity, heatmap,
+                      parameters=parameters, notes=notes, timings=timings, horizon=horizon)
+
+
+def verification_horizon(budget, row):
+    """The confirming arcs' horizon for the row's design: the budget's, or longer when the arcs
+    are predicted to settle later than :data:`CONFIRMATION_SHARE` of it (then that prediction
+    over the share, rounded up to 10 s); the budget's when no settling was predicted (+∞)."""
+    predicted = row.get("confirmation_settling", math.inf)
+    if not math.isfinite(predicted) or predicted <= CONFIRMATION_SHARE * budget.horizon:
+        return budget.horizon
+    return 10.0 * math.ceil(predicted / CONFIRMATION_SHARE / 10.0)
+
+
+def _claim(certificate):
+    """The gap's wording by the verification's C4 verdicts: "certified" only when C4 is proved
+    for every verified quadruple; then what else is not proved or passed."""
+    from ..checks.result import Verdict
+    from ..verify import CONDITIONS
+
+    if certificate is None:
+        return "gap (model) {gap}, not verified"
+    c4 = {r["C4"].status for r in certificate.results.values() if "C4" in r}
+    if c4 == {Verdict.PROVED}:
+        claim = "certified gap {gap} (C4 proved)"
+    elif c4 <= {Verdict.PROVED, Verdict.PASSED}:
+        claim = "gap {gap} (C4 passed by search, not proved)"
+    elif Verdict.FALSIFIED in c4:
+        claim = "gap (model) {gap}, C4 FALSIFIED by the verification"
+    else:
+        claim = "gap (model) {gap}, C4 inconclusive"
+    open_ = [f"{name} {cond} {res[cond].status.value}" for name, res in certificate.results.items()
+             for cond in CONDITIONS if cond in res and res[cond].status in (Verdict.FALSIFIED, Verdict.INCONCLUSIVE)]
+    open_ += [f"{name} simulation {c.status.value}" for name, c in certificate.confirmations.items()
+              if c.status in (Verdict.FALSIFIED, Verdict.INCONCLUSIVE)]
+    if open_:
+        outcome = "falsified" if certificate.exit_code == 1 else "inconclusive"
+        claim += f"; verification {outcome} (exit {certificate.exit_code}: {', '.join(open_)})"
+    return claim
+
+
+def _message(recommended, initial, certificate=None):
+    gain = recommended["gap"] / initial["gap"] if initial["gap"] > 0 else math.inf
+    return (_claim(certificate).format(gap=f"{recommended['gap']:.6g}") +
+            f" (×{gain:.3g} the design's {initial['gap']:.6g}) at settling time "
+            f"{recommended['settling_time']:.3g} s (the design's {initial['settling_time']:.3g} s), "
+            f"{_describe(recommended)}")
 
 
 def _simulate(problem, rows, model, runner, progress):
@@ -280,11 +334,14 @@ def _simulate(problem, rows, model, runner, progress):
 
 
 def _guard(budget):
-    """The confirming arcs' settling time ≤ 90 % of the verification horizon: without it the
-    recommended file would verify inconclusive (an arc still moving at the horizon)."""
+    """The confirming arcs settle within :data:`CONFIRMATION_SHARE` of the span the tuner
+    simulates (:data:`SIMULATED_SPAN` verification horizons): the settling time is then measured,
+    and the recommended file is verified with confirming arcs that fit it
+    (:func:`verification_horizon`); a design that has not settled there could verify only
+    inconclusive."""
     from .space import Constraint
 
-    return Constraint("confirmation_settling", "<=", CONFIRMATION_SHARE * budget.horizon)
+    return Constraint("confirmation_settling", "<=", CONFIRMATION_SHARE * SIMULATED_SPAN * budget.horizon)
 
 
 def _meets(row, limits):
@@ -292,62 +349,81 @@ def _meets(row, limits):
 
 
 def _refine(problem, rows, limits, key, model, seed, runner, progress, steps=5):
-    """The best row meeting the limits, after bisecting γ_θ (geometrically) across the boundary
-    of the γ_θ family between its best row that misses a limit and the next larger γ_θ that
-    meets them (or the upper bound): the objective falls and the settling speeds up with γ_θ,
-    so this finds the largest objective meeting the limits to a factor (ratio)^(1/2^steps).
-    None when no row meets them."""
+    """The best row meeting the limits, after bisecting across the boundary of the limits
+    along the family's path: γ_θ (geometrically, when the LP varies it: the objective falls and
+    the settling speeds up with γ_θ), else Θ's shrink factor towards 0 at the optimum's values
+    (the objective falls and the settling speeds up as Θ shrinks), between the best row that
+    misses a limit and the next faster one that meets them (or the path's end). None when no
+    row meets them."""
     def best_of(candidates):
         meeting = [r for r in candidates if _meets(r, limits)]
         return max(meeting, key=lambda r: r[key]) if meeting else None
 
     best = best_of(rows[1:])
-    if "gamma_theta" not in problem.lp_bounds:
+    if "gamma_theta" in problem.lp_bounds:
+        size = len(rows[1]["values"]["theta_set"])
+        position, path_name = (lambda r: r["values"]["gamma_theta"]), "gamma"
+        end, mean = problem.lp_bounds["gamma_theta"][1], (lambda a, b: math.sqrt(a * b))
+
+        def probe(g):
+            found = _optimize(problem, model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
+            return _row(f"γ_θ = {g:.4g} (refined)", found, problem.space, {}, "gamma") if found.feasible else None
+    elif problem.theta is not None:
+        base = rows[1]
+        position, path_name = (lambda r: -r.get("shrink", 1.0)), "shrink"
+        end, mean = 0.0, (lambda a, b: (a + b) / 2)
+
+        def probe(x):
+            return _shrunk_row(problem, base, model, -x, "(refined)")
+    else:
         return best
-    gamma = lambda r: r["values"]["gamma_theta"]
-    path = sorted((r for r in rows if r.get("path") == "gamma" and r["feasible"]), key=gamma)
+    path = sorted((r for r in rows[1:] if (r.get("path") == path_name or r is rows[1]) and r["feasible"]),
+                  key=position)
     missing = [r for r in path if not _meets(r, limits) and (best is None or r[key] > best[key])]
     if not missing:
         return best
-    low = gamma(missing[-1])
-    above = [gamma(r) for r in path if gamma(r) > low and _meets(r, limits)]
-    high = min(above, default=problem.lp_bounds["gamma_theta"][1])
-    size = len(path[0]["values"]["theta_set"])
+    slow = position(missing[-1])
+    fast = min((position(r) for r in path if position(r) > slow and _meets(r, limits)), default=end)
     if progress is not None:
-        progress(0, steps, "refining γ_θ")
-    for step in range(steps):
-        g = math.sqrt(low * high)
-        found = _optimize(problem, model, seed, 0.5, {"gamma_theta": (g, g)}, (size,))[size]
-        if not found.feasible:
-            high = g
-            continue
-        row = _row(f"γ_θ = {g:.4g} (refined)", found, problem.space, {}, "gamma")
-        rows.append(row)
-        _simulate(problem, [row], model, runner, None)
-        if _meets(row, limits):
-            high = g
+        progress(0, steps, f"refining along {path_name}")
+    for step in range(steps):  # towards fast: the limits met (or the LP infeasible); towards slow: missed
+        x = mean(slow, fast)
+        row = probe(x)
+        if row is not None:
+            rows.append(row)
+            _simulate(problem, [row], model, runner, None)
+        if row is None or _meets(row, limits):
+            fast = x
         else:
-            low = g
+            slow = x
         if progress is not None:
-            progress(step + 1, steps, "refining γ_θ")
+            progress(step + 1, steps, f"refining along {path_name}")
     return best_of(rows[1:])
+
+
+def _shrunk_row(problem, row, model, factor, note=""):
+    """The row's design with Θ × factor, the LP's values kept (None when it leaves the bounds
+    or meets no condition)."""
+    values = row["values"]
+    theta = factor * np.array([np.atleast_1d(t) for t in values["theta_set"]], float)
+    if np.any(theta < problem.theta.lo) or np.any(theta > problem.theta.hi):
+        return None
+    fixed = {k: (values[k], values[k]) for k in problem.lp_bounds}
+    found = Scorer(model, problem.lp, problem.constraints)(theta, fixed)
+    if not found.feasible:
+        return None
+    scalars = {k.key: values[k.key] for k in problem.rebuilt}
+    shrunk = _row(f"Θ × {factor:.3g} {note}".strip(), found, problem.space, scalars, "shrink")
+    shrunk["shrink"] = factor * row.get("shrink", 1.0)
+    return shrunk
 
 
 def _shrunk(problem, row, model, count):
     """The row's design with Θ shrunk towards 0 (the gap vs c_κ trade-off), the LP's values kept."""
     if problem.theta is None:
         return []
-    scorer = Scorer(model, problem.lp, problem.constraints)
-    values = row["values"]
-    fixed = {k: (values[k], values[k]) for k in problem.lp_bounds}
-    theta = np.array([np.atleast_1d(t) for t in values["theta_set"]], float)
-    scalars = {k.key: values[k.key] for k in problem.rebuilt}
-    out = []
-    for s in np.linspace(1.0, 0.2, count)[1:]:
-        found = scorer(s * theta, fixed)
-        if found.feasible:
-            out.append(_row(f"Θ × {s:.2f}", found, problem.space, scalars, "shrink"))
-    return out
+    rows = (_shrunk_row(problem, row, model, s) for s in np.linspace(1.0, 0.2, count)[1:])
+    return [r for r in rows if r is not None]
 
 
 def _explore(problem, model, seed, count, progress):

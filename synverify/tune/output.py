@@ -183,13 +183,14 @@ def write_outputs(result, out: Path, verification_table=None):
     if result.heatmap is not None:
         md += ["## Gap over Θ = {θ₁, θ₂}", "", "![heat map](heatmap.svg)", ""]
     if verification_table is not None:
-        md += ["## Verification of recommended.toml (synverify verify)", "", "```text", verification_table, "```", ""]
+        md += ["## Verification of recommended.toml (synverify verify)", "",
+               f"Confirming arcs of {result.horizon:g} s.", "", "```text", verification_table, "```", ""]
     (out / "tune.md").write_text("\n".join(md), encoding="utf-8")
     data = {"status": result.status, "message": result.message, "objective": result.objective,
             "path": result.path, "culprit": result.culprit, "recommended": result.recommended,
             "initial": result.initial, "family": result.family, "sizes": result.sizes,
             "sensitivity": result.sensitivity, "heatmap": result.heatmap, "notes": result.notes,
-            "timings": result.timings, "parameters": result.parameters,
+            "timings": result.timings, "parameters": result.parameters, "horizon": result.horizon,
             "verification": None if result.verification is None else {
                 "exit_code": result.verification.exit_code,
                 "verdicts": {name: {c: r.status.value for c, r in res.items()}
