@@ -8,9 +8,12 @@
 3. the trade-off family — the optimum for each γ_θ on a grid (or each grid point of the
    rebuilt knobs), and Θ shrunk towards 0 — simulated on Dask for settling time and path
    length; the Pareto fronts gap vs settling time and gap vs c_κ;
-4. the recommended design: the family's best objective that meets every constraint, its
-   sensitivities, a heat map of the gap over Θ = {θ₁, θ₂};
-5. the recommended parameter file, verified by the same code as ``synverify verify``.
+4. the recommended design: the family's best objective that meets every constraint (refined
+   by bisection along γ_θ, or along Θ's shrink factor at a fixed γ_θ), its sensitivities, a
+   heat map of the gap over Θ = {θ₁, θ₂};
+5. the recommended parameter file, verified by the same code as ``synverify verify`` with
+   confirming arcs that fit its predicted settling time; the headline's words follow the
+   verdicts.
 """
 
 from __future__ import annotations
@@ -32,8 +35,9 @@ NAVIGATION_KEYS = ("gamma_theta", "theta_set", "delta", "k_theta", "gamma_s", "d
 """Knobs the navigation closed forms cover; varying any other key takes the generic path."""
 
 CONFIRMATION_SHARE = 0.9
-"""The confirming arcs of the verification must settle within this share of its horizon (the
-arcs the tuner simulates run longer, so their step sequence near the horizon differs)."""
+"""The confirming arcs must settle within this share of the span the tuner simulates, and are
+verified with a horizon they settle within this share of (the verification's arcs end earlier
+than the tuner's, so their step sequence near the end differs)."""
 
 SIMULATED_SPAN = 1.5
 """The tuner's arcs run this many verification horizons: settling times a little beyond the
@@ -170,8 +174,8 @@ def _optimize(problem, model, seed, effort, bounds=None, sizes=None):
     if problem.theta is None:
         T = _initial_theta(problem.design)
         return {len(T): scorer(T, bounds)}
-    lo, hi = problem.theta.lo + 1e-6 * (problem.theta.hi - problem.theta.lo), problem.theta.hi - 1e-6 * (
-        problem.theta.hi - problem.theta.lo)
+    span = 1e-6 * (problem.theta.hi - problem.theta.lo)
+    lo, hi = problem.theta.lo + span, problem.theta.hi - span
     own = _initial_theta(problem.design)
     own = own if np.all((own >= lo) & (own <= hi)) else None
     return {size: optimize_theta(scorer, size, problem.r, lo, hi, seed, bounds, effort,
@@ -237,10 +241,11 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
                      f"{SIMULATED_SPAN * budget.horizon:g} s the tuner simulates")
     elif not limits or any(_meets(r, limits) for r in rows[1:]):  # the guard alone is missed
         recommended = _refine(problem, rows, limits, key, best_model, seed, runner, progress)
-        notes.append(f"NO DESIGN FOUND MEETS {guard}: the recommendation's confirming arcs settle in "
-                     f"{recommended['confirmation_settling']:.4g} s, beyond the {SIMULATED_SPAN * budget.horizon:g} s "
-                     "the tuner simulates; its verification may be inconclusive on convergence (a larger "
-                     "--budget simulates longer)")
+        settles = recommended["confirmation_settling"]
+        settles = (f"settle in {settles:.4g} s, beyond" if math.isfinite(settles) else "do not settle within")
+        notes.append(f"NO DESIGN FOUND MEETS {guard}: the recommendation's confirming arcs {settles} 90 % "
+                     f"of the {SIMULATED_SPAN * budget.horizon:g} s the tuner simulates; its verification may be "
+                     "inconclusive on convergence (a larger --budget simulates longer)")
     if recommended is None:
         worst = min(limits, key=lambda c: max(c.slack(r[c.measure]) for r in rows[1:]))
         closest = max(rows[1:], key=lambda r: worst.slack(r[worst.measure]))
