@@ -255,3 +255,109 @@ def test_a_settling_time_no_design_meets_is_named(tmp_path, capsys):
                         "--constraint", "settling_time<=1", "--out", str(out))
     assert code == 2 and err.count("\n") == 1 and "settling_time<=1" in err
     assert (out / "tune.md").is_file()
+
+
+def test_search_finds_a_small_feasible_region(model):
+    """Fixed γ_θ = 0.20264 and δ = 21 leave only |θ̄| ≳ 2.7 feasible (the largest gap is 21.71
+    at ±3.0864): a population started with no feasible member must still find it (with a flat
+    penalty it had no spread and differential evolution stopped at its first generation)."""
+    lp = InnerLP("gap", {}, {"gamma_theta": 0.20264, "delta": 21.0})
+    scorer = Scorer(model, lp)
+    far, near = (scorer.score(np.array([t]), (1, 1)) for t in (0.5, 2.5))
+    assert far > near > 0  # infeasible Θ are graded by their shortfall
+    found = optimize_theta(scorer, 2, 1, -math.pi + 1e-6, math.pi - 1e-6, seed=0, effort=0.5)
+    assert found.feasible
+    assert found.measures["gap"] == pytest.approx(21.71, abs=0.01)
+
+
+def test_search_starts_from_the_design(model):
+    """Seeded with the design's own Θ, the search never returns a worse Θ of that size."""
+    lp = InnerLP("gap", {}, {"gamma_theta": 2.0264, "delta": 0.0365})
+    found = optimize_theta(Scorer(model, lp), 1, 1, 0.15, 0.25, seed=0, effort=0.1, start=[[0.2]])
+    assert found.feasible and found.measures["gap"] >= PAPER_GAP - 1e-9
+
+
+def test_a_size_without_design_is_named(tmp_path, capsys):
+    """Every size searched gets a line: one the search found no design of says so and why."""
+    out = tmp_path / "none"
+    code, stdout, _ = _run(capsys, "--preset", "paper", "--theta-size", "1,2", "--constraint", "gap>=1000",
+                           "--out", str(out))
+    assert code == 2
+    for size in (1, 2):
+        assert f"|Θ| = {size}: NO DESIGN — the search found no Θ of {size} element(s)" in stdout
+    assert "missing" in json.loads((out / "tune.json").read_text())["sizes"]["2"]
+
+
+@pytest.mark.slow
+def test_two_obstacles_theta_of_two_elements(tmp_path, capsys):
+    """The two-obstacles preset (θ ∈ ℝ², 1.1 % of the default box feasible): |Θ| = 2 is found,
+    with a gap above the preset's own 1.675 (a plain differential evolution finds 5.24)."""
+    out = tmp_path / "two"
+    code, stdout, _ = _run(capsys, "--preset", "two-obstacles", "--vary", "theta_set", "--theta-size", "2",
+                           "--front-points", "2", "--sweep-points", "0", "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    assert data["status"] == "optimal" and code == data["verification"]["exit_code"]
+    assert data["recommended"]["gap"] > 5.0
+
+
+def _verdicts(c4, exit_code, simulation=None):
+    from types import SimpleNamespace
+
+    from synverify.checks.result import Verdict
+
+    confirmations = {} if simulation is None else {"hybrid": SimpleNamespace(status=Verdict(simulation))}
+    return SimpleNamespace(results={"hybrid": {"C4": SimpleNamespace(status=Verdict(c4))}},
+                           confirmations=confirmations, exit_code=exit_code)
+
+
+@pytest.mark.parametrize("c4, exit_code, simulation, start, rest", [
+    ("proved", 0, "passed", "certified gap 5 (C4 proved) (×", None),
+    ("proved", 3, "inconclusive", "certified gap 5 (C4 proved); verification inconclusive (exit 3: "
+                                  "hybrid simulation inconclusive)", None),
+    ("passed", 0, None, "gap 5 (C4 passed by search, not proved) (×", None),
+    ("inconclusive", 3, None, "gap (model) 5, C4 inconclusive; verification inconclusive (exit 3: "
+                              "hybrid C4 inconclusive)", None),
+    ("falsified", 1, None, "gap (model) 5, C4 FALSIFIED", "exit 1: hybrid C4 falsified"),
+])
+def test_headline_follows_the_verdicts(c4, exit_code, simulation, start, rest):
+    """"certified" only where the verification proved C4; otherwise the words say what it is."""
+    from synverify.tune.driver import TuneResult
+
+    row = {"gap": 5.0, "settling_time": 10.0, "values": {"gamma_theta": 1.0}}
+    result = TuneResult("optimal", "", "gap", "closed form", {"gap": 1.0, "settling_time": 5.0}, row,
+                        [], {}, [], None)
+    result.record(_verdicts(c4, exit_code, simulation))
+    assert result.message.startswith(start)
+    assert rest is None or rest in result.message
+    assert ("certified" in result.message) == (c4 == "proved")
+
+
+def test_verification_horizon_fits_the_predicted_settling():
+    """Arcs predicted to settle after 90 % of the budget's horizon get a horizon they settle
+    within 90 % of (rounded up to 10 s); none predicted (+∞) keeps the budget's."""
+    from synverify.search.budget import budget
+    from synverify.tune.driver import verification_horizon
+
+    quick = budget("quick")
+    assert verification_horizon(quick, {"confirmation_settling": 68.9}) == quick.horizon
+    assert verification_horizon(quick, {"confirmation_settling": 131.2}) == 150.0
+    assert verification_horizon(quick, {"confirmation_settling": math.inf}) == quick.horizon
+
+
+def test_settling_guard_is_kept_at_a_fixed_gamma(tmp_path, capsys):
+    """γ_θ = 1.2 fixed (not varied): the optimum Θ = {2.84} does not settle within the 150 s
+    simulated; the tuner shrinks Θ until the confirming arcs settle within 135 s (90 % of them),
+    and verifies the file with arcs that fit that settling time: exit 0, no arc cut short."""
+    text = (__import__("importlib.resources").resources.files("synverify") / "presets" / "paper.toml").read_text()
+    lines = ["gamma_theta = 1.2" if line.startswith("gamma_theta") else line for line in text.splitlines()]
+    (tmp_path / "slow.toml").write_text("\n".join(lines) + "\n")
+    out = tmp_path / "fixed"
+    code, stdout, _ = _run(capsys, str(tmp_path / "slow.toml"), "--vary", "theta_set", "--theta-size", "1",
+                           "--front-points", "2", "--sweep-points", "0", "--out", str(out))
+    data = json.loads((out / "tune.json").read_text())
+    best = data["recommended"]
+    assert best["values"]["gamma_theta"] == 1.2
+    assert best["confirmation_settling"] <= 0.9 * 150
+    assert data["horizon"] >= best["confirmation_settling"] / 0.9
+    assert code == data["verification"]["exit_code"] == 0
+    assert f"confirming arcs of {data['horizon']:g} s" in stdout
