@@ -76,6 +76,7 @@ def run(design, args, status) -> int:
         write_outputs(result, out, table)
     except OSError as exc:
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
+    status.clear()  # the last progress line ends before the summary begins
     for line in summary_lines(result):
         print(line)
     print(f"  sweeps and simulations: {where}; time {result.timings.get('total', 0.0):.1f} s")

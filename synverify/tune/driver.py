@@ -570,7 +570,8 @@ def _heatmap(problem, row, model, runner, points, progress):
     tasks = [{"design": data, "thetas": [[[a], [b]] for b in axis], "gamma": [gamma] * points,
               "warm": warm, "budget": problem.budget.name} for a in axis]
     results = runner.map(gap_task, tasks, progress, "sweeping Θ = {θ₁, θ₂}")
-    return {"axis": axis.tolist(), "gap": [r["gap"] for r in results]}
+    return {"axis": axis.tolist(), "gap": [r["gap"] for r in results],
+            "gamma_theta": row["values"].get("gamma_theta")}
 
 
 def _recommended_parameters(problem, row, controllers, notes):
