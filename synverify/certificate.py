@@ -5,7 +5,10 @@ and whether its analytic arguments took part (``analytic_arguments``; false for
 ``verify --engine-only``), so a certificate rebuilds its design (:func:`design_of`) as it was
 verified, and every verdict with its evidence;
 ``parameters_sha256`` (:func:`parameters_sha256`) lets ``synverify recheck`` tell parameters
-edited after the verification.
+edited after the verification. For a design of the user's own builder file the [design] table
+records the module as the design file writes it (relative to that file), ``builder_sha256`` (the
+builder's source) and ``design_file`` (:func:`with_design_file`), so the certificate still
+rebuilds its design after the folder moved, and never from a changed builder.
 :func:`load_certificate` reads one back and refuses a file that is not a certificate of this
 schema with one :class:`~synverify.errors.ParameterError` line.
 """
@@ -15,13 +18,16 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import os
 import time
+from pathlib import Path
 
 from . import __version__
 from .checks.result import CheckResult, Verdict, jsonable
 from .errors import ParameterError
 
-__all__ = ["SCHEMA", "Certificate", "load_certificate", "verdicts_exit_code", "design_of", "parameters_sha256"]
+__all__ = ["SCHEMA", "Certificate", "load_certificate", "verdicts_exit_code", "design_of", "with_design_file",
+           "parameters_sha256"]
 
 SCHEMA = "synverify-certificate/1"
 
@@ -51,6 +57,7 @@ class Certificate:
     timings: dict
     confirmations: dict = dataclasses.field(default_factory=dict)  # name → Confirmation
     analytic: bool = False   # the design's own analytic arguments were attached (not engine-only)
+    horizon: float | None = None  # the confirmations' flow time when verify --horizon replaced the budget's
 
     @property
     def exit_code(self) -> int:
@@ -67,7 +74,7 @@ class Certificate:
             "schema": SCHEMA, "synverify_version": __version__,
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             "design": self.design, "analytic_arguments": self.analytic, "seed": self.seed,
-            "budget": self.budget,
+            "budget": self.budget, **({} if self.horizon is None else {"horizon": self.horizon}),
             "parameters": self.parameters,
             "parameters_sha256": parameters_sha256(self.parameters), "quadruples": quadruples,
             "sufficient_conditions": None if self.sufficient is None else self.sufficient.to_json(),
@@ -109,8 +116,27 @@ def verdicts_exit_code(data: dict) -> int:
                              "a complete certificate") from None
 
 
-def design_of(data: dict):
-    """Rebuild the design a certificate's data records (same name, same parameters)."""
+def with_design_file(data: dict, design, path) -> dict:
+    """``data`` whose [design] table also records ``design_file``, the design file's path relative
+    to the certificate written at ``path`` — for a design of the user's own module, whose
+    ``module`` is relative to that file: :func:`design_of` finds the builder from it wherever the
+    folder holding both moved. Any other certificate is returned unchanged."""
+    file, table = getattr(design, "design_file", None), data.get("design")
+    if file is None or not isinstance(table, dict) or "module" not in table:
+        return data
+    try:
+        where = os.path.relpath(file, Path(path).resolve().parent)
+    except ValueError:  # another drive: only the absolute path leads there
+        where = str(file)
+    return {**data, "design": {**table, "design_file": Path(where).as_posix()}}
+
+
+def design_of(data: dict, path=None):
+    """Rebuild the design a certificate's data records (same name, same parameters). A user's
+    builder file is found relative to the design file, which ``design_file`` places relative to
+    the certificate at ``path`` (without it: the certificate's folder; without ``path``: the
+    working directory); a builder whose source changed since (``builder_sha256``) is refused in
+    one line naming it. Older certificates record the builder's absolute path, which is used."""
     from .registry import design_from_data
 
     if not isinstance(data.get("design"), dict):
@@ -119,4 +145,21 @@ def design_of(data: dict):
     analytic = data.get("analytic_arguments", True)
     if not isinstance(analytic, bool):
         raise ParameterError("certificate.analytic_arguments", "must be true or false", analytic)
-    return design_from_data({**data["parameters"], "design": data["design"]}, proofs=analytic)
+    table = dict(data["design"])
+    design_file = table.pop("design_file", None)
+    if design_file is not None and not isinstance(design_file, str):
+        raise ParameterError("certificate.design.design_file", "must be a path (a string)", design_file)
+    base = None
+    if path:
+        base = Path(path).resolve().parent
+        if design_file is not None:
+            base = (base / design_file).parent
+    module = table.get("module")
+    if isinstance(module, str) and module.partition(":")[0].endswith(".py"):
+        builder = (base or Path.cwd()) / module.partition(":")[0]
+        if not builder.is_file():
+            where = f"beside the design file {design_file}" if design_file else "relative to the certificate"
+            raise ParameterError("certificate.design.module", f"the builder file is not where the "
+                                 f"certificate places it ({where}): keep the design file, its builder and "
+                                 "the certificate's relative places, or verify again", str(builder))
+    return design_from_data({**data["parameters"], "design": table}, base, proofs=analytic)

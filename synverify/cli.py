@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .errors import OptionError, OutputError, ParameterError, SynverifyError, _one_line, shown
+from .errors import OptionError, OutputError, ParameterError, SynverifyError, UserCodeError, _one_line, shown
 
 __all__ = ["main", "EXIT_PASSED", "EXIT_FALSIFIED", "EXIT_USAGE", "EXIT_INCONCLUSIVE", "EXIT_BUG",
            "INTERNAL_ERROR"]
@@ -245,6 +245,10 @@ def _build_parser():
                              "a [smooth] section")
     verify.add_argument("--no-simulate", action="store_true",
                         help="skip the confirming simulations")
+    verify.add_argument("--horizon", type=_flow_time, default=None, metavar="SECONDS",
+                        help="flow time of each confirming simulation, in (0, 1e12] (default: the "
+                             "budget's, " + ", ".join(f"{b.name} {b.horizon:g} s" for b in efforts.values())
+                             + "); recorded in the certificate")
     from .cache import NoCache  # light: stdlib only
 
     verify.add_argument("--no-cache", action=NoCache)
@@ -319,7 +323,15 @@ def _build_parser():
                          help="write every claim and how it was re-checked here (checked writable "
                               "before any work)")
     _tune_parser(commands, common, efforts)
+    for command in commands.choices.values():
+        _debug_option(command)
     return parser
+
+
+def _debug_option(command):
+    command.add_argument("--debug", action="store_true",
+                         help="on a mistake in your design's own code (a builder that raises), print "
+                              "the full traceback before the one-line message")
 
 
 # -- synverify tune (docs/tuning.md): the subparser and its dispatcher, nothing else --------------
@@ -530,32 +542,50 @@ def _write_text(option, path, text):
 def _verify(args) -> int:
     if args.json is not None:  # first: cheaper than building the design, and never after the run
         _check_output("--json", args.json, directory=False, source=args.file)
+    if args.horizon is not None and args.no_simulate:
+        raise OptionError("--horizon", "sets the confirming simulations' flow time, which --no-simulate "
+                          "skips: drop one of them", args.horizon)
     design = _load(args, proofs=not args.engine_only)
     chosen = args.controller or ("both" if "smooth" in design.controllers else "hybrid")
     controllers = CONTROLLERS[chosen]
     _require_sections(design, controllers, args.controller)
 
-    from .search.budget import budget
     from .verify import certify
 
+    effort = _budget(args)
     progress = Progress()
     try:
-        certificate = certify(design, controllers, budget(args.budget), args.seed, progress,
+        certificate = certify(design, controllers, effort, args.seed, progress,
                               simulate=not args.no_simulate, claim=args.claim)
     finally:
         progress.close()
+    certificate.horizon = args.horizon
     from .report.table import render_table
 
     print(render_table(certificate))
     verdict = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
                3: "no condition falsified, some inconclusive"}[certificate.exit_code]
-    print(f"\nresult: {verdict} (exit {certificate.exit_code}); budget {args.budget}, seed {args.seed}, "
+    horizon = "" if args.horizon is None else f", horizon {args.horizon:g} s"
+    print(f"\nresult: {verdict} (exit {certificate.exit_code}); budget {args.budget}{horizon}, seed {args.seed}, "
           f"{certificate.timings['total']:.1f} s")
     if args.json is not None:
+        from .certificate import with_design_file
+
         path = Path(args.json)
-        _write_text("--json", path, json.dumps(certificate.to_json(), indent=2, ensure_ascii=False))
+        data = with_design_file(certificate.to_json(), design, path)
+        _write_text("--json", path, json.dumps(data, indent=2, ensure_ascii=False))
         print(f"certificate written to {path}")
     return certificate.exit_code
+
+
+def _budget(args):
+    """The budget ``--budget`` names, with ``--horizon`` (when given) as its confirmation horizon."""
+    import dataclasses
+
+    from .search.budget import budget
+
+    chosen = budget(args.budget)
+    return chosen if args.horizon is None else dataclasses.replace(chosen, horizon=args.horizon)
 
 
 def _canonical(value):
@@ -576,11 +606,21 @@ def _first_difference(a, b, key=""):
 
 
 def _matching_certificate(design, data, path):
-    """The certificate records the design given, with the same parameters (else one line)."""
-    given = _canonical(design.spec)
-    if _canonical(data["design"]) != given:
-        raise OptionError("--certificate", f"is a certificate of another design ({shown(data['design'])}), "
-                          f"not of the design given ({shown(given)})", path)
+    """The certificate records the design given, with the same parameters and, for a user's
+    builder, the same source (``builder_sha256``); else one line."""
+    recorded = data["design"] if isinstance(data["design"], dict) else {"": data["design"]}
+    table = _canonical({k: v for k, v in recorded.items() if k not in ("builder_sha256", "design_file")})
+    ours = {k: v for k, v in (design.origin or design.spec).items() if k != "builder_sha256"}
+    # older certificates record the builder's absolute path, as design.spec has it
+    if table not in (_canonical(ours), _canonical(design.spec)):
+        raise OptionError("--certificate", f"is a certificate of another design ({shown(recorded)}), "
+                          f"not of the design given ({shown(ours)})", path)
+    sha = recorded.get("builder_sha256")
+    now = (design.origin or {}).get("builder_sha256")
+    if sha is not None and sha != now:
+        raise OptionError("--certificate", f"was verified with another version of the builder "
+                          f"{design.spec.get('module')} (sha256 {str(sha)[:12]}… recorded, {str(now)[:12]}… "
+                          "now): verify the design again", path)
     found = _first_difference(_canonical(data["parameters"]), _canonical(design.parameters))
     if found:
         key, theirs, ours = found
@@ -661,9 +701,11 @@ def _report(args) -> int:
         data = certificate.to_json()
         verify_seconds = certificate.timings["total"]
         verb = "verified"
+    from .certificate import with_design_file
     from .report.page import write_report
 
     out = Path(args.out)
+    data = with_design_file(data, design, out / "certificate.json")
     start = time.perf_counter()
     progress = Progress()
     try:
@@ -951,6 +993,7 @@ def main(argv=None) -> int:
     User mistakes (:class:`~synverify.errors.SynverifyError`) print one line and return 2; any
     other exception is a bug: a line saying so and the traceback on stderr, exit code 4.
     """
+    args = None
     try:
         try:
             args = _parse(_parser(), argv)
@@ -969,8 +1012,11 @@ def main(argv=None) -> int:
             return _tune(args)
         return _simulate(args)
     except SynverifyError as exc:
-        print(f"synverify: error: {_one_line(exc)}", file=sys.stderr)
-        return EXIT_USAGE
+        return _user_mistake(exc, getattr(args, "debug", False))
+    except SystemExit as exc:  # synverify never exits from within: a design's own code did
+        return _user_mistake(UserCodeError("design", f"the design's own code called sys.exit({shown(exc.code)}) "
+                                           "during the run; a design's code must return, not exit"),
+                             getattr(args, "debug", False), exc)
     except KeyboardInterrupt:
         print("synverify: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -982,6 +1028,20 @@ def main(argv=None) -> int:
         print(INTERNAL_ERROR, file=sys.stderr)
         traceback.print_exc()
         return EXIT_BUG
+
+
+def _user_mistake(exc, debug=False, cause=None) -> int:
+    """Print the one line of a user mistake and return `EXIT_USAGE`. A failure of the user's own
+    code (:class:`~synverify.errors.UserCodeError`) says that ``--debug`` shows where it came
+    from; with ``--debug``, the traceback of what it raised comes first."""
+    import traceback
+
+    cause = exc.__cause__ if cause is None else cause
+    if debug and cause is not None:
+        traceback.print_exception(cause, file=sys.stderr)
+    hint = "; run with --debug for the traceback" if isinstance(exc, UserCodeError) and not debug else ""
+    print(f"synverify: error: {_one_line(exc)}{hint}", file=sys.stderr)
+    return EXIT_USAGE
 
 
 def _output_closed() -> int:

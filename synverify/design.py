@@ -23,9 +23,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, SynverifyError, UserCodeError, shown
 
-__all__ = ["Design", "QuadrupleDesign", "CONTROLLERS"]
+__all__ = ["Design", "QuadrupleDesign", "CONTROLLERS", "call_user_code"]
 
 CONTROLLERS = ("hybrid", "smooth", "backstepping")
 """Quadruple names: the nominal one (Theorem 1) and the constructions of Prop. 1 and Prop. 2."""
@@ -38,6 +38,12 @@ class Design(abc.ABC):
     """
 
     name: str = "design"
+    origin: dict | None = None
+    """The [design] table a certificate records for a design of the user's own module: the
+    module as the design file writes it (relative to that file) and ``builder_sha256``; None
+    for a registered design, whose ``spec`` is recorded (set by :mod:`synverify.registry`)."""
+    design_file = None
+    """The design file it was loaded from (a resolved Path; None for a preset or plain data)."""
     has_proofs: bool = False
     """True for a class with analytic arguments of its own, which ``proofs=False`` leaves out
     (``build`` reads ``self.proofs``)."""
@@ -136,23 +142,50 @@ class QuadrupleDesign(Design):
         return _rebuild_user_design, (self.source, self.parameters)
 
     def build(self, parameters):
+        from .errors import ModelError
         from .model.quadruple import Quadruple
 
-        from .errors import SynverifyError
-
         own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
+        what = f"the builder {self.source}"
         try:
-            built = self.builder(own)
-        except SynverifyError:
-            raise
-        except Exception as exc:  # the user's builder failed: their mistake, said in one line
-            raise ParameterError("design.module", f"the builder {self.source} raised "
-                                 f"{type(exc).__name__}: {exc}") from None
-        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else dict(built)
-        if not all(isinstance(q, Quadruple) for q in quadruples.values()):
-            raise ParameterError(f"design.module ({self.source})",
-                                 "the builder must return a Quadruple or a mapping of Quadruples")
-        return _with_constructions(quadruples, parameters)
+            built = call_user_code(what, self.builder, own)
+        except ModelError as exc:  # Quadruple(...) refused the builder's data: say whose
+            if exc.rule is None:
+                raise ModelError(f"{exc.key} (built by {self.source})") from None
+            raise ModelError(f"{exc.key} (built by {self.source})", exc.rule, exc.value) from None
+        if isinstance(built, Design):
+            built = built.quadruples
+        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else built
+        if not (isinstance(quadruples, Mapping) and quadruples
+                and all(isinstance(q, Quadruple) for q in quadruples.values())):
+            raise ParameterError("design.module", f"{what} must return a Quadruple or a mapping "
+                                 f"{{name: Quadruple}}; it returned {_returned(built)}")
+        unknown = [name for name in quadruples if name not in CONTROLLERS]
+        if unknown:
+            raise ParameterError("design.module", f"{what} returned a mapping whose keys must be "
+                                 f"{', '.join(CONTROLLERS)}", unknown[0])
+        return _with_constructions(dict(quadruples), parameters)
+
+
+def _returned(value):
+    """What a builder returned, as a message shows it: None stays None, else type and value."""
+    return "None" if value is None else f"{type(value).__name__} {shown(value)}"
+
+
+def call_user_code(what: str, function, *args):
+    """``function(*args)``, a user's own code (a builder, a design module): a failure is their
+    mistake, one :class:`~synverify.errors.UserCodeError` line naming ``what`` (with the
+    exception as its cause), ``sys.exit`` included; synverify's own errors pass unchanged."""
+    try:
+        return function(*args)
+    except SynverifyError:
+        raise
+    except SystemExit as exc:
+        raise UserCodeError("design.module", f"{what} called sys.exit({shown(exc.code)}): a builder "
+                            "returns its design and raises synverify.ParameterError for a bad "
+                            "parameter") from exc
+    except Exception as exc:
+        raise UserCodeError("design.module", f"{what} raised {type(exc).__name__}: {exc}") from exc
 
 
 def _rebuild_user_design(source, parameters):

@@ -10,14 +10,19 @@ exception escaping synverify is a bug in synverify (exit code 4, with the traceb
 class                  also a                      raised for
 =====================  ==========================  ==============================================
 :class:`ParameterError`  :class:`ValueError`       a parameter file or value that breaks a rule
+:class:`UserCodeError`   :class:`ValueError`       a user's own code (a design's builder or
+                                                   module) raised or called ``sys.exit``; its
+                                                   exception is the ``__cause__``
 :class:`OptionError`     :class:`ValueError`       a command-line option that breaks a rule
 :class:`OutputError`     :class:`OSError`          an output path (``--json``, ``--out``) that
                                                    cannot be written
-:class:`ModelError`      :class:`ValueError`       an ill-formed quadruple (shapes, symbols)
+:class:`ModelError`      :class:`ValueError`       an ill-formed quadruple: the message names the
+                                                   field (``Quadruple('hybrid').Theta``), states
+                                                   the rule and shows the value
 =====================  ==========================  ==============================================
 """
 
-__all__ = ["SynverifyError", "ParameterError", "OptionError", "OutputError", "ModelError"]
+__all__ = ["SynverifyError", "ParameterError", "UserCodeError", "OptionError", "OutputError", "ModelError"]
 
 _SHOWN = 80
 """At most this many characters of an offending value are shown in a message."""
@@ -74,6 +79,11 @@ class ParameterError(_KeyedError, ValueError):
     """A parameter file or value breaks a rule; the message names the key (``docs/format.md``)."""
 
 
+class UserCodeError(ParameterError):
+    """A user's own code failed (a builder raised, or called ``sys.exit``): still their mistake,
+    one line; the exception it raised is kept as ``__cause__`` (``--debug`` prints its traceback)."""
+
+
 class OptionError(_KeyedError, ValueError):
     """A command-line option (or a missing or surplus argument) breaks a rule; the message
     names the option."""
@@ -83,5 +93,14 @@ class OutputError(_KeyedError, OSError):
     """An output path given on the command line cannot be written; checked before any work."""
 
 
-class ModelError(SynverifyError, ValueError):
-    """A quadruple is ill-formed (wrong shapes, unknown symbols)."""
+class ModelError(_KeyedError, ValueError):
+    """A quadruple is ill-formed (a wrong type, shape or value, unknown symbols): ``key`` names
+    the field, ``rule`` says what it must be (and so how to fix it), ``value`` is what it was.
+    A single argument is a whole message (``ModelError("smooth: …")``)."""
+
+    def __init__(self, key, rule=None, value=None):
+        if rule is None:
+            self.key, self.rule, self.value = key, None, value
+            SynverifyError.__init__(self, _one_line(key))
+        else:
+            super().__init__(key, rule, value)

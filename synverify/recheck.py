@@ -1384,7 +1384,7 @@ def recheck_certificate(data: dict, path: str = "") -> Recheck:
     quadruples = _quadruples(data)
     _table(data["parameters"], "parameters")
     claims = [_hash_row(data)]
-    design = design_of(data)
+    design = design_of(data, path)
     built = {}
     for name in quadruples:
         try:

@@ -7,7 +7,10 @@ A design file is TOML whose optional ``[design]`` table names the design:
   subclass or a builder function);
 - ``module = "my_package.my_design:build"`` or ``module = "my_design.py:build"`` (a path
   relative to the file) — a builder ``build(parameters) -> Quadruple | {name: Quadruple} |
-  Design`` of the user's own.
+  Design`` of the user's own (or a Design subclass). A design built from a module keeps
+  ``origin``, the table a certificate records: the module as written and ``builder_sha256``,
+  the sha256 of its source file; a table giving ``builder_sha256`` is refused (one line) when
+  the builder changed since.
 
 Every other table of the file is the design's parameters. A file without ``[design]`` is the
 paper's navigation instance, so its parameter files keep working unchanged.
@@ -15,6 +18,7 @@ paper's navigation instance, so its parameter files keep working unchanged.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import importlib.util
 import json
@@ -45,36 +49,42 @@ PRESETS = _presets()
 
 
 def _import(target: str, key: str, base: Path | None = None):
-    """``module:attr`` or ``file.py:attr`` → the object; ParameterError naming ``key``."""
+    """``module:attr`` or ``file.py:attr`` → (the object, the file of its module or None);
+    ParameterError naming ``key``. Importing runs the user's module: its failure is theirs."""
+    from .design import call_user_code
+
     module_name, _, attr = target.partition(":")
     if not module_name or not attr:
         raise ParameterError(key, "must read 'package.module:function' or 'file.py:function'", target)
+    if module_name.endswith(".py"):
+        path = (base or Path.cwd()) / module_name
+        if not path.is_file():
+            raise ParameterError(key, "the design file's Python module does not exist", str(path))
+        spec = importlib.util.spec_from_file_location(f"synverify_user_design_{path.stem}", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # so that designs built from it pickle by reference
+        call_user_code(f"importing {module_name}", spec.loader.exec_module, module)
+    else:
+        module = call_user_code(f"importing {module_name}", importlib.import_module, module_name)
     try:
-        if module_name.endswith(".py"):
-            path = (base or Path.cwd()) / module_name
-            if not path.is_file():
-                raise ParameterError(key, "the design file's Python module does not exist", str(path))
-            spec = importlib.util.spec_from_file_location(f"synverify_user_design_{path.stem}", path)
-            module = importlib.util.module_from_spec(spec)
-            sys.modules[spec.name] = module  # so that designs built from it pickle by reference
-            spec.loader.exec_module(module)
-        else:
-            module = importlib.import_module(module_name)
-    except ParameterError:
-        raise
-    except Exception as exc:  # the user's module failed to import: their mistake, one line
-        raise ParameterError(key, f"importing {module_name} failed: {type(exc).__name__}: {exc}") from None
-    try:
-        return getattr(module, attr)
+        return getattr(module, attr), getattr(module, "__file__", None)
     except AttributeError:
         raise ParameterError(key, f"{module_name} has no attribute {attr!r}") from None
+
+
+def builder_sha256(file) -> str | None:
+    """sha256 (hex) of the source file of a user's builder module (None without one)."""
+    try:
+        return hashlib.sha256(Path(file).read_bytes()).hexdigest()
+    except (OSError, TypeError):
+        return None
 
 
 def design_class(name: str):
     """The Design class (or builder) registered under ``name`` (entry points are looked up only
     for a name that is not built in: importing importlib.metadata costs a third of ``--help``)."""
     if name in BUILTIN:
-        return _import(BUILTIN[name], "design.name")
+        return _import(BUILTIN[name], "design.name")[0]
     from importlib import metadata
 
     for entry in metadata.entry_points(group=ENTRY_POINTS):
@@ -99,38 +109,67 @@ def design_from_data(data: dict, base: Path | None = None, proofs: bool = True):
         table = {"name": "navigation"}
     if not isinstance(table, dict):
         raise ParameterError("design", "must be a table: [design] name = … or module = …", table)
-    unknown = set(table) - {"name", "module"}
+    unknown = set(table) - {"name", "module", "builder_sha256"}
     if unknown:
         raise ParameterError(f"design.{sorted(unknown)[0]}", "unknown key; expected name or module")
     if ("name" in table) == ("module" in table):
         raise ParameterError("design", "give exactly one of name = '…' (a registered design) or "
                              "module = 'package.module:build'")
+    origin = None
     if "name" in table:
         if not isinstance(table["name"], str):
             raise ParameterError("design.name", "must be a string", table["name"])
+        if "builder_sha256" in table:
+            raise ParameterError("design.builder_sha256", "applies to module = '…' only")
         target, key, spec = design_class(table["name"]), "design.name", {"name": table["name"]}
     else:
-        if not isinstance(table["module"], str):
-            raise ParameterError("design.module", "must be a string", table["module"])
-        source = table["module"]
+        written = table["module"]
+        if not isinstance(written, str):
+            raise ParameterError("design.module", "must be a string", written)
+        source = written
         if source.partition(":")[0].endswith(".py") and base is not None:
             source = str((base / source.partition(":")[0]).resolve()) + ":" + source.partition(":")[2]
-        target, key, spec = _import(source, "design.module"), "design.module", {"module": source}
+        target, file = _import(source, "design.module")
+        key, spec = "design.module", {"module": source}
+        origin = {"module": written, **_checked_sha256(table.get("builder_sha256"), file)}
     if isinstance(target, type) and issubclass(target, Design):
-        design = target(data) if proofs or not target.has_proofs else target(data, proofs=False)
+        arguments = (data,) if proofs or not target.has_proofs else (data, False)
+        if origin is None:
+            design = target(*arguments)
+        else:
+            from .design import call_user_code
+
+            design = call_user_code(f"the design {spec['module']}", target, *arguments)
     elif callable(target):
         design = QuadrupleDesign(data, target, spec.get("module", spec.get("name")))
     else:
         raise ParameterError(key, "must name a Design subclass or a builder function")
-    design.spec = spec
+    design.spec, design.origin = spec, origin
     return design
+
+
+def _checked_sha256(recorded, file) -> dict:
+    """{"builder_sha256": the builder file's sha256} (empty without a file), checked against the
+    ``recorded`` one (a certificate's [design] table records it): a builder changed since is
+    refused in one line naming it."""
+    now = builder_sha256(file)
+    if recorded is not None:
+        if not isinstance(recorded, str):
+            raise ParameterError("design.builder_sha256", "must be a string (hex)", recorded)
+        if now != recorded:
+            raise ParameterError("design.builder_sha256", f"the builder {file} changed since it was "
+                                 f"recorded (sha256 {str(now)[:12]}… now, {recorded[:12]}… recorded): "
+                                 "verify the design again to certify this builder")
+    return {} if now is None else {"builder_sha256": now}
 
 
 def load_design(path, proofs: bool = True):
     """The design of a design file (TOML); one ParameterError line for anything wrong."""
     from .tomlfile import read_toml
 
-    return design_from_data(read_toml(path), Path(path).resolve().parent, proofs)
+    design = design_from_data(read_toml(path), Path(path).resolve().parent, proofs)
+    design.design_file = Path(path).resolve()
+    return design
 
 
 def _preset_data(name: str) -> dict:

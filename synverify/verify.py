@@ -179,7 +179,7 @@ def certify(design, controllers=None, budget=None, seed=0, progress=None, simula
     if simulate:
         timings["simulation"] = time.perf_counter() - t0  # what was left after the checks
     timings["total"] = time.perf_counter() - start
-    return Certificate(design=design.spec, parameters=design.parameters, seed=seed,
+    return Certificate(design=getattr(design, "origin", None) or design.spec, parameters=design.parameters, seed=seed,
                        budget=budget.name, results=results, sufficient=design.sufficient(results),
                        summary=summary, paper_notes=design.paper_notes(), timings=timings,
                        confirmations=confirmations, analytic=design.proofs)

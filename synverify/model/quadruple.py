@@ -127,6 +127,14 @@ def symbolic_inputs(q) -> tuple:
             None if dis is None else (dis.w, dis.Q), q.lift)
 
 
+def _finite(value) -> bool:
+    """``value`` is a finite real number (a float, an int, a numpy or sympy number)."""
+    try:
+        return bool(np.isfinite(float(value)))
+    except (TypeError, ValueError, OverflowError):
+        return False
+
+
 @dataclasses.dataclass(frozen=True)
 class Decomposition:
     """κ(x, θ) = ς(x) + Υ(x) σ(x, θ) (`eqn:kappa_decomp`)."""
@@ -220,42 +228,127 @@ class Quadruple:
     charts: Mapping = dataclasses.field(default_factory=dict)
 
     def __post_init__(self):
+        """Check the quadruple's own data: one :class:`~synverify.errors.ModelError` naming the
+        field, the rule and the value for the first thing wrong (types, shapes, finiteness)."""
+        field = self._field
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError("Quadruple.name", "must be a non-empty string", self.name)
+        for label in ("x", "theta"):
+            symbols = getattr(self, label)
+            if not isinstance(symbols, (tuple, list)) or not all(isinstance(s, sp.Symbol) for s in symbols):
+                raise ModelError(field(label), "must be a tuple of sympy Symbols (sympy.symbols(...))", symbols)
+        if len(set(self.coordinates)) != len(self.coordinates):
+            raise ModelError(field("x, theta"), "the state and switching symbols must be distinct",
+                             self.coordinates)
+        for label in ("f", "g", "kappa", "varpi"):
+            if not isinstance(getattr(self, label), sp.MatrixBase):
+                raise ModelError(field(label), "must be a sympy.Matrix (column vectors: sympy.Matrix([...]))",
+                                 getattr(self, label))
+        if not isinstance(self.V, sp.Expr):
+            raise ModelError(field("V"), "must be a scalar sympy expression", self.V)
         n, r, m = len(self.x), len(self.theta), self.g.cols
         if r < 1:
-            raise ModelError("theta: a quadruple needs at least one switching variable (r ≥ 1)")
+            raise ModelError(field("theta"), "a quadruple needs at least one switching variable (r ≥ 1)",
+                             self.theta)
         shapes = {"f": (self.f, (n, 1)), "g": (self.g, (n, m)), "kappa": (self.kappa, (m, 1)),
                   "varpi": (self.varpi, (r, 1))}
         for label, (mat, shape) in shapes.items():
             if mat.shape != shape:
-                raise ModelError(f"{label}: shape {mat.shape}, expected {shape}")
-        if not self.Theta or any(len(t) != r for t in self.Theta):
-            raise ModelError(f"Theta: must be a non-empty set of {r}-vectors")
-        if not (np.isfinite(self.delta) and self.delta > 0):
-            raise ModelError(f"delta: must be a finite number > 0 (got {self.delta!r})")
+                raise ModelError(field(label), f"must have shape {shape} (n = {n} states, m = {m} "
+                                 f"inputs, r = {r} switching variables)", mat.shape)
+        self._check_points("Theta", self.Theta, r, f"a non-empty tuple of points θ̄, each {r} finite "
+                           f"number(s) (r = {r}), e.g. (({', '.join(['1.0'] * r)},),)")
+        if isinstance(self.delta, bool) or not _finite(self.delta) or not float(self.delta) > 0:
+            raise ModelError(field("delta"), "must be a finite number > 0 (the hysteresis δ)", self.delta)
+        self._check_points("desired", self.desired, n + r, "a non-empty tuple of points (x, θ), each "
+                           f"{n + r} finite numbers, e.g. (({', '.join(['0.0'] * (n + r))}),)")
+        self._check_parameters()
         allowed = set(self.x) | set(self.theta) | set(self.parameters)
         state = set(self.x) | set(self.parameters)
         for label, exprs in (("domain", self.domain), ("manifold", self.manifold)):
             for expr in exprs:
                 stray = sp.sympify(expr).free_symbols - state
                 if stray:
-                    raise ModelError(f"{label}: constraints depend on x only; unknown or θ symbols "
-                                     f"{sorted(map(str, stray))}")
+                    raise ModelError(field(label), "constraints depend on x and parameters only; unknown "
+                                     "or θ symbols", sorted(map(str, stray)))
         for label, expr in (("V", self.V), ("kappa", self.kappa), ("varpi", self.varpi),
                             ("f", self.f), ("g", self.g)):
             stray = sp.sympify(expr).free_symbols - allowed
             if stray:
-                raise ModelError(f"{label}: unknown symbols {sorted(map(str, stray))}; "
-                                 "add them to parameters or to the state")
-        lo, hi = (np.array(b, float) for b in self.search_box)
-        if lo.shape != (n + r,) or hi.shape != (n + r,) or not np.all(lo < hi):
-            raise ModelError("search_box: needs lower < upper, one entry per coordinate of (x, θ)")
+                raise ModelError(field(label), "unknown symbols: add them to parameters or to the state",
+                                 sorted(map(str, stray)))
+        lo, hi = self._search_box(n + r)
         stray = set(self.periodic) - set(self.coordinates)
         if stray:
-            raise ModelError(f"periodic: {sorted(map(str, stray))} are not coordinates of (x, θ)")
+            raise ModelError(field("periodic"), "must list coordinates of (x, θ)", sorted(map(str, stray)))
         if self.periodic:  # one period covers a periodic coordinate
             mask = self.periodic_mask
             lo[mask], hi[mask] = -np.pi, np.pi
             object.__setattr__(self, "search_box", (lo, hi))
+        self._check_parts(m)
+
+    def _field(self, label) -> str:
+        """How a message names a field: ``Quadruple('hybrid').Theta``."""
+        return f"Quadruple({self.name!r}).{label}" if isinstance(self.name, str) else f"Quadruple.{label}"
+
+    def _check_points(self, label, points, size, rule):
+        """``points``: a non-empty sequence of ``size``-sequences of finite numbers."""
+        def bad():
+            return ModelError(self._field(label), f"must be {rule}", points)
+        if isinstance(points, (str, bytes)) or not hasattr(points, "__len__") or len(points) == 0:
+            raise bad()
+        for point in points:
+            if isinstance(point, (str, bytes)) or not hasattr(point, "__len__") or len(point) != size:
+                raise bad()
+            if not all(_finite(v) and not isinstance(v, bool) for v in point):
+                raise bad()
+
+    def _check_parameters(self):
+        if not isinstance(self.parameters, Mapping):
+            raise ModelError(self._field("parameters"), "must be a mapping {sympy Symbol: number}",
+                             self.parameters)
+        for symbol, value in self.parameters.items():
+            if not isinstance(symbol, sp.Symbol):
+                raise ModelError(self._field("parameters"), "keys must be sympy Symbols", symbol)
+            if isinstance(value, bool) or not _finite(value):
+                raise ModelError(self._field(f"parameters[{symbol}]"), "must be a finite real number",
+                                 value)
+
+    def _search_box(self, size):
+        """The search box as two float arrays; finite, lower < upper, one entry per coordinate."""
+        rule = (f"must be (lower, upper): {size} finite numbers each (one per coordinate of (x, θ)), "
+                "lower < upper, upper − lower finite")
+        try:
+            lo, hi = (np.array(b, float) for b in self.search_box)
+        except (TypeError, ValueError):
+            raise ModelError(self._field("search_box"), rule, self.search_box) from None
+        with np.errstate(over="ignore", invalid="ignore"):
+            ok = (lo.shape == (size,) and hi.shape == (size,) and np.all(np.isfinite(hi - lo))
+                  and np.all(lo < hi))
+        if not ok:
+            raise ModelError(self._field("search_box"), rule, self.search_box)
+        return lo, hi
+
+    def _check_parts(self, m):
+        """The decomposition κ = ς + Υσ and the dissipation (w, Q): sympy matrices of matching shapes."""
+        dec, dis = self.decomposition, self.dissipation
+        if dec is not None:
+            parts = (dec.varsigma, dec.Upsilon, dec.sigma)
+            if not all(isinstance(p, sp.MatrixBase) for p in parts):
+                raise ModelError(self._field("decomposition"), "varsigma, Upsilon, sigma must be sympy "
+                                 "matrices", tuple(type(p).__name__ for p in parts))
+            s = dec.Upsilon.cols
+            if (dec.varsigma.shape, dec.Upsilon.shape, dec.sigma.shape) != ((m, 1), (m, s), (s, 1)):
+                raise ModelError(self._field("decomposition"), f"shapes must be ς ({m}, 1), Υ ({m}, s), "
+                                 "σ (s, 1)", (dec.varsigma.shape, dec.Upsilon.shape, dec.sigma.shape))
+        if dis is not None:
+            if not (isinstance(dis.w, sp.MatrixBase) and isinstance(dis.Q, sp.MatrixBase)):
+                raise ModelError(self._field("dissipation"), "w and Q must be sympy matrices",
+                                 (type(dis.w).__name__, type(dis.Q).__name__))
+            k = dis.w.rows
+            if dis.w.shape != (k, 1) or dis.Q.shape != (k, k):
+                raise ModelError(self._field("dissipation"), "shapes must be w (k, 1) and Q (k, k)",
+                                 (dis.w.shape, dis.Q.shape))
 
     @property
     def n(self) -> int:
