@@ -16,9 +16,15 @@ What it adds to any pytest run where synverify is installed:
   ``"backstepping"``), which skip a test, with the reason, when the design has no such
   quadruple (both constructions are optional in a design file);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
-  examples; loaded automatically unless a profile was chosen already, so every run — CI or
-  local — is reproducible) and :data:`PROFILE_THOROUGH` (many examples, random), which
-  ``--hypothesis-profile thorough`` selects.
+  examples) and :data:`PROFILE_THOROUGH` (many examples, random), which ``--hypothesis-profile
+  thorough`` selects. :func:`load_ci_profile` loads the CI profile unless a profile was chosen
+  already, so that a run is reproducible: the plugin calls it when a ``--synverify-*`` option is
+  given, and synverify's own suites (``synverify.properties``, the repository's) from their
+  conftest; ``--hypothesis-profile synverify-ci`` chooses it anywhere.
+
+In a run that gives no ``--synverify-*`` option the plugin changes nothing: hypothesis keeps
+its profile and the report header has no synverify line (an unrelated test suite of an
+environment where synverify is installed runs as without it).
 
 A design file that does not load stops the run with a usage error: the one-line
 :class:`~synverify.errors.SynverifyError` message, no traceback.
@@ -54,7 +60,7 @@ from hypothesis import HealthCheck, settings
 __all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
            "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
            "QUADRUPLES", "MARKER_NEEDS", "examples", "apply_break", "quadruple_or_skip",
-           "design_source", "navigation_parameters_or_skip"]
+           "design_source", "navigation_parameters_or_skip", "load_ci_profile"]
 
 OPTION_CONFIG = "--synverify-config"
 OPTION_PRESET = "--synverify-preset"
@@ -195,16 +201,32 @@ def _load(config, path, name):
         f" ({design_source(design)})"
 
 
+def load_ci_profile(config) -> None:
+    """Load :data:`PROFILE_CI` unless a profile was chosen (``--hypothesis-profile``, or one
+    loaded already; hypothesis's own ``ci`` counts as none) or the ini option
+    :data:`INI_AUTO_CI` is false. Call it before the test modules are imported (from
+    ``pytest_configure``): hypothesis binds a test's settings when it decorates it."""
+    if (config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
+            and settings.get_current_profile_name() in ("default", "ci")):
+        settings.load_profile(PROFILE_CI)
+
+
+def _options_given(config) -> bool:
+    """A ``--synverify-*`` option is on the command line (the plugin is in use)."""
+    return any(config.getoption(dest) is not None
+               for dest in ("synverify_config", "synverify_preset", "synverify_break"))
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
     config.addinivalue_line("markers", f"{MARKER_NEEDS}(*quadruples): skip the test when the design "
                             "under test has no such quadruple (smooth, backstepping)")
-    if (config.getini(INI_AUTO_CI) and not config.getoption("hypothesis_profile", None)
-            and settings.get_current_profile_name() in ("default", "ci")):
-        settings.load_profile(PROFILE_CI)
+    if not _options_given(config):
+        return  # nothing changes; the default preset is built lazily, by the first fixture that needs it
+    load_ci_profile(config)
     path, name = config.getoption("synverify_config"), config.getoption("synverify_preset")
     if path is None and name is None:
-        return  # the default preset is built lazily, by the first fixture that needs it
+        return  # --synverify-break alone: the default preset, built lazily
     if path is not None and name is not None:
         raise pytest.UsageError(f"{OPTION_CONFIG} and {OPTION_PRESET} exclude each other; give one")
     from .registry import PRESETS
@@ -232,6 +254,8 @@ def pytest_runtest_setup(item):
 
 
 def pytest_report_header(config):
+    if not (_options_given(config) or settings.get_current_profile_name() == PROFILE_CI):
+        return None  # the plugin is not in use: no line in an unrelated suite's header
     if config.getoption("synverify_config") is None and config.getoption("synverify_preset") is None:
         source = f"preset {DEFAULT_PRESET} (the default)"
     else:
