@@ -194,8 +194,8 @@ class Recheck:
         verdict = ("every proved claim re-checks" if not failed else
                    f"{len(failed)} of {len(self.claims)} re-check(s) FAILED")
         lines.append(f"result: {verdict} (exit {self.exit_code}); {len(proved)} proved claim(s): "
-                     f"{independent} with an independent proof step, {rerun_only} by re-running the "
-                     f"design's own argument only"
+                     f"{independent} with an independent proof step, {rerun_only} only re-run with the "
+                     f"evaluator that proved it (not independent)"
                      + (f"; {len(self.not_proved)} claim(s) not proved, so not re-checked"
                         if self.not_proved else "") + f"; {self.seconds:.1f} s")
         return "\n".join(lines)

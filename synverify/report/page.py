@@ -232,13 +232,22 @@ def _run_rows(design, runs):
     return rows
 
 
-def _provenance(data, command, timings):
+def _analytic_arguments(design, data) -> str:
+    """Whether the design's own analytic arguments took part: left out only when the design
+    has some and the certificate says they were not attached (``--engine-only``)."""
+    if not getattr(design, "has_proofs", False):
+        return "none: the design has no analytic arguments of its own (the generic engine alone)"
+    if data.get("analytic_arguments") is False:
+        return "left out (--engine-only: the generic engine alone)"
+    return "the design's own, where it has them"
+
+
+def _provenance(design, data, command, timings):
     versions = _versions()
     digest = design_digest(data["design"], data["parameters"])
     rows = [["design table", json.dumps(data["design"], ensure_ascii=False)],
             ["sha256 of design + parameters (canonical JSON)", digest],
-            ["analytic arguments", "left out (--engine-only: the generic engine alone)"
-             if data.get("analytic_arguments") is False else "the design's own, where it has them"],
+            ["analytic arguments", _analytic_arguments(design, data)],
             ["seed", str(data["seed"])], ["budget", str(data["budget"])],
             ["exit code", str(data.get("exit_code"))]]
     volatile = [["certificate created", data.get("created", "—")],
@@ -420,7 +429,7 @@ def write_report(design, data, out, formats=FORMATS, command="", progress=None, 
     name = data["design"].get("name") or Path(str(data["design"].get("module", "design"))).name
     title = f"synverify report: {name}"
     (out / "certificate.json").write_text(json.dumps(data, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
-    provenance = _provenance(data, command, timings)
+    provenance = _provenance(design, data, command, timings)
     sections = _content(design, data, rendered, runs, provenance)
     if "html" in formats:
         images = {item.spec.stem: item.svg for item in rendered}

@@ -1,6 +1,11 @@
-"""The terminal summary of a certificate: one row per condition, then what it means."""
+"""The terminal summary of a certificate: one row per condition, then what it means.
+
+Under a condition that is inconclusive or falsified the table prints its message (what was
+left, what decides it), so the terminal says as much as the JSON does."""
 
 from __future__ import annotations
+
+import textwrap
 
 from ..verify import CONDITIONS
 
@@ -28,6 +33,39 @@ def _how(result):
     return method.split(";")[-1].strip()[:60]
 
 
+WIDTH = 100
+"""Column at which a condition's message wraps."""
+
+_UNDECIDED = ("inconclusive", "falsified")
+
+
+def _why(condition, result) -> list:
+    """The lines saying why ``result`` is inconclusive or falsified: its message, and what a
+    dissipation certificate the design gave said when it could not be used (C3)."""
+    if result.status.value not in _UNDECIDED:
+        return []
+    texts = [result.message]
+    certificate = result.details.get("certificate") if condition == "C3" else None
+    if certificate and certificate != "no dissipation certificate" and certificate not in result.message:
+        texts.append(f"dissipation certificate: {certificate}")
+    return [line for text in texts if text for line in
+            textwrap.wrap(text, WIDTH, initial_indent=" " * 5 + "↳ ", subsequent_indent=" " * 7)]
+
+
+def _deciding(certificate) -> list:
+    """What would decide the inconclusive verdicts: more effort, a longer confirmation."""
+    lines = []
+    statuses = [r.status.value for results in certificate.results.values() for r in results.values()]
+    larger = {"quick": "standard", "standard": "thorough"}.get(certificate.budget)
+    if "inconclusive" in statuses and larger:
+        lines.append(f"  inconclusive above: a larger budget (--budget {larger}) searches and proves "
+                     "further; what each message says was left is what would decide it")
+    confirmations = getattr(certificate, "confirmations", {}) or {}
+    if any(c.status.value == "inconclusive" and "longer horizon" in c.message for c in confirmations.values()):
+        lines.append("  simulation inconclusive: verify --horizon SECONDS runs the confirming arcs longer")
+    return lines
+
+
 def render_table(certificate) -> str:
     """The ten-second summary: condition, verdict, margin, witness, how."""
     lines = []
@@ -50,6 +88,7 @@ def render_table(certificate) -> str:
             lines.append(f"{condition:<5}{r.status.value:<14}{_short(r.margin):>12}  {extra}"
                          f"{_witness(r.witness) if condition not in ('Ψ',) else ''}")
             lines.append(f"{'':<31}{_how(r)}")
+            lines.extend(_why(condition, r))
             if condition == "T" and r.details.get("holds_within") is not None:
                 exact = r.details.get("holds_within_exact")
                 lines.append(f"{'':<31}" + ("as the theorem states it: " if regional else "")
@@ -66,4 +105,5 @@ def render_table(certificate) -> str:
             lines.append(f"  {mark:<10}{row['condition']}  [bound {bound}]{direct}")
     lines.append("── what it means " + "─" * 53)
     lines.extend("  " + s for s in certificate.summary)
+    lines.extend(_deciding(certificate))
     return "\n".join(lines)
