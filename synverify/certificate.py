@@ -116,11 +116,18 @@ def verdicts_exit_code(data: dict) -> int:
                              "a complete certificate") from None
 
 
+LOCATION_KEYS = ("design_file", "builder_file")
+"""Keys of a certificate's [design] table that say where its files were, not which design it is."""
+
+
 def with_design_file(data: dict, design, path) -> dict:
-    """``data`` whose [design] table also records ``design_file``, the design file's path relative
-    to the certificate written at ``path`` — for a design of the user's own module, whose
-    ``module`` is relative to that file: :func:`design_of` finds the builder from it wherever the
-    folder holding both moved. Any other certificate is returned unchanged."""
+    """``data`` whose [design] table also records where the files of a design of the user's own
+    builder file were: ``design_file``, the design file's path relative to the certificate written
+    at ``path`` (the table's ``module`` is relative to that file), and ``builder_file``, the
+    builder's absolute path at verification. :func:`design_of` finds the builder from the first
+    (the folder holding all three moved), else from the second (the certificate alone was copied
+    elsewhere); ``builder_sha256`` makes sure it is the same code. Any other certificate is
+    returned unchanged."""
     file, table = getattr(design, "design_file", None), data.get("design")
     if file is None or not isinstance(table, dict) or "module" not in table:
         return data
@@ -128,15 +135,20 @@ def with_design_file(data: dict, design, path) -> dict:
         where = os.path.relpath(file, Path(path).resolve().parent)
     except ValueError:  # another drive: only the absolute path leads there
         where = str(file)
-    return {**data, "design": {**table, "design_file": Path(where).as_posix()}}
+    builder = design.spec.get("module", "").rpartition(":")[0]
+    located = {"design_file": Path(where).as_posix()}
+    if builder.endswith(".py"):
+        located["builder_file"] = builder
+    return {**data, "design": {**table, **located}}
 
 
 def design_of(data: dict, path=None):
     """Rebuild the design a certificate's data records (same name, same parameters). A user's
     builder file is found relative to the design file, which ``design_file`` places relative to
     the certificate at ``path`` (without it: the certificate's folder; without ``path``: the
-    working directory); a builder whose source changed since (``builder_sha256``) is refused in
-    one line naming it. Older certificates record the builder's absolute path, which is used."""
+    working directory), else at ``builder_file``, where it was when verified; a builder whose
+    source changed since (``builder_sha256``) is refused in one line naming it. Older
+    certificates record the builder's absolute path, which is used."""
     from .registry import design_from_data
 
     if not isinstance(data.get("design"), dict):
@@ -146,9 +158,10 @@ def design_of(data: dict, path=None):
     if not isinstance(analytic, bool):
         raise ParameterError("certificate.analytic_arguments", "must be true or false", analytic)
     table = dict(data["design"])
-    design_file = table.pop("design_file", None)
-    if design_file is not None and not isinstance(design_file, str):
-        raise ParameterError("certificate.design.design_file", "must be a path (a string)", design_file)
+    design_file, builder_file = (table.pop(key, None) for key in LOCATION_KEYS)
+    for key, value in zip(LOCATION_KEYS, (design_file, builder_file)):
+        if value is not None and not isinstance(value, str):
+            raise ParameterError(f"certificate.design.{key}", "must be a path (a string)", value)
     base = None
     if path:
         base = Path(path).resolve().parent
@@ -157,9 +170,11 @@ def design_of(data: dict, path=None):
     module = table.get("module")
     if isinstance(module, str) and module.partition(":")[0].endswith(".py"):
         builder = (base or Path.cwd()) / module.partition(":")[0]
-        if not builder.is_file():
+        if not builder.is_file() and builder_file is not None and Path(builder_file).is_file():
+            table["module"] = f"{builder_file}:{module.partition(':')[2]}"
+        elif not builder.is_file():
             where = f"beside the design file {design_file}" if design_file else "relative to the certificate"
-            raise ParameterError("certificate.design.module", f"the builder file is not where the "
-                                 f"certificate places it ({where}): keep the design file, its builder and "
-                                 "the certificate's relative places, or verify again", str(builder))
+            raise ParameterError("certificate.design.module", f"the builder file is neither where the "
+                                 f"certificate places it ({where}) nor where it was verified: keep the design "
+                                 "file, its builder and the certificate together, or verify again", str(builder))
     return design_from_data({**data["parameters"], "design": table}, base, proofs=analytic)

@@ -609,7 +609,9 @@ def _matching_certificate(design, data, path):
     """The certificate records the design given, with the same parameters and, for a user's
     builder, the same source (``builder_sha256``); else one line."""
     recorded = data["design"] if isinstance(data["design"], dict) else {"": data["design"]}
-    table = _canonical({k: v for k, v in recorded.items() if k not in ("builder_sha256", "design_file")})
+    from .certificate import LOCATION_KEYS
+
+    table = _canonical({k: v for k, v in recorded.items() if k not in ("builder_sha256", *LOCATION_KEYS)})
     ours = {k: v for k, v in (design.origin or design.spec).items() if k != "builder_sha256"}
     # older certificates record the builder's absolute path, as design.spec has it
     if table not in (_canonical(ours), _canonical(design.spec)):

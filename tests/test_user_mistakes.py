@@ -170,13 +170,18 @@ def verify_good(capsys, folder, *extra):
 
 def test_a_certificate_finds_its_builder_after_the_folder_moved(designs, capsys, monkeypatch):
     """The certificate records the builder relative to the design file, with its sha256: the moved
-    folder re-checks (before: the absolute path was recorded and the builder was not found)."""
+    folder re-checks (before: only the absolute path was recorded and the builder was not found),
+    and so does a certificate copied elsewhere alone (from the builder's path at verification)."""
     verify_good(capsys, designs, "--no-simulate")
     data = json.loads((designs / "c.json").read_text(encoding="utf-8"))
     table = data["design"]
     assert table["module"] == "builders.py:good" and table["design_file"] == "good.toml"
-    assert len(table["builder_sha256"]) == 64 and str(designs) not in json.dumps(table)
-    moved = designs.parent / (designs.name + "_moved")
+    assert len(table["builder_sha256"]) == 64 and table["builder_file"] == str(designs / "builders.py")
+    alone = designs.parent / (designs.name + "_certificate")   # the certificate copied elsewhere alone
+    alone.mkdir()
+    shutil.copy(designs / "c.json", alone / "c.json")
+    assert run(capsys, "recheck", str(alone / "c.json"))[0] == 0
+    moved = designs.parent / (designs.name + "_moved")   # the folder moved: its old path is gone
     shutil.move(str(designs), moved)
     monkeypatch.chdir(moved.parent)
     code, out, err = run(capsys, "recheck", str(moved / "c.json"))
