@@ -108,7 +108,7 @@ def test_a_growth_bound_fitted_on_samples_is_no_C1_verdict(budget_name, request)
     q = gradient_design("atan-valley", (x1, x2), (x2 - x1 ** 2) ** 2 + sp.atan(x1) ** 2 + th ** 2 / 2, 3)
     c1 = check_c1(q, request.getfixturevalue(budget_name), 0)
     assert c1.status == Verdict.INCONCLUSIVE, c1.message
-    assert "fitted by search" in c1.message or "no quadratic growth" in c1.message
+    assert "fitted by search" in c1.message or "no quadratic lower bound" in c1.message
 
 
 def test_a_small_F_is_not_a_zero(quick):

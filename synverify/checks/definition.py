@@ -97,8 +97,10 @@ def check_c1(q, budget, seed, context=None):
             shell = r2 >= np.quantile(r2, 0.99)
             level = float(V[shell].min())
             status = Verdict.INCONCLUSIVE
-            message = (f"no quadratic growth found: V stays ≤ {level:.4g} at radius "
-                       f"≥ {np.sqrt(np.quantile(r2, 0.99)):.3g}, so {{V ≤ {level:.4g}}} may be unbounded")
+            message = (f"no quadratic lower bound α‖z − z_𝒜‖² − β fits every sample (LP status {status}, "
+                       f"{max(violations, 0)} fresh sample(s) below it); the smallest V sampled beyond radius "
+                       f"{np.sqrt(np.quantile(r2, 0.99)):.3g} is {level:.4g}: sampling neither shows nor "
+                       "rules out an unbounded sublevel set")
             details["unbounded_level"] = level
         if proof is not None and not proof.holds:
             details["argument"] = proof.argument
