@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .checks.result import CheckResult, Verdict, jsonable
+from .checks.result import CONDITIONS, CheckResult, Verdict, exit_code, jsonable, statuses_exit_code
 from .errors import ParameterError
 
 __all__ = ["SCHEMA", "Certificate", "load_certificate", "verdicts_exit_code", "design_of", "with_design_file",
@@ -61,8 +61,6 @@ class Certificate:
 
     @property
     def exit_code(self) -> int:
-        from .verify import exit_code
-
         return exit_code(self.results, self.confirmations)
 
     def to_json(self) -> dict:
@@ -103,8 +101,7 @@ def load_certificate(path) -> dict:
 
 def verdicts_exit_code(data: dict) -> int:
     """The exit code a certificate's data gives by its verdicts, as `Certificate.exit_code` does
-    (:func:`~synverify.verify.statuses_exit_code` of its conditions and confirmations)."""
-    from .verify import CONDITIONS, statuses_exit_code
+    (:func:`~synverify.checks.result.statuses_exit_code` of its conditions and confirmations)."""
 
     try:
         statuses = [checks["conditions"][c]["status"] for checks in data["quadruples"].values()

@@ -8,15 +8,12 @@ import time
 from .checks.context import Context
 from .checks.critical import check_a1, check_c4, check_critical_set
 from .checks.definition import check_c1, check_c2, check_c3
-from .checks.result import Verdict
+from .checks.result import CONDITIONS, Verdict, exit_code, statuses_exit_code
 from .checks.tangent import check_tangent
 from .progress import activated, as_reporter
 
 __all__ = ["CONDITIONS", "conditions_of", "theorem_of", "verify_quadruple", "explain", "exit_code",
            "certify", "statuses_exit_code"]
-
-CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
-
 
 def conditions_of(q) -> tuple:
     """The conditions that decide the theorem for ``q``: Definition 1 and T (Theorem 1), plus
@@ -111,20 +108,6 @@ def explain(q, results) -> list:
         f"{c} {results[c].status.value}" for c in bad) + "."]
     lines += [f"  {_advice(c, results[c])}" for c in bad]
     return lines
-
-
-def exit_code(results_by_quadruple, confirmations=None) -> int:
-    """0 all passed/proved, 1 any falsified (by a check or by a simulation), 3 none falsified
-    but some inconclusive."""
-    statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS if c in r]
-    return statuses_exit_code(statuses + [c.status for c in (confirmations or {}).values()])
-
-
-def statuses_exit_code(statuses) -> int:
-    """The exit code of these verdicts: 1 any falsified, else 3 any inconclusive, else 0."""
-    if Verdict.FALSIFIED in statuses:
-        return 1
-    return 3 if Verdict.INCONCLUSIVE in statuses else 0
 
 
 def certify(design, controllers=None, budget=None, seed=0, progress=None, simulate=True,

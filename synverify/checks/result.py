@@ -8,7 +8,10 @@ import math
 
 import numpy as np
 
-__all__ = ["Verdict", "CheckResult", "jsonable"]
+__all__ = ["Verdict", "CheckResult", "jsonable", "CONDITIONS", "exit_code", "statuses_exit_code"]
+
+CONDITIONS = ("C1", "C2", "C3", "C4", "A1", "T")
+"""The conditions whose verdicts decide a theorem (Ψ describes, S informs: neither counts)."""
 
 
 class Verdict(str, enum.Enum):
@@ -86,3 +89,18 @@ class CheckResult:
         margin = "—" if self.margin is None else f"{self.margin:.6g}"
         return (f"{self.condition}: {self.status.value} (margin {margin}) — {self.message}\n"
                 f"  method: {self.method}")
+
+
+def statuses_exit_code(statuses) -> int:
+    """The exit code of these verdicts: 1 any falsified, else 3 any inconclusive, else 0."""
+    if Verdict.FALSIFIED in statuses:
+        return 1
+    return 3 if Verdict.INCONCLUSIVE in statuses else 0
+
+
+def exit_code(results_by_quadruple, confirmations=None) -> int:
+    """0 all passed/proved, 1 any falsified (by a check or by a simulation), 3 none falsified
+    but some inconclusive: over :data:`CONDITIONS` of each quadruple's results and the
+    confirmations' statuses."""
+    statuses = [r[c].status for r in results_by_quadruple.values() for c in CONDITIONS if c in r]
+    return statuses_exit_code(statuses + [c.status for c in (confirmations or {}).values()])

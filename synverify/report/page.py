@@ -26,7 +26,7 @@ from importlib import metadata
 from pathlib import Path
 
 from .. import __version__
-from ..verify import CONDITIONS
+from ..checks.result import CONDITIONS
 from . import catalog, plots
 from .runs import reference_starts, simulate_runs
 from .table import _witness

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import textwrap
 
-from ..verify import CONDITIONS
+from ..checks.result import CONDITIONS
 
 __all__ = ["render_table"]
 

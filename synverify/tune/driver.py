@@ -290,7 +290,7 @@ def _claim(certificate):
     """The gap's wording by the verification's C4 verdicts: "certified" only when C4 is proved
     for every verified quadruple; then what else is not proved or passed."""
     from ..checks.result import Verdict
-    from ..verify import CONDITIONS
+    from ..checks.result import CONDITIONS
 
     if certificate is None:
         return "gap (model) {gap}, not verified"
