@@ -516,16 +516,17 @@ class _Rechecker:
                       "design (it needs C3's certificate with Q ≺ 0, re-checked)")
             return
         points = proof.values.get("points", [])
-        proved = np.array([[float(c.mid()) for c in p] for p in points]).reshape(len(points), -1)
-        proved = q.lift_points(proved) if len(proved) else proved.reshape(0, q.n + q.r)
+        proved = (q.lift_points(np.array([[float(c.mid()) for c in p] for p in points])) if points
+                  else np.zeros((0, q.n + q.r)))  # none: e.g. z* < ε puts p* outside 𝒳
         claim.details["argument_points"] = proved
         matched = [any(np.all(np.abs(z - p) <= 1e-6 * (1 + np.abs(p))) for p in proved)
                    for _, z, _ in undesired]
         ok = proof.holds and len(proved) == len(undesired) and all(matched)
         text = (f"completeness: the design's analytic argument, re-run, gives Ψ_V ∖ 𝒜 = the "
                 f"{len(proved)} point(s) stored" if ok else
-                f"completeness: the analytic argument, re-run, gives {len(proved)} undesired point(s) "
-                f"at {[_named(q, p) for p in proved]}, the certificate lists {len(undesired)}"
+                f"completeness: the analytic argument, re-run, gives {len(proved)} undesired point(s)"
+                + (f" at {[_named(q, p) for p in proved]}" if len(proved) else "")
+                + f", the certificate lists {len(undesired)}"
                 + ("" if all(matched) else ", not all of them there"))
         claim.add(RERUN, SAME, ok, text)
         message = stored.get("message")

@@ -169,6 +169,20 @@ def test_an_edited_argument_number_fails_the_rerun(capsys, tmp_path, certificate
     assert "analytic_alpha = 0.3, re-run gives 0.25" in line_of(out, "hybrid C1")
 
 
+
+def test_epsilon_raised_until_p_star_leaves_x_is_rejected_not_a_crash(capsys, tmp_path, certificate):
+    """ε = 0.45 > z* ≈ 0.269 (p* is 2.269 from p_o): the rebuilt design's Ψ_V ∖ 𝒜 is empty and
+    the stored p* lies outside 𝒳. The hash recomputed, so only the claims can tell; the re-run
+    argument gives no point (it used to crash reshaping an empty list: exit 4)."""
+    data = copy.deepcopy(certificate)
+    data["parameters"]["barrier"]["epsilon"] = 0.45
+    data["parameters_sha256"] = parameters_sha256(data["parameters"])
+    code, out, err = recheck(capsys, tmp_path, data)
+    assert code == 1, out + err
+    psi = line_of(out, "hybrid Ψ")
+    assert "not certainly in 𝒳 (outside)" in psi
+    assert "gives 0 undesired point(s), the certificate lists 1" in psi
+
 # --- user errors: one line, exit 2 --------------------------------------------------------------
 
 def _usage_error(code, out, err, name):
