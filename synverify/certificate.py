@@ -78,10 +78,10 @@ class Certificate:
 
 def load_certificate(path) -> dict:
     """The JSON data of a certificate file, checked to be one of :data:`SCHEMA`."""
-    from .tomlfile import read_text
+    from .tomlfile import MAX_CERTIFICATE_BYTES, read_text
 
     try:
-        data = json.loads(read_text(path, what="certificate"))
+        data = json.loads(read_text(path, what="certificate", limit=MAX_CERTIFICATE_BYTES))
     except json.JSONDecodeError as exc:
         raise ParameterError("certificate", f"is not JSON: {exc}", str(path)) from None
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
