@@ -10,7 +10,8 @@ step says what kind of evidence it is:
     proved again, by a second evaluator: Krawczyk and enclosures in ``mpmath.iv`` (the
     verification used python-flint's arb), or exact rational arithmetic in sympy;
 ``spot check``
-    enclosures on random small boxes that must agree: evidence, not a proof;
+    enclosures on random small boxes that must agree (∇e·ẋ ≡ 0, an identity on a manifold
+    𝒳 = {e = 0} only): evidence, not a proof;
 ``re-run, other evaluator``
     the verification's branch and bound (a paving, Krawczyk over the search box) run again
     with mpmath.iv as its evaluator;
@@ -29,10 +30,11 @@ Claims and how they are re-checked:
   mpmath.iv on the box z ± 10⁻⁷(1 + |z|) must prove a unique zero of F there (in 𝒳, off 𝒜);
   μ_{V,Θ} (C4) and c_κ = max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖²/2 (A1) are enclosed in mpmath.iv on the
   tightened enclosure, must exceed δ (fall below the affordable bound), and the stored gap,
-  c_κ and their enclosures must agree with them. That Ψ lists *every* critical point rests on
+  c_κ and their enclosures must agree with them; A1's κ ≡ ς + Υσ is re-derived exactly. That Ψ lists *every* critical point rests on
   the design's analytic argument, which is re-run (same evaluator).
-- C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) in exact
-  rationals — a proof — and the identity on random small boxes in mpmath.iv — a spot check.
+- C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) and the
+  identity (its residual reduced to 0 by sympy) in exact rationals — a proof. An identity is
+  never only sampled: a residual that is not 0 on a small set escapes any sample.
 - C2 and C3 by an SOS certificate (a polynomial design, :mod:`synverify.proof.sos`): the
   target (V, or −V̇) and the multipliers (the design's hᵢ, ρ = Π_a‖z − a‖²) rebuilt from the
   design, every stored Gram matrix shown ⪰ 0 by the signs of its characteristic polynomial
@@ -663,7 +665,7 @@ class _Rechecker:
             undesired = [] if witness is None else [(0, _point(base, witness, f"{key}.witness"), {})]
             claim.add(CONSISTENCY, BOOK, False, f"the certificate has no {base.name} quadruple: the base's "
                       "critical set is not recorded (only A1's witness is re-checked)")
-        self.identity_spot_check(base, claim, "κ ≡ ς + Υσ", list(base.kappa),
+        self.identity_exact(base, claim, "κ ≡ ς + Υσ", list(base.kappa),
                                  list(base.decomposition.varsigma
                                       + base.decomposition.Upsilon * base.decomposition.sigma))
         gamma_s = q.parameters[GAMMA_S]
@@ -755,7 +757,7 @@ class _Rechecker:
             if said is not None:
                 text += f"; the certificate says eig(Q) ≤ {said:g}" + ("" if agrees else ", which disagrees")
             claim.add(PROOF, EXACT, certain and agrees, text)
-        self.identity_spot_check(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
+        self.identity_exact(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
 
     # C2, C3 by an SOS certificate -------------------------------------------------------------
 
@@ -824,6 +826,21 @@ class _Rechecker:
                       for a in q.desired]
             claim.add(PROOF, EXACT, all(v == 0 for v in values), "V = 0 exactly on 𝒜" if all(
                 v == 0 for v in values) else f"V ≠ 0 on 𝒜: {values}")
+
+    def identity_exact(self, q, claim, what, lhs, rhs):
+        """``lhs ≡ rhs`` re-derived exactly (:func:`_exactly_zero` of each residual, every
+        parameter and float an exact rational): a proof, or a failed step — never sampled, since
+        a residual that is not 0 only on a small set (a narrow bump) escapes any sample."""
+        import sympy as sp
+
+        residuals = _rational(sp.Matrix([sp.sympify(a) - sp.sympify(b) for a, b in zip(lhs, rhs)]),
+                              q.parameters)
+        undecided = [i for i, r in enumerate(residuals) if not _exactly_zero(r)]
+        claim.add(PROOF, EXACT, not undecided, f"{what}: the residual is 0 exactly (sympy: the parameters "
+                  "as exact rationals, expanded, sin, cos, … written through exp, over one denominator)"
+                  if not undecided else f"{what} is not re-derived: sympy does not reduce the residual"
+                  + (f" (component {undecided[0]})" if len(lhs) > 1 else "") + " to 0 with the parameters "
+                  "as exact rationals, so the identity is not proved for the rebuilt design")
 
     def identity_spot_check(self, q, claim, what, lhs, rhs):
         """Both sides of an identity enclosed in mpmath.iv on random small boxes of 𝒳 (in the
@@ -1324,6 +1341,24 @@ def _upper_to_matrix(entries, size, key):
         for j in range(i, size):
             G[i, j] = G[j, i] = next(values)
     return G
+
+
+def _exactly_zero(expr) -> bool:
+    """Is ``expr`` identically 0? Each Piecewise made an opaque symbol (an identity in it holds
+    for every branch), then 0 after expanding, or after bringing the expansion over one
+    denominator — first as it stands, then with sin, cos, tan, sinh, cosh, tanh, atan written
+    through exp and log (sin² + cos² = 1 becomes exp(iθ)·exp(−iθ) = 1). Each step is an
+    identity, so True is a proof; False proves nothing. Independent of the verification's
+    reduction modulo sin² + cos² − 1 (:func:`~synverify.model.identity.reduces_to_zero`)."""
+    import sympy as sp
+
+    expr = sp.sympify(expr)
+    expr = expr.xreplace({a: sp.Dummy("piece") for a in expr.atoms(sp.Piecewise)})
+    for form in (expr, expr.rewrite(sp.exp)):
+        expanded = sp.expand(form)
+        if expanded == 0 or sp.cancel(sp.together(expanded)) == 0:
+            return True
+    return False
 
 
 def _psd_by_charpoly(G, strict=False):

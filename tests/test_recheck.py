@@ -66,17 +66,20 @@ def test_the_paper_quick_certificate_rechecks(capsys, tmp_path, certificate):
               if result["status"] == "proved"}
     assert set(claims) - {("", "parameters")} == proved
     assert all(c["ok"] for c in claims.values())
-    # how each was re-checked: independent proofs, spot checks and plain re-runs, said so
+    # how each was re-checked: independent proofs and plain re-runs, said so; the identities
+    # V̇ ≡ wᵀQw and κ ≡ ς + Υσ re-derived exactly, never only sampled
     for name in ("hybrid", "smooth"):
         assert "proof" in claims[(name, "C4")]["kinds"]
-        assert {"proof", "spot check"} <= set(claims[(name, "C3")]["kinds"])
+        assert claims[(name, "C3")]["kinds"] == ["proof"]
+        assert any("V̇ ≡ wᵀQw: the residual is 0 exactly" in s["text"] for s in claims[(name, "C3")]["steps"])
         assert claims[(name, "C1")]["kinds"][-1] == "re-run, same evaluator"
     assert {"proof", "re-run, same evaluator"} <= set(claims[("hybrid", "Ψ")]["kinds"])
     # the smooth Ψ is the base's lifted (Prop. 1): its points re-checked, its premises cited
     assert {"proof", "consistency"} <= set(claims[("smooth", "Ψ")]["kinds"])
     assert any("base (hybrid) quadruple's Ψ: re-checked above" in s["text"]
                for s in claims[("smooth", "Ψ")]["steps"])
-    assert {"proof", "spot check"} <= set(claims[("smooth", "A1")]["kinds"])
+    assert "spot check" not in claims[("smooth", "A1")]["kinds"]
+    assert any("κ ≡ ς + Υσ: the residual is 0 exactly" in s["text"] for s in claims[("smooth", "A1")]["steps"])
     assert set(claims[("hybrid", "T")]["kinds"]) == {"re-run, same evaluator"}
     for c in claims.values():  # a proof step names the second evaluator, never arb
         for step in c["steps"]:
