@@ -462,9 +462,8 @@ def test_a_stored_zero_across_a_jump_of_f_is_not_accepted():
     assert not zero.ok and "jump" in zero.text
 
 
-def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
-    """F = −atan(x): arb encloses atan, mpmath.iv (the recheck's evaluator) does not. The Ψ claim
-    cannot be re-proved independently: it fails, saying why (it used to raise: exit 4)."""
+def _atan_claim(function):
+    """Ψ of F = −function(x) − 1/2 (one undesired zero), re-checked from a stored claim."""
     import sympy as sp
 
     from synverify.model.quadruple import Quadruple
@@ -472,10 +471,28 @@ def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
 
     x, th = sp.symbols("x theta", real=True)
     q = Quadruple(name="atan", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
-                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-sp.atan(x) - sp.Rational(1, 2)]),
+                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-function(x) - sp.Rational(1, 2)]),
                   varpi=sp.Matrix([-th]), Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0),), domain=(),
                   parameters={}, search_box=(np.array([-2.0, -2.0]), np.array([2.0, 2.0])))
-    stored = {"status": "proved", "critical_points": [
-        {"point": {"x": -math.tan(0.5), "theta": 0.0}, "desired": False}]}
-    claim = _Rechecker({"seed": 0}, None, {}).claim(q, "hybrid", "Ψ", stored, {})
+    zero = float(sp.solve(function(x) + sp.Rational(1, 2), x)[0])
+    stored = {"status": "proved", "critical_points": [{"point": {"x": zero, "theta": 0.0}, "desired": False}]}
+    return _Rechecker({"seed": 0}, None, {}).claim(q, "hybrid", "Ψ", stored, {})
+
+
+def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
+    """F = −asinh(x) − 1/2: mpmath.iv (the recheck's evaluator) has no asinh. The Ψ claim
+    cannot be re-proved independently: it fails, saying why (it used to raise: exit 4)."""
+    import sympy as sp
+
+    claim = _atan_claim(sp.asinh)
     assert not claim.ok and any("no second evaluator" in step.text for step in claim.steps)
+
+
+def test_a_zero_of_an_atan_design_is_proved_again_in_mpmath_iv():
+    """F = −atan(x) − 1/2 vanishes at x = −tan(1/2): mpmath.iv now encloses atan, so Krawczyk
+    proves that zero again (the claim still fails: nothing re-checks that Ψ is complete)."""
+    import sympy as sp
+
+    claim = _atan_claim(sp.atan)
+    assert claim.steps[0].ok and claim.steps[0].text.startswith("Krawczyk: a unique zero of F")
+    assert not any("no second evaluator" in step.text for step in claim.steps)

@@ -4,7 +4,8 @@ Two evaluators share one translation of the expression tree, so a claim proved b
 re-checked by the other (``synverify recheck``):
 
 - :data:`ARB` — python-flint's arb balls (every operation rounds outward), used by the engine;
-- :data:`MPMATH_IV` — mpmath's endpoint intervals (``mpmath.iv``), slower and independent.
+- :data:`MPMATH_IV` — mpmath's endpoint intervals (``mpmath.iv``), slower and independent;
+  atan, tanh, sinh and cosh, which ``mpmath.iv`` lacks, from their monotonicity.
 
 The translation makes the enclosures tight and sound where plain operator overloading is not:
 integer powers from the endpoints (arb's ``**`` gives NaN on a ball around 0, and x·x of
@@ -407,9 +408,38 @@ ARB = Evaluator(
 # ---- mpmath.iv --------------------------------------------------------------------------------
 
 def _mpmath_iv():
-    from mpmath import iv, mpf
+    from mpmath import iv, mp, mpf
 
     whole = iv.mpf([mpf("-inf"), mpf("inf")])
+    widen = mpf(2) ** -(iv.prec + 4)
+
+    def bound(fn, x, side):
+        """A lower (side −1) or upper (+1) bound of fn at the endpoint x (mpmath.iv has no atan,
+        tanh, sinh, cosh). fn runs at 20 bits above iv's precision — exact reading of x, whose
+        endpoints have at most that many bits — and mpmath's elementary functions are accurate
+        to a few units in the last place there (relatively, also for tiny and huge x); moving
+        the value by 2⁻⁽ᵖʳᵉᶜ⁺⁴⁾ of itself, 2¹⁶ of those units, is outward whatever way they rounded."""
+        with mp.workprec(iv.prec + 20):
+            y = fn(mp.mpf(x))
+            return y if mp.isinf(y) else y + side * abs(y) * widen
+
+    def increasing(fn):
+        """f(v) = [f(a)↓, f(b)↑] for an increasing f (atan, tanh, sinh)."""
+        def g(v):
+            v = iv.mpf(v)  # a constant of the expression (atan(2)) comes as an int
+            return iv.mpf([bound(fn, v.a, -1), bound(fn, v.b, 1)]) if defined(v) else whole
+        return g
+
+    def cosh(v):
+        """cosh decreases on (−∞, 0], increases on [0, ∞): min 1 where v holds 0."""
+        v = iv.mpf(v)
+        if not defined(v):
+            return whole
+        if v.a >= 0:
+            return iv.mpf([bound(mp.cosh, v.a, -1), bound(mp.cosh, v.b, 1)])
+        if v.b <= 0:
+            return iv.mpf([bound(mp.cosh, v.b, -1), bound(mp.cosh, v.a, 1)])
+        return iv.mpf([1, max(bound(mp.cosh, v.a, 1), bound(mp.cosh, v.b, 1))])
 
     def defined(v):
         """Endpoints may be infinite (a coordinate far outside the box is [w, +∞]); NaN is not."""
@@ -463,7 +493,8 @@ def _mpmath_iv():
                  "_q": lambda p, q: iv.mpf(p) / iv.mpf(q), "_pw": pw, "_sign": sign,
                  "_and": _tri_and, "_or": _tri_or,
                  "sqrt": guarded(iv.sqrt, 0, False), "log": guarded(iv.log, 0, True),
-                 "exp": iv.exp, "cos": iv.cos, "sin": iv.sin, "tan": iv.tan,
+                 "exp": iv.exp, "cos": iv.cos, "sin": iv.sin, "tan": iv.tan, "cosh": cosh,
+                 **{name: increasing(getattr(mp, name)) for name in ("atan", "tanh", "sinh")},
                  "min": minmax(min), "max": minmax(max), "abs": absolute, "pi": iv.pi, "e": iv.e}
     return Evaluator(
         name="mpmath.iv",
