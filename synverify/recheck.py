@@ -30,8 +30,9 @@ Claims and how they are re-checked:
   mpmath.iv on the box z ± 10⁻⁷(1 + |z|) must prove a unique zero of F there (in 𝒳, off 𝒜);
   μ_{V,Θ} (C4) and c_κ = max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖²/2 (A1) are enclosed in mpmath.iv on the
   tightened enclosure, must exceed δ (fall below the affordable bound), and the stored gap,
-  c_κ and their enclosures must agree with them; A1's κ ≡ ς + Υσ is re-derived exactly. That Ψ lists *every* critical point rests on
-  the design's analytic argument, which is re-run (same evaluator).
+  c_κ and their enclosures must agree with them; A1's κ ≡ ς + Υσ is re-derived exactly. That
+  Ψ lists *every* critical point rests on the design's analytic argument, which is re-run
+  (same evaluator). Along a periodic coordinate, points are compared modulo 2π.
 - C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) and the
   identity (its residual reduced to 0 by sympy) in exact rationals — a proof. An identity is
   never only sampled: a residual that is not 0 on a small set escapes any sample.
@@ -46,7 +47,9 @@ Claims and how they are re-checked:
   paving tree verified in mpmath.iv (the leaves are the halvings of the search box, so they
   cover it; without a stored tree the paving runs again in mpmath.iv), the exterior re-run;
   C1 — the exterior's growth re-run; Ψ's completeness — Krawczyk over the search box again in
-  mpmath.iv and the zero-free exterior re-run; T — each component's paving leaves in mpmath.iv.
+  mpmath.iv and the zero-free exterior re-run; T — each component's paving leaves in mpmath.iv,
+  the free coordinates covered if the normal speed does not depend on them, or periodically
+  with the box spanning 2π along them.
 - Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
 """
 
@@ -378,7 +381,7 @@ class _Rechecker:
             return _Zero(False, "the zero's enclosure is not certainly in 𝒳 "
                          f"({'outside' if region == 'out' else 'it meets ∂𝒳'})", k_lo, k_hi)
         for a in q.desired:
-            a = np.asarray(a, float)
+            a = _nearest_copy(q, np.asarray(a, float), (k_lo + k_hi) / 2)
             if np.all(a >= k_lo) and np.all(a <= k_hi):
                 return _Zero(False, "the zero's enclosure contains a point of 𝒜: it is not undesired",
                              k_lo, k_hi)
@@ -521,8 +524,8 @@ class _Rechecker:
         proved = (q.lift_points(np.array([[float(c.mid()) for c in p] for p in points])) if points
                   else np.zeros((0, q.n + q.r)))  # none: e.g. z* < ε puts p* outside 𝒳
         claim.details["argument_points"] = proved
-        matched = [any(np.all(np.abs(z - p) <= 1e-6 * (1 + np.abs(p))) for p in proved)
-                   for _, z, _ in undesired]
+        matched = [any(np.all(np.abs(_nearest_copy(q, z, p) - p) <= 1e-6 * (1 + np.abs(p)))
+                       for p in proved) for _, z, _ in undesired]
         ok = proof.holds and len(proved) == len(undesired) and all(matched)
         text = (f"completeness: the design's analytic argument, re-run, gives Ψ_V ∖ 𝒜 = the "
                 f"{len(proved)} point(s) stored" if ok else
@@ -553,7 +556,8 @@ class _Rechecker:
     def complete_by_engine(self, q, stored, points, claim):
         """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
         bound over the search box run again in mpmath.iv (every zero enclosed is a stored point,
-        every stored point enclosed), then the zero-free exterior re-run."""
+        every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
+        exterior re-run."""
         from .checks.critical import _zeros_in_box
         from .proof.engine import interval_forms
         from .proof.exterior import exterior_zero_free
@@ -568,7 +572,8 @@ class _Rechecker:
         where = interval_forms(q, _iv()).where
         enclosures = [(a, b) for a, b in zeros.enclosures if where(_iv().box(a, b)) != "out"]
         Z = np.array(points).reshape(-1, q.n + q.r)
-        holds = [np.all((Z >= a - _pad(a, b)) & (Z <= b + _pad(a, b)), axis=1) for a, b in enclosures]
+        holds = [np.all((W >= a - _pad(a, b)) & (W <= b + _pad(a, b)), axis=1)
+                 for a, b in enclosures for W in [_nearest_copy(q, Z, (a + b) / 2)]]
         stray = sum(1 for inside in holds if not inside.any())
         unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
         ok = zeros.complete and not stray and not unenclosed
@@ -1127,7 +1132,8 @@ class _Rechecker:
     def tangent_by_paving(self, q, name, condition, stored, entry, claim):
         """T by the engine on each component {h_i = 0} of ∂𝒳: every leaf of the stored paving of
         the boxes meeting it in mpmath.iv (normal speed ≥ 0, or the box misses the component),
-        the component inside the box re-run, the free coordinates by their symbolic dependence."""
+        the component inside the box re-run, the free coordinates by their symbolic dependence
+        (none, or periodic with one period 2π in the box)."""
         from .proof.engine import interval_forms
         from .proof.exterior import exterior_nonzero
         from .proof.paving import PavingBudget
@@ -1156,9 +1162,12 @@ class _Rechecker:
                       f"component {index} lies inside the search box (h ≠ 0 on every compactified "
                       f"region where x leaves it), re-run: {inside.status}")
             dependence = _free_dependence(q, index)
-            claim.add(CONSISTENCY, "sympy", dependence in ("none", "periodic"), f"component {index}: the "
-                      f"normal speed's dependence on the coordinates 𝒳 leaves free is {dependence!r}"
-                      + (", covered by the box" if dependence in ("none", "periodic") else
+            short = _short_of_a_period(q, index) if dependence == "periodic" else []
+            covered = dependence == "none" or (dependence == "periodic" and not short)
+            claim.add(CONSISTENCY, "sympy", covered, f"component {index}: the normal speed's dependence "
+                      f"on the coordinates 𝒳 leaves free is {dependence!r}"
+                      + (", covered by the box" if covered else
+                         f", but the box spans less than one period 2π of {', '.join(short)}" if short else
                          ", which the paving of the box does not cover"))
 
     # re-run ----------------------------------------------------------------------------------------
@@ -1222,6 +1231,16 @@ class _Rechecker:
                       "re-run" if not bad else "; ".join(bad))
 
 
+def _nearest_copy(q, Z, centre):
+    """The points Z moved by multiples of 2π along q's periodic coordinates to their copies
+    nearest ``centre``: the same points of 𝒳 × ℝʳ, so a zero on the seam φ = ±π, enclosed at
+    either end of the period, is one stored point (however the certificate wrote its φ)."""
+    Z = np.array(Z, float)
+    mask = q.periodic_mask
+    Z[..., mask] -= 2 * np.pi * np.round((Z[..., mask] - centre[mask]) / (2 * np.pi))
+    return Z
+
+
 def _pad(a, b):
     return 1e-9 * (1 + np.abs(a) + np.abs(b))
 
@@ -1241,6 +1260,20 @@ def _free_dependence(q, index):
     free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
     speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
     return "none" if all(sp.simplify(sp.diff(speed, c)) == 0 for c in free) else dependence
+
+def _short_of_a_period(q, index):
+    """The free coordinates the normal speed on component ``index`` depends on (periodically)
+    along which the search box is narrower than 2π: its paving covers ℝ only along the others."""
+    import sympy as sp
+
+    from .model.quadruple import gradient
+
+    speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    lo, hi = q.search_box
+    return [str(c) for k, c in enumerate(q.coordinates)
+            if c in sp.sympify(speed).free_symbols and not any(c in h.free_symbols for h in q.domain)
+            and hi[k] - lo[k] < 2 * np.pi]
+
 
 def _floats(value, size, key):
     if not isinstance(value, list) or len(value) != size:

@@ -496,3 +496,48 @@ def test_a_zero_of_an_atan_design_is_proved_again_in_mpmath_iv():
     claim = _atan_claim(sp.atan)
     assert claim.steps[0].ok and claim.steps[0].text.startswith("Krawczyk: a unique zero of F")
     assert not any("no second evaluator" in step.text for step in claim.steps)
+
+
+def _angle_quadruple():
+    """tests/designs.py's angle: V = 1 − cos(φ + θ) + θ²/10, φ periodic; the zeros of F in the
+    period are (0, 0) ∈ 𝒜 and (π, 0) — on the seam φ = ±π of the search box."""
+    from designs import angle
+
+    return angle(periodic=True)
+
+
+@pytest.mark.parametrize("phi", [-math.pi, math.pi, 3 * math.pi], ids=["-pi", "pi", "3pi"])
+def test_psi_completeness_matches_a_zero_on_the_periodic_seam(phi):
+    """The Krawczyk branch and bound over φ ∈ [−π, π] encloses the zero (π, 0) at both ends of
+    the period; a stored point at φ = −π, π or 3π is that one point of S¹ × ℝ, so every
+    enclosure holds a stored point (the recheck compared without reducing φ mod 2π: a stored
+    −π left the enclosure at +π without one, a true Ψ was rejected)."""
+    from synverify.recheck import KRAWCZYK_METHOD, ClaimRecheck, _Rechecker
+
+    q = _angle_quadruple()
+    stored = {"method": KRAWCZYK_METHOD, "interval_engine_outside_box": {"seconds": 0.1}}
+    claim = ClaimRecheck("angle", "Ψ")
+    points = [np.array([0.0, 0.0]), np.array([phi, 0.0])]
+    _Rechecker({"seed": 0}, None, {}).complete_by_engine(q, stored, points, claim)
+    assert claim.ok, claim.failure()
+    assert "each a stored point, and every stored point in one" in claim.steps[0].text
+
+
+def test_psi_completeness_on_the_seam_still_needs_every_zero():
+    """Without the seam's point stored, the enclosures at φ = ±π hold no stored point: fails."""
+    from synverify.recheck import KRAWCZYK_METHOD, ClaimRecheck, _Rechecker
+
+    q = _angle_quadruple()
+    stored = {"method": KRAWCZYK_METHOD, "interval_engine_outside_box": {"seconds": 0.1}}
+    claim = ClaimRecheck("angle", "Ψ")
+    _Rechecker({"seed": 0}, None, {}).complete_by_engine(q, stored, [np.array([0.0, 0.0])], claim)
+    assert not claim.ok and "enclosure(s) without a stored point" in claim.failure()
+
+
+def test_a_stored_undesired_point_that_is_a_desired_one_mod_two_pi_is_refused():
+    """(2π, 0) is the point (0, 0) of 𝒜 on S¹ × ℝ: Krawczyk proves a zero there, but it is not
+    undesired (compared without reducing φ mod 2π, it passed as one)."""
+    from synverify.recheck import _Rechecker
+
+    zero = _Rechecker({"seed": 0}, None, {})._zero(_angle_quadruple(), np.array([2 * math.pi, 0.0]))
+    assert not zero.ok and "contains a point of 𝒜" in zero.text

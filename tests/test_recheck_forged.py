@@ -53,9 +53,11 @@ def certificate(tmp_path_factory):
     return data
 
 
-def forged(data, **bumps):
+def forged(data, **values):
+    """``data`` with ``values`` in its design's one parameter table, the hash recomputed."""
     data = copy.deepcopy(data)
-    data["parameters"]["bumps"].update(bumps)
+    (table,) = data["parameters"].values()
+    table.update(values)
     data["parameters_sha256"] = parameters_sha256(data["parameters"])
     return data
 
@@ -93,3 +95,44 @@ def test_a_forged_certificate_whose_t_fails_on_a_tiny_arc_is_rejected(capsys, tm
     assert code == 1, out
     assert {"hybrid C3", "hybrid T"} <= set(failed)
     assert "normal speed ≥ 0 on component 0" in failed["hybrid T"]
+
+
+PERIODIC_SPEED = '''"""𝒳 = {‖x‖ ≤ 2}, ẋ = u, κ = −(c + cos θ)x: the normal speed on ∂𝒳 is 8(c + cos θ) (tests/test_recheck_forged.py)."""
+import numpy as np
+import sympy as sp
+
+from synverify import Quadruple
+
+
+def build(parameters):
+    c = sp.Rational(str(parameters["speed"]["c"]))
+    x1, x2, theta = sp.symbols("x1 x2 theta", real=True)
+    return Quadruple(name="hybrid", x=(x1, x2), theta=(theta,), f=sp.zeros(2, 1), g=sp.eye(2),
+                     V=(x1 ** 2 + x2 ** 2 + theta ** 2) / 2, kappa=-(c + sp.cos(theta)) * sp.Matrix([x1, x2]),
+                     varpi=sp.Matrix([-theta]), Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0, 0.0),),
+                     domain=(4 - x1 ** 2 - x2 ** 2,), parameters={},
+                     search_box=(np.array([-3.0, -3.0, -3.0]), np.array([3.0, 3.0, 3.0])))
+'''
+
+
+def test_t_paved_over_less_than_a_period_of_a_free_angle_is_rejected(capsys, tmp_path):
+    """The normal speed 8(c + cos θ) depends on the free θ periodically, but the search box's
+    θ ∈ [−3, 3] is shorter than 2π: its paving says nothing about θ ∈ (3, π]. Forged to
+    c = 0.995, T fails exactly there (c + cos θ < 0 for |θ| > 3.04), while every leaf of the
+    stored paving still holds (c + cos 3 > 0): the re-check took 'periodic' as covered by the
+    box and exited 0. It must not accept the paving as covering θ — for c = 1.5 either, where
+    T is true but the stored argument does not show it."""
+    (tmp_path / "speed.py").write_text(PERIODIC_SPEED, encoding="utf-8")
+    (tmp_path / "speed.toml").write_text('[design]\nmodule = "speed.py:build"\n[speed]\nc = 1.5\n',
+                                         encoding="utf-8")
+    path = tmp_path / "speed.json"
+    main(["verify", str(tmp_path / "speed.toml"), "--budget", "quick", "--no-simulate", "--json", str(path)])
+    capsys.readouterr()
+    data = json.loads(path.read_text(encoding="utf-8"))
+    t = data["quadruples"]["hybrid"]["conditions"]["T"]
+    if t["status"] != "proved" or not t["method"].startswith("interval engine"):
+        pytest.skip(f"T is {t['status']} by {t['method']!r} (the verifier's paving no longer claims it)")
+    for c in (1.5, 0.995):
+        code, out, failed = rechecked(capsys, tmp_path, forged(data, c=c))
+        assert code == 1, out
+        assert "the box spans less than one period 2π of theta" in failed["hybrid T"]
