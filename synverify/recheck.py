@@ -10,7 +10,8 @@ step says what kind of evidence it is:
     proved again, by a second evaluator: Krawczyk and enclosures in ``mpmath.iv`` (the
     verification used python-flint's arb), or exact rational arithmetic in sympy;
 ``spot check``
-    enclosures on random small boxes that must agree: evidence, not a proof;
+    enclosures on random small boxes that must agree (∇e·ẋ ≡ 0, an identity on a manifold
+    𝒳 = {e = 0} only): evidence, not a proof;
 ``re-run, other evaluator``
     the verification's branch and bound (a paving, Krawczyk over the search box) run again
     with mpmath.iv as its evaluator;
@@ -29,10 +30,12 @@ Claims and how they are re-checked:
   mpmath.iv on the box z ± 10⁻⁷(1 + |z|) must prove a unique zero of F there (in 𝒳, off 𝒜);
   μ_{V,Θ} (C4) and c_κ = max_θ̄ ‖σ(x, θ) − σ(x, θ̄)‖²/2 (A1) are enclosed in mpmath.iv on the
   tightened enclosure, must exceed δ (fall below the affordable bound), and the stored gap,
-  c_κ and their enclosures must agree with them. That Ψ lists *every* critical point rests on
-  the design's analytic argument, which is re-run (same evaluator).
-- C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) in exact
-  rationals — a proof — and the identity on random small boxes in mpmath.iv — a spot check.
+  c_κ and their enclosures must agree with them; A1's κ ≡ ς + Υσ is re-derived exactly. That
+  Ψ lists *every* critical point rests on the design's analytic argument, which is re-run
+  (same evaluator). Along a periodic coordinate, points are compared modulo 2π.
+- C3 by the dissipation certificate V̇ ≡ wᵀQw: Q ⪯ 0 (and its largest eigenvalue) and the
+  identity (its residual reduced to 0 by sympy) in exact rationals — a proof. An identity is
+  never only sampled: a residual that is not 0 on a small set escapes any sample.
 - C2 and C3 by an SOS certificate (a polynomial design, :mod:`synverify.proof.sos`): the
   target (V, or −V̇) and the multipliers (the design's hᵢ, ρ = Π_a‖z − a‖²) rebuilt from the
   design, every stored Gram matrix shown ⪰ 0 by the signs of its characteristic polynomial
@@ -44,7 +47,9 @@ Claims and how they are re-checked:
   paving tree verified in mpmath.iv (the leaves are the halvings of the search box, so they
   cover it; without a stored tree the paving runs again in mpmath.iv), the exterior re-run;
   C1 — the exterior's growth re-run; Ψ's completeness — Krawczyk over the search box again in
-  mpmath.iv and the zero-free exterior re-run; T — each component's paving leaves in mpmath.iv.
+  mpmath.iv and the zero-free exterior re-run; T — each component's paving leaves in mpmath.iv,
+  the free coordinates covered if the normal speed does not depend on them, or periodically
+  with the box spanning 2π along them.
 - Other proved claims (analytic arguments: C1, C2, T of the navigation instance): re-run.
 """
 
@@ -376,7 +381,7 @@ class _Rechecker:
             return _Zero(False, "the zero's enclosure is not certainly in 𝒳 "
                          f"({'outside' if region == 'out' else 'it meets ∂𝒳'})", k_lo, k_hi)
         for a in q.desired:
-            a = np.asarray(a, float)
+            a = _nearest_copy(q, np.asarray(a, float), (k_lo + k_hi) / 2)
             if np.all(a >= k_lo) and np.all(a <= k_hi):
                 return _Zero(False, "the zero's enclosure contains a point of 𝒜: it is not undesired",
                              k_lo, k_hi)
@@ -516,16 +521,17 @@ class _Rechecker:
                       "design (it needs C3's certificate with Q ≺ 0, re-checked)")
             return
         points = proof.values.get("points", [])
-        proved = np.array([[float(c.mid()) for c in p] for p in points]).reshape(len(points), -1)
-        proved = q.lift_points(proved) if len(proved) else proved.reshape(0, q.n + q.r)
+        proved = (q.lift_points(np.array([[float(c.mid()) for c in p] for p in points])) if points
+                  else np.zeros((0, q.n + q.r)))  # none: e.g. z* < ε puts p* outside 𝒳
         claim.details["argument_points"] = proved
-        matched = [any(np.all(np.abs(z - p) <= 1e-6 * (1 + np.abs(p))) for p in proved)
-                   for _, z, _ in undesired]
+        matched = [any(np.all(np.abs(_nearest_copy(q, z, p) - p) <= 1e-6 * (1 + np.abs(p)))
+                       for p in proved) for _, z, _ in undesired]
         ok = proof.holds and len(proved) == len(undesired) and all(matched)
         text = (f"completeness: the design's analytic argument, re-run, gives Ψ_V ∖ 𝒜 = the "
                 f"{len(proved)} point(s) stored" if ok else
-                f"completeness: the analytic argument, re-run, gives {len(proved)} undesired point(s) "
-                f"at {[_named(q, p) for p in proved]}, the certificate lists {len(undesired)}"
+                f"completeness: the analytic argument, re-run, gives {len(proved)} undesired point(s)"
+                + (f" at {[_named(q, p) for p in proved]}" if len(proved) else "")
+                + f", the certificate lists {len(undesired)}"
                 + ("" if all(matched) else ", not all of them there"))
         claim.add(RERUN, SAME, ok, text)
         message = stored.get("message")
@@ -550,7 +556,8 @@ class _Rechecker:
     def complete_by_engine(self, q, stored, points, claim):
         """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
         bound over the search box run again in mpmath.iv (every zero enclosed is a stored point,
-        every stored point enclosed), then the zero-free exterior re-run."""
+        every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
+        exterior re-run."""
         from .checks.critical import _zeros_in_box
         from .proof.engine import interval_forms
         from .proof.exterior import exterior_zero_free
@@ -565,7 +572,8 @@ class _Rechecker:
         where = interval_forms(q, _iv()).where
         enclosures = [(a, b) for a, b in zeros.enclosures if where(_iv().box(a, b)) != "out"]
         Z = np.array(points).reshape(-1, q.n + q.r)
-        holds = [np.all((Z >= a - _pad(a, b)) & (Z <= b + _pad(a, b)), axis=1) for a, b in enclosures]
+        holds = [np.all((W >= a - _pad(a, b)) & (W <= b + _pad(a, b)), axis=1)
+                 for a, b in enclosures for W in [_nearest_copy(q, Z, (a + b) / 2)]]
         stray = sum(1 for inside in holds if not inside.any())
         unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
         ok = zeros.complete and not stray and not unenclosed
@@ -662,7 +670,7 @@ class _Rechecker:
             undesired = [] if witness is None else [(0, _point(base, witness, f"{key}.witness"), {})]
             claim.add(CONSISTENCY, BOOK, False, f"the certificate has no {base.name} quadruple: the base's "
                       "critical set is not recorded (only A1's witness is re-checked)")
-        self.identity_spot_check(base, claim, "κ ≡ ς + Υσ", list(base.kappa),
+        self.identity_exact(base, claim, "κ ≡ ς + Υσ", list(base.kappa),
                                  list(base.decomposition.varsigma
                                       + base.decomposition.Upsilon * base.decomposition.sigma))
         gamma_s = q.parameters[GAMMA_S]
@@ -754,7 +762,7 @@ class _Rechecker:
             if said is not None:
                 text += f"; the certificate says eig(Q) ≤ {said:g}" + ("" if agrees else ", which disagrees")
             claim.add(PROOF, EXACT, certain and agrees, text)
-        self.identity_spot_check(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
+        self.identity_exact(q, claim, "V̇ ≡ wᵀQw", [q.V_dot], [(diss.w.T * diss.Q * diss.w)[0, 0]])
 
     # C2, C3 by an SOS certificate -------------------------------------------------------------
 
@@ -823,6 +831,21 @@ class _Rechecker:
                       for a in q.desired]
             claim.add(PROOF, EXACT, all(v == 0 for v in values), "V = 0 exactly on 𝒜" if all(
                 v == 0 for v in values) else f"V ≠ 0 on 𝒜: {values}")
+
+    def identity_exact(self, q, claim, what, lhs, rhs):
+        """``lhs ≡ rhs`` re-derived exactly (:func:`_exactly_zero` of each residual, every
+        parameter and float an exact rational): a proof, or a failed step — never sampled, since
+        a residual that is not 0 only on a small set (a narrow bump) escapes any sample."""
+        import sympy as sp
+
+        residuals = _rational(sp.Matrix([sp.sympify(a) - sp.sympify(b) for a, b in zip(lhs, rhs)]),
+                              q.parameters)
+        undecided = [i for i, r in enumerate(residuals) if not _exactly_zero(r)]
+        claim.add(PROOF, EXACT, not undecided, f"{what}: the residual is 0 exactly (sympy: the parameters "
+                  "as exact rationals, expanded, sin, cos, … written through exp, over one denominator)"
+                  if not undecided else f"{what} is not re-derived: sympy does not reduce the residual"
+                  + (f" (component {undecided[0]})" if len(lhs) > 1 else "") + " to 0 with the parameters "
+                  "as exact rationals, so the identity is not proved for the rebuilt design")
 
     def identity_spot_check(self, q, claim, what, lhs, rhs):
         """Both sides of an identity enclosed in mpmath.iv on random small boxes of 𝒳 (in the
@@ -1109,7 +1132,8 @@ class _Rechecker:
     def tangent_by_paving(self, q, name, condition, stored, entry, claim):
         """T by the engine on each component {h_i = 0} of ∂𝒳: every leaf of the stored paving of
         the boxes meeting it in mpmath.iv (normal speed ≥ 0, or the box misses the component),
-        the component inside the box re-run, the free coordinates by their symbolic dependence."""
+        the component inside the box re-run, the free coordinates by their symbolic dependence
+        (none, or periodic with one period 2π in the box)."""
         from .proof.engine import interval_forms
         from .proof.exterior import exterior_nonzero
         from .proof.paving import PavingBudget
@@ -1138,9 +1162,12 @@ class _Rechecker:
                       f"component {index} lies inside the search box (h ≠ 0 on every compactified "
                       f"region where x leaves it), re-run: {inside.status}")
             dependence = _free_dependence(q, index)
-            claim.add(CONSISTENCY, "sympy", dependence in ("none", "periodic"), f"component {index}: the "
-                      f"normal speed's dependence on the coordinates 𝒳 leaves free is {dependence!r}"
-                      + (", covered by the box" if dependence in ("none", "periodic") else
+            short = _short_of_a_period(q, index) if dependence == "periodic" else []
+            covered = dependence == "none" or (dependence == "periodic" and not short)
+            claim.add(CONSISTENCY, "sympy", covered, f"component {index}: the normal speed's dependence "
+                      f"on the coordinates 𝒳 leaves free is {dependence!r}"
+                      + (", covered by the box" if covered else
+                         f", but the box spans less than one period 2π of {', '.join(short)}" if short else
                          ", which the paving of the box does not cover"))
 
     # re-run ----------------------------------------------------------------------------------------
@@ -1204,6 +1231,16 @@ class _Rechecker:
                       "re-run" if not bad else "; ".join(bad))
 
 
+def _nearest_copy(q, Z, centre):
+    """The points Z moved by multiples of 2π along q's periodic coordinates to their copies
+    nearest ``centre``: the same points of 𝒳 × ℝʳ, so a zero on the seam φ = ±π, enclosed at
+    either end of the period, is one stored point (however the certificate wrote its φ)."""
+    Z = np.array(Z, float)
+    mask = q.periodic_mask
+    Z[..., mask] -= 2 * np.pi * np.round((Z[..., mask] - centre[mask]) / (2 * np.pi))
+    return Z
+
+
 def _pad(a, b):
     return 1e-9 * (1 + np.abs(a) + np.abs(b))
 
@@ -1223,6 +1260,20 @@ def _free_dependence(q, index):
     free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
     speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
     return "none" if all(sp.simplify(sp.diff(speed, c)) == 0 for c in free) else dependence
+
+def _short_of_a_period(q, index):
+    """The free coordinates the normal speed on component ``index`` depends on (periodically)
+    along which the search box is narrower than 2π: its paving covers ℝ only along the others."""
+    import sympy as sp
+
+    from .model.quadruple import gradient
+
+    speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    lo, hi = q.search_box
+    return [str(c) for k, c in enumerate(q.coordinates)
+            if c in sp.sympify(speed).free_symbols and not any(c in h.free_symbols for h in q.domain)
+            and hi[k] - lo[k] < 2 * np.pi]
+
 
 def _floats(value, size, key):
     if not isinstance(value, list) or len(value) != size:
@@ -1323,6 +1374,24 @@ def _upper_to_matrix(entries, size, key):
         for j in range(i, size):
             G[i, j] = G[j, i] = next(values)
     return G
+
+
+def _exactly_zero(expr) -> bool:
+    """Is ``expr`` identically 0? Each Piecewise made an opaque symbol (an identity in it holds
+    for every branch), then 0 after expanding, or after bringing the expansion over one
+    denominator — first as it stands, then with sin, cos, tan, sinh, cosh, tanh, atan written
+    through exp and log (sin² + cos² = 1 becomes exp(iθ)·exp(−iθ) = 1). Each step is an
+    identity, so True is a proof; False proves nothing. Independent of the verification's
+    reduction modulo sin² + cos² − 1 (:func:`~synverify.model.identity.reduces_to_zero`)."""
+    import sympy as sp
+
+    expr = sp.sympify(expr)
+    expr = expr.xreplace({a: sp.Dummy("piece") for a in expr.atoms(sp.Piecewise)})
+    for form in (expr, expr.rewrite(sp.exp)):
+        expanded = sp.expand(form)
+        if expanded == 0 or sp.cancel(sp.together(expanded)) == 0:
+            return True
+    return False
 
 
 def _psd_by_charpoly(G, strict=False):

@@ -66,17 +66,20 @@ def test_the_paper_quick_certificate_rechecks(capsys, tmp_path, certificate):
               if result["status"] == "proved"}
     assert set(claims) - {("", "parameters")} == proved
     assert all(c["ok"] for c in claims.values())
-    # how each was re-checked: independent proofs, spot checks and plain re-runs, said so
+    # how each was re-checked: independent proofs and plain re-runs, said so; the identities
+    # V̇ ≡ wᵀQw and κ ≡ ς + Υσ re-derived exactly, never only sampled
     for name in ("hybrid", "smooth"):
         assert "proof" in claims[(name, "C4")]["kinds"]
-        assert {"proof", "spot check"} <= set(claims[(name, "C3")]["kinds"])
+        assert claims[(name, "C3")]["kinds"] == ["proof"]
+        assert any("V̇ ≡ wᵀQw: the residual is 0 exactly" in s["text"] for s in claims[(name, "C3")]["steps"])
         assert claims[(name, "C1")]["kinds"][-1] == "re-run, same evaluator"
     assert {"proof", "re-run, same evaluator"} <= set(claims[("hybrid", "Ψ")]["kinds"])
     # the smooth Ψ is the base's lifted (Prop. 1): its points re-checked, its premises cited
     assert {"proof", "consistency"} <= set(claims[("smooth", "Ψ")]["kinds"])
     assert any("base (hybrid) quadruple's Ψ: re-checked above" in s["text"]
                for s in claims[("smooth", "Ψ")]["steps"])
-    assert {"proof", "spot check"} <= set(claims[("smooth", "A1")]["kinds"])
+    assert "spot check" not in claims[("smooth", "A1")]["kinds"]
+    assert any("κ ≡ ς + Υσ: the residual is 0 exactly" in s["text"] for s in claims[("smooth", "A1")]["steps"])
     assert set(claims[("hybrid", "T")]["kinds"]) == {"re-run, same evaluator"}
     for c in claims.values():  # a proof step names the second evaluator, never arb
         for step in c["steps"]:
@@ -168,6 +171,20 @@ def test_an_edited_argument_number_fails_the_rerun(capsys, tmp_path, certificate
     assert code == 1
     assert "analytic_alpha = 0.3, re-run gives 0.25" in line_of(out, "hybrid C1")
 
+
+
+def test_epsilon_raised_until_p_star_leaves_x_is_rejected_not_a_crash(capsys, tmp_path, certificate):
+    """ε = 0.45 > z* ≈ 0.269 (p* is 2.269 from p_o): the rebuilt design's Ψ_V ∖ 𝒜 is empty and
+    the stored p* lies outside 𝒳. The hash recomputed, so only the claims can tell; the re-run
+    argument gives no point (it used to crash reshaping an empty list: exit 4)."""
+    data = copy.deepcopy(certificate)
+    data["parameters"]["barrier"]["epsilon"] = 0.45
+    data["parameters_sha256"] = parameters_sha256(data["parameters"])
+    code, out, err = recheck(capsys, tmp_path, data)
+    assert code == 1, out + err
+    psi = line_of(out, "hybrid Ψ")
+    assert "not certainly in 𝒳 (outside)" in psi
+    assert "gives 0 undesired point(s), the certificate lists 1" in psi
 
 # --- user errors: one line, exit 2 --------------------------------------------------------------
 
@@ -445,9 +462,8 @@ def test_a_stored_zero_across_a_jump_of_f_is_not_accepted():
     assert not zero.ok and "jump" in zero.text
 
 
-def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
-    """F = −atan(x): arb encloses atan, mpmath.iv (the recheck's evaluator) does not. The Ψ claim
-    cannot be re-proved independently: it fails, saying why (it used to raise: exit 4)."""
+def _atan_claim(function):
+    """Ψ of F = −function(x) − 1/2 (one undesired zero), re-checked from a stored claim."""
     import sympy as sp
 
     from synverify.model.quadruple import Quadruple
@@ -455,10 +471,73 @@ def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
 
     x, th = sp.symbols("x theta", real=True)
     q = Quadruple(name="atan", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
-                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-sp.atan(x) - sp.Rational(1, 2)]),
+                  V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-function(x) - sp.Rational(1, 2)]),
                   varpi=sp.Matrix([-th]), Theta=((1.0,),), delta=0.1, desired=((0.0, 0.0),), domain=(),
                   parameters={}, search_box=(np.array([-2.0, -2.0]), np.array([2.0, 2.0])))
-    stored = {"status": "proved", "critical_points": [
-        {"point": {"x": -math.tan(0.5), "theta": 0.0}, "desired": False}]}
-    claim = _Rechecker({"seed": 0}, None, {}).claim(q, "hybrid", "Ψ", stored, {})
+    zero = float(sp.solve(function(x) + sp.Rational(1, 2), x)[0])
+    stored = {"status": "proved", "critical_points": [{"point": {"x": zero, "theta": 0.0}, "desired": False}]}
+    return _Rechecker({"seed": 0}, None, {}).claim(q, "hybrid", "Ψ", stored, {})
+
+
+def test_a_claim_without_a_second_evaluator_fails_with_a_message_not_a_crash():
+    """F = −asinh(x) − 1/2: mpmath.iv (the recheck's evaluator) has no asinh. The Ψ claim
+    cannot be re-proved independently: it fails, saying why (it used to raise: exit 4)."""
+    import sympy as sp
+
+    claim = _atan_claim(sp.asinh)
     assert not claim.ok and any("no second evaluator" in step.text for step in claim.steps)
+
+
+def test_a_zero_of_an_atan_design_is_proved_again_in_mpmath_iv():
+    """F = −atan(x) − 1/2 vanishes at x = −tan(1/2): mpmath.iv now encloses atan, so Krawczyk
+    proves that zero again (the claim still fails: nothing re-checks that Ψ is complete)."""
+    import sympy as sp
+
+    claim = _atan_claim(sp.atan)
+    assert claim.steps[0].ok and claim.steps[0].text.startswith("Krawczyk: a unique zero of F")
+    assert not any("no second evaluator" in step.text for step in claim.steps)
+
+
+def _angle_quadruple():
+    """tests/designs.py's angle: V = 1 − cos(φ + θ) + θ²/10, φ periodic; the zeros of F in the
+    period are (0, 0) ∈ 𝒜 and (π, 0) — on the seam φ = ±π of the search box."""
+    from designs import angle
+
+    return angle(periodic=True)
+
+
+@pytest.mark.parametrize("phi", [-math.pi, math.pi, 3 * math.pi], ids=["-pi", "pi", "3pi"])
+def test_psi_completeness_matches_a_zero_on_the_periodic_seam(phi):
+    """The Krawczyk branch and bound over φ ∈ [−π, π] encloses the zero (π, 0) at both ends of
+    the period; a stored point at φ = −π, π or 3π is that one point of S¹ × ℝ, so every
+    enclosure holds a stored point (the recheck compared without reducing φ mod 2π: a stored
+    −π left the enclosure at +π without one, a true Ψ was rejected)."""
+    from synverify.recheck import KRAWCZYK_METHOD, ClaimRecheck, _Rechecker
+
+    q = _angle_quadruple()
+    stored = {"method": KRAWCZYK_METHOD, "interval_engine_outside_box": {"seconds": 0.1}}
+    claim = ClaimRecheck("angle", "Ψ")
+    points = [np.array([0.0, 0.0]), np.array([phi, 0.0])]
+    _Rechecker({"seed": 0}, None, {}).complete_by_engine(q, stored, points, claim)
+    assert claim.ok, claim.failure()
+    assert "each a stored point, and every stored point in one" in claim.steps[0].text
+
+
+def test_psi_completeness_on_the_seam_still_needs_every_zero():
+    """Without the seam's point stored, the enclosures at φ = ±π hold no stored point: fails."""
+    from synverify.recheck import KRAWCZYK_METHOD, ClaimRecheck, _Rechecker
+
+    q = _angle_quadruple()
+    stored = {"method": KRAWCZYK_METHOD, "interval_engine_outside_box": {"seconds": 0.1}}
+    claim = ClaimRecheck("angle", "Ψ")
+    _Rechecker({"seed": 0}, None, {}).complete_by_engine(q, stored, [np.array([0.0, 0.0])], claim)
+    assert not claim.ok and "enclosure(s) without a stored point" in claim.failure()
+
+
+def test_a_stored_undesired_point_that_is_a_desired_one_mod_two_pi_is_refused():
+    """(2π, 0) is the point (0, 0) of 𝒜 on S¹ × ℝ: Krawczyk proves a zero there, but it is not
+    undesired (compared without reducing φ mod 2π, it passed as one)."""
+    from synverify.recheck import _Rechecker
+
+    zero = _Rechecker({"seed": 0}, None, {})._zero(_angle_quadruple(), np.array([2 * math.pi, 0.0]))
+    assert not zero.ok and "contains a point of 𝒜" in zero.text
