@@ -128,3 +128,19 @@ def test_no_set_valued_claim_of_the_paper_certificate_is_passed(paper_certificat
             if condition in ("C1", "C4", "A1"):
                 assert result["status"] != "passed", (name, condition, result["message"])
         assert quadruple["critical_set"]["status"] != "passed", name
+
+
+def test_a_periodic_coordinate_is_taken_modulo_its_period(quick):
+    """φ̇ = u, V = 1 − cos(φ + θ) + θ²/10 with φ an angle (tests/designs.py's ``angle``): the root
+    finder also lands on 2πk, the same point as 𝒜 = {(0, 0)}; the one undesired point of S¹ is
+    φ = π (enclosed at both ends of the period), μ = 2 − (1 + π²/40) > δ = 0.3: Ψ and C4 proved."""
+    from designs import angle
+
+    results = run(angle(periodic=True), quick, check_c3, check_critical_set, check_c4)
+    assert results["Ψ"].status == Verdict.PROVED, results["Ψ"].message
+    points = results["Ψ"].details["critical_points"]
+    assert all(-np.pi <= p["point"]["phi"] <= np.pi for p in points)
+    assert sum(p["desired"] for p in points) == 1
+    assert all(abs(abs(p["point"]["phi"]) - np.pi) < 1e-9 for p in points if not p["desired"])
+    assert results["C4"].status == Verdict.PROVED
+    assert results["C4"].details["gap"] == pytest.approx(1 - np.pi ** 2 / 40, rel=1e-9)

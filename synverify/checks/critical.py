@@ -103,6 +103,21 @@ def _zero_free_outside(q, budget, zeros):
     return exterior_zero_free(q, engine_budget(budget))
 
 
+def _one_period(q, Z):
+    """The points with each periodic coordinate taken into [−π, π) (the search box's period),
+    duplicates (to 10⁻⁹ relative) dropped: a root finder also converges to 2π-shifted copies."""
+    if not q.periodic or not len(Z):
+        return Z
+    Z = Z.copy()
+    mask = q.periodic_mask
+    Z[:, mask] = (Z[:, mask] + np.pi) % (2 * np.pi) - np.pi
+    kept = []
+    for z in Z:
+        if not any(np.all(np.abs(z - k) <= 1e-9 * (1 + np.abs(k))) for k in kept):
+            kept.append(z)
+    return np.array(kept).reshape(-1, Z.shape[1])
+
+
 def _holding(points, boxes):
     """For each point, the index of the first box that holds it (to 1e-9 relative: a root
     finder's point next to the tightened enclosure of its zero), or −1."""
@@ -123,15 +138,18 @@ def _engine_boxes(q, zeros):
 
 
 def _coordinate_holds(lo, hi, value, periodic):
-    """Whether [lo, hi] holds ``value`` (True/False), or on a periodic coordinate value ± 2π,
-    which floating point gives only to rounding: None when such a shift lies that close to a face."""
+    """Whether [lo, hi] holds ``value`` (True/False), or on a periodic coordinate some value +
+    2πk, which floating point gives only to rounding: None when such a shift lies that close to
+    a face."""
     if lo <= value <= hi:
         return True
     if not periodic:
         return False
     unsure = False
-    for shifted in (value - 2 * np.pi, value + 2 * np.pi):
-        margin = 1e-15 * (1 + abs(shifted))
+    nearest = round(((lo + hi) / 2 - value) / (2 * np.pi))
+    for k in (nearest - 1, nearest, nearest + 1):
+        shifted = value + 2 * np.pi * k
+        margin = 1e-15 * (1 + abs(shifted) + abs(value))
         if lo + margin <= shifted <= hi - margin:
             return True
         unsure |= lo - margin <= shifted <= hi + margin
@@ -224,7 +242,7 @@ def check_critical_set(q, budget, seed, context=None):
             base_points = np.vstack([base.critical.undesired, q.base.compiled().desired])
             starts.append(q.lift_points(base_points) * (1 + 1e-3) + 1e-3)
         starts = np.vstack(starts)
-        found = find_equilibria(cq, starts).reshape(-1, q.n + q.r)
+        found = _one_period(q, find_equilibria(cq, starts).reshape(-1, q.n + q.r))
         scale = box_scale(q)
         tol = 1e-6 * scale
         # the interval engine runs where no analytic argument decides Ψ (search first, then proof)
