@@ -7,7 +7,7 @@ on X that excludes 0 (natural, or centred Fᵢ(c) + 𝒟Fᵢ(X)(X − c)), prove
 Other boxes are contracted to X ∩ K(X) and split. A box the budget leaves is *undecided*: a
 zero may hide there.
 
-A box is halved along the coordinate of the largest smear w_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj|
+A box is split (off centre, :func:`split`) along the coordinate of the largest smear w_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj|
 (how much of the preconditioned system's width coordinate j carries), so a stiff coordinate is
 halved before a soft one; a box partly outside the region where F's enclosure is not finite,
 along the widest coordinate the region depends on (as :func:`~synverify.proof.paving.pave`).
@@ -16,12 +16,13 @@ along the widest coordinate the region depends on (as :func:`~synverify.proof.pa
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import numpy as np
 
 from .forms import ARB
-from .paving import PavingBudget, _split, widest
+from .paving import PavingBudget, _with, widest
 
 __all__ = ["ZeroSearch", "enclose_zeros", "krawczyk_step"]
 
@@ -178,10 +179,22 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             k = widest(a, b, scale, domain_axes)
         else:
             k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
-        queue.extend((*half, depth + 1) for half in _split(a, b, scale, k))
+        queue.extend((*half, depth + 1) for half in split(a, b, k))
     out.enclosures = _merge(F, J, out.enclosures, evaluator, smooth)
     out.seconds = time.perf_counter() - start
     return out
+
+
+SPLIT = 0.5 + math.sqrt(2) / 64
+"""Where a box is split along a coordinate, as a fraction of its width: off centre (by an
+irrational, so a zero at a simple point — 0, an axis, a box's centre — does not sit on a split
+face, where both halves would find it and neither's Krawczyk box would hold it strictly)."""
+
+
+def split(lo, hi, k):
+    """The box cut along coordinate k at :data:`SPLIT` of its width: (lower, upper) parts."""
+    cut = lo[k] + SPLIT * (hi[k] - lo[k])
+    return (lo, _with(hi, k, cut)), (_with(lo, k, cut), hi)
 
 
 def _inflate(F, J, lo, hi, evaluator=ARB, smooth=lambda box: True):

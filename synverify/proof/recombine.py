@@ -1,0 +1,175 @@
+"""Structure before arithmetic: recombine a zero system's rows by an exact matrix.
+
+Interval arithmetic cannot see that two rows share a subexpression: for ẋ = u with a second
+valley, F = (−W′(x − θ), W′(x − θ) − θ/10), the second row's enclosure carries W′'s full
+dependency width although F₁ + F₂ = −θ/10. :func:`recombine` finds such combinations before
+anything is evaluated: each row is expanded into a linear combination of terms (monomials of
+the variables and of its non-polynomial subexpressions, each kept whole as one generator, as
+:func:`~synverify.proof.factored.regroup` does), the rows' rational coefficient matrix is brought
+to row echelon form with its most complicated terms as the first pivots, and the d simplest
+linearly independent rows among the original and the echelon rows are kept.
+
+The result G′ = M·G with M a rational matrix checked invertible exactly: G′ and G have the same
+zeros, and 𝒟G′ = M·𝒟G, so the Krawczyk operator of G′ proving a unique zero of G′ in a box
+proves a unique zero of G there. An echelon row is written either as its expanded combination
+(regrouped) or as the plain combination Σⱼ Mᵢⱼ Gⱼ, whichever has the narrower measured
+enclosures on a fixed set of boxes; a row kept from G is G's own expression, unexpanded.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+
+from .factored import _hide, regroup
+from .forms import ARB, IntervalForm
+
+__all__ = ["Recombination", "recombine"]
+
+
+class Recombination:
+    """``rows`` (the recombined expressions G′ = M·G), ``jacobian`` (𝒟G′, d² entries row by
+    row) and ``M`` (a rational sympy Matrix, invertible); ``changed`` when M is not the identity."""
+
+    def __init__(self, rows, jacobian, M):
+        self.rows, self.jacobian, self.M = rows, jacobian, M
+
+    @property
+    def changed(self) -> bool:
+        return self.M != sp.eye(self.M.rows)
+
+    def describe(self) -> list:
+        """M's rows as strings (what a certificate's details record)."""
+        return [" ".join(str(v) for v in self.M.row(i)) for i in range(self.M.rows)]
+
+
+def _exact(expr):
+    """expr with every Float replaced by its exact binary value (what the interval forms read)."""
+    expr = sp.sympify(expr)
+    return expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
+
+
+def _terms(rows):
+    """Each row as {term: rational coefficient}, the terms shared across rows (one generator per
+    non-polynomial subexpression), and the map from generators back to subexpressions."""
+    atoms = {}
+    expanded = [sp.expand(_hide(sp.expand(_hide(_exact(e), atoms, False)), atoms, False)) for e in rows]
+    back = {d: a for a, d in atoms.items()}
+    out = []
+    for e in expanded:
+        coefficients = {}
+        for term, c in e.as_coefficients_dict().items():
+            if not c.is_Rational:  # a symbolic constant: part of the term
+                term, c = term * c, sp.Integer(1)
+            coefficients[term] = coefficients.get(term, 0) + c
+        out.append({t: c for t, c in coefficients.items() if c != 0})
+    return out, back
+
+
+def _cost(coefficients, weight) -> int:
+    return sum(weight[t] for t in coefficients)
+
+
+def _echelon(C, order):
+    """Row echelon form of the rational matrix C (rows × terms) with pivots taken in the column
+    ``order``, each time from the sparsest remaining row: (E, T) with E = T·C, T invertible."""
+    d = C.rows
+    E, T = C.copy(), sp.eye(d)
+    free = list(range(d))
+    for col in order:
+        candidates = [i for i in free if E[i, col] != 0]
+        if not candidates:
+            continue
+        p = min(candidates, key=lambda i: (sum(1 for v in E.row(i) if v != 0), i))
+        free.remove(p)
+        for i in free:
+            if E[i, col] != 0:
+                factor = E[i, col] / E[p, col]
+                E[i, :] = E[i, :] - factor * E[p, :]
+                T[i, :] = T[i, :] - factor * T[p, :]
+    return E, T
+
+
+def _probe_boxes(lo, hi, evaluator, count=24):
+    """Fixed boxes in [lo, hi] (a Halton-like lattice of centres, three sizes) on which candidate
+    expressions are compared by their enclosures' widths."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    d = len(lo)
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37][:d] + [41] * max(0, d - 12)
+    boxes = []
+    for k in range(1, count + 1):
+        u = np.array([_radical_inverse(k, p) for p in primes])
+        centre = lo + u * (hi - lo)
+        half = (hi - lo) * (10.0 ** -(1 + k % 3))
+        boxes.append(evaluator.box(centre - half, centre + half))
+    return boxes
+
+
+def _radical_inverse(k, base):
+    out, f = 0.0, 1.0 / base
+    while k:
+        k, digit = divmod(k, base)
+        out += digit * f
+        f /= base
+    return out
+
+
+def _width(form, boxes, evaluator) -> float:
+    """Σ log(1 + width) of the form's enclosures on the boxes (inf where one is not finite)."""
+    total = 0.0
+    for box in boxes:
+        v = form(box)[0]
+        low, high = evaluator.lower(v), evaluator.upper(v)
+        if not (np.isfinite(low) and np.isfinite(high)):
+            return math.inf
+        total += math.log1p(high - low)
+    return total
+
+
+def recombine(rows, jacobian, variables, lo, hi, evaluator=ARB) -> Recombination:
+    """G′ = M·G for the square system ``rows`` (sympy, parameters exact) with its ``jacobian``
+    (d² entries row by row) in ``variables``; [lo, hi] the search box (where candidate
+    expressions are compared). M is the identity when no combination is simpler.
+
+    A zero of G′ is a zero of G and conversely (M invertible, checked exactly), and 𝒟G′ =
+    M·𝒟G: Krawczyk's uniqueness for G′ in a box is G's."""
+    d = len(rows)
+    coefficients, back = _terms(rows)
+    columns = sorted({t for row in coefficients for t in row}, key=sp.default_sort_key)
+    weight = {t: 1 + sp.count_ops(t.xreplace(back)) for t in columns}
+    C = sp.Matrix(d, len(columns), lambda i, j: coefficients[i].get(columns[j], 0))
+    order = sorted(range(len(columns)), key=lambda j: -weight[columns[j]])  # stable: ties by sort key
+    E, T = _echelon(C, order)
+    candidates = [(_cost(coefficients[i], weight), 0, sp.eye(d).row(i), None) for i in range(d)]
+    for i in range(d):
+        row = {columns[j]: E[i, j] for j in range(len(columns)) if E[i, j] != 0}
+        if row and T.row(i) not in [sp.eye(d).row(k) for k in range(d)]:
+            candidates.append((_cost(row, weight), 1, T.row(i), row))
+    chosen = []
+    for cost, _, m, row in sorted(candidates, key=lambda c: (c[0], c[1])):
+        if len(chosen) < d and sp.Matrix.vstack(*[c[0] for c in chosen], m).rank() == len(chosen) + 1:
+            chosen.append((m, row))
+    original = {tuple(sp.eye(d).row(i)): i for i in range(d)}
+    chosen.sort(key=lambda c: original.get(tuple(c[0]), d))  # rows of G first, in G's order
+    M = sp.Matrix.vstack(*[m for m, _ in chosen])
+    if M.det() == 0:
+        raise ArithmeticError("the recombination matrix is singular")  # the rank test excludes it
+    if M == sp.eye(d):
+        return Recombination(list(rows), list(jacobian), M)
+    boxes = _probe_boxes(lo, hi, evaluator)
+    out_rows, out_jac = [], []
+    for m, row in chosen:
+        if tuple(m) in original:
+            i = original[tuple(m)]
+            out_rows.append(rows[i])
+            out_jac += list(jacobian[i * d:(i + 1) * d])
+            continue
+        expanded = regroup(sp.Add(*[c * t for t, c in row.items()]).xreplace(back), variables)
+        plain = sp.Add(*[m[j] * rows[j] for j in range(d) if m[j] != 0])
+        e = min((expanded, plain),
+                key=lambda e: _width(IntervalForm([e], variables, {}, evaluator), boxes, evaluator))
+        out_rows.append(e)
+        out_jac += [regroup(sp.diff(e, v), variables) for v in variables]
+    return Recombination(out_rows, out_jac, M)
