@@ -7,7 +7,7 @@ import sympy as sp
 
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
-from ..proof.factored import FactoredForm, Intersection
+from ..proof.factored import FactoredForm, Intersection, exact_parameters
 from ..proof.forms import ARB, MPMATH_IV, IntervalForm
 from ..proof.paving import PavingBudget, pave
 from ..proof.recombine import recombine
@@ -271,31 +271,32 @@ def factored_V(q, evaluator=ARB):
 def critical_forms(q, evaluator=ARB):
     """(G, 𝒟G, variables) of Ψ's zero search: the critical system recombined by an exact
     invertible matrix M (:func:`~synverify.proof.recombine.recombine`: same zeros, same
-    Krawczyk uniqueness), each of G and 𝒟G the intersection of its natural and its factored
-    enclosure (:class:`~synverify.proof.factored.Intersection`, of M·F and M·𝒟F), so a box
-    straddling a weight's threshold is excluded by the tables' nearly exact ranges of the
-    weight and its derivatives; the natural system when there is nothing to factor or q has a
-    manifold (Lagrange multipliers). Cached in ``q.cache``."""
+    Krawczyk uniqueness), each row and Jacobian entry written the way (regrouped, or F as the
+    design wrote it) whose enclosures measure narrowest; then each of G and 𝒟G the
+    intersection of its natural and its factored enclosure (of M·F and M·𝒟F,
+    :class:`~synverify.proof.factored.Intersection`), so a box straddling a weight's threshold
+    is excluded by the tables' nearly exact ranges of the weight and its derivatives; natural
+    only when there is nothing to factor or q has a manifold (Lagrange multipliers). Cached in
+    ``q.cache``."""
     key = ("critical_forms", evaluator.name)
     if key not in q.cache:
         iq = interval_forms(q, evaluator)
-        G, jac_G, variables = iq.critical_system
-        rows, jacobian, _ = iq.critical_expressions
+        rows, _, variables = iq.critical_expressions
+        forms = [rows]
+        if not q.manifold:  # F as written too: W′(x − θ) kept whole can be far narrower
+            values = exact_parameters(q.parameters)
+            forms.append([sp.sympify(e).xreplace(values) for e in q.closed_loop])
         lo, hi = (np.asarray(b, float) for b in q.search_box)
         extra = len(variables) - len(lo)   # Lagrange multipliers, as the zero search bounds them
         lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
-        combined = recombine(rows, jacobian, variables, lo, hi, evaluator)
-        M = combined.M
-        if combined.changed:
-            G = IntervalForm(combined.rows, variables, {}, evaluator)
-            jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
+        combined = recombine(forms, variables, lo, hi, evaluator)
+        G = IntervalForm(combined.rows, variables, {}, evaluator)
+        jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
         if not q.manifold:
-            F = sp.Matrix(q.closed_loop)
-            JF = F.jacobian(sp.Matrix(q.coordinates))
-            if combined.changed:
-                F, JF = M * F, M * JF
+            M = combined.M
+            F = M * sp.Matrix(q.closed_loop)
             fG = FactoredForm(q, list(F), evaluator=evaluator)
-            fJ = FactoredForm(q, list(JF), evaluator=evaluator)
+            fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
             if fG.tables:
                 G = Intersection(G, fG, evaluator=evaluator)
             if fJ.tables:

@@ -116,25 +116,45 @@ def _radical_inverse(k, base):
     return out
 
 
-def _width(form, boxes, evaluator) -> float:
-    """Σ log(1 + width) of the form's enclosures on the boxes (inf where one is not finite)."""
-    total = 0.0
+NOT_FINITE = 50.0
+"""What a box whose enclosure is not finite adds to a candidate's score (log1p of a width ~ 10²¹)."""
+
+
+def narrowest(groups, variables, boxes, evaluator=ARB) -> list:
+    """From each group of identical expressions, the one whose enclosures on ``boxes`` are the
+    narrowest (Σ log(1 + width); the first of equals): one form compiles them all."""
+    flat = [e for group in groups for e in group]
+    if all(len(group) == 1 for group in groups):
+        return flat
+    form = IntervalForm(flat, variables, {}, evaluator)
+    score = np.zeros(len(flat))
     for box in boxes:
-        v = form(box)[0]
-        low, high = evaluator.lower(v), evaluator.upper(v)
-        if not (np.isfinite(low) and np.isfinite(high)):
-            return math.inf
-        total += math.log1p(high - low)
-    return total
+        for k, v in enumerate(form(box)):
+            low, high = evaluator.lower(v), evaluator.upper(v)
+            finite = np.isfinite(low) and np.isfinite(high)
+            score[k] += math.log1p(high - low) if finite else NOT_FINITE
+    out, k = [], 0
+    for group in groups:
+        out.append(group[int(np.argmin(score[k:k + len(group)]))])
+        k += len(group)
+    return out
 
 
-def recombine(rows, jacobian, variables, lo, hi, evaluator=ARB) -> Recombination:
-    """G′ = M·G for the square system ``rows`` (sympy, parameters exact) with its ``jacobian``
-    (d² entries row by row) in ``variables``; [lo, hi] the search box (where candidate
-    expressions are compared). M is the identity when no combination is simpler.
+def _unique(exprs) -> list:
+    return list(dict.fromkeys(exprs))
+
+
+def recombine(forms, variables, lo, hi, evaluator=ARB) -> Recombination:
+    """G′ = M·G for the square system G in ``variables``, given as ``forms``: one or more lists
+    of its rows written differently (sympy, parameters exact), e.g. regrouped and as the design
+    wrote them; [lo, hi] the search box, where the candidate expressions are compared. M is the
+    identity when no combination is simpler. Each row of G′ is the narrowest of its ways of
+    writing (:func:`narrowest`), and each entry of 𝒟G′ the narrowest of the derivatives of
+    those, regrouped (:func:`~synverify.proof.factored.regroup`) or not.
 
     A zero of G′ is a zero of G and conversely (M invertible, checked exactly), and 𝒟G′ =
     M·𝒟G: Krawczyk's uniqueness for G′ in a box is G's."""
+    rows = list(forms[0])
     d = len(rows)
     coefficients, back = _terms(rows)
     columns = sorted({t for row in coefficients for t in row}, key=sp.default_sort_key)
@@ -142,34 +162,31 @@ def recombine(rows, jacobian, variables, lo, hi, evaluator=ARB) -> Recombination
     C = sp.Matrix(d, len(columns), lambda i, j: coefficients[i].get(columns[j], 0))
     order = sorted(range(len(columns)), key=lambda j: -weight[columns[j]])  # stable: ties by sort key
     E, T = _echelon(C, order)
-    candidates = [(_cost(coefficients[i], weight), 0, sp.eye(d).row(i), None) for i in range(d)]
+    identity = [sp.eye(d).row(i) for i in range(d)]
+    candidates = [(_cost(coefficients[i], weight), 0, identity[i], None) for i in range(d)]
     for i in range(d):
         row = {columns[j]: E[i, j] for j in range(len(columns)) if E[i, j] != 0}
-        if row and T.row(i) not in [sp.eye(d).row(k) for k in range(d)]:
+        if row and T.row(i) not in identity:
             candidates.append((_cost(row, weight), 1, T.row(i), row))
     chosen = []
-    for cost, _, m, row in sorted(candidates, key=lambda c: (c[0], c[1])):
+    for _, _, m, row in sorted(candidates, key=lambda c: (c[0], c[1])):
         if len(chosen) < d and sp.Matrix.vstack(*[c[0] for c in chosen], m).rank() == len(chosen) + 1:
             chosen.append((m, row))
-    original = {tuple(sp.eye(d).row(i)): i for i in range(d)}
+    original = {tuple(r): i for i, r in enumerate(identity)}
     chosen.sort(key=lambda c: original.get(tuple(c[0]), d))  # rows of G first, in G's order
     M = sp.Matrix.vstack(*[m for m, _ in chosen])
-    if M.det() == 0:
-        raise ArithmeticError("the recombination matrix is singular")  # the rank test excludes it
-    if M == sp.eye(d):
-        return Recombination(list(rows), list(jacobian), M)
-    boxes = _probe_boxes(lo, hi, evaluator)
-    out_rows, out_jac = [], []
+    if M.det() == 0:  # the rank test excludes it; the proof rests on it, so it is checked
+        raise ArithmeticError("the recombination matrix is singular")
+    groups = []
     for m, row in chosen:
         if tuple(m) in original:
-            i = original[tuple(m)]
-            out_rows.append(rows[i])
-            out_jac += list(jacobian[i * d:(i + 1) * d])
-            continue
-        expanded = regroup(sp.Add(*[c * t for t, c in row.items()]).xreplace(back), variables)
-        plain = sp.Add(*[m[j] * rows[j] for j in range(d) if m[j] != 0])
-        e = min((expanded, plain),
-                key=lambda e: _width(IntervalForm([e], variables, {}, evaluator), boxes, evaluator))
-        out_rows.append(e)
-        out_jac += [regroup(sp.diff(e, v), variables) for v in variables]
-    return Recombination(out_rows, out_jac, M)
+            groups.append(_unique(f[original[tuple(m)]] for f in forms))
+        else:
+            expanded = regroup(sp.Add(*[c * t for t, c in row.items()]).xreplace(back), variables)
+            plain = [sp.Add(*[m[j] * f[j] for j in range(d) if m[j] != 0]) for f in forms]
+            groups.append(_unique([expanded, *plain]))
+    boxes = _probe_boxes(lo, hi, evaluator)
+    out_rows = narrowest(groups, variables, boxes, evaluator)
+    entries = [_unique(e for c in group for e in (regroup(sp.diff(c, v), variables), sp.diff(c, v)))
+               for group in groups for v in variables]
+    return Recombination(out_rows, narrowest(entries, variables, boxes, evaluator), M)
