@@ -4,9 +4,10 @@ For the README's own example (ẋ = u with a second valley, extracted from READM
 tests/zoo.py and the shipped presets (built without their analytic arguments, as ``--engine-only``),
 the Krawczyk branch and bound over the search box (``checks.critical._zeros_in_box``) is run with
 
-- ``before``:    the critical system as compiled, split at the midpoint;
+- ``before``:    the critical system regrouped as before, split at the midpoint;
 - ``split``:     split off centre only (:data:`synverify.proof.krawczyk.SPLIT`);
-- ``recombine``: the rows recombined (:func:`synverify.proof.recombine.recombine`) only;
+- ``recombine``: the rows recombined and each written the narrowest measured way
+                 (:func:`synverify.proof.recombine.recombine`) only;
 - ``both``:      what the engine does.
 
 and prints boxes, zeros enclosed, undecided boxes and volume, why it stopped, and CPU seconds
@@ -25,8 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from synverify.checks import critical, paving  # noqa: E402
-from synverify.proof import krawczyk  # noqa: E402
+from synverify.checks import critical  # noqa: E402
+from synverify.proof import krawczyk, recombine as recombination  # noqa: E402
 from synverify.proof.recombine import Recombination, recombine  # noqa: E402
 from synverify.registry import load_design, preset_design  # noqa: E402
 from synverify.search.budget import budget  # noqa: E402
@@ -52,10 +53,15 @@ def designs():
         yield preset, lambda preset=preset: preset_design(preset, proofs=False).quadruple("hybrid")
 
 
-def identity(rows, jacobian, variables, lo, hi, evaluator=None):
+def identity(forms, variables, lo, hi, evaluator=None):
+    """The system as before: the regrouped rows and Jacobian, M = I."""
     import sympy as sp
 
-    return Recombination(list(rows), list(jacobian), sp.eye(len(rows)))
+    from synverify.proof.factored import regroup
+
+    rows = list(forms[0])
+    jacobian = [regroup(e, variables) for e in sp.Matrix(rows).jacobian(sp.Matrix(variables))]
+    return Recombination(rows, jacobian, sp.eye(len(rows)))
 
 
 VARIANTS = {"before": (0.5, identity), "split": (krawczyk.SPLIT, identity),
@@ -64,7 +70,7 @@ VARIANTS = {"before": (0.5, identity), "split": (krawczyk.SPLIT, identity),
 
 def run(make, variant, effort):
     split, combine = VARIANTS[variant]
-    krawczyk.SPLIT, paving.recombine = split, combine
+    krawczyk.SPLIT, recombination.recombine = split, combine
     q = make()
     start = time.process_time()
     zeros = critical._zeros_in_box(q, effort)
@@ -81,14 +87,14 @@ def main():
     parser.add_argument("names", nargs="*")
     args = parser.parse_args()
     effort = budget(args.budget)
-    original = krawczyk.SPLIT, paving.recombine
+    original = krawczyk.SPLIT, recombination.recombine
     for name, make in designs():
         if args.names and name not in args.names:
             continue
         print(f"{name} ({args.budget})")
         for variant in VARIANTS:
             print("  " + run(make, variant, effort), flush=True)
-        krawczyk.SPLIT, paving.recombine = original
+        krawczyk.SPLIT, recombination.recombine = original
 
 
 if __name__ == "__main__":

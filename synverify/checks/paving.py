@@ -7,10 +7,10 @@ import sympy as sp
 
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
-from ..proof.factored import FactoredForm, Intersection, exact_parameters
+from ..proof.factored import FactoredForm, Intersection
 from ..proof.forms import ARB, MPMATH_IV, IntervalForm
 from ..proof.paving import PavingBudget, pave
-from ..proof.recombine import recombine
+from ..proof.recombine import critical_recombination
 from .common import named
 from .ladder import Argument
 
@@ -280,16 +280,8 @@ def critical_forms(q, evaluator=ARB):
     ``q.cache``."""
     key = ("critical_forms", evaluator.name)
     if key not in q.cache:
-        iq = interval_forms(q, evaluator)
-        rows, _, variables = iq.critical_expressions
-        forms = [rows]
-        if not q.manifold:  # F as written too: W′(x − θ) kept whole can be far narrower
-            values = exact_parameters(q.parameters)
-            forms.append([sp.sympify(e).xreplace(values) for e in q.closed_loop])
-        lo, hi = (np.asarray(b, float) for b in q.search_box)
-        extra = len(variables) - len(lo)   # Lagrange multipliers, as the zero search bounds them
-        lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
-        combined = recombine(forms, variables, lo, hi, evaluator)
+        combined = critical_recombination(q, evaluator)
+        variables = interval_forms(q, evaluator).critical_expressions[2]
         G = IntervalForm(combined.rows, variables, {}, evaluator)
         jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
         if not q.manifold:
@@ -302,7 +294,6 @@ def critical_forms(q, evaluator=ARB):
             if fJ.tables:
                 jac_G = Intersection(jac_G, fJ, evaluator=evaluator)
         q.cache[key] = (G, jac_G, variables)
-        q.cache[("critical_recombination", evaluator.name)] = combined
     return q.cache[key]
 
 

@@ -886,5 +886,10 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
 
 
 def exterior_zero_free(q, budget=PavingBudget(), evaluator=ARB):
-    """Prove F ≠ 0 on every region outside the search box (no critical point out there)."""
-    return exterior_nonzero(q, list(q.closed_loop), budget, evaluator=evaluator)
+    """Prove F ≠ 0 on every region outside the search box (no critical point out there): the
+    rows of M·F, M invertible (:func:`~synverify.proof.recombine.critical_recombination`), whose
+    zeros are F's; F itself on a manifold (Ψ's system there has multipliers)."""
+    from .recombine import critical_recombination
+
+    rows = list(q.closed_loop) if q.manifold else critical_recombination(q, evaluator).rows
+    return exterior_nonzero(q, rows, budget, evaluator=evaluator)

@@ -23,10 +23,11 @@ import math
 import numpy as np
 import sympy as sp
 
-from .factored import _hide, regroup
+from .engine import interval_forms
+from .factored import _hide, exact_parameters, regroup
 from .forms import ARB, IntervalForm
 
-__all__ = ["Recombination", "recombine"]
+__all__ = ["Recombination", "critical_recombination", "narrowest", "recombine"]
 
 
 class Recombination:
@@ -190,3 +191,22 @@ def recombine(forms, variables, lo, hi, evaluator=ARB) -> Recombination:
     entries = [_unique(e for c in group for e in (regroup(sp.diff(c, v), variables), sp.diff(c, v)))
                for group in groups for v in variables]
     return Recombination(out_rows, narrowest(entries, variables, boxes, evaluator), M)
+
+
+def critical_recombination(q, evaluator=ARB) -> Recombination:
+    """Ψ's zero system (:attr:`~synverify.proof.engine.IntervalQuadruple.critical_expressions`)
+    recombined, written regrouped or (without a manifold) as the design wrote F, compared on
+    the search box (λ ∈ [−1, 1], as the zero search bounds the multipliers). Cached in
+    ``q.cache``."""
+    key = ("critical_recombination", evaluator.name)
+    if key not in q.cache:
+        rows, _, variables = interval_forms(q, evaluator).critical_expressions
+        forms = [rows]
+        if not q.manifold:  # W′(x − θ) kept whole can be far narrower than multiplied out
+            values = exact_parameters(q.parameters)
+            forms.append([sp.sympify(e).xreplace(values) for e in q.closed_loop])
+        lo, hi = (np.asarray(b, float) for b in q.search_box)
+        extra = len(variables) - len(lo)
+        lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
+        q.cache[key] = recombine(forms, variables, lo, hi, evaluator)
+    return q.cache[key]
