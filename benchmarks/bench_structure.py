@@ -11,12 +11,15 @@ the Krawczyk branch and bound over the search box (``checks.critical._zeros_in_b
 - ``both``:      what the engine does.
 
 and prints boxes, zeros enclosed, undecided boxes and volume, why it stopped, and CPU seconds
-(``time.process_time``: steadier than wall time on a shared machine; compilation included).
+(``time.process_time``: steadier than wall time on a shared machine; compilation included). The
+search stops at the budget's boxes only (its safety time cap lifted), so the counts do not
+depend on the machine's load.
 
 Run: ``python benchmarks/bench_structure.py [--budget quick|standard] [design ...]``.
 """
 
 import argparse
+import math
 import re
 import sys
 import tempfile
@@ -28,6 +31,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from synverify.checks import critical  # noqa: E402
 from synverify.proof import krawczyk, recombine as recombination  # noqa: E402
+from synverify.proof.paving import PavingBudget  # noqa: E402
 from synverify.proof.recombine import Recombination, recombine  # noqa: E402
 from synverify.registry import load_design, preset_design  # noqa: E402
 from synverify.search.budget import budget  # noqa: E402
@@ -68,9 +72,13 @@ VARIANTS = {"before": (0.5, identity), "split": (krawczyk.SPLIT, identity),
             "recombine": (0.5, recombine), "both": (krawczyk.SPLIT, recombine)}
 
 
+def boxes_only(effort, fraction=1.0, boxes=None):
+    return PavingBudget(max_boxes=effort.proof_boxes if boxes is None else boxes, seconds=math.inf)
+
+
 def run(make, variant, effort):
     split, combine = VARIANTS[variant]
-    krawczyk.SPLIT, recombination.recombine = split, combine
+    krawczyk.SPLIT, recombination.recombine, critical.engine_budget = split, combine, boxes_only
     q = make()
     start = time.process_time()
     zeros = critical._zeros_in_box(q, effort)
@@ -87,14 +95,14 @@ def main():
     parser.add_argument("names", nargs="*")
     args = parser.parse_args()
     effort = budget(args.budget)
-    original = krawczyk.SPLIT, recombination.recombine
+    original = krawczyk.SPLIT, recombination.recombine, critical.engine_budget
     for name, make in designs():
         if args.names and name not in args.names:
             continue
         print(f"{name} ({args.budget})")
         for variant in VARIANTS:
             print("  " + run(make, variant, effort), flush=True)
-        krawczyk.SPLIT, recombination.recombine = original
+        krawczyk.SPLIT, recombination.recombine, critical.engine_budget = original
 
 
 if __name__ == "__main__":

@@ -78,7 +78,7 @@ def planar_valley_2d_theta() -> ZooDesign:
     x1, x2, t1, t2, s = sp.symbols("x1 x2 theta1 theta2 s", real=True)
     W1 = _bump_W(s)
     W2 = sp.integrate(s * (s - 1) * (s - sp.Rational(3, 2)), s)
-    V = W1.subs(s, x1 - t1) + W2.subs(s, x2 - t2) + (t1 ** 2 + t2 ** 2) / 20
+    V = W1.subs(s, x1 - t1) + W2.subs(s, x2 - t2) + t1 ** 2 / 20 + t2 ** 2 / 80
     Theta = tuple(t for t in itertools.product((0.0, 3.0), (0.0, 1.0, 1.5)) if any(t))
     q = _quadruple("planar-valley-2d", (x1, x2), (t1, t2), V, Theta=Theta, delta=0.05, box=8)
     r1 = _roots(sp.diff(W1, s), s, BUMP_BRACKETS)
