@@ -7,13 +7,18 @@ anything is evaluated: each row is expanded into a linear combination of terms (
 the variables and of its non-polynomial subexpressions, each kept whole as one generator, as
 :func:`~synverify.proof.factored.regroup` does), the rows' rational coefficient matrix is brought
 to row echelon form with its most complicated terms as the first pivots, and the d simplest
-linearly independent rows among the original and the echelon rows are kept.
+(fewest, least complicated terms) linearly independent rows among the original and the echelon
+rows are kept.
 
 The result G′ = M·G with M a rational matrix checked invertible exactly: G′ and G have the same
 zeros, and 𝒟G′ = M·𝒟G, so the Krawczyk operator of G′ proving a unique zero of G′ in a box
-proves a unique zero of G there. An echelon row is written either as its expanded combination
-(regrouped) or as the plain combination Σⱼ Mᵢⱼ Gⱼ, whichever has the narrower measured
-enclosures on a fixed set of boxes; a row kept from G is G's own expression, unexpanded.
+proves a unique zero of G there, and an enclosure of G′'s zero is one of G's. Expansion is not
+always a gain: W′(x − θ) multiplied out into powers of x and θ is several times wider over a box
+than kept whole. So each row is written, among identical candidates — G's own ways of writing
+it, and for an echelon row its expanded combination (regrouped) and the plain Σⱼ Mᵢⱼ Gⱼ — the
+way whose enclosures are the narrowest on a fixed set of boxes, and so is each entry of 𝒟G′
+(the derivative of each candidate, regrouped or not): a choice among equal functions, sound
+whichever is made.
 """
 
 from __future__ import annotations
@@ -41,10 +46,6 @@ class Recombination:
     def changed(self) -> bool:
         return self.M != sp.eye(self.M.rows)
 
-    def describe(self) -> list:
-        """M's rows as strings (what a certificate's details record)."""
-        return [" ".join(str(v) for v in self.M.row(i)) for i in range(self.M.rows)]
-
 
 def _exact(expr):
     """expr with every Float replaced by its exact binary value (what the interval forms read)."""
@@ -56,7 +57,7 @@ def _terms(rows):
     """Each row as {term: rational coefficient}, the terms shared across rows (one generator per
     non-polynomial subexpression), and the map from generators back to subexpressions."""
     atoms = {}
-    expanded = [sp.expand(_hide(sp.expand(_hide(_exact(e), atoms, False)), atoms, False)) for e in rows]
+    expanded = [sp.expand(_hide(_exact(e), atoms, False)) for e in rows]
     back = {d: a for a, d in atoms.items()}
     out = []
     for e in expanded:
@@ -94,27 +95,14 @@ def _echelon(C, order):
 
 
 def _probe_boxes(lo, hi, evaluator, count=24):
-    """Fixed boxes in [lo, hi] (a Halton-like lattice of centres, three sizes) on which candidate
-    expressions are compared by their enclosures' widths."""
+    """Fixed boxes in [lo, hi] (centres from an unscrambled Halton sequence, three sizes: 10⁻¹,
+    10⁻² and 10⁻³ of the box) on which candidate expressions are compared by their widths."""
+    from scipy.stats import qmc
+
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    d = len(lo)
-    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37][:d] + [41] * max(0, d - 12)
-    boxes = []
-    for k in range(1, count + 1):
-        u = np.array([_radical_inverse(k, p) for p in primes])
-        centre = lo + u * (hi - lo)
-        half = (hi - lo) * (10.0 ** -(1 + k % 3))
-        boxes.append(evaluator.box(centre - half, centre + half))
-    return boxes
-
-
-def _radical_inverse(k, base):
-    out, f = 0.0, 1.0 / base
-    while k:
-        k, digit = divmod(k, base)
-        out += digit * f
-        f /= base
-    return out
+    centres = lo + qmc.Halton(d=len(lo), scramble=False).random(count + 1)[1:] * (hi - lo)
+    return [evaluator.box(c - (hi - lo) * 10.0 ** -(1 + k % 3), c + (hi - lo) * 10.0 ** -(1 + k % 3))
+            for k, c in enumerate(centres)]
 
 
 NOT_FINITE = 50.0
