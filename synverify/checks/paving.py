@@ -8,8 +8,9 @@ import sympy as sp
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
 from ..proof.factored import FactoredForm, Intersection
-from ..proof.forms import ARB, MPMATH_IV
+from ..proof.forms import ARB, MPMATH_IV, IntervalForm
 from ..proof.paving import PavingBudget, pave
+from ..proof.recombine import critical_recombination
 from .common import named
 from .ladder import Argument
 
@@ -268,17 +269,24 @@ def factored_V(q, evaluator=ARB):
 
 
 def critical_forms(q, evaluator=ARB):
-    """(G, 𝒟G, variables) of Ψ's zero search with each of G and 𝒟G the intersection of its
-    natural and its factored enclosure (:class:`~synverify.proof.factored.Intersection`), so
-    a box straddling a weight's threshold is excluded by the tables' nearly exact ranges of
-    the weight and its derivatives; the natural system when there is nothing to factor or q
-    has a manifold (Lagrange multipliers). Cached in ``q.cache``."""
+    """(G, 𝒟G, variables) of Ψ's zero search: the critical system recombined by an exact
+    invertible matrix M (:func:`~synverify.proof.recombine.recombine`: same zeros, same
+    Krawczyk uniqueness), each row and Jacobian entry written the way (regrouped, or F as the
+    design wrote it) whose enclosures measure narrowest; then each of G and 𝒟G the
+    intersection of its natural and its factored enclosure (of M·F and M·𝒟F,
+    :class:`~synverify.proof.factored.Intersection`), so a box straddling a weight's threshold
+    is excluded by the tables' nearly exact ranges of the weight and its derivatives; natural
+    only when there is nothing to factor or q has a manifold (Lagrange multipliers). Cached in
+    ``q.cache``."""
     key = ("critical_forms", evaluator.name)
     if key not in q.cache:
-        iq = interval_forms(q, evaluator)
-        G, jac_G, variables = iq.critical_system
+        combined = critical_recombination(q, evaluator)
+        variables = interval_forms(q, evaluator).critical_expressions[2]
+        G = IntervalForm(combined.rows, variables, {}, evaluator)
+        jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
         if not q.manifold:
-            F = sp.Matrix(q.closed_loop)
+            M = combined.M
+            F = M * sp.Matrix(q.closed_loop)
             fG = FactoredForm(q, list(F), evaluator=evaluator)
             fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
             if fG.tables:
