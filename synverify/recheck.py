@@ -561,7 +561,9 @@ class _Rechecker:
                       "rebuilt design attaches no analytic argument for it, and the interval engine "
                       "did not prove it")
             return
-        zeros = _zeros_in_box(q, dataclasses.replace(self.budget, proof_seconds=PAVE_SECONDS), _iv())
+        safety = self.budget.proof_safety_seconds  # mpmath.iv is the slower evaluator
+        zeros = _zeros_in_box(q, dataclasses.replace(
+            self.budget, proof_safety_seconds=None if safety is None else RERUN_SLOWDOWN * safety), _iv())
         where = interval_forms(q, _iv()).where
         enclosures = [(a, b) for a, b in zeros.enclosures if where(_iv().box(a, b)) != "out"]
         Z = np.array(points).reshape(-1, q.n + q.r)
@@ -939,7 +941,7 @@ class _Rechecker:
         claim.add(PROOF, IV, ok, f"the witness: V ∈ [{V_lo:.12g}, {V_hi:.12g}] against the stored upper "
                   f"bound {upper}; on a component of ∂𝒳 with normal speed < 0 there "
                   f"({min(speeds):.3g}; inf: on none)")
-        again = certified_level(q, dataclasses.replace(budget("standard"), proof_seconds=60.0), self.seed)
+        again = certified_level(q, budget("standard"), self.seed)
         stored_lower = level.get("level_lower")
         same = (again is not None and again.get("status") == "proved" and stored_lower is not None
                 and abs(again["level_lower"] - stored_lower) <= 1e-9 * abs(stored_lower))

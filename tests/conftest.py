@@ -50,4 +50,4 @@ def search_only(quick):
     """The quick budget without the interval engine: the sampling searches on their own."""
     import dataclasses
 
-    return dataclasses.replace(quick, name="quick-search-only", proof_boxes=0, proof_seconds=0.0)
+    return dataclasses.replace(quick, name="quick-search-only", proof_boxes=0)

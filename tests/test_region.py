@@ -17,7 +17,7 @@ from synverify.registry import design_from_data
 from synverify.search.budget import budget
 
 # the engine's time share at standard (20 s) proves the paper's levels; quick only bounds them
-PROOF = dataclasses.replace(budget("standard"), proof_seconds=40.0)
+PROOF = budget("standard")
 
 
 def _design(**changes):

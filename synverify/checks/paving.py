@@ -74,15 +74,13 @@ def _record(q, iq, paving, region) -> dict:
             "drawn": drawn_boxes(q, paving), "tree": tree_record(q, paving)}
 
 
-SAFETY = 4.0
-"""The engine's pavings stop at a box budget; the time (this × the budget's share of
-``proof_seconds``) is only a safety cap, so a loaded machine reaches the same verdict."""
-
-
 def engine_budget(budget, fraction=1.0, boxes=None):
-    """A box budget (``proof_boxes``, or ``boxes``) with the safety time cap of its share."""
+    """A box budget (``proof_boxes``, or ``boxes``), which decides, and the wall-clock safety
+    stop of its share ``fraction`` of the condition's ``proof_safety_seconds``, which never
+    does: a run it ends says so and proves nothing more."""
+    safety = budget.proof_safety_seconds
     return PavingBudget(max_boxes=budget.proof_boxes if boxes is None else boxes,
-                        seconds=SAFETY * fraction * budget.proof_seconds)
+                        seconds=None if safety is None else fraction * safety)
 
 
 def domain_axes(q, variables=None):

@@ -35,10 +35,11 @@ from ..model.constructions import GAMMA_B, GAMMA_S
 from ..model.quadruple import gradient
 from ..proof.engine import interval_forms, require_engine
 from ..proof.forms import ARB, MPMATH_IV, BranchGuard, IntervalForm, NotCompilable
-from ..proof.paving import PavingBudget, pave
+from ..proof.paving import pave
 from ..search.sampling import boundary_points
 from ..search.worst import box_scale
 from .common import named
+from .paving import engine_budget
 
 __all__ = ["certified_level", "lifted_state", "regional_tangent", "level_sentence", "Chart",
            "validated_chart"]
@@ -51,13 +52,9 @@ RELATIVE = 8e-7
 """The level the paving proves: (1 − RELATIVE) × the smallest value found (a margin it can
 reach; the true minimum lies between this and the witness's V)."""
 
-MIN_SECONDS = 5.0
-"""Below this engine share (the quick budget's 1 s) the lower bound is not attempted: its forms
+MIN_BOXES = 50_000
+"""Below this box budget (the quick budget's 10,000) the lower bound is not attempted: its forms
 alone take seconds to compile, and the paving needs tens of thousands of boxes."""
-
-SAFETY = 4.0
-"""The pavings' time cap, in units of the budget's engine share: they stop on their box budget
-(reproducible), this only bounds a runaway."""
 
 INSIDE = 1e-3
 """The confirming start "just inside" the level sits at (1 − INSIDE) of the way to it."""
@@ -498,21 +495,18 @@ def _component(q, index, budget, seed):
     if not (speed < 0 and np.isfinite(upper)):
         out.update(status="not confirmed", message=f"the lifted witness's normal speed is {speed:.3g}")
         return out
-    seconds = budget.proof_seconds
-    if seconds < MIN_SECONDS:
+    if budget.proof_boxes < MIN_BOXES:
         out.update(status="bounded", level_lower=None, message=(
-            f"lower bound not attempted: the budget's engine share ({seconds:g} s) is below the "
-            f"{MIN_SECONDS:g} s it needs (use --budget standard)"))
+            f"lower bound not attempted: the budget's {budget.proof_boxes:,} engine boxes are fewer "
+            f"than the {MIN_BOXES:,} it needs (use --budget standard)"))
         return out
     # the proved lower bound: paving (Taylor form), free coordinates, the component in the frame
     lower = float(best_value) * (1 - RELATIVE) if best_value > 0 else float(best_value) - RELATIVE
     frame.lo, frame.hi, tail_ok, tail_boxes = _tail(
-        frame, base.V, lower, PavingBudget(max_boxes=budget.proof_boxes // 4, seconds=SAFETY * seconds))
-    # a box budget, not a time budget: the same boxes decide on a loaded machine (the time is a
-    # safety cap only)
+        frame, base.V, lower, engine_budget(budget, boxes=budget.proof_boxes // 4))
     paving = pave(_Taylor(frame, red, lower), frame.lo, frame.hi, where=frame.where,
                   margin=lambda Z: level_fn(Z)[:, 0] - lower, in_region=frame.in_region,
-                  budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=SAFETY * seconds),
+                  budget=engine_budget(budget),
                   candidate=frame.candidate)
     inside = _component_inside(frame)
     free_names = ", ".join(str(frame.symbols[j]) for j in frame.free) or "none"

@@ -34,7 +34,7 @@ from ..proof.paving import LEAF, PavingBudget, leaf_failure, leaves_of_tree, pav
 from ..search.sampling import inside_boundary
 from .common import named
 from .ladder import Argument
-from .paving import TREE_NODES
+from .paving import TREE_NODES, engine_budget
 from .region import validated_chart
 
 __all__ = ["prove_tangent_chart", "recheck_tangent_chart", "chart_speed", "COVERED", "PAD"]
@@ -44,9 +44,6 @@ COVERED = ("none", "periodic")
 
 PAD = 1e-9
 """The chart's range and each period are widened outward by PAD × (1 + |a| + |b|)."""
-
-SAFETY = 4.0
-"""The paving's time cap in units of the budget's engine share (it stops on its box budget)."""
 
 MAX_DIMENSION = 4
 """At most the chart parameter and three free coordinates are paved."""
@@ -171,7 +168,7 @@ def prove_tangent_chart(q, index, dependence, budget):
     cq = q.compiled()
     paving = pave(pieces.form, pieces.lo, pieces.hi, where=pieces.where, strict=False,
                   margin=lambda Z: speed(Z)[:, 0], in_region=lambda Z: cq.in_domain(pieces.lift(Z)),
-                  budget=PavingBudget(max_boxes=budget.proof_boxes, seconds=SAFETY * budget.proof_seconds))
+                  budget=engine_budget(budget))
     lower = min((ARB.lower(pieces.form(ARB.box(a, b))[0]) for a, b in paving.proved), default=np.nan)
     details = {**pieces.record(), "paving": {
         **paving.summary(), "evaluator": ARB.name, "proved_lower_bound": lower,
@@ -247,7 +244,7 @@ def recheck_tangent_chart(q, record, index=None):
 def _pave_again(pieces, head):
     paving = pave(pieces.form, pieces.lo, pieces.hi, where=pieces.where, strict=False, evaluator=MPMATH_IV,
                   margin=lambda Z: np.zeros(len(Z)), in_region=lambda Z: np.zeros(len(Z), bool),
-                  budget=PavingBudget(max_boxes=200_000, seconds=120.0))
+                  budget=PavingBudget(max_boxes=200_000, seconds=2_000.0))  # the time: a safety stop
     boxes = paving.summary()["boxes"]
     return paving.status == "proved", (f"{head}; no stored tree: paved again in mpmath.iv: {paving.status} "
                                        f"({boxes['proved']} boxes proved, {boxes['undecided']} undecided)")

@@ -35,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import itertools
+import math
 import time
 from fractions import Fraction
 
@@ -650,6 +651,7 @@ class ExteriorResult:
     lower_bound: float = np.inf     # min over regions of the lower bound of tᵏ·E (positivity)
     boxes: int = 0
     seconds: float = 0.0
+    stopped: str = ""               # why regions were left undecided: the box budget or the safety stop
     evaluator: str = ARB.name
     fallback: int = 0               # regions evaluated in mpmath.iv although arb was asked for
     resolved: int = 0               # regions on which every Piecewise was decided region-wide
@@ -663,7 +665,7 @@ class ExteriorResult:
         return {"status": self.status, "scaling_powers": self.k, "regions": self.regions,
                 "regions_proved": self.proved_regions, "undecided_regions": self.undecided[:10],
                 "boxes_evaluated": self.boxes, "seconds": round(self.seconds, 3),
-                "evaluator": evaluator,
+                **({"stopped": self.stopped} if self.stopped else {}), "evaluator": evaluator,
                 "piecewise_resolved": f"{self.resolved} regions: every Piecewise condition decided on "
                                       "the whole region (mpmath.iv, its branch substituted)",
                 "dropped_terms": [{"term": term, "regions": n, "why": "≥ 0 branch by branch (sympy), "
@@ -690,7 +692,8 @@ class _Paving:
         self.heap, self.counter, self.capped = [(-np.inf, 0, lo, hi, 0)], 1, False
 
     def run(self, max_boxes, deadline):
-        """At most ``max_boxes`` more boxes until ``deadline``: (complete, boxes, witness-or-None)."""
+        """At most ``max_boxes`` more boxes, and none after the safety stop's ``deadline`` (a
+        ``time.perf_counter`` value): (complete, boxes, witness-or-None)."""
         boxes = 0
         while self.heap:
             if boxes >= max_boxes or time.perf_counter() > deadline:
@@ -724,10 +727,11 @@ def _each_region(all_regions, budget, result, prepare):
     """``prepare(region)`` gives a string (why the region is undecided before any box) or a
     resumable ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. A first pass gives
     every region at most FIRST_PASS boxes; then the undecided ones go on, pass after pass, each
-    with a fair share of what is left of the box and time budgets (what a region leaves unused
-    goes to the others in the next pass), until no region can use more; stops at a witness."""
+    with a fair share of what is left of the box budget (what a region leaves unused goes to the
+    others in the next pass), until no region can use more; stops at a witness, or at the
+    budget's wall-clock safety stop (``result.stopped`` says which stop left regions undecided)."""
     start = time.perf_counter()
-    deadline = start + budget.seconds
+    deadline = math.inf if budget.seconds is None else start + budget.seconds
     result.regions = len(all_regions)
     solvers, pending = {}, []
     for region in all_regions:
@@ -740,9 +744,7 @@ def _each_region(all_regions, budget, result, prepare):
         for index, region in enumerate(pending):
             left = len(pending) - index
             boxes = max(1, (budget.max_boxes - result.boxes) // left)
-            now = time.perf_counter()
-            complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes),
-                                                      now + max(0.0, deadline - now) / left)
+            complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes), deadline)
             result.boxes += used
             working |= used > 0 and not complete
             if witness is not None:
@@ -755,6 +757,7 @@ def _each_region(all_regions, budget, result, prepare):
                 undecided.append(region)
         pending, cap = undecided, None
     result.undecided += pending
+    result.stopped = budget.stop(result.boxes, start) if pending else ""
     result.status = "proved" if result.proved_regions == result.regions else "undecided"
     result.seconds = time.perf_counter() - start
 

@@ -4,8 +4,9 @@ For a box X with midpoint c and Y ≈ (mid 𝒟F(X))⁻¹ (floating point; any m
 K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c) in interval arithmetic. K(X) ⊂ int X proves that F
 has exactly one zero in X (and it lies in K(X)); K(X) ∩ X = ∅, or an enclosure of some Fᵢ
 on X that excludes 0 (natural, or centred Fᵢ(c) + 𝒟Fᵢ(X)(X − c)), proves that X has none.
-Other boxes are contracted to X ∩ K(X) and split. A box the budget leaves is *undecided*: a
-zero may hide there.
+Other boxes are contracted to X ∩ K(X) and split, the largest first (relative to the search
+box), so the budget reaches every part of the box before it goes deep anywhere. A box the
+budget (boxes, halvings) leaves is *undecided*: a zero may hide there.
 
 A box is halved along the coordinate of the largest smear w_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj|
 (how much of the preconditioned system's width coordinate j carries), so a stiff coordinate is
@@ -16,6 +17,7 @@ along the widest coordinate the region depends on (as :func:`~synverify.proof.pa
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import time
 
 import numpy as np
@@ -37,6 +39,7 @@ class ZeroSearch:
     boxes: int = 0
     seconds: float = 0.0
     stopped: str = ""
+    box_volume: float = 0.0   # the search box's
 
     @property
     def complete(self) -> bool:
@@ -48,6 +51,7 @@ class ZeroSearch:
         return {"zeros_enclosed": len(self.enclosures), "boxes_evaluated": self.boxes,
                 "boxes_excluded": self.excluded, "boxes_outside": self.outside,
                 "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
+                "undecided_fraction": undecided / self.box_volume if self.box_volume > 0 else 0.0,
                 "seconds": round(self.seconds, 3), **({"stopped": self.stopped} if self.stopped else {})}
 
 
@@ -136,14 +140,16 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
-    out = ZeroSearch()
-    queue = [(lo, hi, 0)]
+    out = ZeroSearch(box_volume=float(np.prod(hi - lo)))
+    # the largest box first (relative to the search box; the oldest of equals), so the budget
+    # reaches every part before it goes deep anywhere: the undecided volume falls as it grows
+    queue, counter = [(-1.0, 0, lo, hi, 0)], 1
     while queue:
-        if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
-            out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            out.undecided.extend((a, b) for a, b, _ in queue)
+        out.stopped = budget.stop(out.boxes, start)
+        if out.stopped:
+            out.undecided.extend((a, b) for *_, a, b, _ in queue)
             break
-        a, b, depth = queue.pop()
+        *_, a, b, depth = heapq.heappop(queue)
         out.boxes += 1
         box = evaluator.box(a, b)
         region = where(box)
@@ -178,7 +184,9 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             k = widest(a, b, scale, domain_axes)
         else:
             k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
-        queue.extend((*half, depth + 1) for half in _split(a, b, scale, k))
+        for c, e in _split(a, b, scale, k):
+            heapq.heappush(queue, (-float(np.prod((e - c) / scale)), counter, c, e, depth + 1))
+            counter += 1
     out.enclosures = _merge(F, J, out.enclosures, evaluator, smooth)
     out.seconds = time.perf_counter() - start
     return out

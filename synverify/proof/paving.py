@@ -7,7 +7,8 @@ Each box of the region ends in one of four sets:
   :mod:`~synverify.proof.factored`), and the leaf says which (``P`` or ``F``);
 - *refuted*: a point of the box, in 𝒳, violates: g < 0 in floating point and, at that exact
   point, the interval enclosure is < 0 (a witness checked twice);
-- *undecided*: the budget (boxes, depth) ran out before either;
+- *undecided*: the budget (boxes, depth) ran out before either — or the wall-clock safety
+  stop did, which the paving's ``stopped`` then says (:data:`SAFETY_STOP`);
 - *outside*: the box certainly misses the region (𝒳, a boundary component, …).
 
 The caller gives the region as ``where(box) -> "in" | "out" | "partial"``; a partial box is
@@ -33,10 +34,10 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest"]
+__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest"]
 
 BATCH = 64
-"""Boxes taken from the heap at once (one vectorized midpoint evaluation per batch: the float
+"""Boxes taken from the queue at once (one vectorized midpoint evaluation per batch: the float
 check costs about as much per call for 16 points as for 64)."""
 
 LEAF = {"P": "proved", "F": "proved by the second (factored) enclosure", "O": "outside the region",
@@ -49,13 +50,31 @@ THIN = 2.0 ** -20
 then the widest coordinate is, so a box whose enclosure stays undefined still shrinks."""
 
 
+BOX_BUDGET = "box budget reached"
+SAFETY_STOP = "wall-clock safety stop"
+"""The two reasons a run of the engine stops before it decided every box: its work budget,
+which makes the verdict a function of the design and the budget, and the wall-clock safety
+stop, which does not and says so (the verdict it leaves is inconclusive)."""
+
+
 @dataclasses.dataclass(frozen=True)
 class PavingBudget:
-    """How hard a paving may try: boxes evaluated, halvings per coordinate, seconds."""
+    """How hard a paving may try: boxes evaluated, halvings per coordinate — the work that
+    decides. ``seconds`` is no budget but a wall-clock safety stop (None: none)."""
 
     max_boxes: int = 20_000
     max_depth: int = 40
-    seconds: float = 30.0
+    seconds: float | None = None
+
+    def stop(self, boxes, start) -> str:
+        """Why a run begun at ``start`` (``time.perf_counter``) stops after ``boxes`` boxes: the
+        box budget, the safety stop, or '' while it may go on."""
+        if boxes >= self.max_boxes:
+            return BOX_BUDGET
+        if self.seconds is not None and time.perf_counter() - start > self.seconds:
+            return (f"{SAFETY_STOP} after {self.seconds:g} s, {boxes} of {self.max_boxes} boxes "
+                    "evaluated (the load, not the budget, ended the run)")
+        return ""
 
 
 @dataclasses.dataclass
@@ -71,6 +90,7 @@ class Paving:
     boxes: int = 0
     seconds: float = 0.0
     stopped: str = ""
+    box_volume: float = 0.0   # the search box's
     leaves: dict = dataclasses.field(default_factory=dict)  # path ("0"/"1" per halving) → LEAF code
     axes: dict = dataclasses.field(default_factory=dict)    # path → coordinate, for a halving off the widest
 
@@ -94,7 +114,9 @@ class Paving:
         return {"status": self.status, "boxes_evaluated": self.boxes,
                 "boxes": {"proved": len(self.proved), "refuted": len(self.refuted),
                           "undecided": len(self.undecided), "outside": self.outside},
-                "volume": self.volumes(), "seconds": round(self.seconds, 3),
+                "volume": self.volumes(), "undecided_fraction": (self.volumes()["undecided"] / self.box_volume
+                                                                 if self.box_volume > 0 else 0.0),
+                "seconds": round(self.seconds, 3),
                 **({"stopped": self.stopped} if self.stopped else {})}
 
     def tree(self) -> str:
@@ -193,6 +215,41 @@ def _as_arrays(boxes):
     return list(zip(lows, highs))
 
 
+class _Queue:
+    """The boxes waiting to be split, taken in two orders by turns: the lowest enclosure of g
+    first (best first: a narrow violation is reached in about 4 × its depth boxes, not after
+    the whole box is refined to its width) and the shallowest box first (breadth first: the
+    budget reaches every part of the box before it goes deep anywhere, so one hard spot
+    cannot take it all). The oldest of equals first in each; a box is taken once."""
+
+    def __init__(self):
+        self.lowest, self.largest, self.taken, self.count = [], [], set(), 0
+
+    def __len__(self):
+        return self.count - len(self.taken)
+
+    def push(self, key, entry):
+        """Add ``entry`` (lo, hi, intervals, depth, inside, path) under the enclosure's lower bound."""
+        self.count += 1
+        heapq.heappush(self.lowest, (key, self.count, entry))
+        heapq.heappush(self.largest, (entry[3], self.count, entry))
+
+    def _take(self, heap):
+        while True:
+            _, n, entry = heapq.heappop(heap)
+            if n not in self.taken:
+                self.taken.add(n)
+                return entry
+
+    def batch(self, size):
+        """Up to ``size`` entries, from each order by turns."""
+        return [self._take(self.largest if k % 2 else self.lowest) for k in range(min(size, len(self)))]
+
+    def left(self):
+        """The entries not taken, in a deterministic order."""
+        return [entry for _, n, entry in sorted(self.lowest, key=lambda item: item[1]) if n not in self.taken]
+
+
 def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingBudget(),
          covered=None, evaluator=ARB, candidate=None, domain_axes=None, tighter=None):
     """Pave the box [lo, hi] for ``form(box)[0] ≥ 0`` (> 0 if ``strict``).
@@ -217,7 +274,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     tighter : callable, optional
         A second enclosure of g (``tighter(box)[0]``, same evaluator), tried where the natural
         one does not decide; a box it proves is a leaf ``F``, and the larger of the two lower
-        bounds orders the heap.
+        bounds orders the best-first turn.
     """
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -227,24 +284,24 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     among = None if domain_axes is None else tuple(bool(m) for m in domain_axes)
     deepest = budget.max_depth * len(lo)
     interval = evaluator.interval
-    out = Paving()
+    out = Paving(box_volume=float(np.prod(hi - lo)))
     proved, refuted, undecided = [], [], []  # boxes as tuples of floats, arrays at the end
-    # best first: the box with the lowest enclosure is split next, so a narrow violation is
-    # reached in depth × 2 boxes, not after the whole box is refined to its width. An entry
-    # keeps its box's intervals: a half shares all but the halved one with its parent, and a
-    # box inside a box certainly in the region is in it too (``where`` runs once per branch)
+    # two orders take turns over the boxes to split (see :class:`_Queue`). A box keeps its
+    # intervals: a half shares all but the halved one with its parent, and a box inside a box
+    # certainly in the region is in it too (``where`` runs once per branch)
     root = (tuple(lo.tolist()), tuple(hi.tolist()))
-    heap, counter = [(-math.inf, 0, *root, evaluator.box(*root), 0, False, "")], 1
-    while heap:
-        if out.boxes >= budget.max_boxes or time.perf_counter() - start > budget.seconds:
-            out.stopped = ("box budget" if out.boxes >= budget.max_boxes else "time budget") + " reached"
-            undecided.extend((a, b) for _, _, a, b, *_ in heap)
-            out.leaves.update((path, "U") for *_, path in heap)
+    queue = _Queue()
+    queue.push(-math.inf, (*root, evaluator.box(*root), 0, False, ""))
+    while queue:
+        out.stopped = budget.stop(out.boxes, start)
+        if out.stopped:
+            left = queue.left()
+            undecided.extend((a, b) for a, b, *_ in left)
+            out.leaves.update((path, "U") for *_, path in left)
             break
-        # a small batch of the lowest boxes: their midpoints are tried in one numpy call
-        batch = [heapq.heappop(heap) for _ in range(min(BATCH, len(heap)))]
+        # a small batch: their midpoints are tried in one numpy call
         pending = []
-        for _, _, a, b, box, depth, inside, path in batch:
+        for a, b, box, depth, inside, path in queue.batch(BATCH):
             if covered is not None and covered(np.array(a), np.array(b)):
                 out.leaves[path] = "C"
                 continue
@@ -293,8 +350,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             for side, (c, e) in zip("01", _split(a, b, scale, k)):
                 half = box.copy()
                 half[k] = interval(c[k], e[k])  # the other intervals are the parent's
-                heapq.heappush(heap, (key, counter, c, e, half, depth + 1, region == "in", path + side))
-                counter += 1
+                queue.push(key, (c, e, half, depth + 1, region == "in", path + side))
     out.proved, out.refuted, out.undecided = _as_arrays(proved), _as_arrays(refuted), _as_arrays(undecided)
     out.seconds = time.perf_counter() - start
     return out
