@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from .forms import ARB
-from .paving import PavingBudget, _split, widest
+from .paving import PavingBudget, _split, volume_fraction, widest
 
 __all__ = ["ZeroSearch", "enclose_zeros", "krawczyk_step"]
 
@@ -39,7 +39,7 @@ class ZeroSearch:
     boxes: int = 0
     seconds: float = 0.0
     stopped: str = ""
-    box_volume: float = 0.0   # the search box's
+    root: tuple = ()          # the search box (lo, hi)
 
     @property
     def complete(self) -> bool:
@@ -51,7 +51,7 @@ class ZeroSearch:
         return {"zeros_enclosed": len(self.enclosures), "boxes_evaluated": self.boxes,
                 "boxes_excluded": self.excluded, "boxes_outside": self.outside,
                 "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
-                "undecided_fraction": undecided / self.box_volume if self.box_volume > 0 else 0.0,
+                "undecided_fraction": volume_fraction(self.undecided, self.root),
                 "seconds": round(self.seconds, 3), **({"stopped": self.stopped} if self.stopped else {})}
 
 
@@ -140,7 +140,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
-    out = ZeroSearch(box_volume=float(np.prod(hi - lo)))
+    out = ZeroSearch(root=(lo, hi))
     # the largest box first (relative to the search box; the oldest of equals), so the budget
     # reaches every part before it goes deep anywhere: the undecided volume falls as it grows
     queue, counter = [(-1.0, 0, lo, hi, 0)], 1

@@ -34,7 +34,8 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest"]
+__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest",
+           "volume_fraction"]
 
 BATCH = 64
 """Boxes taken from the queue at once (one vectorized midpoint evaluation per batch: the float
@@ -90,7 +91,7 @@ class Paving:
     boxes: int = 0
     seconds: float = 0.0
     stopped: str = ""
-    box_volume: float = 0.0   # the search box's
+    root: tuple = ()          # the search box (lo, hi)
     leaves: dict = dataclasses.field(default_factory=dict)  # path ("0"/"1" per halving) → LEAF code
     axes: dict = dataclasses.field(default_factory=dict)    # path → coordinate, for a halving off the widest
 
@@ -114,8 +115,7 @@ class Paving:
         return {"status": self.status, "boxes_evaluated": self.boxes,
                 "boxes": {"proved": len(self.proved), "refuted": len(self.refuted),
                           "undecided": len(self.undecided), "outside": self.outside},
-                "volume": self.volumes(), "undecided_fraction": (self.volumes()["undecided"] / self.box_volume
-                                                                 if self.box_volume > 0 else 0.0),
+                "volume": self.volumes(), "undecided_fraction": volume_fraction(self.undecided, self.root),
                 "seconds": round(self.seconds, 3),
                 **({"stopped": self.stopped} if self.stopped else {})}
 
@@ -134,6 +134,17 @@ class Paving:
             else:
                 out.append(code)
         return "".join(out)
+
+
+def volume_fraction(boxes, root) -> float:
+    """The boxes' share of the box ``root`` = (lo, hi) by volume, over its coordinates of positive
+    width (a coordinate the box holds fixed, as a single value of θ, does not make every share
+    0); 0 without a root."""
+    if not root:
+        return 0.0
+    lo, hi = root
+    wide = hi > lo
+    return float(sum(np.prod(((b - a) / (hi - lo))[wide]) for a, b in boxes))
 
 
 def _scale(lo, hi):
@@ -284,7 +295,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     among = None if domain_axes is None else tuple(bool(m) for m in domain_axes)
     deepest = budget.max_depth * len(lo)
     interval = evaluator.interval
-    out = Paving(box_volume=float(np.prod(hi - lo)))
+    out = Paving(root=(lo, hi))
     proved, refuted, undecided = [], [], []  # boxes as tuples of floats, arrays at the end
     # two orders take turns over the boxes to split (see :class:`_Queue`). A box keeps its
     # intervals: a half shares all but the halved one with its parent, and a box inside a box
