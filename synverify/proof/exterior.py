@@ -43,7 +43,7 @@ import numpy as np
 import sympy as sp
 
 from .forms import ARB, MPMATH_IV, IntervalForm, switching_functions
-from .paving import PavingBudget
+from .paving import PavingBudget, Queue
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
            "exterior_nonzero", "exterior_zero_free"]
@@ -682,23 +682,25 @@ class ExteriorResult:
 
 
 class _Paving:
-    """Best-first splitting of one box until ``test(lo, hi, depth)`` says "done" for each box;
-    ``test`` returns ("done" | "split" | witness point, key), the key ordering the halves.
+    """Splitting of one box until ``test(lo, hi, depth)`` says "done" for each box; ``test``
+    returns ("done" | "split" | witness point, key), the key ordering the halves in the best-first
+    turns of a :class:`~synverify.proof.paving.Queue`, the shallowest box taking the others.
     Resumable: :meth:`run` goes on from the boxes the last run left."""
 
     def __init__(self, test, lo, hi, max_depth):
         self.test, self.max_depth = test, max_depth
         self.scale = np.where(hi > lo, hi - lo, 1.0)
-        self.heap, self.counter, self.capped = [(-np.inf, 0, lo, hi, 0)], 1, False
+        self.queue, self.capped = Queue(), False
+        self.queue.push(-np.inf, 0, (lo, hi, 0))
 
     def run(self, max_boxes, deadline):
         """At most ``max_boxes`` more boxes, and none after the safety stop's ``deadline`` (a
         ``time.perf_counter`` value): (complete, boxes, witness-or-None)."""
         boxes = 0
-        while self.heap:
+        while self.queue:
             if boxes >= max_boxes or time.perf_counter() > deadline:
                 return False, boxes, None
-            _, _, a, b, depth = heapq.heappop(self.heap)
+            (a, b, depth), = self.queue.batch()
             boxes += 1
             verdict, key = self.test(a, b, depth)
             if isinstance(verdict, np.ndarray):
@@ -713,9 +715,8 @@ class _Paving:
             left_hi, right_lo = b.copy(), a.copy()
             left_hi[k], right_lo[k] = mid, mid
             key = key if np.isfinite(key) else -np.inf
-            heapq.heappush(self.heap, (key, self.counter, a, left_hi, depth + 1))
-            heapq.heappush(self.heap, (key, self.counter + 1, right_lo, b, depth + 1))
-            self.counter += 2
+            self.queue.push(key, depth + 1, (a, left_hi, depth + 1))
+            self.queue.push(key, depth + 1, (right_lo, b, depth + 1))
         return not self.capped, boxes, None
 
 

@@ -4,8 +4,8 @@ For a box X with midpoint c and Y ≈ (mid 𝒟F(X))⁻¹ (floating point; any m
 K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c) in interval arithmetic. K(X) ⊂ int X proves that F
 has exactly one zero in X (and it lies in K(X)); K(X) ∩ X = ∅, or an enclosure of some Fᵢ
 on X that excludes 0 (natural, or centred Fᵢ(c) + 𝒟Fᵢ(X)(X − c)), proves that X has none.
-Other boxes are contracted to X ∩ K(X) and split, the largest first (relative to the search
-box), so the budget reaches every part of the box before it goes deep anywhere. A box the
+Other boxes are contracted to X ∩ K(X) and split, the largest first (by its widest side
+relative to the search box), so the budget reaches every part of the box before it goes deep anywhere. A box the
 budget (boxes, halvings) leaves is *undecided*: a zero may hide there.
 
 A box is halved along the coordinate of the largest smear w_j · max_i Σ_k |Y_ik| |𝒟F(X)_kj|
@@ -141,8 +141,9 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
     out = ZeroSearch(root=(lo, hi))
-    # the largest box first (relative to the search box; the oldest of equals), so the budget
-    # reaches every part before it goes deep anywhere: the undecided volume falls as it grows
+    # the largest box first — by its widest side relative to the search box (a box a contraction
+    # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
+    # before it goes deep anywhere: the undecided volume falls as it grows
     queue, counter = [(-1.0, 0, lo, hi, 0)], 1
     while queue:
         out.stopped = budget.stop(out.boxes, start)
@@ -185,7 +186,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         else:
             k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
         for c, e in _split(a, b, scale, k):
-            heapq.heappush(queue, (-float(np.prod((e - c) / scale)), counter, c, e, depth + 1))
+            heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
             counter += 1
     out.enclosures = _merge(F, J, out.enclosures, evaluator, smooth)
     out.seconds = time.perf_counter() - start

@@ -34,7 +34,7 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest",
+__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "Queue", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest",
            "volume_fraction"]
 
 BATCH = 64
@@ -226,35 +226,37 @@ def _as_arrays(boxes):
     return list(zip(lows, highs))
 
 
-class _Queue:
-    """The boxes waiting to be split, taken in two orders by turns: the lowest enclosure of g
-    first (best first: a narrow violation is reached in about 4 × its depth boxes, not after
-    the whole box is refined to its width) and the shallowest box first (breadth first: the
-    budget reaches every part of the box before it goes deep anywhere, so one hard spot
-    cannot take it all). The oldest of equals first in each; a box is taken once."""
+class Queue:
+    """The boxes waiting to be split, taken in two orders by turns: the lowest key (the lower
+    bound of g's enclosure: best first, so a narrow violation is reached in about 4 × its depth
+    boxes, not after the whole box is refined to its width) and the shallowest box (breadth
+    first: the budget reaches every part of the box before it goes deep anywhere, so one hard
+    spot cannot take it all). The oldest of equals first in each; a box is taken once."""
 
     def __init__(self):
-        self.lowest, self.largest, self.taken, self.count = [], [], set(), 0
+        self.lowest, self.largest, self.taken, self.count, self.turn = [], [], set(), 0, 0
 
     def __len__(self):
         return self.count - len(self.taken)
 
-    def push(self, key, entry):
-        """Add ``entry`` (lo, hi, intervals, depth, inside, path) under the enclosure's lower bound."""
+    def push(self, key, depth, entry):
+        """Add ``entry``, a box ``depth`` halvings deep, under ``key``."""
         self.count += 1
         heapq.heappush(self.lowest, (key, self.count, entry))
-        heapq.heappush(self.largest, (entry[3], self.count, entry))
+        heapq.heappush(self.largest, (depth, self.count, entry))
 
-    def _take(self, heap):
+    def _take(self):
+        heap = self.largest if self.turn % 2 else self.lowest
+        self.turn += 1
         while True:
             _, n, entry = heapq.heappop(heap)
             if n not in self.taken:
                 self.taken.add(n)
                 return entry
 
-    def batch(self, size):
+    def batch(self, size=1):
         """Up to ``size`` entries, from each order by turns."""
-        return [self._take(self.largest if k % 2 else self.lowest) for k in range(min(size, len(self)))]
+        return [self._take() for _ in range(min(size, len(self)))]
 
     def left(self):
         """The entries not taken, in a deterministic order."""
@@ -297,12 +299,12 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     interval = evaluator.interval
     out = Paving(root=(lo, hi))
     proved, refuted, undecided = [], [], []  # boxes as tuples of floats, arrays at the end
-    # two orders take turns over the boxes to split (see :class:`_Queue`). A box keeps its
+    # two orders take turns over the boxes to split (see :class:`Queue`). A box keeps its
     # intervals: a half shares all but the halved one with its parent, and a box inside a box
     # certainly in the region is in it too (``where`` runs once per branch)
     root = (tuple(lo.tolist()), tuple(hi.tolist()))
-    queue = _Queue()
-    queue.push(-math.inf, (*root, evaluator.box(*root), 0, False, ""))
+    queue = Queue()
+    queue.push(-math.inf, 0, (*root, evaluator.box(*root), 0, False, ""))
     while queue:
         out.stopped = budget.stop(out.boxes, start)
         if out.stopped:
@@ -361,7 +363,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             for side, (c, e) in zip("01", _split(a, b, scale, k)):
                 half = box.copy()
                 half[k] = interval(c[k], e[k])  # the other intervals are the parent's
-                queue.push(key, (c, e, half, depth + 1, region == "in", path + side))
+                queue.push(key, depth + 1, (c, e, half, depth + 1, region == "in", path + side))
     out.proved, out.refuted, out.undecided = _as_arrays(proved), _as_arrays(refuted), _as_arrays(undecided)
     out.seconds = time.perf_counter() - start
     return out
