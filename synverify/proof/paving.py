@@ -34,8 +34,8 @@ import numpy as np
 
 from .forms import ARB
 
-__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "Queue", "BATCH", "LEAF", "THIN", "leaves_of_tree", "widest",
-           "volume_fraction"]
+__all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "Queue", "BATCH", "LEAF", "THIN",
+           "leaves_of_tree", "widest", "volume_fraction"]
 
 BATCH = 64
 """Boxes taken from the queue at once (one vectorized midpoint evaluation per batch: the float
@@ -234,7 +234,7 @@ class Queue:
     spot cannot take it all). The oldest of equals first in each; a box is taken once."""
 
     def __init__(self):
-        self.lowest, self.largest, self.taken, self.count, self.turn = [], [], set(), 0, 0
+        self.lowest, self.shallowest, self.taken, self.count, self.turn = [], [], set(), 0, 0
 
     def __len__(self):
         return self.count - len(self.taken)
@@ -243,10 +243,10 @@ class Queue:
         """Add ``entry``, a box ``depth`` halvings deep, under ``key``."""
         self.count += 1
         heapq.heappush(self.lowest, (key, self.count, entry))
-        heapq.heappush(self.largest, (depth, self.count, entry))
+        heapq.heappush(self.shallowest, (depth, self.count, entry))
 
     def _take(self):
-        heap = self.largest if self.turn % 2 else self.lowest
+        heap = self.shallowest if self.turn % 2 else self.lowest
         self.turn += 1
         while True:
             _, n, entry = heapq.heappop(heap)
