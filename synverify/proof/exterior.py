@@ -35,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import itertools
+import math
 import time
 from fractions import Fraction
 
@@ -42,7 +43,7 @@ import numpy as np
 import sympy as sp
 
 from .forms import ARB, MPMATH_IV, IntervalForm, switching_functions
-from .paving import PavingBudget
+from .paving import PavingBudget, Queue
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
            "exterior_nonzero", "exterior_zero_free"]
@@ -650,6 +651,7 @@ class ExteriorResult:
     lower_bound: float = np.inf     # min over regions of the lower bound of tᵏ·E (positivity)
     boxes: int = 0
     seconds: float = 0.0
+    stopped: str = ""               # why regions were left undecided: the box budget or the safety stop
     evaluator: str = ARB.name
     fallback: int = 0               # regions evaluated in mpmath.iv although arb was asked for
     resolved: int = 0               # regions on which every Piecewise was decided region-wide
@@ -663,7 +665,7 @@ class ExteriorResult:
         return {"status": self.status, "scaling_powers": self.k, "regions": self.regions,
                 "regions_proved": self.proved_regions, "undecided_regions": self.undecided[:10],
                 "boxes_evaluated": self.boxes, "seconds": round(self.seconds, 3),
-                "evaluator": evaluator,
+                **({"stopped": self.stopped} if self.stopped else {}), "evaluator": evaluator,
                 "piecewise_resolved": f"{self.resolved} regions: every Piecewise condition decided on "
                                       "the whole region (mpmath.iv, its branch substituted)",
                 "dropped_terms": [{"term": term, "regions": n, "why": "≥ 0 branch by branch (sympy), "
@@ -680,22 +682,25 @@ class ExteriorResult:
 
 
 class _Paving:
-    """Best-first splitting of one box until ``test(lo, hi, depth)`` says "done" for each box;
-    ``test`` returns ("done" | "split" | witness point, key), the key ordering the halves.
+    """Splitting of one box until ``test(lo, hi, depth)`` says "done" for each box; ``test``
+    returns ("done" | "split" | witness point, key), the key ordering the halves in the best-first
+    turns of a :class:`~synverify.proof.paving.Queue`, the shallowest box taking the others.
     Resumable: :meth:`run` goes on from the boxes the last run left."""
 
     def __init__(self, test, lo, hi, max_depth):
         self.test, self.max_depth = test, max_depth
         self.scale = np.where(hi > lo, hi - lo, 1.0)
-        self.heap, self.counter, self.capped = [(-np.inf, 0, lo, hi, 0)], 1, False
+        self.queue, self.capped = Queue(), False
+        self.queue.push(-np.inf, 0, (lo, hi, 0))
 
     def run(self, max_boxes, deadline):
-        """At most ``max_boxes`` more boxes until ``deadline``: (complete, boxes, witness-or-None)."""
+        """At most ``max_boxes`` more boxes, and none after the safety stop's ``deadline`` (a
+        ``time.perf_counter`` value): (complete, boxes, witness-or-None)."""
         boxes = 0
-        while self.heap:
+        while self.queue:
             if boxes >= max_boxes or time.perf_counter() > deadline:
                 return False, boxes, None
-            _, _, a, b, depth = heapq.heappop(self.heap)
+            (a, b, depth), = self.queue.batch()
             boxes += 1
             verdict, key = self.test(a, b, depth)
             if isinstance(verdict, np.ndarray):
@@ -710,9 +715,8 @@ class _Paving:
             left_hi, right_lo = b.copy(), a.copy()
             left_hi[k], right_lo[k] = mid, mid
             key = key if np.isfinite(key) else -np.inf
-            heapq.heappush(self.heap, (key, self.counter, a, left_hi, depth + 1))
-            heapq.heappush(self.heap, (key, self.counter + 1, right_lo, b, depth + 1))
-            self.counter += 2
+            self.queue.push(key, depth + 1, (a, left_hi, depth + 1))
+            self.queue.push(key, depth + 1, (right_lo, b, depth + 1))
         return not self.capped, boxes, None
 
 
@@ -724,10 +728,11 @@ def _each_region(all_regions, budget, result, prepare):
     """``prepare(region)`` gives a string (why the region is undecided before any box) or a
     resumable ``solve(max_boxes, deadline) -> (complete, boxes, witness)``. A first pass gives
     every region at most FIRST_PASS boxes; then the undecided ones go on, pass after pass, each
-    with a fair share of what is left of the box and time budgets (what a region leaves unused
-    goes to the others in the next pass), until no region can use more; stops at a witness."""
+    with a fair share of what is left of the box budget (what a region leaves unused goes to the
+    others in the next pass), until no region can use more; stops at a witness, or at the
+    budget's wall-clock safety stop (``result.stopped`` says which stop left regions undecided)."""
     start = time.perf_counter()
-    deadline = start + budget.seconds
+    deadline = math.inf if budget.seconds is None else start + budget.seconds
     result.regions = len(all_regions)
     solvers, pending = {}, []
     for region in all_regions:
@@ -740,9 +745,7 @@ def _each_region(all_regions, budget, result, prepare):
         for index, region in enumerate(pending):
             left = len(pending) - index
             boxes = max(1, (budget.max_boxes - result.boxes) // left)
-            now = time.perf_counter()
-            complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes),
-                                                      now + max(0.0, deadline - now) / left)
+            complete, used, witness = solvers[region](boxes if cap is None else min(cap, boxes), deadline)
             result.boxes += used
             working |= used > 0 and not complete
             if witness is not None:
@@ -755,6 +758,7 @@ def _each_region(all_regions, budget, result, prepare):
                 undecided.append(region)
         pending, cap = undecided, None
     result.undecided += pending
+    result.stopped = budget.stop(result.boxes, start) if pending else ""
     result.status = "proved" if result.proved_regions == result.regions else "undecided"
     result.seconds = time.perf_counter() - start
 
