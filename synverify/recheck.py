@@ -1164,7 +1164,9 @@ class _Rechecker:
                       f"component {index} lies inside the search box (h ≠ 0 on every compactified "
                       f"region where x leaves it), re-run: {inside.status}")
             dependence = _free_dependence(q, index)
-            short = _short_of_a_period(q, index) if dependence == "periodic" else []
+            from .model.domain import short_of_a_period
+
+            short = short_of_a_period(q, index) if dependence == "periodic" else []
             covered = dependence == "none" or (dependence == "periodic" and not short)
             claim.add(CONSISTENCY, "sympy", covered, f"component {index}: the normal speed's dependence "
                       f"on the coordinates 𝒳 leaves free is {dependence!r}"
@@ -1262,20 +1264,6 @@ def _free_dependence(q, index):
     free = [c for c in q.coordinates if not any(c in h.free_symbols for h in q.domain)]
     speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
     return "none" if all(sp.simplify(sp.diff(speed, c)) == 0 for c in free) else dependence
-
-def _short_of_a_period(q, index):
-    """The free coordinates the normal speed on component ``index`` depends on (periodically)
-    along which the search box is narrower than 2π: its paving covers ℝ only along the others."""
-    import sympy as sp
-
-    from .model.quadruple import gradient
-
-    speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
-    lo, hi = q.search_box
-    return [str(c) for k, c in enumerate(q.coordinates)
-            if c in sp.sympify(speed).free_symbols and not any(c in h.free_symbols for h in q.domain)
-            and hi[k] - lo[k] < 2 * np.pi]
-
 
 def _floats(value, size, key):
     if not isinstance(value, list) or len(value) != size:

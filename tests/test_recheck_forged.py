@@ -136,3 +136,20 @@ def test_t_paved_over_less_than_a_period_of_a_free_angle_is_rejected(capsys, tmp
         code, out, failed = rechecked(capsys, tmp_path, forged(data, c=c))
         assert code == 1, out
         assert "the box spans less than one period 2π of theta" in failed["hybrid T"]
+
+
+def test_the_verifier_does_not_claim_a_period_the_box_does_not_span(tmp_path, quick):
+    """The same design verified: with θ ∈ [−3, 3] the paving of ∂𝒳 shows nothing about
+    θ ∈ (3, π], so the engine's T argument must not hold — for c = 0.995, where T fails there
+    (c + cos θ < 0 for |θ| > 3.04), nor for c = 1.5, where it holds but is not shown."""
+    from synverify.checks.paving import prove_tangent_component
+    from synverify.checks.tangent import normal_velocity, speed_dependence
+
+    namespace = {}
+    exec(PERIODIC_SPEED, namespace)
+    for c in (0.995, 1.5):
+        q = namespace["build"]({"speed": {"c": c}})
+        assert speed_dependence(q, 0) == "periodic"
+        argument, details = prove_tangent_component(q, 0, "periodic", quick, normal_velocity)
+        assert argument is None or argument.holds is False, argument
+        assert details["free_coordinates_covered"] is False

@@ -278,7 +278,7 @@ def check_critical_set(q, budget, seed, context=None):
                         "completeness not proved")
         if outside is not None and outside.status != "proved":
             completeness += (f"; outside it {outside.proved_regions} of {outside.regions} regions "
-                             "proved zero-free")
+                             "proved zero-free" + (f" ({outside.stopped})" if outside.stopped else ""))
         if zeros is not None and not zeros.complete:
             completeness += (f" (the interval engine left {len(zeros.undecided)} undecided box(es) "
                              f"in the search box: {zeros.stopped or 'depth limit'})")

@@ -133,7 +133,7 @@ def _growth_by_engine(q, budget, details, message, method):
         return Verdict.INCONCLUSIVE, message, method
     return (Verdict.INCONCLUSIVE,
             f"{message}; it did not: {undecided} of {outside.regions} compactified regions "
-            "undecided", method)
+            "undecided" + (f" ({outside.stopped})" if outside.stopped else ""), method)
 
 
 def check_c2(q, budget, seed, context=None):
@@ -371,8 +371,9 @@ def _positivity_left(details) -> str:
         left.append(_undecided(details["box"], "V > 0"))
     if details["outside_box"]["status"] != "proved":
         undecided = details["outside_box"]["regions"] - details["outside_box"]["regions_proved"]
+        stopped = details["outside_box"].get("stopped")
         left.append(f"{undecided} of {details['outside_box']['regions']} regions outside the search "
-                    "box undecided")
+                    "box undecided" + (f" ({stopped})" if stopped else ""))
     return "; ".join(left)
 
 

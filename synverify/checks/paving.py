@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from ..model.domain import short_of_a_period
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
 from ..proof.factored import FactoredForm, Intersection
@@ -379,7 +380,8 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
                         "certain in arb there)", paving.witness), details
     bounded = exterior_nonzero(q, [q.domain[index]], engine_budget(budget, 0.25), coordinates=q.x)
     details["component_inside_box"] = bounded.summary()
-    covered_free = dependence in ("none", "periodic")
+    # a periodic dependence is covered by the box only where it spans a whole period
+    covered_free = dependence == "none" or (dependence == "periodic" and not short_of_a_period(q, index))
     details["free_coordinates_covered"] = covered_free
     if paving.status == "proved" and bounded.status == "proved" and covered_free:
         return Argument(True, f"normal speed ≥ 0 on every box of the search box meeting component "

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-__all__ = ["bounded_x_box", "unbounded_mask", "free_dependence"]
+__all__ = ["bounded_x_box", "unbounded_mask", "free_dependence", "short_of_a_period"]
 
 
 def _ellipsoid_box(h, x):
@@ -106,3 +106,16 @@ def _integer_multiple(arg, free):
     (s,) = symbols
     k = sp.simplify(arg / s)
     return k.is_Integer and k != 0
+
+
+def short_of_a_period(q, index):
+    """The coordinates that 𝒳 leaves free and the normal speed on component ``index`` of ∂𝒳
+    depends on, along which the search box is narrower than one period 2π: a paving of the box
+    covers all of ℝ along a periodically entering coordinate only when it spans a period."""
+    from .quadruple import gradient
+
+    speed = (gradient(q.domain[index], q.x).T * q.closed_loop[: q.n, :])[0, 0]
+    lo, hi = q.search_box
+    constrained = set().union(*(sp.sympify(h).free_symbols for h in q.domain))
+    return [str(c) for k, c in enumerate(q.coordinates)
+            if c in sp.sympify(speed).free_symbols and c not in constrained and hi[k] - lo[k] < 2 * np.pi]
