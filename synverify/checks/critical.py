@@ -143,7 +143,9 @@ def holds_desired(q, lo, hi):
     a point a of 𝒜 at which F's arb enclosure contains 0 — its zero is then a, since C2 and C3
     make every point of 𝒜 an equilibrium (V = 0 only on the finite 𝒜 and V̇ ≤ 0 keep a flow from
     a at a); False when it holds none, so its zero is not in 𝒜; None when a periodic shift of a
-    point of 𝒜 lies within rounding of a face. Exact comparisons: a point near 𝒜 is not in 𝒜."""
+    point of 𝒜 lies within rounding of a face, or the box holds a point of 𝒜 where F ≠ 0 in arb
+    (𝒜 given rounded, as π: its zero is within the box's width of 𝒜, desired or not). Exact
+    comparisons: a point near 𝒜 is not in 𝒜."""
     iq, mask = interval_forms(q), q.periodic_mask
     verdict = False
     for a in np.asarray(q.desired, float).reshape(-1, q.n + q.r):
@@ -156,6 +158,7 @@ def holds_desired(q, lo, hi):
         values = iq.F(iq.evaluator.box(a, a))
         if not any(v.is_finite() and not v.contains(0) for v in values):
             return True
+        verdict = None
     return verdict
 
 
@@ -225,6 +228,8 @@ def check_critical_set(q, budget, seed, context=None):
             starts.append(q.lift_points(base_points) * (1 + 1e-3) + 1e-3)
         starts = np.vstack(starts)
         found = find_equilibria(cq, starts).reshape(-1, q.n + q.r)
+        mask = q.periodic_mask  # a root finder's step may leave the period: back into [−π, π)
+        found[:, mask] = (found[:, mask] + np.pi) % (2 * np.pi) - np.pi
         scale = box_scale(q)
         tol = 1e-6 * scale
         # the interval engine runs where no analytic argument decides Ψ (search first, then proof)
@@ -284,7 +289,8 @@ def check_critical_set(q, budget, seed, context=None):
                            "the search and the interval engine disagree")
             elif any(d is None for d in desired):
                 message = ("a Krawczyk enclosure lies within rounding of a periodic shift of a point "
-                           "of 𝒜: whether its zero is desired is not decided")
+                           "of 𝒜, or holds a point of 𝒜 where F ≠ 0 (𝒜 given rounded): whether its "
+                           "zero is desired is not decided")
             else:
                 status = Verdict.PROVED
                 message = (f"{len(undesired)} undesired and {int(shown_desired.sum())} desired critical "
@@ -311,7 +317,8 @@ def check_critical_set(q, budget, seed, context=None):
                            f"({int((~seen).sum())} proved point(s) not found, {int(extra.sum())} extra)")
         entries = [{"point": named(q, z), "desired": d is True, "V": float(cq.V(z[None])[0]),
                     "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None]))),
-                    "enclosed": box is not None, **({"near_desired_unproved": True} if n else {})}
+                    "enclosed": box is not None, **({"near_desired_unproved": True} if n else {}),
+                    **({"desired_undecided": True} if d is None else {})}
                    for z, d, box, n in zip(points, desired, point_boxes, near)]
         context.critical = CriticalSet(undesired, status, accepted, effort, zeros, undesired_boxes)
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
@@ -352,7 +359,11 @@ def proved_undesired(q, z, box=None):
     if box is None:
         return None
     iq = interval_forms(q)
-    if iq.where(iq.evaluator.box(*box)) != "in" or holds_desired(q, *box) is not False:
+    try:
+        region = iq.where(iq.evaluator.box(*box))
+    except NotCompilable:  # 𝒳's constraints have no arb enclosure: the box is not shown in 𝒳
+        return None
+    if region != "in" or holds_desired(q, *box) is not False:
         return None
     return box
 
@@ -370,7 +381,10 @@ def _c4_witness(q, cq, critical):
         box = proved_undesired(q, critical.undesired[i], critical.boxes[i] if critical.boxes else None)
         if box is None:
             continue
-        enclosure = interval_forms(q).mu(*box)
+        try:
+            enclosure = interval_forms(q).mu(*box)
+        except NotCompilable:  # V has no arb enclosure: μ ≤ δ is proved nowhere
+            return None
         if enclosure <= delta:  # certain for every point of the ball
             return critical.undesired[i], box, enclosure
     return None
@@ -425,8 +439,9 @@ def check_c4(q, budget, seed, context=None):
             details.update(confirmed_mu=mu_again, confirmed_residual_F=residual)
             status = Verdict.INCONCLUSIVE
             message = (f"μ = {gap:.6g} ≤ δ at a point the search found (one-point re-evaluation: μ = "
-                       f"{mu_again:.6g}, ‖F‖ = {residual:.2g}), but it is not a proved critical point: "
-                       "no box around it was proved to hold exactly one zero of F, in 𝒳 and off 𝒜")
+                       f"{mu_again:.6g}, ‖F‖ = {residual:.2g}), but it is no proved witness: no box around it "
+                       "was proved to hold exactly one zero of F, in 𝒳 and off 𝒜, with μ ≤ δ "
+                       "enclosed in arb on it")
         elif not np.isfinite(gap) and len(undesired):
             status, message = Verdict.INCONCLUSIVE, "μ is not finite at the undesired critical points"
         elif proof is not None and proof.holds:
@@ -454,7 +469,7 @@ def _a1_witness(base_q, critical, affordable):
             continue
         try:
             enclosure = sigma_jump_at(base_q, ARB.box(*box))
-        except IntervalUndecided:
+        except (IntervalUndecided, NotCompilable):
             continue
         if enclosure > affordable:
             return z, enclosure
