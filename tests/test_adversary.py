@@ -73,3 +73,40 @@ def test_no_arb_enclosure_is_no_crash(where, quick):
     results = run(no_arb(where), quick)
     assert results["C4"].status == Verdict.INCONCLUSIVE, results["C4"].message
     assert "no proved witness" in results["C4"].message
+
+
+x1, x2 = sp.symbols("x1 x2", real=True)
+
+
+def circle_manifold():
+    """𝒳 = S¹ given by the equality 1 − ‖x‖² = 0, ẋ = u·Jx (tangent), V = 1 − x₁ + θ²/2,
+    κ = −L_gV = −x₂, ϖ = −θ, Θ = {1}, 𝒜 = {(1, 0, 0)}. On S¹ the flow vanishes at x = (±1, 0),
+    θ = 0: the point (−1, 0, 0) is undesired with μ = V(·, 0) − V(·, 1) = −½ < δ = 0.1, so C4
+    fails, and it is a proved critical point even when Ψ as a whole is not proved."""
+    J, X = sp.Matrix([[0, -1], [1, 0]]), sp.Matrix([x1, x2])
+    return Quadruple(name="S1-manifold", x=(x1, x2), theta=(th,), f=sp.zeros(2, 1), g=J * X,
+                     V=1 - x1 + th ** 2 / 2, kappa=sp.Matrix([-x2]), varpi=sp.Matrix([-th]),
+                     Theta=((1.0,),), delta=0.1, desired=((1.0, 0.0, 0.0),), domain=(),
+                     manifold=(1 - x1 ** 2 - x2 ** 2,), parameters={},
+                     search_box=(-np.full(3, 2.0), np.full(3, 2.0)))
+
+
+def test_a_proved_critical_point_on_a_manifold_falsifies_C4(search_only):
+    """Before: a box on a manifold is never "in" 𝒳 for the region test (e = 0 is only met, not
+    contained), so no witness on a manifold was accepted and C4 stayed inconclusive."""
+    results = run(circle_manifold(), search_only)
+    assert results["Ψ"].status == Verdict.INCONCLUSIVE
+    assert results["C4"].status == Verdict.FALSIFIED, results["C4"].message
+    assert results["C4"].witness["x1"] == pytest.approx(-1.0, abs=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="holds_desired counts a point a of 𝒜 in the box as the box's "
+                   "zero when F's arb ball at a holds 0 — a rounding tolerance, not F(a) = 0: C4 is "
+                   "proved over a Ψ whose one zero, 3/10, is not the point 0.30000000000000004 of 𝒜")
+def test_a_zero_one_ulp_from_A_is_not_desired(quick):
+    """V = (x − 3/10)² + θ²/2 (3/10 exact), 𝒜 = {(0.1 + 0.2, 0)} = {(0.30000000000000004, 0)}.
+    Ψ = {(3/10, 0)}, which is not in 𝒜 as written: Ψ ∖ 𝒜 = {(3/10, 0)} with μ = −½ < δ, so
+    C4 fails as written (C2 too: V(𝒜) > 0), and is at best undecided if 𝒜 is read as rounded;
+    it is not proved."""
+    q = gradient_design("one-ulp", (x - sp.Rational(3, 10)) ** 2 + th ** 2 / 2, ((0.1 + 0.2, 0.0),))
+    assert run(q, quick)["C4"].status != Verdict.PROVED

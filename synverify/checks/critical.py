@@ -360,12 +360,20 @@ def proved_undesired(q, z, box=None):
         return None
     iq = interval_forms(q)
     try:
-        region = iq.where(iq.evaluator.box(*box))
+        inside = _in_X(q, iq, iq.evaluator.box(*box))
     except NotCompilable:  # 𝒳's constraints have no arb enclosure: the box is not shown in 𝒳
         return None
-    if region != "in" or holds_desired(q, *box) is not False:
+    if not inside or holds_desired(q, *box) is not False:
         return None
     return box
+
+
+def _in_X(q, iq, box):
+    """Whether the zero of Ψ's system in ``box`` lies in 𝒳: h ≥ 0 on the whole box (on a manifold
+    e = 0 holds at that zero, a row of the system, so only the inequalities are asked)."""
+    if not q.manifold:
+        return iq.where(box) == "in"
+    return all(iq.evaluator.lower(v) >= 0 for v in iq.constraints(box)[: len(q.domain)])
 
 
 def _c4_witness(q, cq, critical):
