@@ -7,10 +7,11 @@ import pytest
 import sympy as sp
 
 from synverify.checks.context import Context
-from synverify.checks.critical import check_c4, check_critical_set, holds_desired, unique_zero_box
+from synverify.checks.critical import check_a1, check_c4, check_critical_set, holds_desired, unique_zero_box
 from synverify.checks.definition import check_c3
 from synverify.checks.result import Verdict
-from synverify.model.quadruple import Quadruple
+from synverify.model.constructions import smooth
+from synverify.model.quadruple import Decomposition, Quadruple
 
 x, th = sp.symbols("x theta", real=True)
 
@@ -110,3 +111,25 @@ def test_a_zero_one_ulp_from_A_is_not_desired(quick):
     it is not proved."""
     q = gradient_design("one-ulp", (x - sp.Rational(3, 10)) ** 2 + th ** 2 / 2, ((0.1 + 0.2, 0.0),))
     assert run(q, quick)["C4"].status != Verdict.PROVED
+
+
+def shifted_base():
+    """A base with κ ≡ ς + Υσ: V = W(x) + ½(θ − x)², W′ = x(x − 1)(x − 2), ς = −W′, Υ = 1,
+    σ = θ − x, ϖ = x − θ, Θ = {1, 3}, 𝒜 = {(0, 0)}. Ψ = {θ = x, W′(x) = 0} = {(0, 0), (1, 1),
+    (2, 2)}. At (1, 1): ½(σ − σ(·, θ̄))² = ½(θ̄ − 1)² ∈ {0, 2}; at (2, 2): ½ for both θ̄. So
+    c_κ = 2 exactly (the jump to θ̄ = θ = 1 is 0, a ball holding 0)."""
+    W = sp.integrate(x * (x - 1) * (x - 2), x)
+    return gradient_design("shifted", W + (th - x) ** 2 / 2, ((0.0, 0.0),), Theta=((1.0,), (3.0,)),
+                           delta=0.3, decomposition=Decomposition(varsigma=sp.Matrix([-sp.diff(W, x)]),
+                                                                 Upsilon=sp.Matrix([[1]]),
+                                                                 sigma=sp.Matrix([th - x])))
+
+
+@pytest.mark.parametrize("gamma_s, verdict", [(0.01, Verdict.PROVED), (1.0, Verdict.FALSIFIED)])
+def test_a1_is_decided_where_a_sigma_jump_is_zero(gamma_s, verdict, quick):
+    """The construction affords c_κ ≤ (δ − δ_s)/γ_s = 0.25/γ_s: 25 > 2 (A1 holds) for γ_s = 0.01,
+    0.25 < 2 (A1 fails) for γ_s = 1. Before: arb's (a − b)**2 is NaN on the ball of the zero
+    jump at (1, 1), so c_κ was NaN and A1 was never proved (γ_s = 0.01 inconclusive)."""
+    a1 = check_a1(smooth(shifted_base(), gamma_s, 1.0, 0.05), quick, 0)
+    assert a1.status == verdict, a1.message
+    assert a1.details["c_kappa_enclosure"].contains(2) and a1.details["c_kappa_enclosure"].rad() < 1e-9

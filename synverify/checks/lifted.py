@@ -100,7 +100,9 @@ def sigma_jump_at(q, point):
     values = []
     for theta_bar in q.Theta:
         there = [enclose(e, {**at, **dict(zip(q.theta, theta_bar))}) for e in sigma]
-        values.append(sum(((a - b) ** 2 for a, b in zip(here, there)), arb(0)) / 2)
+        # the evaluator's square: arb's ** is NaN on a ball holding 0 (θ̄ = θ, or σ equal there)
+        square = ARB.functions["_ipow"]
+        values.append(sum((square(a - b, 2) for a, b in zip(here, there)), arb(0)) / 2)
     return _arb_max(values)
 
 
