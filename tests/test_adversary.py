@@ -133,3 +133,15 @@ def test_a1_is_decided_where_a_sigma_jump_is_zero(gamma_s, verdict, quick):
     a1 = check_a1(smooth(shifted_base(), gamma_s, 1.0, 0.05), quick, 0)
     assert a1.status == verdict, a1.message
     assert a1.details["c_kappa_enclosure"].contains(2) and a1.details["c_kappa_enclosure"].rad() < 1e-9
+
+
+def test_far_points_with_a_small_relative_residual_do_not_block_a_proved_psi(quick):
+    """V = eˣ − x − 1 + θ²/2: ∇V = (eˣ − 1, θ) vanishes only at 𝒜 = {(0, 0)}, and F → (1, −θ) as
+    x → −∞, so the root finder's far points (x ≈ −10¹², ‖F‖ = 1, small only relative to ‖z‖)
+    are no zeros; the engine and the exterior prove there are none: Ψ = 𝒜 is proved and C4
+    holds vacuously. Before: those points made Ψ "disagree" with the engine (inconclusive)."""
+    q = gradient_design("exp-valley", sp.exp(x) - x - 1 + th ** 2 / 2, ((0.0, 0.0),))
+    results = run(q, quick)
+    assert results["Ψ"].status == Verdict.PROVED, results["Ψ"].message
+    assert [p["desired"] for p in results["Ψ"].details["critical_points"]] == [True]
+    assert results["C4"].status == Verdict.PROVED

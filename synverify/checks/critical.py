@@ -179,27 +179,33 @@ def unique_zero_box(q, z):
     return box[0][:d], box[1][:d]
 
 
-def _classify(q, cq, found, holder, boxes, tol, prove):
+def _classify(q, cq, found, holder, boxes, tol, prove, complete=False):
     """Each point of Ψ as the search and the engine give it: (points, boxes, desired, near) with
     ``boxes[i]`` its unique-zero box (None if unproved), ``desired[i]`` True only when that box
     is proved to be a point of 𝒜 (:func:`holds_desired`; None when that is unsure), and
     ``near[i]`` for an unproved point within ``tol`` of 𝒜: neither desired nor shown undesired.
     One entry per engine box (the root finder's point in it, else its centre), then the root
     finder's points outside every box (``holder`` from :func:`_holding`), each with a box of its
-    own if ``prove`` and :func:`unique_zero_box` finds one."""
-    points, point_boxes = [], []
+    own if ``prove`` and :func:`unique_zero_box` finds one. When ``complete`` (every zero of F is
+    in an engine box: the box and the exterior are proved), a point outside them without a box
+    of its own is no zero (a small ‖F‖) and is left out; the count of those is returned last."""
+    points, point_boxes, dropped = [], [], 0
     for index, box in enumerate(boxes):
         inside = found[holder == index]
         points.append(inside[0] if len(inside) else (box[0] + box[1]) / 2)
         point_boxes.append(box)
     for z in found[holder < 0]:
+        box = unique_zero_box(q, z) if prove else None
+        if box is None and complete:
+            dropped += 1
+            continue
         points.append(z)
-        point_boxes.append(unique_zero_box(q, z) if prove else None)
+        point_boxes.append(box)
     points = np.array(points).reshape(-1, q.n + q.r)
     desired = [False if box is None else holds_desired(q, *box) for box in point_boxes]
     near = (cq.distance_to_desired(points) <= tol) if len(points) else np.zeros(0, bool)
     near &= np.array([box is None for box in point_boxes], bool)
-    return points, point_boxes, desired, near
+    return points, point_boxes, desired, near, dropped
 
 
 def check_critical_set(q, budget, seed, context=None):
@@ -238,10 +244,15 @@ def check_critical_set(q, budget, seed, context=None):
             zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
         except NotCompilable as error:
             zeros, engine_note = None, not_applicable(error)
+        try:
+            outside, outside_note = _zero_free_outside(q, budget, zeros), None
+        except NotCompilable as error:
+            outside, outside_note = None, not_applicable(error)
+        complete = outside is not None and outside.status == "proved"
         boxes = _engine_boxes(q, zeros)
         holder = _holding(found, boxes)
-        points, point_boxes, desired, near = _classify(q, cq, found, holder, boxes, tol,
-                                                       prove="critical" not in q.proofs)
+        points, point_boxes, desired, near, dropped = _classify(
+            q, cq, found, holder, boxes, tol, prove="critical" not in q.proofs, complete=complete)
         shown_desired = np.array([d is True for d in desired], bool)
         undesired = points[~shown_desired & ~near]
         undesired_boxes = [b for b, d, n in zip(point_boxes, shown_desired, near) if not d and not n]
@@ -253,10 +264,8 @@ def check_critical_set(q, budget, seed, context=None):
             method += "; Krawczyk interval branch and bound (arb) over the search box"
             details["interval_engine"] = zeros.summary()
             effort["interval_boxes"] = zeros.boxes
-        try:
-            outside = _zero_free_outside(q, budget, zeros)
-        except NotCompilable as error:
-            outside, details["interval_engine_outside_box"] = None, not_applicable(error)
+        if outside_note is not None:
+            details["interval_engine_outside_box"] = outside_note
         if outside is not None:
             details["interval_engine_outside_box"] = outside.summary()
             effort["interval_boxes"] += outside.boxes
@@ -272,6 +281,9 @@ def check_critical_set(q, budget, seed, context=None):
         found_by_engine = len(boxes) - len(np.unique(holder[holder >= 0]))
         if found_by_engine:
             completeness += f"; {found_by_engine} found only by the interval engine"
+        if dropped:
+            completeness += (f"; {dropped} root-finder point(s) outside every enclosure left out: F has "
+                             "no zero there (the engine and the exterior), ‖F‖ was only small")
         if near.any():
             completeness += (f"; {int(near.sum())} found within {tol:.2g} of 𝒜 but not proved to be "
                              "a point of 𝒜 (no unique-zero enclosure holding it): not counted as desired")
@@ -283,10 +295,10 @@ def check_critical_set(q, budget, seed, context=None):
                    f"desired critical point(s) proved (each in a unique-zero Krawczyk box)"
                    + (f", and {unproved} point(s) where ‖F‖ is small but no such box was proved"
                       if unproved else "") + f"; {completeness}")
-        if outside is not None and outside.status == "proved":
-            if (holder < 0).any():
-                message = ("the root finder found an equilibrium outside every Krawczyk enclosure: "
-                           "the search and the interval engine disagree")
+        if complete:
+            if len(points) > len(boxes):
+                message = ("the root finder found a zero of F (proved in a box of its own) outside "
+                           "every enclosure of the interval engine: the search and the engine disagree")
             elif any(d is None for d in desired):
                 message = ("a Krawczyk enclosure lies within rounding of a periodic shift of a point "
                            "of 𝒜, or holds a point of 𝒜 where F ≠ 0 (𝒜 given rounded): whether its "
@@ -297,7 +309,9 @@ def check_critical_set(q, budget, seed, context=None):
                            f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
                            f"({zeros.boxes} boxes, arb), a desired one only where its enclosure holds a "
                            f"point of 𝒜; outside the box F ≠ 0 on all {outside.regions} "
-                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})")
+                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})"
+                           + (f"; {dropped} root-finder point(s) outside every enclosure, where ‖F‖ is "
+                              "only small, left out" if dropped else ""))
                 method += f"; compactified exterior ({outside.evaluator})"
         if not len(Z):
             status, message = Verdict.INCONCLUSIVE, ("no point of 𝒳 with a finite flow was found by "
