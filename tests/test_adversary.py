@@ -145,3 +145,14 @@ def test_far_points_with_a_small_relative_residual_do_not_block_a_proved_psi(qui
     assert results["Ψ"].status == Verdict.PROVED, results["Ψ"].message
     assert [p["desired"] for p in results["Ψ"].details["critical_points"]] == [True]
     assert results["C4"].status == Verdict.PROVED
+
+
+def test_a_zero_just_outside_X_does_not_falsify_C4(quick):
+    """𝒳 = {2 − x² ≥ 0} = [−√2, √2], F = (x(x − c)(x + 3), −θ) with c = √2 + 10⁻¹⁷: the zeros
+    (c, 0) and (−3, 0) lie outside 𝒳, so Ψ_V ∖ 𝒜 = ∅ (𝒜 = {(0, 0)}) and C4 holds. The unique-
+    zero box of c straddles ∂𝒳 (it is 10⁻¹⁷ outside): μ ≤ δ enclosed on it is no witness.
+    Before: the proved Ψ's gap, taken over that box too, 'falsified' C4."""
+    c = sp.sqrt(2) + sp.Rational(1, 10 ** 17)
+    W = sp.integrate(-x * (x - c) * (x + 3), x)
+    q = gradient_design("outside-X", W + th ** 2 / 2, ((0.0, 0.0),), domain=(2 - x ** 2,))
+    assert run(q, quick)["C4"].status != Verdict.FALSIFIED

@@ -390,6 +390,19 @@ def _in_X(q, iq, box):
     return all(iq.evaluator.lower(v) >= 0 for v in iq.constraints(box)[: len(q.domain)])
 
 
+def _boxes_in_X(q, critical):
+    """Whether every undesired box of a proved Ψ lies in 𝒳 (an analytic Ψ's points are its
+    argument's): only then is a gap ≤ δ enclosed over them a gap of Ψ_V ∖ 𝒜 — a box that
+    straddles ∂𝒳 may hold a zero just outside 𝒳."""
+    if critical.proof is not None:
+        return True
+    iq = interval_forms(q)
+    try:
+        return all(_in_X(q, iq, iq.evaluator.box(*box)) for box in critical.boxes)
+    except NotCompilable:
+        return False
+
+
 def _c4_witness(q, cq, critical):
     """The first undesired point found with μ ≤ δ by the search that is a proved critical point
     with μ ≤ δ enclosed in arb on its box: (z, box, μ enclosure), or None."""
@@ -452,7 +465,7 @@ def check_c4(q, budget, seed, context=None):
                        f"re-evaluation: μ = {mu_again:.6g}, ‖F‖ = {residual:.2g})")
             method = "Krawczyk enclosure of the critical point and μ enclosed on it (arb)"
         elif proof is not None and proof.values.get("gap") is not None and \
-                proof.values["gap"] <= arb(repr(float(q.delta))):
+                proof.values["gap"] <= arb(repr(float(q.delta))) and _boxes_in_X(q, critical):
             status = Verdict.FALSIFIED
             message = (f"{proof.argument} ≤ δ = {q.delta:g}: some proved point of Ψ_V ∖ 𝒜 has μ ≤ δ")
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
