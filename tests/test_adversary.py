@@ -156,3 +156,14 @@ def test_a_zero_just_outside_X_does_not_falsify_C4(quick):
     W = sp.integrate(-x * (x - c) * (x + 3), x)
     q = gradient_design("outside-X", W + th ** 2 / 2, ((0.0, 0.0),), domain=(2 - x ** 2,))
     assert run(q, quick)["C4"].status != Verdict.FALSIFIED
+
+
+def test_a_point_of_A_given_in_another_period_is_found(quick):
+    """x an angle, V = 1 − cos(x − π/3) + θ²/2, 𝒜 written at x = π/3 + 4π (the same point of the
+    circle): Ψ = {(π/3, 0), (−2π/3, 0)} mod 2π, the first one 𝒜's. Before: only ±2π shifts were
+    tried, so (π/3, 0) was 'proved' undesired and Ψ proved with 0 desired points."""
+    q = gradient_design("other-period", 1 - sp.cos(x - sp.pi / 3) + th ** 2 / 2,
+                        ((np.pi / 3 + 4 * np.pi, 0.0),), half=3.0, periodic=(x,))
+    psi = run(q, quick)["Ψ"]
+    at_A = [p for p in psi.details["critical_points"] if abs(p["point"]["x"] - np.pi / 3) < 1e-9]
+    assert len(at_A) == 1 and (at_A[0]["desired"] or at_A[0].get("desired_undecided")), psi.message

@@ -123,15 +123,16 @@ def _engine_boxes(q, zeros):
 
 
 def _coordinate_holds(lo, hi, value, periodic):
-    """Whether [lo, hi] holds ``value`` (True/False), or on a periodic coordinate value ± 2π,
-    which floating point gives only to rounding: None when such a shift lies that close to a face."""
+    """Whether [lo, hi] holds ``value`` (True/False), or on a periodic coordinate value − 2πk for
+    the k ≠ 0 that reach one period around 0 (a point of 𝒜 may be given in any period), which
+    floating point gives only to rounding: None when such a shift lies that close to a face."""
     if lo <= value <= hi:
         return True
     if not periodic:
         return False
-    unsure = False
-    for shifted in (value - 2 * np.pi, value + 2 * np.pi):
-        margin = 1e-15 * (1 + abs(shifted))
+    unsure, turns = False, round(value / (2 * np.pi))
+    for shifted in (value - 2 * np.pi * k for k in (turns - 1, turns, turns + 1) if k):
+        margin = 1e-15 * (1 + abs(value))
         if lo + margin <= shifted <= hi - margin:
             return True
         unsure |= lo - margin <= shifted <= hi + margin
