@@ -161,7 +161,9 @@ def holds_desired(q, lo, hi):
     a point a of 𝒜 at which F's arb enclosure contains 0 — its zero is then a, since C2 and C3
     make every point of 𝒜 an equilibrium (V = 0 only on the finite 𝒜 and V̇ ≤ 0 keep a flow from
     a at a); False when it holds none, so its zero is not in 𝒜; None when a periodic shift of a
-    point of 𝒜 lies within rounding of a face. Exact comparisons: a point near 𝒜 is not in 𝒜."""
+    point of 𝒜 lies within rounding of a face, or the box holds a point of 𝒜 where F ≠ 0 in arb
+    (𝒜 given rounded, as π: its zero is within the box's width of 𝒜, desired or not). Exact
+    comparisons: a point near 𝒜 is not in 𝒜."""
     iq, mask = interval_forms(q), q.periodic_mask
     verdict = False
     for a in np.asarray(q.desired, float).reshape(-1, q.n + q.r):
@@ -174,6 +176,7 @@ def holds_desired(q, lo, hi):
         values = iq.F(iq.evaluator.box(a, a))
         if not any(v.is_finite() and not v.contains(0) for v in values):
             return True
+        verdict = None
     return verdict
 
 
@@ -194,27 +197,33 @@ def unique_zero_box(q, z):
     return box[0][:d], box[1][:d]
 
 
-def _classify(q, cq, found, holder, boxes, tol, prove):
+def _classify(q, cq, found, holder, boxes, tol, prove, complete=False):
     """Each point of Ψ as the search and the engine give it: (points, boxes, desired, near) with
     ``boxes[i]`` its unique-zero box (None if unproved), ``desired[i]`` True only when that box
     is proved to be a point of 𝒜 (:func:`holds_desired`; None when that is unsure), and
     ``near[i]`` for an unproved point within ``tol`` of 𝒜: neither desired nor shown undesired.
     One entry per engine box (the root finder's point in it, else its centre), then the root
     finder's points outside every box (``holder`` from :func:`_holding`), each with a box of its
-    own if ``prove`` and :func:`unique_zero_box` finds one."""
-    points, point_boxes = [], []
+    own if ``prove`` and :func:`unique_zero_box` finds one. When ``complete`` (every zero of F is
+    in an engine box: the box and the exterior are proved), a point outside them without a box
+    of its own is no zero (a small ‖F‖) and is left out; the count of those is returned last."""
+    points, point_boxes, dropped = [], [], 0
     for index, box in enumerate(boxes):
         inside = found[holder == index]
         points.append(inside[0] if len(inside) else (box[0] + box[1]) / 2)
         point_boxes.append(box)
     for z in found[holder < 0]:
+        box = unique_zero_box(q, z) if prove else None
+        if box is None and complete:
+            dropped += 1
+            continue
         points.append(z)
-        point_boxes.append(unique_zero_box(q, z) if prove else None)
+        point_boxes.append(box)
     points = np.array(points).reshape(-1, q.n + q.r)
     desired = [False if box is None else holds_desired(q, *box) for box in point_boxes]
     near = (cq.distance_to_desired(points) <= tol) if len(points) else np.zeros(0, bool)
     near &= np.array([box is None for box in point_boxes], bool)
-    return points, point_boxes, desired, near
+    return points, point_boxes, desired, near, dropped
 
 
 def check_critical_set(q, budget, seed, context=None):
@@ -251,10 +260,15 @@ def check_critical_set(q, budget, seed, context=None):
             zeros = None if "critical" in q.proofs else _zeros_in_box(q, budget)
         except NotCompilable as error:
             zeros, engine_note = None, not_applicable(error)
+        try:
+            outside, outside_note = _zero_free_outside(q, budget, zeros), None
+        except NotCompilable as error:
+            outside, outside_note = None, not_applicable(error)
+        complete = outside is not None and outside.status == "proved"
         boxes = _engine_boxes(q, zeros)
         holder = _holding(found, boxes)
-        points, point_boxes, desired, near = _classify(q, cq, found, holder, boxes, tol,
-                                                       prove="critical" not in q.proofs)
+        points, point_boxes, desired, near, dropped = _classify(
+            q, cq, found, holder, boxes, tol, prove="critical" not in q.proofs, complete=complete)
         shown_desired = np.array([d is True for d in desired], bool)
         undesired = points[~shown_desired & ~near]
         undesired_boxes = [b for b, d, n in zip(point_boxes, shown_desired, near) if not d and not n]
@@ -266,10 +280,8 @@ def check_critical_set(q, budget, seed, context=None):
             method += "; Krawczyk interval branch and bound (arb) over the search box"
             details["interval_engine"] = zeros.summary()
             effort["interval_boxes"] = zeros.boxes
-        try:
-            outside = _zero_free_outside(q, budget, zeros)
-        except NotCompilable as error:
-            outside, details["interval_engine_outside_box"] = None, not_applicable(error)
+        if outside_note is not None:
+            details["interval_engine_outside_box"] = outside_note
         if outside is not None:
             details["interval_engine_outside_box"] = outside.summary()
             effort["interval_boxes"] += outside.boxes
@@ -285,6 +297,9 @@ def check_critical_set(q, budget, seed, context=None):
         found_by_engine = len(boxes) - len(np.unique(holder[holder >= 0]))
         if found_by_engine:
             completeness += f"; {found_by_engine} found only by the interval engine"
+        if dropped:
+            completeness += (f"; {dropped} root-finder point(s) outside every enclosure left out: F has "
+                             "no zero there (the engine and the exterior), ‖F‖ was only small")
         if near.any():
             completeness += (f"; {int(near.sum())} found within {tol:.2g} of 𝒜 but not proved to be "
                              "a point of 𝒜 (no unique-zero enclosure holding it): not counted as desired")
@@ -296,20 +311,23 @@ def check_critical_set(q, budget, seed, context=None):
                    f"desired critical point(s) proved (each in a unique-zero Krawczyk box)"
                    + (f", and {unproved} point(s) where ‖F‖ is small but no such box was proved"
                       if unproved else "") + f"; {completeness}")
-        if outside is not None and outside.status == "proved":
-            if (holder < 0).any():
-                message = ("the root finder found an equilibrium outside every Krawczyk enclosure: "
-                           "the search and the interval engine disagree")
+        if complete:
+            if len(points) > len(boxes):
+                message = ("the root finder found a zero of F (proved in a box of its own) outside "
+                           "every enclosure of the interval engine: the search and the engine disagree")
             elif any(d is None for d in desired):
                 message = ("a Krawczyk enclosure lies within rounding of a periodic shift of a point "
-                           "of 𝒜: whether its zero is desired is not decided")
+                           "of 𝒜, or holds a point of 𝒜 where F ≠ 0 (𝒜 given rounded): whether its "
+                           "zero is desired is not decided")
             else:
                 status = Verdict.PROVED
                 message = (f"{len(undesired)} undesired and {int(shown_desired.sum())} desired critical "
                            f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
                            f"({zeros.boxes} boxes, arb), a desired one only where its enclosure holds a "
                            f"point of 𝒜; outside the box F ≠ 0 on all {outside.regions} "
-                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})")
+                           f"compactified regions ({outside.boxes} boxes, {outside.evaluator})"
+                           + (f"; {dropped} root-finder point(s) outside every enclosure, where ‖F‖ is "
+                              "only small, left out" if dropped else ""))
                 method += f"; compactified exterior ({outside.evaluator})"
         if not len(Z):
             status, message = Verdict.INCONCLUSIVE, ("no point of 𝒳 with a finite flow was found by "
@@ -329,7 +347,8 @@ def check_critical_set(q, budget, seed, context=None):
                            f"({int((~seen).sum())} proved point(s) not found, {int(extra.sum())} extra)")
         entries = [{"point": named(q, z), "desired": d is True, "V": float(cq.V(z[None])[0]),
                     "mu": float(cq.mu(z[None])[0]), "residual_F": float(np.linalg.norm(cq.F(z[None]))),
-                    "enclosed": box is not None, **({"near_desired_unproved": True} if n else {})}
+                    "enclosed": box is not None, **({"near_desired_unproved": True} if n else {}),
+                    **({"desired_undecided": True} if d is None else {})}
                    for z, d, box, n in zip(points, desired, point_boxes, near)]
         context.critical = CriticalSet(undesired, status, accepted, effort, zeros, undesired_boxes)
         return CheckResult("Ψ", status, None, None, method, message, effort, elapsed(),
@@ -370,9 +389,34 @@ def proved_undesired(q, z, box=None):
     if box is None:
         return None
     iq = interval_forms(q)
-    if iq.where(iq.evaluator.box(*box)) != "in" or holds_desired(q, *box) is not False:
+    try:
+        inside = _in_X(q, iq, iq.evaluator.box(*box))
+    except NotCompilable:  # 𝒳's constraints have no arb enclosure: the box is not shown in 𝒳
+        return None
+    if not inside or holds_desired(q, *box) is not False:
         return None
     return box
+
+
+def _in_X(q, iq, box):
+    """Whether the zero of Ψ's system in ``box`` lies in 𝒳: h ≥ 0 on the whole box (on a manifold
+    e = 0 holds at that zero, a row of the system, so only the inequalities are asked)."""
+    if not q.manifold:
+        return iq.where(box) == "in"
+    return all(iq.evaluator.lower(v) >= 0 for v in iq.constraints(box)[: len(q.domain)])
+
+
+def _boxes_in_X(q, critical):
+    """Whether every undesired box of a proved Ψ lies in 𝒳 (an analytic Ψ's points are its
+    argument's): only then is a gap ≤ δ enclosed over them a gap of Ψ_V ∖ 𝒜 — a box that
+    straddles ∂𝒳 may hold a zero just outside 𝒳."""
+    if critical.proof is not None:
+        return True
+    iq = interval_forms(q)
+    try:
+        return all(_in_X(q, iq, iq.evaluator.box(*box)) for box in critical.boxes)
+    except NotCompilable:
+        return False
 
 
 def _c4_witness(q, cq, critical):
@@ -388,7 +432,10 @@ def _c4_witness(q, cq, critical):
         box = proved_undesired(q, critical.undesired[i], critical.boxes[i] if critical.boxes else None)
         if box is None:
             continue
-        enclosure = interval_forms(q).mu(*box)
+        try:
+            enclosure = interval_forms(q).mu(*box)
+        except NotCompilable:  # V has no arb enclosure: μ ≤ δ is proved nowhere
+            return None
         if enclosure <= delta:  # certain for every point of the ball
             return critical.undesired[i], box, enclosure
     return None
@@ -434,7 +481,7 @@ def check_c4(q, budget, seed, context=None):
                        f"re-evaluation: μ = {mu_again:.6g}, ‖F‖ = {residual:.2g})")
             method = "Krawczyk enclosure of the critical point and μ enclosed on it (arb)"
         elif proof is not None and proof.values.get("gap") is not None and \
-                proof.values["gap"] <= arb(repr(float(q.delta))):
+                proof.values["gap"] <= arb(repr(float(q.delta))) and _boxes_in_X(q, critical):
             status = Verdict.FALSIFIED
             message = (f"{proof.argument} ≤ δ = {q.delta:g}: some proved point of Ψ_V ∖ 𝒜 has μ ≤ δ")
             method = "interval arithmetic (arb) at the proved critical set; cross-check: " + method
@@ -443,8 +490,9 @@ def check_c4(q, budget, seed, context=None):
             details.update(confirmed_mu=mu_again, confirmed_residual_F=residual)
             status = Verdict.INCONCLUSIVE
             message = (f"μ = {gap:.6g} ≤ δ at a point the search found (one-point re-evaluation: μ = "
-                       f"{mu_again:.6g}, ‖F‖ = {residual:.2g}), but it is not a proved critical point: "
-                       "no box around it was proved to hold exactly one zero of F, in 𝒳 and off 𝒜")
+                       f"{mu_again:.6g}, ‖F‖ = {residual:.2g}), but it is no proved witness: no box around it "
+                       "was proved to hold exactly one zero of F, in 𝒳 and off 𝒜, with μ ≤ δ "
+                       "enclosed in arb on it")
         elif not np.isfinite(gap) and len(undesired):
             status, message = Verdict.INCONCLUSIVE, "μ is not finite at the undesired critical points"
         elif proof is not None and proof.holds:
@@ -472,7 +520,7 @@ def _a1_witness(base_q, critical, affordable):
             continue
         try:
             enclosure = sigma_jump_at(base_q, ARB.box(*box))
-        except IntervalUndecided:
+        except (IntervalUndecided, NotCompilable):
             continue
         if enclosure > affordable:
             return z, enclosure
