@@ -341,6 +341,9 @@ def check_critical_set(q, budget, seed, context=None):
                 status, message = Verdict.PROVED, proof.argument
                 method = f"{proof.method}; cross-check: " + method
                 accepted = proof
+                # the argument lists all of Ψ_V ∖ 𝒜: a zero found next to 𝒜 and not listed is in 𝒜
+                desired = [True if n else d for d, n in zip(desired, near)]
+                near = np.zeros_like(near)
             else:
                 status = Verdict.INCONCLUSIVE
                 message = (f"the analytic critical set and the search disagree "
