@@ -115,7 +115,8 @@ def test_a_component_that_breaks_T_is_found(quick):
 def test_c1_uses_a_bounded_domain(search_only):
     """x in the annulus (bounded), V ≥ θ²/2: growth is needed, and searched, in θ only."""
     c1 = check_c1(annulus(), search_only, 0)
-    assert c1.status == Verdict.PASSED, c1
+    # the fitted bound holds on every sample, which is a search result, not a C1 verdict
+    assert c1.status == Verdict.INCONCLUSIVE and c1.details.get("search_growth_bound"), c1
     assert c1.details["bounded_x_box"] is not None
 
 
@@ -205,7 +206,8 @@ def test_c1_fit_and_check_halves_are_not_split_by_position(search_only):
                   delta=0.1, desired=((0.0, 0.0, 0.0, 0.0),), domain=(), parameters={},
                   search_box=(-3 * np.ones(4), 3 * np.ones(4)))
     result = check_c1(q, search_only, 2)
-    assert result.status == Verdict.PASSED and result.details["fresh_violations"] == 0, result
+    assert result.details.get("search_growth_bound") and result.details["fresh_violations"] == 0, result
+    assert result.status == Verdict.INCONCLUSIVE  # a fitted bound is never a verdict on its own
 
 
 def test_a_periodic_coordinate_is_searched_over_one_period_and_measured_mod_2pi(quick):
