@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 from synverify.simulation.batch import simulate_batch
 from synverify.simulation.closed_loop import simulate

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 from synverify.search.budget import budget as named_budget
 from synverify.simulation.confirm import confirm

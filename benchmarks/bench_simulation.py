@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state
 from synverify.simulation.hybrid import solve_hybrid

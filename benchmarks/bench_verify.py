@@ -22,7 +22,7 @@ import time
 import numpy as np
 import sympy as sp
 
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 
 

@@ -66,7 +66,7 @@ _EXPORTS = {
     "TerminationCause": "synverify.simulation.hybrid",
     "load_parameters": "synverify.navigation.params",
     "preset": "synverify.navigation.params",
-    "build_design": "synverify.navigation.model",
+    "build_design": "synverify.navigation.design",
     "SynverifyError": "synverify.errors",
     "ParameterError": "synverify.errors",
     "ModelError": "synverify.errors",

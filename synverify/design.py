@@ -21,11 +21,9 @@ import abc
 import copy
 from collections.abc import Mapping
 
-import numpy as np
-
 from .errors import ParameterError, SynverifyError, UserCodeError, shown
 
-__all__ = ["Design", "QuadrupleDesign", "CONTROLLERS", "call_user_code"]
+__all__ = ["Design", "CONTROLLERS", "call_user_code"]
 
 CONTROLLERS = ("hybrid", "smooth", "backstepping")
 """Quadruple names: the nominal one (Theorem 1) and the constructions of Prop. 1 and Prop. 2."""
@@ -126,52 +124,6 @@ class Design(abc.ABC):
         return []
 
 
-class QuadrupleDesign(Design):
-    """A design given by a user's builder: ``builder(parameters)`` returns a Quadruple (the
-    nominal one) or a mapping {name: Quadruple}; a ``[smooth]`` (and ``[backstepping]``)
-    table then adds Prop. 1 (and Prop. 2) quadruples by :mod:`synverify.model.constructions`."""
-
-    name = "user"
-
-    def __init__(self, parameters: Mapping, builder=None, source: str = ""):
-        self.builder, self.source = builder, source
-        super().__init__(parameters)
-        self.spec = {"module": source}
-
-    def __reduce__(self):
-        return _rebuild_user_design, (self.source, self.parameters)
-
-    def build(self, parameters):
-        from .errors import ModelError
-        from .model.quadruple import Quadruple
-
-        own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
-        what = f"the builder {self.source}"
-        try:
-            built = call_user_code(what, self.builder, own)
-        except ModelError as exc:  # Quadruple(...) refused the builder's data: say whose
-            if exc.rule is None:
-                raise ModelError(f"{exc.key} (built by {self.source})") from None
-            raise ModelError(f"{exc.key} (built by {self.source})", exc.rule, exc.value) from None
-        if isinstance(built, Design):
-            built = built.quadruples
-        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else built
-        if not (isinstance(quadruples, Mapping) and quadruples
-                and all(isinstance(q, Quadruple) for q in quadruples.values())):
-            raise ParameterError("design.module", f"{what} must return a Quadruple or a mapping "
-                                 f"{{name: Quadruple}}; it returned {_returned(built)}")
-        unknown = [name for name in quadruples if name not in CONTROLLERS]
-        if unknown:
-            raise ParameterError("design.module", f"{what} returned a mapping whose keys must be "
-                                 f"{', '.join(CONTROLLERS)}", unknown[0])
-        return _with_constructions(dict(quadruples), parameters)
-
-
-def _returned(value):
-    """What a builder returned, as a message shows it: None stays None, else type and value."""
-    return "None" if value is None else f"{type(value).__name__} {shown(value)}"
-
-
 def call_user_code(what: str, function, *args):
     """``function(*args)``, a user's own code (a builder, a design module): a failure is their
     mistake, one :class:`~synverify.errors.UserCodeError` line naming ``what`` (with the
@@ -186,12 +138,6 @@ def call_user_code(what: str, function, *args):
                             "parameter") from exc
     except Exception as exc:
         raise UserCodeError("design.module", f"{what} raised {type(exc).__name__}: {exc}") from exc
-
-
-def _rebuild_user_design(source, parameters):
-    from .registry import design_from_data
-
-    return design_from_data({"design": {"module": source}, **parameters})
 
 
 def _with_constructions(quadruples: dict, parameters: Mapping) -> dict:
@@ -218,6 +164,8 @@ def _with_constructions(quadruples: dict, parameters: Mapping) -> dict:
 
 def _section(parameters, name, keys):
     """A construction's table of positive numbers, validated (None when absent)."""
+    import numpy as np
+
     table = parameters.get(name)
     if table is None:
         return None

@@ -23,14 +23,16 @@ import importlib
 import importlib.util
 import json
 import sys
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
 from . import cache
-from .errors import ParameterError
+from .design import CONTROLLERS, Design, _with_constructions, call_user_code
+from .errors import ModelError, ParameterError, shown
 
 __all__ = ["BUILTIN", "PRESETS", "design_class", "design_from_data", "load_design", "preset_design",
-           "simulation_design"]
+           "simulation_design", "QuadrupleDesign"]
 
 BUILTIN = {
     "navigation": "synverify.navigation.design:NavigationDesign",
@@ -38,6 +40,60 @@ BUILTIN = {
     "two-obstacles": "synverify.two_obstacles:TwoObstaclesDesign",
 }
 ENTRY_POINTS = "synverify.designs"
+
+
+class QuadrupleDesign(Design):
+    """A design given by a user's builder: ``builder(parameters)`` returns a Quadruple (the
+    nominal one) or a mapping {name: Quadruple}; a ``[smooth]`` (and ``[backstepping]``)
+    table then adds Prop. 1 (and Prop. 2) quadruples by :mod:`synverify.model.constructions`."""
+
+    name = "user"
+
+    def __init__(self, parameters: Mapping, builder=None, source: str = ""):
+        self.builder, self.source = builder, source
+        super().__init__(parameters)
+        self.spec = {"module": source}
+
+    def __reduce__(self):
+        return _rebuild_user_design, (self.source, self.parameters)
+
+    def build(self, parameters):
+        from .model.quadruple import Quadruple
+
+        own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
+        what = f"the builder {self.source}"
+        try:
+            built = call_user_code(what, self.builder, own)
+        except ModelError as exc:  # Quadruple(...) refused the builder's data: say whose
+            if exc.rule is None:
+                raise ModelError(f"{exc.key} (built by {self.source})") from None
+            raise ModelError(f"{exc.key} (built by {self.source})", exc.rule, exc.value) from None
+        if isinstance(built, Design):
+            built = built.quadruples
+        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else built
+        if not (isinstance(quadruples, Mapping) and quadruples
+                and all(isinstance(q, Quadruple) for q in quadruples.values())):
+            raise ParameterError("design.module", f"{what} must return a Quadruple or a mapping "
+                                 f"{{name: Quadruple}}; it returned {_returned(built)}")
+        unknown = [name for name in quadruples if name not in CONTROLLERS]
+        if unknown:
+            raise ParameterError("design.module", f"{what} returned a mapping whose keys must be "
+                                 f"{', '.join(CONTROLLERS)}", unknown[0])
+        return _with_constructions(dict(quadruples), parameters)
+
+
+def _returned(value):
+    """What a builder returned, as a message shows it: None stays None, else type and value."""
+    return "None" if value is None else f"{type(value).__name__} {shown(value)}"
+
+
+def _returned(value):
+    """What a builder returned, as a message shows it: None stays None, else type and value."""
+    return "None" if value is None else f"{type(value).__name__} {shown(value)}"
+
+
+def _rebuild_user_design(source, parameters):
+    return design_from_data({"design": {"module": source}, **parameters})
 
 
 def _presets():
@@ -51,8 +107,6 @@ PRESETS = _presets()
 def _import(target: str, key: str, base: Path | None = None):
     """``module:attr`` or ``file.py:attr`` → (the object, the file of its module or None);
     ParameterError naming ``key``. Importing runs the user's module: its failure is theirs."""
-    from .design import call_user_code
-
     module_name, _, attr = target.partition(":")
     if not module_name or not attr:
         raise ParameterError(key, "must read 'package.module:function' or 'file.py:function'", target)
@@ -99,8 +153,6 @@ def design_from_data(data: dict, base: Path | None = None, proofs: bool = True):
     """The design a parsed design file describes (see the module docstring). ``proofs=False``
     builds a design class that attaches analytic arguments without them (what a simulation
     needs: building the arguments costs seconds)."""
-    from .design import Design, QuadrupleDesign
-
     if not isinstance(data, dict):
         raise ParameterError("file", "must be a TOML table of sections", data)
     data = dict(data)
@@ -137,8 +189,6 @@ def design_from_data(data: dict, base: Path | None = None, proofs: bool = True):
         if origin is None:
             design = target(*arguments)
         else:
-            from .design import call_user_code
-
             design = call_user_code(f"the design {spec['module']}", target, *arguments)
     elif callable(target):
         design = QuadrupleDesign(data, target, spec.get("module", spec.get("name")))

@@ -276,7 +276,7 @@ def states(q, params: NavigationParameters, regions=REGIONS, offsets=OFFSETS):
     Parameters
     ----------
     q : Quadruple
-        A quadruple of :func:`synverify.navigation.model.build_design` (or a variant of one made
+        A quadruple of :func:`synverify.navigation.design.build_design` (or a variant of one made
         with :meth:`Quadruple.with_changes`).
     params : NavigationParameters
         The parameter set ``q`` was built from.
@@ -294,7 +294,7 @@ def states(q, params: NavigationParameters, regions=REGIONS, offsets=OFFSETS):
     --------
     >>> import numpy as np
     >>> from hypothesis import given, settings
-    >>> from synverify.navigation.model import build_design
+    >>> from synverify.navigation.design import build_design
     >>> from synverify.navigation.params import preset
     >>> params = preset("paper")
     >>> design = build_design(params)

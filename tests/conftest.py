@@ -3,7 +3,7 @@
 import pytest
 
 from synverify.navigation.certify import certify_design
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 from synverify.search.budget import budget
 

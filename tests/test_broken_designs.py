@@ -9,7 +9,7 @@ from synverify.checks.critical import check_c4, check_critical_set
 from synverify.checks.definition import check_c3
 from synverify.checks.result import Verdict
 from synverify.navigation.certify import certify_design
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 
 
 def point(q, witness):

@@ -58,7 +58,7 @@ def test_verdicts_see_a_changed_status_or_method():
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
     from synverify.navigation.certify import certify_design
-    from synverify.navigation.model import build_design
+    from synverify.navigation.design import build_design
     from synverify.navigation.params import preset
     from synverify.search.budget import budget
 

@@ -27,7 +27,7 @@ def mp_critical_z(p):
 
 @pytest.mark.parametrize("name", ["paper", "fig2"])
 def test_critical_point_on_the_ray_three_ways(name, quick):
-    from synverify.navigation.model import build_design
+    from synverify.navigation.design import build_design
 
     p = preset(name)
     z_float, p_star, inside = analysis.critical_point_on_ray(p)

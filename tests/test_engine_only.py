@@ -12,7 +12,7 @@ from synverify.checks.result import Verdict
 from synverify.navigation.analysis import (boundary_normal_velocity_min, critical_point_on_ray,
                                            gap_closed_form)
 from synverify.navigation.certify import certify_design
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.search.budget import budget
 
 

@@ -191,7 +191,7 @@ def test_plugin_skips_a_construction_whose_section_is_absent(tmp_path):
     from pathlib import Path
 
     from synverify.pytest_plugin import quadruple_or_skip
-    from synverify.navigation.model import build_design
+    from synverify.navigation.design import build_design
 
     data = paper_dict()
     del data["backstepping"]

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from synverify.model.compiled import lambdify, point_functions, scalarize
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 from designs import circle
 

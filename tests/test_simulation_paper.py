@@ -57,7 +57,7 @@ def test_certificate_confirmations(paper_certificate):
 
 
 def test_gap_below_delta_is_contradicted_by_simulation(paper):
-    from synverify.navigation.model import build_design
+    from synverify.navigation.design import build_design
 
     q = build_design(paper.replace(delta=0.2), proofs=False).hybrid
     # at p* itself (an equilibrium in C: μ = gap < δ, so no jump) the arc stalls: a contradiction

@@ -12,7 +12,7 @@ from synverify.checks.region import validated_chart
 from synverify.checks.result import Verdict
 from synverify.checks.tangent import check_tangent
 from synverify.checks.tangent_chart import recheck_tangent_chart
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.navigation.params import preset
 
 

@@ -21,7 +21,7 @@ from synverify.checks.common import identity_points
 from synverify.model.identity import check_identity, reduces_to_zero
 from synverify.navigation.analysis import smooth_tangent_radius
 from synverify.navigation.certify import certify_design
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.verify import verify_quadruple
 
 

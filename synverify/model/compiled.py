@@ -24,7 +24,7 @@ from .. import cache
 from . import generated
 from .generated import (SIMULATION_FUNCTIONS, Evaluators, _numpy_function, _point_pair, _scalar_function,
                         _sha256, _source, _vectorized, from_source)
-from .quadruple import Quadruple, gradient
+from .calculus import gradient
 
 __all__ = ["CompiledQuadruple", "compile_quadruple", "vectorize", "scalarize", "point_functions", "lambdify",
            "lambdify_by_key", "expression_key", "structure_digest", "generated_entry"]
@@ -213,7 +213,7 @@ def scalarize(exprs, symbols, parameters):
     return _scalar_function(*_generated(exprs, symbols, parameters), len(exprs))
 
 
-def compile_quadruple(q: Quadruple) -> "CompiledQuadruple":
+def compile_quadruple(q) -> "CompiledQuadruple":
     """The :class:`CompiledQuadruple` of ``q``, kept in ``q.cache`` (it lives as long as q does:
     a module-level cache would keep every checked quadruple alive)."""
     if "compiled" not in q.cache:

@@ -22,19 +22,10 @@ import sympy as sp
 
 from .. import cache
 from ..errors import ModelError
+from .calculus import gradient, jacobian
 
 __all__ = ["Quadruple", "Decomposition", "Dissipation", "gradient", "jacobian", "cached_gradient",
            "cached_expressions", "symbolic_inputs"]
-
-
-def gradient(expr, symbols) -> sp.Matrix:
-    """Column vector ∇ expr with respect to ``symbols``."""
-    return sp.Matrix([sp.diff(expr, s) for s in symbols])
-
-
-def jacobian(vector: sp.Matrix, symbols) -> sp.Matrix:
-    """𝒟 vector = ∂vector/∂symbolsᵀ (the paper's Jacobian convention)."""
-    return vector.jacobian(sp.Matrix(list(symbols))) if symbols else sp.zeros(vector.rows, 0)
 
 
 def _digest(value) -> str:

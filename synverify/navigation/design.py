@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from ..design import Design
 
-__all__ = ["NavigationDesign"]
+__all__ = ["NavigationDesign", "build_design"]
 
 
 class NavigationDesign(Design):
@@ -80,3 +80,8 @@ class NavigationDesign(Design):
         from .certify import paper_notes
 
         return paper_notes()
+
+
+def build_design(params, proofs=True) -> NavigationDesign:
+    """The :class:`NavigationDesign` of a :class:`~synverify.navigation.params.NavigationParameters`."""
+    return NavigationDesign(params.to_toml_dict(), proofs=proofs)

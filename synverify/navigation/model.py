@@ -16,7 +16,7 @@ from ..model.constructions import backstepping, smooth
 from ..model.quadruple import Decomposition, Dissipation, Quadruple, cached_gradient
 from .params import NavigationParameters
 
-__all__ = ["build_design", "build_quadruples", "SYMBOLS", "phi", "rotation"]
+__all__ = ["build_quadruples", "SYMBOLS", "phi", "rotation"]
 
 p1, p2, theta = sp.symbols("p1 p2 theta", real=True)
 po1, po2, pd1, pd2 = sp.symbols("po1 po2 pd1 pd2", real=True)
@@ -65,13 +65,6 @@ def search_box(params: NavigationParameters):
                   + params.obstacle_radius + params.r_s)
     theta_half = max(math.pi, 2 * max(abs(t) for t in params.theta_set))
     return (np.array([*(centre - half), -theta_half]), np.array([*(centre + half), theta_half]))
-
-
-def build_design(params: NavigationParameters, proofs=True):
-    """The :class:`~synverify.navigation.design.NavigationDesign` of a parameter set."""
-    from .design import NavigationDesign
-
-    return NavigationDesign(params.to_toml_dict(), proofs=proofs)
 
 
 def build_quadruples(params: NavigationParameters, proofs=True) -> dict:

@@ -29,7 +29,7 @@ from .. import __version__
 from ..checks.result import CONDITIONS
 from . import catalog, plots
 from .runs import reference_starts, simulate_runs
-from .table import _witness
+from .table import RESULT, _witness
 
 __all__ = ["write_report", "design_digest", "FORMATS", "ALL_FORMATS", "DEPENDENCIES"]
 
@@ -40,8 +40,6 @@ DEPENDENCIES = ("numpy", "scipy", "sympy", "python-flint", "cvxpy", "clarabel", 
                 "matplotlib")
 STATUS_MARK = {"proved": "✔ proved", "passed": "✓ passed", "falsified": "✘ falsified",
                "inconclusive": "? inconclusive"}
-RESULT = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
-          3: "no condition falsified, some inconclusive"}
 
 # ---------------------------------------------------------------------------------------------
 # Numbers and text

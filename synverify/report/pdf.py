@@ -7,6 +7,7 @@ from __future__ import annotations
 import textwrap
 
 from .plots import plain_figure
+from .table import RESULT
 
 __all__ = ["write_pdf", "verdict_lines"]
 
@@ -18,8 +19,6 @@ _WIDTH = 110  # characters per line at 7.5 pt monospace
 def verdict_lines(data, title) -> list:
     """The first pages' text: the result, one line per condition of every quadruple (verdict,
     margin, method), then the summary."""
-    from .page import RESULT
-
     code = data.get("exit_code")
     lines = [title, "", f"Result: {RESULT.get(code, 'unknown')} (exit code {code}); budget {data['budget']}, "
              f"seed {data['seed']}.", ""]

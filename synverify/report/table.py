@@ -9,7 +9,11 @@ import textwrap
 
 from ..checks.result import CONDITIONS
 
-__all__ = ["render_table"]
+__all__ = ["render_table", "RESULT"]
+
+RESULT = {0: "every condition passed or proved", 1: "some condition is FALSIFIED",
+          3: "no condition falsified, some inconclusive"}
+"""What a certificate's exit code says, in the report's words."""
 
 
 def _short(value, digits=4):

@@ -19,7 +19,7 @@ step, and the per-arc work limit, each with its `TerminationCause` and a message
 
 Examples
 --------
->>> from synverify.navigation.model import build_design
+>>> from synverify.navigation.design import build_design
 >>> from synverify.navigation.params import preset
 >>> from synverify.simulation.closed_loop import initial_state
 >>> q = build_design(preset("paper")).hybrid
