@@ -17,9 +17,10 @@ import time
 
 import numpy as np
 
+from synverify.navigation.tuning import NavigationGap
 from synverify.registry import preset_design
 from synverify.search.budget import budget
-from synverify.tune.models import CriticalPointGap, NavigationGap
+from synverify.tune.models import CriticalPointGap
 from synverify.tune.sweep import Runner
 from synverify.tune.tasks import design_data, gap_task
 

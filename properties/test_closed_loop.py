@@ -10,7 +10,8 @@ from hypothesis import given, settings, strategies as st
 from synverify.navigation.analysis import boundary_normal_velocity_min
 from synverify.pytest_plugin import examples
 from synverify.simulation.closed_loop import initial_state, simulate
-from synverify.strategies import describe_state, positions, states
+from synverify.navigation.strategies import positions, states
+from synverify.strategies import describe_state
 
 from . import _paper
 from ._support import require

@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from synverify.navigation.analysis import critical_point_on_ray
-from synverify.strategies import positions, states
+from synverify.navigation.strategies import positions, states
 
 from . import _paper
 from ._support import gradient_scale, parts, require

@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import event, given, strategies as st
 
 from synverify.navigation.analysis import critical_point_on_ray
-from synverify.strategies import base_states, states
+from synverify.navigation.strategies import base_states, states
 
 from . import _paper
 from ._support import compiled, gradient_scale, parts, refine_root, require

@@ -13,7 +13,7 @@ from hypothesis import given, strategies as st
 
 from synverify.navigation.analysis import critical_point_on_ray
 from synverify.pytest_plugin import quadruple_or_skip
-from synverify.strategies import parameter_sets, switching_values
+from synverify.navigation.strategies import parameter_sets, switching_values
 
 from . import _paper
 from ._support import evaluate, require

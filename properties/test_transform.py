@@ -6,7 +6,7 @@ import sympy as sp
 from hypothesis import given, strategies as st
 
 from synverify.navigation import model
-from synverify.strategies import base_states
+from synverify.navigation.strategies import base_states
 
 from . import _paper
 from ._support import require

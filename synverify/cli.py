@@ -731,11 +731,11 @@ def _recheck(args) -> int:
     return result.exit_code
 
 
-def _positions(values, params):
-    from .navigation.scenarios import reference_starts
+def _positions(values, design):
+    from .registry import hooks
 
     if not values:
-        return list(reference_starts(params).values())
+        return list(hooks(design).reference_starts(design).values())
     return [point for _, point in values]
 
 
@@ -825,10 +825,12 @@ def _simulate(args) -> int:
         if len(point) != 2:
             raise OptionError("--x0", "must be two numbers X,Y (the robot's start) for the navigation "
                               "instance", text)
-    starts = _positions(args.x0, params)
+    starts = _positions(args.x0, design)
 
-    from .navigation.runs import LABELS, run_controller
+    from .registry import hooks
 
+    kind = hooks(design)  # a frozen copy's run hooks are its registered class's
+    labels = kind.run_labels(design)
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     certified = _certified_region(design, args.certificate)
     progress = reporter()
@@ -837,14 +839,14 @@ def _simulate(args) -> int:
         for p0 in starts:
             for controller in controllers:
                 progress(f"{controller} from {p0}")
-                runs.append(run_controller(design, controller, p0, args.T, args.J))
+                runs.append(kind.run(design, controller, p0, args.T, args.J))
     finally:
         progress.close()
     marks = {id(run): certified(run.controller, run.solution.arc.x[0]) for run in runs}
     print(f"{'controller':<15}{'start':<16}{'jumps':>6}{'‖p−p_d‖ end':>13}{'θ end':>11}"
           f"{'min d_o':>10}  outcome" + ("; start certified collision-free?" if args.certificate else ""))
     for run in runs:
-        print(f"{LABELS[run.controller]:<15}{str(run.p0):<16}{run.solution.arc.jump_count:>6}"
+        print(f"{labels[run.controller]:<15}{str(run.p0):<16}{run.solution.arc.jump_count:>6}"
               f"{run.final_distance:>13.3g}{run.final_theta:>11.3g}{run.min_clearance:>10.4g}  "
               f"{run.outcome} ({run.solution.termination_cause.name})"
               + (f"; {marks[id(run)]}" if args.certificate else ""))

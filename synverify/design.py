@@ -10,7 +10,10 @@ To add a design (see docs/designs.md):
 1. subclass :class:`Design`, set ``name``, implement :meth:`build` (parameters → quadruples),
    and validate the parameters there (raise :class:`~synverify.errors.ParameterError`);
 2. optionally override the hooks — :meth:`confirmation_starts`, :meth:`summary`,
-   :meth:`sufficient`, :meth:`paper_notes`, :meth:`annotate` — with what the instance knows;
+   :meth:`sufficient`, :meth:`paper_notes`, :meth:`annotate`, the reference runs
+   (:meth:`reference_starts`, :meth:`run`), the tuner's :meth:`closed_form_gap`, the report's
+   :meth:`start_name` and :meth:`clearance_level` — with what the instance knows (generic
+   modules reach an instance only through these hooks and the registry);
 3. register it: a built-in name in :mod:`synverify.registry`, an entry point in the group
    ``synverify.designs``, or a ``[design] module = "pkg.mod:build"`` line in a design file.
 """
@@ -122,6 +125,38 @@ class Design(abc.ABC):
     def paper_notes(self) -> list:
         """Where the paper's data and its formulas disagree for this instance."""
         return []
+
+    def reference_starts(self) -> dict:
+        """{label: x₀} the instance's own reference runs start from (θ₀ = 0), e.g. the paper's
+        §IV-C starts; empty by default (``synverify tune`` then settles from the confirmation
+        starts)."""
+        return {}
+
+    def run_labels(self) -> dict:
+        """{controller: name} of the controllers :meth:`run` simulates (empty: it has none)."""
+        return {}
+
+    def run(self, controller: str, x0, T: float, J: int = 10_000):
+        """One reference run of ``controller`` (a key of :meth:`run_labels`) from ``x0`` for
+        ``synverify simulate``; a design without reference runs has none (the command then
+        simulates each quadruple's hybrid closed loop)."""
+        raise NotImplementedError(f"the design {self.name!r} has no reference runs")
+
+    @classmethod
+    def closed_form_gap(cls, parameters: Mapping):
+        """The tuner's gap model in closed form (:mod:`synverify.tune.models`) from the
+        parameter tables alone, without building the design; None (the default): the tuner
+        finds the critical points by the Ψ machinery."""
+        return None
+
+    def start_name(self, label: str) -> str:
+        """A start's label as the report's figures and tables write it."""
+        return label.replace("_", " ")
+
+    def clearance_level(self):
+        """A level c such that V < c alone keeps a solution in 𝒳 (drawn in the report's region
+        figure), or None (the default)."""
+        return None
 
 
 def call_user_code(what: str, function, *args):

@@ -143,9 +143,7 @@ def design_source(design) -> str:
 def navigation_parameters_or_skip(design):
     """The :class:`~synverify.navigation.params.NavigationParameters` of ``design``, or skip the
     running test (with the reason) when ``design`` is not the paper's navigation instance."""
-    from .navigation.design import NavigationDesign
-
-    if not isinstance(design, NavigationDesign):
+    if design.name != "navigation":
         pytest.skip(f"navigation-only property: it uses the parameters of the paper's navigation "
                     f"instance, and the design under test is {design_source(design)}")
     return design.params

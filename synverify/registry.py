@@ -32,7 +32,7 @@ from .design import CONTROLLERS, Design, _with_constructions, call_user_code
 from .errors import ModelError, ParameterError, shown
 
 __all__ = ["BUILTIN", "PRESETS", "design_class", "design_from_data", "load_design", "preset_design",
-           "simulation_design", "QuadrupleDesign"]
+           "simulation_design", "QuadrupleDesign", "hooks"]
 
 BUILTIN = {
     "navigation": "synverify.navigation.design:NavigationDesign",
@@ -256,6 +256,15 @@ def simulation_design(preset: str | None = None, path=None, controller: str = "h
         if key is not None:
             _freeze(key, design, controller)
     return design
+
+
+def hooks(design):
+    """The Design class whose hooks serve ``design``: its own class, or for a frozen copy
+    (:func:`simulation_design`) the class registered under its name. The hooks ``synverify
+    simulate`` calls on a frozen copy (:meth:`~synverify.design.Design.reference_starts`,
+    ``run_labels``, ``run``) read only what it keeps: ``name``, ``spec``, ``parameters``,
+    ``params``, the quadruples and ``facts``."""
+    return type(design) if isinstance(design, Design) else design_class(design.name)
 
 
 def _frozen_key(data, controller: str) -> str | None:

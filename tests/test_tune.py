@@ -10,9 +10,9 @@ import pytest
 from scipy.optimize import brentq
 
 from synverify.cli import main
+from synverify.navigation.tuning import NavigationGap
 from synverify.registry import load_design, preset_design
 from synverify.tune.lp import InnerLP
-from synverify.tune.models import NavigationGap
 from synverify.tune.search import Scorer, optimize_theta
 from synverify.tune.space import parse_constraint
 from synverify.tune.sweep import INPROCESS, Runner

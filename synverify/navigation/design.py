@@ -81,6 +81,54 @@ class NavigationDesign(Design):
 
         return paper_notes()
 
+    # The run hooks read only ``params``, ``quadruple`` and ``facts``, so ``synverify simulate``
+    # calls them on the frozen copy of a navigation design as well (registry.simulation_design).
+
+    def reference_starts(self):
+        from .scenarios import reference_starts
+
+        return reference_starts(self.params)
+
+    def run_labels(self):
+        from .runs import LABELS
+
+        return LABELS
+
+    def run(self, controller, x0, T, J=10_000):
+        from . import runs
+
+        return runs.run_controller(self, controller, x0, T, J)
+
+    @classmethod
+    def closed_form_gap(cls, parameters):
+        from .params import parse_parameters
+        from .tuning import NavigationGap
+
+        return NavigationGap(parse_parameters({k: v for k, v in parameters.items() if k != "design"}))
+
+    @staticmethod
+    def critical_point_on_ray(params):
+        """(z*, p*, in 𝒳?): the undesired critical point of V_nav on the ray from p_d through
+        p_o (Lemma 3), which the paper's figures of the runs draw."""
+        from .analysis import critical_point_on_ray
+
+        return critical_point_on_ray(params)
+
+    def start_name(self, label):
+        """``paper_stated_start`` is the paper's stated start (12, 0) only for the paper's own
+        geometry; any other geometry gets that point as a default start."""
+        from .params import is_paper_geometry
+
+        if label == "paper_stated_start" and not is_paper_geometry(self.params):
+            return "default start (the paper's point)"
+        return super().start_name(label)
+
+    def clearance_level(self):
+        """ϱφ(ε): below it V alone keeps ‖p − p_o‖ ≥ r_o + ε."""
+        from .analysis import level_keeping_epsilon
+
+        return float(level_keeping_epsilon(self.params))
+
 
 def build_design(params, proofs=True) -> NavigationDesign:
     """The :class:`NavigationDesign` of a :class:`~synverify.navigation.params.NavigationParameters`."""

@@ -21,7 +21,7 @@ from ..errors import ParameterError
 from ..tomlfile import MAX_FILE_BYTES, parse_toml, read_toml
 
 __all__ = ["NavigationParameters", "load_parameters", "parse_parameters", "parse_toml", "preset",
-           "PRESETS", "SECTIONS", "MAX_MAGNITUDE", "MAX_FILE_BYTES"]
+           "is_paper_geometry", "PRESETS", "SECTIONS", "MAX_MAGNITUDE", "MAX_FILE_BYTES"]
 
 PRESETS = ("paper", "fig2")
 
@@ -260,3 +260,10 @@ def preset(name: str) -> NavigationParameters:
         raise ParameterError("preset", f"unknown preset; choose one of {', '.join(PRESETS)}", name)
     text = resources.files("synverify").joinpath("presets").joinpath(f"{name}.toml").read_text(encoding="utf-8")
     return parse_parameters(parse_toml(text))
+
+
+def is_paper_geometry(params: NavigationParameters) -> bool:
+    """Whether ``params`` has the paper's scene (§IV-C: obstacle, margin ε, destination)."""
+    paper = preset("paper")
+    keys = ("obstacle_center", "obstacle_radius", "epsilon", "destination")
+    return all(getattr(params, key) == getattr(paper, key) for key in keys)

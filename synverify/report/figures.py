@@ -279,6 +279,14 @@ def _title_from(solution) -> str:
     return ""
 
 
+def _navigation():
+    """The navigation instance's Design class (through the registry): the paper's figures
+    of its runs draw its undesired critical point p* on the ray from p_d through p_o."""
+    from ..registry import design_class
+
+    return design_class("navigation")
+
+
 def draw_obstacle(ax, params, unit: str = "") -> None:
     """The obstacle disc (center ``p_o``, radius ``r_o``, filled), the safety margin
     ``‖p − p_o‖ = r_o + ε`` (dashed: ∂𝒳) and the circle ``r_o + r_s`` where the barrier becomes
@@ -330,14 +338,12 @@ def plot_paths(params, runs, path) -> Path:
     TypeError
         If a run's solution is not a `HybridSolution` or `HybridArc`.
     """
-    from ..navigation.analysis import critical_point_on_ray
-
     target = _checked_path(path)
     runs = _checked_runs(runs, min_dim=2)
     p_o = np.asarray(params.obstacle_center, dtype=float)
     p_d = np.asarray(params.destination, dtype=float)
     r_o, eps, r_s = params.obstacle_radius, params.epsilon, params.r_s
-    _, p_star, p_star_in_domain = critical_point_on_ray(params)
+    _, p_star, p_star_in_domain = _navigation().critical_point_on_ray(params)
 
     figure, (ax,) = _figure(1, (7.5, 7.0))
     draw_obstacle(ax, params, " m")
@@ -414,12 +420,10 @@ def plot_distance_and_theta(params, runs, path, *, log_time=False) -> Path:
         If a run is malformed, names an unknown controller, or its state has fewer than 3
         coordinates (the message names ``runs[i]``).
     """
-    from ..navigation.analysis import critical_point_on_ray
-
     target = _checked_path(path)
     runs = _checked_runs(runs, min_dim=3)
     p_d = np.asarray(params.destination, dtype=float)
-    p_star = np.asarray(critical_point_on_ray(params)[1])
+    p_star = np.asarray(_navigation().critical_point_on_ray(params)[1])
 
     figure, (ax_d, ax_theta) = _figure(2, (8.0, 6.5), sharex=True)
     for (label, _, arc), (color, linestyle) in zip(runs, _styles(runs)):

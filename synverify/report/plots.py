@@ -429,24 +429,10 @@ def controller_label(ctx, name):
     return text if name in ctx.verified else text + ", not in this certificate"
 
 
-_PAPER_START = "paper_stated_start"
-
-
 def start_name(design, label):
-    """A start's label as the figures and the table write it. The navigation instance's
-    ``paper_stated_start`` is the paper's stated start (12, 0) only for the paper's own
-    geometry; any other design gets that point as a default start."""
-    if label == _PAPER_START and design.name == "navigation" and not _paper_geometry(design.params):
-        return "default start (the paper's point)"
-    return label.replace("_", " ")
-
-
-def _paper_geometry(params):
-    from ..navigation.params import preset
-
-    paper = preset("paper")
-    keys = ("obstacle_center", "obstacle_radius", "epsilon", "destination")
-    return all(getattr(params, key) == getattr(paper, key) for key in keys)
+    """A start's label as the figures and the table write it (the design's
+    :meth:`~synverify.design.Design.start_name`)."""
+    return design.start_name(label)
 
 
 def start_title(ctx, k, label):

@@ -103,12 +103,9 @@ def figure_certified_region(ctx):
 
 
 def _sublevel_keeping(ctx):
-    """The level below which V alone keeps 𝒳 (navigation: ϱφ(ε)), or None."""
-    if ctx.design.name != "navigation":
-        return None
-    from ..navigation.analysis import level_keeping_epsilon
-
-    return float(level_keeping_epsilon(ctx.design.params))
+    """The level below which V alone keeps 𝒳 (:meth:`~synverify.design.Design.clearance_level`;
+    navigation: ϱφ(ε)), or None."""
+    return ctx.design.clearance_level()
 
 
 def caption(ctx) -> str:

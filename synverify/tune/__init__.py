@@ -2,7 +2,7 @@
 the trade-offs shown (docs/tuning.md).
 
 - :mod:`.space` — what may vary, bounds, objective, constraints (plain data);
-- :mod:`.models` — the gap at Ψ_V ∖ 𝒜: navigation closed forms, or the Ψ machinery;
+- :mod:`.models` — the gap at Ψ_V ∖ 𝒜: a design's closed forms (navigation), or the Ψ machinery;
 - :mod:`.lp` — the inner LP over (γ_θ, δ, γ_s, δ_s) for a fixed Θ (cvxpy + Clarabel);
 - :mod:`.search` — the outer global search over Θ (scipy's differential evolution);
 - :mod:`.tasks`, :mod:`.sweep` — plain-data tasks and the Dask runner;

@@ -7,9 +7,11 @@ elements, r = dim θ), the gap in the *affine form* the inner LP needs,
 
 Assumption 1's smallest c_κ and the size of the control jump, all vectorized with numpy.
 
-- :class:`NavigationGap` — the closed forms of §IV: the undesired critical point (p*, 0) lies on
-  the ray from p_d through p_o and depends on neither γ_θ nor Θ, and μ there is
-  d₁d₂(1 − cos θ̄) − γ_θθ̄²/2 (`eqn:V_nav_gap_step_2`), so W = θ̄²/2 and γ = γ_θ.
+- a design's :meth:`~synverify.design.Design.closed_form_gap`, when it has one — the navigation
+  instance's :class:`~synverify.navigation.tuning.NavigationGap` (the closed forms of §IV: the
+  undesired critical point (p*, 0) lies on the ray from p_d through p_o and depends on neither
+  γ_θ nor Θ, and μ there is d₁d₂(1 − cos θ̄) − γ_θθ̄²/2 (`eqn:V_nav_gap_step_2`), so
+  W = θ̄²/2 and γ = γ_θ);
 - :class:`CriticalPointGap` — any design: the critical points come from the Ψ machinery
   (:mod:`synverify.checks.critical`), warm-started from a neighbouring candidate's points when
   one is given; μ is the compiled V at them (W = 0: the LP sees the gap as a constant).
@@ -17,58 +19,11 @@ Assumption 1's smallest c_κ and the size of the control jump, all vectorized wi
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["NavigationGap", "CriticalPointGap", "gap_model"]
-
-
-class NavigationGap:
-    """Closed forms at (p*, 0) for the navigation instance (Prop. 3, Lemma 4, `eqn:kappa_decomp2`).
-
-    >>> from synverify.registry import preset_design
-    >>> model = NavigationGap(preset_design("paper").params)
-    >>> round(float(model.gap(np.array([[[0.2]]]), np.array([2.0264]))[0]), 5)
-    0.18562
-    """
-
-    linear = "gamma_theta"
-    """The parameter the gap is affine in (the γ of the affine form)."""
-
-    def __init__(self, params):
-        from ..navigation.analysis import critical_point_on_ray
-
-        z, self.point, inside = critical_point_on_ray(params)
-        if not inside:
-            raise ParameterError("design", "the undesired critical point lies inside the margin ε "
-                                 "(z* < ε): Ψ_V ∖ 𝒜 is empty, the gap is +∞ and there is nothing to tune")
-        d2 = math.dist(params.obstacle_center, params.destination)
-        self.d1d2, self.d2_squared, self.k_p = (params.obstacle_radius + z) * d2, d2 * d2, params.k_p
-
-    def affine_gap(self, thetas):
-        """(A, W), each (N, L): A = d₁d₂(1 − cos θ̄), W = θ̄²/2."""
-        t = thetas[..., 0]
-        return self.d1d2 * (1 - np.cos(t)), t * t / 2
-
-    def gap(self, thetas, gamma):
-        """δ_{V,Θ} = μ(p*, 0) for each candidate (N,), γ = γ_θ (N,)."""
-        A, W = self.affine_gap(thetas)
-        return np.max(A - W * np.asarray(gamma, float)[:, None], axis=1)
-
-    def c_kappa(self, thetas):
-        """max_θ̄ ½‖σ(0) − σ(θ̄)‖² = max_θ̄ (1 − cos θ̄)‖p_o − p_d‖² (Assumption 1 at (p*, 0))."""
-        return np.max(self.d2_squared * (1 - np.cos(thetas[..., 0])), axis=1)
-
-    def control_jump(self, thetas, gamma):
-        """‖κ(p*, θ⁺) − κ(p*, 0)‖ = k_p‖p_o − p_d‖√(2(1 − cos θ⁺)), θ⁺ the jump's minimizer of V."""
-        t = thetas[..., 0]
-        A, W = self.affine_gap(thetas)
-        target = np.take_along_axis(t, np.argmax(A - W * np.asarray(gamma, float)[:, None], axis=1)[:, None],
-                                    axis=1)[:, 0]
-        return self.k_p * math.sqrt(self.d2_squared) * np.sqrt(2 * (1 - np.cos(target)))
+__all__ = ["CriticalPointGap", "gap_model"]
 
 
 class CriticalPointGap:
@@ -148,7 +103,7 @@ class CriticalPointGap:
 
 
 def gap_model(design, budget, seed=0, warm=None):
-    """The closed forms for the navigation instance, the Ψ machinery for any other design."""
-    if design.name == "navigation":
-        return NavigationGap(design.params)
-    return CriticalPointGap(design, budget, seed, warm)
+    """The design's closed forms (:meth:`~synverify.design.Design.closed_form_gap`) when it has
+    them, else the Ψ machinery."""
+    closed = type(design).closed_form_gap(design.parameters)
+    return CriticalPointGap(design, budget, seed, warm) if closed is None else closed

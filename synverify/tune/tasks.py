@@ -25,16 +25,21 @@ def _design(data):
 
 
 def model_from_data(data, budget_name="quick", warm=None):
-    """The gap model of a design given as plain data: the navigation closed forms need only
-    the parameters (no sympy model is built); any other design is rebuilt and its critical
-    points found from ``warm`` (a neighbour's) or by the Ψ search."""
+    """The gap model of a design given as plain data: a registered design's closed forms
+    (:meth:`~synverify.design.Design.closed_form_gap`) need only the parameters (no sympy
+    model is built); any other design is rebuilt and its critical points found from ``warm``
+    (a neighbour's) or by the Ψ search."""
+    from ..design import Design
+    from ..registry import design_class
     from ..search.budget import budget
-    from .models import CriticalPointGap, NavigationGap
+    from .models import CriticalPointGap
 
-    if data.get("design", {}).get("name") == "navigation":
-        from ..navigation.params import parse_parameters
-
-        return NavigationGap(parse_parameters({k: v for k, v in data.items() if k != "design"}))
+    name = data.get("design", {}).get("name")
+    kind = None if name is None else design_class(name)
+    if isinstance(kind, type) and issubclass(kind, Design):
+        closed = kind.closed_form_gap({k: v for k, v in data.items() if k != "design"})
+        if closed is not None:
+            return closed
     return CriticalPointGap(_design(data), budget(budget_name), 0,
                             None if warm is None else np.asarray(warm, float))
 
@@ -81,8 +86,8 @@ def _worst(q, starts, horizon):
 def closed_loop_task(task: dict) -> dict:
     """The hybrid closed loop of ``task["design"]`` (plain data), simulated for
     ``task["horizon"]`` seconds: settling time, path length and jumps, the worst over the
-    reference starts (navigation: the paper's (12, 0) and behind the obstacle; any other design:
-    its confirmation starts), and ``confirmation_settling``, the worst settling time over the
+    reference starts (:meth:`~synverify.design.Design.reference_starts`; navigation: the paper's
+    (12, 0) and behind the obstacle; a design without them: its confirmation starts), and ``confirmation_settling``, the worst settling time over the
     ``task["arcs"]`` starts that ``synverify verify`` confirms with."""
     from ..simulation.closed_loop import initial_state
 
@@ -91,10 +96,9 @@ def closed_loop_task(task: dict) -> dict:
     warm = np.asarray(task.get("warm") or np.zeros((0, q.n + q.r)), float).reshape(-1, q.n + q.r)
     confirming = list(design.confirmation_starts(q, task.get("arcs", 3), warm, 0).values())
     confirmed = _worst(q, confirming, task["horizon"])
-    if design.name == "navigation":
-        from ..navigation.scenarios import reference_starts
-
-        starts = [initial_state(q, np.asarray(p0, float)) for p0 in reference_starts(design.params).values()]
+    references = design.reference_starts()
+    if references:
+        starts = [initial_state(q, np.asarray(p0, float)) for p0 in references.values()]
         reference = _worst(q, starts, task["horizon"])
     else:
         reference = confirmed
