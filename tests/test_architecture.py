@@ -1,0 +1,148 @@
+"""The package's import graph keeps the layers of docs/architecture.md: no generic module imports
+an instance (navigation, circle, two-obstacles: they are reached through the registry and the
+Design hooks), and no two modules import each other, directly or around a circle. Every import
+statement counts, those inside functions too (a lazy import still ties the two modules)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "synverify"
+INSTANCES = ("synverify.navigation", "synverify.circle", "synverify.two_obstacles")
+MAY_IMPORT_INSTANCES = ("synverify.registry",)
+"""Besides the instances themselves: the registry names the built-in designs."""
+
+ALLOWED_CIRCLES = {
+    frozenset({"synverify.checks.region", "synverify.checks.tangent", "synverify.checks.tangent_chart"}):
+        "T's region check and the chart search call each other; being untangled on its own branch",
+    frozenset({"synverify.proof.engine", "synverify.proof.exterior", "synverify.proof.factored",
+               "synverify.proof.recombine"}):
+        "the proof engine and its strategies call each other; the soundness kernel of issue 23 "
+        "is being reorganised on its own branch",
+}
+"""Circles known today, each with its reason: remove an entry when its circle is gone."""
+
+
+def modules(package=PACKAGE):
+    """{dotted name: path} of every module of the package (a package by its __init__)."""
+    found = {}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(package.parent).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        found[".".join(parts)] = path
+    return found
+
+
+def _targets(name, path, node):
+    """The dotted names an import statement of module ``name`` may refer to."""
+    if isinstance(node, ast.Import):
+        return [alias.name for alias in node.names]
+    if node.level:
+        base = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+        base = base[:len(base) - node.level + 1]
+        prefix = ".".join(base + ([node.module] if node.module else []))
+    else:
+        prefix = node.module
+    return [prefix] + [f"{prefix}.{alias.name}" for alias in node.names]
+
+
+def import_graph(package=PACKAGE):
+    """{module: the package's modules it imports}: each import resolved to the longest module
+    name it names; a module's own parent packages are left out (importing a.b.c runs a and a.b
+    anyway)."""
+    found = modules(package)
+    graph = {name: set() for name in found}
+    for name, path in found.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, (ast.Import, ast.ImportFrom)) or getattr(node, "module", None) == "__future__":
+                continue
+            for target in _targets(name, path, node):
+                while target and target not in found:
+                    target = target.rpartition(".")[0]
+                if target and target != name and not name.startswith(target + "."):
+                    graph[name].add(target)
+    return graph
+
+
+def circles(graph):
+    """The strongly connected components of more than one module (Tarjan, iteratively)."""
+    index, low, on_stack, stack, found = {}, {}, set(), [], []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = len(index)
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, iter(sorted(graph[child]))))
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                component = set()
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component.add(member)
+                    if member == node:
+                        break
+                if len(component) > 1:
+                    found.append(frozenset(component))
+    return found
+
+
+def _is_instance(name):
+    return any(name == p or name.startswith(p + ".") for p in INSTANCES)
+
+
+def generic_imports_of_instances(graph):
+    return sorted(f"{name} imports {target}" for name, targets in graph.items() for target in targets
+                  if _is_instance(target) and not _is_instance(name) and name not in MAY_IMPORT_INSTANCES)
+
+
+@pytest.fixture(scope="module")
+def graph():
+    return import_graph()
+
+
+def test_the_graph_sees_lazy_and_relative_imports(graph):
+    # registry imports navigation.params inside a function, by a relative import
+    assert "synverify.navigation.params" in graph["synverify.registry"]
+    assert "synverify.design" in graph["synverify.navigation.design"]
+    assert "synverify.model.compiled" in graph["synverify.model.quadruple"]
+
+
+def test_the_circle_finder_finds_circles():
+    toy = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a", "e"}, "e": {"d"}, "f": set()}
+    assert sorted(map(sorted, circles(toy))) == [["a", "b", "c"], ["d", "e"]]
+
+
+def test_no_generic_module_imports_an_instance(graph):
+    assert generic_imports_of_instances(graph) == [], (
+        "generic modules reach an instance through the registry and the Design hooks "
+        "(docs/architecture.md)")
+
+
+def test_no_import_circle_but_the_known_ones(graph):
+    found = circles(graph)
+    new = [sorted(c) for c in found if not any(c <= allowed for allowed in ALLOWED_CIRCLES)]
+    assert new == [], "import circles (lazy imports count too)"
+
+
+def test_every_allowed_circle_still_exists(graph):
+    found = circles(graph)
+    gone = [sorted(allowed) for allowed in ALLOWED_CIRCLES if not any(c <= allowed for c in found)]
+    assert gone == [], "these circles are gone: remove them from ALLOWED_CIRCLES to keep it so"
