@@ -731,11 +731,9 @@ def _recheck(args) -> int:
     return result.exit_code
 
 
-def _positions(values, design):
-    from .registry import hooks
-
+def _positions(values, references):
     if not values:
-        return list(hooks(design).reference_starts(design).values())
+        return list(references.values())
     return [point for _, point in values]
 
 
@@ -825,11 +823,10 @@ def _simulate(args) -> int:
         if len(point) != 2:
             raise OptionError("--x0", "must be two numbers X,Y (the robot's start) for the navigation "
                               "instance", text)
-    starts = _positions(args.x0, design)
-
     from .registry import hooks
 
-    kind = hooks(design)  # a frozen copy's run hooks are its registered class's
+    kind = hooks(design)  # a frozen copy's hooks are its registered class's
+    starts = _positions(args.x0, kind.reference_starts(design))
     labels = kind.run_labels(design)
     starts, start_notes = _free_starts(design, controllers, args.x0, starts)
     certified = _certified_region(design, args.certificate)
