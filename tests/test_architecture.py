@@ -146,3 +146,24 @@ def test_every_allowed_circle_still_exists(graph):
     found = circles(graph)
     gone = [sorted(allowed) for allowed in ALLOWED_CIRCLES if not any(c <= allowed for c in found)]
     assert gone == [], "these circles are gone: remove them from ALLOWED_CIRCLES to keep it so"
+
+
+def test_generic_code_reaches_the_instance_through_the_design_hooks():
+    from synverify.model.frozen import FrozenDesign
+    from synverify.navigation import analysis, scenarios
+    from synverify.registry import hooks, preset_design
+
+    paper, circle = preset_design("paper", proofs=False), preset_design("circle")
+    assert paper.reference_starts() == scenarios.reference_starts(paper.params)
+    assert paper.clearance_level() == float(analysis.level_keeping_epsilon(paper.params))
+    assert type(paper).closed_form_gap(paper.parameters).linear == "gamma_theta"
+    assert set(paper.run_labels()) == {"hybrid", "smooth", "nonhybrid", "backstepping"}
+    # the generic defaults
+    assert circle.reference_starts() == {} and circle.run_labels() == {}
+    assert circle.clearance_level() is None and type(circle).closed_form_gap(circle.parameters) is None
+    assert circle.start_name("paper_stated_start") == "paper stated start"
+    with pytest.raises(NotImplementedError):
+        circle.run("hybrid", (1.0, 0.0), 1.0)
+    # a frozen copy is served by its registered class
+    frozen = FrozenDesign("navigation", paper.spec, paper.parameters, {}, {})
+    assert hooks(frozen) is type(paper) and hooks(circle) is type(circle)
