@@ -10,7 +10,10 @@ To add a design (see docs/designs.md):
 1. subclass :class:`Design`, set ``name``, implement :meth:`build` (parameters → quadruples),
    and validate the parameters there (raise :class:`~synverify.errors.ParameterError`);
 2. optionally override the hooks — :meth:`confirmation_starts`, :meth:`summary`,
-   :meth:`sufficient`, :meth:`paper_notes`, :meth:`annotate` — with what the instance knows;
+   :meth:`sufficient`, :meth:`paper_notes`, :meth:`annotate`, the reference runs
+   (:meth:`reference_starts`, :meth:`run`), the tuner's :meth:`closed_form_gap`, the report's
+   :meth:`start_name` and :meth:`clearance_level` — with what the instance knows (generic
+   modules reach an instance only through these hooks and the registry);
 3. register it: a built-in name in :mod:`synverify.registry`, an entry point in the group
    ``synverify.designs``, or a ``[design] module = "pkg.mod:build"`` line in a design file.
 """
@@ -21,11 +24,9 @@ import abc
 import copy
 from collections.abc import Mapping
 
-import numpy as np
-
 from .errors import ParameterError, SynverifyError, UserCodeError, shown
 
-__all__ = ["Design", "QuadrupleDesign", "CONTROLLERS", "call_user_code"]
+__all__ = ["Design", "CONTROLLERS", "call_user_code"]
 
 CONTROLLERS = ("hybrid", "smooth", "backstepping")
 """Quadruple names: the nominal one (Theorem 1) and the constructions of Prop. 1 and Prop. 2."""
@@ -125,51 +126,37 @@ class Design(abc.ABC):
         """Where the paper's data and its formulas disagree for this instance."""
         return []
 
+    def reference_starts(self) -> dict:
+        """{label: x₀} the instance's own reference runs start from (θ₀ = 0), e.g. the paper's
+        §IV-C starts; empty by default (``synverify tune`` then settles from the confirmation
+        starts)."""
+        return {}
 
-class QuadrupleDesign(Design):
-    """A design given by a user's builder: ``builder(parameters)`` returns a Quadruple (the
-    nominal one) or a mapping {name: Quadruple}; a ``[smooth]`` (and ``[backstepping]``)
-    table then adds Prop. 1 (and Prop. 2) quadruples by :mod:`synverify.model.constructions`."""
+    def run_labels(self) -> dict:
+        """{controller: name} of the controllers :meth:`run` simulates (empty: it has none)."""
+        return {}
 
-    name = "user"
+    def run(self, controller: str, x0, T: float, J: int = 10_000):
+        """One reference run of ``controller`` (a key of :meth:`run_labels`) from ``x0`` for
+        ``synverify simulate``; a design without reference runs has none (the command then
+        simulates each quadruple's hybrid closed loop)."""
+        raise NotImplementedError(f"the design {self.name!r} has no reference runs")
 
-    def __init__(self, parameters: Mapping, builder=None, source: str = ""):
-        self.builder, self.source = builder, source
-        super().__init__(parameters)
-        self.spec = {"module": source}
+    @classmethod
+    def closed_form_gap(cls, parameters: Mapping):
+        """The tuner's gap model in closed form (:mod:`synverify.tune.models`) from the
+        parameter tables alone, without building the design; None (the default): the tuner
+        finds the critical points by the Ψ machinery."""
+        return None
 
-    def __reduce__(self):
-        return _rebuild_user_design, (self.source, self.parameters)
+    def start_name(self, label: str) -> str:
+        """A start's label as the report's figures and tables write it."""
+        return label.replace("_", " ")
 
-    def build(self, parameters):
-        from .errors import ModelError
-        from .model.quadruple import Quadruple
-
-        own = {k: v for k, v in parameters.items() if k not in ("smooth", "backstepping")}
-        what = f"the builder {self.source}"
-        try:
-            built = call_user_code(what, self.builder, own)
-        except ModelError as exc:  # Quadruple(...) refused the builder's data: say whose
-            if exc.rule is None:
-                raise ModelError(f"{exc.key} (built by {self.source})") from None
-            raise ModelError(f"{exc.key} (built by {self.source})", exc.rule, exc.value) from None
-        if isinstance(built, Design):
-            built = built.quadruples
-        quadruples = {"hybrid": built} if isinstance(built, Quadruple) else built
-        if not (isinstance(quadruples, Mapping) and quadruples
-                and all(isinstance(q, Quadruple) for q in quadruples.values())):
-            raise ParameterError("design.module", f"{what} must return a Quadruple or a mapping "
-                                 f"{{name: Quadruple}}; it returned {_returned(built)}")
-        unknown = [name for name in quadruples if name not in CONTROLLERS]
-        if unknown:
-            raise ParameterError("design.module", f"{what} returned a mapping whose keys must be "
-                                 f"{', '.join(CONTROLLERS)}", unknown[0])
-        return _with_constructions(dict(quadruples), parameters)
-
-
-def _returned(value):
-    """What a builder returned, as a message shows it: None stays None, else type and value."""
-    return "None" if value is None else f"{type(value).__name__} {shown(value)}"
+    def clearance_level(self):
+        """A level c such that V < c alone keeps a solution in 𝒳 (drawn in the report's region
+        figure), or None (the default)."""
+        return None
 
 
 def call_user_code(what: str, function, *args):
@@ -186,12 +173,6 @@ def call_user_code(what: str, function, *args):
                             "parameter") from exc
     except Exception as exc:
         raise UserCodeError("design.module", f"{what} raised {type(exc).__name__}: {exc}") from exc
-
-
-def _rebuild_user_design(source, parameters):
-    from .registry import design_from_data
-
-    return design_from_data({"design": {"module": source}, **parameters})
 
 
 def _with_constructions(quadruples: dict, parameters: Mapping) -> dict:
@@ -218,6 +199,8 @@ def _with_constructions(quadruples: dict, parameters: Mapping) -> dict:
 
 def _section(parameters, name, keys):
     """A construction's table of positive numbers, validated (None when absent)."""
+    import numpy as np
+
     table = parameters.get(name)
     if table is None:
         return None
