@@ -289,15 +289,14 @@ def verification_horizon(budget, row):
 def _claim(certificate):
     """The gap's wording by the verification's C4 verdicts: "certified" only when C4 is proved
     for every verified quadruple; then what else is not proved or passed."""
-    from ..checks.result import Verdict
-    from ..checks.result import CONDITIONS
+    from ..checks.result import CONDITIONS, Verdict
 
     if certificate is None:
         return "gap (model) {gap}, not verified"
     c4 = {r["C4"].status for r in certificate.results.values() if "C4" in r}
-    if c4 == {Verdict.PROVED}:
+    if c4 and all(status is Verdict.PROVED for status in c4):
         claim = "certified gap {gap} (C4 proved)"
-    elif c4 <= {Verdict.PROVED, Verdict.PASSED}:
+    elif c4 and all(r["C4"].ok for r in certificate.results.values() if "C4" in r):
         claim = "gap {gap} (C4 passed by search, not proved)"
     elif Verdict.FALSIFIED in c4:
         claim = "gap (model) {gap}, C4 FALSIFIED by the verification"
