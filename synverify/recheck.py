@@ -560,7 +560,7 @@ class _Rechecker:
         exterior re-run."""
         from .checks.critical import _zeros_in_box
         from .proof.engine import interval_forms
-        from .proof.exterior import exterior_zero_free
+        from .proof.recombine import exterior_zero_free
         from .proof.paving import PavingBudget
 
         if KRAWCZYK_METHOD not in str(stored.get("method", "")):

@@ -15,11 +15,7 @@ MAY_IMPORT_INSTANCES = ("synverify.registry",)
 
 ALLOWED_CIRCLES = {
     frozenset({"synverify.checks.region", "synverify.checks.tangent", "synverify.checks.tangent_chart"}):
-        "T's region check and the chart search call each other; being untangled on its own branch",
-    frozenset({"synverify.proof.engine", "synverify.proof.exterior", "synverify.proof.factored",
-               "synverify.proof.recombine"}):
-        "the proof engine and its strategies call each other; the soundness kernel of issue 23 "
-        "is being reorganised on its own branch",
+        "T's region check and the chart search call each other (not yet untangled)",
 }
 """Circles known today, each with its reason: remove an entry when its circle is gone."""
 

@@ -7,7 +7,7 @@ from flint import arb
 
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
-from ..proof.exterior import exterior_zero_free
+from ..proof.recombine import exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import critical_forms, domain_axes, engine_budget, not_applicable
 from ..proof.krawczyk import enclose_zero_near, enclose_zeros

@@ -46,7 +46,7 @@ from .forms import ARB, MPMATH_IV, IntervalForm, switching_functions
 from .paving import PavingBudget, Queue
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
-           "exterior_nonzero", "exterior_zero_free"]
+           "exterior_nonzero"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -887,13 +887,3 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
                  prepare)
     result.undecided = [r.describe(names) if isinstance(r, Region) else r for r in result.undecided]
     return result
-
-
-def exterior_zero_free(q, budget=PavingBudget(), evaluator=ARB):
-    """Prove F ≠ 0 on every region outside the search box (no critical point out there): the
-    rows of M·F, M invertible (:func:`~synverify.proof.recombine.critical_recombination`), whose
-    zeros are F's; F itself on a manifold (Ψ's system there has multipliers)."""
-    from .recombine import critical_recombination
-
-    rows = list(q.closed_loop) if q.manifold else critical_recombination(q, evaluator).rows
-    return exterior_nonzero(q, rows, budget, evaluator=evaluator)

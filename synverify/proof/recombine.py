@@ -29,10 +29,12 @@ import numpy as np
 import sympy as sp
 
 from .engine import interval_forms
+from .exterior import exterior_nonzero
+from .paving import PavingBudget
 from .factored import _hide, exact_parameters, regroup
 from .forms import ARB, IntervalForm
 
-__all__ = ["Recombination", "critical_recombination", "narrowest", "recombine"]
+__all__ = ["Recombination", "critical_recombination", "narrowest", "recombine", "exterior_zero_free"]
 
 
 class Recombination:
@@ -198,3 +200,11 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
         lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
         q.cache[key] = recombine(forms, variables, lo, hi, evaluator)
     return q.cache[key]
+
+
+def exterior_zero_free(q, budget=PavingBudget(), evaluator=ARB):
+    """Prove F ≠ 0 on every region outside the search box (no critical point out there): the
+    rows of M·F, M invertible (:func:`critical_recombination`), whose
+    zeros are F's; F itself on a manifold (Ψ's system there has multipliers)."""
+    rows = list(q.closed_loop) if q.manifold else critical_recombination(q, evaluator).rows
+    return exterior_nonzero(q, rows, budget, evaluator=evaluator)
