@@ -5,7 +5,15 @@ A certificate's numbers come from closed forms, arb enclosures and searches; a s
 the samples. So tests compare numbers exactly only between runs of the same versions, and with
 ``rel_tol`` otherwise (see each caller for why its tolerance suffices)."""
 
+import json
 import math
+from importlib import metadata
+from pathlib import Path
+
+import pytest
+
+RECORDED_RELEASES = Path(__file__).parent / "data" / "paper_quick_certificate.versions.json"
+"""The releases of the dependencies tests/data was recorded with."""
 
 UNTIMED = frozenset({"created", "timings", "seconds", "synverify_version"})
 
@@ -47,3 +55,17 @@ def verdicts(certificate):
     """Every condition's verdict and method, by quadruple: what no dependency's release may move."""
     return {name: {cond: (r["status"], r["method"]) for cond, r in q["conditions"].items()}
             for name, q in certificate["quadruples"].items()}
+
+
+def recorded_releases(*packages):
+    """Whether the installed releases of ``packages`` are those tests/data was recorded with: a
+    bit-for-bit comparison with a dependency's output (or with numbers it drew) holds only there."""
+    recorded = json.loads(RECORDED_RELEASES.read_text())
+    return all(recorded.get(name) == metadata.version(name) for name in packages)
+
+
+def under_recorded_releases(*packages):
+    """A skipif mark: the test compares exactly with the output of ``packages``' recorded releases."""
+    return pytest.mark.skipif(not recorded_releases(*packages),
+                              reason=f"compared bit for bit only under the releases of {', '.join(packages)} "
+                                     f"recorded in {RECORDED_RELEASES.name}")

@@ -1,18 +1,40 @@
-"""Our scrambled Sobol' points are scipy's, bit for bit, and need no scipy.stats."""
+"""Our scrambled Sobol' points are a scrambled Sobol' net under any release, scipy's bit for bit
+under the scipy release recorded in tests/data (scipy may change its scramble's draws), and need
+no scipy.stats."""
 
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from compare import under_recorded_releases
 from scipy.stats import qmc
 
 from synverify.search import sobol
 from synverify.search.sobol import scrambled_sobol
 
 SEEDS = (0, 1, 2, 7, 12345, 2**31 - 1, 2**40 + 3)
+SCIPYS = under_recorded_releases("scipy", "numpy")  # scipy's draws come from numpy's default_rng
 
 
+@pytest.mark.parametrize("d, m, seed", [(1, 0, 0), (2, 5, 1), (5, 13, 7), (64, 8, 2**40 + 3)])
+def test_the_points_are_a_scrambled_sobol_net(d, m, seed):
+    """Under any release: 2^m points on the 2^-30 grid of [0, 1)^d, each coordinate a (0, m, 1)-net
+    and the first two a (0, m, 2)-net (Sobol's t = 0 for them, kept by Owen's linear scramble and
+    the digital shift): every box of 2^-k × 2^-(m-k) holds one point; another seed, other points."""
+    Z = scrambled_sobol(d, m, seed)
+    assert Z.shape == (2**m, d) and np.all((Z >= 0) & (Z < 1))
+    assert np.array_equal(Z * 2**sobol.BITS, np.floor(Z * 2**sobol.BITS))
+    cells = np.floor(Z * 2**m).astype(int)
+    assert all(np.array_equal(np.sort(cells[:, j]), np.arange(2**m)) for j in range(d))
+    for k in range(m + 1) if d >= 2 else ():
+        boxes = np.floor(Z[:, 0] * 2**k).astype(int) * 2**(m - k) + np.floor(Z[:, 1] * 2**(m - k)).astype(int)
+        assert np.array_equal(np.sort(boxes), np.arange(2**m)), k
+    assert np.array_equal(scrambled_sobol(d, m, seed), Z)
+    assert m == 0 or not np.array_equal(scrambled_sobol(d, m, seed + 1), Z)
+
+
+@SCIPYS
 @pytest.mark.parametrize("d", [1, 2, 3, 5, 8, 21, 64])
 @pytest.mark.parametrize("m", [0, 1, 5, 13])
 def test_bit_identical_to_scipy(d, m):
@@ -22,6 +44,7 @@ def test_bit_identical_to_scipy(d, m):
         assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs), (d, m, seed)
 
 
+@SCIPYS
 def test_numpy_integer_seed_and_every_d_up_to_64():
     for d in range(1, 65):
         seed = np.int64(d)
@@ -29,6 +52,7 @@ def test_numpy_integer_seed_and_every_d_up_to_64():
                               qmc.Sobol(d, scramble=True, seed=seed).random_base2(4)), d
 
 
+@SCIPYS
 def test_without_the_data_file_scipy_computes_them(monkeypatch):
     expected = scrambled_sobol(5, 6, 3)
     monkeypatch.setattr(sobol, "_direction_file", lambda: None)
