@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from compare import under_recorded_releases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import RK45
@@ -468,8 +469,12 @@ def test_a_flow_map_whose_shape_changes_mid_flow_is_refused():
 
 
 # --- the flows are solve_ivp's ------------------------------------------------------------------
+# bit for bit under the scipy and numpy releases recorded in tests/data: another release may
+# change solve_ivp's loop or an interpolant's arithmetic (the closed-form tests above hold for any)
+SOLVE_IVPS = under_recorded_releases("scipy", "numpy")
 
 
+@SOLVE_IVPS
 @pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853", "LSODA", "Radau"])
 @pytest.mark.parametrize("kind", ["callable", "flow field", "flow field of a list"])
 @pytest.mark.parametrize("t_bound", [2.0, 30.0])  # the run ends at t_bound, or at an event
@@ -512,6 +517,7 @@ def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, ki
         np.testing.assert_array_equal(ours.sol(t), reference.sol(t))
 
 
+@SOLVE_IVPS
 def test_the_dense_states_of_a_dop853_flow_are_its_interpolants_values():
     """FlowSegment.state_at evaluates DOP853 steps together (`_dop853_values`): bit for bit
     what the OdeSolution gives, point by point or all at once."""

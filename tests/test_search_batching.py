@@ -1,8 +1,11 @@
 """The batched local searches of synverify.search.optimize take the very steps of the sequential
-methods they replace (issue 12): same points, same values, same evaluation counts, bit for bit."""
+methods they replace (issue 12): same points, same values, same evaluation counts, bit for bit,
+under the scipy and numpy releases recorded in tests/data (another release may change scipy's
+Nelder–Mead; then our steps are not compared with it)."""
 
 import numpy as np
 import pytest
+from compare import under_recorded_releases
 from scipy.optimize import minimize
 
 from synverify.search.optimize import _safe, nelder_mead
@@ -22,12 +25,14 @@ def _kink(Y):
     return np.abs(Y[:, 0] - 1e-3) + np.max(np.abs(Y[:, 1:]), axis=1) + 1e-9 * Y[:, 0] ** 2
 
 
+SCIPYS = under_recorded_releases("scipy", "numpy")
 CASES = [(_rosenbrock, np.array([-1.2, 1.0]), 200), (_rosenbrock, np.array([0.5, 0.0, -0.3, 2.0, 1.0]), 500),
          (_walled, np.array([0.1, -0.2, 0.0]), 300), (_walled, np.array([1.9, 0.0]), 7),
          (_kink, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]), 700), (_kink, np.array([2.0, -1.0, 3.0]), 3),
          (_kink, np.array([2.0, -1.0, 3.0]), 13)]
 
 
+@SCIPYS
 @pytest.mark.parametrize("fun, x0, maxfev", CASES)
 def test_nelder_mead_is_scipys_step_for_step(fun, x0, maxfev):
     calls = []
@@ -43,6 +48,7 @@ def test_nelder_mead_is_scipys_step_for_step(fun, x0, maxfev):
     assert len(calls) < nfev or nfev <= len(x0) + 1  # fewer calls than scipy's one per point
 
 
+@SCIPYS
 @pytest.mark.parametrize("fun", [_walled, _kink])
 def test_nelder_mead_stops_where_scipy_does_at_every_budget(fun):
     """Every budget from 1 to 60 evaluations: the budget runs out before the first iteration,
@@ -66,6 +72,7 @@ def _sequential_refinement(objective, start, cq, free, maxfev):
                     options={"maxfev": maxfev, "xatol": 1e-12, "fatol": 1e-15})
 
 
+@SCIPYS
 @pytest.mark.parametrize("fixed", [None, np.array([False, False, True])])
 def test_refinement_on_a_manifold_is_the_sequential_one(fixed):
     """On S¹ (every point projected onto the manifold) and with a fixed coordinate, the
