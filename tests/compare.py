@@ -58,10 +58,11 @@ def verdicts(certificate):
 
 
 def recorded_releases(*packages):
-    """Whether the installed releases of ``packages`` are those tests/data was recorded with: a
-    bit-for-bit comparison with a dependency's output (or with numbers it drew) holds only there."""
+    """Whether the installed releases of ``packages`` (default: all recorded) are those tests/data
+    was recorded with: a bit-for-bit comparison with a dependency's output (or with numbers it
+    drew) holds only there."""
     recorded = json.loads(RECORDED_RELEASES.read_text())
-    return all(recorded.get(name) == metadata.version(name) for name in packages)
+    return all(recorded.get(name) == metadata.version(name) for name in packages or recorded)
 
 
 def under_recorded_releases(*packages):

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from compare import recorded_releases
 
 import synverify
 
@@ -134,8 +135,24 @@ def test_readme_output_block_is_the_real_output():
     script = _readme_script()
     command, _, _, block = script.marked_block(README.read_text(encoding="utf-8"))
     assert "--budget quick" in command  # the block claims quick: a fast, honest test
-    assert script.block_text(block) == script.shown(script.run(command)), (
-        "README.md's output block is stale: run python scripts/readme_output.py")
+    shown, now = script.block_text(block), script.shown(script.run(command))
+    if not recorded_releases():
+        # the witnesses and searched margins are a search's samples, which follow numpy's,
+        # scipy's and hypothesis' releases: under others, only every row, verdict and method
+        shown, now = _unnumbered(shown), _unnumbered(now)
+    assert shown == now, "README.md's output block is stale: run python scripts/readme_output.py"
+
+
+def _unnumbered(text):
+    """``text`` with every number one ``#`` (not a name's digits: C1, p2) and every run of blanks
+    one space."""
+    return re.sub(r"[ \t]+", " ", re.sub(r"(?<![\w.])[-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?", "#", text))
+
+
+def test_unnumbered_keeps_the_words_and_drops_the_numbers():
+    row = "C1   proved              0.3222  (p1=7.753, p2=-1.7e+11, theta=.5)"
+    assert _unnumbered(row) == "C1 proved # (p1=#, p2=#, theta=#)"
+    assert _unnumbered(row) != _unnumbered(row.replace("proved", "passed"))
 
 
 def test_readme_output_drops_only_timing_lines():
