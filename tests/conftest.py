@@ -1,4 +1,7 @@
-"""Shared reference problems: the paper preset, its design and its quick certificate."""
+"""Shared reference problems: the paper preset, its design and its quick certificate; and which
+tests share a worker under ``pytest -n`` (pytest-xdist, ``--dist loadgroup``)."""
+
+import os
 
 import pytest
 
@@ -7,17 +10,48 @@ from synverify.navigation.model import build_design
 from synverify.navigation.params import preset
 from synverify.search.budget import budget
 
+ONE_WORKER = (
+    "paper_certificate",
+    "test_properties_suite::runs", "test_report::paper_report", "test_report::circle_report",
+    "test_recheck::certificate", "test_recheck::angle_certificate", "test_recheck::disk_certificate",
+    "test_region::paper_levels", "test_region::regional_certificate", "test_engine_only::engine_certificate",
+    "test_designs::circle_certificate", "test_simulation_paper::evident_runs", "test_sos::certificate",
+    "test_tangent_chart::paper_t", "test_report_figures::context", "test_report_figures::paper_runs",
+)
+"""Fixtures that take seconds to compute (a session's by name, a module's as module::name): the
+tests using one run on one worker, which computes it once, in their order (the first listed
+that a test uses decides); every other test goes to whichever worker is free."""
+
+
+def _shared_fixture(item):
+    """The first fixture of `ONE_WORKER` that ``item`` uses, or None."""
+    for entry in ONE_WORKER:
+        module, _, name = entry.rpartition("::")
+        if name in getattr(item, "fixturenames", ()) and module in ("", item.path.stem):
+            return entry
+    return None
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        entry = _shared_fixture(item)
+        if entry is not None:
+            item.add_marker(pytest.mark.xdist_group(entry))
+
 
 @pytest.fixture(scope="session", autouse=True)
 def session_cache_dir(tmp_path_factory):
-    """The persistent cache (synverify.cache) in a directory of this session: tests neither
-    read a user's cache nor write to it (subprocesses inherit the variable)."""
-    import os
-
+    """The persistent cache (synverify.cache) in a directory of this run: tests neither read a
+    user's cache nor write to it (subprocesses inherit the variable). The workers of ``pytest -n``
+    share it (synverify.cache is safe for concurrent writers), so each compiles a design once."""
     from synverify.cache import DIR_ENV
 
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker's base is a folder of the run's
+        root = root.parent
     saved = os.environ.get(DIR_ENV)
-    os.environ[DIR_ENV] = str(tmp_path_factory.mktemp("synverify-cache"))
+    os.environ[DIR_ENV] = str(root / "synverify-cache")
+    os.makedirs(os.environ[DIR_ENV], exist_ok=True)
     yield os.environ[DIR_ENV]
     if saved is None:
         del os.environ[DIR_ENV]
