@@ -5,7 +5,9 @@ so each batch arc retraces solve_hybrid's steps up to rounding (the vectorized a
 right-hand sides differ in the last bits); a located jump time is then the same root of the
 same interpolant, to the root finders' resolution (~1e-13 s), and 1e-9 s — the target of
 issue 12 — leaves four orders of margin. Final states: 1e-8 (the solvers' tolerance; observed
-~1e-11).
+~1e-11). The same step-size control holds under the scipy and numpy releases recorded in
+tests/data (the batch copies scipy's DOP853 constants): under others, where scipy may step
+differently, the agreement with solve_hybrid and its evaluation count are not compared.
 """
 
 import dataclasses
@@ -13,6 +15,7 @@ import dataclasses
 import numpy as np
 import pytest
 import sympy as sp
+from compare import recorded_releases, under_recorded_releases
 
 from synverify.checks.result import Verdict
 from synverify.model.quadruple import Quadruple
@@ -22,6 +25,7 @@ from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state, 
 from synverify.simulation.hybrid import TerminationCause, check_against_data, check_hybrid_time_domain
 from synverify.simulation.starts import generic_starts
 
+SCIPYS_STEPS = under_recorded_releases("scipy", "numpy")
 JUMP_TIME_TOL = 1e-9
 FINAL_STATE_TOL = 1e-8
 
@@ -46,6 +50,7 @@ def assert_agrees_with_solve_hybrid(q, Z0, T):
     return batch
 
 
+@SCIPYS_STEPS
 def test_paper_arcs_agree_with_solve_hybrid(paper_design):
     """20 random starts (θ₀ ∈ [−3, 3]: most start in D and jump at t = 0) and the Fig. 4a start."""
     q = paper_design.hybrid
@@ -55,6 +60,7 @@ def test_paper_arcs_agree_with_solve_hybrid(paper_design):
     assert batch.jump_counts.sum() > 0
 
 
+@SCIPYS_STEPS
 def test_jumps_during_flows_agree_with_solve_hybrid(paper_design):
     """With ϖ's sign flipped θ drifts away from Θ, μ reaches δ while flowing and the arcs jump
     again and again (hundreds of jumps located between steps, none at t = 0 but the first)."""
@@ -107,7 +113,7 @@ def test_a_flow_into_undefined_values_stops_non_finite_where_solve_hybrid_does()
     batch = simulate_batch(q, z0[None], 5.0)
     assert batch.causes[0] is reference.termination_cause is TerminationCause.NON_FINITE_STATE
     assert batch.final_states[0] == pytest.approx(reference.final_state, abs=FINAL_STATE_TOL)
-    assert batch.nfev[0] == reference.nfev
+    assert batch.nfev[0] == reference.nfev or not recorded_releases("scipy", "numpy")
 
 
 def test_bad_starts_are_refused(paper_design):
