@@ -384,14 +384,10 @@ def test_a_closed_output_pipe_is_exit_141_without_a_traceback(buffered):
     assert done.stderr.read() == ""
 
 
-def test_report_refuses_a_certificate_whose_exit_code_is_not_its_verdicts(tmp_path):
+def test_report_refuses_a_certificate_whose_exit_code_is_not_its_verdicts(tmp_path, paper_certificate):
     """A certificate edited to exit 0 while a condition is falsified: report says so in one line
     (exit 2) instead of printing "every condition passed"."""
-    from synverify.registry import preset_design
-    from synverify.search.budget import budget
-    from synverify.verify import certify
-
-    data = certify(preset_design("paper"), ("hybrid", "smooth"), budget("quick"), 0, simulate=False).to_json()
+    data = paper_certificate.to_json()
     assert data["exit_code"] == 1  # smooth T is falsified
     edited = tmp_path / "edited.json"
     edited.write_text(json.dumps({**data, "exit_code": 0}))
