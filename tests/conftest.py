@@ -32,8 +32,35 @@ def _shared_fixture(item):
     return None
 
 
+TIERS = {
+    "unit": ("test_batch", "test_cached_sources", "test_critical_minima", "test_figures_export",
+             "test_hybrid_overhead", "test_hybrid_solver", "test_hyeq_semantics", "test_krawczyk",
+             "test_params", "test_point_functions", "test_proof_engine", "test_report_figures",
+             "test_search_batching", "test_sobol", "properties/"),
+    "trust": ("test_broken_designs", "test_broken_suite", "test_trust", "test_adversarial_engine",
+              "test_input_fuzz"),
+}
+"""The tiers (pyproject's markers) by module, or by folder (a name ending in /). ``unit``: no
+subprocess, no verification at a budget; ``trust``: the checks against broken designs and
+inputs; every other test, and the tests of `NOT_UNIT`, are ``e2e``."""
+
+NOT_UNIT = ("test_sobol::test_sobol_box_does_not_import_scipy_stats",
+            "test_params::test_plugin_skips_a_construction_whose_section_is_absent")
+"""Tests of unit modules that start a Python process."""
+
+
+def _tier(item):
+    module, folder = item.path.stem, item.path.parent.name + "/"
+    if f"{module}::{item.originalname}" not in NOT_UNIT:
+        for tier, modules in TIERS.items():
+            if module in modules or folder in modules:
+                return tier
+    return "e2e"
+
+
 def pytest_collection_modifyitems(items):
     for item in items:
+        item.add_marker(_tier(item))
         entry = _shared_fixture(item)
         if entry is not None:
             item.add_marker(pytest.mark.xdist_group(entry))

@@ -168,6 +168,14 @@ def test_readme_keeps_the_two_newcomer_commands():
     assert 'python3 -m venv .venv && .venv/bin/pip install ".[test]" && .venv/bin/pytest' in text
 
 
+def test_ci_runs_the_readmes_test_command():
+    """.ci/run installs the test extra and runs the README's pytest command, word for word."""
+    command = re.search(r'pip install "\.\[test\]" && \.venv/bin/(pytest[^\n`]*)', README.read_text(encoding="utf-8"))
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert command and '-m pip install --quiet ".[test]"' in ci
+    assert command.group(1).strip() in [line.strip() for line in ci.splitlines()], command.group(1)
+
+
 def test_readme_lists_every_exit_code():
     text = README.read_text(encoding="utf-8")
     for code in range(5):
