@@ -113,7 +113,9 @@ def test_package_docstring_example():
 @pytest.mark.parametrize("page", PAGES, ids=_page_id)
 def test_python_examples_run_and_print_what_the_page_shows(page):
     """Every python block runs (blocks of one page share a namespace, in order); where the
-    page shows the output right after the code, the real output must equal it."""
+    page shows the output right after the code, the real output must equal it (under the
+    recorded releases; under others, with the numbers left out: a search's points and a
+    solver's sample counts follow numpy's, scipy's and hypothesis' releases)."""
     blocks = examples(page.read_text(encoding="utf-8"))
     namespace = {"__name__": "__docs__"}
     for code, expected, line in blocks:
@@ -121,7 +123,10 @@ def test_python_examples_run_and_print_what_the_page_shows(page):
         with contextlib.redirect_stdout(out):
             exec(compile(code, f"{page.name}:{line}", "exec"), namespace)
         if expected is not None:
-            assert _lines(out.getvalue()) == _lines(expected), f"{page.name}, block at line {line}"
+            shown, now = _lines(expected), _lines(out.getvalue())
+            if not recorded_releases():
+                shown, now = _unnumbered(shown), _unnumbered(now)
+            assert now == shown, f"{page.name}, block at line {line}"
 
 
 def test_readme_has_python_examples_with_output():
