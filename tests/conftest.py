@@ -51,7 +51,7 @@ NOT_UNIT = ("test_sobol::test_sobol_box_does_not_import_scipy_stats",
 
 def _tier(item):
     module, folder = item.path.stem, item.path.parent.name + "/"
-    if f"{module}::{item.originalname}" not in NOT_UNIT:
+    if f"{module}::{getattr(item, 'originalname', item.name)}" not in NOT_UNIT:
         for tier, modules in TIERS.items():
             if module in modules or folder in modules:
                 return tier
