@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from compare import recorded_releases
 
 import synverify
 
@@ -112,7 +113,9 @@ def test_package_docstring_example():
 @pytest.mark.parametrize("page", PAGES, ids=_page_id)
 def test_python_examples_run_and_print_what_the_page_shows(page):
     """Every python block runs (blocks of one page share a namespace, in order); where the
-    page shows the output right after the code, the real output must equal it."""
+    page shows the output right after the code, the real output must equal it (under the
+    recorded releases; under others, with the numbers left out: a search's points and a
+    solver's sample counts follow numpy's, scipy's and hypothesis' releases)."""
     blocks = examples(page.read_text(encoding="utf-8"))
     namespace = {"__name__": "__docs__"}
     for code, expected, line in blocks:
@@ -120,7 +123,10 @@ def test_python_examples_run_and_print_what_the_page_shows(page):
         with contextlib.redirect_stdout(out):
             exec(compile(code, f"{page.name}:{line}", "exec"), namespace)
         if expected is not None:
-            assert _lines(out.getvalue()) == _lines(expected), f"{page.name}, block at line {line}"
+            shown, now = _lines(expected), _lines(out.getvalue())
+            if not recorded_releases():
+                shown, now = _unnumbered(shown), _unnumbered(now)
+            assert now == shown, f"{page.name}, block at line {line}"
 
 
 def test_readme_has_python_examples_with_output():
@@ -134,8 +140,24 @@ def test_readme_output_block_is_the_real_output():
     script = _readme_script()
     command, _, _, block = script.marked_block(README.read_text(encoding="utf-8"))
     assert "--budget quick" in command  # the block claims quick: a fast, honest test
-    assert script.block_text(block) == script.shown(script.run(command)), (
-        "README.md's output block is stale: run python scripts/readme_output.py")
+    shown, now = script.block_text(block), script.shown(script.run(command))
+    if not recorded_releases():
+        # the witnesses and searched margins are a search's samples, which follow numpy's,
+        # scipy's and hypothesis' releases: under others, only every row, verdict and method
+        shown, now = _unnumbered(shown), _unnumbered(now)
+    assert shown == now, "README.md's output block is stale: run python scripts/readme_output.py"
+
+
+def _unnumbered(text):
+    """``text`` with every number one ``#`` (not a name's digits: C1, p2) and every run of blanks
+    one space."""
+    return re.sub(r"[ \t]+", " ", re.sub(r"(?<![\w.])[-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?", "#", text))
+
+
+def test_unnumbered_keeps_the_words_and_drops_the_numbers():
+    row = "C1   proved              0.3222  (p1=7.753, p2=-1.7e+11, theta=.5)"
+    assert _unnumbered(row) == "C1 proved # (p1=#, p2=#, theta=#)"
+    assert _unnumbered(row) != _unnumbered(row.replace("proved", "passed"))
 
 
 def test_readme_output_drops_only_timing_lines():
@@ -149,6 +171,14 @@ def test_readme_keeps_the_two_newcomer_commands():
     assert ("python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/synverify verify "
             "--preset paper") in text
     assert 'python3 -m venv .venv && .venv/bin/pip install ".[test]" && .venv/bin/pytest' in text
+
+
+def test_ci_runs_the_readmes_test_command():
+    """.ci/run installs the test extra and runs the README's pytest command, word for word."""
+    command = re.search(r'pip install "\.\[test\]" && \.venv/bin/(pytest[^\n`]*)', README.read_text(encoding="utf-8"))
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert command and '-m pip install --quiet ".[test]"' in ci
+    assert command.group(1).strip() in [line.strip() for line in ci.splitlines()], command.group(1)
 
 
 def test_readme_lists_every_exit_code():
