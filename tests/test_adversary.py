@@ -101,9 +101,6 @@ def test_a_proved_critical_point_on_a_manifold_falsifies_C4(search_only):
     assert results["C4"].witness["x1"] == pytest.approx(-1.0, abs=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="holds_desired counts a point a of 𝒜 in the box as the box's "
-                   "zero when F's arb ball at a holds 0 — a rounding tolerance, not F(a) = 0: C4 is "
-                   "proved over a Ψ whose one zero, 3/10, is not the point 0.30000000000000004 of 𝒜")
 def test_a_zero_one_ulp_from_A_is_not_desired(quick):
     """V = (x − 3/10)² + θ²/2 (3/10 exact), 𝒜 = {(0.1 + 0.2, 0)} = {(0.30000000000000004, 0)}.
     Ψ = {(3/10, 0)}, which is not in 𝒜 as written: Ψ ∖ 𝒜 = {(3/10, 0)} with μ = −½ < δ, so

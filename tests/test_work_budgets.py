@@ -12,7 +12,7 @@ import sympy as sp
 
 from synverify.checks.result import Verdict
 from synverify.navigation.certify import certify_design
-from synverify.navigation.model import build_design
+from synverify.navigation.design import build_design
 from synverify.proof import exterior, krawczyk, paving
 from synverify.proof.forms import IntervalForm
 from synverify.proof.krawczyk import enclose_zeros

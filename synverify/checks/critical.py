@@ -9,7 +9,7 @@ from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
-from .paving import critical_forms, domain_axes, engine_budget, not_applicable
+from .paving import critical_forms, domain_axes, engine_budget, not_applicable, exact_zero
 from ..proof.krawczyk import enclose_zero_near, enclose_zeros
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
@@ -156,25 +156,30 @@ def _coordinate_holds(lo, hi, value, periodic):
     return None if unsure else False
 
 
+def _equilibrium_exactly(q, a):
+    """F(a) = 0 exactly (sympy, the point and the parameters read as the decimals written),
+    cached per point of 𝒜: the premise that makes a box holding a its own unique zero."""
+    cache = q.cache.setdefault("exact_equilibria", {})
+    key = tuple(map(float, a))
+    if key not in cache:
+        cache[key] = all(exact_zero(e, q, a) for e in q.closed_loop)
+    return cache[key]
+
+
 def holds_desired(q, lo, hi):
     """Whether the unique-zero box [lo, hi] of F (in (x, θ)) is a point of 𝒜: True when it holds
-    a point a of 𝒜 at which F's arb enclosure contains 0 — its zero is then a, since C2 and C3
-    make every point of 𝒜 an equilibrium (V = 0 only on the finite 𝒜 and V̇ ≤ 0 keep a flow from
-    a at a); False when it holds none, so its zero is not in 𝒜; None when a periodic shift of a
-    point of 𝒜 lies within rounding of a face, or the box holds a point of 𝒜 where F ≠ 0 in arb
-    (𝒜 given rounded, as π: its zero is within the box's width of 𝒜, desired or not). Exact
-    comparisons: a point near 𝒜 is not in 𝒜."""
-    iq, mask = interval_forms(q), q.periodic_mask
+    a point a of 𝒜 with F(a) = 0 exactly — its one zero is then a; False when it holds none, so
+    its zero is not in 𝒜; None when a periodic shift of a point of 𝒜 lies within rounding of a
+    face, or the box holds a point of 𝒜 where F = 0 is not shown exactly (𝒜 written rounded, as
+    π or 0.1 + 0.2, or an expression sympy does not reduce): its zero is then within the box's
+    width of 𝒜, desired or not. Exact comparisons: a point near 𝒜 is not in 𝒜."""
+    mask = q.periodic_mask
     verdict = False
     for a in np.asarray(q.desired, float).reshape(-1, q.n + q.r):
         holds = [_coordinate_holds(l, h, v, p) for l, h, v, p in zip(lo, hi, a, mask)]
         if False in holds:
             continue
-        if None in holds:
-            verdict = None
-            continue
-        values = iq.F(iq.evaluator.box(a, a))
-        if not any(v.is_finite() and not v.contains(0) for v in values):
+        if None not in holds and _equilibrium_exactly(q, a):
             return True
         verdict = None
     return verdict

@@ -296,7 +296,7 @@ def _claim(certificate):
     c4 = {r["C4"].status for r in certificate.results.values() if "C4" in r}
     if c4 and all(status is Verdict.PROVED for status in c4):
         claim = "certified gap {gap} (C4 proved)"
-    elif c4 and all(r["C4"].ok for r in certificate.results.values() if "C4" in r):
+    elif c4 and all(status is Verdict.PROVED or status is Verdict.PASSED for status in c4):
         claim = "gap {gap} (C4 passed by search, not proved)"
     elif Verdict.FALSIFIED in c4:
         claim = "gap (model) {gap}, C4 FALSIFIED by the verification"
