@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import sympy as sp
 from flint import arb
 
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
-from .paving import critical_forms, domain_axes, engine_budget, not_applicable, exact_zero
+from .paving import critical_forms, domain_axes, engine_budget, not_applicable
 from ..proof.krawczyk import enclose_zero_near, enclose_zeros
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
@@ -157,12 +158,17 @@ def _coordinate_holds(lo, hi, value, periodic):
 
 
 def _equilibrium_exactly(q, a):
-    """F(a) = 0 exactly (sympy, the point and the parameters read as the decimals written),
-    cached per point of 𝒜: the premise that makes a box holding a its own unique zero."""
+    """F(a) = 0 exactly (sympy), the point and the parameters read as the exact decimals their
+    floats print as (0.1 + 0.2 is 0.30000000000000004, not 3/10); cached per point of 𝒜: the
+    premise that makes a box holding a its own unique zero."""
     cache = q.cache.setdefault("exact_equilibria", {})
     key = tuple(map(float, a))
     if key not in cache:
-        cache[key] = all(exact_zero(e, q, a) for e in q.closed_loop)
+        exact = lambda v: sp.Rational(repr(float(v)))
+        values = {s: exact(v) for s, v in q.parameters.items()}
+        values.update({c: exact(v) for c, v in zip(q.coordinates, a)})
+        at = [sp.sympify(e).subs(values) for e in q.closed_loop]
+        cache[key] = all(v == 0 or sp.simplify(v) == 0 for v in at)
     return cache[key]
 
 

@@ -18,7 +18,7 @@ from .ladder import Argument
 __all__ = ["not_applicable", "drawn_boxes", "tree_record", "engine_budget", "domain_axes", "pave_condition",
            "positive_in_box", "prove_positive", "exterior_of_V",
            "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
-           "prove_tangent_component", "near_desired_of", "TREE_NODES", "factored_V", "exact_zero",
+           "prove_tangent_component", "near_desired_of", "TREE_NODES", "factored_V",
            "factored_leaf_failure", "critical_forms"]
 
 
@@ -158,7 +158,7 @@ def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, 
     return None
 
 
-def exact_zero(expr, q, point) -> bool:
+def _exact_zero(expr, q, point) -> bool:
     """expr = 0 exactly at the point (coordinates and parameters read as the decimals written)."""
     values = {s: sp.nsimplify(repr(float(v)), rational=True) for s, v in q.parameters.items()}
     values.update({c: sp.nsimplify(repr(float(v)), rational=True) for c, v in zip(q.coordinates, point)})
@@ -184,7 +184,7 @@ def stationary_lagrangian(q, a):
     lam = _multipliers(q, a)
     L = sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
     grad = [sp.diff(L, c) for c in q.coordinates]
-    if not (exact_zero(L, q, a) and all(exact_zero(g, q, a) for g in grad)):
+    if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
         return None
     return L
 
