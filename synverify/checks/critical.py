@@ -17,7 +17,7 @@ from ..search.sampling import FAR, domain_points, near_boundary_points, radial_p
 from ..search.worst import box_scale, describe_box
 from .common import identity_points, named, proof_for, timer
 from .context import Context, CriticalSet
-from .lifted import sigma_jump_at
+from .lifted import argument_for, sigma_jump_at
 from .result import CheckResult, Verdict
 
 __all__ = ["check_critical_set", "critical_set", "check_c4", "check_a1", "base_context", "local_minima"]
@@ -279,7 +279,7 @@ def check_critical_set(q, budget, seed, context=None):
         boxes = _engine_boxes(q, zeros)
         holder = _holding(found, boxes)
         points, point_boxes, desired, near, dropped = _classify(
-            q, cq, found, holder, boxes, tol, prove="critical" not in q.proofs, complete=complete)
+            q, cq, found, holder, boxes, tol, prove=argument_for(q, "critical") is None, complete=complete)
         shown_desired = np.array([d is True for d in desired], bool)
         undesired = points[~shown_desired & ~near]
         undesired_boxes = [b for b, d, n in zip(point_boxes, shown_desired, near) if not d and not n]
