@@ -42,6 +42,7 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
+from ..progress import advance  # the boxes done, shown on a terminal only
 from .forms import ARB, MPMATH_IV, IntervalForm, switching_functions
 from .paving import PavingBudget, Queue
 
@@ -702,6 +703,7 @@ class _Paving:
                 return False, boxes, None
             (a, b, depth), = self.queue.batch()
             boxes += 1
+            advance()
             verdict, key = self.test(a, b, depth)
             if isinstance(verdict, np.ndarray):
                 return False, boxes, verdict

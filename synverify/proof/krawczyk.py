@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from ..progress import advance  # the boxes done, shown on a terminal only
 from .forms import ARB
 from .paving import PavingBudget, _with, volume_fraction, widest
 
@@ -153,6 +154,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             break
         *_, a, b, depth = heapq.heappop(queue)
         out.boxes += 1
+        advance()
         box = evaluator.box(a, b)
         region = where(box)
         if region == "out":

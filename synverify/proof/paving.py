@@ -32,6 +32,7 @@ import time
 
 import numpy as np
 
+from ..progress import advance  # the boxes done, shown on a terminal only
 from .forms import ARB
 
 __all__ = ["Paving", "pave", "PavingBudget", "BOX_BUDGET", "SAFETY_STOP", "Queue", "BATCH", "LEAF", "THIN",
@@ -319,6 +320,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 out.leaves[path] = "C"
                 continue
             out.boxes += 1
+            advance()
             region = "in" if inside else where(box)
             if region == "out":
                 out.outside += 1
