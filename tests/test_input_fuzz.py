@@ -72,6 +72,11 @@ def deadline(seconds):
         signal.signal(signal.SIGALRM, previous)
 
 
+# the last test counts what the others generated (COUNTS, a module global): the whole module
+# runs on one xdist worker, in order
+pytestmark = pytest.mark.xdist_group("test_input_fuzz")
+
+
 def call(argv, seconds=10):
     """``main(argv)`` in-process: (exit code, stdout, stderr); a hang fails after ``seconds``."""
     out, err = io.StringIO(), io.StringIO()
