@@ -422,23 +422,34 @@ def test_a_paving_tree_gives_back_its_leaves():
             list(leaves_of_tree(bad, [0.0, 0.0], [2.0, 1.0]))
 
 
+def recheck_one(data, name, condition):
+    """The claim (name, condition) of certificate ``data`` re-checked on its own, as
+    ``synverify recheck`` re-checks it among the others."""
+    from synverify.certificate import Certificate, design_of
+    from synverify.recheck import recheck_claim
+
+    certificate = Certificate.from_json(data)
+    return recheck_claim(Session(certificate), design_of(data, "").quadruple(name), name, condition,
+                         certificate.results[name][condition])
+
+
 def test_an_engine_only_certificate_rechecks_its_chart_paving(tmp_path, capsys):
     """T proved through the design's boundary chart (two-obstacles: one chart per obstacle) is
-    re-checked leaf by leaf in mpmath.iv; a leaf verdict edited in the stored tree fails."""
+    re-checked leaf by leaf in mpmath.iv; a leaf verdict edited in the stored tree fails.
+    (T's claim alone: the whole certificate's re-check is tested on the paper's.)"""
     path = tmp_path / "two.json"
     main(["verify", "--preset", "two-obstacles", "--budget", "quick", "--no-simulate", "--engine-only",
           "--controller", "hybrid", "--json", str(path)])
     data = json.loads(path.read_text(encoding="utf-8"))
     t = data["quadruples"]["hybrid"]["conditions"]["T"]
     assert t["status"] == "proved" and [c["route"] for c in t["interval_engine"]] == ["chart"] * 2
-    code, out, err = recheck(capsys, tmp_path, data)
-    assert code == 0, out + err
-    assert out.count("leaves of the stored chart paving verified in mpmath.iv") == 2
+    claim = recheck_one(data, "hybrid", "T")
+    assert claim.ok, claim.failure()
+    assert sum("leaves of the stored chart paving verified in mpmath.iv" in s.text for s in claim.steps) == 2
     tampered = copy.deepcopy(data)
     tree = tampered["quadruples"]["hybrid"]["conditions"]["T"]["interval_engine"][1]["paving"]["tree"]
     tree["preorder"] = tree["preorder"].replace("P", "O", 1)
-    code, out, err = recheck(capsys, tmp_path, tampered)
-    assert code == 1 and line_of(out, "hybrid T")
+    assert not recheck_one(tampered, "hybrid", "T").ok
 
 
 def test_a_stored_zero_across_a_jump_of_f_is_not_accepted():
