@@ -15,9 +15,9 @@ ONE_WORKER = (
     "test_properties_suite::runs", "test_report::paper_report", "test_report::circle_report",
     "paper_quick_json", "test_recheck::angle_certificate", "test_recheck::disk_certificate",
     "test_region::paper_levels", "test_region::regional_certificate", "test_engine_only::engine_certificate",
-    "test_designs::circle_certificate", "test_simulation_paper::evident_runs", "test_sos::certificate",
+    "test_simulation_paper::evident_runs", "test_sos::certificate",
     "test_tangent_chart::paper_t", "test_report_figures::context", "test_report_figures::paper_runs",
-    "test_two_obstacles::preset", "circle_standard_certificate",
+    "test_two_obstacles::preset", "circle_standard_certificate", "circle_quick_json",
 )
 """Fixtures that take seconds to compute (a session's by name, a module's as module::name): the
 tests using one run on one worker, which computes it once, in their order (the first listed
@@ -110,6 +110,18 @@ def paper_quick_json(tmp_path_factory):
 
     path = tmp_path_factory.mktemp("paper-quick") / "paper.json"
     assert main(["verify", "--preset", "paper", "--budget", "quick", "--no-simulate", "--json", str(path)]) == 1
+    return path
+
+
+@pytest.fixture(scope="session")
+def circle_quick_json(tmp_path_factory):
+    """The circle's quick certificate as ``synverify verify --preset circle --budget quick
+    --no-simulate --json`` writes it (C3 dissipation, C1 exterior, Ψ Krawczyk, C4 critical set,
+    T symbolic): its path (read it, never write it)."""
+    from synverify.cli import main
+
+    path = tmp_path_factory.mktemp("circle-quick") / "circle.json"
+    main(["verify", "--preset", "circle", "--budget", "quick", "--no-simulate", "--json", str(path)])
     return path
 
 

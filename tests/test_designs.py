@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from synverify.certificate import SCHEMA, design_of, load_certificate
+from synverify.certificate import SCHEMA, Certificate, design_of, load_certificate
 from synverify.checks.result import Verdict
 from synverify.errors import ParameterError
 from synverify.registry import design_from_data, load_design, preset_design
@@ -27,8 +27,8 @@ def _circle_gap(gamma, thetas):
 
 
 @pytest.fixture(scope="module")
-def circle_certificate():
-    return certify(preset_design("circle"), budget=budget("quick"), simulate=False)
+def circle_certificate(circle_quick_json):
+    return Certificate.from_json(json.loads(circle_quick_json.read_text(encoding="utf-8")))
 
 
 def test_circle_preset_verdicts_and_gap(circle_certificate):

@@ -293,22 +293,13 @@ def test_probe_boxes_halton_is_scipys():
         assert np.array_equal(ours, qmc.Halton(d=d, scramble=False).random(25)[1:])
 
 
-def test_a_gaussian_bump_is_carried_to_infinity_in_arb():
-    """exp(−(x − 1)² − y²) of an unbounded argument lies in [0, 1] at every finite point: the
-    growth of V = ‖z‖²/2·(1 + 4·bump) is proved with arb, not the slower mpmath.iv."""
-    r2 = x ** 2 + y ** 2 + th ** 2
-    q = _quad("bump", V=r2 / 2 * (1 + 4 * sp.exp(-(x - 1) ** 2 - y ** 2)))
-    result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=20_000, seconds=600), k_min=1)
-    assert result.status == "proved" and result.summary()["evaluator"] == "arb (python-flint)"
-
-
 @pytest.mark.parametrize("V", [
     (x ** 2 + y ** 2 + th ** 2) / 2 - (x ** 2 + y ** 2 + th ** 2) * sp.exp(-(x - y) ** 2),  # V < 0 on x = y
     (x ** 2 + y ** 2 + th ** 2) / 2 - sp.exp((x - y) ** 2) + 1,  # exp of a positive argument: no range
 ])
 def test_a_bump_that_hides_a_valley_to_infinity_is_not_proved(V):
     """V = ‖z‖²/2 − ‖z‖²·exp(−(x − y)²) is −‖z‖²/2 along x = y, out to infinity; the
-    bump's range [0, 1] must not hide it. exp((x − y)²) is unbounded: no range is assumed."""
+    bump must not hide it. exp((x − y)²) is unbounded: it must not be taken as bounded."""
     q = _quad("valley", V=V)
     result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=5_000, seconds=600), k_min=0)
     assert result.status != "proved"

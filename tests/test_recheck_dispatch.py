@@ -16,11 +16,8 @@ from synverify.recheck import ROUTES, Session, recheck_certificate, recheck_clai
 
 
 @pytest.fixture(scope="module")
-def circle(tmp_path_factory):
-    """The circle's quick certificate (C3 dissipation, C1 exterior, Ψ Krawczyk, C4 critical set, T symbolic)."""
-    path = tmp_path_factory.mktemp("dispatch") / "circle.json"
-    main(["verify", "--preset", "circle", "--budget", "quick", "--no-simulate", "--json", str(path)])
-    return json.loads(path.read_text(encoding="utf-8"))
+def circle(circle_quick_json):
+    return json.loads(circle_quick_json.read_text(encoding="utf-8"))
 
 
 @pytest.fixture(scope="module")

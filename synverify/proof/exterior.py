@@ -257,25 +257,14 @@ def _unbounded(arg) -> bool:
     return arg.has(_T) and _negative_t_power(_expand(arg))
 
 
-def _known_range(f):
-    """(lo, hi) ⊇ the values of the function f of an unbounded argument at every finite point:
-    [−1, 1] for sin and cos, [0, 1] for exp(E) with E ≤ 0 for all real values of its symbols
-    (a Gaussian bump's exp(−‖z − c‖²)); None for any other function or a bounded argument."""
-    if not isinstance(f, (*_TRIG, sp.exp)) or not _unbounded(f.args[0]):
-        return None
-    if isinstance(f, _TRIG):
-        return (-1, 1)
-    return (0, 1) if f.args[0].is_nonpositive else None
-
-
 def _needs_infinity(expr) -> bool:
     """Whether the evaluation must carry infinite endpoints: a Piecewise with a condition on a
-    coordinate outside the box, or a function of an unbounded argument without a known range
-    (:func:`_known_range`; arb cannot; mpmath.iv can)."""
+    coordinate outside the box, or a function other than sin/cos of an unbounded argument
+    (arb cannot; mpmath.iv can)."""
     if any(cond.has(_T) for pw in expr.atoms(sp.Piecewise) for _, cond in pw.args):
         return True
-    return any(not isinstance(f, sp.Piecewise) and any(_unbounded(a) for a in f.args)
-               and _known_range(f) is None for f in expr.atoms(sp.Function))
+    return any(not isinstance(f, (*_TRIG, sp.Piecewise)) and any(_unbounded(a) for a in f.args)
+               for f in expr.atoms(sp.Function))
 
 
 def _scalar_argument(pw, coordinates):
@@ -363,20 +352,17 @@ class _Table:
 
 
 class _Form:
-    """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u, y): each function of an
-    unbounded argument with a known range (sin, cos, exp of a nonpositive argument:
-    :func:`_known_range`) is a symbol u, enclosed by that range on a box that reaches t = 0 and
-    by the function itself on the others; each bounded factor y = F(z_{∖S}) (``factors``: y → its
+    """tᵏ·E on a set S as an interval form in (t, w_S, z_{∖S}, u, y): each sin/cos of an
+    unbounded argument is a symbol u, enclosed by [−1, 1] on a box that reaches t = 0 and by the
+    function itself on the others; each bounded factor y = F(z_{∖S}) (``factors``: y → its
     :class:`_Table`) by the table's cells that g's enclosure on the box meets.
     Where the natural enclosure does not decide, the mean-value form f(m) + ∇f(X)·(X − m) over
     the product box of these (independent) symbols is used too."""
 
     def __init__(self, q, comp: Compactified, S, evaluator, factors=None):
         expr = comp.expr
-        trig = sorted((f for f in expr.atoms(sp.Function) if _known_range(f) is not None),
-                      key=sp.default_sort_key)
+        trig = sorted((f for f in expr.atoms(*_TRIG) if _unbounded(f.args[0])), key=sp.default_sort_key)
         self.bounded = {_reserved(f"u{i}"): f for i, f in enumerate(trig)}
-        self.ranges = [_known_range(f) for f in trig]
         expr = expr.xreplace({f: u for u, f in self.bounded.items()})
         self.evaluator = MPMATH_IV if _needs_infinity(expr) else evaluator
         rest = [c for j, c in enumerate(q.coordinates) if j not in S]
@@ -401,7 +387,7 @@ class _Form:
         slots = chart.slots(ev, a, b)
         own = list(slots)
         if self.trig is not None:
-            slots += self.trig(own) if a[chart.region.lead] > 0 else [ev.interval(*r) for r in self.ranges]
+            slots += self.trig(own) if a[chart.region.lead] > 0 else [ev.interval(-1, 1)] * len(self.bounded)
         if self.arguments is not None:
             slots += [table.enclose(ev, g) for g, (_, table) in zip(self.arguments(own), self.factors)]
         value = self.form(slots)[0]
