@@ -23,7 +23,7 @@ LAYERS = (
     ("simulation",),
     ("design", "registry"),
     ("verify", "certificate", "recheck"),
-    ("cli", "report", "tune", "pytest_plugin", "strategies", "properties"),
+    ("cli", "__main__", "report", "tune", "pytest_plugin", "strategies", "properties"),
 )
 """docs/architecture.md's layers, lowest first: a module imports only its own layer and those below."""
 

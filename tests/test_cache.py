@@ -168,10 +168,10 @@ def test_the_switch_turns_reads_and_writes_off(cache_dir, monkeypatch, lambdify_
 
 
 def test_verify_no_cache_sets_the_switch(cache_dir):
-    from synverify.cli import _build_parser
+    from synverify.cli.parser import build_parser
 
     assert cache.enabled()
-    args = _build_parser().parse_args(["verify", "--preset", "paper", "--no-cache"])
+    args = build_parser().parse_args(["verify", "--preset", "paper", "--no-cache"])
     assert args.no_cache and not cache.enabled()
 
 

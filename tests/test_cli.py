@@ -320,6 +320,19 @@ def test_version_and_help_import_nothing_heavy(flag):
     assert done.returncode == 0, done.stderr
 
 
+@pytest.mark.parametrize("module", ["synverify", "synverify.cli"])
+def test_python_m_runs_the_command(module):
+    """``python -m synverify`` and ``python -m synverify.cli`` are the ``synverify`` command: its
+    output, its exit codes (2 and one line for a mistake)."""
+    import synverify
+
+    done = subprocess.run([sys.executable, "-m", module, "--version"], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0 and done.stdout.strip() == f"synverify {synverify.__version__}"
+    done = subprocess.run([sys.executable, "-m", module, "verfy"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert done.stderr.startswith("synverify: error: command: ")
+
 def test_one_line_contract_in_a_real_process(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(toml_text(preset("paper").to_toml_dict()).replace("k_p = 12.0", "k_p = 1e308"))

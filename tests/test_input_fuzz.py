@@ -32,10 +32,10 @@ from unittest import mock
 import pytest
 from hypothesis import HealthCheck, assume, example, given, settings, strategies as st
 
-from synverify import cli
 from synverify.cli import main
 from synverify.navigation import analysis
 from synverify.navigation.params import SECTIONS, parse_parameters, preset
+from synverify.registry import PRESETS
 
 FUZZ = dict(derandomize=True, database=None, deadline=None, print_blob=True,
             suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
@@ -465,7 +465,7 @@ def bad_invocations(draw, workdir):
         option = draw(st.sampled_from(sorted(options - {"--no-simulate", "-h", "--help"})))
         bad, names = [option], {option}
     elif kind == "bad preset":
-        source, names = ["--preset", draw(_bad_choice(cli.PRESETS))], {"--preset"}
+        source, names = ["--preset", draw(_bad_choice(PRESETS))], {"--preset"}
     elif kind == "bad file":
         plain, fifo = workdir / "plain.txt", workdir / "fifo"
         source = [draw(st.sampled_from([workdir / "no-such.toml", workdir / "adir", fifo, f"{plain}/x.toml",

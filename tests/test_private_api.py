@@ -31,4 +31,6 @@ def test_no_module_uses(name):
 def test_the_command_does_not_leave_by_os_exit():
     """os._exit belongs in a forked child (the workers, the report's figures), not in the
     command's own exit path."""
-    assert not re.search(r"\bos\._exit\b", (PACKAGE / "cli.py").read_text(encoding="utf-8"))
+    users = [path.name for path in (PACKAGE / "cli").glob("*.py")
+             if re.search(r"\bos\._exit\b", path.read_text(encoding="utf-8"))]
+    assert users == []

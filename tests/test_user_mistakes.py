@@ -121,12 +121,12 @@ def test_a_builders_exception_points_to_debug_which_shows_the_traceback(designs,
 
 def test_sys_exit_anywhere_in_a_run_is_a_user_mistake(designs, capsys, monkeypatch):
     """A design's code that exits later than its builder (a hook) still gives one line, exit 2."""
-    import synverify.cli as cli
+    import synverify.cli.verify as verify
 
     def exiting(args):
         raise SystemExit(0)
 
-    monkeypatch.setattr(cli, "_verify", exiting)
+    monkeypatch.setattr(verify, "run", exiting)
     code, _, err = run(capsys, "verify", "good.toml")
     assert "called sys.exit(0)" in one_line(code, err)
 
@@ -197,7 +197,7 @@ def test_a_certificate_finds_its_builder_after_the_folder_moved(designs, capsys,
 
 
 def test_report_accepts_the_moved_certificate_and_refuses_a_changed_builder(designs, capsys, tmp_path_factory):
-    from synverify.cli import _matching_certificate
+    from synverify.cli.common import matching_certificate
     from synverify.errors import OptionError
     from synverify.registry import load_design
 
@@ -205,13 +205,13 @@ def test_report_accepts_the_moved_certificate_and_refuses_a_changed_builder(desi
     moved = tmp_path_factory.mktemp("elsewhere") / "design"
     shutil.copytree(designs, moved)
     data = load_certificate(moved / "c.json")
-    _matching_certificate(load_design(moved / "good.toml"), data, "c.json")  # accepted
+    matching_certificate(load_design(moved / "good.toml"), data, "c.json")  # accepted
     older = {**data, "design": {"module": f"{designs / 'builders.py'}:good"}}  # an older certificate
-    _matching_certificate(load_design(designs / "good.toml"), older, "c.json")
+    matching_certificate(load_design(designs / "good.toml"), older, "c.json")
     assert design_of(older).hybrid.delta == 1.0
     (moved / "builders.py").write_text(BUILDERS + "# changed\n", encoding="utf-8")
     with pytest.raises(OptionError, match="another version of the builder"):
-        _matching_certificate(load_design(moved / "good.toml"), data, "c.json")
+        matching_certificate(load_design(moved / "good.toml"), data, "c.json")
 
 
 @pytest.mark.parametrize("value", ["0", "-5", "inf", "nan", "1e13", "ten", "１０"])

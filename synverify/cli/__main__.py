@@ -1,0 +1,6 @@
+"""``python -m synverify.cli``: the ``synverify`` command."""
+
+from . import run
+
+if __name__ == "__main__":
+    run()
