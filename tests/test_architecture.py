@@ -167,6 +167,41 @@ def test_the_layer_rule_sees_an_upward_import():
     assert upward_imports(toy) == ["synverify.model.quadruple imports synverify.checks.critical"]
 
 
+_PROTOCOL = ("re-running the design's analytic arguments: their protocol (a Context in, the kernel's "
+             "Argument out) and Prop. 1/2's lifted ones (Argument, Verdict) live with the kernel in checks/")
+RECHECK_READS_CHECKS = {
+    "synverify.recheck.common imports synverify.checks.context": _PROTOCOL,
+    "synverify.recheck.common imports synverify.checks.lifted": _PROTOCOL,
+    "synverify.recheck.critical imports synverify.checks.context": _PROTOCOL,
+    "synverify.recheck.tangent imports synverify.checks.region":
+        "c*'s lower bound is re-run, not re-read: region.py samples ∂𝒳 (search/) to validate the "
+        "design's chart and find the witness, so it cannot move below search/",
+    "synverify.recheck.tangent imports synverify.checks.tangent_chart":
+        "recheck_tangent_chart rebuilds the chart paving's pieces, which validate the chart as above",
+}
+"""What recheck/ still imports of checks/, each with its reason: remove an entry when it is gone."""
+
+
+def recheck_imports_of_checks(graph):
+    inside = lambda name, package: name == package or name.startswith(package + ".")
+    return sorted(f"{name} imports {target}" for name, targets in graph.items() for target in targets
+                  if inside(name, "synverify.recheck") and inside(target, "synverify.checks"))
+
+
+def test_recheck_imports_no_check(graph):
+    """recheck/ mirrors checks/ and shares its mathematics through proof/ and model/, not the
+    checks' code: a second reader that runs the first reader's code is not a second reader."""
+    found = recheck_imports_of_checks(graph)
+    assert [f for f in found if f not in RECHECK_READS_CHECKS] == [], "recheck/ imports proof/ and model/, not checks/"
+    assert [k for k in RECHECK_READS_CHECKS if k not in found] == [], (
+        "these imports are gone: remove them from RECHECK_READS_CHECKS to keep it so")
+
+
+def test_the_recheck_rule_sees_an_import_of_a_check():
+    toy = {"synverify.recheck.critical": {"synverify.checks.paving", "synverify.proof.paving"},
+           "synverify.checks.paving": {"synverify.proof.paving"}}
+    assert recheck_imports_of_checks(toy) == ["synverify.recheck.critical imports synverify.checks.paving"]
+
 def test_no_import_circle_but_the_known_ones(graph):
     found = circles(graph)
     new = [sorted(c) for c in found if not any(c <= allowed for allowed in ALLOWED_CIRCLES)]

@@ -9,7 +9,8 @@ import pytest
 import sympy as sp
 
 from synverify.checks.critical import _zeros_in_box
-from synverify.checks.paving import domain_axes, positive_in_box
+from synverify.checks.paving import positive_in_box
+from synverify.model.domain import domain_axes
 from synverify.navigation import analysis
 from synverify.navigation.params import preset
 from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm
@@ -171,7 +172,7 @@ def test_the_factored_form_encloses_v_and_is_tight_across_a_threshold(two_obstac
     """On boxes straddling obstacle 1's weight support (d₁ = 1.5), the factored enclosure of V
     contains V at every sampled point and its lower bound is far above the natural one (which
     evaluates the smoothstep polynomial beyond its interval); in mpmath.iv too."""
-    from synverify.checks.paving import factored_V
+    from synverify.proof.factored import factored_V
     from synverify.proof.engine import interval_forms
     from synverify.model.compiled import vectorize
 
@@ -194,7 +195,7 @@ def test_the_factored_form_encloses_v_and_is_tight_across_a_threshold(two_obstac
 def test_a_box_beyond_the_tables_takes_the_piecewise_enclosure(two_obstacles):
     """g's enclosure leaving the range a table covers (a box beyond the search box) falls back
     to the Piecewise's own enclosure: still an enclosure of V."""
-    from synverify.checks.paving import factored_V
+    from synverify.proof.factored import factored_V
     from synverify.model.compiled import vectorize
 
     q = two_obstacles
@@ -211,7 +212,7 @@ def test_two_obstacles_c2_in_the_box_is_proved_by_the_factored_leaves(two_obstac
     49,829; the natural form alone left 130,886 undecided boxes at 200,000), many leaves by the
     factored form (``F``); each of a sample of them holds again in mpmath.iv, and a leaf
     around 𝒜 does not."""
-    from synverify.checks.paving import factored_leaf_failure
+    from synverify.proof.factored import factored_leaf_failure
 
     q = two_obstacles
     refuted, details = positive_in_box(q, _budget(60_000))
@@ -230,7 +231,7 @@ def test_critical_forms_enclose_the_closed_loop_and_its_jacobian(two_obstacles):
     """Ψ's system with the factored enclosures intersected in: on boxes straddling obstacle 1's
     weight thresholds G and 𝒟G contain every sampled value, and G is no wider than the natural
     enclosure (narrower somewhere); a box the natural G cannot exclude is excluded."""
-    from synverify.checks.paving import critical_forms
+    from synverify.proof.recombine import critical_forms
     from synverify.model.compiled import vectorize
     from synverify.proof.engine import interval_forms
 

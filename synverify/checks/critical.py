@@ -6,11 +6,12 @@ import numpy as np
 import sympy as sp
 from flint import arb
 
+from ..model.domain import domain_axes
 from ..model.identity import check_identity
 from ..proof.engine import interval_forms, require_engine
-from ..proof.recombine import exterior_zero_free
+from ..proof.recombine import critical_forms, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
-from .paving import critical_forms, domain_axes, engine_budget, not_applicable
+from .paving import engine_budget, not_applicable
 from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points

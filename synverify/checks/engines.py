@@ -20,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 from ..model.identity import check_identity
+from ..model.quadruple import discover_dissipation
 from ..proof.forms import NotCompilable
 from ..proof.sos import METHOD as SOS_METHOD, sos_nonincreasing, sos_positive_definite
 from ..search.sampling import domain_points
@@ -27,7 +28,7 @@ from .common import identity_points
 from .kernel import Argument
 from .paving import exterior_of_V, far_refutation, not_applicable, pave_condition, prove_positive
 
-__all__ = ["Engine", "ENGINES", "run_engines", "verify_dissipation", "discover_dissipation"]
+__all__ = ["Engine", "ENGINES", "run_engines", "verify_dissipation"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,33 +68,6 @@ def run_engines(condition, q, budget, details, argument=None):
 
 # -- C3 --------------------------------------------------------------------------------------
 
-def discover_dissipation(q):
-    """A certificate V̇ ≡ ∇Vᵀ Q ∇V with Q constant, when the closed loop is a (skewed) gradient
-    flow F = M∇V: M is fitted by least squares at sample points, rounded to rationals, and
-    kept only if the symbolic identity then holds (:func:`verify_dissipation`). None if not."""
-    import sympy as sp
-
-    from ..model.quadruple import Dissipation
-
-    cq = q.compiled()
-    Z = domain_points(cq, 64, 5)
-    if len(Z) < 2 * (q.n + q.r):
-        return None
-    with np.errstate(all="ignore"):
-        G, F = cq.grad_V(Z), cq.F(Z)
-    keep = np.all(np.isfinite(G), axis=1) & np.all(np.isfinite(F), axis=1)
-    if keep.sum() < 2 * (q.n + q.r):
-        return None
-    M, *_ = np.linalg.lstsq(G[keep], F[keep], rcond=None)  # F ≈ G Mᵀ… per row: F = M ∇V
-    M = M.T
-    if not np.allclose(G[keep] @ M.T, F[keep], rtol=1e-8, atol=1e-10 * (1 + np.abs(F[keep]).max())):
-        return None
-    exact = sp.Matrix(M.shape[0], M.shape[1],
-                      lambda i, j: sp.nsimplify(float(M[i, j]), rational=True, tolerance=1e-12))
-    Q = (exact + exact.T) / 2
-    return Dissipation(w=q.grad_V, Q=Q)
-
-
 def verify_dissipation(q, diss=None):
     """Is the certificate V̇ ≡ wᵀQw, Q ⪯ 0 valid? Returns (valid, negative definite, message)."""
     diss = q.dissipation if diss is None else diss
@@ -118,7 +92,7 @@ def _dissipation(q, budget, details):
     (``values["definite"]``: Q ≺ 0, so 𝓔 = {w = 0} for Ψ); ``details["certificate"]`` says which."""
     valid, definite, message = verify_dissipation(q)
     if q.dissipation is None:  # a gradient-like closed loop certifies itself
-        found = discover_dissipation(q)
+        found = discover_dissipation(q, domain_points)
         if found is not None:
             valid, definite, message = verify_dissipation(q, found)
             message = "found automatically (F = M∇V fitted, rounded, then checked): " + message

@@ -3,23 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
-from ..model.domain import short_of_a_period
+from ..model.domain import box_scale, domain_axes, short_of_a_period
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
-from ..proof.factored import FactoredForm, Intersection
-from ..proof.forms import ARB, MPMATH_IV, IntervalForm
+from ..proof.factored import factored_V
+from ..proof.minimum import local_minimum_box, near_desired_of
 from ..proof.paving import PavingBudget, pave
-from ..proof.recombine import critical_recombination
 from .common import named
 from .kernel import Argument
 
-__all__ = ["not_applicable", "drawn_boxes", "tree_record", "engine_budget", "domain_axes", "pave_condition",
-           "positive_in_box", "prove_positive", "exterior_of_V",
-           "local_minimum_box", "stationary_lagrangian", "hessian_form", "far_refutation",
-           "prove_tangent_component", "near_desired_of", "TREE_NODES", "factored_V",
-           "factored_leaf_failure", "critical_forms"]
+__all__ = ["not_applicable", "drawn_boxes", "tree_record", "engine_budget", "pave_condition",
+           "positive_in_box", "prove_positive", "exterior_of_V", "far_refutation",
+           "prove_tangent_component", "TREE_NODES"]
 
 
 def not_applicable(error) -> dict:
@@ -83,12 +79,6 @@ def engine_budget(budget, fraction=1.0, boxes=None):
     safety = budget.proof_safety_seconds
     return PavingBudget(max_boxes=budget.proof_boxes if boxes is None else boxes,
                         seconds=None if safety is None else fraction * safety)
-
-
-def domain_axes(q, variables=None):
-    """Which of ``variables`` (default q's coordinates) the constraints of 𝒳 depend on."""
-    used = set().union(*(sp.sympify(e).free_symbols for e in (*q.domain, *q.manifold)))
-    return np.array([v in used for v in (q.coordinates if variables is None else variables)])
 
 
 def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, exclude=None,
@@ -158,59 +148,6 @@ def far_refutation(q, expr_form, margin, budget, *, strict, what, exclude=None, 
     return None
 
 
-def _exact_zero(expr, q, point) -> bool:
-    """expr = 0 exactly at the point (coordinates and parameters read as the decimals written)."""
-    values = {s: sp.nsimplify(repr(float(v)), rational=True) for s, v in q.parameters.items()}
-    values.update({c: sp.nsimplify(repr(float(v)), rational=True) for c, v in zip(q.coordinates, point)})
-    at = sp.sympify(expr).subs(values)
-    return bool(at == 0 or sp.simplify(at) == 0)
-
-
-def _multipliers(q, a):
-    """Exact λ with ∇V(a) = Σ λ_j ∇e_j(a) (least squares, then rationals): on the manifold
-    V = L := V − Σ λ_j e_j, and a is a critical point of L. Empty without a manifold."""
-    if not q.manifold:
-        return []
-    cq = q.compiled()
-    grad = cq.grad_V(a[None])[0, : q.n]
-    normals = cq.grad_e(a[None])[0]                       # (k, n)
-    lam, *_ = np.linalg.lstsq(normals.T, grad, rcond=None)
-    return [sp.nsimplify(float(v), rational=True, tolerance=1e-12) for v in lam]
-
-
-def stationary_lagrangian(q, a):
-    """L = V − Σλ_j e_j (λ = 0 without a manifold; L = V on it) with L(a) = 0 and ∇L(a) = 0
-    exactly (sympy, rational values), or None."""
-    lam = _multipliers(q, a)
-    L = sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
-    grad = [sp.diff(L, c) for c in q.coordinates]
-    if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
-        return None
-    return L
-
-
-def hessian_form(q, L, evaluator=ARB):
-    """L's Hessian as an interval form of ``evaluator`` (d² entries, row by row)."""
-    return interval_forms(q, evaluator).form(list(sp.hessian(L, sp.Matrix(q.coordinates))))
-
-
-def local_minimum_box(q, a, scale):
-    """A box around the point a of 𝒜 on which V > 0 except at a (on the manifold, if any), or
-    None: L of :func:`stationary_lagrangian` and its interval Hessian positive definite on the
-    box, so L(z) = ½(z − a)ᵀH(ξ)(z − a) > 0 there (Taylor)."""
-    L = stationary_lagrangian(q, a)
-    if L is None:
-        return None
-    iq = interval_forms(q)
-    hessian = hessian_form(q, L)
-    radius = 0.1 * scale
-    for _ in range(24):
-        if iq.positive_definite_on(a - radius, a + radius, hessian):
-            return a - radius, a + radius
-        radius /= 2
-    return None
-
-
 def exterior_of_V(q, budget):
     """The compactified exterior argument for V (C1's growth and C2's positivity share it)."""
     require_engine(q)
@@ -220,22 +157,12 @@ def exterior_of_V(q, budget):
     return q.cache[key]
 
 
-def near_desired_of(q):
-    """Points within 10⁻⁷ × the box scale of 𝒜, where V underflows: never a witness of V ≤ 0."""
-    from ..search.worst import box_scale
-
-    cq, scale = q.compiled(), box_scale(q)
-    return lambda Z: cq.distance_to_desired(Z) < 1e-7 * scale
-
-
 def positive_in_box(q, budget):
     """C2's arguments inside the search box: a local Hessian box around each point of 𝒜
-    (:func:`local_minimum_box`) and the paving of the rest of the box for V > 0.
+    (:func:`~synverify.proof.minimum.local_minimum_box`) and the paving of the rest of the box for V > 0.
 
     Returns (argument, details): a failing Argument with a witness or None, and the details'
     ``local`` boxes and ``box`` paving record (its tree included, for ``synverify recheck``)."""
-    from ..search.worst import box_scale
-
     require_engine(q)
     cq = q.compiled()
     scale = box_scale(q)
@@ -255,58 +182,6 @@ def positive_in_box(q, budget):
     if details["box"] is not None and factored is not None:
         details["box"]["factored"] = factored.describe()
     return refuted, details
-
-
-def factored_V(q, evaluator=ARB):
-    """V's :class:`~synverify.proof.factored.FactoredForm` (its Piecewise functions of one
-    distance through certified tables), or None when V has none (cached in ``q.cache``)."""
-    key = ("factored_V", evaluator.name)
-    if key not in q.cache:
-        form = FactoredForm(q, [q.V], evaluator=evaluator)
-        q.cache[key] = form if form.tables else None
-    return q.cache[key]
-
-
-def critical_forms(q, evaluator=ARB):
-    """(G, 𝒟G, variables) of Ψ's zero search: the critical system recombined by an exact
-    invertible matrix M (:func:`~synverify.proof.recombine.recombine`: same zeros, same
-    Krawczyk uniqueness), each row and Jacobian entry written the way (regrouped, or F as the
-    design wrote it) whose enclosures measure narrowest; then each of G and 𝒟G the
-    intersection of its natural and its factored enclosure (of M·F and M·𝒟F,
-    :class:`~synverify.proof.factored.Intersection`), so a box straddling a weight's threshold
-    is excluded by the tables' nearly exact ranges of the weight and its derivatives; natural
-    only when there is nothing to factor or q has a manifold (Lagrange multipliers). Cached in
-    ``q.cache``."""
-    key = ("critical_forms", evaluator.name)
-    if key not in q.cache:
-        combined = critical_recombination(q, evaluator)
-        variables = interval_forms(q, evaluator).critical_expressions[2]
-        G = IntervalForm(combined.rows, variables, {}, evaluator)
-        jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
-        if not q.manifold:
-            M = combined.M
-            F = M * sp.Matrix(q.closed_loop)
-            fG = FactoredForm(q, list(F), evaluator=evaluator)
-            fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
-            if fG.tables:
-                G = Intersection(G, fG, evaluator=evaluator)
-            if fJ.tables:
-                jac_G = Intersection(jac_G, fJ, evaluator=evaluator)
-        q.cache[key] = (G, jac_G, variables)
-    return q.cache[key]
-
-
-def factored_leaf_failure(q, lo, hi, strict=True):
-    """Why a leaf ``F`` of C2's paving does not hold in mpmath.iv ('' when it does): V's
-    factored form rebuilt with mpmath.iv (its tables too) must be > 0 (≥ 0 unless strict) on
-    the leaf — ``synverify recheck``'s second evaluator for the leaves the natural form
-    does not prove."""
-    form = factored_V(q, MPMATH_IV)
-    if form is None:
-        return "V has no Piecewise of one argument: a leaf F cannot have been proved"
-    lower = MPMATH_IV.lower(form(MPMATH_IV.box(lo, hi))[0])
-    holds = lower > 0 or (not strict and lower >= 0)
-    return "" if holds else f"the factored enclosure's lower bound is {lower:.6g} (mpmath.iv)"
 
 
 def prove_positive(q, budget):
@@ -365,8 +240,6 @@ def prove_tangent_component(q, index, dependence, budget, normal_velocity):
     iq = interval_forms(q)
     cq = q.compiled()
     lo, hi = q.search_box
-    from ..search.worst import box_scale
-
     tol = 1e-9 * box_scale(q)
     in_region = lambda Z: cq.in_domain(Z) & (np.abs(cq.h(Z)[:, index]) <= tol)
     paving = pave(iq.normal_speed(index), lo, hi, where=iq.on_boundary(index),

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-__all__ = ["bounded_x_box", "unbounded_mask", "free_dependence", "short_of_a_period"]
+__all__ = ["bounded_x_box", "unbounded_mask", "free_dependence", "short_of_a_period", "domain_axes", "box_scale"]
 
 
 def _ellipsoid_box(h, x):
@@ -119,3 +119,15 @@ def short_of_a_period(q, index):
     constrained = set().union(*(sp.sympify(h).free_symbols for h in q.domain))
     return [str(c) for k, c in enumerate(q.coordinates)
             if c in sp.sympify(speed).free_symbols and c not in constrained and hi[k] - lo[k] < 2 * np.pi]
+
+
+def domain_axes(q, variables=None):
+    """Which of ``variables`` (default q's coordinates) the constraints of 𝒳 depend on."""
+    used = set().union(*(sp.sympify(e).free_symbols for e in (*q.domain, *q.manifold)))
+    return np.array([v in used for v in (q.coordinates if variables is None else variables)])
+
+
+def box_scale(q) -> float:
+    """Half the diagonal of the search box: the length scale of "far away"."""
+    lo, hi = (np.asarray(b, float) for b in q.search_box)
+    return float(np.linalg.norm(hi - lo) / 2)

@@ -24,8 +24,8 @@ from .. import cache
 from ..errors import ModelError
 from .calculus import gradient, jacobian
 
-__all__ = ["Quadruple", "Decomposition", "Dissipation", "gradient", "jacobian", "cached_gradient",
-           "cached_expressions", "symbolic_inputs"]
+__all__ = ["Quadruple", "Decomposition", "Dissipation", "discover_dissipation", "gradient", "jacobian",
+           "cached_gradient", "cached_expressions", "symbolic_inputs"]
 
 
 def _digest(value) -> str:
@@ -111,6 +111,31 @@ class Dissipation:
 
     w: sp.Matrix
     Q: sp.Matrix
+
+
+def discover_dissipation(q, sample):
+    """A certificate V̇ ≡ ∇Vᵀ Q ∇V with Q constant, when the closed loop is a (skewed) gradient
+    flow F = M∇V: M is fitted by least squares at sample points, rounded to rationals, and
+    kept only if the symbolic identity then holds (``checks.engines.verify_dissipation``; recheck
+    proves it exactly). None if not. ``sample(cq, n, seed)``: the caller's points of 𝒳
+    (:func:`~synverify.search.sampling.domain_points`: the model does not search)."""
+    cq = q.compiled()
+    Z = sample(cq, 64, 5)
+    if len(Z) < 2 * (q.n + q.r):
+        return None
+    with np.errstate(all="ignore"):
+        G, F = cq.grad_V(Z), cq.F(Z)
+    keep = np.all(np.isfinite(G), axis=1) & np.all(np.isfinite(F), axis=1)
+    if keep.sum() < 2 * (q.n + q.r):
+        return None
+    M, *_ = np.linalg.lstsq(G[keep], F[keep], rcond=None)  # F ≈ G Mᵀ… per row: F = M ∇V
+    M = M.T
+    if not np.allclose(G[keep] @ M.T, F[keep], rtol=1e-8, atol=1e-10 * (1 + np.abs(F[keep]).max())):
+        return None
+    exact = sp.Matrix(M.shape[0], M.shape[1],
+                      lambda i, j: sp.nsimplify(float(M[i, j]), rational=True, tolerance=1e-12))
+    Q = (exact + exact.T) / 2
+    return Dissipation(w=q.grad_V, Q=Q)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -32,9 +32,10 @@ import numpy as np
 import sympy as sp
 
 from .exterior import _Table
-from .forms import ARB, IntervalForm
+from .forms import ARB, MPMATH_IV, IntervalForm
 
-__all__ = ["FactoredForm", "Intersection", "exact_parameters", "jumps", "regroup", "split_piecewise"]
+__all__ = ["FactoredForm", "Intersection", "exact_parameters", "jumps", "regroup", "split_piecewise",
+           "factored_V", "factored_leaf_failure"]
 
 
 def exact_parameters(parameters) -> dict:
@@ -427,3 +428,26 @@ def _meet(ev, values):
     from mpmath import iv
 
     return iv.mpf([max(v.a for v in values), min(v.b for v in values)])
+
+
+def factored_V(q, evaluator=ARB):
+    """V's :class:`~synverify.proof.factored.FactoredForm` (its Piecewise functions of one
+    distance through certified tables), or None when V has none (cached in ``q.cache``)."""
+    key = ("factored_V", evaluator.name)
+    if key not in q.cache:
+        form = FactoredForm(q, [q.V], evaluator=evaluator)
+        q.cache[key] = form if form.tables else None
+    return q.cache[key]
+
+
+def factored_leaf_failure(q, lo, hi, strict=True):
+    """Why a leaf ``F`` of C2's paving does not hold in mpmath.iv ('' when it does): V's
+    factored form rebuilt with mpmath.iv (its tables too) must be > 0 (≥ 0 unless strict) on
+    the leaf — ``synverify recheck``'s second evaluator for the leaves the natural form
+    does not prove."""
+    form = factored_V(q, MPMATH_IV)
+    if form is None:
+        return "V has no Piecewise of one argument: a leaf F cannot have been proved"
+    lower = MPMATH_IV.lower(form(MPMATH_IV.box(lo, hi))[0])
+    holds = lower > 0 or (not strict and lower >= 0)
+    return "" if holds else f"the factored enclosure's lower bound is {lower:.6g} (mpmath.iv)"

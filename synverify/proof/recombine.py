@@ -31,10 +31,11 @@ import sympy as sp
 from .engine import interval_forms
 from .exterior import exterior_nonzero
 from .paving import PavingBudget
-from .factored import _hide, exact_parameters, regroup
+from .factored import FactoredForm, Intersection, _hide, exact_parameters, regroup
 from .forms import ARB, IntervalForm
 
-__all__ = ["Recombination", "critical_recombination", "narrowest", "recombine", "exterior_zero_free"]
+__all__ = ["Recombination", "critical_recombination", "critical_forms", "narrowest", "recombine",
+           "exterior_zero_free"]
 
 
 class Recombination:
@@ -212,6 +213,35 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
         extra = len(variables) - len(lo)
         lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
         q.cache[key] = recombine(forms, variables, lo, hi, evaluator)
+    return q.cache[key]
+
+
+def critical_forms(q, evaluator=ARB):
+    """(G, 𝒟G, variables) of Ψ's zero search: the critical system recombined by an exact
+    invertible matrix M (:func:`~synverify.proof.recombine.recombine`: same zeros, same
+    Krawczyk uniqueness), each row and Jacobian entry written the way (regrouped, or F as the
+    design wrote it) whose enclosures measure narrowest; then each of G and 𝒟G the
+    intersection of its natural and its factored enclosure (of M·F and M·𝒟F,
+    :class:`~synverify.proof.factored.Intersection`), so a box straddling a weight's threshold
+    is excluded by the tables' nearly exact ranges of the weight and its derivatives; natural
+    only when there is nothing to factor or q has a manifold (Lagrange multipliers). Cached in
+    ``q.cache``."""
+    key = ("critical_forms", evaluator.name)
+    if key not in q.cache:
+        combined = critical_recombination(q, evaluator)
+        variables = interval_forms(q, evaluator).critical_expressions[2]
+        G = IntervalForm(combined.rows, variables, {}, evaluator)
+        jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
+        if not q.manifold:
+            M = combined.M
+            F = M * sp.Matrix(q.closed_loop)
+            fG = FactoredForm(q, list(F), evaluator=evaluator)
+            fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
+            if fG.tables:
+                G = Intersection(G, fG, evaluator=evaluator)
+            if fJ.tables:
+                jac_G = Intersection(jac_G, fJ, evaluator=evaluator)
+        q.cache[key] = (G, jac_G, variables)
     return q.cache[key]
 
 

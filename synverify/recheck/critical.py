@@ -246,11 +246,11 @@ def complete_by_engine(s, q, result, points, claim):
     bound over the search box run again in mpmath.iv (every zero enclosed is a stored point,
     every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
     exterior re-run."""
-    from ..checks.paving import critical_forms, domain_axes
+    from ..model.domain import domain_axes
     from ..proof.engine import interval_forms, require_engine
     from ..proof.krawczyk import enclose_critical_zeros
     from ..proof.paving import PavingBudget
-    from ..proof.recombine import exterior_zero_free
+    from ..proof.recombine import critical_forms, exterior_zero_free
 
     require_engine(q)
     safety = s.budget.proof_safety_seconds  # mpmath.iv is the slower evaluator

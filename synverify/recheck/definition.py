@@ -27,9 +27,10 @@ def c3(s, q, name, condition, result, claim):
 
     diss = q.dissipation
     if diss is None and str(result.details.get("certificate", "")).startswith(FOUND_AUTOMATICALLY):
-        from ..checks.engines import discover_dissipation
+        from ..model.quadruple import discover_dissipation
+        from ..search.sampling import domain_points
 
-        diss = discover_dissipation(q)
+        diss = discover_dissipation(q, domain_points)
         claim.add(CONSISTENCY, FLOAT, diss is not None, "the certificate's Q was found automatically "
                   "(F = M∇V): fitted again on the rebuilt design, then proved below" if diss is not None
                   else "the certificate's Q was found automatically, but no F = M∇V fits the rebuilt design")
@@ -204,8 +205,9 @@ def positivity(s, q, name, condition, result, claim):
     """C2 by the engine's three arguments: each local box around 𝒜 again (V(a) = 0, ∇V(a) = 0
     exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored paving of
     the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
-    from ..checks.paving import factored_leaf_failure, near_desired_of
     from ..proof.engine import interval_forms
+    from ..proof.factored import factored_leaf_failure
+    from ..proof.minimum import near_desired_of
 
     key = f"quadruples.{name}.conditions.C2.interval_engine"
     engine = table(result.details.get("interval_engine"), key)
@@ -230,8 +232,8 @@ def local_boxes(q, stored, key, claim):
     """The stored box around each point a of the rebuilt 𝒜, proved again: it holds a,
     L(a) = 0 and ∇L(a) = 0 exactly (L = V − Σλe, V on 𝒳), L's Hessian positive definite on
     it in mpmath.iv. The boxes (lo, hi), or None when one fails."""
-    from ..checks.paving import hessian_form, stationary_lagrangian
     from ..proof.engine import interval_forms
+    from ..proof.minimum import hessian_form, stationary_lagrangian
 
     desired = q.compiled().desired
     if not isinstance(stored, list) or len(stored) != len(desired):

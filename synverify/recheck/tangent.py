@@ -43,8 +43,8 @@ def region(s, q, name, condition, result, claim):
     bound), then the lower bound's paving re-run on the rebuilt design (same evaluator, said so)."""
     from ..checks.region import certified_level
     from ..proof.engine import interval_forms
+    from ..model.domain import box_scale
     from ..search.budget import budget
-    from ..search.worst import box_scale
 
     level = result.details.get("certified_level") or {}
     witness = level.get("witness") or {}

@@ -6,16 +6,11 @@ import dataclasses
 
 import numpy as np
 
+from ..model.domain import box_scale
 from .backends import Problem, applicable
 from .sampling import FAR, domain_points, radial_points
 
 __all__ = ["WorstCase", "worst_case", "box_scale", "describe_box"]
-
-
-def box_scale(q) -> float:
-    """Half the diagonal of the search box: the length scale of "far away"."""
-    lo, hi = (np.asarray(b, float) for b in q.search_box)
-    return float(np.linalg.norm(hi - lo) / 2)
 
 
 def describe_box(q) -> str:
