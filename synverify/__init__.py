@@ -63,7 +63,7 @@ _EXPORTS = {
     "HybridSystem": "synverify.simulation.hybrid",
     "solve_hybrid": "synverify.simulation.hybrid",
     "Priority": "synverify.simulation.hybrid",
-    "TerminationCause": "synverify.simulation.hybrid",
+    "TerminationCause": "synverify.simulation.arcs",
     "load_parameters": "synverify.navigation.params",
     "preset": "synverify.navigation.params",
     "build_design": "synverify.navigation.design",

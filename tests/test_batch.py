@@ -22,7 +22,8 @@ from synverify.model.quadruple import Quadruple
 from synverify.simulation import confirm as confirming
 from synverify.simulation.batch import simulate_batch
 from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state, simulate
-from synverify.simulation.hybrid import TerminationCause, check_against_data, check_hybrid_time_domain
+from synverify.simulation.arc_checks import check_against_data, check_hybrid_time_domain
+from synverify.simulation.arcs import TerminationCause
 from synverify.simulation.starts import generic_starts
 
 SCIPYS_STEPS = under_recorded_releases("scipy", "numpy")

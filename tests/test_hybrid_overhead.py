@@ -1,5 +1,5 @@
-"""The Runge–Kutta solvers' flows of a `_FlowField` (issue 12; DOP853's interpolants built from
-the stages it recorded): nfev counts every evaluation, the work limit and the non-finite
+"""The Runge–Kutta solvers' flows of a `_FlowField` (issue 12; DOP853's stepped by our own
+`dop853.Dop853`): nfev counts every evaluation, the work limit and the non-finite
 diagnosis hold, and a wrong value of the flow map gets its clear error (that the flows stay
 solve_ivp's bit for bit: tests/test_hybrid_solver.py)."""
 
@@ -9,7 +9,8 @@ import re
 import numpy as np
 import pytest
 
-from synverify.simulation.hybrid import HybridSystem, TerminationCause, solve_hybrid
+from synverify.simulation.arcs import TerminationCause
+from synverify.simulation.hybrid import HybridSystem, solve_hybrid
 
 
 @pytest.mark.parametrize("method", ["RK23", "RK45", "DOP853"])

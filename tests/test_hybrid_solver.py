@@ -1,10 +1,11 @@
 """Tests of the hybrid-equation solver against closed-form answers and HyEQ semantics."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from compare import under_recorded_releases
+from compare import recorded_releases, under_recorded_releases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import RK45
@@ -443,7 +444,8 @@ def test_a_work_limit_ends_a_stiff_flow_instead_of_running_on():
     budget of flow-map evaluations the run ends WORK_LIMIT_REACHED, having spent at most it."""
     import math
 
-    from synverify.simulation.hybrid import HybridSystem, TerminationCause, solve_hybrid
+    from synverify.simulation.arcs import TerminationCause
+    from synverify.simulation.hybrid import HybridSystem, solve_hybrid
 
     stiff = HybridSystem(flow_map=lambda x: -1e6 * (x - 1.0), jump_map=lambda x: x,
                          flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
@@ -519,36 +521,154 @@ def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, ki
 
 @SOLVE_IVPS
 def test_the_dense_states_of_a_dop853_flow_are_its_interpolants_values():
-    """FlowSegment.state_at evaluates DOP853 steps together (`_dop853_values`): bit for bit
-    what the OdeSolution gives, point by point or all at once; the steps are this module's
-    (`_Dop853Step`), built from stages the field recorded."""
+    """FlowSegment.state_at evaluates DOP853 steps together (`dense_values`): bit for bit
+    what the OdeSolution gives, point by point or all at once; the steps are `Dop853Step`s."""
+    from synverify.simulation.dop853 import Dop853Step
+
     system = HybridSystem(flow_map=lambda x: np.array([x[1], -np.sin(x[0])]), jump_map=lambda x: x,
                           flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
     segment = solve_hybrid(system, [2.0, 0.0], T=40.0, J=1, method="DOP853", rtol=1e-9, atol=1e-12).arc.segments[0]
-    assert all(type(step).__name__ == "_Dop853Step" for step in segment.interpolant.interpolants)
+    assert all(type(step) is Dop853Step for step in segment.interpolant.interpolants)
     t = np.linspace(segment.t[0], segment.t[-1], 8 * segment.t.size)
     np.testing.assert_array_equal(segment.state_at(t), segment.interpolant(t).T)
     np.testing.assert_array_equal(segment.state_at(segment.t), segment.interpolant(segment.t).T)  # the step ends
     assert np.array_equal(segment.state_at(t[5]), segment.interpolant(t[5]))
 
 
-@SOLVE_IVPS
-def test_records_that_are_not_the_steps_stages_leave_the_solvers_own_interpolant(monkeypatch):
-    """Were scipy to evaluate a step's stages in another order (here: expected at other times),
-    `_dop853_interpolant` declines and the solver's ``dense_output()`` is used: the same values."""
+# --- DOP853 stepped by dop853.Dop853: scipy's steps, without its wrappers -----------------------
+
+DOP853_SYSTEMS = {
+    "damped pendulum": (lambda x: np.array([x[1], -np.sin(x[0]) - 0.1 * x[1]]), [1.0, -1.5], 30.0),
+    "van der Pol, mu = 5": (lambda x: np.array([x[1], 5.0 * (1.0 - x[0] ** 2) * x[1] - x[0]]), [2.0, 0.0], 20.0),
+    "Kepler orbit, e = 0.6": (lambda x: np.r_[x[2:], -x[:2] / np.linalg.norm(x[:2]) ** 3], [0.4, 0.0, 0.0, 2.0], 20.0),
+}
+
+
+def dop853_pair(name, rtol, atol):
+    """(ours, scipy's) for one system: step ends (N,), states (N, n), nfev, dense states at 997 times."""
     from scipy.integrate import solve_ivp
 
-    from synverify.simulation import hybrid
+    from synverify.simulation.dop853 import Dop853
 
-    system = HybridSystem(flow_map=lambda x: np.array([x[1], -np.sin(x[0])]), jump_map=lambda x: x,
-                          flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
-    monkeypatch.setattr(hybrid, "_C_STAGES", [c * 0.5 for c in hybrid._C_STAGES])
-    segment = solve_hybrid(system, [2.0, 0.0], T=10.0, J=1, method="DOP853", rtol=1e-9, atol=1e-12).arc.segments[0]
-    assert not any(type(step) is hybrid._Dop853Step for step in segment.interpolant.interpolants)
-    reference = solve_ivp(lambda t, x: system.flow_map(x), (0.0, 10.0), [2.0, 0.0], method="DOP853",
-                          rtol=1e-9, atol=1e-12, dense_output=True)
-    t = np.linspace(0.0, 10.0, 301)
-    np.testing.assert_array_equal(segment.state_at(t), reference.sol(t).T)
+    f, y0, T = DOP853_SYSTEMS[name]
+    calls = []
+    stepper = Dop853(lambda x: calls.append(1) or f(x), 0.0, np.array(y0), T, rtol=rtol, atol=atol)
+    ts, ys, steps = [0.0], [stepper.y], []
+    while stepper.status == "running":
+        assert stepper.step() is None
+        ts.append(stepper.t)
+        ys.append(stepper.y)
+        steps.append(stepper.dense_output())
+    t = np.linspace(0.0, T, 997)
+    k = np.clip(np.searchsorted(ts, t, side="left") - 1, 0, len(steps) - 1)
+    dense = np.array([steps[i](s) for i, s in zip(k, t)])
+    reference = solve_ivp(lambda t, x: f(x), (0.0, T), y0, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+    return (np.array(ts), np.array(ys), len(calls), dense), (reference.t, reference.y.T, reference.nfev, reference.sol(t).T)
+
+
+@SOLVE_IVPS
+@pytest.mark.parametrize("name", DOP853_SYSTEMS)
+@pytest.mark.parametrize("rtol, atol", [(1e-3, 1e-6), (1e-8, 1e-10), (1e-12, 1e-14)])
+def test_dop853_is_solve_ivps_dop853_bit_for_bit(name, rtol, atol):
+    """The same initial step, accepted and rejected attempts (nfev), step ends, states and dense
+    output: its sums are scipy's, in scipy's order."""
+    ours, scipys = dop853_pair(name, rtol, atol)
+    assert ours[2] == scipys[2]
+    for mine, theirs in zip(ours, scipys):
+        np.testing.assert_array_equal(mine, theirs)
+
+
+@pytest.mark.parametrize("name", DOP853_SYSTEMS)
+@pytest.mark.parametrize("rtol, atol", [(1e-6, 1e-9), (1e-9, 1e-12)])
+def test_dop853_takes_solve_ivps_steps_under_any_release(name, rtol, atol):
+    """Under other releases a sum may round differently; an error estimate cancels ~10 digits, so
+    one ulp there moves the next step size by up to ~1e-10 relative and the states then differ
+    by what the error control allows. Each solution's error at T is at most 260 (rtol |y| + atol)
+    on these systems (against rtol = 1e-13), hence the bound 1,000 on their difference; the step
+    sequence is the same but for an attempt whose error norm was within rounding of 1."""
+    (t, y, nfev, dense), (t_ref, y_ref, nfev_ref, dense_ref) = dop853_pair(name, rtol, atol)
+    assert abs(t.size - t_ref.size) <= 2 and abs(nfev - nfev_ref) <= 2 * 16
+    scale = rtol * np.abs(y_ref[-1]) + atol
+    assert np.all(np.abs(y[-1] - y_ref[-1]) <= 1e3 * scale)
+    assert np.max(np.abs(dense - dense_ref) / (rtol * np.abs(dense_ref) + atol)) <= 1e3
+
+
+def test_dop853_calls_the_flow_map_without_scipy_between():
+    """The field is evaluated by our stepper itself: no scipy frame between the step and
+    flow_map (scipy's OdeSolver puts two wrappers around ``fun``); the same steps' evaluations,
+    as many as solve_ivp makes."""
+    import inspect
+
+    from scipy.integrate import solve_ivp
+
+    callers = set()
+
+    def flow(x):
+        frame = inspect.currentframe().f_back  # the first caller outside hybrid.py (its _FlowField)
+        while Path(frame.f_code.co_filename).name == "hybrid.py":
+            frame = frame.f_back
+        callers.add(Path(frame.f_code.co_filename).name)
+        return np.array([x[1], -np.sin(x[0])])
+
+    system = HybridSystem(flow_map=flow, jump_map=lambda x: x, flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
+    sol = solve_hybrid(system, [2.0, 0.0], T=10.0, J=1, method="DOP853", rtol=1e-9, atol=1e-12)
+    assert callers == {"dop853.py"}
+    reference = solve_ivp(lambda t, x: flow(x), (0.0, 10.0), [2.0, 0.0], method="DOP853", rtol=1e-9,
+                          atol=1e-12, dense_output=True)
+    assert sol.nfev == reference.nfev and sol.arc.t.size == reference.t.size
+
+
+def test_dop853_fails_where_solve_ivps_step_collapses():
+    """x' = x² from 1 escapes at t = 1: the step size falls below 10 ulps of t, as in solve_ivp
+    (the same message); solve_hybrid reports the finite escape."""
+    from scipy.integrate import solve_ivp
+
+    from synverify.simulation.dop853 import Dop853
+
+    stepper = Dop853(lambda x: x**2, 0.0, np.array([1.0]), 2.0, rtol=1e-6, atol=1e-9)
+    while stepper.status == "running":
+        message = stepper.step()
+    reference = solve_ivp(lambda t, x: x**2, (0.0, 2.0), [1.0], method="DOP853", rtol=1e-6, atol=1e-9)
+    assert stepper.status == "failed" and message == reference.message
+    assert stepper.t == pytest.approx(1.0, abs=1e-6) and stepper.t == pytest.approx(reference.t[-1], rel=1e-9)
+    blow_up = HybridSystem(lambda x: x**2, lambda x: x, lambda x: 1.0, lambda x: -1.0)
+    assert solve_hybrid(blow_up, [1.0], T=2.0, J=1, method="DOP853").termination_cause is TerminationCause.FINITE_ESCAPE
+
+
+@pytest.mark.parametrize("options, match", [(dict(atol=-1.0), "`atol` must be positive"),
+                                            (dict(max_step=0.0), "`max_step` must be positive")])
+def test_dop853_refuses_the_options_scipy_refuses(options, match):
+    system = HybridSystem(flow_map=lambda x: -x, jump_map=lambda x: x, flow_set=lambda x: 1.0, jump_set=lambda x: -1.0)
+    with pytest.raises(ValueError, match=match):
+        solve_hybrid(system, [1.0], T=1.0, J=1, method="DOP853", **options)
+    with pytest.warns(UserWarning, match="rtol"):
+        solve_hybrid(system, [1.0], T=1.0, J=1, method="DOP853", rtol=1e-20)
+
+
+def test_jumps_of_a_paper_run_are_those_of_scipys_dop853(paper_design):
+    """The paper's closed loop with ϖ's sign flipped (μ reaches δ while flowing: jumps between
+    steps), by `Dop853` and by scipy's own class (a subclass, which `_integrate` leaves to
+    scipy): the same jumps. Their flows agree to rounding (bit for bit under the recorded
+    releases); a jump time is located to 4 eps (1 + t) by the same brentq, so 1e-9 allows
+    rounding-level differences of the states magnified by the error control (as in test_batch)."""
+    from scipy.integrate import DOP853
+
+    from synverify.simulation.closed_loop import hybrid_closed_loop, initial_state
+
+    class ScipysDOP853(DOP853):
+        pass
+
+    q = paper_design.hybrid.with_changes(varpi=-paper_design.hybrid.varpi)
+    system = hybrid_closed_loop(q)
+    for p in [(-12.0, -8.0), (-6.5, 4.5)]:
+        z0 = initial_state(q, p)
+        ours, scipys = (solve_hybrid(system, z0, 10.0, 10_000, rtol=1e-8, atol=1e-10, method=method)
+                        for method in ("DOP853", ScipysDOP853))
+        assert ours.termination_cause is scipys.termination_cause and ours.nfev == scipys.nfev
+        assert ours.arc.jump_count == scipys.arc.jump_count and np.count_nonzero(ours.arc.jump_times > 0) > 10
+        np.testing.assert_allclose(ours.arc.jump_times, scipys.arc.jump_times, rtol=0, atol=1e-9)
+        if recorded_releases("scipy", "numpy"):
+            np.testing.assert_array_equal(ours.arc.x, scipys.arc.x)
 
 
 def test_a_failed_flow_names_the_non_finite_value_it_met():

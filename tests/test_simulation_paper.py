@@ -10,9 +10,9 @@ from synverify.cli import main
 from synverify.navigation.analysis import critical_point_on_ray
 from synverify.navigation.runs import run_controller
 from synverify.navigation.scenarios import confirmation_starts
+from synverify.simulation.arc_checks import check_hybrid_time_domain
 from synverify.simulation.closed_loop import initial_state
 from synverify.simulation.confirm import confirm
-from synverify.simulation.hybrid import check_hybrid_time_domain
 
 
 @pytest.fixture(scope="module")

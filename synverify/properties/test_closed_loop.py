@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import event, given, seed, settings, strategies as st
 
 from synverify.pytest_plugin import examples
-from synverify.simulation.hybrid import TerminationCause
+from synverify.simulation.arcs import TerminationCause
 from synverify.strategies import describe_state, quadruple_states
 
 from ._support import critical_points, horizon, require, rounding, simulation

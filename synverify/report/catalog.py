@@ -302,7 +302,7 @@ def _drawn(shared, directory, stem, runs):
 
 def _portable(runs) -> list:
     """The runs as the figures read them: the samples without their dense interpolants."""
-    from ..simulation.hybrid import HybridArc
+    from ..simulation.arcs import HybridArc
 
     return [run._replace(solution=dataclasses.replace(run.solution, arc=HybridArc(
         run.solution.arc.t, run.solution.arc.j, run.solution.arc.x))) for run in runs]

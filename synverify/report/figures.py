@@ -37,7 +37,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from ..errors import ParameterError
-from ..simulation.hybrid import HybridArc, HybridSolution
+from ..simulation.arcs import HybridArc, HybridSolution
 
 __all__ = [
     "CONTROLLER_COLORS",

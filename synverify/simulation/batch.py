@@ -3,10 +3,11 @@
 `simulate_batch` advances N starts together: one array of shape (N, n + r) per stage, the
 right-hand side evaluated by the compiled, vectorized F over all arcs still flowing. Each arc
 keeps its own step size, error control, event detection and jumps, with the algorithm of
-scipy's DOP853 — the method `simulate` gives `solve_ivp` — run row by row: the same tableau
-(taken from `scipy.integrate.DOP853`), the same initial step, error norm, step-size factors and
-dense output, so each arc retraces the step sequence of `solve_hybrid` and its jumps agree to
-the root finder's resolution.
+scipy's DOP853 — the method `simulate` gives `solve_hybrid` — run row by row by the formulas of
+`dop853.py` that also step `solve_hybrid`'s flows: the same tableau, initial step, error norm,
+step-size factors and dense output, so each arc retraces the step sequence of `solve_hybrid`
+(not bit for bit: the rows' sums are formed in another order) and its jumps agree to the root
+finder's resolution.
 
 Semantics are those of `solve_hybrid` on `hybrid_closed_loop(q)` (HyEQ, jump priority):
 C = {μ_{V,Θ} ≤ δ}, D = {μ_{V,Θ} ≥ δ} (`eqn:def_F_set`, `eqn:def_J_set`); a state in D jumps
@@ -35,16 +36,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import DOP853
 
-from .hybrid import HybridArc, TerminationCause
+from .arcs import HybridArc, TerminationCause
+from .dop853 import STAGES, dense, error_norm, initial_step, interpolate, rk_step, step_factor
 
 __all__ = ["BatchResult", "simulate_batch"]
 
-# scipy's explicit Runge–Kutta step-size control (scipy.integrate._ivp.rk)
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
-_EXPONENT = -1.0 / (DOP853.error_estimator_order + 1)
-_STAGES = DOP853.n_stages  # 12; stage 12 is f at the step's end, stages 13–15 the dense output's
 _EPS = np.finfo(float).eps
 _ROOT_WIDTH = 4.0 * _EPS  # a located jump time: bracket ≤ 4 eps (1 + |t|), brentq's in solve_ivp
 _ROOT_ITERATIONS = 200
@@ -131,80 +128,8 @@ class BatchResult:
 
 
 # ----------------------------------------------------------------------------------------------
-# DOP853, one row per arc
+# Jumps located on a step's dense output (the step itself: dop853.py, one row per arc)
 # ----------------------------------------------------------------------------------------------
-
-
-def _rms(values: np.ndarray) -> np.ndarray:
-    """Row-wise RMS norm (scipy's ``norm``), shape (M,)."""
-    return np.sqrt(np.mean(values * values, axis=1))
-
-
-def _initial_step(F, y, f, span, rtol, atol):
-    """scipy's ``select_initial_step`` (Hairer, Nørsett & Wanner, II.4) for each row; one F call."""
-    scale = atol + np.abs(y) * rtol
-    d0, d1 = _rms(y / scale), _rms(f / scale)
-    h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.where(d1 > 0, d1, 1.0))
-    h0 = np.minimum(h0, span)
-    d2 = _rms((F(y + h0[:, None] * f) - f) / scale) / h0
-    small = (d1 <= 1e-15) & (d2 <= 1e-15)
-    with np.errstate(divide="ignore"):
-        h1 = np.where(small, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(d1, d2)) ** (-_EXPONENT))
-    return np.minimum.reduce([100.0 * h0, h1, span])
-
-
-def _stages(F, y, K, h, A, first):
-    """Fill stages ``first, first + 1, …`` of K (shape (16, M, d)), one per row of ``A``, from
-    ``y`` and steps ``h`` (the closed loop is autonomous: the stages' times are not needed)."""
-    for s in range(first, first + len(A)):
-        K[s] = F(y + h[:, None] * np.tensordot(A[s - first, :s], K[:s], axes=1))
-
-
-def _rk_step(F, y, f, h):
-    """One DOP853 step per row: the new state and the stages (K[12] is f at the step's end)."""
-    M, d = y.shape
-    K = np.empty((_STAGES + 4, M, d))
-    K[0] = f
-    _stages(F, y, K, h, DOP853.A[1:], 1)
-    y_new = y + h[:, None] * np.tensordot(DOP853.B, K[:_STAGES], axes=1)
-    K[_STAGES] = F(y_new)
-    return y_new, K
-
-
-def _error_norm(K, h, y, y_new, rtol, atol):
-    """scipy's DOP853 error norm per row: its 5th- and 3rd-order estimates combined."""
-    scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-    err5 = np.tensordot(DOP853.E5, K[:_STAGES + 1], axes=1) / scale
-    err3 = np.tensordot(DOP853.E3, K[:_STAGES + 1], axes=1) / scale
-    e5, e3 = np.sum(err5 * err5, axis=1), np.sum(err3 * err3, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        norm = np.abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * y.shape[1])
-    return np.where((e5 == 0) & (e3 == 0), 0.0, norm)
-
-
-def _dense(F, y, y_new, K, h):
-    """Coefficients (7, M, d) of DOP853's dense output on each row's step (3 more stages)."""
-    _stages(F, y, K, h, DOP853.A_EXTRA, _STAGES + 1)
-    delta = y_new - y
-    hk = h[:, None]
-    Q = np.empty((7, *y.shape))
-    Q[0] = delta
-    Q[1] = hk * K[0] - delta
-    Q[2] = 2.0 * delta - hk * (K[_STAGES] + K[0])
-    Q[3:] = hk * np.tensordot(DOP853.D, K, axes=1)
-    return Q
-
-
-def _interpolate(Q, y, s):
-    """The dense output at fractions ``s`` of each row's step: ``s`` shape (M,) or (M, m)."""
-    s = s[..., None]
-    if s.ndim == 3:
-        Q, y = Q[:, :, None, :], y[:, None, :]
-    out = np.zeros(np.broadcast_shapes(Q.shape[1:], s.shape))
-    for i, coefficient in enumerate(Q[::-1]):
-        out += coefficient
-        out *= s if i % 2 == 0 else 1.0 - s
-    return out + y
 
 
 def _locate(guard, Q, y, t_old, h, g_old, g_new):
@@ -225,7 +150,7 @@ def _locate(guard, Q, y, t_old, h, g_old, g_new):
             s = b - gb * (b - a) / (gb - ga)
         bisect = ~((s > a) & (s < b)) | (iteration % 3 == 2)
         s = np.where(bisect, 0.5 * (a + b), s)
-        g = guard(_interpolate(Q[:, rows], y[rows], s))
+        g = guard(interpolate(Q[:, rows], y[rows], s))
         upper = g >= 0
         hi[rows] = np.where(upper, s, b)
         lo[rows] = np.where(upper, a, s)
@@ -235,7 +160,7 @@ def _locate(guard, Q, y, t_old, h, g_old, g_new):
         g_lo[rows] = np.where(upper, np.where(same, 0.5 * ga, ga), g)
         side[rows] = kept
         open_[rows] = hi[rows] - lo[rows] > width[rows]
-    return t_old + hi * h, _interpolate(Q, y, hi)
+    return t_old + hi * h, interpolate(Q, y, hi)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -333,7 +258,7 @@ class _Batch:
         y = self.y[rows]
         f = self.F(y)
         self.f[rows] = f
-        self.h_abs[rows] = _initial_step(self.F, y, f, self.T - self.t[rows], self.rtol, self.atol)
+        self.h_abs[rows] = initial_step(self.F, y, f, self.T - self.t[rows], self.rtol, self.atol)
         self.nfev[rows] += 2
         self.retry[rows] = False
         self.non_finite[rows] = ~np.isfinite(f).all(axis=1)
@@ -353,17 +278,12 @@ class _Batch:
             return
         t_new = np.minimum(t + h_abs, self.T)  # as solve_ivp: the step ends at T exactly
         h = t_new - t
-        y_new, K = _rk_step(self.F, y, f, h)
-        self.nfev[rows] += _STAGES
-        self.non_finite[rows] |= ~np.isfinite(K[1:_STAGES + 1]).all(axis=(0, 2))
-        error = _error_norm(K, h, y, y_new, self.rtol, self.atol)
+        y_new, K = rk_step(self.F, y, f, h)
+        self.nfev[rows] += STAGES
+        self.non_finite[rows] |= ~np.isfinite(K[1:STAGES + 1]).all(axis=(0, 2))
+        error = error_norm(K, h, y, y_new, self.rtol, self.atol)
         accepted = error < 1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            factor = _SAFETY * error ** _EXPONENT
-        grow = np.where(error == 0, _MAX_FACTOR, np.minimum(_MAX_FACTOR, factor))
-        grow = np.where(self.retry[rows], np.minimum(1.0, grow), grow)
-        shrink = np.fmax(_MIN_FACTOR, factor)
-        self.h_abs[rows] = np.abs(h) * np.where(accepted, grow, shrink)
+        self.h_abs[rows] = np.abs(h) * step_factor(error, self.retry[rows])
         self.retry[rows] = ~accepted
         a = np.flatnonzero(accepted)
         self.accept(rows[a], t[a], t_new[a], y[a], y_new[a], K[:, a], h[a])
@@ -373,7 +293,7 @@ class _Batch:
         """Accepted steps: dense output, the domain constraint inside the step, jumps."""
         if not rows.size:
             return
-        Q = _dense(self.F, y, y_new, K, h)
+        Q = dense(self.F, y, y_new, K, h)
         self.nfev[rows] += 3
         finite = np.isfinite(y_new).all(axis=1)
         g_new = self.guard(y_new)
@@ -385,7 +305,7 @@ class _Batch:
             t_end[c], x_end[c] = _locate(self.guard, Q[:, c], y[c], t[c], h[c], self.g[rows[c]], g_new[c])
             s_end = np.where(crossed, (t_end - t) / h, 1.0)
         if self.constrained:
-            inside = _interpolate(Q, y, s_end[:, None] * _DENSE_FRACTIONS)
+            inside = interpolate(Q[:, :, None], y[:, None], s_end[:, None] * _DENSE_FRACTIONS)
             values = self.cq.h(inside.reshape(-1, y.shape[1])).reshape(len(rows), -1)
             self.low[rows] = np.fmin(self.low[rows], np.nanmin(np.where(finite[:, None], values, np.inf), axis=1))
         self.stop(rows[~finite], TerminationCause.NON_FINITE_STATE,
@@ -393,7 +313,7 @@ class _Batch:
         ok = np.flatnonzero(finite)
         rows, t_end, x_end, crossed = rows[ok], t_end[ok], x_end[ok], crossed[ok]
         self.t[rows], self.y[rows], self.g[rows] = t_end, x_end, g_new[ok]
-        self.f[rows] = K[_STAGES][ok]
+        self.f[rows] = K[STAGES][ok]
         self.record(rows, t_end, x_end)
         self.flowing[rows[crossed]] = False
         self.settle(rows[crossed], "state at the jump")

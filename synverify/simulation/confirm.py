@@ -20,7 +20,7 @@ import numpy as np
 from ..checks.result import Verdict, jsonable
 from .batch import simulate_batch
 from .closed_loop import simulate
-from .hybrid import ArcRule, check_against_data, check_hybrid_time_domain
+from .arc_checks import ArcRule, check_against_data, check_hybrid_time_domain
 from .pool import WorkPool
 
 __all__ = ["ArcReport", "Confirmation", "confirm_arc", "confirm", "PendingConfirmation", "arc_report",

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks.result import jsonable
-from .hybrid import HybridArc, HybridSolution
+from .arcs import HybridArc, HybridSolution
 
 __all__ = ["arc_to_records", "read_arc_csv", "write_arc_csv", "write_arc_json"]
 

@@ -5,11 +5,12 @@ A hybrid system (paper, ``eqn:hybrid_closed_loop1``) is the data ``(f, C, g, D)`
     x' = f(x)   for x in C = {x : flow_set(x) >= 0}
     x+ = g(x)   for x in D = {x : jump_set(x) >= 0}
 
-`solve_hybrid` computes one solution on a hybrid time domain ``(t, j)``. Flows are integrated by
-scipy's ODE solvers, stepped by `solve_ivp`'s own loop (`_integrate`: the same steps, samples and
-event times); jumps are located by its event machinery on the *signed* guards ``jump_set`` (upward
-crossing of 0) and ``flow_set`` (downward crossing of 0), so jump times are accurate to solver
-tolerance without restricting the step size.
+`solve_hybrid` computes one solution on a hybrid time domain ``(t, j)`` (an `arcs.HybridArc`).
+Flows are integrated by scipy's ODE solvers, stepped by `solve_ivp`'s own loop (`_integrate`: the
+same steps, samples and event times); under DOP853 the steps are `dop853.Dop853`'s, scipy's
+algorithm written out (the same steps and states). Jumps are located by solve_ivp's event
+machinery on the *signed* guards ``jump_set`` (upward crossing of 0) and ``flow_set`` (downward
+crossing of 0), so jump times are accurate to solver tolerance without restricting the step size.
 
 Examples
 --------
@@ -35,28 +36,18 @@ import enum
 import inspect
 import math
 import operator
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass
+from functools import partial
 from typing import Any, Callable, NamedTuple
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolution, OdeSolver, Radau
 from scipy.optimize import brentq
 
-__all__ = [
-    "ArcCheck",
-    "ArcRule",
-    "Finding",
-    "FlowSegment",
-    "HybridArc",
-    "HybridSolution",
-    "HybridSystem",
-    "Priority",
-    "TerminationCause",
-    "check_against_data",
-    "check_hybrid_time_domain",
-    "solve_hybrid",
-]
+from .arcs import HybridArc, HybridSolution, TerminationCause
+from .dop853 import Dop853
+
+__all__ = ["HybridSystem", "Priority", "solve_hybrid"]
 
 
 class Priority(enum.Enum):
@@ -66,24 +57,6 @@ class Priority(enum.Enum):
     """Jump whenever x is in D (the HyEQ Toolbox default)."""
     FLOW = "flow"
     """Flow while x is in C; jump only from D \\ C or when the flow leaves C inside D."""
-
-
-class TerminationCause(enum.Enum):
-    """Why a hybrid solution ended; the value is a short human description."""
-
-    TIME_REACHED = "the flow time reached T"
-    JUMPS_REACHED = "the jump count reached J"
-    ZENO = "Zeno behaviour: many jumps in almost no flow time"
-    LEFT_FLOW_AND_JUMP_SETS = "the state left C and D: the solution cannot be continued"
-    NON_FINITE_STATE = "the flow map or the jump map produced a non-finite value"
-    FINITE_ESCAPE = "the state blew up in finite flow time"
-    WORK_LIMIT_REACHED = "the limit on flow-map evaluations was reached (a stiff flow?)"
-    SOLVER_FAILED = "the ODE solver failed"
-
-    @property
-    def success(self) -> bool:
-        """True when the solution ended at a requested limit (T or J)."""
-        return self in (TerminationCause.TIME_REACHED, TerminationCause.JUMPS_REACHED)
 
 
 @dataclass(frozen=True)
@@ -144,314 +117,6 @@ def _guard_value(fun, x, name: str) -> float:
     return float(value)
 
 
-def _read_only(array: np.ndarray) -> np.ndarray:
-    array.setflags(write=False)
-    return array
-
-
-def _dense_sum(F, y_old, x):
-    """DOP853's continuous extension (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.6, with
-    scipy's coefficients F₀ … F₆ of a step): y_old + x(F₀ + (1 − x)(F₁ + x(F₂ + (1 − x)(F₃ …)))),
-    at the step fractions x (m, 1); F (m, 7, n) and y_old (m, n) or (n,)."""
-    y = np.zeros((x.shape[0], y_old.shape[-1]))
-    for i, f in enumerate(np.moveaxis(F[:, ::-1], 1, 0)):
-        y += f
-        y *= x if i % 2 == 0 else 1 - x
-    return y + y_old
-
-
-class _Dop853Step:
-    """A DOP853 step's interpolant, as ``DOP853.dense_output()`` gives it (the same
-    coefficients, from the same stages, the same sum): called with a time or a 1-D array of
-    times, the state there, shape (n,) or (n, m)."""
-
-    def __init__(self, t_old, t, y_old, F):
-        self.t_old, self.t, self.h, self.y_old, self.F = t_old, t, t - t_old, y_old, F
-
-    def __call__(self, t):
-        t = np.asarray(t)
-        if t.ndim > 1:
-            raise ValueError("`t` must be a float or a 1-D array.")
-        x = ((t - self.t_old) / self.h).reshape(-1, 1)
-        y = _dense_sum(self.F[None], self.y_old, x)
-        return y[0] if t.ndim == 0 else y.T
-
-
-def _dop853_interpolant(fun, t_old, y_old, f_old, solver) -> _Dop853Step | None:
-    """The interpolant of the DOP853 step the solver just took from (t_old, y_old), f_old the
-    field's value there: its 12 stages are the field's last 12 evaluations (checked: at the
-    times t_old + cᵢh, the last at the step's end state), 3 more are evaluated here, and
-    F₀ … F₆ are formed as ``DOP853.dense_output()`` forms them. None when the records are not
-    that step's stages (then the solver's own interpolant is used)."""
-    log, t, y = fun.log, solver.t, solver.y
-    h = t - t_old
-    if f_old is None or len(log) < _STAGES or log[-1][1] is not y or log[-1][0] != t:
-        return None
-    stages = log[-_STAGES:]
-    if [rec[0] for rec in stages[:-1]] != [t_old + c * h for c in _C_STAGES]:
-        return None
-    K = np.empty((_STAGES + 4, y.size))
-    K[0] = f_old
-    K[1:_STAGES + 1] = [rec[2] for rec in stages]
-    for s, a, c in _EXTRA_STAGES:
-        K[s] = fun(t_old + c * h, y_old + np.dot(K[:s].T, a) * h)
-    F = np.empty((7, y.size))
-    F[0] = delta = y - y_old
-    F[1] = h * K[0] - delta
-    F[2] = 2 * delta - h * (K[_STAGES] + K[0])
-    F[3:] = h * np.dot(DOP853.D, K)
-    return _Dop853Step(t_old, t, y_old, F)
-
-
-_CHUNK = 4096  # points per gather of step coefficients in _dop853_values
-
-
-def _dop853_values(solution, t: np.ndarray) -> np.ndarray | None:
-    """``solution(t).T`` for an ascending `OdeSolution` of `_Dop853Step` steps, the points
-    evaluated together instead of one Python call per step: OdeSolution's choice of step (its
-    breakpoints ``ts``, a point on one in the lower segment) and the steps' sum, the same
-    operations on every point, so the same values. None for any other solution (then it is
-    called itself)."""
-    steps = getattr(solution, "interpolants", None)
-    if not (isinstance(solution, OdeSolution) and steps and all(type(step) is _Dop853Step for step in steps)):
-        return None
-    ts = np.asarray(solution.ts)
-    if not ts[-1] >= ts[0]:
-        return None
-    flat = t.reshape(-1)
-    k = np.clip(np.searchsorted(ts, flat, side="left") - 1, 0, len(steps) - 1)
-    t_old, h = np.array([[step.t_old, step.h] for step in steps]).T
-    F, y_old = np.stack([step.F for step in steps]), np.stack([step.y_old for step in steps])
-    out = np.empty((flat.size, y_old.shape[1]))
-    for start in range(0, flat.size, _CHUNK):
-        rows = k[start:start + _CHUNK]
-        x = ((flat[start:start + _CHUNK] - t_old[rows]) / h[rows])[:, None]
-        out[start:start + _CHUNK] = _dense_sum(F[rows], y_old[rows], x)
-    return out.reshape(t.shape + y_old.shape[1:])
-
-
-@dataclass(frozen=True, eq=False)
-class FlowSegment:
-    """The part of a hybrid arc with one jump counter ``j``.
-
-    Attributes
-    ----------
-    j : int
-        Jump counter of the segment.
-    t, x : ndarray
-        Samples, shapes ``(m,)`` and ``(m, n)``; ``m == 1`` for a segment without flow.
-    interpolant : callable or None
-        The solver's dense output (an ``OdeSolution``, as ``solve_ivp``'s) on ``[t[0], t[-1]]``, or None (then `state_at` interpolates
-        the samples linearly).
-    """
-
-    j: int
-    t: np.ndarray
-    x: np.ndarray
-    interpolant: Callable | None = None
-
-    @property
-    def length(self) -> float:
-        """Flow time spent in the segment, ``t[-1] - t[0]``."""
-        return float(self.t[-1] - self.t[0])
-
-    def state_at(self, t) -> np.ndarray:
-        """State at time(s) ``t`` in ``[t[0], t[-1]]``, shape ``np.shape(t) + (n,)`` (not range-checked)."""
-        tq = np.asarray(t, dtype=float)
-        if self.interpolant is not None:
-            values = _dop853_values(self.interpolant, tq)
-            return self.interpolant(tq).T if values is None else values
-        if self.t.size == 1:
-            return np.broadcast_to(self.x[0], tq.shape + self.x.shape[1:]).copy()
-        k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, self.t.size - 2)
-        w = (tq - self.t[k]) / (self.t[k + 1] - self.t[k])
-        return self.x[k] + w[..., None] * (self.x[k + 1] - self.x[k])
-
-
-@dataclass(frozen=True, repr=False, eq=False)
-class HybridArc:
-    """Samples of a hybrid arc on a hybrid time domain, in order.
-
-    At a jump both states are recorded: the pre-jump sample ``(t_k, j)`` and the post-jump sample
-    ``(t_k, j + 1)``, at the same time. Construction checks shapes only; use
-    `check_hybrid_time_domain` to validate the domain.
-
-    Parameters
-    ----------
-    t : array_like, shape (N,)
-        Flow times.
-    j : array_like of int, shape (N,)
-        Jump counters.
-    x : array_like, shape (N, n)
-        States.
-    interpolants : tuple, optional
-        One dense interpolant (or None) per segment of constant ``j``; empty for none at all.
-
-    Examples
-    --------
-    >>> arc = HybridArc(t=[0.0, 1.0, 1.0, 2.0], j=[0, 0, 1, 1], x=[[0.0], [1.0], [0.0], [1.0]])
-    >>> arc.jump_count, arc.jump_times.tolist(), arc.flow_lengths.tolist()
-    (1, [1.0], [1.0, 1.0])
-    >>> arc.at(0.25, 0).tolist()
-    [0.25]
-    """
-
-    t: np.ndarray
-    j: np.ndarray
-    x: np.ndarray
-    interpolants: tuple = ()
-
-    def __post_init__(self):
-        t = np.array(self.t, dtype=float)
-        j = np.array(self.j)
-        x = np.array(self.x, dtype=float)
-        if t.ndim != 1 or t.size == 0:
-            raise ValueError(f"t must be a non-empty 1-D array, got shape {t.shape}.")
-        if j.shape != t.shape or not np.issubdtype(j.dtype, np.integer):
-            raise ValueError(
-                f"j must be an integer array of the same shape as t {t.shape}, "
-                f"got {j.dtype} of shape {j.shape}."
-            )
-        if x.ndim != 2 or x.shape[0] != t.size:
-            raise ValueError(f"x must have shape (N, n) with N = len(t) = {t.size}, got {x.shape}.")
-        interpolants = tuple(self.interpolants)
-        n_segments = int(np.count_nonzero(np.diff(j))) + 1
-        if interpolants and len(interpolants) != n_segments:
-            raise ValueError(
-                f"interpolants must hold one entry per segment of constant j ({n_segments}), "
-                f"got {len(interpolants)}; pass () for none."
-            )
-        object.__setattr__(self, "t", _read_only(t))
-        object.__setattr__(self, "j", _read_only(j.astype(np.int64)))
-        object.__setattr__(self, "x", _read_only(x))
-        object.__setattr__(self, "interpolants", interpolants)
-
-    @cached_property
-    def jumps(self) -> np.ndarray:
-        """Indices ``k`` of the pre-jump samples; the post-jump sample of each is ``k + 1``."""
-        return _read_only(np.flatnonzero(np.diff(self.j)))
-
-    @property
-    def jump_count(self) -> int:
-        """Number of jumps."""
-        return int(self.jumps.size)
-
-    @property
-    def jump_times(self) -> np.ndarray:
-        """Flow times of the jumps, shape ``(jump_count,)``."""
-        return self.t[self.jumps]
-
-    @cached_property
-    def _segment_starts(self) -> np.ndarray:
-        return np.r_[0, self.jumps + 1]
-
-    @cached_property
-    def segments(self) -> tuple[FlowSegment, ...]:
-        """The segments of constant ``j``, in order (views of the arc's arrays)."""
-        starts = self._segment_starts
-        ends = np.r_[starts[1:], self.t.size]
-        interpolants = self.interpolants or (None,) * starts.size
-        return tuple(
-            FlowSegment(int(self.j[a]), self.t[a:b], self.x[a:b], interp)
-            for a, b, interp in zip(starts, ends, interpolants)
-        )
-
-    @property
-    def flow_lengths(self) -> np.ndarray:
-        """Flow time of each segment, shape ``(jump_count + 1,)``."""
-        return np.array([segment.length for segment in self.segments])
-
-    def at(self, t, j) -> np.ndarray:
-        """State at hybrid time ``(t, j)``.
-
-        Parameters
-        ----------
-        t : float or array_like of float, shape (m,)
-            Flow time(s) within the interval of segment ``j``.
-        j : int
-            Jump counter.
-
-        Returns
-        -------
-        ndarray, shape (n,) or (m, n)
-            From the segment's dense interpolant when there is one, else linear interpolation.
-
-        Raises
-        ------
-        ValueError
-            If ``j`` is not in the domain or ``t`` is outside the flow interval of segment ``j``.
-        """
-        j = operator.index(j)
-        matches = np.flatnonzero(self.j[self._segment_starts] == j)
-        if not matches.size:
-            raise ValueError(
-                f"j={j} is not in the arc's domain: j takes the values {self.j[0]}..{self.j[-1]}."
-            )
-        segment = self.segments[matches[0]]
-        tq = np.asarray(t, dtype=float)
-        if tq.ndim > 1:
-            raise ValueError(f"t must be a scalar or a 1-D array, got shape {tq.shape}.")
-        lo, hi = float(segment.t[0]), float(segment.t[-1])
-        outside = ~((tq >= lo) & (tq <= hi))
-        if np.any(outside):
-            bad = float(np.atleast_1d(tq)[np.atleast_1d(outside)][0])
-            raise ValueError(
-                f"t={bad!r} is outside [{lo!r}, {hi!r}], the flow interval of j={j}; "
-                "(t, j) must lie in the arc's hybrid time domain."
-            )
-        return segment.state_at(tq)
-
-    def __repr__(self) -> str:
-        return (
-            f"HybridArc: {self.t.size} samples of dimension {self.x.shape[1]}, "
-            f"t in [{self.t[0]:.6g}, {self.t[-1]:.6g}], j in {self.j[0]}..{self.j[-1]} "
-            f"({self.jump_count} jumps)"
-        )
-
-
-@dataclass(frozen=True, repr=False, eq=False)
-class HybridSolution:
-    """A hybrid arc computed by `solve_hybrid`, with why it ended.
-
-    Attributes
-    ----------
-    arc : HybridArc
-        The computed samples.
-    termination_cause : TerminationCause
-        Why the solution ended.
-    message : str
-        Human-readable account of the termination, with time, jump counter and values.
-    nfev : int
-        Flow-map evaluations summed over all flows (each counted as `solve_ivp` counts them).
-    """
-
-    arc: HybridArc
-    termination_cause: TerminationCause
-    message: str
-    nfev: int = 0
-
-    @property
-    def success(self) -> bool:
-        """True when the solution ended at T or J."""
-        return self.termination_cause.success
-
-    @property
-    def final_state(self) -> np.ndarray:
-        """Last recorded state."""
-        return self.arc.x[-1]
-
-    def __repr__(self) -> str:
-        return "\n".join(
-            [
-                f"HybridSolution: {self.termination_cause.name}: {self.message}",
-                f"     success: {self.success}",
-                f"         arc: {self.arc!r}",
-                f"        nfev: {self.nfev}",
-                f" final_state: {np.array2string(self.final_state, precision=6)}",
-            ]
-        )
-
-
 # ----------------------------------------------------------------------------------------------
 # Solver
 # ----------------------------------------------------------------------------------------------
@@ -479,10 +144,6 @@ _ESCAPE_GROWTH = 1e6
 _ESCAPE_TIME = 1e-6
 
 _FLOAT = np.dtype(float)
-_STAGES = DOP853.n_stages  # a DOP853 step's evaluations (its 12th: f at the step's end)
-_C_STAGES = DOP853.C[1:].tolist()  # their times t_old + c h (the first, f at t_old, is the last step's)
-_EXTRA_STAGES = [(s, a[:s], c) for s, (a, c) in enumerate(zip(DOP853.A_EXTRA, DOP853.C_EXTRA.tolist()),
-                                                        start=_STAGES + 1)]  # the dense output's 3
 # Solvers whose evaluations of the right-hand side are their nfev: a `_FlowField`'s calls are
 # theirs (the implicit ones also call it for their Jacobians)
 _RUNGE_KUTTA = (RK23, RK45, DOP853)
@@ -550,10 +211,7 @@ class _FlowField:
     silently), ``calls`` counts the evaluations and :class:`_WorkLimit` stops the integration after
     ``budget`` of them. Non-finite values are not looked for here (this runs at every stage of
     every step): a flow that fails is integrated again with `_CheckedFlowField` to tell why.
-    With a list ``log``, each evaluation is appended to it as (t, x, value) (`_integrate` reads a
-    DOP853 step's stages there)."""
-
-    log = None
+    The time ``t`` is not used (the flow is autonomous)."""
 
     def __init__(self, flow_map, shape: tuple[int, ...], budget=math.inf):
         self.flow_map = flow_map
@@ -569,8 +227,6 @@ class _FlowField:
             dx = np.asarray(dx, dtype=float)
         if dx.shape != self.shape:
             raise ValueError(f"system.flow_map must return an array of shape {self.shape}, got {dx.shape}.")
-        if self.log is not None:
-            self.log.append((t, x, dx))
         return dx
 
 
@@ -610,22 +266,17 @@ def _integrate(fun, t0: float, t_bound: float, y0, events, method, dense_output:
     """`solve_ivp`'s loop for terminal events (`_Guard`) without t_eval, and without its bookkeeping
     in arrays: the same solver, steps, samples and interpolants; the events are evaluated at
     every step's end and, where one crossed 0, located by the same brentq on the step's dense
-    output (xtol = rtol = 4 eps), the earliest ending the flow. A DOP853 step of a `_FlowField`
-    gets its interpolant from `_dop853_interpolant` (the solver's, built by this module, which
-    `_dop853_values` evaluates for many points at once)."""
-    own = isinstance(fun, _FlowField) and method is DOP853
-    if own:
-        fun.log = []
-    solver = method(fun.__call__ if own else fun, t0, y0, t_bound, vectorized=False, **options)
-    f_old = None
-    if own:  # the solver's first evaluation is f(t0, y0)
-        f_old = fun.log[0][2] if fun.log and fun.log[0][0] == t0 and fun.log[0][1] is solver.y else None
-        fun.log.clear()
+    output (xtol = rtol = 4 eps), the earliest ending the flow. A `_FlowField` under DOP853 is
+    stepped by `Dop853` (scipy's DOP853 without the wrappers its constructor puts around ``fun``;
+    its interpolants, `Dop853Step`, are evaluated for many points at once by `arcs.FlowSegment`)."""
+    if isinstance(fun, _FlowField) and method is DOP853:
+        solver = Dop853(partial(fun, None), t0, y0, t_bound, **options)
+    else:
+        solver = method(fun, t0, y0, t_bound, vectorized=False, **options)
     ts, ys, interpolants = [t0], [y0], []
     g = [event(t0, y0) for event in events]
     status = message = fired = None
     while status is None:
-        y_old = solver.y
         message = solver.step()
         if solver.status == "finished":
             status = 0
@@ -633,35 +284,26 @@ def _integrate(fun, t0: float, t_bound: float, y0, events, method, dense_output:
             status = -1
             break
         t_old, t, y = solver.t_old, solver.t, solver.y
-        def interpolant(t_old=t_old, y_old=y_old, f_old=f_old):
-            return (_dop853_interpolant(fun, t_old, y_old, f_old, solver) if own else None) or solver.dense_output()
-
         sol = None
         if dense_output:
-            sol = interpolant()
+            sol = solver.dense_output()
             interpolants.append(sol)
         g_new = [event(t, y) for event in events]
         active = [k for k, event in enumerate(events) if event.crosses(g[k], g_new[k])]
         if active:
             if sol is None:
-                sol = interpolant()
+                sol = solver.dense_output()
             roots = [brentq(lambda s, event=events[k]: event(s, sol(s)), t_old, t,
                             xtol=_ROOT_TOLERANCE, rtol=_ROOT_TOLERANCE) for k in active]
             first = min(range(len(roots)), key=roots.__getitem__)
             fired, t, status = active[first], roots[first], 1
             y = sol(t)
-        if own:  # the step's last stage is f at its end, the next step's first
-            end = next((rec for rec in fun.log[:-5:-1] if rec[1] is solver.y), None)
-            f_old = None if end is None or end[0] != solver.t else end[2]
-            fun.log.clear()
         g = g_new
         if len(ts) > 1 and ts[-1] == t and dense_output:
             interpolants.pop()
         else:
             ts.append(t)
             ys.append(y)
-    if own:
-        fun.log = None
     dense = None
     if dense_output:
         alt = {"alt_segment": True} if _ALT_SEGMENT and method in (BDF, LSODA) else {}
@@ -1030,182 +672,3 @@ def solve_hybrid(
     )
     stop = run.run()
     return HybridSolution(run.arc(), stop.cause, stop.message, run.nfev)
-
-
-# ----------------------------------------------------------------------------------------------
-# Checks of an arc (independent of the solver)
-# ----------------------------------------------------------------------------------------------
-
-
-class ArcRule(enum.Enum):
-    """Rules a hybrid arc is checked against; the value states the rule."""
-
-    JUMP_STEP = "j increases by 0 or 1 between consecutive samples"
-    FLOW_TIME = "t increases between consecutive samples with the same j"
-    JUMP_TIME = "t is repeated where j increases"
-    FINITE = "every state is finite"
-    JUMP_MAP = "x+ = jump_map(x) at every jump"
-    JUMP_SET = "every pre-jump state is in D"
-    FLOW_SET = "every flowed sample is in C"
-
-
-@dataclass(frozen=True)
-class Finding:
-    """The worst case of one rule over an arc.
-
-    Attributes
-    ----------
-    rule : ArcRule
-        The rule.
-    ok : bool
-        Whether the rule holds everywhere.
-    value : float or None
-        The worst measured quantity (None when the rule applies to no sample): the deviation of
-        the j step (JUMP_STEP), the smallest time step (FLOW_TIME), the largest |time step|
-        across a jump (JUMP_TIME), the number of non-finite states (FINITE), the largest
-        ``max|x+ - jump_map(x)|`` (JUMP_MAP), the smallest ``jump_set`` (JUMP_SET) or
-        ``flow_set`` (FLOW_SET).
-    index : int or None
-        Sample index of the worst case (for a rule on consecutive pairs, the first of the pair).
-    """
-
-    rule: ArcRule
-    ok: bool
-    value: float | None = None
-    index: int | None = None
-
-    def __str__(self) -> str:
-        if self.value is None:
-            return f"{self.rule.name}: not applicable ({self.rule.value})"
-        verdict = "holds" if self.ok else "FAILS"
-        where = "" if self.index is None else f" at sample {self.index}"
-        return f"{self.rule.name}: {verdict}, worst {self.value:.3g}{where} ({self.rule.value})"
-
-
-@dataclass(frozen=True, repr=False)
-class ArcCheck:
-    """Verdict of checking an arc: ``ok`` and the worst case of every rule.
-
-    Attributes
-    ----------
-    ok : bool
-        Whether every rule holds.
-    message : str
-        Summary naming the failed rules.
-    findings : tuple of Finding
-        One per rule checked.
-    """
-
-    ok: bool
-    message: str
-    findings: tuple[Finding, ...] = field(default_factory=tuple)
-
-    def __repr__(self) -> str:
-        return "\n".join([f"ArcCheck(ok={self.ok}): {self.message}"] + [f"  {f}" for f in self.findings])
-
-
-def _finding(rule: ArcRule, values, indices, bound: float, *, lower: bool, strict: bool = False) -> Finding:
-    """Worst case of ``values`` (at sample ``indices``) against a lower or upper ``bound``; NaN fails."""
-    values = np.asarray(values, dtype=float)
-    if values.size == 0:
-        return Finding(rule, True)
-    signed = values if lower else -values
-    limit = bound if lower else -bound
-    holds = signed > limit if strict else signed >= limit
-    nan = np.isnan(values)
-    k = int(np.argmax(nan)) if nan.any() else int(np.argmin(signed))
-    return Finding(rule, bool(holds.all()), float(values[k]), int(indices[k]))
-
-
-def _verdict(findings: list[Finding]) -> ArcCheck:
-    failed = [f.rule.name for f in findings if not f.ok]
-    message = f"all {len(findings)} rules hold" if not failed else "fails " + ", ".join(failed)
-    return ArcCheck(not failed, message, tuple(findings))
-
-
-def check_hybrid_time_domain(arc: HybridArc) -> ArcCheck:
-    """Check that an arc's samples lie on a hybrid time domain, in order.
-
-    Between consecutive samples either j is unchanged and t increases (a flow), or j increases
-    by exactly 1 and t is repeated (a jump).
-
-    Parameters
-    ----------
-    arc : HybridArc
-        The arc to check.
-
-    Returns
-    -------
-    ArcCheck
-        With findings for `ArcRule.JUMP_STEP`, `ArcRule.FLOW_TIME` and `ArcRule.JUMP_TIME`.
-
-    Examples
-    --------
-    >>> check_hybrid_time_domain(HybridArc([0.0, 1.0, 0.5], [0, 0, 1], [[0.0], [1.0], [0.0]])).message
-    'fails JUMP_TIME'
-    """
-    dt, dj = np.diff(arc.t), np.diff(arc.j)
-    pairs = np.arange(dt.size)
-    flow, jump = dj == 0, dj != 0
-    return _verdict(
-        [
-            _finding(ArcRule.JUMP_STEP, np.abs(dj - np.clip(dj, 0, 1)), pairs, 0.0, lower=False),
-            _finding(ArcRule.FLOW_TIME, dt[flow], pairs[flow], 0.0, lower=True, strict=True),
-            _finding(ArcRule.JUMP_TIME, np.abs(dt[jump]), pairs[jump], 0.0, lower=False),
-        ]
-    )
-
-
-def check_against_data(system: HybridSystem, arc: HybridArc, tol: float = 1e-8) -> ArcCheck:
-    """Re-check an arc against the system's data, independently of how it was computed.
-
-    Every state is finite; every jump satisfies ``max|x+ - jump_map(x)| <= tol`` and
-    ``jump_set(x) >= -tol`` at the pre-jump state; every sample of a segment that flowed (more
-    than one sample) has ``flow_set(x) >= -tol``. The set functions take one state, so they are
-    evaluated sample by sample.
-
-    Parameters
-    ----------
-    system : HybridSystem
-        The data the arc should satisfy.
-    arc : HybridArc
-        The arc to check.
-    tol : float, optional
-        Absolute tolerance of all three rules.
-
-    Returns
-    -------
-    ArcCheck
-        With findings for `ArcRule.FINITE`, `ArcRule.JUMP_MAP`, `ArcRule.JUMP_SET` and
-        `ArcRule.FLOW_SET`.
-
-    Examples
-    --------
-    >>> timer = HybridSystem(flow_map=lambda x: np.ones(1), jump_map=lambda x: np.zeros(1),
-    ...                      flow_set=lambda x: 1.0 - x[0], jump_set=lambda x: x[0] - 1.0)
-    >>> check_against_data(timer, solve_hybrid(timer, [0.0], T=5.0, J=10).arc).ok
-    True
-    >>> check_against_data(timer, HybridArc([0.0, 0.0], [0, 1], [[0.5], [0.0]])).message
-    'fails JUMP_SET'
-    """
-    tol = _checked_number(tol, "tol", minimum=0.0)
-    pre = arc.jumps
-    finite = np.isfinite(arc.x).all(axis=1)
-    first_bad = np.flatnonzero(~finite)[:1]
-    jump_errors = [
-        np.max(np.abs(arc.x[k + 1] - np.asarray(system.jump_map(arc.x[k]), dtype=float)), initial=0.0)
-        for k in pre
-    ]
-    sizes = np.diff(np.r_[0, pre + 1, arc.t.size])
-    flowed = np.flatnonzero(np.repeat(sizes > 1, sizes))
-    return _verdict(
-        [
-            Finding(ArcRule.FINITE, bool(finite.all()), float(np.count_nonzero(~finite)),
-                    int(first_bad[0]) if first_bad.size else None),
-            _finding(ArcRule.JUMP_MAP, jump_errors, pre, tol, lower=False),
-            _finding(ArcRule.JUMP_SET, [_guard_value(system.jump_set, arc.x[k], "jump_set") for k in pre],
-                     pre, -tol, lower=True),
-            _finding(ArcRule.FLOW_SET, [_guard_value(system.flow_set, arc.x[k], "flow_set") for k in flowed],
-                     flowed, -tol, lower=True),
-        ]
-    )
