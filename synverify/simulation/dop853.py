@@ -2,11 +2,12 @@
 
 The formulas of one step — its stages, error norm, next step size, dense output and its
 evaluation — are written once, for one state (shape (n,), ``h`` a float) or for rows of states
-(shape (M, n), ``h`` one step per row, shape (M,)): `batch.py` advances many arcs of an
-autonomous right-hand side with them, `Dop853` one flow of `solve_hybrid`. They are scipy's
-`DOP853` (its public tableau ``A, B, C, E3, E5, D, A_EXTRA, C_EXTRA``, its initial step, error
-norm and step-size factors, those of ``scipy.integrate.solve_ivp``), so a flow takes
-`solve_ivp`'s steps, its states equal to rounding (sums in another order).
+(shape (M, n), ``h`` one step per row, shape (M,)) of an autonomous right-hand side F:
+`batch.py` advances many arcs with them, `Dop853` one flow of `solve_hybrid`. They are those of
+scipy's `DOP853` (its public tableau ``A, B, E3, E5, D, A_EXTRA``; its initial step, error norm
+and step-size factors), and on one state they form scipy's sums in scipy's order: a flow takes
+`solve_ivp`'s steps to the last bit. Rows are summed in another order (the same steps, the
+states equal to rounding, which the error estimate's cancellation can magnify).
 """
 
 from __future__ import annotations
@@ -18,16 +19,16 @@ from scipy.integrate import DOP853, OdeSolution
 
 __all__ = ["Dop853", "Dop853Step", "dense_values"]
 
-# scipy's explicit Runge–Kutta step-size control (SAFETY, MIN_FACTOR, MAX_FACTOR of solve_ivp)
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
-EXPONENT = -1.0 / (DOP853.error_estimator_order + 1)
+# scipy's explicit Runge–Kutta step-size control (its SAFETY, MIN_FACTOR, MAX_FACTOR)
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_EXPONENT = -1.0 / (DOP853.error_estimator_order + 1)
 STAGES = DOP853.n_stages  # 12; stage 12 is f at the step's end, stages 13–15 the dense output's
 _B, _E3, _E5, _D = DOP853.B, DOP853.E3, DOP853.E5, DOP853.D
 # the rows of the tableau that form stages 1–11 and 13–15: stage s from the s stages before it
 _A = [a[:s] for s, a in enumerate(DOP853.A[1:], start=1)]
 _A_EXTRA = [a[:s] for s, a in enumerate(DOP853.A_EXTRA, start=STAGES + 1)]
 _TINY = np.finfo(float).tiny  # an error norm of 0 gives the largest factor, without dividing by 0
-TOO_SMALL_STEP = "Required step size is less than spacing between numbers."  # solve_ivp's message
+_TOO_SMALL_STEP = "Required step size is less than spacing between numbers."  # solve_ivp's message
 
 
 def _column(h, y):
@@ -65,7 +66,7 @@ def initial_step(F, y, f, span, rtol, atol):
     d2 = _rms((F(y + _column(h0, y) * f) - f) / scale) / h0
     small = (d1 <= 1e-15) & (d2 <= 1e-15)
     with np.errstate(divide="ignore"):
-        h1 = np.where(small, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(d1, d2)) ** (-EXPONENT))
+        h1 = np.where(small, np.maximum(1e-6, h0 * 1e-3), (0.01 / np.maximum(d1, d2)) ** (-_EXPONENT))
     return np.minimum.reduce([100.0 * h0, h1, span])
 
 
@@ -106,11 +107,11 @@ def step_factor(error, retried):
     (≤ 10, ≤ 1 after a rejection in the same step) when accepted (< 1), shrink (≥ 0.2) when
     not (also for a NaN norm)."""
     if np.ndim(error) == 0:  # one state: scalar arithmetic (this runs at every step)
-        factor = SAFETY * error ** EXPONENT if error != 0 else np.inf
-        return min(1.0 if retried else MAX_FACTOR, factor) if error < 1 else max(MIN_FACTOR, factor)
-    factor = SAFETY * np.maximum(error, _TINY) ** EXPONENT
-    grow = np.minimum(np.where(retried, 1.0, MAX_FACTOR), factor)
-    return np.where(error < 1, grow, np.fmax(MIN_FACTOR, factor))
+        factor = _SAFETY * error ** _EXPONENT if error != 0 else np.inf
+        return min(1.0 if retried else _MAX_FACTOR, factor) if error < 1 else max(_MIN_FACTOR, factor)
+    factor = _SAFETY * np.maximum(error, _TINY) ** _EXPONENT
+    grow = np.minimum(np.where(retried, 1.0, _MAX_FACTOR), factor)
+    return np.where(error < 1, grow, np.fmax(_MIN_FACTOR, factor))
 
 
 def dense(F, y, y_new, K, h):
@@ -189,7 +190,7 @@ class Dop853:
         while True:
             if h_abs < min_step:
                 self.status = "failed"
-                return TOO_SMALL_STEP
+                return _TOO_SMALL_STEP
             t_new = min(t + h_abs, self.t_bound)
             h = t_new - t
             y_new, K = rk_step(self.F, y, self.f, h)
