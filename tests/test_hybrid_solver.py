@@ -484,7 +484,7 @@ SOLVE_IVPS = under_recorded_releases("scipy", "numpy")
 def test_a_flow_takes_solve_ivps_steps_samples_event_and_dense_output(method, kind, t_bound, dense_output):
     """`_integrate` runs solve_ivp's loop: the same samples, event time, nfev and interpolant,
     for a plain right-hand side and for a `_FlowField` (a list value converted as scipy converts
-    it; under DOP853 its steps' interpolants are `_dop853_interpolant`'s)."""
+    it; under DOP853 it is stepped by `dop853.Dop853`, the same steps bit for bit)."""
     import math
 
     from scipy.integrate import solve_ivp

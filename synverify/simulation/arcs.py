@@ -1,4 +1,4 @@
-"""Hybrid arcs: solutions on a hybrid time domain (paper, §II), as `solve_hybrid` records them.
+"""Hybrid arcs on a hybrid time domain (paper, `eqn:hybrid_system`), as `solve_hybrid` records them.
 
 A hybrid time domain is a union of intervals ``[t_j, t_{j+1}] × {j}``; an arc samples its state
 on one, in order, with both states at a jump (the pre-jump sample at ``(t_j, j)``, the post-jump
