@@ -18,6 +18,7 @@ ONE_WORKER = (
     "test_simulation_paper::evident_runs", "test_sos::certificate",
     "test_tangent_chart::paper_t", "test_report_figures::context", "test_report_figures::paper_runs",
     "test_two_obstacles::preset", "circle_standard_certificate", "circle_quick_json",
+    "two_obstacles_engine_json",
 )
 """Fixtures that take seconds to compute (a session's by name, a module's as module::name): the
 tests using one run on one worker, which computes it once, in their order (the first listed
@@ -122,6 +123,19 @@ def circle_quick_json(tmp_path_factory):
 
     path = tmp_path_factory.mktemp("circle-quick") / "circle.json"
     main(["verify", "--preset", "circle", "--budget", "quick", "--no-simulate", "--json", str(path)])
+    return path
+
+
+@pytest.fixture(scope="session")
+def two_obstacles_engine_json(tmp_path_factory):
+    """The two-obstacles preset's hybrid certificate at the standard budget by the generic
+    engine alone, as ``synverify verify --preset two-obstacles --budget standard --no-simulate
+    --engine-only --controller hybrid --json`` writes it: its path (read it, never write it)."""
+    from synverify.cli import main
+
+    path = tmp_path_factory.mktemp("two-obstacles-engine") / "two.json"
+    main(["verify", "--preset", "two-obstacles", "--budget", "standard", "--no-simulate", "--engine-only",
+          "--controller", "hybrid", "--json", str(path)])
     return path
 
 

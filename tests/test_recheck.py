@@ -433,14 +433,11 @@ def recheck_one(data, name, condition):
                          certificate.results[name][condition])
 
 
-def test_an_engine_only_certificate_rechecks_its_chart_paving(tmp_path, capsys):
+def test_an_engine_only_certificate_rechecks_its_chart_paving(two_obstacles_engine_json):
     """T proved through the design's boundary chart (two-obstacles: one chart per obstacle) is
     re-checked leaf by leaf in mpmath.iv; a leaf verdict edited in the stored tree fails.
     (T's claim alone: the whole certificate's re-check is tested on the paper's.)"""
-    path = tmp_path / "two.json"
-    main(["verify", "--preset", "two-obstacles", "--budget", "quick", "--no-simulate", "--engine-only",
-          "--controller", "hybrid", "--json", str(path)])
-    data = json.loads(path.read_text(encoding="utf-8"))
+    data = json.loads(two_obstacles_engine_json.read_text(encoding="utf-8"))
     t = data["quadruples"]["hybrid"]["conditions"]["T"]
     assert t["status"] == "proved" and [c["route"] for c in t["interval_engine"]] == ["chart"] * 2
     claim = recheck_one(data, "hybrid", "T")

@@ -1,7 +1,7 @@
 """The two-obstacles design: the preset's verdicts, independent cross-checks, broken variants
 caught, and one-line ParameterErrors naming the key."""
 
-import copy
+import json
 import math
 import pickle
 import tomllib
@@ -10,6 +10,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
+from synverify.certificate import Certificate
 from synverify.checks.result import Verdict
 from synverify.errors import ParameterError
 from synverify.search.budget import budget
@@ -225,21 +226,20 @@ def test_bad_parameters_give_one_line_naming_the_key(changes, key):
 
 
 @pytest.mark.slow
-def test_the_engine_alone_proves_every_condition_at_the_standard_budget():
-    """No analytic argument exists for this design: at the standard budget the generic engine
-    proves Ψ complete (every zero of F in the search box enclosed by Krawczyk, F ≠ 0 on every
-    compactified region outside it), so C4 rests on μ enclosed in arb at each enclosure; the
-    enclosure of the gap holds μ at the saddle behind obstacle 1 recomputed by hand (~110 s)."""
-    cert = certify(TwoObstaclesDesign(preset_data()), budget=budget("standard"), seed=0, simulate=False)
+def test_the_engine_alone_proves_every_condition_at_the_standard_budget(two_obstacles_engine_json):
+    """With --engine-only (no analytic argument of the design) at the standard budget the
+    generic engine proves every condition: Ψ complete (every zero of F in the search box
+    enclosed by Krawczyk, F ≠ 0 on every compactified region outside it), so C4 rests on μ
+    enclosed in arb at each enclosure; T by the chart of each obstacle's boundary. The
+    enclosure of the gap holds μ at the saddle behind obstacle 1 recomputed by hand."""
+    cert = Certificate.from_json(json.loads(two_obstacles_engine_json.read_text(encoding="utf-8")))
     r = cert.results["hybrid"]
     assert {c: r[c].status for c in ("C1", "C2", "C3", "C4", "T", "Ψ")} == dict.fromkeys(
         ("C1", "C2", "C3", "C4", "T", "Ψ"), Verdict.PROVED)
+    assert all(r[c].argument_kind != "analytic" for c in r)
     assert cert.exit_code == 0
     outside = r["Ψ"].details["interval_engine_outside_box"]
     assert outside["status"] == "proved" and outside["regions_proved"] == outside["regions"] == 216
     (_, s1, D1), _ = reference_saddles()
-    from synverify.proof.forms import ARB
-
-    gap = r["C4"].details["gap_enclosure"]
-    lo, hi = ARB.lower(gap), ARB.upper(gap)
+    lo, hi = r["C4"].details["gap_enclosure"]
     assert lo <= s1 * D1 * (1 - math.cos(1.0)) - 0.5 <= hi and hi - lo < 1e-9
