@@ -88,6 +88,20 @@ def session_cache_dir(tmp_path_factory):
         os.environ[DIR_ENV] = saved
 
 
+@pytest.fixture(scope="session", autouse=True)
+def one_process_per_worker():
+    """Under ``pytest -n`` the workers already use every core: a verification's work pool
+    (synverify.simulation.pool) would only add forks and contention, so each worker computes
+    its confirmations itself (``SYNVERIFY_JOBS=1``), unless the variable was set;
+    tests/test_pool.py sets it to test the pool."""
+    if os.environ.get("PYTEST_XDIST_WORKER") and "SYNVERIFY_JOBS" not in os.environ:
+        os.environ["SYNVERIFY_JOBS"] = "1"
+        yield
+        del os.environ["SYNVERIFY_JOBS"]
+    else:
+        yield
+
+
 @pytest.fixture(scope="session")
 def paper():
     return preset("paper")
