@@ -24,6 +24,7 @@ import pytest
 import sympy as sp
 
 import zoo
+from synverify.proof.sos import exact_psd, sos_positive_definite
 from synverify.checks.result import Verdict
 from synverify.search.budget import budget
 from synverify.verify import verify_quadruple
@@ -212,3 +213,27 @@ def test_synverify_falsifies_no_condition_of_a_correct_design(name):
     statuses = {c: r.status for c, r in results.items()}
     assert Verdict.FALSIFIED not in statuses.values(), {c: r.message for c, r in results.items()}
     assert results["C3"].status == Verdict.PROVED            # every design carries its dissipation
+
+
+def test_the_sextic_C2_has_an_exact_SOS_certificate():
+    """V − ε·ρ of the sextic is SOS only on a face smaller than its exact zeros force (the top
+    form (x − θ)⁶ makes the degree-2 block rank one too): the solver's rank narrows it, and the
+    certificate is still validated in exact rationals."""
+    result = sos_positive_definite(design("sextic").quadruple)
+    assert result.proved, result.message
+    squares = result.certificate.squares
+    assert all(exact_psd(s.gram, strict=s.strict)[0] for s in squares)
+    eps = next(s.gram[0, 0] for s in squares if s.name == "ε·ρ")
+    assert eps > 0
+
+
+def test_a_sextic_with_outer_wells_below_zero_is_not_proved_positive():
+    """W′ = s(s² − 1)(s² − 4): W(±2) = 16(1/4 − 1/3) < 0, so V is not positive definite and no
+    face the solver's rank suggests may certify it (C2 not proved, and falsified at quick)."""
+    x, theta, s = sp.symbols("x theta s", real=True)
+    W = sp.integrate(s * (s ** 2 - 1) * (s ** 2 - 4), s)
+    broken = zoo._quadruple("sextic-negative", (x,), (theta,), W.subs(s, x - theta) + theta ** 2 / 40,
+                            Theta=((2.0,), (-2.0,)), delta=0.1, box=6)
+    assert not sos_positive_definite(broken).proved
+    result = verify_quadruple(broken, budget("quick"), 0)["C2"]
+    assert result.status == Verdict.FALSIFIED, result.message

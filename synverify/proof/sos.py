@@ -20,6 +20,10 @@ that vanishes along a direction) has only singular Gram matrices, which rounding
 the exact rational zeros of p (and of its top and lowest forms) are looked for numerically and
 kept only if p vanishes there exactly; they force G·v = 0 for known rational v, so G = BĤBᵀ
 with B exact, and the SDP is solved and validated again for Ĥ on that face (facial reduction).
+Zeros forced by lower-degree terms (a top form y⁶ whose Gram block is rank one forces the
+degree-2 block onto y² too) are not exact zeros of p; when the solver's Ĥ is then numerically
+singular, its range, snapped to rationals, is the next face tried — a guess that only narrows
+the search: the certificate on it is validated exactly like any other.
 
 Entry points for the quadruple's conditions: :func:`sos_positive_definite` (C2, Def. 1) and
 :func:`sos_nonincreasing` (C3, `eqn:prop_kappa`). The coefficients of the expressions are
@@ -658,8 +662,8 @@ def _attempt(p, multipliers, coordinates, shift, box, raised=0):
         return SOSResult("not validated", f"Clarabel says {status} (smallest eigenvalue {t:.3g}), but "
                          f"the exact validation failed: {how}", None, status, sizes, seconds)
     certificate = Certificate(tuple(coordinates), shift, tuple(squares), how, raised)
-    face = (f", σ₀ on the {sizes['face']}-dimensional face that the exact zeros of the polynomial "
-            "force" if "face" in sizes else "")
+    face = (f", σ₀ = m₀ᵀBĤBᵀm₀ on a {sizes['face']}-dimensional face (B exact: the exact zeros of the "
+            "polynomial, narrowed by the solver's rank)" if "face" in sizes else "")
     face += ", for ‖z − a‖² times the polynomial (degree raised once)" if raised else ""
     return SOSResult("proved", f"SOS certificate with Gram bases {sizes}{face}, validated in exact "
                      f"rationals (denominators 1/{how:.0e}, Clarabel: {status})", certificate,
@@ -672,13 +676,45 @@ def _on_face(p, blocks, box, why):
     B = _face(p, blocks[0].basis, box)
     if B is None:
         return None, f"{why}; no exact zero of p gives a face to reduce to", None
-    status, t, grams = _solve(p, blocks, face=B)
-    if grams is None or t < -NEGATIVE:
-        return None, f"{why}; on the face of {B.shape[1]} dimensions the SDP fails ({status})", B.shape[1]
-    squares, how = _validate(p, blocks, grams, face=B)
-    if squares is None:
-        return None, f"{why}; on the face of {B.shape[1]} dimensions: {how}", B.shape[1]
-    return squares, how, B.shape[1]
+    for _ in range(FACE_ROUNDS):
+        status, t, grams = _solve(p, blocks, face=B)
+        if grams is None or t < -NEGATIVE:
+            return None, f"{why}; on the face of {B.shape[1]} dimensions the SDP fails ({status})", B.shape[1]
+        squares, how = _validate(p, blocks, grams, face=B)
+        if squares is not None:
+            return squares, how, B.shape[1]
+        why = f"{why}; on the face of {B.shape[1]} dimensions: {how}"
+        smaller = _range(grams[0])
+        if smaller is None:
+            break
+        B = B.dot(smaller)
+    return None, why, B.shape[1]
+
+
+FACE_ROUNDS = 3
+"""Faces tried in :func:`_on_face`: the one of the exact zeros, then up to two smaller ones
+that the solver's Ĥ suggests (:func:`_range`)."""
+
+
+def _range(H, rank_gap=1e-6, D=1000):
+    """An exact rational basis (columns) of a guess at the range of the solver's singular Ĥ, or
+    None: when Ĥ's smallest eigenvalues are below ``rank_gap`` times its largest (an interior
+    point solver then sits on a smaller face — the forced zeros come from lower-degree terms, not
+    from exact zeros of p), its leading eigenvectors put in reduced echelon form and snapped to
+    fractions of denominator ≤ D. Only a guess that restricts the search: whatever it is, the
+    certificate found on it is validated exactly."""
+    values, vectors = np.linalg.eigh(np.asarray(H, float))
+    keep = values > rank_gap * max(values[-1], 0)
+    if keep.all() or not keep.any():
+        return None
+    from scipy.linalg import qr
+
+    R = vectors[:, keep].T                              # rows span the range
+    pivots = qr(R, pivoting=True)[2][: R.shape[0]]      # columns where R is best conditioned
+    C = np.linalg.solve(R[:, pivots], R)                # reduced echelon: C[:, pivots] = I
+    snapped = np.array([[Fraction(float(v)).limit_denominator(D) for v in row] for row in C], dtype=object)
+    snapped[:, pivots] = np.identity(len(pivots), dtype=int).astype(object)
+    return snapped.T
 
 
 # ------------------------------------------------------------------ the conditions
