@@ -25,6 +25,8 @@ import sympy as sp
 
 import zoo
 from synverify.proof.sos import exact_psd, sos_positive_definite
+from synverify.recheck import Session, recheck_claim
+from synverify.checks.definition import check_c1
 from synverify.checks.result import Verdict
 from synverify.search.budget import budget
 from synverify.verify import verify_quadruple
@@ -237,3 +239,25 @@ def test_a_sextic_with_outer_wells_below_zero_is_not_proved_positive():
     assert not sos_positive_definite(broken).proved
     result = verify_quadruple(broken, budget("quick"), 0)["C2"]
     assert result.status == Verdict.FALSIFIED, result.message
+
+
+@pytest.mark.parametrize("name", ["quartic", "sextic"])
+def test_C1_of_a_polynomial_shift_design_follows_from_its_SOS_certificate(name):
+    """V depends on x − θ: along x = θ it grows like θ² only, while its top form (x − θ)⁴ (⁶)
+    sets the compactified exterior's power, so tᵏV → 0 there and the exterior cannot decide.
+    C2's certificate V ≥ ε·‖z‖² does (a coercive bound); ``synverify recheck`` re-checks it."""
+    q = design(name).quadruple
+    result = check_c1(q, budget("standard"), 0)
+    assert result.status == Verdict.PROVED and result.argument_kind == "sos", result.message
+    claim = recheck_claim(Session(), q, name, "C1", result)
+    assert claim.ok, [step for step in claim.steps if not step.ok]
+
+
+def test_a_positive_definite_polynomial_V_that_is_not_coercive_gets_no_C1():
+    """V = x² + θ²(1 − xθ)² > 0 off 0, but V(1/θ, θ) = 1/θ² → 0: {V ≤ 1} is unbounded. No
+    SOS certificate of V ≥ ε‖z‖² exists, so neither C1 nor C2's SOS engine may prove it."""
+    x, theta = sp.symbols("x theta", real=True)
+    q = zoo._quadruple("not-coercive", (x,), (theta,), x ** 2 + theta ** 2 * (1 - x * theta) ** 2,
+                       Theta=((1.0,),), delta=0.1, box=4)
+    assert not sos_positive_definite(q).proved
+    assert check_c1(q, budget("quick"), 0).status != Verdict.PROVED

@@ -100,16 +100,32 @@ def _dissipation(q, budget, details):
     return Argument(True, message, "dissipation", values={"definite": definite}) if valid else None
 
 
-def _sos(prove):
+def _sos(prove, words=None):
     """An engine's run: a polynomial design's SOS certificate (:mod:`synverify.proof.sos`,
-    validated in exact rationals) as a holding Argument, or None; ``details["sos"]`` records the
-    attempt, unless SOS does not apply (not polynomial, a manifold, too large a basis)."""
+    validated in exact rationals, once per quadruple) as a holding Argument, or None;
+    ``details["sos"]`` records the attempt, unless SOS does not apply (not polynomial, a
+    manifold, too large a basis). ``words`` rewords the certificate's message for another
+    condition it proves."""
     def run(q, budget, details):
-        result = prove(q)
+        key = ("sos", prove.__name__)
+        if key not in q.cache:
+            q.cache[key] = prove(q)
+        result = q.cache[key]
         if result.status != "not applicable":
             details["sos"] = result.summary()
-        return Argument(True, result.message, "sos", method=SOS_METHOD) if result.proved else None
+        if not result.proved:
+            return None
+        return Argument(True, result.message if words is None else words(result.message), "sos",
+                        method=SOS_METHOD)
     return run
+
+
+def _sublevel_sets(message):
+    """C1 from C2's certificate: V ≥ ε·Π_a‖z − a‖² with ε > 0 on 𝒳 × ℝʳ, and the product grows
+    without bound, so {V ≤ c} lies in the bounded {Π_a‖z − a‖² ≤ c/ε}; it is closed, V being a
+    polynomial on the closed 𝒳 × ℝʳ: compact."""
+    return (f"{message}; so every sublevel set {{V ≤ c}} lies in the bounded {{Π_a‖z − a‖² ≤ c/ε}} "
+            "and is closed (V is a polynomial on the closed 𝒳 × ℝʳ): compact")
 
 
 def _dissipation_refuted(q, budget, details):
@@ -159,6 +175,8 @@ def _growth(q, budget, details):
 ENGINES = (
     Engine("dissipation certificate (sympy)", ("C3",), _dissipation, applies=lambda q, budget: True),
     Engine("SOS certificate of V − ε·Π‖z − a‖²", ("C2",), _sos(sos_positive_definite)),
+    Engine("SOS certificate of V − ε·Π‖z − a‖² (V ≥ a coercive bound)", ("C1",),
+           _sos(sos_positive_definite, _sublevel_sets)),
     Engine("SOS certificate of −V̇", ("C3",), _sos(sos_nonincreasing)),
     Engine("interval engine: local Hessian boxes, paving, compactified exterior", ("C2",), _positive),
     Engine("interval paving of −V̇ (refutation only)", ("C3",), _dissipation_refuted),

@@ -655,15 +655,21 @@ def _attempt(p, multipliers, coordinates, shift, box, raised=0):
     top = _degree_range(p)[1]
     only_rho = len(blocks) > 1 and all(b.name == "ε·ρ" and _degree_range(b.g)[1] < top for b in blocks[1:])
     if squares is None and ((len(blocks) == 1 and box is not None) or only_rho):
-        squares, how, face = _on_face(p, blocks, None if only_rho else box, how)
+        squares, how, face, narrowed = _on_face(p, blocks, None if only_rho else box, how)
         sizes["face"] = face
+        if narrowed:
+            sizes["face_narrowed"] = narrowed
         seconds["face"] = time.perf_counter() - solved - seconds["validate"]
     if squares is None:
         return SOSResult("not validated", f"Clarabel says {status} (smallest eigenvalue {t:.3g}), but "
                          f"the exact validation failed: {how}", None, status, sizes, seconds)
     certificate = Certificate(tuple(coordinates), shift, tuple(squares), how, raised)
-    face = (f", σ₀ = m₀ᵀBĤBᵀm₀ on a {sizes['face']}-dimensional face (B exact: the exact zeros of the "
-            "polynomial, narrowed by the solver's rank)" if "face" in sizes else "")
+    face = (f", σ₀ on the {sizes['face']}-dimensional face that the exact zeros of the polynomial "
+            "force" if "face" in sizes else "")
+    if "face_narrowed" in sizes:
+        face = (f", σ₀ on a {sizes['face']}-dimensional face (the one the exact zeros of the polynomial "
+                f"force, narrowed {sizes['face_narrowed']}× to the range of the solver's Gram matrix, "
+                "snapped to rationals)")
     face += ", for ‖z − a‖² times the polynomial (degree raised once)" if raised else ""
     return SOSResult("proved", f"SOS certificate with Gram bases {sizes}{face}, validated in exact "
                      f"rationals (denominators 1/{how:.0e}, Clarabel: {status})", certificate,
@@ -671,24 +677,26 @@ def _attempt(p, multipliers, coordinates, shift, box, raised=0):
 
 
 def _on_face(p, blocks, box, why):
-    """(squares, denominator or why not, size of the face or None): σ₀ re-solved and
-    validated on the face B·Ĥ·Bᵀ of :func:`_face` (its zeros looked for in ``box``)."""
+    """(squares, denominator or why not, size of the face or None, times narrowed): σ₀
+    re-solved and validated on the face B·Ĥ·Bᵀ of :func:`_face` (its zeros looked for in
+    ``box``), then on the smaller faces :func:`_range` suggests."""
     B = _face(p, blocks[0].basis, box)
     if B is None:
-        return None, f"{why}; no exact zero of p gives a face to reduce to", None
-    for _ in range(FACE_ROUNDS):
+        return None, f"{why}; no exact zero of p gives a face to reduce to", None, 0
+    for narrowed in range(FACE_ROUNDS):
         status, t, grams = _solve(p, blocks, face=B)
         if grams is None or t < -NEGATIVE:
-            return None, f"{why}; on the face of {B.shape[1]} dimensions the SDP fails ({status})", B.shape[1]
+            return (None, f"{why}; on the face of {B.shape[1]} dimensions the SDP fails ({status})",
+                    B.shape[1], narrowed)
         squares, how = _validate(p, blocks, grams, face=B)
         if squares is not None:
-            return squares, how, B.shape[1]
+            return squares, how, B.shape[1], narrowed
         why = f"{why}; on the face of {B.shape[1]} dimensions: {how}"
         smaller = _range(grams[0])
         if smaller is None:
             break
         B = B.dot(smaller)
-    return None, why, B.shape[1]
+    return None, why, B.shape[1], narrowed
 
 
 FACE_ROUNDS = 3

@@ -47,7 +47,7 @@ SCHEMA = "synverify-recheck/1"
 ORDER = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")
 
 ROUTES = {
-    ("C1", "analytic"): rerun, ("C1", "lifted"): rerun, ("C1", "exterior"): definition.growth,
+    ("C1", "analytic"): rerun, ("C1", "lifted"): rerun, ("C1", "exterior"): definition.growth, ("C1", "sos"): definition.sos,
     ("C2", "analytic"): rerun, ("C2", "lifted"): rerun, ("C2", "sos"): definition.sos,
     ("C2", "paving"): definition.positivity,
     ("C3", "dissipation"): definition.c3, ("C3", "sos"): definition.sos, ("C3", "analytic"): rerun,

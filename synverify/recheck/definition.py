@@ -87,7 +87,7 @@ def psd(M) -> bool:
     return True
 
 
-# C2, C3 by an SOS certificate -------------------------------------------------------------
+# C1, C2, C3 by an SOS certificate ----------------------------------------------------------
 
 def sos(s, q, name, condition, result, claim):
     """The stored Gram matrices against the rebuilt design: each ⪰ 0 (ε·ρ's ≻ 0) by its
@@ -129,7 +129,8 @@ def sos(s, q, name, condition, result, claim):
         if not ok:
             failed.append(f"{label} ({square['name']}): {text}")
         total += (basis.T * G * basis)[0, 0] * multipliers[square["name"]]
-    target = rational(sp.Matrix([q.V if condition == "C2" else -q.V_dot]), q.parameters)[0]
+    positive = condition in ("C1", "C2")  # V ≥ ε·ρ (C1: ρ grows without bound), else −V̇ ≥ 0
+    target = rational(sp.Matrix([q.V if positive else -q.V_dot]), q.parameters)[0]
     raised = cert.get("raised", 0)
     if not isinstance(raised, int) or isinstance(raised, bool) or not 0 <= raised <= 4:
         raise error(f"{key}.raised", "must be an integer from 0 to 4", raised)
@@ -138,13 +139,13 @@ def sos(s, q, name, condition, result, claim):
         claim.add(PROOF, EXACT, at >= 0, f"degree raised {raised}×: the target at the shift point is "
                   f"{at} ≥ 0" if at >= 0 else f"degree raised, but the target at the shift point is {at} < 0")
         target = sp.expand(target * sum(zi ** 2 for zi in z) ** raised)
-    if condition == "C2" and "ε·ρ" not in names:
+    if positive and "ε·ρ" not in names:
         failed.append("no ε·ρ term: the certificate shows V ≥ 0 only, not V > 0 off 𝒜")
     claim.add(PROOF, "python-flint, exact rationals (characteristic polynomials)", not failed,
               f"{len(names)} Gram matrices ⪰ 0 (signs of det(tI − G) alternate)"
-              + (", ε > 0" if condition == "C2" else "") if not failed else "; ".join(failed))
+              + (", ε > 0" if positive else "") if not failed else "; ".join(failed))
     residual = sp.expand(target - sp.expand(total))
-    what = "V − Σₖ sₖgₖ" if condition == "C2" else "−V̇ − Σₖ sₖgₖ"
+    what = "V − Σₖ sₖgₖ" if positive else "−V̇ − Σₖ sₖgₖ"
     claim.add(PROOF, EXACT, residual == 0, f"{what} ≡ 0 (sympy, expanded; the multipliers rebuilt "
               "from the design)" if residual == 0 else f"the SOS identity fails: {what} = "
               f"{quote(residual, 120)} ≢ 0")
