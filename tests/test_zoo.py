@@ -261,3 +261,23 @@ def test_a_positive_definite_polynomial_V_that_is_not_coercive_gets_no_C1():
                        Theta=((1.0,),), delta=0.1, box=4)
     assert not sos_positive_definite(q).proved
     assert check_c1(q, budget("quick"), 0).status != Verdict.PROVED
+
+
+def test_the_sphere_C1_ignores_exterior_regions_off_the_manifold():
+    """V does not depend on x₃, so tᵏV has k = 0 where x₃ leaves the box; but no point of S²
+    is there (every box is outside 𝒳), so that region sets no power and C1 is proved by the
+    growth k = 2 in θ."""
+    result = check_c1(design("sphere").quadruple, budget("quick"), 0)
+    assert result.status == Verdict.PROVED and result.argument_kind == "exterior", result.message
+    assert set(result.details["interval_engine_outside_box"]["scaling_powers"]) == {"theta"}
+
+
+def test_a_sphere_V_bounded_in_theta_gets_no_C1():
+    """Without γθ²/2, V = 1 − x₁cos θ − x₂sin θ ≤ 2 on S² × ℝ: {V ≤ 2} is unbounded; the
+    θ regions of the exterior hold points of 𝒳 with k = 0, so C1 is not proved."""
+    q = design("sphere").quadruple
+    x1, x2, _, theta = q.coordinates
+    V = 1 - x1 * sp.cos(theta) - x2 * sp.sin(theta)
+    broken = zoo._quadruple("sphere-flat", q.x, q.theta, V, Theta=q.Theta, delta=0.3,
+                            box=q.search_box, g=q.g, manifold=q.manifold, desired=q.desired)
+    assert check_c1(broken, budget("quick"), 0).status != Verdict.PROVED  # quick proves the true sphere's

@@ -853,13 +853,13 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
             return region.describe(names) + (": not compactifiable" if comp is None
                                              else f": no growth (k = {comp.k})")
         key = ",".join(names[j] for j in region.outside)
-        result.k[key] = min(result.k.get(key, comp.k), comp.k)
         result.fallback += form.evaluator is not evaluator
         lowest = [np.inf]
 
         def solve(max_boxes, deadline):
             complete, boxes, witness = paving.run(max_boxes, deadline)
-            if complete:
+            if complete and np.isfinite(lowest[0]):  # a region 𝒳 misses (every box "out") sets no power
+                result.k[key] = min(result.k.get(key, comp.k), comp.k)
                 result.lower_bound = min(result.lower_bound, lowest[0])
             return complete, boxes, witness
 
