@@ -281,3 +281,22 @@ def test_a_sphere_V_bounded_in_theta_gets_no_C1():
     broken = zoo._quadruple("sphere-flat", q.x, q.theta, V, Theta=q.Theta, delta=0.3,
                             box=q.search_box, g=q.g, manifold=q.manifold, desired=q.desired)
     assert check_c1(broken, budget("quick"), 0).status != Verdict.PROVED  # quick proves the true sphere's
+
+
+def test_a_sextic_with_critical_points_beyond_the_box_is_not_proved_complete():
+    """W′ = s(s² − 1)(s² − 49) has zeros at ±7, beyond the box of half-width 6: F has degree
+    5 (the exterior needs t⁵), and the exterior must not call the region x > box zero-free."""
+    x, theta, s = sp.symbols("x theta s", real=True)
+    W = sp.integrate(s * (s ** 2 - 1) * (s ** 2 - 49), s)
+    q = zoo._quadruple("sextic-far", (x,), (theta,), W.subs(s, x - theta) + theta ** 2 / 40,
+                       Theta=((1.5,), (-1.5,)), delta=0.1, box=6)
+    result = verify_quadruple(q, budget("quick"), 0)["Ψ"]
+    assert result.status != Verdict.PROVED, result.message
+
+
+def test_the_sextic_is_proved_at_the_standard_budget():
+    """Every condition of the sextic: C1 and C2 by its SOS certificate, Ψ with the exterior's
+    power t⁵ for W′ of degree 5."""
+    results = verify_quadruple(design("sextic").quadruple, budget("standard"), 0)
+    assert all(r.status == Verdict.PROVED for r in results.values()), {
+        c: r.message for c, r in results.items() if r.status != Verdict.PROVED}

@@ -197,7 +197,7 @@ def _w_symbol(j):
     return _reserved(f"w{j}")
 
 
-def compactify(expr, q, S, k_max=4, parameters=None, whole=frozenset()):
+def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
     """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S. The additive terms
     free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
     multiplying a barrier out would lose its structure); the Piecewise-free others are
