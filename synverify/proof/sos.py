@@ -711,12 +711,12 @@ def _range(H, rank_gap=1e-6, D=1000):
     from exact zeros of p), its leading eigenvectors put in reduced echelon form and snapped to
     fractions of denominator ≤ D. Only a guess that restricts the search: whatever it is, the
     certificate found on it is validated exactly."""
+    from scipy.linalg import qr
+
     values, vectors = np.linalg.eigh(np.asarray(H, float))
     keep = values > rank_gap * max(values[-1], 0)
     if keep.all() or not keep.any():
         return None
-    from scipy.linalg import qr
-
     R = vectors[:, keep].T                              # rows span the range
     pivots = qr(R, pivoting=True)[2][: R.shape[0]]      # columns where R is best conditioned
     C = np.linalg.solve(R[:, pivots], R)                # reduced echelon: C[:, pivots] = I
