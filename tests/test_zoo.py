@@ -24,6 +24,9 @@ import pytest
 import sympy as sp
 
 import zoo
+from synverify.proof.sos import exact_psd, sos_positive_definite
+from synverify.recheck import Session, recheck_claim
+from synverify.checks.definition import check_c1
 from synverify.checks.result import Verdict
 from synverify.search.budget import budget
 from synverify.verify import verify_quadruple
@@ -212,3 +215,88 @@ def test_synverify_falsifies_no_condition_of_a_correct_design(name):
     statuses = {c: r.status for c, r in results.items()}
     assert Verdict.FALSIFIED not in statuses.values(), {c: r.message for c, r in results.items()}
     assert results["C3"].status == Verdict.PROVED            # every design carries its dissipation
+
+
+def test_the_sextic_C2_has_an_exact_SOS_certificate():
+    """V − ε·ρ of the sextic is SOS only on a face smaller than its exact zeros force (the top
+    form (x − θ)⁶ makes the degree-2 block rank one too): the solver's rank narrows it, and the
+    certificate is still validated in exact rationals."""
+    result = sos_positive_definite(design("sextic").quadruple)
+    assert result.proved, result.message
+    squares = result.certificate.squares
+    assert all(exact_psd(s.gram, strict=s.strict)[0] for s in squares)
+    eps = next(s.gram[0, 0] for s in squares if s.name == "ε·ρ")
+    assert eps > 0
+
+
+def test_a_sextic_with_outer_wells_below_zero_is_not_proved_positive():
+    """W′ = s(s² − 1)(s² − 4): W(±2) = 16(1/4 − 1/3) < 0, so V is not positive definite and no
+    face the solver's rank suggests may certify it (C2 not proved, and falsified at quick)."""
+    x, theta, s = sp.symbols("x theta s", real=True)
+    W = sp.integrate(s * (s ** 2 - 1) * (s ** 2 - 4), s)
+    broken = zoo._quadruple("sextic-negative", (x,), (theta,), W.subs(s, x - theta) + theta ** 2 / 40,
+                            Theta=((2.0,), (-2.0,)), delta=0.1, box=6)
+    assert not sos_positive_definite(broken).proved
+    result = verify_quadruple(broken, budget("quick"), 0)["C2"]
+    assert result.status == Verdict.FALSIFIED, result.message
+
+
+@pytest.mark.parametrize("name", ["quartic", "sextic"])
+def test_C1_of_a_polynomial_shift_design_follows_from_its_SOS_certificate(name):
+    """V depends on x − θ: along x = θ it grows like θ² only, while its top form (x − θ)⁴ (⁶)
+    sets the compactified exterior's power, so tᵏV → 0 there and the exterior cannot decide.
+    C2's certificate V ≥ ε·‖z‖² does (a coercive bound); ``synverify recheck`` re-checks it."""
+    q = design(name).quadruple
+    result = check_c1(q, budget("standard"), 0)
+    assert result.status == Verdict.PROVED and result.argument_kind == "sos", result.message
+    claim = recheck_claim(Session(), q, name, "C1", result)
+    assert claim.ok, [step for step in claim.steps if not step.ok]
+
+
+def test_a_positive_definite_polynomial_V_that_is_not_coercive_gets_no_C1():
+    """V = x² + θ²(1 − xθ)² > 0 off 0, but V(1/θ, θ) = 1/θ² → 0: {V ≤ 1} is unbounded. No
+    SOS certificate of V ≥ ε‖z‖² exists, so neither C1 nor C2's SOS engine may prove it."""
+    x, theta = sp.symbols("x theta", real=True)
+    q = zoo._quadruple("not-coercive", (x,), (theta,), x ** 2 + theta ** 2 * (1 - x * theta) ** 2,
+                       Theta=((1.0,),), delta=0.1, box=4)
+    assert not sos_positive_definite(q).proved
+    assert check_c1(q, budget("quick"), 0).status != Verdict.PROVED
+
+
+def test_the_sphere_C1_ignores_exterior_regions_off_the_manifold():
+    """V does not depend on x₃, so tᵏV has k = 0 where x₃ leaves the box; but no point of S²
+    is there (every box is outside 𝒳), so that region sets no power and C1 is proved by the
+    growth k = 2 in θ."""
+    result = check_c1(design("sphere").quadruple, budget("quick"), 0)
+    assert result.status == Verdict.PROVED and result.argument_kind == "exterior", result.message
+    assert set(result.details["interval_engine_outside_box"]["scaling_powers"]) == {"theta"}
+
+
+def test_a_sphere_V_bounded_in_theta_gets_no_C1():
+    """Without γθ²/2, V = 1 − x₁cos θ − x₂sin θ ≤ 2 on S² × ℝ: {V ≤ 2} is unbounded; the
+    θ regions of the exterior hold points of 𝒳 with k = 0, so C1 is not proved."""
+    q = design("sphere").quadruple
+    x1, x2, _, theta = q.coordinates
+    V = 1 - x1 * sp.cos(theta) - x2 * sp.sin(theta)
+    broken = zoo._quadruple("sphere-flat", q.x, q.theta, V, Theta=q.Theta, delta=0.3,
+                            box=q.search_box, g=q.g, manifold=q.manifold, desired=q.desired)
+    assert check_c1(broken, budget("quick"), 0).status != Verdict.PROVED  # quick proves the true sphere's
+
+
+def test_a_sextic_with_critical_points_beyond_the_box_is_not_proved_complete():
+    """W′ = s(s² − 1)(s² − 49) has zeros at ±7, beyond the box of half-width 6: F has degree
+    5 (the exterior needs t⁵), and the exterior must not call the region x > box zero-free."""
+    x, theta, s = sp.symbols("x theta s", real=True)
+    W = sp.integrate(s * (s ** 2 - 1) * (s ** 2 - 49), s)
+    q = zoo._quadruple("sextic-far", (x,), (theta,), W.subs(s, x - theta) + theta ** 2 / 40,
+                       Theta=((1.5,), (-1.5,)), delta=0.1, box=6)
+    result = verify_quadruple(q, budget("quick"), 0)["Ψ"]
+    assert result.status != Verdict.PROVED, result.message
+
+
+def test_the_sextic_is_proved_at_the_standard_budget():
+    """Every condition of the sextic: C1 and C2 by its SOS certificate, Ψ with the exterior's
+    power t⁵ for W′ of degree 5."""
+    results = verify_quadruple(design("sextic").quadruple, budget("standard"), 0)
+    assert all(r.status == Verdict.PROVED for r in results.values()), {
+        c: r.message for c, r in results.items() if r.status != Verdict.PROVED}
