@@ -97,7 +97,7 @@ def one_process_per_worker():
     if os.environ.get("PYTEST_XDIST_WORKER") and "SYNVERIFY_JOBS" not in os.environ:
         os.environ["SYNVERIFY_JOBS"] = "1"
         yield
-        del os.environ["SYNVERIFY_JOBS"]
+        os.environ.pop("SYNVERIFY_JOBS", None)  # a test may have removed it
     else:
         yield
 
