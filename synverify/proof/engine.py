@@ -7,7 +7,7 @@ from functools import cached_property
 import sympy as sp
 
 from ..model.quadruple import gradient
-from .forms import ARB, BranchGuard, IntervalForm, NotCompilable
+from .forms import ARB, BranchGuard, IntervalForm, NotCompilable, reserved_symbol
 
 __all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "eigenvalue_floor", "MAX_DIMENSION"]
 
@@ -89,7 +89,7 @@ class IntervalQuadruple:
     @cached_property
     def multipliers(self):
         """Symbols λ_j, one per equality constraint (the Lagrange-augmented zero system)."""
-        return tuple(sp.Dummy(f"lambda{j}", real=True) for j in range(len(self.q.manifold)))
+        return tuple(reserved_symbol(f"lambda{j}") for j in range(len(self.q.manifold)))
 
     @cached_property
     def critical_expressions(self):

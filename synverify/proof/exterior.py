@@ -43,8 +43,11 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
+from .. import cache
+from ..model.compiled import expression_key, structure_digest
 from ..progress import advance  # the boxes done, shown on a terminal only
-from .forms import ARB, MPMATH_IV, IntervalForm, gauss_tail, switching_functions
+from . import forms as forms_module
+from .forms import ARB, MPMATH_IV, IntervalForm, gauss_tail, reserved_symbol, switching_functions
 from .paving import PavingBudget, Queue
 
 __all__ = ["Region", "regions", "Compactified", "compactify", "ExteriorResult", "exterior_positive",
@@ -186,10 +189,8 @@ def _frame(q):
 
 
 def _reserved(name):
-    """A symbol of the exterior's own (w_j, u_i, y_i): the same in every process, unlike a
-    Dummy, so the forms that hold it are found in the persistent cache (synverify.cache); a name
-    no design's coordinate or parameter has (it is prefixed), so no substitution can meet one."""
-    return sp.Symbol(f"_synverify_exterior_{name}", real=True)
+    """A symbol of the exterior's own (w_j, u_i, y_i, s): :func:`~synverify.proof.forms.reserved_symbol`."""
+    return reserved_symbol(f"exterior_{name}")
 
 
 def _w_symbol(j):
@@ -213,7 +214,7 @@ def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
     coords = q.coordinates
     w = {j: _w_symbol(j) for j in S}
     into = {coords[j]: sp.Rational(centre[j].numerator, centre[j].denominator) + w[j] / _T for j in S}
-    expr = sp.sympify(expr).subs(parameters if parameters is not None else q.parameters)
+    expr = _with_values(expr, parameters if parameters is not None else q.parameters)
     moving = {coords[j] for j in S}
     terms = sp.Add.make_args(expr)
     fixed = sp.Add(*[e for e in terms if not e.free_symbols & moving])
@@ -252,6 +253,13 @@ def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
     return None
 
 
+def _with_values(expr, parameters):
+    """expr with the parameters' values substituted (no traversal when it has none of them:
+    subs walks a long Piecewise even then)."""
+    expr = sp.sympify(expr)
+    return expr.subs(parameters) if expr.free_symbols & set(parameters) else expr
+
+
 def _unbounded(arg) -> bool:
     """Whether a function's argument may be unbounded near t = 0."""
     return arg.has(_T) and _negative_t_power(_expand(arg))
@@ -270,7 +278,7 @@ def _needs_infinity(expr) -> bool:
 def _scalar_argument(pw, coordinates):
     """(g, f) with pw = f(g(z)) for one scalar subexpression g (a distance …) and f a function
     of one variable s (a sympy Piecewise in s), or None."""
-    s = sp.Dummy("s", real=True)
+    s = _reserved("s")
     for g in sp.preorder_traversal(pw):
         if not isinstance(g, sp.Expr) or g.is_number or isinstance(g, sp.Piecewise):
             continue
@@ -295,7 +303,9 @@ class _Table:
 
     @classmethod
     def build(cls, pw, q, evaluator):
-        """The table of pw over q's search box, or None (pw not f(g), or f not finite on a cell)."""
+        """The table of pw over q's search box, or None (pw not f(g), or f not finite on a cell).
+        Its cells are kept in the persistent cache (synverify.cache): a deterministic function of
+        f, g's range and the code."""
         found = _scalar_argument(pw, q.coordinates)
         if found is None:
             return None
@@ -306,6 +316,22 @@ class _Table:
         a, b = ev.lower(g_range), ev.upper(g_range)
         if not (np.isfinite(a) and np.isfinite(b)):
             return None
+        key = expression_key("exterior table", ev.name, str(cls.CELLS), repr((float(a), float(b))),
+                             structure_digest([f, s]), sources=(__file__, forms_module.__file__))
+        stored = cache.get(key)
+        if stored is not None:
+            cells = np.frombuffer(stored, dtype="<f8")
+            if len(cells) % 3 == 1 and np.all(np.isfinite(cells)):   # else a damaged entry: computed again
+                n = len(cells) // 3
+                return cls(g, cells[:n + 1].copy(), cells[n + 1:2 * n + 1].copy(), cells[2 * n + 1:].copy())
+        table = cls._cells(f, s, g, a, b, ev)
+        if table is not None:
+            cache.put(key, np.concatenate([table.edges, table.low, table.high]).astype("<f8").tobytes())
+        return table
+
+    @classmethod
+    def _cells(cls, f, s, g, a, b, ev):
+        """The table of f(s) on [a, b] (the build's work), or None."""
         form = IntervalForm([f], [s], {}, ev)
 
         def cell(a, b):
@@ -517,7 +543,8 @@ class _Chart:
             value = form(self.z(a, b))[0]
             low, high = MPMATH_IV.lower(value), MPMATH_IV.upper(value)
             return True if low == high == 1 else False if low == high == 0 else None
-        decided = self._decide(test)
+
+        decided = self.ext.decision(cond, self.region, lambda: self._decide(test))
         if shared:
             self.ext.decided[key] = decided
         return decided
@@ -563,12 +590,13 @@ class _Exterior:
     def __init__(self, q, evaluator):
         self.q, self.evaluator = q, evaluator
         self.centre, self.half = _frame(q)
-        self.constraints = [(sp.sympify(h).subs(q.parameters), index < len(q.domain))
+        self.constraints = [(_with_values(h, q.parameters), index < len(q.domain))
                             for index, h in enumerate(list(q.domain) + list(q.manifold))]
         self._constraint_forms, self._exact = {}, {}
         self._conditions, self._forms, self._floors = {}, {}, {}
         self._tables, self._symbols, self._factors = {}, {}, {}   # F -> table, F -> y, y -> table
         self.decided = {}   # (condition, S) -> region-wide decision shared by S's regions
+        self._where, self._digests = None, {}   # the persistent cache's key parts
 
     def exact(self, ev, j):
         """(c_j, h_j) as the evaluator's enclosures of the exact fractions."""
@@ -576,6 +604,25 @@ class _Exterior:
         if key not in self._exact:
             self._exact[key] = (_exact(ev, self.centre[j]), _exact(ev, self.half[j]))
         return self._exact[key]
+
+    def decision(self, cond, region, decide):
+        """``decide()`` (True / False / None: the condition on the whole region ∩ 𝒳, a
+        deterministic function of the condition, the region, the box, 𝒳 and the code) through
+        the persistent cache."""
+        if self._where is None:
+            box = ",".join(float(v).hex() for bound in self.q.search_box for v in bound)
+            self._where = f"{box} {_Chart.SUBBOXES} {structure_digest([h for h, _ in self.constraints])}"
+        if cond not in self._digests:
+            self._digests[cond] = structure_digest([cond])
+        key = expression_key("exterior condition", self._where, str((region.outside, region.lead, region.signs)),
+                             self._digests[cond], sources=(__file__, forms_module.__file__))
+        stored = cache.get(key)
+        answers = {"True": True, "False": False, "None": None}
+        if stored is not None and stored.decode() in answers:
+            return answers[stored.decode()]
+        decided = decide()
+        cache.put(key, str(decided).encode())
+        return decided
 
     def constraint_forms(self, S):
         """[(form, evaluator, is-inequality per expression)]: the constraints free of S's
@@ -829,7 +876,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
     ext = _Exterior(q, evaluator)
     result = ExteriorResult("undecided", evaluator=evaluator.name)
     names = [str(c) for c in q.coordinates]
-    expr = sp.sympify(expr).subs(q.parameters)
+    expr = _with_values(expr, q.parameters)
     cq = q.compiled()
 
     def prepare(region):
@@ -901,7 +948,7 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
     if wanted is not None and any(sp.sympify(e).free_symbols & (set(q.coordinates) - set(coordinates))
                                   for e in exprs):
         wanted = None
-    exprs = [sp.sympify(e).subs(q.parameters) for e in exprs]
+    exprs = [_with_values(e, q.parameters) for e in exprs]
 
     def prepare(region):
         chart = _Chart(ext, region)

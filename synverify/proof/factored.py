@@ -32,7 +32,7 @@ import numpy as np
 import sympy as sp
 
 from .exterior import _Table
-from .forms import ARB, MPMATH_IV, IntervalForm
+from .forms import ARB, MPMATH_IV, IntervalForm, reserved_symbol
 
 __all__ = ["FactoredForm", "Intersection", "exact_parameters", "jumps", "regroup", "split_piecewise",
            "factored_V", "factored_leaf_failure"]
@@ -120,7 +120,7 @@ def regroup(expr, coordinates):
     return _nest(terms).xreplace({d: a for a, d in atoms.items()})
 
 
-_S_REAL, _S_ROOT = sp.Dummy("s", real=True), sp.Dummy("s", nonnegative=True)
+_S_REAL, _S_ROOT = reserved_symbol("table_s"), reserved_symbol("table_s_root", nonnegative=True)
 """The variable of every f (one per kind, so equal functions of one g share one table)."""
 
 
@@ -335,7 +335,7 @@ class FactoredForm:
         pad = 1e-9 * (1 + abs(a) + abs(b))   # the float bounds may round inward
         line = types.SimpleNamespace(coordinates=(s,), search_box=(np.array([a - pad]), np.array([b + pad])))
         table = _Table.build(f, line, ev)
-        return None if table is None else (sp.Dummy(f"y{len(self.tables)}", real=True), table)
+        return None if table is None else (reserved_symbol(f"table_y{len(self.tables)}"), table)
 
     def describe(self) -> list:
         """The tables (JSON-ready): each argument g, its function f, cells and f's range."""

@@ -586,6 +586,14 @@ def _form_key(exprs, symbols, parameters, evaluator) -> str:
                           sources=(__file__,))
 
 
+def reserved_symbol(name, **assumptions):
+    """A symbol of synverify's own (a table's variable, an enclosed factor …): the same in every
+    process, unlike a Dummy, so the forms that hold it are found in the persistent cache
+    (synverify.cache); prefixed, so no design's coordinate or parameter can be it. Real unless
+    other ``assumptions`` are given."""
+    return sp.Symbol(f"_synverify_{name}", **(assumptions or {"real": True}))
+
+
 class _Rename:
     """An expression in declared symbols and the map back (applied after translation)."""
 

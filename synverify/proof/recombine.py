@@ -28,6 +28,8 @@ import math
 import numpy as np
 import sympy as sp
 
+from ..model.quadruple import cached_expressions
+from . import factored, forms as forms_module
 from .engine import interval_forms
 from .exterior import exterior_nonzero
 from .paving import PavingBudget
@@ -201,7 +203,8 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
     """Ψ's zero system (:attr:`~synverify.proof.engine.IntervalQuadruple.critical_expressions`)
     recombined, written regrouped or (without a manifold) as the design wrote F, compared on
     the search box (λ ∈ [−1, 1], as the zero search bounds the multipliers). Cached in
-    ``q.cache``."""
+    ``q.cache`` and in the persistent cache (a deterministic function of the rows, the box and
+    the code)."""
     key = ("critical_recombination", evaluator.name)
     if key not in q.cache:
         rows, _, variables = interval_forms(q, evaluator).critical_expressions
@@ -212,7 +215,15 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
         lo, hi = (np.asarray(b, float) for b in q.search_box)
         extra = len(variables) - len(lo)
         lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
-        q.cache[key] = recombine(forms, variables, lo, hi, evaluator)
+
+        def compute():
+            found = recombine(forms, variables, lo, hi, evaluator)
+            return tuple(found.rows), tuple(found.jacobian), found.M
+        box = tuple(sp.Rational(v) for v in (*lo, *hi))   # exact: the probe boxes follow from it
+        rows, jacobian, M = cached_expressions(f"critical_recombination {evaluator.name}",
+                                               (tuple(map(tuple, forms)), tuple(variables), box), compute,
+                                               sources=(__file__, factored.__file__, forms_module.__file__))
+        q.cache[key] = Recombination(list(rows), list(jacobian), M)
     return q.cache[key]
 
 
@@ -235,8 +246,10 @@ def critical_forms(q, evaluator=ARB):
         if not q.manifold:
             M = combined.M
             F = M * sp.Matrix(q.closed_loop)
+            coordinates = sp.Matrix(q.coordinates)
+            DF = cached_expressions("jacobian", (F, coordinates), lambda: F.jacobian(coordinates))
             fG = FactoredForm(q, list(F), evaluator=evaluator)
-            fJ = FactoredForm(q, list(F.jacobian(sp.Matrix(q.coordinates))), evaluator=evaluator)
+            fJ = FactoredForm(q, list(DF), evaluator=evaluator)
             if fG.tables:
                 G = Intersection(G, fG, evaluator=evaluator)
             if fJ.tables:
