@@ -365,3 +365,51 @@ def test_a_verify_run_leaves_no_hypothesis_directory_where_it_runs(tmp_path, swi
     assert done.returncode == 0, done.stderr
     assert list(here.iterdir()) == []
     assert (home / "hypothesis").is_dir() == (not switch)
+
+
+def _table_entries(folder, before):
+    return [name for name in entries(folder) if name not in before]
+
+
+def test_a_cached_table_is_the_computed_one_and_a_damaged_one_is_rebuilt(cache_dir):
+    """The certified 1-D table of a smoothstep weight: the second build reads its cells from the
+    cache and they equal the first build's, bit for bit; an entry whose payload is not a table
+    (here 4 floats, not 3N + 1 finite ones) is not used: the build computes the cells again."""
+    from synverify.proof.exterior import _Table
+    from types import SimpleNamespace
+
+    s = sp.Symbol("s", real=True)
+    step = sp.Piecewise((0, s <= 0), (3 * s ** 2 - 2 * s ** 3, s < 1), (1, True))
+    line = SimpleNamespace(coordinates=(s,), search_box=(np.array([-0.5]), np.array([1.5])))
+    first = _Table.build(step, line, ARB)
+    written = entries(cache_dir)
+    again = _Table.build(step, line, ARB)
+    assert entries(cache_dir) == written
+    for field in ("edges", "low", "high"):
+        assert np.array_equal(getattr(first, field), getattr(again, field))
+    assert first.range[0] <= 0 and first.range[1] >= 1 and len(first.low) > 8
+    for name in written:   # every entry of the table's build; the compiled form's stay whole
+        payload = cache.get(name)
+        if payload is not None and len(payload) == 8 * (2 * len(first.low) + 1 + len(first.low)):
+            cache.put(name, np.zeros(4).tobytes())
+    rebuilt = _Table.build(step, line, ARB)
+    assert np.array_equal(rebuilt.low, first.low) and np.array_equal(rebuilt.high, first.high)
+
+
+def test_the_cached_engine_setup_gives_the_uncached_results(cache_dir, monkeypatch):
+    """The paper's Ψ exterior (recombined rows, region-wide Piecewise decisions, tables) with a
+    cold cache, a warm one and the cache off: the same status, boxes and undecided regions."""
+    from synverify.proof.paving import PavingBudget
+    from synverify.proof.recombine import exterior_zero_free
+    from synverify.registry import preset_design
+
+    def run():
+        q = preset_design("paper", proofs=False).quadruple("hybrid")
+        r = exterior_zero_free(q, PavingBudget(max_boxes=3000, seconds=None))
+        return r.status, r.boxes, r.resolved, sorted(r.undecided)
+
+    cold = run()
+    assert len(entries(cache_dir)) > 0
+    warm = run()
+    monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+    assert cold == warm == run()

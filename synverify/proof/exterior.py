@@ -316,14 +316,17 @@ class _Table:
         a, b = ev.lower(g_range), ev.upper(g_range)
         if not (np.isfinite(a) and np.isfinite(b)):
             return None
-        key = expression_key("exterior table", ev.name, str(cls.CELLS), repr((float(a), float(b))),
-                             structure_digest([f, s]), sources=(__file__, forms_module.__file__))
+        key = expression_key("exterior table", ev.name, forms_module.ARITHMETIC, str(cls.CELLS),
+                             repr((float(a), float(b))), structure_digest([f, s]),
+                             sources=(__file__, forms_module.__file__))
         stored = cache.get(key)
-        if stored is not None:
+        if stored is not None and len(stored) % 24 == 8:
             cells = np.frombuffer(stored, dtype="<f8")
-            if len(cells) % 3 == 1 and np.all(np.isfinite(cells)):   # else a damaged entry: computed again
-                n = len(cells) // 3
-                return cls(g, cells[:n + 1].copy(), cells[n + 1:2 * n + 1].copy(), cells[2 * n + 1:].copy())
+            n = len(cells) // 3
+            edges, low, high = cells[:n + 1].copy(), cells[n + 1:2 * n + 1].copy(), cells[2 * n + 1:].copy()
+            if (n and np.all(np.isfinite(cells)) and edges[0] == a and edges[-1] == b
+                    and np.all(np.diff(edges) > 0) and np.all(low <= high)):   # else not a table of f on [a, b]
+                return cls(g, edges, low, high)
         table = cls._cells(f, s, g, a, b, ev)
         if table is not None:
             cache.put(key, np.concatenate([table.edges, table.low, table.high]).astype("<f8").tobytes())
@@ -614,7 +617,8 @@ class _Exterior:
             self._where = f"{box} {_Chart.SUBBOXES} {structure_digest([h for h, _ in self.constraints])}"
         if cond not in self._digests:
             self._digests[cond] = structure_digest([cond])
-        key = expression_key("exterior condition", self._where, str((region.outside, region.lead, region.signs)),
+        key = expression_key("exterior condition", forms_module.ARITHMETIC, self._where,
+                             str((region.outside, region.lead, region.signs)),
                              self._digests[cond], sources=(__file__, forms_module.__file__))
         stored = cache.get(key)
         answers = {"True": True, "False": False, "None": None}

@@ -24,6 +24,8 @@ import hashlib
 import math
 
 import sympy as sp
+import flint
+import mpmath
 from flint import arb
 
 from ..model.compiled import expression_key, lambdify_by_key, structure_digest
@@ -584,6 +586,12 @@ def _form_key(exprs, symbols, parameters, evaluator) -> str:
                           ",".join(map(_declared_sign, parameters.values())), structure_digest(symbols),
                           structure_digest(list(parameters)), structure_digest(exprs),
                           sources=(__file__,))
+
+
+ARITHMETIC = f"python-flint {flint.__version__}, mpmath {mpmath.__version__}"
+"""The interval libraries' releases: part of the key of every cached value computed with them
+(a table's cells, a choice among equal forms by their widths), so a value is the one a fresh
+computation under these releases gives."""
 
 
 def reserved_symbol(name, **assumptions):

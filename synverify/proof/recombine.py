@@ -220,9 +220,10 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
             found = recombine(forms, variables, lo, hi, evaluator)
             return tuple(found.rows), tuple(found.jacobian), found.M
         box = tuple(sp.Rational(v) for v in (*lo, *hi))   # exact: the probe boxes follow from it
-        rows, jacobian, M = cached_expressions(f"critical_recombination {evaluator.name}",
-                                               (tuple(map(tuple, forms)), tuple(variables), box), compute,
-                                               sources=(__file__, factored.__file__, forms_module.__file__))
+        rows, jacobian, M = cached_expressions(
+            f"critical_recombination {evaluator.name} {forms_module.ARITHMETIC}",
+            (tuple(map(tuple, forms)), tuple(variables), box), compute,
+            sources=(__file__, factored.__file__, forms_module.__file__))
         q.cache[key] = Recombination(list(rows), list(jacobian), M)
     return q.cache[key]
 
