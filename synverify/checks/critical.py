@@ -12,7 +12,7 @@ from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import critical_forms, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import engine_budget, not_applicable
-from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near
+from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near, psi_box_words, psi_quadruple
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
@@ -78,22 +78,24 @@ def _far_starts(cq, budget, seed):
 
 
 def _zeros_in_box(q, budget, evaluator=ARB):
-    """Krawczyk branch and bound over the search box in ``evaluator`` (None when the budget
-    allows no proof): ``proof_boxes`` boxes, the time only a safety cap."""
+    """Krawczyk branch and bound over Ψ's box (:func:`~synverify.proof.krawczyk.psi_quadruple`:
+    the search box, wider in θ) in ``evaluator`` (None when the budget allows no proof):
+    ``proof_boxes`` boxes, the time only a safety cap."""
     if not budget.proof_boxes:
         return None
     require_engine(q)
-    iq = interval_forms(q, evaluator)
-    system = critical_forms(q, evaluator)
-    return enclose_critical_zeros(q, system, where=iq.where, budget=engine_budget(budget), evaluator=evaluator,
-                                  domain_axes=domain_axes(q, system[2]), smooth=iq.critical_guard)
+    psi = psi_quadruple(q)
+    iq = interval_forms(psi, evaluator)
+    system = critical_forms(psi, evaluator)
+    return enclose_critical_zeros(psi, system, where=iq.where, budget=engine_budget(budget), evaluator=evaluator,
+                                  domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard)
 
 
 def _zero_free_outside(q, budget, zeros):
-    """The compactified exterior argument (None unless the box part is complete)."""
+    """The compactified exterior argument beyond Ψ's box (None unless the box part is complete)."""
     if zeros is None or not zeros.complete:
         return None
-    return exterior_zero_free(q, engine_budget(budget))
+    return exterior_zero_free(psi_quadruple(q), engine_budget(budget))
 
 
 def _one_period(q, Z):
@@ -188,13 +190,14 @@ def unique_zero_box(q, z):
     point), by :func:`~synverify.proof.krawczyk.enclose_zero_near` in arb; None when it cannot
     be proved (not compilable, a branch switch there, or no contraction). On a manifold the
     multipliers start at 0 and their enclosure must hold 0."""
+    psi = psi_quadruple(q)   # its forms serve the branch and bound too
     try:
-        G, jac_G, variables = critical_forms(q)
+        G, jac_G, variables = critical_forms(psi)
     except NotCompilable:
         return None
     d = q.n + q.r
     start = np.concatenate([np.asarray(z, float), np.zeros(len(variables) - d)])
-    box = enclose_zero_near(G, jac_G, start, smooth=interval_forms(q).critical_guard)
+    box = enclose_zero_near(G, jac_G, start, smooth=interval_forms(psi).critical_guard)
     if box is None or not (np.all(box[0][d:] <= 0) and np.all(box[1][d:] >= 0)):
         return None
     return box[0][:d], box[1][:d]
@@ -279,8 +282,9 @@ def check_critical_set(q, budget, seed, context=None):
                   "region": describe_box(q) + f" and far starts out to radius {FAR * scale:.3g}"}
         method = f"Levenberg–Marquardt on F = 0 from {len(starts)} starts"
         details = {} if engine_note is None else {"interval_engine": engine_note}
+        where = psi_box_words(q)
         if zeros is not None:
-            method += "; Krawczyk interval branch and bound (arb) over the search box"
+            method += f"; Krawczyk interval branch and bound (arb) over {where}"
             details["interval_engine"] = {**zeros.summary(), "largest_undecided": _largest(q, zeros.undecided)}
             effort["interval_boxes"] = zeros.boxes
         if outside_note is not None:
@@ -288,7 +292,7 @@ def check_critical_set(q, budget, seed, context=None):
         if outside is not None:
             details["interval_engine_outside_box"] = outside.summary()
             effort["interval_boxes"] += outside.boxes
-        completeness = ("completeness proved in the search box (every zero of F there enclosed by "
+        completeness = (f"completeness proved in {where} (every zero of F there enclosed by "
                         "Krawczyk), not beyond it" if zeros is not None and zeros.complete else
                         "completeness not proved")
         if outside is not None and outside.status != "proved":
@@ -296,7 +300,7 @@ def check_critical_set(q, budget, seed, context=None):
                              "proved zero-free" + (f" ({outside.stopped})" if outside.stopped else ""))
         if zeros is not None and not zeros.complete:
             completeness += (f" (the interval engine left {len(zeros.undecided)} undecided box(es) "
-                             f"in the search box: {zeros.stopped or 'depth limit'})")
+                             f"in {where}: {zeros.stopped or 'depth limit'})")
         found_by_engine = len(boxes) - len(np.unique(holder[holder >= 0]))
         if found_by_engine:
             completeness += f"; {found_by_engine} found only by the interval engine"
@@ -324,13 +328,13 @@ def check_critical_set(q, budget, seed, context=None):
             else:
                 argument = Argument(True, (
                     f"{len(undesired)} undesired and {int(shown_desired.sum())} desired critical "
-                    f"point(s), each in a Krawczyk enclosure (unique zero of F) in the search box "
+                    f"point(s), each in a Krawczyk enclosure (unique zero of F) in {where} "
                     f"({zeros.boxes} boxes, arb), a desired one only where its enclosure holds a "
-                    f"point of 𝒜; outside the box F ≠ 0 on all {outside.regions} "
+                    f"point of 𝒜; outside it F ≠ 0 on all {outside.regions} "
                     f"compactified regions ({outside.boxes} boxes, {outside.evaluator})"
                     + (f"; {dropped} root-finder point(s) outside every enclosure, where ‖F‖ is "
                        "only small, left out" if dropped else "")), "krawczyk",
-                    method=f"Krawczyk interval branch and bound (arb) over the search box; compactified "
+                    method=f"Krawczyk interval branch and bound (arb) over {where}; compactified "
                            f"exterior ({outside.evaluator})")
         if not len(Z):
             message = "no point of 𝒳 with a finite flow was found by sampling: the critical set was not searched"

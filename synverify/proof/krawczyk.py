@@ -27,7 +27,42 @@ from ..progress import advance  # the boxes done, shown on a terminal only
 from .forms import ARB
 from .paving import PavingBudget, _with, volume_fraction, widest
 
-__all__ = ["ZeroSearch", "enclose_zeros", "enclose_critical_zeros", "enclose_zero_near", "krawczyk_step"]
+__all__ = ["ZeroSearch", "enclose_zeros", "enclose_critical_zeros", "enclose_zero_near", "krawczyk_step",
+           "PSI_WIDENING", "psi_quadruple", "psi_box_words"]
+
+PSI_WIDENING = 2
+"""How many times wider than the search box Ψ's Krawczyk branch and bound runs along each θ
+coordinate that is not periodic (about the box's centre); the exterior argument starts there."""
+
+
+def psi_quadruple(q):
+    """q with the box of Ψ's interval engine (:data:`PSI_WIDENING`): just beyond the search box in
+    θ the rows of F nearly vanish together (F₁ = F₂ = 0 for every θ on a curve of x, θ's own
+    row small next to the box), where Krawczyk's preconditioned test excludes whole boxes that
+    the compactified exterior, row by row, splits far finer — on the paper's hybrid quadruple
+    the in-box search and the exterior take 9,085 + 42,602 boxes, 11.6 s, over the search box
+    and 14,289 + 8,534 boxes, 4.9 s, over the widened one. A zero there is enclosed like any
+    other. Periodic θ keeps its one period; q itself without θ. Kept in ``q.cache``."""
+    if "psi_quadruple" not in q.cache:
+        lo, hi = (np.array(b, float) for b in q.search_box)
+        wide = [j for j in range(q.n, q.n + q.r) if not q.periodic_mask[j]]
+        if wide:
+            centre, half = (lo + hi) / 2, (hi - lo) / 2
+            lo[wide], hi[wide] = centre[wide] - PSI_WIDENING * half[wide], centre[wide] + PSI_WIDENING * half[wide]
+        q.cache["psi_quadruple"] = (q if not wide else
+                                    q.with_changes(search_box=(lo, hi), proofs=q.proofs, dissipation=q.dissipation))
+    return q.cache["psi_quadruple"]
+
+
+def psi_box_words(q) -> str:
+    """Where Ψ's interval engine runs, in words: the search box, or it widened in θ."""
+    psi = psi_quadruple(q)
+    if psi is q:
+        return "the search box"
+    lo, hi = psi.search_box
+    wide = ", ".join(f"{c} ∈ [{lo[j]:.4g}, {hi[j]:.4g}]" for j, c in enumerate(q.coordinates)
+                     if (lo[j], hi[j]) != (q.search_box[0][j], q.search_box[1][j]))
+    return f"the search box widened {PSI_WIDENING}× in θ ({wide})"
 
 
 @dataclasses.dataclass

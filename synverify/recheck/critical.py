@@ -248,17 +248,18 @@ def complete_by_engine(s, q, result, points, claim):
     exterior re-run."""
     from ..model.domain import domain_axes
     from ..proof.engine import interval_forms, require_engine
-    from ..proof.krawczyk import enclose_critical_zeros
+    from ..proof.krawczyk import enclose_critical_zeros, psi_box_words, psi_quadruple
     from ..proof.paving import PavingBudget
     from ..proof.recombine import critical_forms, exterior_zero_free
 
     require_engine(q)
+    psi = psi_quadruple(q)
     safety = s.budget.proof_safety_seconds  # mpmath.iv is the slower evaluator
     budget = PavingBudget(max_boxes=s.budget.proof_boxes, seconds=None if safety is None else RERUN_SLOWDOWN * safety)
-    iq = interval_forms(q, iv())
-    system = critical_forms(q, iv())
-    zeros = enclose_critical_zeros(q, system, where=iq.where, budget=budget, evaluator=iv(),
-                                   domain_axes=domain_axes(q, system[2]), smooth=iq.critical_guard)
+    iq = interval_forms(psi, iv())
+    system = critical_forms(psi, iv())
+    zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=iv(),
+                                   domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard)
     enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(iv().box(a, b)) != "out"]
     Z = np.array(points).reshape(-1, q.n + q.r)
     pad = lambda a, b: 1e-9 * (1 + np.abs(a) + np.abs(b))
@@ -267,13 +268,13 @@ def complete_by_engine(s, q, result, points, claim):
     stray = sum(1 for inside in holds if not inside.any())
     unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
     ok = zeros.complete and not stray and not unenclosed
-    claim.add(RERUN_OTHER, IV, ok, f"completeness in the search box: the Krawczyk branch and bound, "
+    claim.add(RERUN_OTHER, IV, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
               f"run again in mpmath.iv, encloses {len(enclosures)} zero(s) of F in 𝒳"
               + (", each a stored point, and every stored point in one" if ok else
                  f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                  f"point, {unenclosed} stored point(s) in none)"))
     stored = result.details.get("interval_engine_outside_box")
-    outside = exterior_zero_free(q, s.exterior_budget(stored), evaluator=iv())
+    outside = exterior_zero_free(psi, s.exterior_budget(stored), evaluator=iv())
     claim.add(*exterior_kind(stored), outside.status == "proved",
               f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
               "compactified regions")
