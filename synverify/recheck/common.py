@@ -455,7 +455,11 @@ def exterior(s, q, claim, stored, key, *, growth):
     from ..proof.exterior import exterior_positive
 
     stored = table(stored, key)
-    outside = exterior_positive(q, q.V, q.compiled().V, s.exterior_budget(stored), k_min=0, evaluator=iv())
+    budget = s.exterior_budget(stored)
+    run = ("recheck exterior of V", budget)   # C1's and C2's claims re-check one run
+    if run not in q.cache:
+        q.cache[run] = exterior_positive(q, q.V, q.compiled().V, budget, k_min=0, evaluator=iv())
+    outside = q.cache[run]
     powers = list(outside.k.values())
     holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
                                                            and outside.lower_bound > 0))
