@@ -205,3 +205,38 @@ def test_a_function_without_an_interval_enclosure_is_not_compilable(evaluator, m
     x = sp.Symbol("x", real=True)
     with pytest.raises(NotCompilable):
         IntervalForm([make(x) + x], [x], {}, evaluator)
+
+
+def _theta_line(periodic=()):
+    """ẋ = −x, θ̇ = −θ(θ − 3)(θ + 7)/10 on x ∈ [−1, 1], θ ∈ [−2, 2]: zeros at θ = 0, 3 and −7."""
+    from synverify.model.quadruple import Quadruple
+
+    x, th = sp.symbols("x theta", real=True)
+    return Quadruple(name="line", x=(x,), theta=(th,), f=sp.zeros(1, 1), g=sp.eye(1),
+                     V=x ** 2 / 2 + th ** 2 / 2, kappa=sp.Matrix([-x]),
+                     varpi=sp.Matrix([-th * (th - 3) * (th + 7) / 10]), Theta=((1.0,),), delta=0.1,
+                     desired=((0.0, 0.0),), domain=(), parameters={}, periodic=periodic,
+                     search_box=(np.array([-1.0, -2.0]), np.array([1.0, 2.0])))
+
+
+def test_psi_runs_over_the_search_box_widened_in_theta_and_no_further():
+    """Ψ's box: θ's range doubled about its centre, x's kept (a periodic θ keeps its period).
+    The zero at θ = 3, beyond the search box but inside Ψ's box, is enclosed; the one at
+    θ = −7 is beyond both, so the exterior is not proved zero-free and Ψ is not complete."""
+    from synverify.checks import critical
+    from synverify.proof.krawczyk import psi_box_words, psi_quadruple
+    from synverify.search.budget import budget
+
+    q = _theta_line()
+    psi = psi_quadruple(q)
+    assert np.array_equal(psi.search_box[0], [-1.0, -4.0]) and np.array_equal(psi.search_box[1], [1.0, 4.0])
+    assert psi_quadruple(q) is psi and "theta ∈ [-4, 4]" in psi_box_words(q)
+    zeros = critical._zeros_in_box(q, budget("quick"))
+    assert zeros.complete
+    centres = sorted(float((a[1] + b[1]) / 2) for a, b in zeros.enclosures)
+    assert len(centres) == 2 and abs(centres[0]) < 1e-9 and abs(centres[1] - 3) < 1e-9
+    outside = critical._zero_free_outside(q, budget("quick"), zeros)
+    assert outside.status != "proved"
+    th = q.theta[0]
+    periodic = _theta_line(periodic=(th,))
+    assert psi_quadruple(periodic) is periodic and psi_box_words(periodic) == "the search box"
