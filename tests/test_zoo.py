@@ -300,3 +300,18 @@ def test_the_sextic_is_proved_at_the_standard_budget():
     results = verify_quadruple(design("sextic").quadruple, budget("standard"), 0)
     assert all(r.status == Verdict.PROVED for r in results.values()), {
         c: r.message for c, r in results.items() if r.status != Verdict.PROVED}
+
+
+@pytest.mark.parametrize("name", ["torus", "angle"])
+def test_a_zero_on_a_periodic_face_is_listed_once(name):
+    """A zero at x = π lies on both faces of the period [−π, π]: the branch and bound encloses
+    it from each side, and Ψ lists it once (the torus: 3 undesired points and 𝒜, not 8 and 𝒜)."""
+    from synverify.checks.context import Context
+    from synverify.checks.critical import check_critical_set
+
+    design = zoo.ZOO[name]()
+    context = Context()
+    result = check_critical_set(design.quadruple, budget("quick"), 0, context)
+    assert result.status == Verdict.PROVED, result
+    assert len(context.critical.undesired) == len(design.critical) - 1, result.message
+    assert f"{len(design.critical) - 1} undesired and 1 desired" in result.message

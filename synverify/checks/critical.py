@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import sympy as sp
 from flint import arb
@@ -12,7 +14,7 @@ from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import critical_forms, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import engine_budget, not_applicable
-from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near, psi_box_words, psi_quadruple
+from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near, krawczyk_step, psi_box_words, psi_quadruple
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
@@ -113,23 +115,69 @@ def _one_period(q, Z):
     return np.array(kept).reshape(-1, Z.shape[1])
 
 
-def _holding(points, boxes):
+def _holding(q, points, boxes):
     """For each point, the index of the first box that holds it (to 1e-9 relative: a root
-    finder's point next to the tightened enclosure of its zero), or −1."""
+    finder's point next to the tightened enclosure of its zero), or −1; along a periodic
+    coordinate the point or a 2π-shift of it (a zero on the period's face, −π, is enclosed
+    once, at π or −π)."""
+    axes = np.flatnonzero(q.periodic_mask)
+    offsets = []
+    for s in itertools.product((0, -1, 1), repeat=len(axes)):
+        offset = np.zeros(q.n + q.r)
+        offset[axes] = 2 * np.pi * np.array(s)
+        offsets.append(offset)
     out = np.full(len(points), -1)
     for index in range(len(boxes) - 1, -1, -1):
         a, b = boxes[index]
         pad = 1e-9 * (1 + np.abs(a) + np.abs(b))
-        out[np.all((points >= a - pad) & (points <= b + pad), axis=1)] = index
+        inside = np.zeros(len(points), bool)
+        for offset in offsets:
+            shifted = points + offset
+            inside |= np.all((shifted >= a - pad) & (shifted <= b + pad), axis=1)
+        out[inside] = index
     return out
 
 
 def _engine_boxes(q, zeros):
-    """The engine's unique-zero boxes that may meet 𝒳 (one straddling ∂𝒳 counts)."""
+    """The engine's unique-zero boxes that may meet 𝒳 (one straddling ∂𝒳 counts), each zero
+    once per period (:func:`_once_per_period`)."""
     if zeros is None or not zeros.enclosures:
         return []
     iq = interval_forms(q)
-    return [(a, b) for a, b in zeros.enclosures if iq.where(iq.evaluator.box(a, b)) != "out"]
+    return _once_per_period(q, [(a, b) for a, b in zeros.enclosures if iq.where(iq.evaluator.box(a, b)) != "out"])
+
+
+def _once_per_period(q, boxes):
+    """``boxes`` without the second enclosure of a zero on a periodic coordinate's face: the
+    period [−π, π] holds π and −π, one point, so the branch and bound encloses such a zero from
+    both faces. A box is dropped when a 2π-shift of it meets a kept box and Krawczyk proves a
+    unique zero in their (inflated) hull: both zeros of F (F is 2π-periodic there) lie in it,
+    so they are one. Without a periodic coordinate, or on a manifold (the multipliers' boxes
+    are gone by now), the boxes are kept as they are."""
+    if not q.periodic or q.manifold or len(boxes) < 2:
+        return boxes
+    psi = psi_quadruple(q)
+    G, jac_G, _ = critical_forms(psi)
+    smooth = interval_forms(psi).critical_guard
+    axes = np.flatnonzero(q.periodic_mask)
+    shifts = [s for s in itertools.product((-1, 0, 1), repeat=len(axes)) if any(s)]
+    kept = []
+    for a, b in boxes:
+        for (ka, kb), s in itertools.product(kept, shifts):
+            offset = np.zeros(len(a))
+            offset[axes] = 2 * np.pi * np.array(s)
+            sa, sb = a + offset, b + offset
+            if not (np.all(sa <= kb) and np.all(ka <= sb)):
+                continue
+            lo, hi = np.minimum(sa, ka), np.maximum(sb, kb)
+            pad = 1e-9 * (1 + np.abs(lo) + np.abs(hi)) + (hi - lo)
+            lo, hi = lo - pad, hi + pad
+            K = krawczyk_step(G, jac_G, lo, hi) if smooth(ARB.box(lo, hi)) else None
+            if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
+                break
+        else:
+            kept.append((a, b))
+    return kept
 
 
 def _coordinate_holds(lo, hi, value, periodic):
@@ -272,7 +320,7 @@ def check_critical_set(q, budget, seed, context=None):
             outside, outside_note = None, not_applicable(error)
         complete = outside is not None and outside.status == "proved"
         boxes = _engine_boxes(q, zeros)
-        holder = _holding(found, boxes)
+        holder = _holding(q, found, boxes)
         points, point_boxes, desired, near, dropped = _classify(
             q, cq, found, holder, boxes, tol, prove=argument_for(q, "critical") is None, complete=complete)
         shown_desired = np.array([d is True for d in desired], bool)
