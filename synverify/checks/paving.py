@@ -194,12 +194,14 @@ def prove_positive(q, budget):
     cq = q.compiled()
     refuted, details = positive_in_box(q, budget)
     paving, local = details["box"], details["local"]
-    near_desired = near_desired_of(q)
-    refuted = refuted or far_refutation(q, interval_forms(q).V, cq.V, budget, strict=True,
-                                        what="V > 0", exclude=near_desired)
     if refuted is not None:
         return refuted, details
     outside = exterior_of_V(q, budget)
+    if outside.status != "proved":  # a proved exterior (V > 0 beyond the box) leaves it nothing to find
+        refuted = far_refutation(q, interval_forms(q).V, cq.V, budget, strict=True, what="V > 0",
+                                 exclude=near_desired_of(q))
+        if refuted is not None:
+            return refuted, details
     details["outside_box"] = outside.summary()
     if outside.status == "refuted":
         return Argument(False, f"compactified exterior: V ≤ 0 at {named(q, outside.witness)}",
