@@ -115,26 +115,25 @@ def _one_period(q, Z):
     return np.array(kept).reshape(-1, Z.shape[1])
 
 
+def _period_shifts(q) -> np.ndarray:
+    """The shifts by 0 or ±2π along each periodic coordinate (rows; the zero shift first)."""
+    axes = np.flatnonzero(q.periodic_mask)
+    shifts = np.zeros((3 ** len(axes), q.n + q.r))
+    shifts[:, axes] = 2 * np.pi * np.array(list(itertools.product((0, -1, 1), repeat=len(axes))))
+    return shifts
+
+
 def _holding(q, points, boxes):
     """For each point, the index of the first box that holds it (to 1e-9 relative: a root
     finder's point next to the tightened enclosure of its zero), or −1; along a periodic
     coordinate the point or a 2π-shift of it (a zero on the period's face, −π, is enclosed
     once, at π or −π)."""
-    axes = np.flatnonzero(q.periodic_mask)
-    offsets = []
-    for s in itertools.product((0, -1, 1), repeat=len(axes)):
-        offset = np.zeros(q.n + q.r)
-        offset[axes] = 2 * np.pi * np.array(s)
-        offsets.append(offset)
+    shifted = points[None, :, :] + _period_shifts(q)[:, None, :]
     out = np.full(len(points), -1)
     for index in range(len(boxes) - 1, -1, -1):
         a, b = boxes[index]
         pad = 1e-9 * (1 + np.abs(a) + np.abs(b))
-        inside = np.zeros(len(points), bool)
-        for offset in offsets:
-            shifted = points + offset
-            inside |= np.all((shifted >= a - pad) & (shifted <= b + pad), axis=1)
-        out[inside] = index
+        out[np.all((shifted >= a - pad) & (shifted <= b + pad), axis=2).any(axis=0)] = index
     return out
 
 
@@ -159,13 +158,9 @@ def _once_per_period(q, boxes):
     psi = psi_quadruple(q)
     G, jac_G, _ = critical_forms(psi)
     smooth = interval_forms(psi).critical_guard
-    axes = np.flatnonzero(q.periodic_mask)
-    shifts = [s for s in itertools.product((-1, 0, 1), repeat=len(axes)) if any(s)]
     kept = []
     for a, b in boxes:
-        for (ka, kb), s in itertools.product(kept, shifts):
-            offset = np.zeros(len(a))
-            offset[axes] = 2 * np.pi * np.array(s)
+        for (ka, kb), offset in itertools.product(kept, _period_shifts(q)[1:]):
             sa, sb = a + offset, b + offset
             if not (np.all(sa <= kb) and np.all(ka <= sb)):
                 continue

@@ -610,14 +610,15 @@ class _Exterior:
 
     def decision(self, cond, region, decide):
         """``decide()`` (True / False / None: the condition on the whole region ∩ 𝒳, a
-        deterministic function of the condition, the region, the box, 𝒳 and the code) through
-        the persistent cache."""
+        deterministic function of the condition, the region, the box, 𝒳, the evaluator that
+        judges 𝒳's constraints and the code) through the persistent cache: a re-run in the other
+        evaluator decides afresh."""
         if self._where is None:
             box = ",".join(float(v).hex() for bound in self.q.search_box for v in bound)
             self._where = f"{box} {_Chart.SUBBOXES} {structure_digest([h for h, _ in self.constraints])}"
         if cond not in self._digests:
             self._digests[cond] = structure_digest([cond])
-        key = expression_key("exterior condition", forms_module.ARITHMETIC, self._where,
+        key = expression_key("exterior condition", self.evaluator.name, forms_module.ARITHMETIC, self._where,
                              str((region.outside, region.lead, region.signs)),
                              self._digests[cond], sources=(__file__, forms_module.__file__))
         stored = cache.get(key)

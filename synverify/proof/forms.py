@@ -23,9 +23,9 @@ import functools
 import hashlib
 import math
 
-import sympy as sp
 import flint
 import mpmath
+import sympy as sp
 from flint import arb
 
 from ..model.compiled import expression_key, lambdify_by_key, structure_digest

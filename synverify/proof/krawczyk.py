@@ -45,7 +45,7 @@ def psi_quadruple(q):
     other. Periodic θ keeps its one period; q itself without θ. Kept in ``q.cache``."""
     if "psi_quadruple" not in q.cache:
         lo, hi = (np.array(b, float) for b in q.search_box)
-        wide = [j for j in range(q.n, q.n + q.r) if not q.periodic_mask[j]]
+        wide = _widened(q)
         if wide:
             centre, half = (lo + hi) / 2, (hi - lo) / 2
             lo[wide], hi[wide] = centre[wide] - PSI_WIDENING * half[wide], centre[wide] + PSI_WIDENING * half[wide]
@@ -54,15 +54,19 @@ def psi_quadruple(q):
     return q.cache["psi_quadruple"]
 
 
+def _widened(q) -> list:
+    """The coordinates Ψ's box widens: θ's, but not a periodic one."""
+    return [j for j in range(q.n, q.n + q.r) if not q.periodic_mask[j]]
+
+
 def psi_box_words(q) -> str:
     """Where Ψ's interval engine runs, in words: the search box, or it widened in θ."""
-    psi = psi_quadruple(q)
-    if psi is q:
+    wide = _widened(q)
+    if not wide:
         return "the search box"
-    lo, hi = psi.search_box
-    wide = ", ".join(f"{c} ∈ [{lo[j]:.4g}, {hi[j]:.4g}]" for j, c in enumerate(q.coordinates)
-                     if (lo[j], hi[j]) != (q.search_box[0][j], q.search_box[1][j]))
-    return f"the search box widened {PSI_WIDENING}× in θ ({wide})"
+    lo, hi = psi_quadruple(q).search_box
+    ranges = ", ".join(f"{q.coordinates[j]} ∈ [{lo[j]:.4g}, {hi[j]:.4g}]" for j in wide)
+    return f"the search box widened {PSI_WIDENING}× in θ ({ranges})"
 
 
 @dataclasses.dataclass
