@@ -35,7 +35,7 @@ def _shared_fixture(item):
 
 
 TIERS = {
-    "unit": ("test_batch", "test_cached_sources", "test_critical_minima", "test_figures_export", "test_kernel",
+    "unit": ("test_batch", "test_cached_sources", "test_crival", "test_critical_minima", "test_figures_export", "test_kernel",
              "test_hybrid_overhead", "test_hybrid_solver", "test_hyeq_semantics", "test_krawczyk",
              "test_params", "test_point_functions", "test_proof_engine", "test_report_figures",
              "test_search_batching", "test_sobol", "properties/"),

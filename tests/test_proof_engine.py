@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from synverify.proof.batch import CRIVAL
 from synverify.proof.engine import interval_forms
 from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm
 from synverify.proof.krawczyk import enclose_zeros
@@ -17,7 +18,7 @@ EXPRS = [x ** 2, sp.Rational(1, 3) * x, sp.Abs(x), sp.Max(x, y), sp.pi * x,
          sp.sqrt(x ** 2 + y ** 2), sp.exp(-x) * sp.cos(y)]
 
 
-@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV, CRIVAL], ids=["arb", "mpmath", "crival"])
 @pytest.mark.parametrize("lo, hi", [((-1.0, 0.0), (2.0, 1.0)), ((0.25, -3.0), (0.5, -2.0)),
                                     ((1e-3, 1e-3), (2e-3, 5.0))])
 def test_enclosures_contain_every_sampled_value(evaluator, lo, hi):
@@ -101,7 +102,7 @@ def test_undecided_piecewise_takes_both_branches():
     assert form.bounds(ARB.box([0.5], [1.0])) == ([-5.0], [-5.0])
 
 
-@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV, CRIVAL], ids=["arb", "mpmath", "crival"])
 def test_nested_piecewise_evaluates_the_selected_branches(evaluator):
     """Branches are evaluated lazily (a decided condition skips the other branch), each
     condition under its own name: nested Piecewise give the branch or the hull of both."""
@@ -119,7 +120,7 @@ def test_nested_piecewise_evaluates_the_selected_branches(evaluator):
             assert lower == pytest.approx(low, rel=1e-8) and upper == pytest.approx(high, rel=1e-8)
 
 
-@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV, CRIVAL], ids=["arb", "mpmath", "crival"])
 def test_branch_only_subexpressions_give_the_eager_values(evaluator):
     """Common subexpressions needed only in one branch are computed only where that branch is
     (forms._lazy_cse): on boxes where the conditions hold, fail or are undecided, every value is
@@ -178,7 +179,7 @@ def test_krawczyk_encloses_the_paper_critical_set_in_the_box(paper_design):
     assert all(np.all(b - a < 1e-9) for a, b in found.enclosures)
 
 
-@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV, CRIVAL], ids=["arb", "mpmath", "crival"])
 def test_step_functions_enclose_every_value_on_a_box_across_their_switch(evaluator):
     """lambdify prints sign as copysign(1, d) and Heaviside as float tests, which read a ball's
     midpoint: sign over [−0.1, 0.2] came out as exactly 1. They are enclosed as the Piecewise
@@ -193,7 +194,7 @@ def test_step_functions_enclose_every_value_on_a_box_across_their_switch(evaluat
     assert evaluator.lower(v) == evaluator.upper(v) == 1
 
 
-@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV], ids=["arb", "mpmath"])
+@pytest.mark.parametrize("evaluator", [ARB, MPMATH_IV, CRIVAL], ids=["arb", "mpmath", "crival"])
 @pytest.mark.parametrize("make", [sp.acos, sp.asin, sp.erf, sp.floor, lambda x: sp.atan2(1, x)],
                          ids=["acos", "asin", "erf", "floor", "atan2"])
 def test_a_function_without_an_interval_enclosure_is_not_compilable(evaluator, make):

@@ -10,6 +10,7 @@ from flint import arb
 
 from ..model.domain import domain_axes
 from ..model.identity import check_identity
+from ..proof.batch import CRIVAL
 from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import critical_forms, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
@@ -79,18 +80,25 @@ def _far_starts(cq, budget, seed):
     return Z[keep][np.argsort(rel[keep])[: budget.starts * 4]]
 
 
-def _zeros_in_box(q, budget, evaluator=ARB):
+def _zeros_in_box(q, budget):
     """Krawczyk branch and bound over Ψ's box (:func:`~synverify.proof.krawczyk.psi_quadruple`:
-    the search box, wider in θ) in ``evaluator`` (None when the budget allows no proof):
-    ``proof_boxes`` boxes, the time only a safety cap."""
+    the search box, wider in θ), many boxes per call in crival (arb, box by box, where a form
+    has no crival translation); None when the budget allows no proof. ``proof_boxes`` boxes,
+    the time only a safety cap."""
     if not budget.proof_boxes:
         return None
     require_engine(q)
     psi = psi_quadruple(q)
-    iq = interval_forms(psi, evaluator)
-    system = critical_forms(psi, evaluator)
+    for evaluator in (CRIVAL, ARB):
+        try:
+            iq = interval_forms(psi, evaluator)
+            system, guard, _ = critical_forms(psi, evaluator), iq.critical_guard, iq.constraints
+            break
+        except NotCompilable:
+            if evaluator is ARB:
+                raise
     return enclose_critical_zeros(psi, system, where=iq.where, budget=engine_budget(budget), evaluator=evaluator,
-                                  domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard)
+                                  domain_axes=domain_axes(psi, system[2]), smooth=guard)
 
 
 def _zero_free_outside(q, budget, zeros):
@@ -327,7 +335,7 @@ def check_critical_set(q, budget, seed, context=None):
         details = {} if engine_note is None else {"interval_engine": engine_note}
         where = psi_box_words(q)
         if zeros is not None:
-            method += f"; Krawczyk interval branch and bound (arb) over {where}"
+            method += f"; Krawczyk interval branch and bound ({zeros.arithmetic}) over {where}"
             details["interval_engine"] = {**zeros.summary(), "largest_undecided": _largest(q, zeros.undecided)}
             effort["interval_boxes"] = zeros.boxes
         if outside_note is not None:
@@ -372,12 +380,12 @@ def check_critical_set(q, budget, seed, context=None):
                 argument = Argument(True, (
                     f"{len(undesired)} undesired and {int(shown_desired.sum())} desired critical "
                     f"point(s), each in a Krawczyk enclosure (unique zero of F) in {where} "
-                    f"({zeros.boxes} boxes, arb), a desired one only where its enclosure holds a "
+                    f"({zeros.boxes} boxes, {zeros.arithmetic}), a desired one only where its enclosure holds a "
                     f"point of 𝒜; outside it F ≠ 0 on all {outside.regions} "
                     f"compactified regions ({outside.boxes} boxes, {outside.evaluator})"
                     + (f"; {dropped} root-finder point(s) outside every enclosure, where ‖F‖ is "
                        "only small, left out" if dropped else "")), "krawczyk",
-                    method=f"Krawczyk interval branch and bound (arb) over {where}; compactified "
+                    method=f"Krawczyk interval branch and bound ({zeros.arithmetic}) over {where}; compactified "
                            f"exterior ({outside.evaluator})")
         if not len(Z):
             message = "no point of 𝒳 with a finite flow was found by sampling: the critical set was not searched"

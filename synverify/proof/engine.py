@@ -100,6 +100,8 @@ class IntervalQuadruple:
         the same functions, enclosed more tightly."""
         from .factored import exact_parameters, regroup
 
+        if self.evaluator is not ARB:   # sympy expressions: one evaluator computes them for all
+            return interval_forms(self.q).critical_expressions
         q = self.q
         G, variables = sp.Matrix(q.closed_loop), tuple(q.coordinates)
         if q.manifold:
@@ -169,6 +171,8 @@ class IntervalQuadruple:
         q = self.q
         if not q.domain and not q.manifold:
             return "in"
+        if self.evaluator.batch:
+            return self._where_batch(box)
         values = self.constraints(box)
         lower, upper = self.evaluator.lower, self.evaluator.upper
         k = len(q.domain)
@@ -185,6 +189,18 @@ class IntervalQuadruple:
                 return "out"
             state = "partial"
         return state
+
+    def _where_batch(self, box):
+        """:meth:`where` of each box of a batch (an array of ``in``/``out``/``partial``)."""
+        import numpy as np
+
+        from .batch import bounds
+
+        q, k = self.q, len(self.q.domain)
+        lo, hi = bounds(self.constraints(box), len(np.atleast_1d(box[0].lo)))
+        out = np.any(hi[:, :k] < 0, axis=1) | np.any((lo[:, k:] > 0) | (hi[:, k:] < 0), axis=1)
+        partial = bool(q.manifold) | ~np.all(lo[:, :k] >= 0, axis=1)   # NaN (undefined): partial
+        return np.where(out, "out", np.where(partial, "partial", "in"))
 
     def on_boundary(self, index):
         """``where`` for the component {h_i = 0} ∩ 𝒳 of ∂𝒳."""

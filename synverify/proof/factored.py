@@ -294,7 +294,8 @@ class FactoredForm:
         values = exact_parameters(q.parameters)
         exprs = [sp.sympify(e).xreplace(values) for e in exprs]
         lo, hi = (np.asarray(b, float) for b in q.search_box)
-        self._box = evaluator.box(lo, hi)
+        self._table_evaluator = ARB if evaluator.batch else evaluator   # a table's cells are floats
+        self._box = self._table_evaluator.box(lo, hi)
         self.tables, fallbacks, replace, built = [], [], {}, {}
         for expr in exprs:
             for pw in sorted(expr.atoms(sp.Piecewise), key=sp.default_sort_key):
@@ -327,7 +328,7 @@ class FactoredForm:
 
     def _table(self, f, s, g, coordinates):
         """(y, table) for f over g's range on the search box, or None (not finite there)."""
-        ev = self.evaluator
+        ev = self._table_evaluator
         g_range = IntervalForm([g], coordinates, {}, ev)(self._box)[0]
         a, b = ev.lower(g_range), ev.upper(g_range)
         if not (np.isfinite(a) and np.isfinite(b)):
@@ -346,6 +347,8 @@ class FactoredForm:
         if not self.tables:
             return self._form(box)
         ev = self.evaluator
+        if ev.batch:
+            return self._form(list(box) + self._table_values_batch(box))
         bounds = [(math.nextafter(ev.lower(g), -math.inf), math.nextafter(ev.upper(g), math.inf))
                   for g in self._arguments(box)]  # rounded outward
         ys = [lookup.enclose(ev, *bounds[k]) if lookup.within(*bounds[k]) else None
@@ -353,6 +356,28 @@ class FactoredForm:
         if None in ys:  # a box beyond a table: that Piecewise's own enclosure
             ys = [own if y is None else y for y, own in zip(ys, self._fallbacks(box))]
         return self._form(list(box) + ys)
+
+
+    def _table_values_batch(self, box):
+        """The tables' enclosures over each box of a batch (the Piecewise's own enclosure on a
+        box whose argument leaves the table's range)."""
+        from .batch import bounds, interval
+
+        n = len(np.atleast_1d(box[0].lo))
+        g_lo, g_hi = bounds(self._arguments(box), n)
+        g_lo, g_hi = np.nextafter(g_lo, -np.inf), np.nextafter(g_hi, np.inf)   # rounded outward
+        own = None
+        ys = []
+        for index, (lookup, k) in enumerate(zip(self._lookups, self._argument_of)):
+            a, b = g_lo[:, k], g_hi[:, k]
+            within = (lookup.edges[0] <= a) & (b <= lookup.edges[-1])   # False for NaN
+            y_lo, y_hi = lookup.enclose_many(np.where(within, a, lookup.edges[0]),
+                                             np.where(within, b, lookup.edges[0]))
+            if not within.all():
+                own = bounds(self._fallbacks(box), n) if own is None else own
+                y_lo, y_hi = np.where(within, y_lo, own[0][:, index]), np.where(within, y_hi, own[1][:, index])
+            ys.append(interval(y_lo, y_hi))
+        return ys
 
 
 class _Lookup:
@@ -372,6 +397,22 @@ class _Lookup:
             self.low.append(low.tolist())
             self.high.append(high.tolist())
             width *= 2
+
+    def enclose_many(self, a, b):
+        """(low, high) arrays: :meth:`enclose` for each [a_k, b_k] (all inside the range)."""
+        if not hasattr(self, "_levels"):
+            cells = len(self.low[0])
+            self._levels = (np.array([row + [np.inf] * (cells - len(row)) for row in self.low]),
+                            np.array([row + [-np.inf] * (cells - len(row)) for row in self.high]))
+        low, high = self._levels
+        first = np.searchsorted(self.inner_right, a, side="left")
+        last = np.searchsorted(self.inner_left, b, side="right") - 1
+        first, last = np.minimum(first, low.shape[1] - 1), np.maximum(last, 0)
+        first, last = np.minimum(first, last), np.maximum(first, last)
+        level = np.frexp((last - first + 1).astype(float))[1] - 1   # ⌊log₂ count⌋, exactly
+        other = last - (1 << level) + 1
+        return (np.minimum(low[level, first], low[level, other]),
+                np.maximum(high[level, first], high[level, other]))
 
     def within(self, a, b) -> bool:
         return self.edges[0] <= a and b <= self.edges[-1]   # False for NaN
@@ -400,9 +441,29 @@ class Intersection:
 
     def __call__(self, box):
         ev = self.evaluator
+        if ev.batch:
+            return self._meet_batch(box)
         if all(ev.lower(v) == ev.upper(v) for v in box):
             return self.forms[0](box)
         return [_meet_finite(ev, values) for values in zip(*(form(box) for form in self.forms))]
+
+
+    def _meet_batch(self, box):
+        """:meth:`__call__` over each box of a batch: per box and expression, the intersection of
+        the finite enclosures (the first form's where none is)."""
+        from .batch import bounds, interval
+
+        if all(np.array_equal(v.lo, v.hi) for v in box):
+            return self.forms[0](box)
+        n = len(np.atleast_1d(box[0].lo))
+        values = [bounds(form(box), n) for form in self.forms]
+        lo, hi = np.full_like(values[0][0], -np.inf), np.full_like(values[0][1], np.inf)
+        for v_lo, v_hi in values:
+            finite = np.isfinite(v_lo) & np.isfinite(v_hi)
+            lo, hi = np.where(finite, np.maximum(lo, v_lo), lo), np.where(finite, np.minimum(hi, v_hi), hi)
+        none = np.isinf(lo)   # no form finite there
+        lo, hi = np.where(none, values[0][0], lo), np.where(none, values[0][1], hi)
+        return [interval(lo[:, k], hi[:, k]) for k in range(lo.shape[1])]
 
 
 def _finite(ev, v) -> bool:

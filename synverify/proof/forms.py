@@ -25,6 +25,7 @@ import math
 
 import flint
 import mpmath
+import numpy as np
 import sympy as sp
 from flint import arb
 
@@ -232,8 +233,12 @@ class Evaluator:
     lower: object           # lower(v) -> float, a lower bound (NaN if v is not finite)
     upper: object
     functions: dict
+    batch: bool = False     # intervals are arrays, one per box (synverify.proof.batch)
 
     def box(self, lo, hi):
+        """The intervals of a box [lo, hi]; of a batch evaluator, of boxes (rows of lo, hi)."""
+        if self.batch:
+            lo, hi = np.atleast_2d(lo).T, np.atleast_2d(hi).T
         return [self.interval(a, b) for a, b in zip(lo, hi)]
 
 
@@ -689,8 +694,14 @@ class BranchGuard:
         self._form = IntervalForm(switching, symbols, parameters, evaluator) if switching else None
 
     def __call__(self, box) -> bool:
+        """True (or, for a batch evaluator, a mask of the boxes) where no branch changes."""
         if self._form is None:
             return True
+        if self.evaluator.batch:
+            from .batch import bounds
+
+            lo, hi = bounds(self._form(box), len(np.atleast_1d(box[0].lo)))
+            return np.all((lo > 0) | (hi < 0), axis=1)
         lower, upper = self.evaluator.lower, self.evaluator.upper
         return all(lower(v) > 0 or upper(v) < 0 for v in self._form(box))
 

@@ -81,6 +81,7 @@ class ZeroSearch:
     seconds: float = 0.0
     stopped: str = ""
     root: tuple = ()          # the search box (lo, hi)
+    arithmetic: str = "arb"   # the interval library that decided the boxes
 
     @property
     def complete(self) -> bool:
@@ -93,7 +94,8 @@ class ZeroSearch:
                 "boxes_excluded": self.excluded, "boxes_outside": self.outside,
                 "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
                 "undecided_fraction": volume_fraction(self.undecided, self.root),
-                "seconds": round(self.seconds, 3), **({"stopped": self.stopped} if self.stopped else {})}
+                "seconds": round(self.seconds, 3), "arithmetic": self.arithmetic,
+                **({"stopped": self.stopped} if self.stopped else {})}
 
 
 def _as_float_box(box, evaluator=ARB):
@@ -114,8 +116,12 @@ def krawczyk_step(F, J, lo, hi, evaluator=ARB):
 
     ``F`` and ``J`` are interval forms of ``evaluator`` (:data:`~synverify.proof.forms.ARB`, the
     default, or :data:`~synverify.proof.forms.MPMATH_IV`); every interval operation of K is
-    that evaluator's, so the same step run in the other arithmetic is an independent check.
+    that evaluator's, so the same step run in the other arithmetic is an independent check. A
+    batch evaluator (:data:`~synverify.proof.batch.CRIVAL`) forms it as one box of a batch.
     """
+    if evaluator.batch:
+        status, K_lo, K_hi, _ = _krawczyk_batch(F, J, np.atleast_2d(lo), np.atleast_2d(hi), evaluator)
+        return (K_lo[0], K_hi[0]) if status[0] == _FORMED else None
     return _krawczyk(F, J, lo, hi, evaluator)[0]
 
 
@@ -194,16 +200,20 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
                   smooth=None):
     """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
     row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``;
-    F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`);
-    ``domain_axes`` masks the coordinates the region depends on. ``smooth(intervals)`` (a
-    :class:`~synverify.proof.forms.BranchGuard` of F) says where F is one branch: elsewhere
-    only the natural enclosure may exclude a box, since the Krawczyk operator and the centred
-    form rest on the mean value theorem, which a jump between branches breaks."""
+    F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`;
+    a batch evaluator, :data:`~synverify.proof.batch.CRIVAL`, decides up to :data:`BATCH`
+    boxes per call); ``domain_axes`` masks the coordinates the region depends on.
+    ``smooth(intervals)`` (a :class:`~synverify.proof.forms.BranchGuard` of F) says where F is
+    one branch: elsewhere only the natural enclosure may exclude a box, since the Krawczyk
+    operator and the centred form rest on the mean value theorem, which a jump between
+    branches breaks. Every box's fate depends on the box alone, so the boxes decided within a
+    budget are those of the same largest-first order, one box or a batch at a time."""
     smooth = (lambda box: True) if smooth is None else smooth
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
-    out = ZeroSearch(root=(lo, hi))
+    out = ZeroSearch(root=(lo, hi), arithmetic=evaluator.name.split()[0])
+    decide = _decide_batch if evaluator.batch else _decide_each
     # the largest box first — by its widest side relative to the search box (a box a contraction
     # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
     # before it goes deep anywhere: the undecided volume falls as it grows
@@ -213,48 +223,206 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         if out.stopped:
             out.undecided.extend((a, b) for *_, a, b, _ in queue)
             break
-        *_, a, b, depth = heapq.heappop(queue)
-        out.boxes += 1
-        advance()
-        box = evaluator.box(a, b)
-        region = where(box)
-        if region == "out":
-            out.outside += 1
-            continue
-        values = F(box)
-        if _excludes_zero(values, evaluator):
-            out.excluded += 1
-            continue
-        K, smear = _krawczyk(F, J, a, b, evaluator, centred=True, X=box) if smooth(box) else (None, None)
-        if K is EXCLUDED:
-            out.excluded += 1
-            continue
-        if K is not None:
-            k_lo, k_hi = K
-            if np.any(k_hi < a) or np.any(k_lo > b):
+        size = min(len(queue), BATCH if evaluator.batch else 1, budget.max_boxes - out.boxes)
+        taken = [heapq.heappop(queue) for _ in range(size)]
+        out.boxes += size
+        advance(size)
+        A, B = np.array([t[2] for t in taken]), np.array([t[3] for t in taken])
+        for (*_, depth), fate in zip(taken, decide(F, J, A, B, where, evaluator, smooth, domain_axes, scale)):
+            if fate[0] == OUTSIDE:
+                out.outside += 1
+            elif fate[0] == EXCLUDED:
                 out.excluded += 1
-                continue
-            if np.all(k_lo > a) and np.all(k_hi < b):
-                out.enclosures.append(_tighten(F, J, k_lo, k_hi, evaluator=evaluator))
-                continue
-            inflated = _inflate(F, J, np.maximum(a, k_lo), np.minimum(b, k_hi), evaluator, smooth)
-            if inflated is not None:
-                out.enclosures.append(inflated)
-                continue
-            a, b = np.maximum(a, k_lo), np.minimum(b, k_hi)
-        if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
-            out.undecided.append((a, b))
-            continue
-        if domain_axes is not None and region == "partial" and not _finite(evaluator, values):
-            k = widest(a, b, scale, domain_axes)
-        else:
-            k = widest(a, b, scale) if smear is None or not np.all(np.isfinite(smear)) else int(np.argmax(smear))
-        for c, e in split(a, b, k):
-            heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
-            counter += 1
-    out.enclosures = _merge(F, J, out.enclosures, evaluator, smooth)
+            elif fate[0] == ENCLOSED:
+                out.enclosures.append(fate[1:])
+            else:
+                _, a, b, k = fate
+                if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
+                    out.undecided.append((a, b))
+                    continue
+                for c, e in split(a, b, k):
+                    heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
+                    counter += 1
+    out.enclosures = _merge(F, J, _tightened(F, J, out.enclosures, evaluator), evaluator, smooth)
     out.seconds = time.perf_counter() - start
     return out
+
+
+BATCH = 2048
+"""Boxes a batch evaluator decides per call: enough that the per-call cost (tens of µs) is
+shared, few enough that the largest-first order stays close to box by box."""
+
+OUTSIDE, ENCLOSED, SPLIT_BOX = "outside", "enclosed", "split"
+"""The fates of a box (with :data:`EXCLUDED`): outside the region, no zero, one zero enclosed
+(then its enclosure), or split (then the box, contracted, and the coordinate to halve)."""
+
+
+def _decide_each(F, J, A, B, where, evaluator, smooth, domain_axes, scale):
+    """The fates of the boxes (rows of A, B), one at a time (an evaluator of single intervals)."""
+    return [_decide(F, J, a, b, where, evaluator, smooth, domain_axes, scale) for a, b in zip(A, B)]
+
+
+def _decide(F, J, a, b, where, evaluator, smooth, domain_axes, scale):
+    box = evaluator.box(a, b)
+    region = where(box)
+    if region == "out":
+        return (OUTSIDE,)
+    values = F(box)
+    if _excludes_zero(values, evaluator):
+        return (EXCLUDED,)
+    K, smear = _krawczyk(F, J, a, b, evaluator, centred=True, X=box) if smooth(box) else (None, None)
+    if K is EXCLUDED:
+        return (EXCLUDED,)
+    if K is not None:
+        fate = _after_krawczyk(F, J, a, b, *K, evaluator, smooth)
+        if fate[0] != SPLIT_BOX:
+            return fate
+        a, b = fate[1], fate[2]
+    partial_undefined = domain_axes is not None and region == "partial" and not _finite(evaluator, values)
+    return (SPLIT_BOX, a, b, _halving(a, b, scale, smear, domain_axes if partial_undefined else None))
+
+
+def _after_krawczyk(F, J, a, b, k_lo, k_hi, evaluator, smooth):
+    """A box's fate once K(X) = [k_lo, k_hi] is formed: excluded (K ∩ X = ∅), enclosed (K ⊂ int X,
+    or the ε-inflated contraction holds K strictly) or split after contraction to X ∩ K."""
+    if np.any(k_hi < a) or np.any(k_lo > b):
+        return (EXCLUDED,)
+    if np.all(k_lo > a) and np.all(k_hi < b):
+        return (ENCLOSED, k_lo, k_hi)
+    a, b = np.maximum(a, k_lo), np.minimum(b, k_hi)
+    inflated = _inflate(F, J, a, b, evaluator, smooth)
+    if inflated is not None:
+        return (ENCLOSED, *inflated)
+    return (SPLIT_BOX, a, b, None)
+
+
+def _halving(a, b, scale, smear, domain_axes=None):
+    """The coordinate to halve: along ``domain_axes`` (the box is partly outside the region where
+    F's enclosure is not finite), else of the largest smear, else the widest."""
+    if domain_axes is not None:
+        return widest(a, b, scale, domain_axes)
+    if smear is None or not np.all(np.isfinite(smear)):
+        return widest(a, b, scale)
+    return int(np.argmax(smear))
+
+
+def _decide_batch(F, J, A, B, where, evaluator, smooth, domain_axes, scale):
+    """The fates of the boxes (rows of A, B) from one call of each form over all of them (a
+    batch evaluator): the tests of :func:`_decide`, in its order, each on every box at once."""
+    from .batch import bounds, finite_rows, take
+
+    n = len(A)
+    X = evaluator.box(A, B)
+    region = np.broadcast_to(np.asarray(where(X)), (n,))
+    f_lo, f_hi = bounds(F(X), n)
+    fate = np.where(region == "out", 0, -1)                      # 0 outside, 1 excluded, 2 enclosed, 3 split
+    finite = np.isfinite(f_lo) & np.isfinite(f_hi)
+    fate[(fate < 0) & np.any(finite & ((f_lo > 0) | (f_hi < 0)), axis=1)] = 1
+    open_rows = np.flatnonzero(fate < 0)
+    rows = open_rows[np.broadcast_to(np.asarray(smooth(take(X, open_rows, n)), bool), open_rows.shape)]
+    status, K_lo, K_hi, smear = _krawczyk_batch(F, J, A[rows], B[rows], evaluator, centred=True)
+    fate[rows[status == _CENTRED_EXCLUDES]] = 1
+    formed, K_lo, K_hi, smear = rows[status == _FORMED], K_lo[status == _FORMED], K_hi[status == _FORMED], \
+        smear[status == _FORMED]
+    a, b = A[formed], B[formed]
+    fate[formed[np.any((K_hi < a) | (K_lo > b), axis=1)]] = 1       # K ∩ X = ∅
+    A, B = A.copy(), B.copy()
+    A[formed], B[formed] = np.maximum(a, K_lo), np.minimum(b, K_hi)   # X ∩ K (only read where split)
+    inside = np.all((K_lo > a) & (K_hi < b), axis=1)
+    centre, radius = (A[formed] + B[formed]) / 2, (B[formed] - A[formed]) / 2
+    small = np.all(radius <= 1e-3 * (1 + np.abs(centre)), axis=1)   # what _inflate may enclose
+    halving = np.full(n, -1)
+    good = np.all(np.isfinite(smear), axis=1)
+    halving[formed[good]] = np.argmax(smear[good], axis=1)
+    partial_undefined = ((region == "partial") & ~finite_rows(f_lo, f_hi) if domain_axes is not None
+                         else np.zeros(n, bool))
+    open_formed = fate[formed] < 0
+    enclosures = {}
+    strict = np.flatnonzero(open_formed & inside)
+    for k, row in zip(strict, formed[strict]):
+        fate[row], enclosures[row] = 2, (K_lo[k], K_hi[k])
+    near = formed[np.flatnonzero(open_formed & ~inside & small)]
+    held, lo, hi = _inflate_batch(F, J, A[near], B[near], evaluator, smooth)
+    for row, found in zip(near[held], zip(lo, hi)):
+        fate[row], enclosures[row] = 2, found
+    out = []
+    for row in range(n):
+        if fate[row] == 0:
+            out.append((OUTSIDE,))
+        elif fate[row] == 1:
+            out.append((EXCLUDED,))
+        elif fate[row] == 2:
+            out.append((ENCLOSED, *enclosures[row]))
+        else:
+            k = (widest(A[row], B[row], scale, domain_axes) if partial_undefined[row] else
+                 int(halving[row]) if halving[row] >= 0 else widest(A[row], B[row], scale))
+            out.append((SPLIT_BOX, A[row], B[row], k))
+    return out
+
+
+_NOT_FORMED, _CENTRED_EXCLUDES, _FORMED = 0, 1, 2
+
+
+def _krawczyk_batch(F, J, A, B, evaluator, centred=False):
+    """(status, K_lo, K_hi, smear) of :func:`_krawczyk` for the boxes (rows of A, B)
+    at once: per box, K not formed (F(c) or 𝒟F(X) not finite, 𝒟F's midpoint singular or
+    ill-conditioned), the centred form excludes a zero, or K formed (its bounds and the smear).
+    Y is each box's float inverse of mid 𝒟F(X); every interval operation is the evaluator's."""
+    from .batch import bounds, finite_rows, take
+
+    n, d = A.shape
+    status = np.full(n, _NOT_FORMED)
+    K_lo, K_hi, smear = np.full((n, d), np.nan), np.full((n, d), np.nan), np.full((n, d), np.nan)
+    if not n:
+        return status, K_lo, K_hi, smear
+    C = A / 2 + B / 2
+    X, Cx = evaluator.box(A, B), evaluator.box(C, C)
+    FC, JX = F(Cx), J(X)
+    (fl, fh), (jl, jh) = bounds(FC, n), bounds(JX, n)
+    ok = finite_rows(fl, fh) & finite_rows(jl, jh)
+    delta = [x - c for x, c in zip(X, Cx)]
+    if centred:   # Fᵢ(c) + 𝒟Fᵢ(X)(X − c) excludes 0: the mean value theorem leaves no zero
+        form = [FC[i] + sum((JX[i * d + j] * delta[j] for j in range(d)), start=0) for i in range(d)]
+        c_lo, c_hi = bounds(form, n)
+        status[ok & np.any(np.isfinite(c_lo) & np.isfinite(c_hi) & ((c_lo > 0) | (c_hi < 0)), axis=1)] = \
+            _CENTRED_EXCLUDES
+    rows = np.flatnonzero(ok & (status == _NOT_FORMED))
+    Jm = (jl[rows] / 2 + jh[rows] / 2).reshape(-1, d, d)
+    Y, invertible = _inverses(Jm)
+    rows, Y, Jm = rows[invertible], Y[invertible], Jm[invertible]
+    if not len(rows):
+        return status, K_lo, K_hi, smear
+    status[rows] = _FORMED
+    magnitude = np.maximum(-jl[rows], jh[rows]).reshape(-1, d, d)
+    smear[rows] = (B[rows] - A[rows]) * (np.abs(Y) @ magnitude).max(axis=1)
+    FC, JX, delta, Cx = (take(values, rows, n) for values in (FC, JX, delta, Cx))
+    K = []
+    for i in range(d):
+        value = Cx[i] - sum((FC[k] * Y[:, i, k] for k in range(d)), start=0)
+        for j in range(d):
+            M_ij = (1 if i == j else 0) - sum((JX[k * d + j] * Y[:, i, k] for k in range(d)), start=0)
+            value = value + M_ij * delta[j]
+        K.append(value)
+    K_lo[rows], K_hi[rows] = bounds(K, len(rows))
+    return status, K_lo, K_hi, smear
+
+
+def _inverses(Jm):
+    """(Y, mask): the inverses of the stacked matrices Jm where each is a preconditioner — finite
+    and its 1-norm condition number at most 10¹⁴ (the test of :func:`_krawczyk`)."""
+    n = len(Jm)
+    Y = np.full_like(Jm, np.nan)
+    try:
+        Y[:] = np.linalg.inv(Jm)
+    except np.linalg.LinAlgError:   # one singular matrix fails the whole stack: one by one
+        for k in range(n):
+            try:
+                Y[k] = np.linalg.inv(Jm[k])
+            except np.linalg.LinAlgError:
+                pass
+    with np.errstate(invalid="ignore", over="ignore"):
+        condition = np.abs(Jm).sum(axis=1).max(axis=1) * np.abs(Y).sum(axis=1).max(axis=1)
+    return Y, np.all(np.isfinite(Y), axis=(1, 2)) & (condition <= 1e14)
 
 
 SPLIT = 0.5 + math.sqrt(2) / 64
@@ -272,7 +440,7 @@ def split(lo, hi, k):
 def _inflate(F, J, lo, hi, evaluator=ARB, smooth=lambda box: True):
     """ε-inflation: a contracted box around a zero rarely contains K strictly; its slightly
     inflated copy usually does (the zero is then unique in the inflated box, which may reach
-    a little beyond the box being searched)."""
+    a little beyond the box being searched): K of the inflated box, or None."""
     centre, radius = (lo + hi) / 2, (hi - lo) / 2
     if np.any(radius > 1e-3 * (1 + np.abs(centre))):
         return None
@@ -282,8 +450,43 @@ def _inflate(F, J, lo, hi, evaluator=ARB, smooth=lambda box: True):
         return None
     K = krawczyk_step(F, J, lo, hi, evaluator)
     if K is not None and np.all(K[0] > lo) and np.all(K[1] < hi):
-        return _tighten(F, J, *K, evaluator=evaluator)
+        return K
     return None
+
+
+def _tightened(F, J, enclosures, evaluator):
+    """The enclosures (each holding one zero) tightened (:func:`_tighten`), a batch at once."""
+    if not evaluator.batch or not enclosures:
+        return [_tighten(F, J, lo, hi, evaluator=evaluator) for lo, hi in enclosures]
+    return list(zip(*_tighten_batch(F, J, np.array([e[0] for e in enclosures]),
+                                    np.array([e[1] for e in enclosures]), evaluator)))
+
+
+def _inflate_batch(F, J, lo, hi, evaluator, smooth):
+    """(held, lo, hi): :func:`_inflate` of the boxes (rows; each small) at once — the rows
+    ``held`` whose inflated box holds K strictly, and their K."""
+    centre, radius = (lo + hi) / 2, (hi - lo) / 2
+    pad = 1.1 * radius + 1e-12 * (1 + np.abs(centre))
+    lo, hi = centre - pad, centre + pad
+    rows = np.flatnonzero(np.broadcast_to(np.asarray(smooth(evaluator.box(lo, hi)), bool), len(lo))) \
+        if len(lo) else np.arange(0)
+    status, K_lo, K_hi, _ = _krawczyk_batch(F, J, lo[rows], hi[rows], evaluator)
+    held = (status == _FORMED) & np.all((K_lo > lo[rows]) & (K_hi < hi[rows]), axis=1)
+    return rows[held], K_lo[held], K_hi[held]
+
+
+def _tighten_batch(F, J, lo, hi, evaluator, rounds=8):
+    """:func:`_tighten` of the boxes (rows) at once: each iterates X ← K(X) while K stays inside."""
+    lo, hi = lo.copy(), hi.copy()
+    going = np.arange(len(lo))
+    for _ in range(rounds):
+        if not len(going):
+            break
+        status, K_lo, K_hi, _ = _krawczyk_batch(F, J, lo[going], hi[going], evaluator)
+        keep = (status == _FORMED) & np.all((K_lo >= lo[going]) & (K_hi <= hi[going]), axis=1)
+        going = going[keep]
+        lo[going], hi[going] = K_lo[keep], K_hi[keep]
+    return lo, hi
 
 
 def _tighten(F, J, lo, hi, rounds=8, evaluator=ARB):

@@ -240,7 +240,7 @@ def critical_forms(q, evaluator=ARB):
     ``q.cache``."""
     key = ("critical_forms", evaluator.name)
     if key not in q.cache:
-        combined = critical_recombination(q, evaluator)
+        combined = critical_recombination(q, ARB if evaluator.batch else evaluator)   # its rows' choice
         variables = interval_forms(q, evaluator).critical_expressions[2]
         G = IntervalForm(combined.rows, variables, {}, evaluator)
         jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)

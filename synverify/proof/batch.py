@@ -1,0 +1,207 @@
+"""Interval forms over many boxes in one call: crival's ``ival`` (IEEE 1788.1, every bound the
+tightest double around the exact one, on CORE-MATH's correctly rounded functions).
+
+:data:`CRIVAL` is an :class:`~synverify.proof.forms.Evaluator` whose intervals are *arrays* of
+intervals: a box of N boxes in d coordinates is d ``ival.Interval`` arrays of N entries, and
+one call of a compiled form encloses its expressions on all N. It shares the translation of
+:mod:`synverify.proof.forms` with arb and mpmath.iv, with the same conventions:
+
+- a function outside its domain anywhere on a box (sqrt below 0, log at or below 0) is
+  *undefined* there, the empty interval [NaN, NaN], never the 1788 enclosure of the part
+  inside the domain: a point outside the domain is not evidence;
+- a Piecewise condition is decided per box (:class:`Tri`); where it is undecided the value is
+  the hull of both branches, NaN if either is;
+- only finite bounds decide anything (:func:`bounds` and the callers' masks): an empty or
+  unbounded enclosure proves nothing.
+
+Only the branch-and-bound steps run here (Ψ's zero search); the exterior's ``gauss_tail`` has
+no batch form, so a form holding it is not compilable for this evaluator.
+"""
+
+from __future__ import annotations
+
+import fractions
+import functools
+
+import ival
+import numpy as np
+
+from .forms import Evaluator
+
+__all__ = ["CRIVAL", "Tri", "bounds", "finite_rows", "interval", "take"]
+
+_FALSE, _UNDECIDED, _TRUE = 0, 1, 2
+
+
+class Tri:
+    """A condition decided per box: certainly false, undecided or certainly true.
+
+    The generated code asks ``c != 0`` (is branch a needed anywhere: somewhere not certainly
+    false) and ``c != 1`` (is branch b needed: somewhere not certainly true), as it asks arb's
+    True/False/None; the answers are for the whole batch."""
+
+    __slots__ = ("state",)
+
+    def __init__(self, state):
+        self.state = state
+
+    def __ne__(self, other):
+        if other in (0, False):
+            return bool(np.any(self.state != _FALSE))
+        if other in (1, True):
+            return bool(np.any(self.state != _TRUE))
+        return NotImplemented
+
+    def __eq__(self, other):
+        return not self.__ne__(other)
+
+    __hash__ = None
+
+
+def _state(part):
+    """A condition's states: a Tri's, or a constant's (the translation writes 1 and 0)."""
+    if isinstance(part, Tri):
+        return part.state
+    return np.int8(_TRUE if part else _FALSE)
+
+
+def _tri_and(*parts):
+    return Tri(np.minimum.reduce([np.broadcast_to(_state(p), np.shape(_state(p))) for p in parts]))
+
+
+def _tri_or(*parts):
+    return Tri(np.maximum.reduce([np.broadcast_to(_state(p), np.shape(_state(p))) for p in parts]))
+
+
+def _iv(v):
+    """An interval: a constant of the expression (an int or float) is the point it is."""
+    return v if isinstance(v, ival.Interval) else ival.Interval(v)
+
+
+def _ends(v):
+    """(lo, hi) of an interval or constant as float arrays (NaN for empty)."""
+    v = _iv(v)
+    return np.asarray(v.lo, float), np.asarray(v.hi, float)
+
+
+def _sign(d, strict):
+    lo, hi = _ends(d)
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    true = finite & ((lo > 0) | ((not strict) & (lo >= 0)))
+    false = finite & ((hi < 0) | (bool(strict) & (hi <= 0)))
+    return Tri(np.where(true, _TRUE, np.where(false, _FALSE, _UNDECIDED)).astype(np.int8))
+
+
+def _pw(condition, a, b):
+    if not isinstance(condition, Tri):
+        return a if condition in (1, True) else b
+    if b is None:
+        return a
+    if a is None:
+        return b
+    (a_lo, a_hi), (b_lo, b_hi) = _ends(a), _ends(b)
+    s = condition.state
+    lo = np.where(s == _TRUE, a_lo, np.where(s == _FALSE, b_lo, np.minimum(a_lo, b_lo)))  # NaN stays
+    hi = np.where(s == _TRUE, a_hi, np.where(s == _FALSE, b_hi, np.maximum(a_hi, b_hi)))
+    return interval(lo, hi)
+
+
+def interval(lo, hi):
+    """The intervals [lo, hi] (float arrays, lo ≤ hi or NaN) as they are: no rounding needed."""
+    out = object.__new__(ival.Interval)
+    out.lo, out.hi = np.ascontiguousarray(lo, float), np.ascontiguousarray(hi, float)
+    return out
+
+
+def _defined_where(ok, v):
+    """v where ``ok`` (a mask of the boxes where the function's argument stays in its domain),
+    empty elsewhere."""
+    lo, hi = _ends(v)
+    return interval(np.where(ok, lo, np.nan), np.where(ok, hi, np.nan))
+
+
+def _sqrt(v):
+    v = _iv(v)
+    return _defined_where(np.asarray(v.lo) >= 0, ival.sqrt(v))
+
+
+def _log(v):
+    v = _iv(v)
+    return _defined_where(np.asarray(v.lo) > 0, ival.log(v))
+
+
+def _nonneg(v):
+    lo, hi = _ends(v)
+    return interval(np.maximum(lo, 0.0), np.maximum(hi, 0.0))   # NaN stays NaN
+
+
+def _ipow(v, n):
+    n = int(n)
+    if n < 0:
+        return 1 / _ipow(v, -n)   # 1788 division: unbounded where v holds 0, empty at [0, 0]
+    return ival.pown(_iv(v), n)
+
+
+@functools.lru_cache(maxsize=4096)
+def _q(p, q):
+    """The interval around the rational p/q (cached: the generated code asks for it per call)."""
+    return ival.Interval(fractions.Fraction(int(p), int(q)))
+
+
+def _number(value):
+    """The interval around the decimal ``value`` (text, or a float read as its shortest repr)."""
+    text = value if isinstance(value, str) else repr(float(value))
+    return ival.Interval.from_text(f"[{text}]")
+
+
+def _minmax(pick):
+    def fn(*args):
+        out = _iv(args[0])
+        for a in args[1:]:
+            out = pick(out, _iv(a))
+        return out
+    return fn
+
+
+def _unary(fn):
+    return lambda v: fn(_iv(v))
+
+
+_PI = ival.Interval.from_text("[3.14159265358979323846264338327950288419, 3.14159265358979323846264338327950288420]")
+_E = ival.Interval.from_text("[2.71828182845904523536028747135266249775, 2.71828182845904523536028747135266249776]")
+
+CRIVAL = Evaluator(
+    name=f"crival {ival.version()} (ival)",
+    interval=lambda lo, hi: ival.Interval(np.asarray(lo, float), np.asarray(hi, float)),
+    number=_number,
+    lower=lambda v: np.asarray(v.lo, float), upper=lambda v: np.asarray(v.hi, float),
+    functions={"_ipow": _ipow, "_q": _q, "_pw": _pw, "_nonneg": _nonneg, "_sign": _sign,
+               "_and": _tri_and, "_or": _tri_or, "sqrt": _sqrt, "log": _log,
+               **{name: _unary(getattr(ival, name)) for name in ("exp", "cos", "sin", "tan", "atan", "tanh",
+                                                                 "cosh", "sinh")},
+               "min": _minmax(ival.min), "max": _minmax(ival.max), "abs": _unary(abs), "pi": _PI, "e": _E},
+    batch=True,
+)
+
+
+def bounds(values, count):
+    """(lo, hi): float arrays of shape (count, len(values)) of a batch form's values (constants
+    broadcast); NaN where a value is empty."""
+    lo = np.empty((count, len(values)))
+    hi = np.empty((count, len(values)))
+    for k, v in enumerate(values):
+        lo[:, k], hi[:, k] = _ends(v)
+    return lo, hi
+
+
+def finite_rows(lo, hi):
+    """The boxes (rows) whose every bound is finite: where an enclosure may decide."""
+    return np.all(np.isfinite(lo) & np.isfinite(hi), axis=1)
+
+
+
+def take(values, rows, count):
+    """The intervals of a batch form's ``values`` (constants broadcast to ``count`` boxes) at the
+    boxes ``rows``."""
+    lo, hi = bounds(values, count)
+    return [interval(lo[rows, k], hi[rows, k]) for k in range(len(values))]
