@@ -23,7 +23,7 @@ ARGUMENT_KINDS = {
     "sos": "SOS certificate (cvxpy/Clarabel, validated in exact rationals)",
     "paving": "interval engine (arb, mpmath.iv)",  # a sign on a region, box by box
     "exterior": "compactified exterior (mpmath.iv)",  # C1: tᵏV ≥ α > 0 outside the search box
-    "krawczyk": "Krawczyk interval branch and bound (arb) and the compactified exterior",  # Ψ
+    "krawczyk": "Krawczyk interval branch and bound (crival, arb) and the compactified exterior",  # Ψ
     "critical-set": "interval arithmetic (arb) at the proved critical set",  # C4, A1
     "symbolic": "symbolic identity (sympy)",
     "sufficient": "closed forms compared in arb (python-flint)",  # an instance's own bounds

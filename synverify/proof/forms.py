@@ -697,12 +697,11 @@ class BranchGuard:
         """True (or, for a batch evaluator, a mask of the boxes) where no branch changes."""
         if self._form is None:
             return True
-        if self.evaluator.batch:
-            from .batch import bounds
-
-            lo, hi = bounds(self._form(box), len(np.atleast_1d(box[0].lo)))
-            return np.all((lo > 0) | (hi < 0), axis=1)
         lower, upper = self.evaluator.lower, self.evaluator.upper
+        if self.evaluator.batch:
+            count = np.size(lower(box[0]))
+            return np.all([np.broadcast_to((lower(v) > 0) | (upper(v) < 0), (count,)) for v in self._form(box)],
+                          axis=0)
         return all(lower(v) > 0 or upper(v) < 0 for v in self._form(box))
 
 
