@@ -135,15 +135,14 @@ def _dissipation_refuted(q, budget, details):
     from ..proof.engine import interval_forms
 
     cq = q.compiled()
-    form = interval_forms(q).minus_V_dot
-    refuted, paving = pave_condition(q, form, lambda Z: -cq.V_dot(Z), budget, strict=False,
-                                     what="V̇ ≤ 0", fraction=0.75)
+    refuted, paving = pave_condition(q, lambda ev: (interval_forms(q, ev).minus_V_dot, None), lambda Z: -cq.V_dot(Z),
+                                     budget, strict=False, what="V̇ ≤ 0", fraction=0.75)
     if paving is not None:
         details["interval_engine"] = paving
-    refuted = refuted or far_refutation(q, form, lambda Z: -cq.V_dot(Z), budget, strict=False,
-                                        what="V̇ ≤ 0")
-    if refuted is not None:  # only the paving ran (arb), not the engine's other evaluator
-        refuted = dataclasses.replace(refuted, method="interval paving (arb)")
+    refuted = refuted or far_refutation(q, interval_forms(q).minus_V_dot, lambda Z: -cq.V_dot(Z), budget,
+                                        strict=False, what="V̇ ≤ 0")
+    if refuted is not None:  # only the paving ran, not the engine's other evaluator (mpmath.iv)
+        refuted = dataclasses.replace(refuted, method="interval paving (crival, arb)")
     return refuted
 
 

@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.domain import box_scale, domain_axes, short_of_a_period
+from ..proof.batch import CRIVAL
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
 from ..proof.factored import factored_V
+from ..proof.forms import ARB, NotCompilable
 from ..proof.minimum import local_minimum_box, near_desired_of
 from ..proof.paving import PavingBudget, pave
 from .common import named
@@ -81,35 +83,51 @@ def engine_budget(budget, fraction=1.0, boxes=None):
                         seconds=None if safety is None else fraction * safety)
 
 
-def pave_condition(q, expr_form, margin, budget, *, strict, what, covered=None, exclude=None,
-                   fraction=1.0, tighter=None):
-    """Pave q's search box ∩ 𝒳 for g ≥ 0 (> 0 if strict), g the first expression of
-    ``expr_form`` and ``margin(Z)`` its float evaluation; ``covered(lo, hi)`` marks boxes
-    another argument covers and ``exclude(Z)`` the points no witness may come from;
-    ``tighter`` a second enclosure of g where the natural one does not decide (leaves ``F``).
+def pave_condition(q, forms, margin, budget, *, strict, what, covered=None, exclude=None, fraction=1.0):
+    """Pave q's search box ∩ 𝒳 for g ≥ 0 (> 0 if strict): ``forms(evaluator)`` gives (form, tighter),
+    g the form's first expression and ``tighter`` None or a second enclosure of g where the
+    natural one does not decide (leaves ``F``); ``margin(Z)`` is g's float evaluation;
+    ``covered(lo, hi)`` marks boxes another argument covers and ``exclude(Z)`` the points no
+    witness may come from. The boxes are decided in crival, many per call (arb, box by box,
+    where a form has no crival translation).
 
     Returns (argument, summary): a failing :class:`~synverify.checks.kernel.Argument` with the
     refuting point when a box is refuted (its witness is confirmed in floating point and in
-    arb at that point), else None; ``summary`` gives the proved/refuted/undecided boxes and
-    volumes for the check's details (None when the budget allows no proof).
+    interval arithmetic at that point), else None; ``summary`` gives the proved/refuted/undecided
+    boxes and volumes for the check's details (None when the budget allows no proof).
     """
     if not budget.proof_boxes:
         return None, None
     require_engine(q)
-    iq = interval_forms(q)
+    iq, (form, tighter) = _compiled(q, forms)
     cq = q.compiled()
     lo, hi = q.search_box
     in_region = cq.in_domain if exclude is None else (lambda Z: cq.in_domain(Z) & ~exclude(Z))
-    paving = pave(expr_form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
+    paving = pave(form, lo, hi, where=iq.where, margin=margin, in_region=in_region,
                   strict=strict, budget=engine_budget(budget, fraction), covered=covered,
-                  domain_axes=domain_axes(q), tighter=tighter)
+                  domain_axes=domain_axes(q), tighter=tighter, evaluator=iq.evaluator)
     summary = _record(q, iq, paving, "the search box ∩ 𝒳")
     if paving.status == "refuted":
         text = (f"interval paving: {what} fails at {named(q, paving.witness)} (value "
-                f"{paving.witness_value:.6g}, certain in arb at that point; "
+                f"{paving.witness_value:.6g}, certain in {short_name(iq.evaluator)} at that point; "
                 f"{len(paving.refuted)} refuted box(es))")
         return Argument(False, text, "paving", paving.witness), summary
     return None, summary
+
+
+def _compiled(q, forms):
+    """(interval forms of q, forms(evaluator)) in crival, or in arb where crival cannot compile."""
+    try:
+        iq = interval_forms(q, CRIVAL)
+        iq.constraints   # compiled now: a construct crival lacks shows here, not in the paving
+        return iq, forms(CRIVAL)
+    except NotCompilable:
+        return interval_forms(q), forms(ARB)
+
+
+def short_name(evaluator) -> str:
+    """The interval library's name: ``crival``, ``arb`` or ``mpmath.iv``."""
+    return evaluator.name.split()[0]
 
 
 FAR_LEVELS = 12
@@ -174,11 +192,10 @@ def positive_in_box(q, budget):
     def covered(lo, hi):
         return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
 
+    refuted, details["box"] = pave_condition(q, lambda ev: (interval_forms(q, ev).V, factored_V(q, ev)), cq.V,
+                                             budget, strict=True, what="V > 0", covered=covered,
+                                             exclude=near_desired_of(q), fraction=0.5)
     factored = factored_V(q)
-    refuted, details["box"] = pave_condition(q, interval_forms(q).V, cq.V, budget, strict=True,
-                                             what="V > 0", covered=covered,
-                                             exclude=near_desired_of(q), fraction=0.5,
-                                             tighter=factored)
     if details["box"] is not None and factored is not None:
         details["box"]["factored"] = factored.describe()
     return refuted, details
@@ -210,7 +227,7 @@ def prove_positive(q, budget):
     if proved_inside and outside.status == "proved":
         text = (f"V > 0 off 𝒜 proved: V(a) = 0, ∇V(a) = 0 exactly and the interval Hessian positive "
                 f"definite on a box around each point of 𝒜; V > 0 on the rest of the search box "
-                f"({paving['boxes']['proved']} boxes, arb); tᵏV > 0 on all {outside.regions} "
+                f"({paving['boxes']['proved']} boxes, {paving['evaluator'].split()[0]}); tᵏV > 0 on all {outside.regions} "
                 f"compactified regions outside it (mpmath.iv)")
         return Argument(True, text, "paving"), details
     return None, details

@@ -42,6 +42,9 @@ BATCH = 64
 """Boxes taken from the queue at once (one vectorized midpoint evaluation per batch: the float
 check costs about as much per call for 16 points as for 64)."""
 
+WIDE_BATCH = 1024
+"""Boxes taken at once by a batch evaluator (its per-call cost is shared by many boxes)."""
+
 LEAF = {"P": "proved", "F": "proved by the second (factored) enclosure", "O": "outside the region",
         "C": "covered by another argument", "R": "refuted", "U": "undecided"}
 """The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box halved along its
@@ -305,7 +308,7 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
     # certainly in the region is in it too (``where`` runs once per branch)
     root = (tuple(lo.tolist()), tuple(hi.tolist()))
     queue = Queue()
-    queue.push(-math.inf, 0, (*root, evaluator.box(*root), 0, False, ""))
+    queue.push(-math.inf, 0, (*root, None if evaluator.batch else evaluator.box(*root), 0, False, ""))
     while queue:
         out.stopped = budget.stop(out.boxes, start)
         if out.stopped:
@@ -313,24 +316,24 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
             undecided.extend((a, b) for a, b, *_ in left)
             out.leaves.update((path, "U") for *_, path in left)
             break
-        # a small batch: their midpoints are tried in one numpy call
+        # a batch: their midpoints are tried in one numpy call (and, in a batch evaluator, their
+        # enclosures computed in one call per form)
+        taken = []
+        for entry in queue.batch(WIDE_BATCH if evaluator.batch else BATCH):
+            if covered is not None and covered(np.array(entry[0]), np.array(entry[1])):
+                out.leaves[entry[5]] = "C"
+            else:
+                taken.append(entry)
+        out.boxes += len(taken)
+        advance(len(taken))
         pending = []
-        for a, b, box, depth, inside, path in queue.batch(BATCH):
-            if covered is not None and covered(np.array(a), np.array(b)):
-                out.leaves[path] = "C"
-                continue
-            out.boxes += 1
-            advance()
-            region = "in" if inside else where(box)
+        judge = _judge_batch if evaluator.batch else _judge_each
+        for (a, b, box, depth, inside, path), (region, lower, code) in zip(
+                taken, judge(taken, form, where, tighter, strict, evaluator)):
             if region == "out":
                 out.outside += 1
                 out.leaves[path] = "O"
                 continue
-            lower, code = evaluator.lower(form(box)[0]), "P"
-            if tighter is not None and not (lower > 0 or (not strict and lower >= 0)):
-                second = evaluator.lower(tighter(box)[0])
-                if second > lower or not math.isfinite(lower):
-                    lower, code = second, "F"
             if lower > 0 or (not strict and lower >= 0):
                 proved.append((a, b))
                 out.leaves[path] = code
@@ -363,9 +366,51 @@ def pave(form, lo, hi, *, where, margin, in_region, strict=False, budget=PavingB
                 if k_domain != k:
                     out.axes[path], k = k_domain, k_domain
             for side, (c, e) in zip("01", _split(a, b, scale, k)):
-                half = box.copy()
-                half[k] = interval(c[k], e[k])  # the other intervals are the parent's
+                half = None
+                if box is not None:
+                    half = box.copy()
+                    half[k] = interval(c[k], e[k])  # the other intervals are the parent's
                 queue.push(key, depth + 1, (c, e, half, depth + 1, region == "in", path + side))
     out.proved, out.refuted, out.undecided = _as_arrays(proved), _as_arrays(refuted), _as_arrays(undecided)
     out.seconds = time.perf_counter() - start
     return out
+
+
+def _judge_each(entries, form, where, tighter, strict, evaluator):
+    """(region, lower bound, leaf code) of each box of ``entries``, one box at a time: the region
+    (``in`` without asking where the parent was certainly in), the natural enclosure's lower
+    bound, and the second enclosure's where the first does not decide and the second is larger."""
+    for a, b, box, depth, inside, path in entries:
+        region = "in" if inside else where(box)
+        if region == "out":
+            yield region, math.nan, ""
+            continue
+        lower, code = evaluator.lower(form(box)[0]), "P"
+        if tighter is not None and not (lower > 0 or (not strict and lower >= 0)):
+            second = evaluator.lower(tighter(box)[0])
+            if second > lower or not math.isfinite(lower):
+                lower, code = second, "F"
+        yield region, lower, code
+
+
+def _judge_batch(entries, form, where, tighter, strict, evaluator):
+    """:func:`_judge_each` of all the boxes at once (a batch evaluator): the same answers, box
+    for box, from one call of each form."""
+    from .batch import bounds, take
+
+    if not entries:
+        return []
+    n = len(entries)
+    X = evaluator.box(np.array([e[0] for e in entries]), np.array([e[1] for e in entries]))
+    region = np.array(np.broadcast_to(np.asarray(where(X)), (n,)), dtype=object)
+    region[[e[4] for e in entries]] = "in"
+    lower = bounds(form(X)[:1], n)[0][:, 0]
+    code = np.full(n, "P", dtype=object)
+    if tighter is not None:
+        with np.errstate(invalid="ignore"):
+            rows = np.flatnonzero((region != "out") & ~((lower > 0) | ((not strict) & (lower >= 0))))
+        if len(rows):
+            second = bounds(tighter(take(X, rows, n))[:1], len(rows))[0][:, 0]
+            better = (second > lower[rows]) | ~np.isfinite(lower[rows])
+            lower[rows[better]], code[rows[better]] = second[better], "F"
+    return [(r, float(v), c) for r, v, c in zip(region, lower, code)]
