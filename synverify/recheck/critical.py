@@ -243,24 +243,29 @@ def psi_by_engine(s, q, name, condition, result, claim):
 
 def complete_by_engine(s, q, result, points, claim):
     """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
-    bound over the search box run again in mpmath.iv (every zero enclosed is a stored point,
+    bound over the search box run again in the other arithmetic — arb where the verification
+    decided its boxes in crival, mpmath.iv where in arb (every zero enclosed is a stored point,
     every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
     exterior re-run."""
     from ..model.domain import domain_axes
     from ..proof.engine import interval_forms, require_engine
+    from ..proof.forms import ARB
     from ..proof.krawczyk import enclose_critical_zeros, psi_box_words, psi_quadruple
     from ..proof.paving import PavingBudget
     from ..proof.recombine import critical_forms, exterior_zero_free
 
     require_engine(q)
     psi = psi_quadruple(q)
-    safety = s.budget.proof_safety_seconds  # mpmath.iv is the slower evaluator
+    # the other arithmetic: arb box by box where the verification decided the boxes in crival, else
+    # mpmath.iv (the slower evaluator: its safety stop is scaled)
+    ev = ARB if result.details.get("interval_engine", {}).get("arithmetic") == "crival" else iv()
+    safety = s.budget.proof_safety_seconds
     budget = PavingBudget(max_boxes=s.budget.proof_boxes, seconds=None if safety is None else RERUN_SLOWDOWN * safety)
-    iq = interval_forms(psi, iv())
-    system = critical_forms(psi, iv())
-    zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=iv(),
+    iq = interval_forms(psi, ev)
+    system = critical_forms(psi, ev)
+    zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=ev,
                                    domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard)
-    enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(iv().box(a, b)) != "out"]
+    enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(ev.box(a, b)) != "out"]
     Z = np.array(points).reshape(-1, q.n + q.r)
     pad = lambda a, b: 1e-9 * (1 + np.abs(a) + np.abs(b))
     holds = [np.all((W >= a - pad(a, b)) & (W <= b + pad(a, b)), axis=1)
@@ -268,8 +273,9 @@ def complete_by_engine(s, q, result, points, claim):
     stray = sum(1 for inside in holds if not inside.any())
     unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
     ok = zeros.complete and not stray and not unenclosed
-    claim.add(RERUN_OTHER, IV, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
-              f"run again in mpmath.iv, encloses {len(enclosures)} zero(s) of F in 𝒳"
+    label = ev.name.split()[0]
+    claim.add(RERUN_OTHER, label, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
+              f"run again in {label}, encloses {len(enclosures)} zero(s) of F in 𝒳"
               + (", each a stored point, and every stored point in one" if ok else
                  f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                  f"point, {unenclosed} stored point(s) in none)"))
