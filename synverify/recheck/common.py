@@ -396,14 +396,20 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
         claim.add(CONSISTENCY, BOOK, False, f"{key}.tree.root is not the rebuilt design's search box "
                   f"{show_box(lo, hi)}")
         return
-    counts, volume = dict.fromkeys("POCF", 0), 0.0
+    counts, volume, split = dict.fromkeys("POCF", 0), 0.0, [0, 0]
+    scale = np.where(hi > lo, hi - lo, 1.0)
     try:
         for index, (code, a, b) in enumerate(leaves_of_tree(record.preorder, lo, hi)):
-            failure = leaf_failure(code, a, b, form, where, strict=strict, evaluator=iv(),
-                                   covered=covered, factored=factored)
+            check = lambda c, a, b: leaf_failure(c, a, b, form, where, strict=strict, evaluator=iv(),
+                                                 covered=covered, factored=factored)
+            failure = check(code, a, b)
+            if failure and code in "PF":
+                pieces = _proved_in_pieces(check, a, b, scale)
+                if pieces:
+                    failure, split = "", [split[0] + 1, split[1] + pieces]
             if failure:
                 claim.add(PROOF, IV, False, f"{what}: leaf {index} {show_box(a, b)} of {key}.tree "
-                          f"({code}): {failure}")
+                          f"({code}): {failure}" + (f"; nor on its {LEAF_PIECES} pieces" if code in "PF" else ""))
                 return
             counts[code] += 1
             volume += float(np.prod(b - a)) if code in "PF" else 0.0
@@ -416,6 +422,8 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
               + (f", {counts['F']} by the factored form" if counts["F"] else "")
               + f", {counts['O']} outside the region"
               + (f", {counts['C']} inside a verified local box" if covered is not None else "")
+              + (f"; {split[0]} of them, whose enclosure over the whole leaf is wider in mpmath.iv "
+                 f"than in the verification's arithmetic, on {split[1]} pieces" if split[0] else "")
               + "); the leaves are the halvings of the search box, so they cover it")
     boxes, stored_volume = record.boxes, record.proved_volume
     same = (boxes.get("proved") == counts["P"] + counts["F"] and boxes.get("outside") == counts["O"]
@@ -424,6 +432,34 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
     claim.add(CONSISTENCY, BOOK, same, f"the stored counts and proved volume ({stored_volume}) "
               f"agree with the tree's" if same else f"{key}: the stored counts {boxes} and proved "
               f"volume {stored_volume} disagree with the tree's ({counts}, volume {volume:.12g})")
+
+
+LEAF_PIECES = 64
+"""Pieces a proved leaf may be cut into where mpmath.iv's enclosure over the whole leaf does not
+prove it (the verification's arithmetic, crival, is tight to the last bit; mpmath.iv may be
+wider): each piece proved proves the leaf, which they cover."""
+
+
+def _proved_in_pieces(check, a, b, scale) -> int:
+    """The number of pieces (halvings of the leaf [a, b] along its widest side, at most
+    :data:`LEAF_PIECES`) on each of which ``check(code, lo, hi)`` passes for ``P`` or ``F``,
+    or 0 if some piece passes neither within that many."""
+    from ..proof.paving import widest
+
+    waiting, done = [(a, b)], 0
+    while waiting:
+        lo, hi = waiting.pop()
+        if not check("P", lo, hi) or not check("F", lo, hi):
+            done += 1
+            continue
+        if done + len(waiting) + 2 > LEAF_PIECES:
+            return 0
+        k = widest(lo, hi, scale)
+        cut = 0.5 * (lo[k] + hi[k])
+        upper_lo, lower_hi = lo.copy(), hi.copy()
+        upper_lo[k], lower_hi[k] = cut, cut
+        waiting += [(lo, lower_hi), (upper_lo, hi)]
+    return done
 
 
 def pave_again(s, q, claim, what, form, where, *, strict, covered, margin, in_region):
