@@ -14,12 +14,14 @@ one call of a compiled form encloses its expressions on all N. It shares the tra
 - only finite bounds decide anything (:func:`bounds` and the callers' masks): an empty or
   unbounded enclosure proves nothing.
 
-Only the branch-and-bound steps run here (Ψ's zero search); the exterior's ``gauss_tail`` has
-no batch form, so a form holding it is not compilable for this evaluator.
+An interval may have an infinite end (the exterior's coordinates beyond the box, z = c + σ/t
+with t reaching 0): it is the set of reals it bounds, as 1788 defines it, and a condition on it
+is decided where its bounds decide it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import fractions
 import functools
 
@@ -28,7 +30,7 @@ import numpy as np
 
 from .forms import Evaluator
 
-__all__ = ["CRIVAL", "Tri", "bounds", "finite_rows", "interval", "take"]
+__all__ = ["CRIVAL", "CRIVAL_UNBOUNDED", "Tri", "bounds", "finite_rows", "interval", "take"]
 
 _FALSE, _UNDECIDED, _TRUE = 0, 1, 2
 
@@ -86,9 +88,9 @@ def _ends(v):
 
 def _sign(d, strict):
     lo, hi = _ends(d)
-    finite = np.isfinite(lo) & np.isfinite(hi)
-    true = finite & ((lo > 0) | ((not strict) & (lo >= 0)))
-    false = finite & ((hi < 0) | (bool(strict) & (hi <= 0)))
+    defined = ~np.isnan(lo) & ~np.isnan(hi)   # an infinite end is a set of reals unbounded there
+    true = defined & ((lo > 0) | ((not strict) & (lo >= 0)))
+    false = defined & ((hi < 0) | (bool(strict) & (hi <= 0)))
     return Tri(np.where(true, _TRUE, np.where(false, _FALSE, _UNDECIDED)).astype(np.int8))
 
 
@@ -136,10 +138,14 @@ def _nonneg(v):
 
 
 def _ipow(v, n):
-    n = int(n)
-    if n < 0:
-        return 1 / _ipow(v, -n)   # 1788 division: unbounded where v holds 0, empty at [0, 0]
-    return ival.pown(_iv(v), n)
+    """vⁿ; for n < 0 (every division of the translated expression) undefined where v may be 0,
+    as in arb — 1788 would drop the point (1/[0, 1] = [1, ∞]), and a point where the
+    expression is undefined is no evidence."""
+    n, v = int(n), _iv(v)
+    if n >= 0:
+        return ival.pown(v, n)
+    lo, hi = _ends(v)
+    return _defined_where((lo > 0) | (hi < 0), ival.pown(v, n))
 
 
 @functools.lru_cache(maxsize=4096)
@@ -152,6 +158,27 @@ def _number(value):
     """The interval around the decimal ``value`` (text, or a float read as its shortest repr)."""
     text = value if isinstance(value, str) else repr(float(value))
     return ival.Interval.from_text(f"[{text}]")
+
+
+def _gauss_tail(m, t, a):
+    """:class:`~synverify.proof.forms.gauss_tail` over each box: the natural enclosure where
+    t > 0 on the box, else [0, the least bound of forms._tail that applies at t's upper end],
+    undefined (empty) where neither applies (a may be ≤ 0)."""
+    m, t, a = int(m), _iv(t), _iv(a)
+    (t_lo, t_hi), (a_lo, _) = _ends(t), _ends(a)
+    power = (lambda v: ival.pown(1 / v, m)) if m > 0 else (lambda v: ival.pown(v, -m))
+    natural = _ends(power(t) * ival.exp(-a / ival.sqr(t)))
+    t1 = interval(t_hi, t_hi)
+    with np.errstate(invalid="ignore"):
+        applies = (m <= 0) | (_ends(m * ival.sqr(t1) - 2 * a)[1] <= 0)
+        high = np.where(applies, _ends(power(t1) * ival.exp(-a / ival.sqr(t1)))[1], np.inf)
+        if m > 0:
+            peak = _ends(ival.pown(_sqrt(m / (2 * _E * a)), m))[1]
+            high = np.fmin(high, np.where(np.isnan(peak), np.inf, peak))
+        near = (t_lo <= 0) & (0 < t_hi) & (a_lo >= 0) & ((m <= 0) | (a_lo > 0))
+        lo = np.where(t_lo > 0, natural[0], np.where(near, 0.0, np.nan))
+        hi = np.where(t_lo > 0, natural[1], np.where(near, high, np.nan))
+    return interval(lo, hi)
 
 
 def _minmax(pick):
@@ -179,7 +206,8 @@ CRIVAL = Evaluator(
                "_and": _tri_and, "_or": _tri_or, "sqrt": _sqrt, "log": _log,
                **{name: _unary(getattr(ival, name)) for name in ("exp", "cos", "sin", "tan", "atan", "tanh",
                                                                  "cosh", "sinh")},
-               "min": _minmax(ival.min), "max": _minmax(ival.max), "abs": _unary(abs), "pi": _PI, "e": _E},
+               "min": _minmax(ival.min), "max": _minmax(ival.max), "abs": _unary(abs), "pi": _PI, "e": _E,
+               "gauss_tail": _gauss_tail},
     batch=True,
 )
 
@@ -205,3 +233,16 @@ def take(values, rows, count):
     boxes ``rows``."""
     lo, hi = bounds(values, count)
     return [interval(lo[rows, k], hi[rows, k]) for k in range(len(values))]
+
+
+def _ipow_unbounded(v, n):
+    """vⁿ with 1788's division for n < 0: 1/[0, b] = [1/b, ∞] — the compactified exterior's t,
+    whose 0 is the point at infinity, not a point of the space (mpmath.iv's semantics there)."""
+    n, v = int(n), _iv(v)
+    return ival.pown(v, n) if n >= 0 else 1 / ival.pown(v, -n)
+
+
+CRIVAL_UNBOUNDED = dataclasses.replace(CRIVAL, name=CRIVAL.name + ", unbounded ends",
+                                       functions={**CRIVAL.functions, "_ipow": _ipow_unbounded})
+""":data:`CRIVAL` for the exterior's forms that must carry infinite endpoints (where arb falls
+back to mpmath.iv): a division by an interval holding 0 is unbounded, not undefined."""

@@ -27,7 +27,9 @@ On each region an expression E is made finite at t = 0 in four sound steps:
 
 tᵏ·E_rest is then evaluated in (t, w, z_{∖S}), by default in arb; a region whose expression
 still needs infinite endpoints (an undecided Piecewise condition, exp of −w²/t² …) falls back
-to mpmath.iv. The other evaluator re-runs the whole argument (``synverify recheck``).
+to crival with unbounded division (1/[0, b] = [1/b, ∞]: t's 0 is the point at infinity),
+many boxes per call. mpmath.iv, which carries infinite endpoints itself, re-runs the whole
+argument (``synverify recheck``).
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from .. import cache
 from ..model.compiled import expression_key, structure_digest
 from ..progress import advance  # the boxes done, shown on a terminal only
 from . import forms as forms_module
+from .batch import CRIVAL_UNBOUNDED, bounds, interval
 from .forms import ARB, MPMATH_IV, IntervalForm, gauss_tail, reserved_symbol, switching_functions
 from .paving import PavingBudget, Queue
 
@@ -366,6 +369,31 @@ class _Table:
         """The hull of the cells: F's values on the whole box lie in it."""
         return float(self.low.min()), float(self.high.max())
 
+    def enclose_many(self, a, b):
+        """(low, high) arrays: F's enclosure where g's is [a_k, b_k] for each k (a NaN end: the
+        whole range), as :meth:`enclose` — the hull of the cells meeting it, by bisection and a
+        sparse table of cell minima and maxima."""
+        if not hasattr(self, "_levels"):
+            low, high, levels = self.low, self.high, [(self.low, self.high)]
+            width = 1
+            while 2 * width <= len(self.low):
+                low, high = np.minimum(low[:-width], low[width:]), np.maximum(high[:-width], high[width:])
+                levels.append((np.pad(low, (0, len(self.low) - len(low)), constant_values=np.inf),
+                               np.pad(high, (0, len(self.high) - len(high)), constant_values=-np.inf)))
+                width *= 2
+            self._levels = (np.array([lv[0] for lv in levels]), np.array([lv[1] for lv in levels]))
+        undefined = ~(a <= b)
+        a, b = np.where(undefined, self.edges[0], a), np.where(undefined, self.edges[-1], b)
+        first = np.searchsorted(self.edges[1:], a, side="left")
+        last = np.searchsorted(self.edges[:-1], b, side="right") - 1
+        first, last = np.minimum(first, len(self.low) - 1), np.maximum(last, 0)
+        first, last = np.minimum(first, last), np.maximum(first, last)
+        level = np.frexp((last - first + 1).astype(float))[1] - 1   # ⌊log₂ count⌋, exactly
+        other = last - (1 << level) + 1
+        low, high = self._levels
+        return (np.minimum(low[level, first], low[level, other]),
+                np.maximum(high[level, first], high[level, other]))
+
     def enclose(self, ev, value):
         """F's enclosure where g's is ``value`` (the cells meeting it; every g of the box is
         in [e₀, e_N], so the clipped interval is enough)."""
@@ -393,7 +421,7 @@ class _Form:
         trig = sorted((f for f in expr.atoms(*_TRIG) if _unbounded(f.args[0])), key=sp.default_sort_key)
         self.bounded = {_reserved(f"u{i}"): f for i, f in enumerate(trig)}
         expr = expr.xreplace({f: u for u, f in self.bounded.items()})
-        self.evaluator = MPMATH_IV if _needs_infinity(expr) else evaluator
+        self.evaluator = _unbounded_twin(evaluator) if _needs_infinity(expr) else evaluator
         rest = [c for j, c in enumerate(q.coordinates) if j not in S]
         symbols = [_T] + [comp.w[j] for j in S] + rest
         self.factors = [(y, table) for y, table in (factors or {}).items() if y in expr.free_symbols]
@@ -434,6 +462,57 @@ class _Form:
             min(high, ev.upper(value)) if np.isfinite(high) else ev.upper(value)
 
 
+    def bounds_of(self, chart, A, B):
+        """(lower, upper) arrays of tᵏ·E on every box (rows of A, B): in one call of a batch
+        evaluator, else box by box."""
+        if self.evaluator.batch:
+            return self.bounds_batch(chart, A, B)
+        low, high = np.array([self.bounds(chart, a, b) for a, b in zip(A, B)], float).reshape(-1, 2).T
+        return low, high
+
+    def bounds_batch(self, chart, A, B):
+        """:meth:`bounds` of every box (rows of A, B) at once (a batch evaluator): (lower, upper)
+        arrays, NaN where undefined."""
+        ev, n, lead = self.evaluator, len(A), chart.region.lead
+        slots = chart.slots(ev, A, B)
+        own = list(slots)
+        if self.trig is not None:   # [−1, 1] on a box reaching t = 0
+            t_lo, t_hi = bounds(self.trig(own), n)
+            far = (A[:, lead] <= 0)[:, None]
+            t_lo, t_hi = np.where(far, -1.0, t_lo), np.where(far, 1.0, t_hi)
+            slots += [interval(t_lo[:, k], t_hi[:, k]) for k in range(t_lo.shape[1])]
+        if self.arguments is not None:
+            g_lo, g_hi = bounds(self.arguments(own), n)
+            slots += [interval(*table.enclose_many(g_lo[:, k], g_hi[:, k])) for k, (_, table) in enumerate(self.factors)]
+        low, high = (v[:, 0] for v in bounds(self.form(slots), n))
+        with np.errstate(invalid="ignore"):
+            open_rows = np.flatnonzero(~((low > 0) | (high < 0))) if self.smooth else np.arange(0)
+        if not len(open_rows):
+            return low, high
+        all_lo, all_hi = bounds(slots, n)
+        mid = all_lo[open_rows] + 0.5 * (all_hi[open_rows] - all_lo[open_rows])
+        finite = np.all(np.isfinite(mid), axis=1)
+        rows, mid = open_rows[finite], mid[finite]
+        if not len(rows):
+            return low, high
+        box = [interval(all_lo[rows, k], all_hi[rows, k]) for k in range(all_lo.shape[1])]
+        centre = [interval(m, m) for m in mid.T]
+        value = self.form(centre)[0]
+        for g, v, m in zip(self.gradient(box), box, centre):
+            value = value + g * (v - m)
+        m_lo, m_hi = (v[:, 0] for v in bounds([value], len(rows)))
+        low[rows] = np.where(np.isfinite(low[rows]), np.fmax(low[rows], m_lo), m_lo)
+        high[rows] = np.where(np.isfinite(high[rows]), np.fmin(high[rows], m_hi), m_hi)
+        return low, high
+
+
+def _unbounded_twin(evaluator):
+    """The evaluator for an expression that must carry infinite endpoints, which arb cannot:
+    crival with unbounded division (many boxes per call; mpmath.iv, the re-check's, carries them
+    itself)."""
+    return CRIVAL_UNBOUNDED if evaluator is ARB else evaluator
+
+
 def _exact(ev, fraction):
     return ev.functions["_q"](fraction.numerator, fraction.denominator)
 
@@ -455,30 +534,33 @@ class _Chart:
         self.inside = not ext.constraints or self._decide(self._where) == "in"
 
     def slots(self, ev, a, b):
-        """Intervals of (t, w_S, z_{∖S}) over the sub-box [a, b]: w_ℓ = σ, w_j = σ(v + t·h(1 − v))."""
-        t = ev.interval(a[self.region.lead], b[self.region.lead])
+        """Intervals of (t, w_S, z_{∖S}) over the sub-box [a, b] (of a batch evaluator: over each
+        box, rows of a and b): w_ℓ = σ, w_j = σ(v + t·h(1 − v))."""
+        t = ev.interval(a[..., self.region.lead], b[..., self.region.lead])
         out = [t]
         for j in self.region.outside:
             if j == self.region.lead:
                 out.append(ev.number(float(self.sign[j])))
             else:
-                v = ev.interval(a[j], b[j])
+                v = ev.interval(a[..., j], b[..., j])
                 out.append(self.sign[j] * (v + t * self.ext.exact(ev, j)[1] * (1 - v)))
-        return out + [ev.interval(a[j], b[j]) for j in range(len(a)) if j not in self.region.outside]
+        d = a.shape[-1]
+        return out + [ev.interval(a[..., j], b[..., j]) for j in range(d) if j not in self.region.outside]
 
-    def z(self, a, b):
-        """mpmath.iv intervals of z over the sub-box (infinite endpoints where t reaches 0)."""
-        ev, r = MPMATH_IV, self.region
-        t = ev.interval(a[r.lead], b[r.lead])
+    def z(self, a, b, ev=MPMATH_IV):
+        """Intervals of z over the sub-box (infinite endpoints where t reaches 0): mpmath.iv's, or
+        a batch evaluator's over each box (rows of a and b)."""
+        r = self.region
+        t = ev.interval(a[..., r.lead], b[..., r.lead])
         out = []
-        for j in range(len(a)):
+        for j in range(a.shape[-1]):
             c, h = self.ext.exact(ev, j)
             if j == r.lead:
                 out.append(c + self.sign[j] / t)
             elif j in self.sign:
-                out.append(c + self.sign[j] * (h + ev.interval(a[j], b[j]) * (1 / t - h)))
+                out.append(c + self.sign[j] * (h + ev.interval(a[..., j], b[..., j]) * (1 / t - h)))
             else:
-                out.append(ev.interval(a[j], b[j]))
+                out.append(ev.interval(a[..., j], b[..., j]))
         return out
 
     def where(self, a, b):
@@ -488,9 +570,9 @@ class _Chart:
         """"in" / "out" / "partial": the sub-box against 𝒳's constraints — those free of S's
         coordinates in the chosen evaluator over the box, the others in mpmath.iv over z."""
         state = "in"
-        for form, ev, inequality in self.ext.constraint_forms(self.region.outside):
-            if ev is MPMATH_IV:
-                box = self.z(a, b)
+        for form, ev, inequality, far in self.ext.constraint_forms(self.region.outside):
+            if far:
+                box = self.z(a, b, ev)
             else:
                 box = [ev.number(0.0) if j in self.sign else ev.interval(a[j], b[j]) for j in range(len(a))]
             for value, inequality_j in zip(form(box), inequality):
@@ -592,6 +674,7 @@ class _Exterior:
 
     def __init__(self, q, evaluator):
         self.q, self.evaluator = q, evaluator
+        self.scalar = ARB if evaluator.batch else evaluator   # tables' cells and floors, box by box
         self.centre, self.half = _frame(q)
         self.constraints = [(_with_values(h, q.parameters), index < len(q.domain))
                             for index, h in enumerate(list(q.domain) + list(q.manifold))]
@@ -630,8 +713,9 @@ class _Exterior:
         return decided
 
     def constraint_forms(self, S):
-        """[(form, evaluator, is-inequality per expression)]: the constraints free of S's
-        coordinates (evaluated over the box, chosen evaluator), then the others (mpmath.iv, z)."""
+        """[(form, evaluator, is-inequality per expression, far)]: the constraints free of S's
+        coordinates (evaluated over the box, chosen evaluator), then the others (``far``: mpmath.iv
+        over z, whose infinite endpoints it carries)."""
         if S not in self._constraint_forms:
             moving = {self.q.coordinates[j] for j in S}
             parts = []
@@ -639,7 +723,7 @@ class _Exterior:
                 chosen = [(h, kind) for h, kind in self.constraints if bool(h.free_symbols & moving) == far]
                 if chosen:
                     parts.append((IntervalForm([h for h, _ in chosen], self.q.coordinates, {}, ev), ev,
-                                  [kind for _, kind in chosen]))
+                                  [kind for _, kind in chosen], far))
             self._constraint_forms[S] = parts
         return self._constraint_forms[S]
 
@@ -670,7 +754,7 @@ class _Exterior:
                     or sp.Mul(*[g for g in factors if g is not f]).is_number):
                 continue
             if f not in self._tables:
-                self._tables[f] = _Table.build(f, self.q, self.evaluator)
+                self._tables[f] = _Table.build(f, self.q, self.scalar)
                 if self._tables[f] is not None:
                     self._symbols[f] = _reserved(f"y{len(self._symbols)}")
                     self._factors[self._symbols[f]] = self._tables[f]
@@ -689,7 +773,7 @@ class _Exterior:
         coords = self.q.coordinates
         F = [j for j, c in enumerate(coords) if c in term.free_symbols]
         symbols = [coords[j] for j in F]
-        ev = self.evaluator
+        ev = self.scalar
         form = IntervalForm([term], symbols, {}, ev)
         own = [sp.sympify(h).subs(self.q.parameters) for h in self.q.domain]
         own = [h for h in own if h.free_symbols <= set(symbols)]
@@ -747,15 +831,15 @@ class ExteriorResult:
     seconds: float = 0.0
     stopped: str = ""               # why regions were left undecided: the box budget or the safety stop
     evaluator: str = ARB.name
-    fallback: int = 0               # regions evaluated in mpmath.iv although arb was asked for
+    fallback: int = 0               # regions arb cannot carry, evaluated in crival's unbounded twin
     resolved: int = 0               # regions on which every Piecewise was decided region-wide
     dropped: dict = dataclasses.field(default_factory=dict)     # term -> regions it was left out on
     floored: dict = dataclasses.field(default_factory=dict)     # term -> [lower bound, regions]
     bounded: dict = dataclasses.field(default_factory=dict)     # factor -> [g, cells, range, regions]
 
     def summary(self) -> dict:
-        evaluator = self.evaluator + (f" (mpmath.iv on {self.fallback} regions needing infinite "
-                                      "endpoints)" if self.fallback else "")
+        evaluator = self.evaluator + (f" (crival, unbounded division, on {self.fallback} regions needing "
+                                      "infinite endpoints)" if self.fallback else "")
         return {"status": self.status, "scaling_powers": self.k, "regions": self.regions,
                 "regions_proved": self.proved_regions, "undecided_regions": self.undecided[:10],
                 "boxes_evaluated": self.boxes, "seconds": round(self.seconds, 3),
@@ -781,38 +865,48 @@ class _Paving:
     turns of a :class:`~synverify.proof.paving.Queue`, the shallowest box taking the others.
     Resumable: :meth:`run` goes on from the boxes the last run left."""
 
-    def __init__(self, test, lo, hi, max_depth):
-        self.test, self.max_depth = test, max_depth
+    def __init__(self, test, lo, hi, max_depth, batch=1):
+        self.test, self.max_depth, self.batch = test, max_depth, batch
         self.scale = np.where(hi > lo, hi - lo, 1.0)
         self.queue, self.capped = Queue(), False
         self.queue.push(-np.inf, 0, (lo, hi, 0))
 
     def run(self, max_boxes, deadline):
         """At most ``max_boxes`` more boxes, and none after the safety stop's ``deadline`` (a
-        ``time.perf_counter`` value): (complete, boxes, witness-or-None)."""
+        ``time.perf_counter`` value): (complete, boxes, witness-or-None). ``test(A, B, depths)``
+        judges the boxes of a batch (rows of A, B) at once."""
         boxes = 0
         while self.queue:
             if boxes >= max_boxes or time.perf_counter() > deadline:
                 return False, boxes, None
-            (a, b, depth), = self.queue.batch()
-            boxes += 1
-            advance()
-            verdict, key = self.test(a, b, depth)
-            if isinstance(verdict, np.ndarray):
-                return False, boxes, verdict
-            if verdict == "done":
-                continue
-            if depth >= self.max_depth * len(a):
-                self.capped = True  # left undecided; keep looking for a witness elsewhere
-                continue
-            k = int(np.argmax((b - a) / self.scale))
-            mid = 0.5 * (a[k] + b[k])
-            left_hi, right_lo = b.copy(), a.copy()
-            left_hi[k], right_lo[k] = mid, mid
-            key = key if np.isfinite(key) else -np.inf
-            self.queue.push(key, depth + 1, (a, left_hi, depth + 1))
-            self.queue.push(key, depth + 1, (right_lo, b, depth + 1))
+            taken = self.queue.batch(min(self.batch, max_boxes - boxes))
+            boxes += len(taken)
+            advance(len(taken))
+            A, B = np.array([t[0] for t in taken]), np.array([t[1] for t in taken])
+            for (a, b, depth), (verdict, key) in zip(taken, self.test(A, B, [t[2] for t in taken])):
+                if isinstance(verdict, np.ndarray):
+                    return False, boxes, verdict
+                if verdict != "done":
+                    self._split(a, b, depth, key)
         return not self.capped, boxes, None
+
+    def _split(self, a, b, depth, key):
+        """Halve the box along its widest side (relative to the region's box), or leave it
+        undecided at the depth limit."""
+        if depth >= self.max_depth * len(a):
+            self.capped = True  # left undecided; keep looking for a witness elsewhere
+            return
+        k = int(np.argmax((b - a) / self.scale))
+        mid = 0.5 * (a[k] + b[k])
+        left_hi, right_lo = b.copy(), a.copy()
+        left_hi[k], right_lo[k] = mid, mid
+        key = key if np.isfinite(key) else -np.inf
+        self.queue.push(key, depth + 1, (a, left_hi, depth + 1))
+        self.queue.push(key, depth + 1, (right_lo, b, depth + 1))
+
+
+WIDE_BATCH = 256
+"""Boxes a batch evaluator judges per call in one region (regions are small: a few thousand boxes)."""
 
 
 FIRST_PASS = 2000
@@ -915,25 +1009,43 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                 result.lower_bound = min(result.lower_bound, lowest[0])
             return complete, boxes, witness
 
-        def test(a, b, depth):
-            if chart.where(a, b) == "out":
-                return "done", 0.0
-            low, high = form.bounds(chart, a, b)
-            if low > 0:
-                lowest[0] = min(lowest[0], low)
-                return "done", low
-            if depth % len(a) and not high <= 0:
-                return "split", low  # a candidate once per round of halvings, or where certain
-            mid = (a + b) / 2
-            z = chart.points(mid)
-            if mid[region.lead] > 0 and cq.in_domain(z)[0]:
+        def test(A, B, depths):
+            """Per box: done (outside 𝒳, or tᵏ·E > 0 proved), a witness z (the box's midpoint,
+            a candidate once per round of halvings or where tᵏ·E ≤ 0 is certain, in 𝒳 with
+            margin ≤ 0), or split; the key is the lower bound (best first)."""
+            n, d = A.shape
+            state = [chart.where(a, b) for a, b in zip(A, B)]
+            inside = np.flatnonzero(np.asarray(state) != "out")
+            low, high = np.full(n, np.nan), np.full(n, np.nan)
+            if len(inside):
+                low[inside], high[inside] = form.bounds_of(chart, A[inside], B[inside])
+            with np.errstate(invalid="ignore"):
+                proved = low > 0
+                candidate = ~proved & ((np.asarray(depths) % d == 0) | (high <= 0))
+            if proved[inside].any():
+                lowest[0] = min(lowest[0], float(low[inside][proved[inside]].min()))
+            mid = (A + B) / 2
+            values = np.full(n, np.nan)
+            rows = inside[candidate[inside] & (mid[inside, region.lead] > 0)]
+            if len(rows):
+                Z = chart.points(mid[rows])
+                ok = cq.in_domain(Z)
                 with np.errstate(all="ignore"):
-                    value = float(margin(z)[0])
-                if np.isfinite(value) and value <= 0:
-                    return z[0], low
-            return "split", low
+                    values[rows[ok]] = margin(Z[ok])
+                witnesses = dict(zip(rows, Z))
+            out = []
+            for k in range(n):
+                if state[k] == "out":
+                    out.append(("done", 0.0))
+                elif proved[k]:
+                    out.append(("done", low[k]))
+                elif np.isfinite(values[k]) and values[k] <= 0:
+                    out.append((witnesses[k], low[k]))
+                else:
+                    out.append(("split", low[k]))
+            return out
 
-        paving = _Paving(test, *chart.box, budget.max_depth)
+        paving = _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if form.evaluator.batch else 1)
         return solve
 
     _each_region(regions(q), budget, result, prepare)
@@ -967,16 +1079,22 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
             return region.describe(names) + ": not compactifiable"
         result.fallback += any(f.evaluator is not evaluator for f in forms)
 
-        def test(a, b, depth):
-            if chart.where(a, b) == "out":
-                return "done", 0.0
+        def test(A, B, depths):
+            """Per box: done where outside 𝒳 or some tᵏ·Eᵢ ≠ 0 is proved, else split (the
+            largest first)."""
+            done = np.array([chart.where(a, b) == "out" for a, b in zip(A, B)], bool)
             for form in forms:
-                low, high = form.bounds(chart, a, b)
-                if low > 0 or high < 0:
-                    return "done", 0.0
-            return "split", -float(np.prod(b - a))
+                rows = np.flatnonzero(~done)
+                if not len(rows):
+                    break
+                low, high = form.bounds_of(chart, A[rows], B[rows])
+                with np.errstate(invalid="ignore"):
+                    done[rows[(low > 0) | (high < 0)]] = True
+            keys = -np.prod(B - A, axis=1)
+            return [("done", 0.0) if d else ("split", float(k)) for d, k in zip(done, keys)]
 
-        return _Paving(test, *chart.box, budget.max_depth).run
+        batch = any(form.evaluator.batch for form in forms)
+        return _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if batch else 1).run
 
     _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result,
                  prepare)

@@ -368,11 +368,10 @@ class FactoredForm:
         g_lo, g_hi = np.nextafter(g_lo, -np.inf), np.nextafter(g_hi, np.inf)   # rounded outward
         own = None
         ys = []
-        for index, (lookup, k) in enumerate(zip(self._lookups, self._argument_of)):
+        for index, ((*_, table), k) in enumerate(zip(self.tables, self._argument_of)):
             a, b = g_lo[:, k], g_hi[:, k]
-            within = (lookup.edges[0] <= a) & (b <= lookup.edges[-1])   # False for NaN
-            y_lo, y_hi = lookup.enclose_many(np.where(within, a, lookup.edges[0]),
-                                             np.where(within, b, lookup.edges[0]))
+            within = (table.edges[0] <= a) & (b <= table.edges[-1])   # False for NaN
+            y_lo, y_hi = table.enclose_many(a, b)
             if not within.all():
                 own = bounds(self._fallbacks(box), n) if own is None else own
                 y_lo, y_hi = np.where(within, y_lo, own[0][:, index]), np.where(within, y_hi, own[1][:, index])
@@ -397,22 +396,6 @@ class _Lookup:
             self.low.append(low.tolist())
             self.high.append(high.tolist())
             width *= 2
-
-    def enclose_many(self, a, b):
-        """(low, high) arrays: :meth:`enclose` for each [a_k, b_k] (all inside the range)."""
-        if not hasattr(self, "_levels"):
-            cells = len(self.low[0])
-            self._levels = (np.array([row + [np.inf] * (cells - len(row)) for row in self.low]),
-                            np.array([row + [-np.inf] * (cells - len(row)) for row in self.high]))
-        low, high = self._levels
-        first = np.searchsorted(self.inner_right, a, side="left")
-        last = np.searchsorted(self.inner_left, b, side="right") - 1
-        first, last = np.minimum(first, low.shape[1] - 1), np.maximum(last, 0)
-        first, last = np.minimum(first, last), np.maximum(first, last)
-        level = np.frexp((last - first + 1).astype(float))[1] - 1   # ⌊log₂ count⌋, exactly
-        other = last - (1 << level) + 1
-        return (np.minimum(low[level, first], low[level, other]),
-                np.maximum(high[level, first], high[level, other]))
 
     def within(self, a, b) -> bool:
         return self.edges[0] <= a and b <= self.edges[-1]   # False for NaN

@@ -204,7 +204,9 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
     recombined, written regrouped or (without a manifold) as the design wrote F, compared on
     the search box (λ ∈ [−1, 1], as the zero search bounds the multipliers). Cached in
     ``q.cache`` and in the persistent cache (a deterministic function of the rows, the box and
-    the code)."""
+    the code). A batch evaluator's choice is arb's (the rows are sympy expressions: any choice is
+    sound, and arb measures one box at a time)."""
+    evaluator = ARB if evaluator.batch else evaluator
     key = ("critical_recombination", evaluator.name)
     if key not in q.cache:
         rows, _, variables = interval_forms(q, evaluator).critical_expressions
@@ -240,7 +242,7 @@ def critical_forms(q, evaluator=ARB):
     ``q.cache``."""
     key = ("critical_forms", evaluator.name)
     if key not in q.cache:
-        combined = critical_recombination(q, ARB if evaluator.batch else evaluator)   # its rows' choice
+        combined = critical_recombination(q, evaluator)
         variables = interval_forms(q, evaluator).critical_expressions[2]
         G = IntervalForm(combined.rows, variables, {}, evaluator)
         jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
