@@ -12,12 +12,15 @@ import pathlib
 import sys
 import time
 
-from synverify.model.domain import domain_axes
+import numpy as np
+
+from synverify.model.domain import box_scale, domain_axes
 from synverify.proof.batch import CRIVAL, CRIVAL_UNBOUNDED
 from synverify.proof.engine import interval_forms
 from synverify.proof.factored import factored_V
 from synverify.proof.forms import ARB, MPMATH_IV
 from synverify.proof.krawczyk import enclose_critical_zeros, psi_quadruple
+from synverify.proof.minimum import local_minimum_box, near_desired_of
 from synverify.proof.paving import PavingBudget, pave
 from synverify.proof.recombine import critical_forms, exterior_zero_free
 
@@ -49,9 +52,14 @@ def psi(q, ev):
 
 
 def c2(q, ev):
+    """C2's paving as positive_in_box runs it: V > 0 off the local boxes around 𝒜."""
     iq, cq = interval_forms(q, ev), q.compiled()
-    paving = pave(iq.V, *q.search_box, where=iq.where, margin=cq.V, in_region=cq.in_domain, strict=False,
-                  budget=PavingBudget(max_boxes=200_000), tighter=factored_V(q, ev), evaluator=ev)
+    local = [box for box in (local_minimum_box(q, a, box_scale(q)) for a in cq.desired) if box is not None]
+    covered = lambda lo, hi: any(np.all(lo >= a) and np.all(hi <= b) for a, b in local)
+    near = near_desired_of(q)
+    paving = pave(iq.V, *q.search_box, where=iq.where, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z),
+                  strict=True, covered=covered, domain_axes=domain_axes(q), budget=PavingBudget(max_boxes=200_000),
+                  tighter=factored_V(q, ev), evaluator=ev)
     return f"{paving.boxes} boxes, {paving.status}"
 
 
