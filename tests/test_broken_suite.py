@@ -167,9 +167,12 @@ def verdicts(name):
 
 
 def cases():
+    """(design, condition) of every failing condition; a design's cases on one worker (xdist),
+    which computes its verdicts once (:func:`verdicts` is cached)."""
     for design in BROKEN:
         for condition in sorted(design.fails):
-            yield pytest.param(design.name, condition, id=f"{design.name}-{condition}")
+            yield pytest.param(design.name, condition, id=f"{design.name}-{condition}",
+                               marks=pytest.mark.xdist_group(f"broken-{design.name}"))
 
 
 def witness_point(q, result):
