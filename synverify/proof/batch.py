@@ -54,11 +54,6 @@ class Tri:
             return bool(np.any(self.state != _TRUE))
         return NotImplemented
 
-    def __eq__(self, other):
-        return not self.__ne__(other)
-
-    __hash__ = None
-
 
 def _state(part):
     """A condition's states: a Tri's, or a constant's (the translation writes 1 and 0)."""
@@ -225,7 +220,6 @@ def bounds(values, count):
 def finite_rows(lo, hi):
     """The boxes (rows) whose every bound is finite: where an enclosure may decide."""
     return np.all(np.isfinite(lo) & np.isfinite(hi), axis=1)
-
 
 
 def take(values, rows, count):

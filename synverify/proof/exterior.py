@@ -674,7 +674,6 @@ class _Exterior:
 
     def __init__(self, q, evaluator):
         self.q, self.evaluator = q, evaluator
-        self.scalar = ARB if evaluator.batch else evaluator   # tables' cells and floors, box by box
         self.centre, self.half = _frame(q)
         self.constraints = [(_with_values(h, q.parameters), index < len(q.domain))
                             for index, h in enumerate(list(q.domain) + list(q.manifold))]
@@ -754,7 +753,7 @@ class _Exterior:
                     or sp.Mul(*[g for g in factors if g is not f]).is_number):
                 continue
             if f not in self._tables:
-                self._tables[f] = _Table.build(f, self.q, self.scalar)
+                self._tables[f] = _Table.build(f, self.q, self.evaluator)
                 if self._tables[f] is not None:
                     self._symbols[f] = _reserved(f"y{len(self._symbols)}")
                     self._factors[self._symbols[f]] = self._tables[f]
@@ -773,7 +772,7 @@ class _Exterior:
         coords = self.q.coordinates
         F = [j for j, c in enumerate(coords) if c in term.free_symbols]
         symbols = [coords[j] for j in F]
-        ev = self.scalar
+        ev = self.evaluator
         form = IntervalForm([term], symbols, {}, ev)
         own = [sp.sympify(h).subs(self.q.parameters) for h in self.q.domain]
         own = [h for h in own if h.free_symbols <= set(symbols)]

@@ -404,6 +404,7 @@ def _krawczyk_batch(F, J, A, B, evaluator, centred=False):
             value = value + M_ij * delta[j]
         K.append(value)
     K_lo[rows], K_hi[rows] = bounds(K, len(rows))
+    status[rows[np.any(np.isnan(K_lo[rows]) | np.isnan(K_hi[rows]), axis=1)]] = _NOT_FORMED   # no K there
     return status, K_lo, K_hi, smear
 
 

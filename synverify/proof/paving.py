@@ -403,7 +403,7 @@ def _judge_batch(entries, form, where, tighter, strict, evaluator):
     n = len(entries)
     X = evaluator.box(np.array([e[0] for e in entries]), np.array([e[1] for e in entries]))
     region = np.array(np.broadcast_to(np.asarray(where(X)), (n,)), dtype=object)
-    region[[e[4] for e in entries]] = "in"
+    region[np.array([e[4] for e in entries], bool)] = "in"   # the parent was certainly in
     lower = bounds(form(X)[:1], n)[0][:, 0]
     code = np.full(n, "P", dtype=object)
     if tighter is not None:
