@@ -369,19 +369,23 @@ class _Table:
         """The hull of the cells: F's values on the whole box lie in it."""
         return float(self.low.min()), float(self.high.max())
 
+    @functools.cached_property
+    def levels(self):
+        """(low, high): the sparse table of cell minima and maxima — row ℓ, entry i is the min
+        (max) over cells i … i + 2^ℓ − 1 (rows padded with ±inf beyond the cells they cover)."""
+        low, high, levels = self.low, self.high, [(self.low, self.high)]
+        width = 1
+        while 2 * width <= len(self.low):
+            low, high = np.minimum(low[:-width], low[width:]), np.maximum(high[:-width], high[width:])
+            levels.append((np.pad(low, (0, len(self.low) - len(low)), constant_values=np.inf),
+                           np.pad(high, (0, len(self.high) - len(high)), constant_values=-np.inf)))
+            width *= 2
+        return np.array([lv[0] for lv in levels]), np.array([lv[1] for lv in levels])
+
     def enclose_many(self, a, b):
         """(low, high) arrays: F's enclosure where g's is [a_k, b_k] for each k (a NaN end: the
-        whole range), as :meth:`enclose` — the hull of the cells meeting it, by bisection and a
-        sparse table of cell minima and maxima."""
-        if not hasattr(self, "_levels"):
-            low, high, levels = self.low, self.high, [(self.low, self.high)]
-            width = 1
-            while 2 * width <= len(self.low):
-                low, high = np.minimum(low[:-width], low[width:]), np.maximum(high[:-width], high[width:])
-                levels.append((np.pad(low, (0, len(self.low) - len(low)), constant_values=np.inf),
-                               np.pad(high, (0, len(self.high) - len(high)), constant_values=-np.inf)))
-                width *= 2
-            self._levels = (np.array([lv[0] for lv in levels]), np.array([lv[1] for lv in levels]))
+        whole range), as :meth:`enclose` — the hull of the cells meeting it, by bisection and
+        the sparse table :attr:`levels`."""
         undefined = ~(a <= b)
         a, b = np.where(undefined, self.edges[0], a), np.where(undefined, self.edges[-1], b)
         first = np.searchsorted(self.edges[1:], a, side="left")
@@ -390,7 +394,7 @@ class _Table:
         first, last = np.minimum(first, last), np.maximum(first, last)
         level = np.frexp((last - first + 1).astype(float))[1] - 1   # ⌊log₂ count⌋, exactly
         other = last - (1 << level) + 1
-        low, high = self._levels
+        low, high = self.levels
         return (np.minimum(low[level, first], low[level, other]),
                 np.maximum(high[level, first], high[level, other]))
 

@@ -382,20 +382,14 @@ class FactoredForm:
 class _Lookup:
     """A table's cells for fast queries: f's enclosure where g's is [a, b] is the hull of the
     cells meeting it (:meth:`~synverify.proof.exterior._Table.enclose`), found by bisection
-    and a sparse table of cell minima and maxima (each query O(1) after it, no numpy call)."""
+    and the table's sparse table of cell minima and maxima (:attr:`~synverify.proof.exterior._Table.levels`)
+    as Python lists: each query O(1), no numpy call."""
 
     def __init__(self, table):
         self.edges = table.edges.tolist()
         self.inner_right, self.inner_left = self.edges[1:], self.edges[:-1]
-        low, high = table.low, table.high
-        self.low, self.high = [low.tolist()], [high.tolist()]
-        width, cells = 1, len(low)
-        while 2 * width <= cells:
-            low = np.minimum(low[:-width], low[width:])
-            high = np.maximum(high[:-width], high[width:])
-            self.low.append(low.tolist())
-            self.high.append(high.tolist())
-            width *= 2
+        low, high = table.levels
+        self.low, self.high = low.tolist(), high.tolist()
 
     def within(self, a, b) -> bool:
         return self.edges[0] <= a and b <= self.edges[-1]   # False for NaN
