@@ -16,7 +16,8 @@ What it adds to any pytest run where synverify is installed:
   ``"backstepping"``), which skip a test, with the reason, when the design has no such
   quadruple (both constructions are optional in a design file);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
-  examples) and :data:`PROFILE_THOROUGH` (many examples, random), which ``--hypothesis-profile
+  examples, no explain phase: it traces every line while a failure shrinks, about a fifth of a
+  failing suite's time) and :data:`PROFILE_THOROUGH` (many examples, random), which ``--hypothesis-profile
   thorough`` selects. :func:`load_ci_profile` loads the CI profile unless a profile was chosen
   already, so that a run is reproducible: the plugin calls it when a ``--synverify-*`` option is
   given, and synverify's own suites (``synverify.properties``, the repository's) from their
@@ -55,7 +56,7 @@ A property of your own, in any project's tests (the fixtures come with the entry
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 
 __all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
            "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
@@ -83,6 +84,7 @@ QUADRUPLES = ("hybrid", "smooth", "backstepping")
 MARKER_NEEDS = "synverify_needs"
 
 settings.register_profile(PROFILE_CI, derandomize=True, database=None, deadline=None,
+                          phases=[p for p in Phase if p is not Phase.explain],
                           print_blob=True, max_examples=CI_MAX_EXAMPLES,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile(PROFILE_THOROUGH, deadline=None, max_examples=THOROUGH_MAX_EXAMPLES,
