@@ -131,8 +131,8 @@ def paper_quick_json(tmp_path_factory):
 @pytest.fixture(scope="session")
 def circle_quick_json(tmp_path_factory):
     """The circle's quick certificate as ``synverify verify --preset circle --budget quick
-    --no-simulate --json`` writes it (C3 dissipation, C1 exterior, Ψ Krawczyk, C4 critical set,
-    T symbolic): its path (read it, never write it)."""
+    --no-simulate --json`` writes it (C3 dissipation, C1 exterior, C2 paving, Ψ Krawczyk, C4
+    critical set, T symbolic): its path (read it, never write it)."""
     from synverify.cli import main
 
     path = tmp_path_factory.mktemp("circle-quick") / "circle.json"

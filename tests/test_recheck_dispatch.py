@@ -35,10 +35,13 @@ def steps(recheck):
     return [(c.label, c.ok, [(s.kind, s.evaluator, s.ok, s.text) for s in c.steps]) for c in recheck.claims]
 
 
-def test_the_circle_rechecks_by_five_kinds(circle, rechecked):
+def test_the_circle_rechecks_by_six_kinds(circle, rechecked):
+    """C2 by the paving of L = V − λ(1 − |x|²), V on S¹ (before it, C2 was inconclusive at quick)."""
     assert rechecked.exit_code == 0, rechecked.render()
     proved = {e["argument_kind"] for e in entries(circle) if e["status"] == "proved"}
-    assert proved == {"dissipation", "exterior", "krawczyk", "critical-set", "symbolic"}
+    assert proved == {"dissipation", "exterior", "krawczyk", "critical-set", "symbolic", "paving"}
+    c2 = circle["quadruples"]["hybrid"]["conditions"]["C2"]["details"]["interval_engine"]["box"]
+    assert c2["multipliers"] and c2["status"] == "proved"
 
 
 def test_rewording_the_methods_changes_nothing_rechecked(circle, rechecked):

@@ -6,11 +6,12 @@ import numpy as np
 
 from ..model.domain import box_scale, domain_axes, short_of_a_period
 from ..proof.batch import CRIVAL
+from ..proof.centred import MeanValueForm
 from ..proof.engine import interval_forms, require_engine
 from ..proof.exterior import exterior_nonzero, exterior_positive
 from ..proof.factored import factored_V
 from ..proof.forms import ARB, NotCompilable
-from ..proof.minimum import local_minimum_box, near_desired_of
+from ..proof.minimum import local_minimum_box, manifold_lagrangian, near_desired_of
 from ..proof.paving import PavingBudget, pave
 from .common import named
 from .kernel import Argument
@@ -175,6 +176,18 @@ def exterior_of_V(q, budget):
     return q.cache[key]
 
 
+def second_enclosure_of_V(q, evaluator):
+    """Where V's natural enclosure does not decide a box: V's factored form (V has bounded
+    Piecewise factors), else its mean value form (V smooth), else None."""
+    factored = factored_V(q, evaluator)
+    if factored is not None:
+        return factored
+    try:
+        return MeanValueForm(q.V, q.coordinates, q.parameters, evaluator)
+    except NotCompilable:
+        return None
+
+
 def positive_in_box(q, budget):
     """C2's arguments inside the search box: a local Hessian box around each point of 𝒜
     (:func:`~synverify.proof.minimum.local_minimum_box`) and the paving of the rest of the box for V > 0.
@@ -192,7 +205,17 @@ def positive_in_box(q, budget):
     def covered(lo, hi):
         return any(np.all(lo >= a) and np.all(hi <= b) for a, b in boxes)
 
-    refuted, details["box"] = pave_condition(q, lambda ev: (interval_forms(q, ev).V, factored_V(q, ev)), cq.V,
+    on_manifold = manifold_lagrangian(q)
+    if on_manifold is not None:   # off the manifold V may be negative next to it: pave L = V there
+        L, lam = on_manifold
+        forms = lambda ev: (interval_forms(q, ev).form([L]), MeanValueForm(L, q.coordinates, q.parameters, ev))
+        _, record = pave_condition(q, forms, cq.V, budget,
+                                   strict=True, what="V − Σλe > 0", covered=covered,
+                                   exclude=near_desired_of(q), fraction=0.25)
+        if record is not None and record["status"] == "proved":
+            details["box"] = {**record, "multipliers": [str(v) for v in lam]}
+            return None, details
+    refuted, details["box"] = pave_condition(q, lambda ev: (interval_forms(q, ev).V, second_enclosure_of_V(q, ev)), cq.V,
                                              budget, strict=True, what="V > 0", covered=covered,
                                              exclude=near_desired_of(q), fraction=0.5)
     factored = factored_V(q)
@@ -227,10 +250,20 @@ def prove_positive(q, budget):
     if proved_inside and outside.status == "proved":
         text = (f"V > 0 off 𝒜 proved: V(a) = 0, ∇V(a) = 0 exactly and the interval Hessian positive "
                 f"definite on a box around each point of 𝒜; V > 0 on the rest of the search box "
-                f"({paving['boxes']['proved']} boxes, {paving['evaluator'].split()[0]}); tᵏV > 0 on all {outside.regions} "
+                f"({paving['boxes']['proved']} boxes, {paving['evaluator'].split()[0]}{_as_lagrangian(q, paving)}); "
+                f"tᵏV > 0 on all {outside.regions} "
                 f"compactified regions outside it (mpmath.iv)")
         return Argument(True, text, "paving"), details
     return None, details
+
+
+def _as_lagrangian(q, paving) -> str:
+    """How the search box was paved when it was paved as L = V − Σλe (equal to V on 𝒳)."""
+    lam = paving.get("multipliers")
+    if not lam:
+        return ""
+    terms = " − ".join(f"({v})·({e})" for v, e in zip(lam, q.manifold))
+    return f", as V − {terms}, which is V on the manifold"
 
 
 def _onto_boundary(cq, Z, index, iterations=8):

@@ -10,7 +10,8 @@ from ..model.domain import box_scale
 from .engine import interval_forms
 from .forms import ARB
 
-__all__ = ["stationary_lagrangian", "hessian_form", "local_minimum_box", "near_desired_of"]
+__all__ = ["lagrangian", "stationary_lagrangian", "manifold_lagrangian", "hessian_form", "local_minimum_box",
+           "near_desired_of"]
 
 
 def _exact_zero(expr, q, point) -> bool:
@@ -33,15 +34,36 @@ def _multipliers(q, a):
     return [sp.nsimplify(float(v), rational=True, tolerance=1e-12) for v in lam]
 
 
+def lagrangian(q, lam):
+    """V − Σλ_j e_j for the exact multipliers λ (rationals): V itself on the manifold."""
+    return sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
+
+
 def stationary_lagrangian(q, a):
     """L = V − Σλ_j e_j (λ = 0 without a manifold; L = V on it) with L(a) = 0 and ∇L(a) = 0
     exactly (sympy, rational values), or None."""
-    lam = _multipliers(q, a)
-    L = sp.sympify(q.V) - sum((l * e for l, e in zip(lam, q.manifold)), sp.Integer(0))
+    L = lagrangian(q, _multipliers(q, a))
     grad = [sp.diff(L, c) for c in q.coordinates]
     if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
         return None
     return L
+
+
+def manifold_lagrangian(q):
+    """(L, λ): one exact λ ≠ 0 for which L = V − Σλ_j e_j is stationary at every point of 𝒜,
+    so that V > 0 on 𝒳 ∖ 𝒜 may be proved as L > 0 (L = V wherever e = 0) on boxes that also
+    reach off the manifold, where V itself may be negative; None without a manifold or where
+    the points of 𝒜 ask for different multipliers."""
+    if not q.manifold:
+        return None
+    desired = q.compiled().desired
+    found = {tuple(_multipliers(q, a)) for a in desired}
+    if len(found) != 1:
+        return None
+    lam = list(found.pop())
+    if not any(lam) or any(stationary_lagrangian(q, a) is None for a in desired):
+        return None
+    return lagrangian(q, lam), lam
 
 
 def hessian_form(q, L, evaluator=ARB):

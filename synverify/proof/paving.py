@@ -4,7 +4,8 @@ Each box of the region ends in one of four sets:
 
 - *proved*: the interval enclosure of g on the box is ≥ 0 (> 0 if strict) — the natural one, or
   where it does not decide the caller's second enclosure (``tighter``: the factored form of
-  :mod:`~synverify.proof.factored`), and the leaf says which (``P`` or ``F``);
+  :mod:`~synverify.proof.factored`, or the mean value form of :mod:`~synverify.proof.centred`),
+  and the leaf says which (``P`` or ``F``);
 - *refuted*: a point of the box, in 𝒳, violates: g < 0 in floating point and, at that exact
   point, the interval enclosure is < 0 (a witness checked twice);
 - *undecided*: the budget (boxes, depth) ran out before either — or the wall-clock safety
@@ -45,7 +46,7 @@ check costs about as much per call for 16 points as for 64)."""
 WIDE_BATCH = 1024
 """Boxes taken at once by a batch evaluator (its per-call cost is shared by many boxes)."""
 
-LEAF = {"P": "proved", "F": "proved by the second (factored) enclosure", "O": "outside the region",
+LEAF = {"P": "proved", "F": "proved by the second enclosure (factored, or mean value)", "O": "outside the region",
         "C": "covered by another argument", "R": "refuted", "U": "undecided"}
 """The one-letter verdict of each leaf in :meth:`Paving.tree`; ``S`` marks a box halved along its
 widest coordinate (relative to the root box), a digit ``k`` a box halved along coordinate k."""

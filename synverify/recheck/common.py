@@ -419,7 +419,7 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
     leaves = sum(counts.values())
     claim.add(PROOF, IV, True, f"{what}: all {leaves} leaves of the stored paving verified in "
               f"mpmath.iv ({counts['P']} proved on the whole box"
-              + (f", {counts['F']} by the factored form" if counts["F"] else "")
+              + (f", {counts['F']} by the second enclosure" if counts["F"] else "")
               + f", {counts['O']} outside the region"
               + (f", {counts['C']} inside a verified local box" if covered is not None else "")
               + (f"; {split[0]} of them, whose enclosure over the whole leaf is wider in mpmath.iv "

@@ -207,8 +207,9 @@ def positivity(s, q, name, condition, result, claim):
     exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored paving of
     the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
     from ..proof.engine import interval_forms
-    from ..proof.factored import factored_leaf_failure
-    from ..proof.minimum import near_desired_of
+    from ..proof.centred import centred_leaf_failure
+    from ..proof.factored import factored_V, factored_leaf_failure
+    from ..proof.minimum import lagrangian, near_desired_of
 
     key = f"quadruples.{name}.conditions.C2.interval_engine"
     engine = table(result.details.get("interval_engine"), key)
@@ -217,9 +218,17 @@ def positivity(s, q, name, condition, result, claim):
         return
     forms, cq, near = interval_forms(q, iv()), q.compiled(), near_desired_of(q)
     covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
-    paved(s, q, engine.get("box"), f"{key}.box", claim, "V > 0", forms.V, forms.where, strict=True,
-          covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z),
-          factored=lambda a, b: factored_leaf_failure(q, a, b, strict=True))
+    box = engine.get("box")
+    multipliers = box.get("multipliers") if isinstance(box, dict) else None
+    if multipliers is None:   # a leaf F: V's factored form proved it, or its mean value form
+        what, form = "V > 0", forms.V
+        second = (centred_leaf_failure(q.V, q, iv()) if factored_V(q) is None
+                  else lambda a, b: factored_leaf_failure(q, a, b, strict=True))
+    else:   # paved as L = V − Σλe, which is V on the manifold
+        L = lagrangian(q, _rationals(multipliers, len(q.manifold), f"{key}.box.multipliers"))
+        what, form, second = "V − Σλe > 0", forms.form([L]), centred_leaf_failure(L, q, iv())
+    paved(s, q, box, f"{key}.box", claim, what, form, forms.where, strict=True,
+          covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z), factored=second)
     exterior(s, q, claim, engine.get("outside_box"), f"{key}.outside_box", growth=False)
 
 
