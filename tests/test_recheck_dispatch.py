@@ -40,7 +40,7 @@ def test_the_circle_rechecks_by_six_kinds(circle, rechecked):
     assert rechecked.exit_code == 0, rechecked.render()
     proved = {e["argument_kind"] for e in entries(circle) if e["status"] == "proved"}
     assert proved == {"dissipation", "exterior", "krawczyk", "critical-set", "symbolic", "paving"}
-    c2 = circle["quadruples"]["hybrid"]["conditions"]["C2"]["details"]["interval_engine"]["box"]
+    c2 = circle["quadruples"]["hybrid"]["conditions"]["C2"]["interval_engine"]["box"]
     assert c2["multipliers"] and c2["status"] == "proved"
 
 

@@ -167,15 +167,15 @@ def circle_report(tmp_path_factory):
 
 def test_circle_preset_reports(circle_report):
     cwd, run = circle_report
-    # quick leaves the interval engine short of C2 and Ψ on S¹ × ℝ (standard proves them)
-    assert run.returncode == 3, run.stdout + run.stderr
+    # the interval engine proves every condition on S¹ × ℝ at quick (C2 as V − λ(1 − |x|²))
+    assert run.returncode == 0, run.stdout + run.stderr
     out = cwd / "r"
     assert {"index.html", "report.md", "certificate.json"} <= set(_files(out))
     stems = sorted(p.stem for p in (out / "figures").glob("*.svg"))
     assert stems == sorted(["maps", "trajectories", "hybrid_time", "pavings"])  # 𝒳 is a circle: no ∂𝒳
     assert sorted(p.stem for p in (out / "figures").glob("*.png")) == stems
     text = (out / "index.html").read_text("utf-8")
-    assert "C2 inconclusive" in text and "interval engine" in text
+    assert '<tr class="proved" data-condition="C2">' in text and "interval engine" in text
     assert "(x₁, x₂)" in text and "states no sufficient conditions" in text
 
 
@@ -206,7 +206,7 @@ def test_pdf_is_a_pdf_with_a_page_per_figure(circle_report):
     cwd, _ = circle_report
     run = _run(["report", "--preset", "circle", "--certificate", "r/certificate.json", "--format", "pdf",
                 "--out", "p"], cwd)
-    assert run.returncode == 3, run.stdout + run.stderr
+    assert run.returncode == 0, run.stdout + run.stderr
     assert _files(cwd / "p") == sorted(["certificate.json", "report.pdf"] + [
         f"figures/{p.name}" for p in (cwd / "r" / "figures").iterdir()])
     pdf = (cwd / "p" / "report.pdf").read_bytes()
@@ -241,7 +241,7 @@ def test_report_from_a_certificate(circle_report):
     tmp_path, _ = circle_report
     cert = tmp_path / "r" / "certificate.json"
     run = _run(["report", "--preset", "circle", "--certificate", str(cert), "--out", "r1"], tmp_path)
-    assert run.returncode == 3, run.stdout + run.stderr
+    assert run.returncode == 0, run.stdout + run.stderr
     assert "(read), report" in run.stdout
     assert json.loads((tmp_path / "r1" / "certificate.json").read_text("utf-8")) == json.loads(cert.read_text("utf-8"))
 
