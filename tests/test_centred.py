@@ -3,9 +3,8 @@
 The mean value form g(m) + ∇g(X)·(X − m) must enclose g on every box (dense samples, arb and
 crival); next to a minimum it decides boxes the natural enclosure cannot. On the sphere of the
 zoo, V < 0 just off S², so paving V leaves thin boxes along it; L = V − ½(1 − |x|²) equals V on
-S² and is ½|x − (cos θ, sin θ, 0)|² + γθ²/2 > 0 off 𝒜 in the whole box: C2 is proved and
-``synverify recheck`` verifies every leaf again in mpmath.iv. A design negative somewhere on S²
-is never proved that way."""
+S² and is ½|x − (cos θ, sin θ, 0)|² + γθ²/2 > 0 off 𝒜 in the whole box: C2 is proved. A design
+negative somewhere on S² is never proved that way."""
 
 import dataclasses
 
@@ -20,7 +19,6 @@ from synverify.proof.batch import CRIVAL, bounds
 from synverify.proof.centred import MeanValueForm
 from synverify.proof.forms import ARB, IntervalForm, NotCompilable
 from synverify.proof.minimum import manifold_lagrangian
-from synverify.recheck import Session, recheck_claim
 from synverify.search.budget import budget
 
 x, y = sp.symbols("x y", real=True)
@@ -64,7 +62,8 @@ def test_a_switching_expression_has_no_mean_value_form():
         MeanValueForm(sp.Abs(x) + y, (x, y), {}, ARB)
 
 
-def test_the_sphere_C2_is_proved_as_its_lagrangian_and_rechecks():
+def test_the_sphere_C2_is_proved_as_its_lagrangian():
+    """(``synverify recheck`` of such a paving: tests/test_recheck_dispatch.py, on the circle.)"""
     q = zoo.ZOO["sphere"]().quadruple
     L, lam = manifold_lagrangian(q)
     assert lam == [sp.Rational(1, 2)]
@@ -76,9 +75,6 @@ def test_the_sphere_C2_is_proved_as_its_lagrangian_and_rechecks():
     box = result.details["interval_engine"]["box"]
     assert box["multipliers"] == ["1/2"] and box["status"] == "proved"
     assert "which is V on the manifold" in result.message, result.message
-    claim = recheck_claim(Session(), q, "sphere", "C2", result)
-    assert claim.ok, [step for step in claim.steps if not step.ok]
-    assert any("V − Σλe > 0: all" in step.text for step in claim.steps)
 
 
 def test_a_sphere_design_negative_on_the_sphere_is_not_proved():

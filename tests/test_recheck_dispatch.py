@@ -42,6 +42,8 @@ def test_the_circle_rechecks_by_six_kinds(circle, rechecked):
     assert proved == {"dissipation", "exterior", "krawczyk", "critical-set", "symbolic", "paving"}
     c2 = circle["quadruples"]["hybrid"]["conditions"]["C2"]["interval_engine"]["box"]
     assert c2["multipliers"] and c2["status"] == "proved"
+    steps = next(c for c in rechecked.claims if c.quadruple == "hybrid" and c.condition == "C2").steps
+    assert any(step.ok and step.text.startswith("V − Σλe > 0: all") for step in steps)
 
 
 def test_rewording_the_methods_changes_nothing_rechecked(circle, rechecked):
