@@ -16,8 +16,8 @@ import zoo
 from synverify.checks.definition import check_c2
 from synverify.checks.result import Verdict
 from synverify.proof.batch import CRIVAL, bounds
-from synverify.proof.centred import MeanValueForm
-from synverify.proof.forms import ARB, IntervalForm, NotCompilable
+from synverify.proof.centred import MeanValueForm, centred_leaf_failure
+from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm, NotCompilable
 from synverify.proof.minimum import manifold_lagrangian
 from synverify.search.budget import budget
 
@@ -58,8 +58,13 @@ def test_next_to_the_minimum_the_mean_value_form_decides_where_the_natural_one_c
 
 
 def test_a_switching_expression_has_no_mean_value_form():
+    """Nor does a leaf F of its paving hold in ``synverify recheck`` (the paper's V is
+    Piecewise and has no factored form: its recheck builds this and must not fail early)."""
     with pytest.raises(NotCompilable):
         MeanValueForm(sp.Abs(x) + y, (x, y), {}, ARB)
+    q = zoo.ZOO["trig-well"]().quadruple.with_changes(V=sp.Abs(zoo.ZOO["trig-well"]().quadruple.V))
+    failure = centred_leaf_failure(q.V, q, MPMATH_IV)
+    assert "no second enclosure" in failure(np.zeros(2), np.ones(2))
 
 
 def test_the_sphere_C2_is_proved_as_its_lagrangian():

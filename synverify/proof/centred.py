@@ -51,8 +51,13 @@ class MeanValueForm:
 
 def centred_leaf_failure(expr, q, evaluator):
     """``failure(lo, hi)``: why a leaf ``F`` of a paving for expr > 0 that the mean value form
-    proved does not hold in ``evaluator`` ('' when it does), for ``synverify recheck``."""
-    form = MeanValueForm(expr, q.coordinates, q.parameters, evaluator)
+    proved does not hold in ``evaluator`` ('' when it does), for ``synverify recheck``; every
+    such leaf fails when expr has no mean value form (it cannot have been proved by one)."""
+    try:
+        form = MeanValueForm(expr, q.coordinates, q.parameters, evaluator)
+    except NotCompilable as error:
+        why = f"no second enclosure proves a leaf F here ({error})"
+        return lambda lo, hi: why
 
     def failure(lo, hi):
         lower = evaluator.lower(form(evaluator.box(lo, hi))[0])

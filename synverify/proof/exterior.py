@@ -49,7 +49,7 @@ from .. import cache
 from ..model.compiled import expression_key, structure_digest
 from ..progress import advance  # the boxes done, shown on a terminal only
 from . import forms as forms_module
-from .batch import CRIVAL_UNBOUNDED, bounds, interval
+from .batch import CRIVAL, CRIVAL_UNBOUNDED, bounds, interval
 from .forms import ARB, MPMATH_IV, IntervalForm, gauss_tail, reserved_symbol, switching_functions
 from .paving import PavingBudget, Queue
 
@@ -512,9 +512,10 @@ class _Form:
 
 def _unbounded_twin(evaluator):
     """The evaluator for an expression that must carry infinite endpoints, which arb cannot:
-    crival with unbounded division (many boxes per call; mpmath.iv, the re-check's, carries them
-    itself)."""
-    return CRIVAL_UNBOUNDED if evaluator is ARB else evaluator
+    crival with unbounded division for the verification's arb (many boxes per call); mpmath.iv
+    for the re-check's crival (the arithmetic the verification did not use there); mpmath.iv
+    carries them itself."""
+    return {ARB.name: CRIVAL_UNBOUNDED, CRIVAL.name: MPMATH_IV}.get(evaluator.name, evaluator)
 
 
 def _exact(ev, fraction):
@@ -677,7 +678,10 @@ class _Exterior:
     condition forms, compactifications and forms (cached by set S and expression)."""
 
     def __init__(self, q, evaluator):
-        self.q, self.evaluator = q, evaluator
+        # a batch evaluator (the re-check's crival) evaluates the regions' forms, many boxes per
+        # call; the box-by-box work (tables, floors, 𝒳's constraints on a box) runs in mpmath.iv
+        self.q, self.batch = q, evaluator if evaluator.batch else None
+        self.evaluator = MPMATH_IV if evaluator.batch else evaluator
         self.centre, self.half = _frame(q)
         self.constraints = [(_with_values(h, q.parameters), index < len(q.domain))
                             for index, h in enumerate(list(q.domain) + list(q.manifold))]
@@ -742,7 +746,7 @@ class _Exterior:
         if key not in self._forms:
             comp = compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors))
             self._forms[key] = (comp, None if comp is None else
-                                _Form(self.q, comp, S, self.evaluator, self._factors))
+                                _Form(self.q, comp, S, self.batch or self.evaluator, self._factors))
         return self._forms[key]
 
     def bound_factors(self, term, moving):
@@ -834,15 +838,16 @@ class ExteriorResult:
     seconds: float = 0.0
     stopped: str = ""               # why regions were left undecided: the box budget or the safety stop
     evaluator: str = ARB.name
-    fallback: int = 0               # regions arb cannot carry, evaluated in crival's unbounded twin
+    fallback: int = 0               # regions needing infinite endpoints, evaluated in the twin
     resolved: int = 0               # regions on which every Piecewise was decided region-wide
     dropped: dict = dataclasses.field(default_factory=dict)     # term -> regions it was left out on
     floored: dict = dataclasses.field(default_factory=dict)     # term -> [lower bound, regions]
     bounded: dict = dataclasses.field(default_factory=dict)     # factor -> [g, cells, range, regions]
 
     def summary(self) -> dict:
-        evaluator = self.evaluator + (f" (crival, unbounded division, on {self.fallback} regions needing "
-                                      "infinite endpoints)" if self.fallback else "")
+        twin = "mpmath.iv" if self.evaluator.startswith("crival") else "crival, unbounded division,"
+        evaluator = self.evaluator + (f" ({twin} on {self.fallback} regions needing infinite endpoints)"
+                                      if self.fallback else "")
         return {"status": self.status, "scaling_powers": self.k, "regions": self.regions,
                 "regions_proved": self.proved_regions, "undecided_regions": self.undecided[:10],
                 "boxes_evaluated": self.boxes, "seconds": round(self.seconds, 3),

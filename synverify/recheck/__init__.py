@@ -92,8 +92,8 @@ class Recheck:
                                    RERUN: "the design's own analytic argument, or the verification's "
                                           "own computation, run again with the evaluator it used: "
                                           "not independent",
-                                   RERUN_OTHER: "the verification's branch and bound run again with a "
-                                                "second evaluator (mpmath.iv)",
+                                   RERUN_OTHER: "the verification's branch and bound run again in an "
+                                                "interval library it did not use (the step's evaluator)",
                                    CONSISTENCY: "stored numbers compared with recomputed floats",
                                    INTEGRITY: "sha256 of the canonical parameters"},
                          "exit_code": self.exit_code, "seconds": round(self.seconds, 3)})
@@ -110,8 +110,9 @@ class Recheck:
                 mark = "✓" if step.ok else "✗"
                 lines.append(f"{'':<{width}}{mark} [{step.kind}; {step.evaluator}] {step.text}")
         lines.append("kinds: proof = proved again with a second evaluator (mpmath.iv; the verification "
-                     "used arb) or exact rationals; re-run, other evaluator = the verification's branch and "
-                     "bound run again in mpmath.iv; spot check = random small boxes, evidence only; "
+                     "used arb or crival) or exact rationals; re-run, other evaluator = the verification's "
+                     "branch and bound run again in an interval library it did not use (each step names "
+                     "it); spot check = random small boxes, evidence only; "
                      "re-run, same evaluator = an argument run again as it ran, not independent")
         failed = [c for c in self.claims if not c.ok]
         if failed:

@@ -188,6 +188,15 @@ def iv():
     return MPMATH_IV
 
 
+def exterior_evaluator():
+    """The compactified exterior's re-run evaluator: crival (the verification's is arb), which
+    hands the regions that must carry infinite endpoints to mpmath.iv (the verification's are
+    crival's unbounded division there)."""
+    from ..proof.batch import CRIVAL
+
+    return CRIVAL
+
+
 def bounds(value):
     ev = iv()
     return ev.lower(value), ev.upper(value)
@@ -478,23 +487,27 @@ def pave_again(s, q, claim, what, form, where, *, strict, covered, margin, in_re
               + (f"; {paving.stopped}" if paving.stopped else "") + ")")
 
 
-def exterior_kind(summary):
-    """How an exterior re-run in mpmath.iv counts, from the stored ``summary`` of the
-    verification's: a second evaluator when that ran in arb, a re-run when in mpmath.iv."""
+def exterior_kind(summary, rerun=None):
+    """How an exterior re-run counts, from the stored ``summary`` of the verification's and the
+    ``rerun`` (an ExteriorResult; None: mpmath.iv's): a second evaluator when the two ran in
+    different libraries, a re-run when in the same."""
     ran = str(summary.get("evaluator", IV)) if isinstance(summary, dict) else IV
-    return (RERUN_OTHER, IV) if not ran.startswith(IV) else (RERUN, f"{IV}, as in the verification")
+    again = IV if rerun is None else rerun.summary()["evaluator"]
+    if ran.split()[0] == again.split()[0]:
+        return RERUN, f"{again}, as in the verification"
+    return RERUN_OTHER, again
 
 
 def exterior(s, q, claim, stored, key, *, growth):
-    """The compactified exterior of V re-run on the rebuilt design in mpmath.iv and compared
-    with the stored summary; ``growth`` asks for C1's tᵏV ≥ α > 0 with k ≥ 1."""
+    """The compactified exterior of V re-run on the rebuilt design (:func:`exterior_evaluator`)
+    and compared with the stored summary; ``growth`` asks for C1's tᵏV ≥ α > 0 with k ≥ 1."""
     from ..proof.exterior import exterior_positive
 
     stored = table(stored, key)
     budget = s.exterior_budget(stored)
     run = ("recheck exterior of V", budget)   # C1's and C2's claims re-check one run
     if run not in q.cache:
-        q.cache[run] = exterior_positive(q, q.V, q.compiled().V, budget, k_min=0, evaluator=iv())
+        q.cache[run] = exterior_positive(q, q.V, q.compiled().V, budget, k_min=0, evaluator=exterior_evaluator())
     outside = q.cache[run]
     powers = list(outside.k.values())
     holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
@@ -505,7 +518,7 @@ def exterior(s, q, claim, stored, key, *, growth):
     text = (f"the compactified exterior, re-run: tᵏV {'≥ %.4g' % outside.lower_bound if growth else '> 0'}"
             f" on {outside.proved_regions} of {outside.regions} regions outside the search box"
             + (f" with k ≥ {min(powers)}" if growth and powers else ""))
-    claim.add(*exterior_kind(stored), holds and not differs,
+    claim.add(*exterior_kind(stored, outside), holds and not differs,
               text + ("" if not differs else f"; {key} differs in {', '.join(differs)}"))
 
 

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .common import (BOOK, BOX_RADIUS, CONSISTENCY, FLOAT, IV, PROOF, REL, RERUN, RERUN_OTHER, SAME,
-                     RERUN_SLOWDOWN, bounds, error, exterior_kind, identity_exact, iv, named, near,
+                     RERUN_SLOWDOWN, bounds, error, exterior_evaluator, exterior_kind, identity_exact, iv, named, near,
                      nearest_copy, number, overlap, pair, point, quote, show, stored_against)
 
 
@@ -280,8 +280,8 @@ def complete_by_engine(s, q, result, points, claim):
                  f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                  f"point, {unenclosed} stored point(s) in none)"))
     stored = result.details.get("interval_engine_outside_box")
-    outside = exterior_zero_free(psi, s.exterior_budget(stored), evaluator=iv())
-    claim.add(*exterior_kind(stored), outside.status == "proved",
+    outside = exterior_zero_free(psi, s.exterior_budget(stored), evaluator=exterior_evaluator())
+    claim.add(*exterior_kind(stored, outside), outside.status == "proved",
               f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
               "compactified regions")
 
