@@ -60,3 +60,16 @@ def test_the_engine_t_agrees_with_the_closed_form_bound(engine_certificate, pape
     bound = boundary_normal_velocity_min(paper)
     assert t.margin >= bound * (1 - 1e-9)
     assert t.margin <= bound * 1.01
+
+
+def test_the_engine_proof_of_C2_rechecks(engine_certificate, paper):
+    """The paper's hybrid V is Piecewise and has no factored form: its paving has no second
+    enclosure, and the recheck of every leaf in mpmath.iv (and of the exterior in crival) holds."""
+    from synverify.recheck import Session, recheck_claim
+
+    design = build_design(paper, proofs=False)
+    result = engine_certificate.results["hybrid"]["C2"]
+    assert result.status == Verdict.PROVED and result.argument_kind == "paving", result.message
+    claim = recheck_claim(Session(), design.quadruple("hybrid"), "hybrid", "C2", result)
+    assert claim.ok, [step for step in claim.steps if not step.ok]
+    assert any(step.evaluator.startswith("crival") for step in claim.steps)
