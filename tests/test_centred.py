@@ -91,3 +91,17 @@ def test_a_sphere_design_negative_on_the_sphere_is_not_proved():
     assert manifold_lagrangian(broken) is not None
     result = check_c2(broken, dataclasses.replace(budget("quick"), proof_boxes=30_000), 0)
     assert result.status in (Verdict.FALSIFIED, Verdict.INCONCLUSIVE), result.message
+
+
+def test_a_manifold_design_whose_V_has_no_mean_value_form_is_still_paved():
+    """V + x₃⁴ for x₃ > 0 (a Piecewise) on S²: its Lagrangian has no mean value form; the
+    Lagrangian paving runs with the natural enclosure alone (and V's own after it), and C2's
+    engine is not made 'not applicable' by it."""
+    from synverify.checks.paving import positive_in_box
+
+    q = zoo.ZOO["sphere"]().quadruple
+    x3 = q.coordinates[2]
+    switching = q.with_changes(V=q.V + sp.Piecewise((x3 ** 4, x3 > 0), (0, True)))
+    assert manifold_lagrangian(switching) is not None
+    _, details = positive_in_box(switching, dataclasses.replace(budget("quick"), proof_boxes=2000))
+    assert details["box"] is not None and details["box"]["boxes_evaluated"] > 0

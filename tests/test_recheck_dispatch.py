@@ -101,3 +101,22 @@ def test_the_recheck_uses_no_private_function_of_the_checks():
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("checks"):
                 private += [f"{path.name}: {node.module}.{a.name}" for a in node.names if a.name.startswith("_")]
     assert not private
+
+
+def test_an_exterior_rerun_is_independent_only_where_every_region_changed_library():
+    """The re-run (crival; mpmath.iv on the regions needing infinite endpoints) against today's
+    verification (arb; crival's unbounded twin there) and an older one (arb; mpmath.iv there)."""
+    from synverify.recheck.common import RERUN, RERUN_OTHER, exterior_kind
+
+    class Rerun:
+        def summary(self):
+            return {"evaluator": "crival 0.2.1 (ival) (mpmath.iv on 2 regions needing infinite endpoints)"}
+
+    today = {"evaluator": "arb (python-flint) (crival, unbounded division, on 2 regions needing infinite endpoints)"}
+    older = {"evaluator": "arb (python-flint) (mpmath.iv on 2 regions needing infinite endpoints)"}
+    assert exterior_kind(today, Rerun())[0] == RERUN_OTHER
+    assert exterior_kind({"evaluator": "arb (python-flint)"}, Rerun())[0] == RERUN_OTHER
+    kind, evaluator = exterior_kind(older, Rerun())
+    assert kind == RERUN and evaluator.endswith("as in the verification on the regions needing infinite endpoints")
+    assert exterior_kind(today)[0] == RERUN_OTHER   # all in mpmath.iv (T's component re-run)
+    assert exterior_kind({"evaluator": "mpmath.iv (mpmath)"})[0] == RERUN

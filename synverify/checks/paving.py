@@ -176,16 +176,19 @@ def exterior_of_V(q, budget):
     return q.cache[key]
 
 
+def _mean_value(expr, q, evaluator):
+    """expr's mean value form, or None where expr is not one differentiable branch."""
+    try:
+        return MeanValueForm(expr, q.coordinates, q.parameters, evaluator)
+    except NotCompilable:
+        return None
+
+
 def second_enclosure_of_V(q, evaluator):
     """Where V's natural enclosure does not decide a box: V's factored form (V has bounded
     Piecewise factors), else its mean value form (V smooth), else None."""
     factored = factored_V(q, evaluator)
-    if factored is not None:
-        return factored
-    try:
-        return MeanValueForm(q.V, q.coordinates, q.parameters, evaluator)
-    except NotCompilable:
-        return None
+    return factored if factored is not None else _mean_value(q.V, q, evaluator)
 
 
 def positive_in_box(q, budget):
@@ -208,7 +211,7 @@ def positive_in_box(q, budget):
     on_manifold = manifold_lagrangian(q)
     if on_manifold is not None:   # off the manifold V may be negative next to it: pave L = V there
         L, lam = on_manifold
-        forms = lambda ev: (interval_forms(q, ev).form([L]), MeanValueForm(L, q.coordinates, q.parameters, ev))
+        forms = lambda ev: (interval_forms(q, ev).form([L]), _mean_value(L, q, ev))
         _, record = pave_condition(q, forms, cq.V, budget,
                                    strict=True, what="V − Σλe > 0", covered=covered,
                                    exclude=near_desired_of(q), fraction=0.25)

@@ -7,6 +7,7 @@ spot-checked, the design's own argument re-run."""
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 
@@ -487,15 +488,27 @@ def pave_again(s, q, claim, what, form, where, *, strict, covered, margin, in_re
               + (f"; {paving.stopped}" if paving.stopped else "") + ")")
 
 
+def _libraries(evaluator):
+    """(library of an exterior run's regions, library of those needing infinite endpoints) from
+    its summary's ``evaluator`` text, e.g. "arb (python-flint) (crival, unbounded division, on 2
+    regions needing infinite endpoints)" → ("arb", "crival"); one library for both without a twin."""
+    main = evaluator.split()[0]
+    twin = re.search(r"\((\S+?),? [^()]*regions needing infinite endpoints\)", evaluator)
+    return main, twin.group(1) if twin else main
+
+
 def exterior_kind(summary, rerun=None):
     """How an exterior re-run counts, from the stored ``summary`` of the verification's and the
-    ``rerun`` (an ExteriorResult; None: mpmath.iv's): a second evaluator when the two ran in
-    different libraries, a re-run when in the same."""
+    ``rerun`` (an ExteriorResult; None: mpmath.iv's): a second evaluator when every region ran
+    in another library than in the verification (those needing infinite endpoints too), a
+    re-run otherwise."""
     ran = str(summary.get("evaluator", IV)) if isinstance(summary, dict) else IV
     again = IV if rerun is None else rerun.summary()["evaluator"]
-    if ran.split()[0] == again.split()[0]:
-        return RERUN, f"{again}, as in the verification"
-    return RERUN_OTHER, again
+    (main, twin), (main_again, twin_again) = _libraries(ran), _libraries(again)
+    if main != main_again and twin != twin_again:
+        return RERUN_OTHER, again
+    return RERUN, f"{again}, as in the verification" + ("" if main == main_again else
+                                                        " on the regions needing infinite endpoints")
 
 
 def exterior(s, q, claim, stored, key, *, growth):
