@@ -12,7 +12,7 @@ import pytest
 import sympy as sp
 
 from synverify.checks.result import Verdict
-from synverify.proof.exterior import _T, _trig_squares, compactify, exterior_nonzero, exterior_positive
+from synverify.proof.exterior import _T, _lifted, _trig_squares, compactify, exterior_nonzero, exterior_positive
 from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm, gauss_tail
 from synverify.proof.paving import PavingBudget
 from synverify.proof.recombine import exterior_zero_free
@@ -303,3 +303,59 @@ def test_a_bump_that_hides_a_valley_to_infinity_is_not_proved(V):
     q = _quad("valley", V=V)
     result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=5_000, seconds=600), k_min=0)
     assert result.status != "proved"
+
+
+@pytest.mark.parametrize("m, expr, want", [
+    (2, 1 + (x / _T) ** 2, _T ** 2 + x ** 2),                        # a root's base keeps its square
+    (2, (y / _T - x) ** 2 / 2, (y - _T * x) ** 2 / 2),
+    (4, (y / _T - (x / _T) ** 2 / 4) ** 2, (_T * y - x ** 2 / 4) ** 2),   # the planar valley's trough
+    (3, (y / _T) ** 2 * th, _T * y ** 2 * th),
+])
+def test_lifting_keeps_the_structure_and_is_an_identity(m, expr, want):
+    """tᵐ·E carried into E's structure (exterior._lifted): the expected form, and equal to tᵐ·E."""
+    lifted = _lifted(expr, m)
+    assert sp.simplify(lifted - want) == 0 and sp.simplify(lifted - _T ** m * expr) == 0
+    assert lifted.count_ops() <= want.count_ops() + 2        # not multiplied out
+
+
+def test_lifting_below_the_least_power_keeps_the_negative_power_outside():
+    """t·(y/t)² is y²/t: finite=False lets the negative power stay (a form for lower bounds
+    only, enclosed as [y²_lo/t_hi, ∞] near t = 0); finite=True refuses it."""
+    assert _lifted((y / _T) ** 2, 1) is None
+    lifted = _lifted((y / _T) ** 2, 1, finite=False)
+    assert sp.simplify(lifted - y ** 2 / _T) == 0
+
+
+def test_a_slow_term_beside_a_fast_one_is_proved_by_a_lower_power():
+    """The zoo's huber-bump, V = W(x − θ) + θ²/20 with W the bump on a pseudo-Huber slope
+    (|W| grows like |s|): where x leads and θ is out too, the least finite power k = 2 sends
+    t²V → v²/20, 0 at v = 0 (x far, θ at the box), so one power cannot decide the region
+    (before: 10 of 12 regions undecided at 200 000 boxes). The structured t²V (√(t² + (w₀ − w₁)²)
+    kept whole) and tV ≥ |1 − v| + w₁²/(20t) near t = 0 prove all 12 regions, with growth."""
+    import zoo
+
+    q = zoo.ZOO["huber-bump"]().quadruple
+    result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=20_000), k_min=1)
+    assert result.status == "proved" and result.proved_regions == result.regions == 12, result.undecided
+    assert min(result.k.values()) >= 1 and result.lower_bound > 0
+    # the claim tᵏV ≥ α on each region, checked at far points in 40-digit mpmath (k ≤ 2, t ≤ 1/10)
+    V = sp.lambdify(q.coordinates, q.V.subs(q.parameters), "mpmath")
+    rng = np.random.default_rng(3)
+    with mpmath.workdps(40):
+        for _ in range(300):
+            z = rng.choice([-1, 1], 2) * 10 ** rng.uniform(1, 8, 2)
+            t = 1 / mpmath.mpf(max(abs(z)))
+            assert t ** 2 * V(*map(mpmath.mpf, z)) >= result.lower_bound * t
+
+
+def test_a_lower_power_does_not_prove_a_V_that_goes_negative():
+    """V = √(1 + (x − θ)²) − 1 + θ²/20 − x²/40 is x²/40 on x = θ but ≈ |x| − x²/40 < 0 for θ
+    bounded and x large: the lower powers (where t²V → 0) must not prove it positive, and a
+    witness is found instead."""
+    from broken_suite import _line
+
+    xs = x
+    V = sp.sqrt(1 + (xs - th) ** 2) - 1 + th ** 2 / 20 - xs ** 2 / 40
+    q = _line("huber-negative", V=V)
+    result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=20_000), k_min=0)
+    assert result.status == "refuted" and float(q.compiled().V(result.witness[None])[0]) < 0

@@ -30,6 +30,16 @@ still needs infinite endpoints (an undecided Piecewise condition, exp of −w²/
 to crival with unbounded division (1/[0, b] = [1/b, ∞]: t's 0 is the point at infinity),
 many boxes per call. mpmath.iv, which carries infinite endpoints itself, re-runs the whole
 argument (``synverify recheck``).
+
+Lower bounds (:func:`exterior_positive`) have second forms for the boxes the first leaves
+undecided: tᵏ·E with tᵏ carried into E's structure instead of multiplied out (t²(1 + (a/t)²)
+as t² + a², t⁴(y − x²/4)² as (t²y − w²/4)²: an enclosure of a square stays ≥ 0 where its
+expansion's does not); and, on a box at t = 0 whose face t = 0 the first form does not decide,
+the same at lower powers t^{k−1}·E, …, t·E, with the negative powers of t they leave (unbounded
+division: w²/t encloses as [w²_lo/t_hi, ∞]). One power per region cannot decide V = W(x − θ) +
+θ²/20 with |W| growing like |s|: t²V → 0 where x is far and θ at the box, while tV stays ≥ 1
+there and grows like 1/t where θ is far. A box any form proves has E > 0; the region's
+recorded power is the least one used (≥ 1 where growth is asked).
 """
 
 from __future__ import annotations
@@ -104,9 +114,11 @@ def _negative_t_power(expr) -> bool:
 
 
 def _expand(expr):
-    """Products and powers multiplied out outside function arguments only: exp(−(s − 2)²)
-    stays whole, since exp(−s²)·exp(4s) would be 0·∞ far out."""
-    functions = {f: sp.Dummy("f") for f in expr.atoms(sp.Function)}
+    """Products and powers multiplied out outside function arguments and roots only:
+    exp(−(s − 2)²) stays whole, since exp(−s²)·exp(4s) would be 0·∞ far out, and so does
+    √(t² + (a − b)²), whose expanded base's enclosure can fall below 0."""
+    roots = [p for p in expr.atoms(sp.Pow) if not p.exp.is_Integer]
+    functions = {f: sp.Dummy("f") for f in [*expr.atoms(sp.Function), *roots]}
     expanded = sp.expand(expr.xreplace(functions), power_exp=False, power_base=False, log=False)
     return expanded.xreplace({d: f for f, d in functions.items()})
 
@@ -119,10 +131,49 @@ def _trig_squares(expr):
                                          * sp.sin(e.base.args[0]) ** (e.exp % 2)))
 
 
+_LIFT_MAX = 8
+"""The largest power of t :func:`_lifted` tries on one base."""
+
+
+def _lifted(expr, m, finite=True):
+    """tᵐ·expr carried into the expression's own structure — t²(1 + (a/t)²) as t² + a²,
+    t²·(b/t − c)² as (b − tc)², not multiplied out (an enclosure of a square stays ≥ 0 where its
+    expansion's does not) — and multiplied out where the structure does not take it (a power
+    of t stays outside); None if a negative power of t is left and ``finite``."""
+    if not expr.has(_T):
+        return _T ** m * expr
+    if expr.is_Add:
+        parts = [_lifted(term, m, finite) for term in expr.args]
+        return None if any(p is None for p in parts) else sp.Add(*parts)
+    if expr.is_Pow and expr.exp.is_Integer and expr.exp > 0 and expr.base != _T:
+        # bⁿ·tᵐ = (t^d·b)ⁿ·t^{m − nd} with the least d that makes t^d·b finite (t^{m − nd} a
+        # negative power outside, if not ``finite``)
+        n = int(expr.exp)
+        d, inner = next(((d, p) for d in range(_LIFT_MAX + 1) if (p := _lifted(expr.base, d)) is not None),
+                        (None, None))
+        if inner is not None and (n * d <= m or not finite):
+            return inner ** n * _T ** (m - n * d)
+    if expr.is_Mul:
+        parts, left = [f for f in expr.args if not f.has(_T)], m
+        for f in (f for f in expr.args if f.has(_T)):
+            part = next(((d, p) for d in range(left + 1) if (p := _lifted(f, d)) is not None), None)
+            if part is None and not finite:
+                part = (left, _lifted(f, left, finite))
+            if part is None:
+                break
+            parts.append(part[1])
+            left -= part[0]
+        else:
+            return sp.Mul(*parts) * _T ** left
+    scaled = _expand(_T ** m * expr)
+    return None if finite and _negative_t_power(scaled) else scaled
+
+
 def _powers(expr, m_max=8):
     """Every Bʳ (r not a positive integer) whose base grows like a negative power of t as
     t^{−mr}·(t^m·B)ʳ with the least m (a multiple of r's denominator) that makes t^m·B finite
-    at t = 0: an identity for t > 0 (principal branch, t^m > 0)."""
+    at t = 0: an identity for t > 0 (principal branch, t^m > 0). t^m·B keeps B's structure
+    (:func:`_lifted`) unless B has sin or cos (whose squares cancel only multiplied out)."""
     def rewrite(e):
         base = _trig_squares(e.base)
         if not _negative_t_power(base):
@@ -130,7 +181,8 @@ def _powers(expr, m_max=8):
         for m in range(e.exp.q, m_max * e.exp.q + 1, e.exp.q):
             scaled = _trig_squares(_T ** m * base)
             if not _negative_t_power(scaled):
-                return _T ** (-m * e.exp) * sp.Pow(scaled, e.exp, evaluate=False)
+                kept = None if e.base.has(*_TRIG) else _lifted(e.base, m)
+                return _T ** (-m * e.exp) * sp.Pow(scaled if kept is None else kept, e.exp, evaluate=False)
         return e
     rule = lambda e: (e.is_Pow and e.exp.is_Rational and not (e.exp.is_Integer and e.exp > 0)
                       and e.base.has(_T) and e.base != _T)
@@ -153,9 +205,13 @@ def _gaussians(expr):
     """Each term tᵖ·exp(arg)·R with one exp of an unbounded argument that decays like
     exp(−a/t²) written R·gauss_tail(−p, t, a) (:class:`~synverify.proof.forms.gauss_tail`, an
     identity for t > 0): s³·exp(−(s − 2)²) with s = w/t is t⁻³w³·exp(−(w − 2t)²/t²), whose
-    natural enclosure is 0·∞ at t = 0 though it tends to 0; gauss_tail's encloses it."""
+    natural enclosure is 0·∞ at t = 0 though it tends to 0; gauss_tail's encloses it. Only the
+    terms with such an exp are multiplied out to find them."""
+    decays = lambda e: any(_unbounded(f.args[0]) for f in e.atoms(sp.exp))
+    terms = [part for term in sp.Add.make_args(expr)
+             for part in (sp.Add.make_args(_expand(term)) if decays(term) else (term,))]
     out = []
-    for term in sp.Add.make_args(_expand(expr)):
+    for term in terms:
         factors = sp.Mul.make_args(term)
         decaying = [f for f in factors if isinstance(f, sp.exp) and _unbounded(f.args[0])]
         a = _decay(decaying[0].args[0]) if len(decaying) == 1 else None
@@ -168,10 +224,18 @@ def _gaussians(expr):
     return sp.Add(*out)
 
 
-def _regular(expr, k):
-    """tᵏ·expr rewritten without negative powers of t, or None."""
-    scaled = _gaussians(_trig_squares(_powers(_T ** k * expr)))
-    return None if _negative_t_power(scaled) else scaled
+def _regular(expr, k, finite=True, structured=False):
+    """tᵏ·expr rewritten without negative powers of t, or None; with ``finite`` False the
+    rewriting as it comes, negative powers and all. Multiplied out, or with ``structured``
+    (and no sin or cos, whose squares cancel only multiplied out) tᵏ carried into expr's
+    structure (:func:`_lifted`)."""
+    if structured and not expr.has(*_TRIG):   # gauss_tail only where a negative power of t multiplies
+        scaled = _lifted(_powers(expr), k, finite)
+        scaled = None if scaled is None else sp.Add(*[_gaussians(term) if _negative_t_power(term) else term
+                                                       for term in sp.Add.make_args(scaled)])
+    else:
+        scaled = _gaussians(_trig_squares(_powers(_T ** k * expr)))
+    return None if scaled is None or (finite and _negative_t_power(scaled)) else scaled
 
 
 @dataclasses.dataclass
@@ -201,8 +265,10 @@ def _w_symbol(j):
     return _reserved(f"w{j}")
 
 
-def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
-    """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S. The additive terms
+def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset(), at=None, structured=False):
+    """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S (or k = ``at``, with
+    the negative powers of t that are left, for lower bounds; ``structured``: tᵏ carried into
+    E's structure, not multiplied out; both for :meth:`_Exterior.second_forms`). The additive terms
     free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
     multiplying a barrier out would lose its structure); the Piecewise-free others are
     rewritten together (so sin² + cos² cancels across terms), each Piecewise term branch by
@@ -237,11 +303,14 @@ def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
         else:
             scaled.append((dependent.xreplace(into), free))
     smooth = sp.Add(*smooth).xreplace(into)
-    for k in range(k_max + 1):
-        main = _regular(smooth, k)
-        if main is None or any(_regular(pw.args[-1][0].xreplace(into), k) is None for pw in pieces):
+    finite = at is None
+    for k in range(k_max + 1) if finite else (at,):
+        main = _regular(smooth, k, finite, structured)
+        if main is None or any(_regular(pw.args[-1][0].xreplace(into), k, finite, structured) is None
+                               for pw in pieces):
             continue
-        rewritten = [(_T ** k * d if not _negative_t_power(_expand(d)) else _regular(d, k), f) for d, f in scaled]
+        rewritten = [(_T ** k * d if not _negative_t_power(_expand(d)) else _regular(d, k, finite, structured), f)
+                     for d, f in scaled]
         if any(r is None for r, _ in rewritten):
             continue
         main += sp.Add(*[r * f for r, f in rewritten])
@@ -249,7 +318,7 @@ def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset()):
             branches = []
             for branch, cond in pw.args:
                 moved = branch.xreplace(into)
-                regular = _regular(moved, k)
+                regular = _regular(moved, k, finite, structured)
                 branches.append((regular if regular is not None else _T ** k * moved, cond.xreplace(into)))
             main += sp.Piecewise(*branches)
         return Compactified(k, main + _T ** k * fixed, w)
@@ -425,7 +494,8 @@ class _Form:
         trig = sorted((f for f in expr.atoms(*_TRIG) if _unbounded(f.args[0])), key=sp.default_sort_key)
         self.bounded = {_reserved(f"u{i}"): f for i, f in enumerate(trig)}
         expr = expr.xreplace({f: u for u, f in self.bounded.items()})
-        self.evaluator = _unbounded_twin(evaluator) if _needs_infinity(expr) else evaluator
+        infinite = _needs_infinity(expr) or _negative_t_power(expr)
+        self.evaluator = _unbounded_twin(evaluator) if infinite else evaluator
         rest = [c for j, c in enumerate(q.coordinates) if j not in S]
         symbols = [_T] + [comp.w[j] for j in S] + rest
         self.factors = [(y, table) for y, table in (factors or {}).items() if y in expr.free_symbols]
@@ -435,7 +505,8 @@ class _Form:
         self.arguments = (IntervalForm([table.g for _, table in self.factors], symbols, {}, self.evaluator)
                           if self.factors else None)
         self._expr, self._variables = expr, variables
-        self.smooth = not switching_functions([expr])  # the mean value theorem needs one branch
+        # the mean value theorem needs one branch, and a gradient finite on the box
+        self.smooth = not switching_functions([expr]) and not _negative_t_power(expr)
 
     @functools.cached_property
     def gradient(self):
@@ -749,6 +820,26 @@ class _Exterior:
                                 _Form(self.q, comp, S, self.batch or self.evaluator, self._factors))
         return self._forms[key]
 
+    def compactified(self, expr, S):
+        """The Compactified of tᵏ·expr on S with the least finite k (no form), or None."""
+        return compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors))
+
+    def second_form(self, expr, S, k):
+        """tᵏ·expr on S with tᵏ carried into expr's structure (:func:`_lifted`), and with the
+        negative powers of t that are left when k is below the least finite power (evaluated
+        with unbounded division; a term ≥ 0 that grows faster than tᵏ then encloses as
+        [a/t, ∞] near t = 0): a _Form for lower bounds only, or None."""
+        key = (S, expr, k, "structured")
+        if key not in self._forms:
+            comp = compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors), at=k, structured=True)
+            self._forms[key] = None if comp is None else _Form(self.q, comp, S, self.batch or self.evaluator,
+                                                               self._factors)
+        return self._forms[key]
+
+    def second_form_built(self, expr, S, k):
+        """The :meth:`second_form` if a box has needed it already, else None."""
+        return self._forms.get((S, expr, k, "structured"))
+
     def bound_factors(self, term, moving):
         """The term with each Piecewise factor F = f(g) free of the coordinates ``moving``
         (outside the box) that multiplies a non-constant factor — a smoothstep weight of a
@@ -855,7 +946,8 @@ class ExteriorResult:
                 "piecewise_resolved": f"{self.resolved} regions: every Piecewise condition decided on "
                                       "the whole region (mpmath.iv, its branch substituted)",
                 "dropped_terms": [{"term": term, "regions": n, "why": "≥ 0 branch by branch (sympy), "
-                                   "so left out of the lower bound"} for term, n in self.dropped.items()],
+                                   "so left out of the first form's lower bound (the second forms "
+                                   "keep it)"} for term, n in self.dropped.items()],
                 "floored_terms": [{"term": term, "lower_bound": low, "regions": n, "why": "free of the "
                                    "coordinates outside the box there: bounded below on the box ∩ 𝒳 by "
                                    "paving, replaced by that bound"} for term, (low, n) in self.floored.items()],
@@ -990,7 +1082,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         chart = _Chart(ext, region)
         resolved = chart.resolve(expr)
         result.resolved += not resolved.has(sp.Piecewise) and expr.has(sp.Piecewise)
-        kept, moving = [], {q.coordinates[j] for j in region.outside}
+        kept, dropped, moving = [], [], {q.coordinates[j] for j in region.outside}
         for term in _bounded_terms(ext, result, resolved, moving):
             if term.has(sp.Piecewise) and not term.free_symbols & moving:
                 low = ext.floor(term)
@@ -1000,21 +1092,42 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                     continue
             if not ext.carried(term, region.outside) and _nonnegative(term):
                 result.dropped[str(term)] = result.dropped.get(str(term), 0) + 1
+                dropped.append(term)
             else:
                 kept.append(term)
         comp, form = ext.form(sp.Add(*kept), region.outside)
-        if comp is None or comp.k < k_min:
+        whole = sp.Add(*kept, *dropped)
+        top = -1 if comp is None else comp.k
+        if dropped:   # the whole E may need a higher power than E_rest
+            top = max(top, getattr(ext.compactified(whole, region.outside), "k", -1))
+        if comp is None or top < k_min:
             return region.describe(names) + (": not compactifiable" if comp is None
-                                             else f": no growth (k = {comp.k})")
+                                             else f": no growth (k = {top})")
         key = ",".join(names[j] for j in region.outside)
         result.fallback += form.evaluator is not evaluator
-        lowest = [np.inf]
+        lowest, k_used = [np.inf], [top]
+        # the first form proves a box only after the second forms where its power is below
+        # the growth the rest of E shows (E_rest without its dropped terms, k = 0 < 1)
+        last = comp.k < max(k_min, 1) <= top
+        # second forms, each compiled when a box first needs it: tᵏ·E carried into E's
+        # structure, on the boxes the first form leaves; and where tᵏ·E tends to 0 at t = 0 (a
+        # slow term vanishing beside a fast one) lower powers t^{k−1}·E, …, t·E (growth kept),
+        # on the boxes left that touch t = 0 where the first form's bound on the face t = 0 is
+        # not positive either (splitting cannot help that form there). They keep the dropped
+        # terms: unbounded division carries them (a term ≥ 0 encloses as [a, ∞])
+        second = {j: functools.partial(ext.second_form, whole, region.outside, j)
+                  for j in range(top, max(k_min, 1) - 1, -1)}
+        second_built = lambda: [f for j in second if (f := ext.second_form_built(whole, region.outside, j))]
 
         def solve(max_boxes, deadline):
             complete, boxes, witness = paving.run(max_boxes, deadline)
             if complete and np.isfinite(lowest[0]):  # a region 𝒳 misses (every box "out") sets no power
-                result.k[key] = min(result.k.get(key, comp.k), comp.k)
+                result.k[key] = min(result.k.get(key, k_used[0]), k_used[0])
                 result.lower_bound = min(result.lower_bound, lowest[0])
+            if any(f.evaluator.batch for f in second_built()):
+                # a region its first pass leaves goes on WIDE_BATCH boxes per call: its second
+                # forms (crival) then judge many boxes per call, not one
+                paving.batch = WIDE_BATCH
             return complete, boxes, witness
 
         def test(A, B, depths):
@@ -1028,7 +1141,31 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
             if len(inside):
                 low[inside], high[inside] = form.bounds_of(chart, A[inside], B[inside])
             with np.errstate(invalid="ignore"):
-                proved = low > 0
+                first = (low > 0) & (comp.k >= k_min)
+                proved = first & (not last)
+                if proved.any():
+                    k_used[0] = min(k_used[0], comp.k)
+                stuck = None   # the boxes at t = 0 whose face the first form does not decide
+                turn = inside[np.asarray(depths)[inside] % d == 0]   # once per round of halvings
+                for j, make in second.items():
+                    rows = turn[~proved[turn]]
+                    if j < top and not last:
+                        if stuck is None:
+                            stuck = np.zeros(n, bool)
+                            at_zero = rows[A[rows, region.lead] <= 0]
+                            if len(at_zero):
+                                face = B[at_zero].copy()
+                                face[:, region.lead] = 0.0
+                                stuck[at_zero] = ~(form.bounds_of(chart, A[at_zero], face)[0] > 0)
+                        rows = rows[stuck[rows]]
+                    if len(rows) and make() is not None:
+                        bound = make().bounds_of(chart, A[rows], B[rows])[0]
+                        done = bound > 0
+                        proved[rows[done]], low[rows[done]] = True, bound[done]
+                        k_used[0] = min(k_used[0], j) if done.any() else k_used[0]
+                if last and (first & ~proved).any():
+                    k_used[0] = min(k_used[0], comp.k)
+                    proved |= first
                 candidate = ~proved & ((np.asarray(depths) % d == 0) | (high <= 0))
             if proved[inside].any():
                 lowest[0] = min(lowest[0], float(low[inside][proved[inside]].min()))
