@@ -736,6 +736,52 @@ class _Chart:
         return Z
 
 
+class _SecondForms:
+    """The second forms of tᵏ·E on one region, for the boxes its first form leaves (each
+    compiled when a box first needs it, :meth:`_Exterior.second_form`): tᵏ·E carried into E's
+    structure at the top power, tried on every box left; and, where tᵏ·E tends to 0 at t = 0 (a
+    slow term vanishing beside a fast one), the lower powers down to ``bottom`` with the
+    negative powers of t they leave, tried on the boxes left that touch t = 0 where the first
+    form does not decide the box's face t = 0 either (splitting cannot help it there). Every
+    one is tᵏ'·E for t > 0, so a box it decides has E's sign."""
+
+    def __init__(self, ext, chart, expr, first, top, bottom):
+        self.ext, self.chart, self.expr, self.first = ext, chart, expr, first
+        self.powers = range(top, bottom - 1, -1)
+
+    def form(self, j, build=True):
+        S = self.chart.region.outside
+        return self.ext.second_form(self.expr, S, j) if build else self.ext.second_form_built(self.expr, S, j)
+
+    def batch(self) -> bool:
+        """Whether a form built so far judges many boxes per call."""
+        return any((f := self.form(j, build=False)) is not None and f.evaluator.batch for j in self.powers)
+
+    def decide(self, A, B, rows, decided, stuck_faces=True):
+        """{row: (low, high, power)} for the boxes ``rows`` (of A, B) that a second form decides
+        (``decided(low, high)``, arrays -> mask); ``stuck_faces`` False tries the lower powers on
+        every row as the top one."""
+        out, lead, stuck = {}, self.chart.region.lead, None
+        for j in self.powers:
+            left = np.array([r for r in rows if r not in out], int)
+            if j < self.powers[0] and stuck_faces and len(left):
+                if stuck is None:
+                    at_zero = rows[A[rows, lead] <= 0]
+                    stuck = set()
+                    if len(at_zero):
+                        face = B[at_zero].copy()
+                        face[:, lead] = 0.0
+                        stuck = set(at_zero[~decided(*self.first.bounds_of(self.chart, A[at_zero], face))])
+                left = np.array([r for r in left if r in stuck], int)
+            if not len(left) or self.form(j) is None:
+                continue
+            low, high = self.form(j).bounds_of(self.chart, A[left], B[left])
+            for r, lo, hi, ok in zip(left, low, high, decided(low, high)):
+                if ok:
+                    out[r] = (lo, hi, j)
+        return out
+
+
 def _nonnegative(term) -> bool:
     """sympy proves the term ≥ 0 for real coordinates: every Piecewise branch, structurally."""
     folded = sp.piecewise_fold(term)
@@ -1109,22 +1155,16 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
         # the first form proves a box only after the second forms where its power is below
         # the growth the rest of E shows (E_rest without its dropped terms, k = 0 < 1)
         last = comp.k < max(k_min, 1) <= top
-        # second forms, each compiled when a box first needs it: tᵏ·E carried into E's
-        # structure, on the boxes the first form leaves; and where tᵏ·E tends to 0 at t = 0 (a
-        # slow term vanishing beside a fast one) lower powers t^{k−1}·E, …, t·E (growth kept),
-        # on the boxes left that touch t = 0 where the first form's bound on the face t = 0 is
-        # not positive either (splitting cannot help that form there). They keep the dropped
-        # terms: unbounded division carries them (a term ≥ 0 encloses as [a, ∞])
-        second = {j: functools.partial(ext.second_form, whole, region.outside, j)
-                  for j in range(top, max(k_min, 1) - 1, -1)}
-        second_built = lambda: [f for j in second if (f := ext.second_form_built(whole, region.outside, j))]
+        # the second forms keep the dropped terms (unbounded division carries them: a term ≥ 0
+        # encloses as [a, ∞]) and stop at t·E (growth kept)
+        second = _SecondForms(ext, chart, whole, form, top, max(k_min, 1))
 
         def solve(max_boxes, deadline):
             complete, boxes, witness = paving.run(max_boxes, deadline)
             if complete and np.isfinite(lowest[0]):  # a region 𝒳 misses (every box "out") sets no power
                 result.k[key] = min(result.k.get(key, k_used[0]), k_used[0])
                 result.lower_bound = min(result.lower_bound, lowest[0])
-            if any(f.evaluator.batch for f in second_built()):
+            if second.batch():
                 # a region its first pass leaves goes on WIDE_BATCH boxes per call: its second
                 # forms (crival) then judge many boxes per call, not one
                 paving.batch = WIDE_BATCH
@@ -1145,24 +1185,10 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                 proved = first & (not last)
                 if proved.any():
                     k_used[0] = min(k_used[0], comp.k)
-                stuck = None   # the boxes at t = 0 whose face the first form does not decide
                 turn = inside[np.asarray(depths)[inside] % d == 0]   # once per round of halvings
-                for j, make in second.items():
-                    rows = turn[~proved[turn]]
-                    if j < top and not last:
-                        if stuck is None:
-                            stuck = np.zeros(n, bool)
-                            at_zero = rows[A[rows, region.lead] <= 0]
-                            if len(at_zero):
-                                face = B[at_zero].copy()
-                                face[:, region.lead] = 0.0
-                                stuck[at_zero] = ~(form.bounds_of(chart, A[at_zero], face)[0] > 0)
-                        rows = rows[stuck[rows]]
-                    if len(rows) and make() is not None:
-                        bound = make().bounds_of(chart, A[rows], B[rows])[0]
-                        done = bound > 0
-                        proved[rows[done]], low[rows[done]] = True, bound[done]
-                        k_used[0] = min(k_used[0], j) if done.any() else k_used[0]
+                for r, (lo, _, j) in second.decide(A, B, turn[~proved[turn]], lambda lo, hi: lo > 0,
+                                                   stuck_faces=not last).items():
+                    proved[r], low[r], k_used[0] = True, lo, min(k_used[0], j)
                 if last and (first & ~proved).any():
                     k_used[0] = min(k_used[0], comp.k)
                     proved |= first
