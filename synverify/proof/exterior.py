@@ -1164,10 +1164,6 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
             if complete and np.isfinite(lowest[0]):  # a region 𝒳 misses (every box "out") sets no power
                 result.k[key] = min(result.k.get(key, k_used[0]), k_used[0])
                 result.lower_bound = min(result.lower_bound, lowest[0])
-            if second.batch():
-                # a region its first pass leaves goes on WIDE_BATCH boxes per call: its second
-                # forms (crival) then judge many boxes per call, not one
-                paving.batch = WIDE_BATCH
             return complete, boxes, witness
 
         def test(A, B, depths):
@@ -1189,6 +1185,8 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                 for r, (lo, _, j) in second.decide(A, B, turn[~proved[turn]], lambda lo, hi: lo > 0,
                                                    stuck_faces=not last).items():
                     proved[r], low[r], k_used[0] = True, lo, min(k_used[0], j)
+                if second.batch():   # from the first second form in crival on: many boxes per call
+                    paving.batch = WIDE_BATCH
                 if last and (first & ~proved).any():
                     k_used[0] = min(k_used[0], comp.k)
                     proved |= first
