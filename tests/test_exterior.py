@@ -359,3 +359,25 @@ def test_a_lower_power_does_not_prove_a_V_that_goes_negative():
     q = _line("huber-negative", V=V)
     result = exterior_positive(q, q.V, q.compiled().V, PavingBudget(max_boxes=20_000), k_min=0)
     assert result.status == "refuted" and float(q.compiled().V(result.witness[None])[0]) < 0
+
+
+def test_a_gaussian_of_a_sum_of_squares_is_a_gauss_tail():
+    """x³·exp(−x² − (y − 2)²) where x and y both leave the box: the exponent is a sum of
+    negative squares, so t·E is gauss_tail(2, t, (t·x)² + (t·y − 2t)²)-shaped (enclosed, → 0),
+    not 0·∞; and the rewrite equals t·E at random far points (40-digit mpmath)."""
+    q = _quad("gauss2", V=(x ** 2 + y ** 2 + th ** 2) / 2)
+    E = x ** 3 * sp.exp(-x ** 2 - (y - 2) ** 2)
+    comp = compactify(E, q, (0, 1))
+    assert comp.expr.has(gauss_tail) and not any(isinstance(f, sp.exp) for f in comp.expr.atoms(sp.exp))
+    explicit = comp.expr.replace(lambda e: isinstance(e, gauss_tail),
+                                 lambda e: e.args[1] ** -e.args[0] * sp.exp(-e.args[2] / e.args[1] ** 2))
+    w0, w1 = comp.w[0], comp.w[1]
+    compact = sp.lambdify((_T, w0, w1, th), explicit, "mpmath")
+    direct = sp.lambdify((x, y), E, "mpmath")
+    rng = np.random.default_rng(5)
+    with mpmath.workdps(40):
+        for _ in range(100):
+            t = mpmath.mpf(rng.uniform(0.05, 1 / 3))
+            a, b = (mpmath.mpf(v) for v in rng.uniform(-1, 1, 2))
+            want = t ** comp.k * direct(a / t, b / t)
+            assert abs(compact(t, a, b, mpmath.mpf(0)) - want) <= mpmath.mpf(10) ** -30 * (1 + abs(want))

@@ -190,15 +190,21 @@ def _powers(expr, m_max=8):
 
 
 def _decay(arg):
-    """a with exp(arg) = exp(−a/t²), a ≥ 0 and finite at t = 0, or None: arg = c·B² (c < 0)
-    gives a = −c·(t·B)², a square. Any other exponent is left as it is: −t²·arg may be < 0
-    (eˣ as x → +∞), where gauss_tail has no finite enclosure and the natural one decides."""
-    c, rest = arg.as_coeff_Mul()
-    if c < 0 and rest.is_Pow and rest.exp == 2:
-        scaled = _expand(_T * rest.base)
-        if not _negative_t_power(scaled):
-            return -c * scaled ** 2
-    return None
+    """a with exp(arg) = exp(−a/t²), a ≥ 0 and finite at t = 0, or None: arg = Σ cᵢ·Bᵢ² (every
+    cᵢ < 0: exp(−|y − p|²) too) gives a = Σ −cᵢ·(t·Bᵢ)², a sum of squares. Any other exponent
+    is left as it is: −t²·arg may be < 0 (eˣ as x → +∞), where gauss_tail has no finite
+    enclosure and the natural one decides."""
+    parts = []
+    for term in sp.Add.make_args(arg):
+        c, rest = term.as_coeff_Mul()   # rest = B² as B², or as a product of even powers (w²/t²)
+        factors = sp.Mul.make_args(rest)
+        if not (c < 0 and all(f.is_Pow and f.exp.is_Integer and f.exp.is_even for f in factors)):
+            return None
+        scaled = _expand(_T * sp.Mul(*[f.base ** (f.exp // 2) for f in factors]))
+        if _negative_t_power(scaled):
+            return None
+        parts.append(-c * scaled ** 2)
+    return sp.Add(*parts)
 
 
 def _gaussians(expr):
