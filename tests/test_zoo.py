@@ -205,16 +205,26 @@ def test_where_the_disk_barrier_acts_there_is_no_critical_point():
 
 
 QUICK_FAST = {"quartic", "sextic", "trig-well", "angle", "torus"}
+PROVED_AT_QUICK = {"quartic", "sextic", "trig-well", "angle", "torus", "rotating-drift", "huber-bump",
+                   "gaussian-bump"}
+"""The designs whose every condition the quick budget proves (docs/zoo.md has the standard's)."""
+
+
 def _quick_case(name):
     return pytest.param(name, marks=[] if name in QUICK_FAST else [pytest.mark.slow])
 
 
 @pytest.mark.parametrize("name", [_quick_case(n) for n in NAMES])
 def test_synverify_falsifies_no_condition_of_a_correct_design(name):
+    """No condition of a correct design is falsified, C3 is proved (every design carries its
+    dissipation), and on the designs of PROVED_AT_QUICK every condition is proved."""
     results = verify_quadruple(design(name).quadruple, budget("quick"), 0)
     statuses = {c: r.status for c, r in results.items()}
     assert Verdict.FALSIFIED not in statuses.values(), {c: r.message for c, r in results.items()}
-    assert results["C3"].status == Verdict.PROVED            # every design carries its dissipation
+    assert results["C3"].status == Verdict.PROVED
+    if name in PROVED_AT_QUICK:
+        assert set(statuses.values()) == {Verdict.PROVED}, {c: r.message for c, r in results.items()
+                                                           if r.status != Verdict.PROVED}
 
 
 def test_the_sextic_C2_has_an_exact_SOS_certificate():
