@@ -549,3 +549,22 @@ def test_a_stored_undesired_point_that_is_a_desired_one_mod_two_pi_is_refused():
     undesired (compared without reducing φ mod 2π, it passed as one)."""
     zero = krawczyk_zero(_angle_quadruple(), np.array([2 * math.pi, 0.0]))
     assert not zero.ok and "contains a point of 𝒜" in zero.text
+
+
+def test_exterior_powers_other_than_the_stored_ones_still_recheck(circle_quick_json):
+    """A region's recorded power is the least of the exterior's forms that decided its boxes,
+    which depends on the evaluator (arb in the verification, crival in the re-run): the re-run
+    must show the claim (tᵏV ≥ α with k ≥ 1), not the same powers; it says when they differ.
+    A changed region count still fails."""
+    data = json.loads(circle_quick_json.read_text(encoding="utf-8"))
+    c1 = data["quadruples"]["hybrid"]["conditions"]["C1"]
+    assert c1["status"] == "proved" and c1["argument_kind"] == "exterior"
+    edited = copy.deepcopy(data)
+    powers = edited["quadruples"]["hybrid"]["conditions"]["C1"]["interval_engine_outside_box"]["scaling_powers"]
+    for region in powers:
+        powers[region] += 1
+    claim = recheck_one(edited, "hybrid", "C1")
+    assert claim.ok, claim.failure()
+    assert any("other than the stored ones" in step.text for step in claim.steps)
+    edited["quadruples"]["hybrid"]["conditions"]["C1"]["interval_engine_outside_box"]["regions_proved"] -= 1
+    assert not recheck_one(edited, "hybrid", "C1").ok

@@ -526,11 +526,14 @@ def exterior(s, q, claim, stored, key, *, growth):
     holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
                                                            and outside.lower_bound > 0))
     summary = outside.summary()
-    differs = [f for f in ("status", "regions", "regions_proved", "scaling_powers")
-               if stored.get(f) != summary[f]]
+    # a region's power is the least of the forms that decided its boxes, which depends on the
+    # evaluator: the re-run must show the claim (growth: k ≥ 1), not the same powers
+    differs = [f for f in ("status", "regions", "regions_proved") if stored.get(f) != summary[f]]
     text = (f"the compactified exterior, re-run: tᵏV {'≥ %.4g' % outside.lower_bound if growth else '> 0'}"
             f" on {outside.proved_regions} of {outside.regions} regions outside the search box"
-            + (f" with k ≥ {min(powers)}" if growth and powers else ""))
+            + (f" with k ≥ {min(powers)}" if growth and powers else "")
+            + ("" if stored.get("scaling_powers") == summary["scaling_powers"] else
+               " (regions' powers other than the stored ones: other boxes decided by other forms)"))
     claim.add(*exterior_kind(stored, outside), holds and not differs,
               text + ("" if not differs else f"; {key} differs in {', '.join(differs)}"))
 
