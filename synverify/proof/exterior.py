@@ -274,7 +274,7 @@ def _w_symbol(j):
 def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset(), at=None, structured=False):
     """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S (or k = ``at``, with
     the negative powers of t that are left, for lower bounds; ``structured``: tᵏ carried into
-    E's structure, not multiplied out; both for :meth:`_Exterior.second_forms`). The additive terms
+    E's structure, not multiplied out; both for :meth:`_Exterior.second_form`). The additive terms
     free of S's coordinates stay whole (tᵏ·term: they are bounded where z_{∖S} is, and
     multiplying a barrier out would lose its structure); the Piecewise-free others are
     rewritten together (so sin² + cos² cancels across terms), each Piecewise term branch by
@@ -767,25 +767,30 @@ class _SecondForms:
         """{row: (low, high, power)} for the boxes ``rows`` (of A, B) that a second form decides
         (``decided(low, high)``, arrays -> mask); ``stuck_faces`` False tries the lower powers on
         every row as the top one."""
-        out, lead, stuck = {}, self.chart.region.lead, None
+        out, left, stuck = {}, np.ones(len(rows), bool), None
         for j in self.powers:
-            left = np.array([r for r in rows if r not in out], int)
-            if j < self.powers[0] and stuck_faces and len(left):
-                if stuck is None:
-                    at_zero = rows[A[rows, lead] <= 0]
-                    stuck = set()
-                    if len(at_zero):
-                        face = B[at_zero].copy()
-                        face[:, lead] = 0.0
-                        stuck = set(at_zero[~decided(*self.first.bounds_of(self.chart, A[at_zero], face))])
-                left = np.array([r for r in left if r in stuck], int)
-            if not len(left) or self.form(j) is None:
+            use = left.copy()
+            if j < self.powers[0] and stuck_faces:
+                stuck = self._stuck(A, B, rows, decided) if stuck is None else stuck
+                use &= stuck
+            if not use.any() or self.form(j) is None:
                 continue
-            low, high = self.form(j).bounds_of(self.chart, A[left], B[left])
-            for r, lo, hi, ok in zip(left, low, high, decided(low, high)):
-                if ok:
-                    out[r] = (lo, hi, j)
+            low, high = self.form(j).bounds_of(self.chart, A[rows[use]], B[rows[use]])
+            ok = decided(low, high)
+            out.update({r: (lo, hi, j) for r, lo, hi in zip(rows[use][ok], low[ok], high[ok])})
+            left[np.flatnonzero(use)[ok]] = False
         return out
+
+    def _stuck(self, A, B, rows, decided):
+        """Mask of the ``rows`` whose box touches t = 0 and whose face t = 0 the first form
+        does not decide."""
+        lead = self.chart.region.lead
+        stuck = A[rows, lead] <= 0
+        if stuck.any():
+            face = B[rows[stuck]].copy()
+            face[:, lead] = 0.0
+            stuck[stuck] = ~decided(*self.first.bounds_of(self.chart, A[rows[stuck]], face))
+        return stuck
 
 
 def _nonnegative(term) -> bool:
