@@ -793,8 +793,10 @@ class _SecondForms:
         return stuck
 
 
+@functools.lru_cache(maxsize=4096)
 def _nonnegative(term) -> bool:
-    """sympy proves the term ≥ 0 for real coordinates: every Piecewise branch, structurally."""
+    """sympy proves the term ≥ 0 for real coordinates: every Piecewise branch, structurally
+    (remembered: the regions of one set S ask it of the same terms)."""
     folded = sp.piecewise_fold(term)
     branches = [b for b, _ in folded.args] if isinstance(folded, sp.Piecewise) else [folded]
     real = {s: sp.Dummy(str(s), real=True) for s in term.free_symbols}
@@ -879,7 +881,10 @@ class _Exterior:
 
     def compactified(self, expr, S):
         """The Compactified of tᵏ·expr on S with the least finite k (no form), or None."""
-        return compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors))
+        key = (S, expr, "compactified")
+        if key not in self._forms:
+            self._forms[key] = compactify(expr, self.q, S, parameters={}, whole=frozenset(self._factors))
+        return self._forms[key]
 
     def second_form(self, expr, S, k):
         """tᵏ·expr on S with tᵏ carried into expr's structure (:func:`_lifted`), and with the
