@@ -17,8 +17,10 @@ What it adds to any pytest run where synverify is installed:
   quadruple (both constructions are optional in a design file);
 - hypothesis profiles :data:`PROFILE_CI` (derandomized, no example database, no deadline, few
   examples, no explain phase: it traces every line while a failure shrinks, about a fifth of a
-  failing suite's time) and :data:`PROFILE_THOROUGH` (many examples, random), which ``--hypothesis-profile
-  thorough`` selects. :func:`load_ci_profile` loads the CI profile unless a profile was chosen
+  failing suite's time), :data:`PROFILE_SMOKE` (the same with a quarter of the examples: a
+  pre-commit check that the suite runs on a design and catches a gross break) and
+  :data:`PROFILE_THOROUGH` (many examples, random), which ``--hypothesis-profile thorough``
+  selects. :func:`load_ci_profile` loads the CI profile unless a profile was chosen
   already, so that a run is reproducible: the plugin calls it when a ``--synverify-*`` option is
   given, and synverify's own suites (``synverify.properties``, the repository's) from their
   conftest; ``--hypothesis-profile synverify-ci`` chooses it anywhere.
@@ -59,7 +61,8 @@ import pytest
 from hypothesis import HealthCheck, Phase, settings
 
 __all__ = ["OPTION_CONFIG", "OPTION_PRESET", "OPTION_BREAK", "INI_AUTO_CI", "DEFAULT_PRESET", "BREAKS",
-           "PROFILE_CI", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "THOROUGH_MAX_EXAMPLES",
+           "PROFILE_CI", "PROFILE_SMOKE", "PROFILE_THOROUGH", "CI_MAX_EXAMPLES", "SMOKE_MAX_EXAMPLES",
+           "THOROUGH_MAX_EXAMPLES",
            "QUADRUPLES", "MARKER_NEEDS", "examples", "apply_break", "quadruple_or_skip",
            "design_source", "navigation_parameters_or_skip", "load_ci_profile"]
 
@@ -76,17 +79,24 @@ BREAKS = {
 """Deliberate breaks of a design, for testing that the properties catch them."""
 
 PROFILE_CI = "synverify-ci"
+PROFILE_SMOKE = "synverify-smoke"
 PROFILE_THOROUGH = "thorough"
 CI_MAX_EXAMPLES = 100
+SMOKE_MAX_EXAMPLES = 25
 THOROUGH_MAX_EXAMPLES = 1000
 
 QUADRUPLES = ("hybrid", "smooth", "backstepping")
 MARKER_NEEDS = "synverify_needs"
 
-settings.register_profile(PROFILE_CI, derandomize=True, database=None, deadline=None,
-                          phases=[p for p in Phase if p is not Phase.explain],
-                          print_blob=True, max_examples=CI_MAX_EXAMPLES,
-                          suppress_health_check=[HealthCheck.too_slow])
+def _register_reproducible(name, max_examples):
+    settings.register_profile(name, derandomize=True, database=None, deadline=None,
+                              phases=[p for p in Phase if p is not Phase.explain],
+                              print_blob=True, max_examples=max_examples,
+                              suppress_health_check=[HealthCheck.too_slow])
+
+
+_register_reproducible(PROFILE_CI, CI_MAX_EXAMPLES)
+_register_reproducible(PROFILE_SMOKE, SMOKE_MAX_EXAMPLES)
 settings.register_profile(PROFILE_THOROUGH, deadline=None, max_examples=THOROUGH_MAX_EXAMPLES,
                           suppress_health_check=[HealthCheck.too_slow])
 

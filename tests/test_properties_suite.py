@@ -7,8 +7,10 @@ The repository's navigation-only suite (``properties/``) is checked on its broke
 The package's suite on the paper preset itself is ``properties/test_generic.py`` of this very
 run (the README's ``pytest`` runs both folders), so it is not run again in a subprocess here.
 
-Every case is a ``python -m pytest`` subprocess under the CI profile (derandomized); the cases
-run concurrently, a few at a time.
+Every case is a ``python -m pytest`` subprocess under the smoke profile (the CI profile's
+settings, derandomized, with a quarter of its examples: what is tested here is the plugin and
+that each break is caught, not the examples' number; the CI profile's runs are this very run's
+``properties/``); the cases run concurrently, a few at a time.
 """
 
 import os
@@ -23,6 +25,7 @@ from types import SimpleNamespace
 import pytest
 
 from synverify.navigation.params import preset
+from synverify.pytest_plugin import PROFILE_SMOKE
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -100,8 +103,8 @@ def runs(tmp_path_factory):
     while pending or running:
         while pending and len(running) < CONCURRENT:
             name, (where, args) = pending.pop(0)
-            command = [sys.executable, "-m", "pytest", "-p", "no:cacheprovider",
-                       *(a.format(**files) for a in args)]
+            command = [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "--hypothesis-profile",
+                       PROFILE_SMOKE, *(a.format(**files) for a in args)]
             out, err = (open(logs / f"{name}.{k}", "w+", encoding="utf-8") for k in ("out", "err"))
             running[name] = (time.monotonic(), out, err, subprocess.Popen(
                 command, cwd=cwds[where], env=envs[where], stdout=out, stderr=err, text=True))

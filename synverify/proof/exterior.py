@@ -1069,6 +1069,11 @@ class _Paving:
 
 WIDE_BATCH = 256
 """Boxes a batch evaluator judges per call in one region (regions are small: a few thousand boxes)."""
+NARROW_BATCH = 64
+"""Boxes a box-by-box evaluator (arb) judges per call: the call's own work (𝒳's states, the
+masks, the witness candidates) shared by many boxes; a complete region's tree is the same for
+any batch (every box of it is judged), so only a stop may fall elsewhere. Paper's Ψ exterior,
+42 602 boxes: 15.2 s one by one, 5.4–8.0 s by 64."""
 
 
 FIRST_PASS = 2000
@@ -1230,7 +1235,7 @@ def exterior_positive(q, expr, margin, budget=PavingBudget(), k_min=1, evaluator
                     out.append(("split", low[k]))
             return out
 
-        paving = _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if form.evaluator.batch else 1)
+        paving = _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if form.evaluator.batch else NARROW_BATCH)
         return solve
 
     _each_region(regions(q), budget, result, prepare)
@@ -1279,7 +1284,7 @@ def exterior_nonzero(q, exprs, budget=PavingBudget(), coordinates=None, evaluato
             return [("done", 0.0) if d else ("split", float(k)) for d, k in zip(done, keys)]
 
         batch = any(form.evaluator.batch for form in forms)
-        return _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if batch else 1).run
+        return _Paving(test, *chart.box, budget.max_depth, WIDE_BATCH if batch else NARROW_BATCH).run
 
     _each_region([r for r in regions(q) if wanted is None or set(r.outside) <= wanted], budget, result,
                  prepare)
