@@ -212,7 +212,7 @@ def _equilibrium_exactly(q, a):
         exact = lambda v: sp.Rational(repr(float(v)))
         values = {s: exact(v) for s, v in q.parameters.items()}
         values.update({c: exact(v) for c, v in zip(q.coordinates, a)})
-        at = [sp.sympify(e).subs(values) for e in q.closed_loop]
+        at = [sp.sympify(e).xreplace(values) for e in q.closed_loop]   # numbers evaluate as built
         cache[key] = all(v == 0 or sp.simplify(v) == 0 for v in at)
     return cache[key]
 

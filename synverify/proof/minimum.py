@@ -18,7 +18,7 @@ def _exact_zero(expr, q, point) -> bool:
     """expr = 0 exactly at the point (coordinates and parameters read as the decimals written)."""
     values = {s: sp.nsimplify(repr(float(v)), rational=True) for s, v in q.parameters.items()}
     values.update({c: sp.nsimplify(repr(float(v)), rational=True) for c, v in zip(q.coordinates, point)})
-    at = sp.sympify(expr).subs(values)
+    at = sp.sympify(expr).xreplace(values)   # numbers evaluate as built (subs: 100× the time)
     return bool(at == 0 or sp.simplify(at) == 0)
 
 
