@@ -8,7 +8,10 @@ the regions that used the most, with the share of the total. On the paper and tw
 presets the regions where only θ leaves the box take most of it: there sin θ and cos θ of
 θ = 1/t are independent symbols in [−1, 1] on every box reaching t = 0.
 
-Run: ``python benchmarks/bench_exterior_regions.py [paper|two-obstacles] [--top 10]``.
+``--batch N``: the boxes arb judges per call (``exterior.NARROW_BATCH``; 1 is box by box, as
+before it): the same boxes, the same regions, other seconds.
+
+Run: ``python benchmarks/bench_exterior_regions.py [paper|two-obstacles] [--top 10] [--batch 64]``.
 """
 
 import argparse
@@ -47,7 +50,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("preset", nargs="?", default="paper", choices=("paper", "two-obstacles"))
     parser.add_argument("--top", type=int, default=10)
+    parser.add_argument("--batch", type=int, default=exterior.NARROW_BATCH)
     args = parser.parse_args()
+    exterior.NARROW_BATCH = args.batch
     q = preset_design(args.preset, proofs=False).quadruple("hybrid")
     used = collections.defaultdict(lambda: [0, 0.0])
     exterior._each_region = counted(used)
@@ -55,7 +60,7 @@ def main():
     result = exterior_zero_free(q, PavingBudget(max_boxes=200_000, seconds=None))
     total = time.process_time() - start
     print(f"{args.preset}: exterior {result.status}, {result.boxes:,} boxes, {total:.1f} s CPU, "
-          f"{result.regions} regions")
+          f"{result.regions} regions, {args.batch} boxes per call")
     names = [str(c) for c in q.coordinates]
     for region, (boxes, seconds) in sorted(used.items(), key=lambda kv: -kv[1][0])[:args.top]:
         print(f"  {region.describe(names):50s} {boxes:8,} boxes ({boxes / max(result.boxes, 1):6.1%})"
