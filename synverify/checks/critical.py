@@ -5,11 +5,10 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-import sympy as sp
 from flint import arb
 
 from ..model.domain import domain_axes
-from ..model.identity import check_identity
+from ..model.identity import check_identity, zero_at
 from ..proof.batch import CRIVAL
 from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import critical_forms, exterior_zero_free
@@ -209,11 +208,7 @@ def _equilibrium_exactly(q, a):
     cache = q.cache.setdefault("exact_equilibria", {})
     key = tuple(map(float, a))
     if key not in cache:
-        exact = lambda v: sp.Rational(repr(float(v)))
-        values = {s: exact(v) for s, v in q.parameters.items()}
-        values.update({c: exact(v) for c, v in zip(q.coordinates, a)})
-        at = [sp.sympify(e).xreplace(values) for e in q.closed_loop]   # numbers evaluate as built
-        cache[key] = all(v == 0 or sp.simplify(v) == 0 for v in at)
+        cache[key] = all(zero_at(e, q, a) for e in q.closed_loop)
     return cache[key]
 
 

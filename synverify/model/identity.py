@@ -21,7 +21,22 @@ import sympy as sp
 
 from .compiled import cached_answer, lambdify
 
-__all__ = ["Identity", "check_identity", "reduces_to_zero"]
+__all__ = ["Identity", "check_identity", "reduces_to_zero", "as_written", "zero_at"]
+
+
+def as_written(value) -> sp.Rational:
+    """A float as the exact decimal it prints as (0.1 + 0.2 is 0.30000000000000004, not 3/10)."""
+    return sp.Rational(repr(float(value)))
+
+
+def zero_at(expr, q, point) -> bool:
+    """expr = 0 exactly at the point, its coordinates and q's parameters read :func:`as_written`:
+    the rationals evaluate as the tree is rebuilt (``xreplace``; ``subs`` takes 100× the time),
+    what does not reduce goes to ``simplify``, and what stays unreduced is not shown (False)."""
+    values = {s: as_written(v) for s, v in q.parameters.items()}
+    values.update({c: as_written(v) for c, v in zip(q.coordinates, point)})
+    at = sp.sympify(expr).xreplace(values)
+    return bool(at == 0 or sp.simplify(at) == 0)
 
 
 @dataclasses.dataclass(frozen=True)

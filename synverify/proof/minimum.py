@@ -7,19 +7,12 @@ import numpy as np
 import sympy as sp
 
 from ..model.domain import box_scale
+from ..model.identity import zero_at
 from .engine import interval_forms
 from .forms import ARB
 
 __all__ = ["lagrangian", "stationary_lagrangian", "manifold_lagrangian", "hessian_form", "local_minimum_box",
            "near_desired_of"]
-
-
-def _exact_zero(expr, q, point) -> bool:
-    """expr = 0 exactly at the point (coordinates and parameters read as the decimals written)."""
-    values = {s: sp.nsimplify(repr(float(v)), rational=True) for s, v in q.parameters.items()}
-    values.update({c: sp.nsimplify(repr(float(v)), rational=True) for c, v in zip(q.coordinates, point)})
-    at = sp.sympify(expr).xreplace(values)   # numbers evaluate as built (subs: 100× the time)
-    return bool(at == 0 or sp.simplify(at) == 0)
 
 
 def _multipliers(q, a):
@@ -44,7 +37,7 @@ def stationary_lagrangian(q, a):
     exactly (sympy, rational values), or None."""
     L = lagrangian(q, _multipliers(q, a))
     grad = [sp.diff(L, c) for c in q.coordinates]
-    if not (_exact_zero(L, q, a) and all(_exact_zero(g, q, a) for g in grad)):
+    if not (zero_at(L, q, a) and all(zero_at(g, q, a) for g in grad)):
         return None
     return L
 
