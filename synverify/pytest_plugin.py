@@ -88,7 +88,9 @@ THOROUGH_MAX_EXAMPLES = 1000
 QUADRUPLES = ("hybrid", "smooth", "backstepping")
 MARKER_NEEDS = "synverify_needs"
 
+
 def _register_reproducible(name, max_examples):
+    """A derandomized profile without example database, deadline or explain phase."""
     settings.register_profile(name, derandomize=True, database=None, deadline=None,
                               phases=[p for p in Phase if p is not Phase.explain],
                               print_blob=True, max_examples=max_examples,
