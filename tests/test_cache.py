@@ -123,6 +123,31 @@ def test_a_cached_interval_form_encloses_as_a_fresh_one(cache_dir, lambdify_call
     assert [str(v) for v in cached(box)] == [str(v) for v in fresh(box)]
 
 
+def test_an_interval_form_is_translated_once_and_each_arithmetic_runs_its_own_functions(cache_dir, lambdify_calls,
+                                                                                         monkeypatch):
+    """arb, crival and crival's unbounded twin print the same source (their functions have the
+    same names): it is translated once, and each evaluator's form calls its own functions — a
+    division by a box holding 0 is undefined in crival, unbounded in the twin, as fresh forms."""
+    from synverify.proof.batch import CRIVAL, CRIVAL_UNBOUNDED
+
+    exprs = [x ** 2 * y - sp.sqrt(x) + 1 / y]
+    forms = [IntervalForm(exprs, (x, y), {}, ev) for ev in (ARB, CRIVAL, CRIVAL_UNBOUNDED)]
+    assert len(lambdify_calls) == 1
+    assert type(forms[0](ARB.box([1.0, 2.0], [2.0, 3.0]))[0]).__module__.startswith("flint")
+    lo, hi = np.array([[1.0, 2.0], [1.0, -1.0]]), np.array([[2.0, 3.0], [2.0, 1.0]])
+    for ev, form in zip((CRIVAL, CRIVAL_UNBOUNDED), forms[1:]):
+        shared = ev.lower(form(ev.box(lo, hi))[0]), ev.upper(form(ev.box(lo, hi))[0])
+        monkeypatch.setenv(cache.NO_CACHE_ENV, "1")
+        fresh = IntervalForm(exprs, (x, y), {}, ev)(ev.box(lo, hi))[0]
+        monkeypatch.setenv(cache.NO_CACHE_ENV, "0")
+        np.testing.assert_array_equal(shared[0], ev.lower(fresh))
+        np.testing.assert_array_equal(shared[1], ev.upper(fresh))
+    # the box (1, [−1, 1]) holds y = 0: NaN (undefined) in crival, −∞/+∞ in its unbounded twin
+    bounded = forms[1](CRIVAL.box(lo, hi))[0]
+    unbounded = forms[2](CRIVAL_UNBOUNDED.box(lo, hi))[0]
+    assert np.isnan(CRIVAL.lower(bounded)[1]) and CRIVAL_UNBOUNDED.lower(unbounded)[1] == -np.inf
+
+
 def test_an_identity_is_decided_once(cache_dir, monkeypatch):
     true, false = sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1, sp.sin(x) ** 2 - 1
     assert identity.reduces_to_zero(true) and not identity.reduces_to_zero(false)

@@ -121,9 +121,13 @@ def _bindings(fn, modules):
 def _from_source(entry: dict, modules, key: str):
     """The function a cache entry ({"source", "bindings", "namespace"}) describes, its global
     names bound to the objects lambdify bound them to (in lambdify's namespace for ``modules``
-    where the entry needs it)."""
+    where the entry needs it), and every name a dict of ``modules`` holds to that dict's object,
+    as lambdify binds it: an entry written for other dicts with the same names (another interval
+    arithmetic's functions) runs on these."""
+    own = {} if isinstance(modules, str) else {k: v for m in modules if isinstance(m, dict) for k, v in m.items()}
     namespace = _namespace(modules) if entry["namespace"] else {}
-    return from_source(entry, f"<synverify-cache-{key[:16]}>", namespace)
+    bindings = {name: binding for name, binding in entry["bindings"].items() if name not in own}
+    return from_source({**entry, "bindings": bindings}, f"<synverify-cache-{key[:16]}>", {**namespace, **own})
 
 
 def lambdify_by_key(key, args, build, modules, cse=True):

@@ -586,8 +586,11 @@ def _declared_sign(value) -> str:
 
 def _form_key(exprs, symbols, parameters, evaluator) -> str:
     """What the translated source depends on: the expressions, the variables, the parameters'
-    names and signs (their values are arguments at call time), the evaluator's function names."""
-    return expression_key("interval", evaluator.name, ",".join(sorted(evaluator.functions)),
+    names and signs (their values are arguments at call time), the evaluator's function names
+    (lambdify prints a call of a namespace's function by its name). Not the evaluator itself:
+    evaluators with the same function names share the source, each running it on its own
+    functions (:func:`~synverify.model.compiled.lambdify_by_key` binds them from ``modules``)."""
+    return expression_key("interval", ",".join(sorted(evaluator.functions)),
                           ",".join(map(_declared_sign, parameters.values())), structure_digest(symbols),
                           structure_digest(list(parameters)), structure_digest(exprs),
                           sources=(__file__,))
