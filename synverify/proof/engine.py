@@ -6,7 +6,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from ..model.quadruple import gradient
+from ..model.quadruple import cached_expressions, gradient
 from .forms import ARB, BranchGuard, IntervalForm, NotCompilable, reserved_symbol
 
 __all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "eigenvalue_floor", "MAX_DIMENSION"]
@@ -98,6 +98,7 @@ class IntervalQuadruple:
         (F tangent to the manifold makes λ = 0 at every zero with F = 0). Parameters are their
         exact decimals and G and 𝒟G are regrouped (:func:`~synverify.proof.factored.regroup`):
         the same functions, enclosed more tightly."""
+        from . import factored
         from .factored import exact_parameters, regroup
 
         if self.evaluator is not ARB:   # sympy expressions: one evaluator computes them for all
@@ -111,8 +112,14 @@ class IntervalQuadruple:
             G = x_part.col_join(G[q.n:, :]).col_join(E)
             variables += tuple(self.multipliers)
         values = exact_parameters(q.parameters)
-        G = sp.Matrix([regroup(e.xreplace(values), variables) for e in G])
-        return list(G), [regroup(e, variables) for e in G.jacobian(sp.Matrix(variables))], variables
+
+        def regrouped():
+            exact = sp.Matrix([regroup(e.xreplace(values), variables) for e in G])
+            return tuple(exact), tuple(regroup(e, variables) for e in exact.jacobian(sp.Matrix(variables)))
+
+        G, jac = cached_expressions("critical expressions", (tuple(G), variables, tuple(values.items())),
+                                    regrouped, sources=(__file__, factored.__file__))
+        return list(G), list(jac), variables
 
     @cached_property
     def critical_system(self):
