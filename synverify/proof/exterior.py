@@ -57,6 +57,7 @@ import sympy as sp
 
 from .. import cache
 from ..model.compiled import expression_key, structure_digest
+from ..model.quadruple import cached_expressions
 from ..progress import advance  # the boxes done, shown on a terminal only
 from . import forms as forms_module
 from .batch import CRIVAL, CRIVAL_UNBOUNDED, bounds, interval
@@ -272,6 +273,23 @@ def _w_symbol(j):
 
 
 def compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset(), at=None, structured=False):
+    """:func:`_compactify` through the persistent cache (a function of the expression, the
+    coordinates, S, the box's centre, the parameters' values and the options alone)."""
+    centre, _ = _frame(q)
+    values = parameters if parameters is not None else q.parameters
+    inputs = (sp.sympify(expr), tuple(q.coordinates), tuple(sp.Integer(j) for j in S),
+              tuple(sp.Rational(c.numerator, c.denominator) for c in centre), sp.Integer(k_max),
+              tuple(sorted(((p, sp.sympify(v)) for p, v in values.items()), key=sp.default_sort_key)),
+              tuple(sorted(whole, key=sp.default_sort_key)), sp.sympify(at), sp.sympify(structured))
+
+    def computed():
+        found = _compactify(expr, q, S, k_max, parameters, whole, at, structured)
+        return () if found is None else (sp.Integer(found.k), found.expr)
+    stored = cached_expressions("compactified", inputs, computed, sources=(__file__, forms_module.__file__))
+    return Compactified(int(stored[0]), stored[1], {j: _w_symbol(j) for j in S}) if stored else None
+
+
+def _compactify(expr, q, S, k_max=6, parameters=None, whole=frozenset(), at=None, structured=False):
     """The smallest k ≤ k_max with tᵏ·E finite at t = 0 on region set S (or k = ``at``, with
     the negative powers of t that are left, for lower bounds; ``structured``: tᵏ carried into
     E's structure, not multiplied out; both for :meth:`_Exterior.second_form`). The additive terms
