@@ -144,6 +144,18 @@ def test_branch_only_subexpressions_give_the_eager_values(evaluator):
         np.testing.assert_array_equal(got, want, err_msg=str((lo, hi)))
 
 
+def test_a_coordinate_declared_positive_is_enclosed_as_merely_real():
+    """A user's positive=True on a coordinate is not an assumption on the box: √p over p ∈ [−1, 4]
+    is undefined (not clipped at 0 as if p ≥ 0), as for a plain real p; a parameter's sign is
+    its value's (a ≥ 0 makes √(a·x²) defined)."""
+    p = sp.Symbol("p", positive=True)
+    box = ARB.box([-1.0], [4.0])
+    assert np.isnan(IntervalForm([sp.sqrt(p)], (p,), {}).bounds(box)[0][0])
+    assert np.isnan(IntervalForm([sp.sqrt(x)], (x,), {}).bounds(box)[0][0])
+    low, high = IntervalForm([sp.sqrt(p * x ** 2)], (x,), {p: 2.0}).bounds(box)
+    assert np.isfinite(low[0]) and low[0] <= 0 and high[0] >= 4 * np.sqrt(2.0)
+
+
 def test_log_of_a_possibly_negative_argument_is_undefined_not_a_number():
     form = IntervalForm([sp.log(x)], (x,), {})
     assert np.isnan(form.bounds(ARB.box([-1e-9], [1.0]))[0][0])
