@@ -130,6 +130,11 @@ def _from_source(entry: dict, modules, key: str):
     return from_source({**entry, "bindings": bindings}, f"<synverify-cache-{key[:16]}>", {**namespace, **own})
 
 
+_NO_DOCSTRING = {"docstring_limit": 0} if "docstring_limit" in inspect.signature(sp.lambdify).parameters else {}
+"""lambdify's docstring prints the whole expression (sympy ≥ 1.13 can skip it): the function a
+run keeps is made from the generated source (:func:`_from_source`), without it."""
+
+
 def lambdify_by_key(key, args, build, modules, cse=True):
     """``sp.lambdify(args, build(), modules=modules, cse=cse)``, its generated source kept in
     the persistent cache under ``key``, which must cover everything ``build()`` depends on.
@@ -138,9 +143,12 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     numpy.select as its faster twin, `~synverify.model.generated._select`), on a miss too, so a
     cold run runs the code of a warm one; on a hit ``build`` is never called (so the expressions
     need not even be formed).
-    For the floating-point modules (``modules`` a name) DiracDelta, in the derivatives of sign,
-    Heaviside and Abs, is evaluated as 0: its value at every float but an exact zero of its
-    argument (evidence, as every float evaluation is; the interval forms have no enclosure of it).
+    An interval arithmetic's ``modules`` (a list of dicts) get no implementations of sympy's
+    ``implemented_function`` (a float implementation is no enclosure: the caller refuses the
+    name as unsound). For the floating-point modules (``modules`` a name) DiracDelta, in the
+    derivatives of sign, Heaviside and Abs, is evaluated as 0: its value at every float but an
+    exact zero of its argument (evidence, as every float evaluation is; the interval forms have
+    no enclosure of it).
     """
     stored = cache.get(key)
     if stored is not None:
@@ -148,7 +156,7 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     exprs = build()
     if isinstance(modules, str):
         exprs = [_without_delta(sp.sympify(e)) for e in exprs]
-    fn = sp.lambdify(args, exprs, modules=modules, cse=cse)
+    fn = sp.lambdify(args, exprs, modules=modules, cse=cse, use_imps=isinstance(modules, str), **_NO_DOCSTRING)
     source, bound = _source(fn), _bindings(fn, modules)
     if not source or bound is None:
         return fn
