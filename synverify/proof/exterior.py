@@ -114,8 +114,10 @@ def _negative_t_power(expr) -> bool:
     return False
 
 
+@functools.lru_cache(maxsize=4096)
 def _expand(expr):
-    """Products and powers multiplied out outside function arguments and roots only:
+    """Products and powers multiplied out outside function arguments and roots only (memoized:
+    a compactification asks for the same terms at every power k and region set):
     exp(−(s − 2)²) stays whole, since exp(−s²)·exp(4s) would be 0·∞ far out, and so does
     √(t² + (a − b)²), whose expanded base's enclosure can fall below 0."""
     roots = [p for p in expr.atoms(sp.Pow) if not p.exp.is_Integer]
