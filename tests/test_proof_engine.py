@@ -147,13 +147,15 @@ def test_branch_only_subexpressions_give_the_eager_values(evaluator):
 def test_a_coordinate_declared_positive_is_enclosed_as_merely_real():
     """A user's positive=True on a coordinate is not an assumption on the box: √p over p ∈ [−1, 4]
     is undefined (not clipped at 0 as if p ≥ 0), as for a plain real p; a parameter's sign is
-    its value's (a ≥ 0 makes √(a·x²) defined)."""
+    its value's (a ≥ 0 makes √(a·x²) defined); an unevaluated product is evaluated first."""
     p = sp.Symbol("p", positive=True)
     box = ARB.box([-1.0], [4.0])
     assert np.isnan(IntervalForm([sp.sqrt(p)], (p,), {}).bounds(box)[0][0])
     assert np.isnan(IntervalForm([sp.sqrt(x)], (x,), {}).bounds(box)[0][0])
     low, high = IntervalForm([sp.sqrt(p * x ** 2)], (x,), {p: 2.0}).bounds(box)
     assert np.isfinite(low[0]) and low[0] <= 0 and high[0] >= 4 * np.sqrt(2.0)
+    # an unevaluated x·x is evaluated (to x², enclosed ≥ 0) before it is translated
+    assert IntervalForm([sp.Mul(x, x, evaluate=False)], (x,), {}).bounds(box)[0][0] == 0.0
 
 
 def test_log_of_a_possibly_negative_argument_is_undefined_not_a_number():

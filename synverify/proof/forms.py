@@ -567,16 +567,17 @@ MPMATH_IV = _mpmath_iv()
 
 def _with_signs(exprs, symbols, parameters):
     """The expressions with coordinates declared real and parameters declared by the sign of
-    their value, so sympy can see which arguments are ≥ 0 (then renamed back). A symbol that
-    already has exactly these assumptions is kept (renaming it would only rebuild the tree)."""
+    their value, so sympy can see which arguments are ≥ 0 (then renamed back). Every symbol is
+    renamed, even one that has these assumptions already: the rebuilt tree is evaluated, so an
+    unevaluated x·x still becomes x², whose enclosure is ≥ 0."""
     def declared(symbol, value=None):
-        renamed = sp.Dummy(str(symbol), **({"real": True} if value is None else {_declared_sign(value): True}))
-        return symbol if symbol.assumptions0 == renamed.assumptions0 else renamed
+        if value is None:
+            return sp.Dummy(str(symbol), real=True)
+        return sp.Dummy(str(symbol), **{_declared_sign(value): True})
     forward = {s: declared(s) for s in symbols}
     forward.update({p: declared(p, v) for p, v in parameters.items()})
-    forward = {s: d for s, d in forward.items() if d is not s}
     back = {d: s for s, d in forward.items()}
-    return [_Rename(sp.sympify(e).xreplace(forward), back) if forward else sp.sympify(e) for e in exprs]
+    return [_Rename(sp.sympify(e).xreplace(forward), back) for e in exprs]
 
 
 def _declared_sign(value) -> str:
