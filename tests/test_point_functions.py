@@ -134,3 +134,24 @@ def test_the_generated_codes_select_is_numpys():
             np.select(conds, choices)
         with pytest.raises(type(numpys.value)):
             _select(conds, choices)
+
+
+@pytest.mark.parametrize("evaluator", ["numpy", "math", "arb", "crival", "mpmath"])
+def test_a_coordinate_named_like_a_constant_or_function_does_not_shadow_it(evaluator):
+    """The generated code writes E as ``e``, π as ``pi`` and calls ``exp`` by name: coordinates so
+    named are renamed, or E + e at e = 0 would be computed as e + e = 0."""
+    from synverify.proof.batch import CRIVAL
+    from synverify.proof.forms import ARB, MPMATH_IV, IntervalForm
+
+    e, pi, exp = sp.symbols("e pi exp", real=True)
+    exprs, at = [sp.E + e, sp.pi * pi + sp.pi, sp.exp(exp) + exp], [0.0, 1.0, 0.0]
+    want = [np.e, 2 * np.pi, 1.0]
+    if evaluator in ("numpy", "math"):
+        raw = lambdify([e, pi, exp], exprs, evaluator)
+        got = [float(np.ravel(v)[0]) for v in raw(*(np.array([a]) if evaluator == "numpy" else a for a in at))]
+        np.testing.assert_allclose(got, want, rtol=1e-15)
+    else:
+        ev = {"arb": ARB, "crival": CRIVAL, "mpmath": MPMATH_IV}[evaluator]
+        low, high = IntervalForm(exprs, [e, pi, exp], {}, ev).bounds(ev.box(at, at))
+        low, high = np.ravel(low), np.ravel(high)
+        assert np.all(low <= want) and np.all(want <= high) and np.all(high - low < 1e-12), (low, high)

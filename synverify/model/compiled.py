@@ -153,7 +153,7 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     stored = cache.get(key)
     if stored is not None:
         return _from_source(json.loads(stored), modules, key)
-    exprs = build()
+    args, exprs = _unshadowed(args, build(), modules)
     if isinstance(modules, str):
         exprs = [_without_delta(sp.sympify(e)) for e in exprs]
     fn = sp.lambdify(args, exprs, modules=modules, cse=cse, use_imps=isinstance(modules, str), **_NO_DOCSTRING)
@@ -163,6 +163,18 @@ def lambdify_by_key(key, args, build, modules, cse=True):
     entry = {"source": source, "bindings": bound[0], "namespace": bound[1]}
     cache.put(key, json.dumps(entry).encode())
     return _from_source(entry, modules, key)  # what a hit runs: the same code, the same bindings
+
+
+def _unshadowed(args, exprs, modules):
+    """``(args, exprs)`` with every argument renamed whose name is a global of the generated code
+    for ``modules`` (the printer writes E as ``e`` and π as ``pi``, and calls ``exp``, ``sqrt`` …
+    by name): an argument so named would shadow it, and E + e would be computed as e + e."""
+    taken = _namespace(modules).keys()
+    rename = {a: sp.Symbol(f"_synverify_argument{i}", **a.assumptions0)
+              for i, a in enumerate(args) if isinstance(a, sp.Symbol) and a.name in taken}
+    if not rename:
+        return args, exprs
+    return [rename.get(a, a) for a in args], [sp.sympify(e).xreplace(rename) for e in exprs]
 
 
 def lambdify(args, exprs, modules, cse=True):
