@@ -31,6 +31,7 @@ from collections import Counter
 import numpy as np
 import sympy as sp
 
+from ..model.identity import as_written
 from .exterior import _Table
 from .forms import ARB, MPMATH_IV, IntervalForm, reserved_symbol
 
@@ -41,7 +42,7 @@ __all__ = ["FactoredForm", "Intersection", "exact_parameters", "jumps", "regroup
 def exact_parameters(parameters) -> dict:
     """Parameter → the exact rational of the decimal it is written as (what the interval forms
     enclose: ``number(repr(float(value)))``)."""
-    return {s: sp.Rational(repr(float(v))) for s, v in parameters.items()}
+    return {s: as_written(v) for s, v in parameters.items()}
 
 
 def _hide(e, atoms, trig):

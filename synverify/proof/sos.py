@@ -41,6 +41,8 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
+from ..model.identity import as_written
+
 __all__ = ["SOSResult", "Square", "Certificate", "NotPolynomial", "polynomial", "rho",
            "prove_nonnegative", "sos_positive_definite", "sos_nonincreasing", "exact_psd",
            "METHOD", "MAX_BASIS"]
@@ -70,9 +72,9 @@ class NotPolynomial(ValueError):
 
 def _exact(expr, parameters):
     """expr with parameters and floats replaced by the rationals of their decimals."""
-    values = {s: sp.Rational(repr(float(v))) for s, v in parameters.items()}
+    values = {s: as_written(v) for s, v in parameters.items()}
     expr = sp.sympify(expr).xreplace(values)
-    return expr.xreplace({f: sp.Rational(repr(float(f))) for f in expr.atoms(sp.Float)})
+    return expr.xreplace({f: as_written(f) for f in expr.atoms(sp.Float)})
 
 
 def polynomial(expr, coordinates, parameters=None, shift=None) -> dict:
@@ -145,7 +147,7 @@ def rho(coordinates, desired):
     off 𝒜 and ρ = 0 on it. C2's certificate proves V ≥ ε·ρ."""
     out = sp.Integer(1)
     for a in desired:
-        out *= sum((c - sp.Rational(repr(float(v)))) ** 2 for c, v in zip(coordinates, a))
+        out *= sum((c - as_written(v)) ** 2 for c, v in zip(coordinates, a))
     return out
 
 
@@ -731,7 +733,7 @@ def _single_point(q):
     """𝒜 as one exact point (the basis is pruned there), or None."""
     if len(q.desired) != 1:
         return None
-    return tuple(sp.Rational(repr(float(v))) for v in q.desired[0])
+    return tuple(as_written(v) for v in q.desired[0])
 
 
 def _applies(q):

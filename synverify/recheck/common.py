@@ -284,10 +284,11 @@ def rational(matrix, parameters):
     """``matrix`` with every parameter and every float as the exact rational of its decimal."""
     import sympy as sp
 
-    values = {p: sp.Rational(repr(float(v))) for p, v in parameters.items()}
+    from ..model.identity import as_written
+
+    values = {p: as_written(v) for p, v in parameters.items()}
     out = sp.Matrix(matrix).xreplace(values)
-    return out.applyfunc(lambda e: sp.nsimplify(e.xreplace({f: sp.Rational(repr(float(f)))
-                                                             for f in e.atoms(sp.Float)})))
+    return out.applyfunc(lambda e: sp.nsimplify(e.xreplace({f: as_written(f) for f in e.atoms(sp.Float)})))
 
 
 def exactly_zero(expr) -> bool:

@@ -95,6 +95,7 @@ def sos(s, q, name, condition, result, claim):
     after a degree raising, with target(a) ≥ 0)."""
     import sympy as sp
 
+    from ..model.identity import as_written
     from ..proof.sos import rho
 
     key = f"quadruples.{name}.conditions.{condition}.sos.certificate"
@@ -150,7 +151,7 @@ def sos(s, q, name, condition, result, claim):
               "from the design)" if residual == 0 else f"the SOS identity fails: {what} = "
               f"{quote(residual, 120)} ≢ 0")
     if condition == "C2":
-        values = [target.xreplace({c: sp.Rational(repr(float(v))) for c, v in zip(coordinates, a)})
+        values = [target.xreplace({c: as_written(v) for c, v in zip(coordinates, a)})
                   for a in q.desired]
         claim.add(PROOF, EXACT, all(v == 0 for v in values), "V = 0 exactly on 𝒜" if all(
             v == 0 for v in values) else f"V ≠ 0 on 𝒜: {values}")
