@@ -10,13 +10,18 @@ import sys
 from pathlib import Path
 
 import pytest
-from compare import comparable, verdicts
+from compare import comparable, differences, verdicts
+from matplotlib.testing.compare import compare_images
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 COMMITTED = ROOT / "reports" / "paper"
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
 FIGURES = ("maps", "boundary", "certified_region", "trajectories", "hybrid_time")  # the paper's
+NUMBERS_RTOL, NUMBERS_ATOL = 1e-9, 1e-12
+PIXELS_RMS = 0.5
+"""A PNG's root-mean-square difference (0–255) that still counts as the same figure: 9 pixels
+anti-aliased apart give 0.0015; the figure shifted by one pixel gives 21."""
 
 
 def _run(args, cwd):
@@ -76,12 +81,18 @@ def test_committed_paper_report_is_the_readme_commands_output(paper_report):
         pytest.skip("reports/paper was written with other versions of synverify or its dependencies "
                     f"({_versions(COMMITTED / 'index.html')}); its verdicts agree, its numbers and "
                     "figures are not compared")
-    assert committed == now
+    # same releases, but maybe another CPU: numpy's vector kernels and libm move the last bits
+    # (the C1 search's α by 6e-14 relative between two machines here), so numbers agree to 1e-9
+    found = differences(committed, now, rel_tol=NUMBERS_RTOL, abs_tol=NUMBERS_ATOL)
+    assert not found, "\n".join(found[:40])
     for name in ("index.html", "report.md"):
         assert _without_volatile((COMMITTED / name).read_text("utf-8")) == \
             _without_volatile((fresh / name).read_text("utf-8")), f"{name} differs; regenerate reports/paper"
     for path in (COMMITTED / "figures").iterdir():
-        assert path.read_bytes() == (fresh / "figures" / path.name).read_bytes(), f"{path.name} differs"
+        if path.suffix == ".png":  # the rasterizer's anti-aliasing follows those bits (9 pixels apart)
+            assert compare_images(str(path), str(fresh / "figures" / path.name), PIXELS_RMS) is None, path.name
+        else:
+            assert path.read_bytes() == (fresh / "figures" / path.name).read_bytes(), f"{path.name} differs"
 
 
 def test_report_prints_its_time_beside_the_verification(paper_report):
