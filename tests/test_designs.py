@@ -105,7 +105,10 @@ def test_readme_user_design_verifies_and_simulates(user_design):
 
 
 def test_a_design_module_in_a_package(tmp_path):
-    """module = "pkg.mod:build", importable from PYTHONPATH, with a [smooth] construction."""
+    """module = "pkg.mod:build", importable from PYTHONPATH, with a [smooth] construction: every
+    condition of both quadruples proved at quick. Prop. 1's C3 is the dissipation identity on a
+    V with the float 4.0 of the file: it reduces to 0 only in exact arithmetic (sympy's Float
+    arithmetic left 1e-13 and C3, Ψ and C4 inconclusive), so the quadruple holds exact values."""
     package = tmp_path / "mypkg"
     package.mkdir()
     (package / "__init__.py").write_text("", encoding="utf-8")
@@ -116,8 +119,10 @@ def test_a_design_module_in_a_package(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(tmp_path)}
     verify = _run(["verify", "d.toml", "--budget", "quick", "--no-simulate", "--controller", "both"],
                   tmp_path, env)
-    assert verify.returncode in (0, 3), verify.stdout + verify.stderr
-    assert "── smooth quadruple" in verify.stdout and "A1" in verify.stdout
+    assert verify.returncode == 0, verify.stdout + verify.stderr
+    smooth = verify.stdout.split("── smooth quadruple")[1].split("── what it means")[0]
+    assert all(f"{c:<5}proved" in smooth for c in ("C1", "C2", "C3", "C4", "A1", "T", "Ψ")), smooth
+    assert "dissipation certificate" in smooth.split("C3")[1].split("C4")[0], smooth
 
 
 def test_round_trip_certificate_to_design(tmp_path, circle_certificate):

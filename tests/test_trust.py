@@ -248,3 +248,18 @@ def test_backends_are_picked_by_the_expression_class_they_declare(paper_design, 
     assert "spy" in check_c3(annulus(), quick, 0).effort["backends"]
     assert "spy" not in check_c3(paper_design.hybrid, quick, 0).effort["backends"]
     assert calls == ["annulus"]
+
+
+def test_a_quadruple_holds_the_exact_values_of_its_floats():
+    """sympy's Float arithmetic rounds (3·0.1 ≠ 0.3), so an identity between Float expressions
+    may leave round-off: the quadruple replaces each Float by the Rational of its binary value."""
+    q = circle(gamma=0.1)
+    dec = q.decomposition
+    parts = (q.f, q.g, q.V, q.kappa, q.varpi, dec.varsigma, dec.Upsilon, dec.sigma)
+    assert not any(sp.sympify(p).atoms(sp.Float) for p in parts)
+    assert sp.Rational(0.1) / 2 in q.V.atoms(sp.Rational)  # γ/2 with γ = 0.1
+    assert sp.Rational(0.1) != sp.Rational(1, 10)  # the binary value, not the decimal one
+    same = q.with_changes(kappa=sp.Matrix([sp.Float(0.1) * x1 + sp.Float(0.2) * x1]))
+    check = check_identity(same, "κ", same.kappa, sp.Matrix([sp.Float(0.3) * x1]), identity_points)
+    assert check.status == "fails", check  # binary 0.1 + 0.2 is not binary 0.3
+    assert "float-rounding level" in check.message, check

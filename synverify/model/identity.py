@@ -162,8 +162,11 @@ def _decide(q, label, lhs, rhs, points):
             if rel > worst:
                 worst, where = rel, z
     if worst > 1e-25:  # 40-digit arithmetic: agreement to ~1e-35 is expected for a true identity
+        hint = ("; a difference at float-rounding level: a coefficient was rounded in floating "
+                "point (sympy's Float arithmetic, e.g. 6*0.1 = 0.6000000000000001); written as an "
+                "integer or sp.Rational it is exact") if worst < 1e-14 else ""
         return Identity("fails", f"{label}: the two sides differ by {worst:.3g} (relative, 40-digit "
-                        f"arithmetic) at a point of 𝒳", dict(zip(map(str, q.coordinates), map(float, where))),
+                        f"arithmetic) at a point of 𝒳{hint}", dict(zip(map(str, q.coordinates), map(float, where))),
                         worst)
     return Identity("unknown", f"{label}: not shown ≡ 0 symbolically; the two sides agree to "
                     f"{max(worst, 1e-40):.1e} (40-digit arithmetic) at {compared} sampled points of 𝒳")

@@ -267,6 +267,30 @@ class Quadruple:
             lo[mask], hi[mask] = -np.pi, np.pi
             object.__setattr__(self, "search_box", (lo, hi))
         self._check_parts(m)
+        self._exact_floats()
+
+    def _exact_floats(self):
+        """Every sympy Float of the expressions becomes the Rational of its exact binary value
+        (the same function): sympy's Float arithmetic rounds (3·0.1 in a derivative, 4.0·(1/20)
+        in an expansion), so a derivative of a Float expression is not exactly the derivative,
+        and an identity such as V̇ ≡ wᵀQw leaves 1e-13 of round-off that no reduction removes."""
+        def exact(value):
+            if value is None:
+                return None
+            if isinstance(value, (tuple, list)):
+                return type(value)(exact(v) for v in value)
+            expr = value if isinstance(value, (sp.Basic, sp.MatrixBase)) else sp.sympify(value)
+            floats = expr.atoms(sp.Float)
+            return expr.xreplace({f: sp.Rational(f) for f in floats}) if floats else value
+
+        for label in ("f", "g", "V", "kappa", "varpi", "domain", "manifold", "lift"):
+            object.__setattr__(self, label, exact(getattr(self, label)))
+        dec, dis = self.decomposition, self.dissipation
+        if dec is not None:
+            object.__setattr__(self, "decomposition", Decomposition(
+                *(exact(getattr(dec, k)) for k in ("varsigma", "Upsilon", "sigma"))))
+        if dis is not None:
+            object.__setattr__(self, "dissipation", Dissipation(exact(dis.w), exact(dis.Q)))
 
     def _field(self, label) -> str:
         """How a message names a field: ``Quadruple('hybrid').Theta``."""
