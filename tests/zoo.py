@@ -78,10 +78,13 @@ def _gap(q, critical):
 
 def _all_roots(h, s, lo, hi, step=1e-3):
     """Every root of h in [lo, hi] where h changes sign on a grid of ``step``, refined by mpmath
-    (30 digits); the callers' docstrings say why there are no others (no double roots, none beyond)."""
+    (30 digits); the callers' docstrings say why there are no others (no double roots, none beyond).
+    The grid's signs come from NumPy, those of its values below 1e-6 from mpmath again."""
     fn = sp.lambdify(s, h, "mpmath")
     grid = np.arange(lo, hi + step / 2, step)
-    values = [fn(mpmath.mpf(v)) for v in grid]
+    values = sp.lambdify(s, h, "numpy")(grid) * np.ones_like(grid)
+    for k in np.flatnonzero(~(np.abs(values) >= 1e-6)):
+        values[k] = fn(mpmath.mpf(grid[k]))
     roots = []
     with mpmath.workdps(30):
         for a, b, fa, fb in zip(grid, grid[1:], values, values[1:]):
