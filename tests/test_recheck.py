@@ -337,6 +337,13 @@ def _c2_engine(data):
     return data["quadruples"]["hybrid"]["conditions"]["C2"]["interval_engine"]
 
 
+def _leaves_checked_in(record):
+    """How the recheck says where a stored paving's leaves were verified again: never in the
+    verification's arithmetic (arb, then mpmath.iv where arb is too wide, after crival;
+    mpmath.iv after arb)."""
+    return "verified in arb (" if record["evaluator"].startswith("crival") else "verified in mpmath.iv:"
+
+
 def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_certificate):
     out_json = tmp_path / "recheck.json"
     code, out, err = recheck(capsys, tmp_path, angle_certificate, "--json", out_json)
@@ -344,7 +351,8 @@ def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_cer
     claims = {c["condition"]: c for c in json.loads(out_json.read_text(encoding="utf-8"))["claims"]}
     c2 = [s["text"] for s in claims["C2"]["steps"]]
     assert "proof" in claims["C2"]["kinds"]
-    assert any("leaves of the stored paving verified in mpmath.iv" in t for t in c2)
+    other = _leaves_checked_in(_c2_engine(angle_certificate)["box"])
+    assert any(f"leaves of the stored paving {other}" in t for t in c2), c2
     assert any("Hessian positive definite on the stored box in mpmath.iv" in t for t in c2)
     assert claims["C1"]["kinds"] == ["re-run, other evaluator"]  # the exterior ran in arb, now mpmath.iv
     assert claims["C3"]["ok"] and "found automatically" in claims["C3"]["steps"][0]["text"]
@@ -400,7 +408,9 @@ def test_t_proved_by_paving_the_boundary_rechecks_and_an_edited_leaf_fails(capsy
                                                                            disk_certificate):
     code, out, _ = recheck(capsys, tmp_path, disk_certificate)
     assert code == 0, out
-    assert "normal speed ≥ 0 on component 0: all" in out and "verified in mpmath.iv" in out
+    other = _leaves_checked_in(disk_certificate["quadruples"]["hybrid"]["conditions"]["T"]
+                               ["interval_engine"][0]["box"])
+    assert "normal speed ≥ 0 on component 0: all" in out and other in out, out
     data = copy.deepcopy(disk_certificate)
     tree = data["quadruples"]["hybrid"]["conditions"]["T"]["interval_engine"][0]["box"]["tree"]
     tree["preorder"] = tree["preorder"].replace("P", "O", 1)  # a box on ∂𝒳 said to miss it
@@ -568,3 +578,34 @@ def test_exterior_powers_other_than_the_stored_ones_still_recheck(circle_quick_j
     assert any("other than the stored ones" in step.text for step in claim.steps)
     edited["quadruples"]["hybrid"]["conditions"]["C1"]["interval_engine_outside_box"]["regions_proved"] -= 1
     assert not recheck_one(edited, "hybrid", "C1").ok
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("verified_in, arb_proves, tried_in, proved_in", [
+    ("crival 0.2.1 (ival)", True, {"arb"}, "arb"), ("crival 0.2.1 (ival)", False, {"arb", "mpmath.iv"}, "mpmath.iv"),
+    ("arb (python-flint)", True, {"mpmath.iv"}, "mpmath.iv")])
+def test_a_stored_leaf_is_verified_in_arb_then_in_mpmath_never_in_the_verifications_arithmetic(
+        verified_in, arb_proves, tried_in, proved_in):
+    """A crival paving's leaves are verified in arb, and in mpmath.iv where arb's enclosure is too
+    wide (here: arb's is made to fail); an arb paving's in mpmath.iv only."""
+    from types import SimpleNamespace
+
+    from synverify.recheck.common import paved
+
+    tried = []
+
+    def forms_in(ev):
+        def form(box):
+            tried.append(ev.name.split()[0])
+            proves = ev is not ARB or arb_proves
+            return [ev.interval(1.0, 2.0) if proves else ev.interval(-1.0, 2.0)]
+        return form, lambda box: "in", None
+    q = SimpleNamespace(search_box=(np.zeros(2), np.ones(2)))
+    record = {"evaluator": verified_in, "status": "proved", "boxes": {"proved": 2, "outside": 0},
+              "volume": {"proved": 1.0}, "tree": {"root": {"lower": [0.0, 0.0], "upper": [1.0, 1.0]},
+                                                  "preorder": "SPP"}}
+    claim = ClaimRecheck("hybrid", "C2")
+    paved(None, q, record, "C2.box", claim, "V > 0", forms_in, strict=True)
+    assert claim.ok, claim.steps
+    assert set(tried) == tried_in and ("arb" not in tried or tried[0] == "arb")
+    assert claim.steps[0].evaluator == proved_in, claim.steps

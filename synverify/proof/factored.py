@@ -479,14 +479,13 @@ def factored_V(q, evaluator=ARB):
     return q.cache[key]
 
 
-def factored_leaf_failure(q, lo, hi, strict=True):
-    """Why a leaf ``F`` of C2's paving does not hold in mpmath.iv ('' when it does): V's
-    factored form rebuilt with mpmath.iv (its tables too) must be > 0 (≥ 0 unless strict) on
-    the leaf — ``synverify recheck``'s second evaluator for the leaves the natural form
-    does not prove."""
-    form = factored_V(q, MPMATH_IV)
+def factored_leaf_failure(q, lo, hi, strict=True, evaluator=MPMATH_IV):
+    """Why a leaf ``F`` of C2's paving does not hold in ``evaluator`` ('' when it does): V's
+    factored form rebuilt in it (its tables too) must be > 0 (≥ 0 unless strict) on the leaf —
+    ``synverify recheck``'s second evaluator for the leaves the natural form does not prove."""
+    form = factored_V(q, evaluator)
     if form is None:
         return "V has no Piecewise of one argument: a leaf F cannot have been proved"
-    lower = MPMATH_IV.lower(form(MPMATH_IV.box(lo, hi))[0])
+    lower = evaluator.lower(form(evaluator.box(lo, hi))[0])
     holds = lower > 0 or (not strict and lower >= 0)
-    return "" if holds else f"the factored enclosure's lower bound is {lower:.6g} (mpmath.iv)"
+    return "" if holds else f"the factored enclosure's lower bound is {lower:.6g} ({evaluator.name.split()[0]})"

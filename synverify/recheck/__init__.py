@@ -8,7 +8,8 @@ step says what kind of evidence it is:
 
 ``proof``
     proved again, by a second evaluator: Krawczyk and enclosures in ``mpmath.iv`` (the
-    verification used python-flint's arb), or exact rational arithmetic in sympy;
+    verification used python-flint's arb), a stored paving's leaves in arb where the
+    verification decided them in crival, or exact rational arithmetic in sympy;
 ``spot check``
     enclosures on random small boxes that must agree (∇e·ẋ ≡ 0, an identity on a manifold
     𝒳 = {e = 0} only): evidence, not a proof;
@@ -109,8 +110,8 @@ class Recheck:
             for step in claim.steps:
                 mark = "✓" if step.ok else "✗"
                 lines.append(f"{'':<{width}}{mark} [{step.kind}; {step.evaluator}] {step.text}")
-        lines.append("kinds: proof = proved again with a second evaluator (mpmath.iv; the verification "
-                     "used arb or crival) or exact rationals; re-run, other evaluator = the verification's "
+        lines.append("kinds: proof = proved again with a second evaluator (mpmath.iv, or arb where the "
+                     "verification used crival) or exact rationals; re-run, other evaluator = the verification's "
                      "branch and bound run again in an interval library it did not use (each step names "
                      "it); spot check = random small boxes, evidence only; "
                      "re-run, same evaluator = an argument run again as it ran, not independent")

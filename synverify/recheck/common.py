@@ -389,17 +389,30 @@ def identity_spot_check(s, q, claim, what, lhs, rhs):
 # ---------------------------------------------------------------------------------------------
 # The interval engine's records: a stored paving's leaves, the compactified exterior
 
-def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, margin=None,
-          in_region=None, factored=None):
-    """The stored paving of the search box for ``what`` in mpmath.iv: every leaf of its tree
-    verified (proof), or, with no tree stored, the paving run again in mpmath.iv.
-    ``factored(a, b)`` verifies a leaf ``F`` (proved by a factored form, C2 only)."""
+def leaf_evaluators(record):
+    """The arithmetics in which a stored paving's leaves are verified again, in order, never the
+    verification's: after crival, arb (box by box, about 17× faster than mpmath.iv, but its
+    midpoint–radius balls are wider on wide boxes) and then mpmath.iv on the leaves arb does not
+    prove; after arb, or for a record that names no evaluator, mpmath.iv alone."""
+    from ..proof.forms import ARB
+
+    named = record.get("evaluator") if isinstance(record, dict) else None
+    return (ARB, iv()) if isinstance(named, str) and named.startswith("crival") else (iv(),)
+
+
+def paved(s, q, record, key, claim, what, forms_in, *, strict, covered=None, margin=None, in_region=None):
+    """The stored paving of the search box for ``what``: every leaf of its tree verified (proof)
+    in one of :func:`leaf_evaluators` of ``record``, or, with no tree stored, the paving run
+    again in mpmath.iv. ``forms_in(evaluator)`` gives (form, where, factored) in an arithmetic:
+    ``factored(a, b)`` verifies a leaf ``F`` (a second enclosure proved it; None without)."""
     from ..certificate import PavingRecord
     from ..proof.paving import leaf_failure, leaves_of_tree
 
+    evaluators = leaf_evaluators(record)
+    arithmetics = [(ev, *forms_in(ev)) for ev in evaluators]
     record = PavingRecord.from_json(table(record, key), key)
     if record.preorder is None:
-        pave_again(s, q, claim, what, form, where, strict=strict, covered=covered, margin=margin,
+        pave_again(s, q, claim, what, *arithmetics[-1][:3], strict=strict, covered=covered, margin=margin,
                    in_region=in_region)
         return
     lo, hi = (np.asarray(b, float) for b in q.search_box)
@@ -408,34 +421,47 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
                   f"{show_box(lo, hi)}")
         return
     counts, volume, split = dict.fromkeys("POCF", 0), 0.0, [0, 0]
+    labels = [ev.name.split()[0] for ev in evaluators]
+    used = dict.fromkeys(labels, 0)
     scale = np.where(hi > lo, hi - lo, 1.0)
+
+    def check_in(ev, form, where, factored):
+        return lambda c, a, b: leaf_failure(c, a, b, form, where, strict=strict, evaluator=ev,
+                                            covered=covered, factored=factored)
+    checks = [check_in(*arithmetic) for arithmetic in arithmetics]
     try:
         for index, (code, a, b) in enumerate(leaves_of_tree(record.preorder, lo, hi)):
-            check = lambda c, a, b: leaf_failure(c, a, b, form, where, strict=strict, evaluator=iv(),
-                                                 covered=covered, factored=factored)
-            failure = check(code, a, b)
+            for label, check in zip(labels, checks):
+                failure = check(code, a, b)
+                if not failure:
+                    break
             if failure and code in "PF":
                 pieces = _proved_in_pieces(check, a, b, scale)
                 if pieces:
                     failure, split = "", [split[0] + 1, split[1] + pieces]
             if failure:
-                claim.add(PROOF, IV, False, f"{what}: leaf {index} {show_box(a, b)} of {key}.tree "
+                claim.add(PROOF, labels[-1], False, f"{what}: leaf {index} {show_box(a, b)} of {key}.tree "
                           f"({code}): {failure}" + (f"; nor on its {LEAF_PIECES} pieces" if code in "PF" else ""))
                 return
+            used[label] += 1
             counts[code] += 1
             volume += float(np.prod(b - a)) if code in "PF" else 0.0
     except ValueError as err:
         claim.add(PROOF, BOOK, False, f"{key}.tree.preorder: {err}")
         return
     leaves = sum(counts.values())
-    claim.add(PROOF, IV, True, f"{what}: all {leaves} leaves of the stored paving verified in "
-              f"mpmath.iv ({counts['P']} proved on the whole box"
+    where_verified = (labels[0] if len(labels) == 1 else
+                      f"{labels[0]} ({used[labels[0]]}) or, where its enclosure is too wide, in "
+                      f"{labels[1]} ({used[labels[1]]})")
+    claim.add(PROOF, ", ".join(label for label in labels if used[label]), True,
+              f"{what}: all {leaves} leaves of the stored paving verified in {where_verified}: "
+              f"{counts['P']} proved on the whole box"
               + (f", {counts['F']} by the second enclosure" if counts["F"] else "")
               + f", {counts['O']} outside the region"
               + (f", {counts['C']} inside a verified local box" if covered is not None else "")
-              + (f"; {split[0]} of them, whose enclosure over the whole leaf is wider in mpmath.iv "
+              + (f"; {split[0]} of them, whose enclosure over the whole leaf is wider in {labels[-1]} "
                  f"than in the verification's arithmetic, on {split[1]} pieces" if split[0] else "")
-              + "); the leaves are the halvings of the search box, so they cover it")
+              + "; the leaves are the halvings of the search box, so they cover it")
     boxes, stored_volume = record.boxes, record.proved_volume
     same = (boxes.get("proved") == counts["P"] + counts["F"] and boxes.get("outside") == counts["O"]
             and isinstance(stored_volume, (int, float))
@@ -446,9 +472,9 @@ def paved(s, q, record, key, claim, what, form, where, *, strict, covered=None, 
 
 
 LEAF_PIECES = 64
-"""Pieces a proved leaf may be cut into where mpmath.iv's enclosure over the whole leaf does not
-prove it (the verification's arithmetic, crival, is tight to the last bit; mpmath.iv may be
-wider): each piece proved proves the leaf, which they cover."""
+"""Pieces a proved leaf may be cut into where the recheck's enclosure over the whole leaf does not
+prove it (the verification's arithmetic, crival, is tight to the last bit; arb and mpmath.iv
+may be wider): each piece proved proves the leaf, which they cover."""
 
 
 def _proved_in_pieces(check, a, b, scale) -> int:
@@ -473,18 +499,19 @@ def _proved_in_pieces(check, a, b, scale) -> int:
     return done
 
 
-def pave_again(s, q, claim, what, form, where, *, strict, covered, margin, in_region):
-    """No stored tree: pave the search box again with mpmath.iv as the evaluator."""
+def pave_again(s, q, claim, what, evaluator, form, where, *, strict, covered, margin, in_region):
+    """No stored tree: pave the search box again in ``evaluator`` (``form``'s and ``where``'s)."""
     from ..proof.paving import PavingBudget, pave
 
     cq = q.compiled()
     lo, hi = q.search_box
     paving = pave(form, lo, hi, where=where, margin=margin, strict=strict, covered=covered,
-                  in_region=cq.in_domain if in_region is None else in_region, evaluator=iv(),
+                  in_region=cq.in_domain if in_region is None else in_region, evaluator=evaluator,
                   budget=PavingBudget(max_boxes=s.budget.proof_boxes, seconds=PAVE_SECONDS))
     boxes = paving.summary()["boxes"]
-    claim.add(RERUN_OTHER, IV, paving.status == "proved", f"{what}: the certificate stores no paving "
-              f"tree; paved again in mpmath.iv: {paving.status} ({boxes['proved']} boxes proved, "
+    label = evaluator.name.split()[0]
+    claim.add(RERUN_OTHER, label, paving.status == "proved", f"{what}: the certificate stores no paving "
+              f"tree; paved again in {label}: {paving.status} ({boxes['proved']} boxes proved, "
               f"{boxes['undecided']} undecided, {boxes['refuted']} refuted"
               + (f"; {paving.stopped}" if paving.stopped else "") + ")")
 

@@ -206,7 +206,8 @@ def psd_by_charpoly(G, strict=False):
 def positivity(s, q, name, condition, result, claim):
     """C2 by the engine's three arguments: each local box around 𝒜 again (V(a) = 0, ∇V(a) = 0
     exactly, the Hessian positive definite in mpmath.iv), every leaf of the stored paving of
-    the search box in mpmath.iv (covered leaves inside those local boxes), the exterior re-run."""
+    the search box in arithmetics other than the verification's (covered leaves inside those
+    local boxes), the exterior re-run."""
     from ..proof.engine import interval_forms
     from ..proof.centred import centred_leaf_failure
     from ..proof.factored import factored_V, factored_leaf_failure
@@ -217,19 +218,23 @@ def positivity(s, q, name, condition, result, claim):
     local = local_boxes(q, engine.get("local"), f"{key}.local", claim)
     if local is None:
         return
-    forms, cq, near = interval_forms(q, iv()), q.compiled(), near_desired_of(q)
-    covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
     box = engine.get("box")
+    cq, near = q.compiled(), near_desired_of(q)
+    covered = lambda a, b: any(np.all(a >= lo) and np.all(b <= hi) for lo, hi in local)
     multipliers = box.get("multipliers") if isinstance(box, dict) else None
-    if multipliers is None:   # a leaf F: V's factored form proved it, or its mean value form
-        what, form = "V > 0", forms.V
-        second = (centred_leaf_failure(q.V, q, iv()) if factored_V(q) is None
-                  else lambda a, b: factored_leaf_failure(q, a, b, strict=True))
-    else:   # paved as L = V − Σλe, which is V on the manifold
-        L = lagrangian(q, _rationals(multipliers, len(q.manifold), f"{key}.box.multipliers"))
-        what, form, second = "V − Σλe > 0", forms.form([L]), centred_leaf_failure(L, q, iv())
-    paved(s, q, box, f"{key}.box", claim, what, form, forms.where, strict=True,
-          covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z), factored=second)
+    L = None if multipliers is None else lagrangian(q, _rationals(multipliers, len(q.manifold),
+                                                                  f"{key}.box.multipliers"))
+
+    def forms_in(ev):
+        forms = interval_forms(q, ev)
+        if L is not None:   # paved as L = V − Σλe, which is V on the manifold
+            return forms.form([L]), forms.where, centred_leaf_failure(L, q, ev)
+        # a leaf F: V's factored form proved it, or its mean value form
+        second = (centred_leaf_failure(q.V, q, ev) if factored_V(q) is None
+                  else lambda a, b: factored_leaf_failure(q, a, b, strict=True, evaluator=ev))
+        return forms.V, forms.where, second
+    paved(s, q, box, f"{key}.box", claim, "V > 0" if L is None else "V − Σλe > 0", forms_in, strict=True,
+          covered=covered, margin=cq.V, in_region=lambda Z: cq.in_domain(Z) & ~near(Z))
     exterior(s, q, claim, engine.get("outside_box"), f"{key}.outside_box", growth=False)
 
 

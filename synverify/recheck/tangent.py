@@ -91,7 +91,6 @@ def by_paving(s, q, name, condition, result, claim):
         claim.add(CONSISTENCY, BOOK, False, f"{key} must give one record per component of ∂𝒳 "
                   f"({len(q.domain)})")
         return
-    forms = interval_forms(q, iv())
     for index, component in enumerate(components):
         component = table(component, f"{key}[{index}]")
         if component.get("route") == "chart":  # paved through the design's chart of ∂𝒳
@@ -99,9 +98,10 @@ def by_paving(s, q, name, condition, result, claim):
 
             claim.add(PROOF, IV, *recheck_tangent_chart(q, component, index))
             continue
+        speed_in = lambda ev, k=index: (interval_forms(q, ev).normal_speed(k),
+                                        interval_forms(q, ev).on_boundary(k), None)
         paved(s, q, component.get("box"), f"{key}[{index}].box", claim,
-              f"normal speed ≥ 0 on component {index}", forms.normal_speed(index),
-              forms.on_boundary(index), strict=False)
+              f"normal speed ≥ 0 on component {index}", speed_in, strict=False)
         stored = component.get("component_inside_box")
         inside = exterior_nonzero(q, [q.domain[index]], s.exterior_budget(stored), coordinates=q.x,
                                   evaluator=iv())
