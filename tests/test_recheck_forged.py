@@ -130,8 +130,10 @@ def test_t_paved_over_less_than_a_period_of_a_free_angle_is_rejected(capsys, tmp
     capsys.readouterr()
     data = json.loads(path.read_text(encoding="utf-8"))
     t = data["quadruples"]["hybrid"]["conditions"]["T"]
-    if t["status"] != "proved" or not t["method"].startswith("interval engine"):
-        pytest.skip(f"T is {t['status']} by {t['method']!r} (the verifier's paving no longer claims it)")
+    assert t["interval_engine"][0]["box"]["status"] == "proved", t   # the paving of the box holds
+    # the verifier no longer claims T from it (the next test): the claim is forged, as an older
+    # synverify wrote it
+    t.update(status="proved", argument_kind="paving", method="interval engine (crival)")
     for c in (1.5, 0.995):
         code, out, failed = rechecked(capsys, tmp_path, forged(data, c=c))
         assert code == 1, out
