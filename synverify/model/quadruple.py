@@ -13,6 +13,7 @@ result in the persistent cache (:mod:`synverify.cache`) keyed by the inputs' str
 from __future__ import annotations
 
 import dataclasses
+import functools
 import pickle
 from collections.abc import Mapping
 from functools import cached_property
@@ -40,6 +41,31 @@ def _digest(value) -> str:
     if isinstance(value, sp.MatrixBase):
         return f"Matrix{value.shape}" + structure_digest(list(value))
     return structure_digest([value])
+
+
+@functools.lru_cache(maxsize=4096)
+def _exact_expression(expr):
+    """``expr`` with every Float replaced by the Rational of its binary value (``expr`` itself
+    when it has none); memoized, since every copy of a quadruple (``with_changes``) asks again."""
+    floats = expr.atoms(sp.Float)
+    return expr.xreplace({f: sp.Rational(f) for f in floats}) if floats else expr
+
+
+def _exact(value):
+    """:func:`_exact_expression` through tuples and matrices; a value without Floats unchanged."""
+    if value is None:
+        return None
+    if isinstance(value, (tuple, list)):
+        parts = [_exact(v) for v in value]
+        return value if all(a is b for a, b in zip(parts, value)) else type(value)(parts)
+    if isinstance(value, sp.MatrixBase):
+        entries = [_exact_expression(e) for e in value]
+        if all(a is b for a, b in zip(entries, value)):
+            return value
+        return type(value)(value.rows, value.cols, entries)
+    expr = value if isinstance(value, sp.Basic) else sp.sympify(value)
+    exact = _exact_expression(expr)
+    return value if exact is expr else exact
 
 
 def cached_expressions(name, inputs, compute, sources=()):
@@ -273,24 +299,19 @@ class Quadruple:
         """Every sympy Float of the expressions becomes the Rational of its exact binary value
         (the same function): sympy's Float arithmetic rounds (3·0.1 in a derivative, 4.0·(1/20)
         in an expansion), so a derivative of a Float expression is not exactly the derivative,
-        and an identity such as V̇ ≡ wᵀQw leaves 1e-13 of round-off that no reduction removes."""
-        def exact(value):
-            if value is None:
-                return None
-            if isinstance(value, (tuple, list)):
-                return type(value)(exact(v) for v in value)
-            expr = value if isinstance(value, (sp.Basic, sp.MatrixBase)) else sp.sympify(value)
-            floats = expr.atoms(sp.Float)
-            return expr.xreplace({f: sp.Rational(f) for f in floats}) if floats else value
-
+        and an identity such as V̇ ≡ wᵀQw leaves 1e-13 of round-off that no reduction removes.
+        A part without Floats is kept as it is (the same object)."""
         for label in ("f", "g", "V", "kappa", "varpi", "domain", "manifold", "lift"):
-            object.__setattr__(self, label, exact(getattr(self, label)))
+            object.__setattr__(self, label, _exact(getattr(self, label)))
         dec, dis = self.decomposition, self.dissipation
         if dec is not None:
-            object.__setattr__(self, "decomposition", Decomposition(
-                *(exact(getattr(dec, k)) for k in ("varsigma", "Upsilon", "sigma"))))
+            parts = [_exact(p) for p in (dec.varsigma, dec.Upsilon, dec.sigma)]
+            if any(a is not b for a, b in zip(parts, (dec.varsigma, dec.Upsilon, dec.sigma))):
+                object.__setattr__(self, "decomposition", Decomposition(*parts))
         if dis is not None:
-            object.__setattr__(self, "dissipation", Dissipation(exact(dis.w), exact(dis.Q)))
+            w, Q = _exact(dis.w), _exact(dis.Q)
+            if w is not dis.w or Q is not dis.Q:
+                object.__setattr__(self, "dissipation", Dissipation(w, Q))
 
     def _field(self, label) -> str:
         """How a message names a field: ``Quadruple('hybrid').Theta``."""
