@@ -182,13 +182,15 @@ class CriticalPoint:
 class PavingRecord:
     """An interval-engine paving of the search box (``details.interval_engine.box`` and T's
     components' ``box``): its status and counts, the proved volume, and, when stored, the
-    search box and the pre-order string of its halvings (:func:`~synverify.proof.paving.leaves_of_tree`)."""
+    search box and the pre-order string of its halvings (:func:`~synverify.proof.paving.leaves_of_tree`),
+    and the interval library that decided its boxes."""
 
     status: str | None
     boxes: dict
     proved_volume: float | None
     root: tuple | None = None       # (lower, upper) of the search box
     preorder: str | None = None
+    evaluator: str | None = None    # e.g. "crival 0.2.1 (ival)"
 
     @classmethod
     def from_json(cls, record, key="interval_engine.box") -> "PavingRecord":
@@ -197,7 +199,8 @@ class PavingRecord:
         root = tree.get("root") or {}
         return cls(record.get("status"), record.get("boxes") or {}, (record.get("volume") or {}).get("proved"),
                    (root.get("lower"), root.get("upper")) if root else None,
-                   tree.get("preorder") if isinstance(tree.get("preorder"), str) else None)
+                   tree.get("preorder") if isinstance(tree.get("preorder"), str) else None,
+                   record.get("evaluator") if isinstance(record.get("evaluator"), str) else None)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -390,14 +390,14 @@ def identity_spot_check(s, q, claim, what, lhs, rhs):
 # The interval engine's records: a stored paving's leaves, the compactified exterior
 
 def leaf_evaluators(record):
-    """The arithmetics in which a stored paving's leaves are verified again, in order, never the
-    verification's: after crival, arb (box by box, about 17× faster than mpmath.iv, but its
-    midpoint–radius balls are wider on wide boxes) and then mpmath.iv on the leaves arb does not
-    prove; after arb, or for a record that names no evaluator, mpmath.iv alone."""
+    """The arithmetics in which the leaves of a stored paving (a PavingRecord) are verified
+    again, in order, never the verification's: after crival, arb (box by box, about 17× faster
+    than mpmath.iv, but its midpoint–radius balls are wider on wide boxes) and then mpmath.iv on
+    the leaves arb does not prove; after arb, or for a record that names no evaluator, mpmath.iv alone."""
     from ..proof.forms import ARB
 
-    named = record.get("evaluator") if isinstance(record, dict) else None
-    return (ARB, iv()) if isinstance(named, str) and named.startswith("crival") else (iv(),)
+    crival = record.evaluator is not None and record.evaluator.startswith("crival")
+    return (ARB, iv()) if crival else (iv(),)
 
 
 def paved(s, q, record, key, claim, what, forms_in, *, strict, covered=None, margin=None, in_region=None):
@@ -408,9 +408,9 @@ def paved(s, q, record, key, claim, what, forms_in, *, strict, covered=None, mar
     from ..certificate import PavingRecord
     from ..proof.paving import leaf_failure, leaves_of_tree
 
+    record = PavingRecord.from_json(table(record, key), key)
     evaluators = leaf_evaluators(record)
     arithmetics = [(ev, *forms_in(ev)) for ev in evaluators]
-    record = PavingRecord.from_json(table(record, key), key)
     if record.preorder is None:
         pave_again(s, q, claim, what, *arithmetics[-1][:3], strict=strict, covered=covered, margin=margin,
                    in_region=in_region)
@@ -436,7 +436,7 @@ def paved(s, q, record, key, claim, what, forms_in, *, strict, covered=None, mar
                 if not failure:
                     break
             if failure and code in "PF":
-                pieces = _proved_in_pieces(check, a, b, scale)
+                pieces = _proved_in_pieces(checks[-1], a, b, scale)
                 if pieces:
                     failure, split = "", [split[0] + 1, split[1] + pieces]
             if failure:

@@ -78,11 +78,11 @@ def region(s, q, name, condition, result, claim):
 
 def by_paving(s, q, name, condition, result, claim):
     """T by the engine on each component {h_i = 0} of ∂𝒳: every leaf of the stored paving of
-    the boxes meeting it in mpmath.iv (normal speed ≥ 0, or the box misses the component),
+    the boxes meeting it in arithmetics other than the verification's (normal speed ≥ 0, or
+    the box misses the component),
     the component inside the box re-run, the free coordinates by their symbolic dependence
     (none, or periodic with one period 2π in the box)."""
     from ..model.domain import short_of_a_period
-    from ..proof.engine import interval_forms
     from ..proof.exterior import exterior_nonzero
 
     key = f"quadruples.{name}.conditions.T.interval_engine"
@@ -98,10 +98,9 @@ def by_paving(s, q, name, condition, result, claim):
 
             claim.add(PROOF, IV, *recheck_tangent_chart(q, component, index))
             continue
-        speed_in = lambda ev, k=index: (interval_forms(q, ev).normal_speed(k),
-                                        interval_forms(q, ev).on_boundary(k), None)
         paved(s, q, component.get("box"), f"{key}[{index}].box", claim,
-              f"normal speed ≥ 0 on component {index}", speed_in, strict=False)
+              f"normal speed ≥ 0 on component {index}", lambda ev, k=index: _speed_forms(q, ev, k),
+              strict=False)
         stored = component.get("component_inside_box")
         inside = exterior_nonzero(q, [q.domain[index]], s.exterior_budget(stored), coordinates=q.x,
                                   evaluator=iv())
@@ -116,6 +115,15 @@ def by_paving(s, q, name, condition, result, claim):
                   + (", covered by the box" if covered else
                      f", but the box spans less than one period 2π of {', '.join(short)}" if short else
                      ", which the paving of the box does not cover"))
+
+
+def _speed_forms(q, evaluator, index):
+    """(the normal speed on component ``index``, where that component lies, no second form) in
+    ``evaluator``: what :func:`~synverify.recheck.common.paved` verifies T's leaves with."""
+    from ..proof.engine import interval_forms
+
+    forms = interval_forms(q, evaluator)
+    return forms.normal_speed(index), forms.on_boundary(index), None
 
 
 def free_dependence(q, index):
