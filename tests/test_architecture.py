@@ -17,7 +17,7 @@ ALLOWED_CIRCLES = {}
 """Circles known today, each with its reason: remove an entry when its circle is gone."""
 
 LAYERS = (
-    ("errors", "cache", "progress", "tomlfile"),
+    ("errors", "cache", "progress", "tomlfile", "cluster"),
     ("model", "proof"),
     ("checks", "search"),
     ("simulation",),

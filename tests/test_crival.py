@@ -106,18 +106,21 @@ def test_the_batch_search_encloses_the_zeros_the_box_by_box_search_does(paper_de
 
 def test_the_boxes_decided_do_not_depend_on_the_batch_size(paper_design, monkeypatch):
     """A box's fate depends on the box alone: a complete search decides the same tree with
-    batches of 16, 250 and 2,048 boxes (same counts, same enclosures), and a budget cut keeps the
-    largest-first prefix — twice the budget leaves no more undecided volume."""
+    tasks of 16, 250 and 2,048 boxes and waves of 1 or 64 tasks (same counts, same enclosures),
+    and a budget cut keeps the largest-first prefix — twice the budget leaves no more undecided
+    volume."""
     q = paper_design.hybrid
     summaries = {}
-    for size in (16, 250, 2048):
-        monkeypatch.setattr(krawczyk, "BATCH", size)
+    for size, wave in ((16, 1), (250, 64), (2048, 64), (2048, 1)):
+        monkeypatch.setattr(krawczyk, "TASK", size)
+        monkeypatch.setattr(krawczyk, "WAVE", wave)
         found = _paper_search(q, CRIVAL)
         summary = found.summary()
         summary.pop("seconds")
-        summaries[size] = (summary, sorted(tuple(np.round((a + b) / 2, 9)) for a, b in found.enclosures))
-    assert summaries[16] == summaries[250] == summaries[2048]
-    monkeypatch.setattr(krawczyk, "BATCH", 2048)
+        summaries[size, wave] = (summary, [(tuple(a), tuple(b)) for a, b in found.enclosures])
+    assert len(set(map(repr, summaries.values()))) == 1, summaries
+    monkeypatch.setattr(krawczyk, "TASK", 2048)
+    monkeypatch.setattr(krawczyk, "WAVE", 64)
     fractions = [_paper_search(q, CRIVAL, boxes).summary()["undecided_fraction"] for boxes in (500, 1000, 2000)]
     assert fractions[0] >= fractions[1] >= fractions[2] and fractions[0] > 0
 

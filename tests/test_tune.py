@@ -15,7 +15,7 @@ from synverify.registry import load_design, preset_design
 from synverify.tune.lp import InnerLP
 from synverify.tune.search import Scorer, optimize_theta
 from synverify.tune.space import parse_constraint
-from synverify.tune.sweep import INPROCESS, Runner
+from synverify.cluster import INPROCESS, Runner
 from synverify.tune.tasks import design_data, gap_task
 
 PAPER_GAP = 0.18561959  # the paper preset's δ_{V,Θ} (README, C4)

@@ -11,7 +11,7 @@ from ..model.domain import domain_axes
 from ..model.identity import check_identity, zero_at
 from ..proof.batch import CRIVAL
 from ..proof.engine import interval_forms, require_engine
-from ..proof.recombine import critical_forms, exterior_zero_free
+from ..proof.recombine import critical_forms, critical_system, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import engine_budget, not_applicable
 from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near, krawczyk_step, psi_box_words, psi_quadruple
@@ -82,8 +82,8 @@ def _far_starts(cq, budget, seed):
 def _zeros_in_box(q, budget):
     """Krawczyk branch and bound over Ψ's box (:func:`~synverify.proof.krawczyk.psi_quadruple`:
     the search box, wider in θ), many boxes per call in crival (arb, box by box, where a form
-    has no crival translation); None when the budget allows no proof. ``proof_boxes`` boxes,
-    the time only a safety cap."""
+    has no crival translation), on the runner of the run (:mod:`synverify.cluster`); None when
+    the budget allows no proof. ``proof_boxes`` boxes, the time only a safety cap."""
     if not budget.proof_boxes:
         return None
     require_engine(q)
@@ -97,7 +97,8 @@ def _zeros_in_box(q, budget):
             if evaluator is ARB:
                 raise
     return enclose_critical_zeros(psi, system, where=iq.where, budget=engine_budget(budget), evaluator=evaluator,
-                                  domain_axes=domain_axes(psi, system[2]), smooth=guard)
+                                  domain_axes=domain_axes(psi, system[2]), smooth=guard,
+                                  recipe=(critical_system, (psi, evaluator.name)))
 
 
 def _zero_free_outside(q, budget, zeros):

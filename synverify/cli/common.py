@@ -3,6 +3,7 @@ can be written, that a certificate is of the design given), and writing a comman
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import stat
@@ -25,6 +26,31 @@ def load(args, proofs=True):
     if args.preset is not None:
         return preset_design(args.preset, proofs)
     return load_design(args.file, proofs)
+
+
+@contextlib.contextmanager
+def scheduled(args, default=None):
+    """The runner ``--scheduler`` names (``default`` without it: None is this process), reached
+    before any work (an address nobody answers at is one line, exit 2), as the engine's runner
+    within the block (:func:`synverify.cluster.using`); closed after it."""
+    from ..cluster import INPROCESS, LOCAL, Runner, using
+
+    scheduler = args.scheduler or default or INPROCESS
+    if args.workers is not None and scheduler != LOCAL:
+        raise OptionError("--workers", "sets the size of a local cluster: give --scheduler local too",
+                          args.workers)
+    runner = Runner(scheduler, args.workers)
+    if runner.distributed:
+        try:
+            runner.connect()
+        except (OSError, ValueError) as exc:
+            raise OptionError("--scheduler", f"cannot reach a Dask scheduler there ({exc}); give "
+                              "tcp://HOST:PORT, 'local' or 'inprocess'", args.scheduler) from None
+    try:
+        with using(runner):
+            yield runner
+    finally:
+        runner.close()
 
 
 def require_sections(design, controllers, chosen):

@@ -82,6 +82,17 @@ def path_text(text):
     return text
 
 
+def add_scheduler(command, default="this process"):
+    """``--scheduler`` and ``--workers``: where the interval engine's pavings run (synverify.cluster)."""
+    command.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                         help="where the interval engine's Krawczyk pavings run: a Dask scheduler's "
+                              "address (tcp://HOST:PORT), 'local' for a local cluster of --workers "
+                              f"processes, or 'inprocess' (default: {default}); the verdicts and "
+                              "certificate are the same wherever they run")
+    command.add_argument("--workers", type=integer("workers", 1, 64, "an integer in [1, 64]"), default=None,
+                         help="workers of the local cluster (default: min(4, CPUs))")
+
+
 def add_source(command):
     """The design a command reads: a parameter file or ``--preset`` (exactly one)."""
     source = command.add_mutually_exclusive_group(required=True)

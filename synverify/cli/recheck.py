@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .common import check_output, write_text
-from .options import path_text
+from .common import check_output, scheduled, write_text
+from .options import add_scheduler, path_text
 
 
 def add_parser(commands, common):
@@ -24,6 +24,7 @@ def add_parser(commands, common):
     recheck.add_argument("--json", metavar="PATH", type=path_text,
                          help="write every claim and how it was re-checked here (checked writable "
                               "before any work)")
+    add_scheduler(recheck)
 
 
 def run(args) -> int:
@@ -34,7 +35,8 @@ def run(args) -> int:
     data = load_certificate(args.certificate)
     from ..recheck import recheck_certificate
 
-    result = recheck_certificate(data, args.certificate)
+    with scheduled(args):
+        result = recheck_certificate(data, args.certificate)
     print(result.render())
     if args.json is not None:
         path = Path(args.json)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 from ..errors import OptionError, OutputError, ParameterError, shown
 from ..progress import reporter
-from .common import VERDICTS, check_output, load, matching_certificate, require_sections
-from .options import CONTROLLERS, ENGINE_ONLY_HELP, SEED, add_source, choice, path_text
+from .common import VERDICTS, check_output, load, matching_certificate, require_sections, scheduled
+from .options import CONTROLLERS, ENGINE_ONLY_HELP, SEED, add_scheduler, add_source, choice, path_text
 
 
 def add_parser(commands, common):
@@ -44,6 +44,7 @@ def add_parser(commands, common):
                              "if the file has a [smooth] section)")
     report.add_argument("--engine-only", action="store_true",
                         help=ENGINE_ONLY_HELP + " (without --certificate)")
+    add_scheduler(report)
 
 
 def _formats(text):
@@ -82,6 +83,9 @@ def run(args) -> int:
     if args.certificate is not None and args.engine_only:
         raise OptionError("--engine-only", "applies when report verifies; the certificate records how "
                           "it was verified: drop --engine-only", "--engine-only")
+    if args.certificate is not None and args.scheduler is not None:
+        raise OptionError("--scheduler", "applies when report verifies; a certificate given is read, "
+                          "not verified: drop --scheduler", args.scheduler)
     design = load(args, proofs=not args.engine_only)
     default = ("hybrid", "smooth") if "smooth" in design.controllers else ("hybrid",)
     if args.certificate is not None:
@@ -115,11 +119,12 @@ def run(args) -> int:
         from ..verify import certify
 
         seed = 0 if args.seed is None else args.seed
-        progress = reporter()
-        try:
-            certificate = certify(design, controllers, budget(args.budget or "standard"), seed, progress)
-        finally:
-            progress.close()
+        with scheduled(args):
+            progress = reporter()
+            try:
+                certificate = certify(design, controllers, budget(args.budget or "standard"), seed, progress)
+            finally:
+                progress.close()
         data = certificate.to_json()
         verify_seconds = certificate.timings["total"]
         verb = "verified"

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from ..errors import OptionError
 from ..progress import reporter
-from .common import VERDICTS, check_output, load, require_sections, write_text
-from .options import CONTROLLERS, ENGINE_ONLY_HELP, SEED, add_source, choice, flow_time, path_text
+from .common import VERDICTS, check_output, load, require_sections, scheduled, write_text
+from .options import CONTROLLERS, ENGINE_ONLY_HELP, SEED, add_scheduler, add_source, choice, flow_time, path_text
 
 def add_parser(commands, common):
     from ..cache import NoCache  # light: stdlib only
@@ -45,6 +45,7 @@ def add_parser(commands, common):
                         help="what T is judged on: theorem (every state of ∂𝒳, as Theorems 1–3 state "
                              "it; the default) or region (the sublevel set below the certified start "
                              "level c*, for a construction whose T fails beyond it)")
+    add_scheduler(verify)
 
 
 def run(args) -> int:
@@ -61,12 +62,14 @@ def run(args) -> int:
     from ..verify import certify
 
     effort = _budget(args)
-    progress = reporter()
-    try:
-        certificate = certify(design, controllers, effort, args.seed, progress,
-                              simulate=not args.no_simulate, claim=args.claim)
-    finally:
-        progress.close()
+    with scheduled(args) as runner:
+        progress = reporter()
+        try:
+            certificate = certify(design, controllers, effort, args.seed, progress,
+                                  simulate=not args.no_simulate, claim=args.claim)
+        finally:
+            progress.close()
+        where = runner.description
     certificate.horizon = args.horizon
     from ..report.table import render_table
 
@@ -74,7 +77,8 @@ def run(args) -> int:
     verdict = VERDICTS[certificate.exit_code]
     horizon = "" if args.horizon is None else f", horizon {args.horizon:g} s"
     print(f"\nresult: {verdict} (exit {certificate.exit_code}); budget {args.budget}{horizon}, seed {args.seed}, "
-          f"{certificate.timings['total']:.1f} s")
+          f"{certificate.timings['total']:.1f} s" + ("" if where.startswith("in this process") else
+                                                      f"; the pavings ran on a {where}"))
     if args.json is not None:
         from ..certificate import with_design_file
 

@@ -430,6 +430,11 @@ class Quadruple:
         changes.setdefault("dissipation", None)
         return dataclasses.replace(self, **changes)
 
+    def __getstate__(self):
+        """The fields only: what is derived (``cache``, ∇V, V̇ …) is derived again where the
+        quadruple is unpickled (a Dask worker), never shipped with it."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
     def lift_points(self, Z):
         """Base points (N, n₀ + r) in this quadruple's coordinates (identity without a base)."""
         return self.compiled().lift_points(Z)

@@ -12,19 +12,27 @@ from .forms import ARB, BranchGuard, IntervalForm, NotCompilable, reserved_symbo
 __all__ = ["IntervalQuadruple", "interval_forms", "require_engine", "eigenvalue_floor", "MAX_DIMENSION"]
 
 
-MAX_DIMENSION = 4
+MAX_DIMENSION = 6
 """The engine pavings grow like 2^d boxes per halving of every coordinate, and its symbolic
-steps (Hessians, the exterior's d·3^(d−1) regions) with the expressions: beyond four
-coordinates (the constructions of Prop. 1/2 on a planar base) it does not apply, and the
-checks say so; their analytic arguments and the search remain."""
+steps (Hessians, the exterior's d·3^(d−1) regions) with the expressions: beyond six
+coordinates it does not apply, and the checks say so; their analytic arguments and the search
+remain. Ψ's Krawczyk paving, the largest, runs on Dask workers (:mod:`synverify.cluster`)."""
+
+MAX_LIFTED_DIMENSION = 4
+"""A construction of Prop. 1/2 (a quadruple with a ``base``) takes its verdicts from its base's
+(:mod:`synverify.checks.lifted`): the engine's cross-check of it runs up to four coordinates
+(the constructions on a planar base have five and seven, where it would double a verification's
+time and decide no verdict)."""
 
 
 def require_engine(q):
-    """Raise NotCompilable when q has more than :data:`MAX_DIMENSION` coordinates (the
-    branch-and-bound entry points call this; single enclosures work in any dimension)."""
-    if len(q.coordinates) > MAX_DIMENSION:
+    """Raise NotCompilable when q has more coordinates than the engine paves
+    (:data:`MAX_DIMENSION`, :data:`MAX_LIFTED_DIMENSION` for a construction); the
+    branch-and-bound entry points call this; single enclosures work in any dimension."""
+    limit = MAX_DIMENSION if q.base is None else MAX_LIFTED_DIMENSION
+    if len(q.coordinates) > limit:
         raise NotCompilable(f"{len(q.coordinates)} coordinates: the interval engine's pavings handle "
-                            f"at most {MAX_DIMENSION}")
+                            f"at most {limit}")
 
 
 def eigenvalue_floor(hessian, box, d):

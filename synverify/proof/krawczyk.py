@@ -174,20 +174,23 @@ def _excludes_zero(values, evaluator=ARB):
     return any(evaluator.lower(v) > 0 or evaluator.upper(v) < 0 for v in values)  # NaN: False
 
 
-def enclose_critical_zeros(q, system, *, where, budget, evaluator, domain_axes, smooth):
+def enclose_critical_zeros(q, system, *, where, budget, evaluator, domain_axes, smooth, recipe=None):
     """Every zero of Ψ's critical system ``system`` = (G, 𝒟G, variables) in q's search box
     (:func:`enclose_zeros`): on a manifold the variables add Lagrange multipliers λ, searched in
     [−1, 1] (λ = 0 at every critical point: F is tangent there) with ``where`` judging the
     coordinates only, and the enclosures and undecided boxes are given back in the coordinates,
-    keeping the enclosures whose λ may be 0."""
+    keeping the enclosures whose λ may be 0. ``recipe`` builds (G, 𝒟G, where, smooth,
+    evaluator) in another process (:class:`ZeroSystem`)."""
     G, jac_G, variables = system
     lo, hi = (np.asarray(b, float) for b in q.search_box)
     extra = len(variables) - len(lo)
     lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
     d = q.n + q.r
-    inside = where if not extra else (lambda box: where(box[:d]))
-    zeros = enclose_zeros(G, jac_G, lo, hi, where=inside, evaluator=evaluator, budget=budget,
-                          domain_axes=domain_axes, smooth=smooth)
+    if extra:
+        where = _Leading(where, d)
+        recipe = None if recipe is None else (_leading_parts, (recipe, d))
+    zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator, budget=budget,
+                          domain_axes=domain_axes, smooth=smooth, recipe=recipe)
     if extra:
         zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures
                             if np.all(a[d:] <= 0) and np.all(b[d:] >= 0)]
@@ -196,24 +199,86 @@ def enclose_critical_zeros(q, system, *, where, budget, evaluator, domain_axes, 
     return zeros
 
 
+class _Leading:
+    """A region test of the first d variables (the coordinates, not the multipliers λ)."""
+
+    def __init__(self, where, d):
+        self.where, self.d = where, d
+
+    def __call__(self, box):
+        return self.where(box[: self.d])
+
+
+def _leading_parts(recipe, d):
+    fn, args = recipe
+    F, J, where, smooth, evaluator = fn(*args)
+    return F, J, _Leading(where, d), smooth, evaluator
+
+
+@dataclasses.dataclass
+class ZeroSystem:
+    """What deciding a box of :func:`enclose_zeros` needs: F, 𝒟F, the region ``where``, the
+    branch guard ``smooth``, the ``evaluator`` and the ``domain_axes``. ``recipe`` =
+    (function, arguments), the function module-level and the arguments picklable, builds the
+    first four again in another process: the system pickles as its recipe and compiles once
+    per Dask worker (without one it is decided in this process only)."""
+
+    F: object
+    J: object
+    where: object
+    evaluator: object
+    smooth: object = None
+    domain_axes: object = None
+    recipe: tuple | None = None
+
+    def __reduce__(self):
+        if self.recipe is None:
+            raise TypeError("a ZeroSystem without a recipe is decided in the process that built it")
+        return _rebuilt_system, (self.recipe, self.domain_axes)
+
+
+def _rebuilt_system(recipe, domain_axes):
+    fn, args = recipe
+    F, J, where, smooth, evaluator = fn(*args)
+    return ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
+
+
+def _fates(system, task):
+    """The fates of one task's boxes (rows of A, B): a work unit of :func:`enclose_zeros`."""
+    A, B, scale = task
+    decide = _decide_batch if system.evaluator.batch else _decide_each
+    smooth = (lambda box: True) if system.smooth is None else system.smooth
+    return decide(system.F, system.J, A, B, system.where, system.evaluator, smooth, system.domain_axes, scale)
+
+
 def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, domain_axes=None,
-                  smooth=None):
+                  smooth=None, recipe=None):
     """All zeros of F (an IntervalForm of d expressions, J its d² Jacobian entries row by
     row) in the box [lo, hi] within the region ``where(intervals) -> in/out/partial``;
     F, J and ``where`` are of one ``evaluator`` (default :data:`~synverify.proof.forms.ARB`;
-    a batch evaluator, :data:`~synverify.proof.batch.CRIVAL`, decides up to :data:`BATCH`
-    boxes per call); ``domain_axes`` masks the coordinates the region depends on.
+    a batch evaluator, :data:`~synverify.proof.batch.CRIVAL`, decides :data:`TASK` boxes per
+    call); ``domain_axes`` masks the coordinates the region depends on.
     ``smooth(intervals)`` (a :class:`~synverify.proof.forms.BranchGuard` of F) says where F is
     one branch: elsewhere only the natural enclosure may exclude a box, since the Krawczyk
     operator and the centred form rest on the mean value theorem, which a jump between
-    branches breaks. Every box's fate depends on the box alone, so the boxes decided within a
-    budget are those of the same largest-first order, one box or a batch at a time."""
-    smooth = (lambda box: True) if smooth is None else smooth
+    branches breaks.
+
+    The boxes go in waves: the :data:`WAVE` × :data:`TASK` largest waiting boxes (the box
+    budget's rest, if less), decided in tasks of :data:`TASK` boxes on the runner of
+    :func:`synverify.cluster.current` (this process, or Dask workers when ``recipe`` says how
+    to build the system there, :class:`ZeroSystem`), then their halves queued. A box's fate
+    depends on the box alone and the waves on the fates alone, so the result is the same
+    wherever the tasks run; a search the budget does not stop visits the same tree in any
+    order, and its enclosures are merged in the order of their lower corners."""
+    from .. import cluster
+
     start = time.perf_counter()
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     scale = np.where(hi > lo, hi - lo, 1.0)
     out = ZeroSearch(root=(lo, hi), arithmetic=evaluator.name.split()[0])
-    decide = _decide_batch if evaluator.batch else _decide_each
+    system = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
+    here, there = cluster.Runner(cluster.INPROCESS), cluster.current()
+    there = there if recipe is not None else here
     # the largest box first — by its widest side relative to the search box (a box a contraction
     # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
     # before it goes deep anywhere: the undecided volume falls as it grows
@@ -223,13 +288,20 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
         if out.stopped:
             out.undecided.extend((a, b) for *_, a, b, _ in queue)
             break
-        size = min(len(queue), BATCH if evaluator.batch else 1, budget.max_boxes - out.boxes)
+        size = min(len(queue), WAVE * TASK, budget.max_boxes - out.boxes)
         taken = [heapq.heappop(queue) for _ in range(size)]
-        out.boxes += size
-        advance(size)
-        A, B = np.array([t[2] for t in taken]), np.array([t[3] for t in taken])
-        for (*_, depth), fate in zip(taken, decide(F, J, A, B, where, evaluator, smooth, domain_axes, scale)):
-            if fate[0] == OUTSIDE:
+        tasks = [(np.array([t[2] for t in taken[i:i + TASK]]), np.array([t[3] for t in taken[i:i + TASK]]), scale)
+                 for i in range(0, size, TASK)]
+        runner = there if len(tasks) > 1 else here   # one task: not worth a round trip
+        parts = runner.map(_fates, tasks, shared=system, progress=_advance(tasks),
+                           stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
+        fates = [fate for part, task in zip(parts, tasks)
+                 for fate in (part if part is not None else [None] * len(task[0]))]
+        out.boxes += sum(len(task[0]) for part, task in zip(parts, tasks) if part is not None)
+        for (*_, a, b, depth), fate in zip(taken, fates):
+            if fate is None:                  # a task the safety stop left
+                out.undecided.append((a, b))
+            elif fate[0] == OUTSIDE:
                 out.outside += 1
             elif fate[0] == EXCLUDED:
                 out.excluded += 1
@@ -243,14 +315,33 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
                 for c, e in split(a, b, k):
                     heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
                     counter += 1
-    out.enclosures = _merge(F, J, _tightened(F, J, out.enclosures, evaluator), evaluator, smooth)
+        if any(part is None for part in parts):   # the safety stop ended the wave
+            out.stopped = budget.stop(0, start)
+            out.undecided.extend((a, b) for *_, a, b, _ in queue)
+            break
+    enclosures = sorted(out.enclosures, key=lambda e: (tuple(e[0]), tuple(e[1])))
+    out.enclosures = _merge(F, J, _tightened(F, J, enclosures, evaluator), evaluator,
+                            (lambda box: True) if smooth is None else smooth)
     out.seconds = time.perf_counter() - start
     return out
 
 
-BATCH = 2048
-"""Boxes a batch evaluator decides per call: enough that the per-call cost (tens of µs) is
-shared, few enough that the largest-first order stays close to box by box."""
+def _advance(tasks):
+    """The progress of a wave: each task's boxes counted as it is done."""
+    sizes = [len(A) for A, _, _ in tasks]
+
+    def progress(done, total, what):
+        if done:
+            advance(sizes[done - 1])
+    return progress
+
+
+TASK = 2048
+"""Boxes of one task (a batch evaluator decides them in one call per form): enough that the
+per-call cost (tens of µs, a Dask task's milliseconds) is shared."""
+
+WAVE = 64
+"""Tasks decided before their boxes' halves are queued: the work one wave offers a cluster."""
 
 OUTSIDE, ENCLOSED, SPLIT_BOX = "outside", "enclosed", "split"
 """The fates of a box (with :data:`EXCLUDED`): outside the region, no zero, one zero enclosed

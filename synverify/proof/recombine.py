@@ -230,6 +230,19 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
     return q.cache[key]
 
 
+def critical_system(q, arithmetic):
+    """(G, 𝒟G, where, guard, evaluator) of Ψ's zero search on q (:func:`critical_forms`, q's region
+    and branch guard) in the arithmetic of the evaluator so named: built here, or in a Dask
+    worker from the pickled quadruple (the recipe of :class:`~synverify.proof.krawczyk.ZeroSystem`)."""
+    from .batch import CRIVAL
+    from .forms import MPMATH_IV
+
+    evaluator = next(e for e in (CRIVAL, ARB, MPMATH_IV) if e.name == arithmetic)
+    iq = interval_forms(q, evaluator)
+    G, jac_G, _ = critical_forms(q, evaluator)
+    return G, jac_G, iq.where, iq.critical_guard, evaluator
+
+
 def critical_forms(q, evaluator=ARB):
     """(G, 𝒟G, variables) of Ψ's zero search: the critical system recombined by an exact
     invertible matrix M (:func:`~synverify.proof.recombine.recombine`: same zeros, same

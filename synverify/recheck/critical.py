@@ -252,7 +252,7 @@ def complete_by_engine(s, q, result, points, claim):
     from ..proof.forms import ARB
     from ..proof.krawczyk import enclose_critical_zeros, psi_box_words, psi_quadruple
     from ..proof.paving import PavingBudget
-    from ..proof.recombine import critical_forms, exterior_zero_free
+    from ..proof.recombine import critical_forms, critical_system, exterior_zero_free
 
     require_engine(q)
     psi = psi_quadruple(q)
@@ -264,7 +264,8 @@ def complete_by_engine(s, q, result, points, claim):
     iq = interval_forms(psi, ev)
     system = critical_forms(psi, ev)
     zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=ev,
-                                   domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard)
+                                   domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard,
+                                   recipe=(critical_system, (psi, ev.name)))
     enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(ev.box(a, b)) != "out"]
     Z = np.array(points).reshape(-1, q.n + q.r)
     pad = lambda a, b: 1e-9 * (1 + np.abs(a) + np.abs(b))

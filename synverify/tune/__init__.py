@@ -5,7 +5,7 @@ the trade-offs shown (docs/tuning.md).
 - :mod:`.models` — the gap at Ψ_V ∖ 𝒜: a design's closed forms (navigation), or the Ψ machinery;
 - :mod:`.lp` — the inner LP over (γ_θ, δ, γ_s, δ_s) for a fixed Θ (cvxpy + Clarabel);
 - :mod:`.search` — the outer global search over Θ (scipy's differential evolution);
-- :mod:`.tasks`, :mod:`.sweep` — plain-data tasks and the Dask runner;
+- :mod:`.tasks` — plain-data tasks for the runner (:mod:`synverify.cluster`), :mod:`.sweep` its bar;
 - :mod:`.driver` — one run: search, trade-off family, recommendation; :mod:`.output` — files;
 - :mod:`.command` — the command line's side (options in, files and verification out).
 """
@@ -23,7 +23,7 @@ def __getattr__(name):  # lazy: importing the package imports no numpy, scipy, c
 
         return getattr(space, name)
     if name == "Runner":
-        from .sweep import Runner
+        from ..cluster import Runner
 
         return Runner
     raise AttributeError(name)

@@ -9,6 +9,7 @@ names the constraint that makes it so, and DIR holds the report of what was trie
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
 import time
 from pathlib import Path
@@ -38,7 +39,7 @@ def run(design, args, status) -> int:
     from .driver import tune
     from .output import summary_lines, toml_text, write_outputs
     from .space import parse_constraint, search_space
-    from .sweep import INPROCESS, Runner
+    from ..cluster import INPROCESS, Runner, using
 
     constraints = [parse_constraint(text) for text in args.constraint or ()]
     space = search_space(design, args.vary, args.bound or (), args.theta_size)
@@ -58,21 +59,18 @@ def run(design, args, status) -> int:
                       front_points=args.front_points, sweep_points=args.sweep_points,
                       progress=_progress(status))
         where = runner.description
+        table = None
+        if result.status == "optimal":
+            path = _written(out, "recommended.toml", toml_text(
+                result.parameters, "Recommended by synverify tune; verified below (tune.md, certificate.json)."))
+            with using(runner):   # its interval engine on the sweeps' runner
+                certificate, table = _verify(path, controllers, dataclasses.replace(effort, horizon=result.horizon),
+                                             args.seed, status)
+            result.record(certificate)
+            _written(out, "certificate.json", json.dumps(result.verification.to_json(), indent=2, ensure_ascii=False))
     finally:
         runner.close()
-    table = None
     try:
-        if result.status == "optimal":
-            path = out / "recommended.toml"
-            out.mkdir(parents=True, exist_ok=True)
-            path.write_text(toml_text(result.parameters, "Recommended by synverify tune; verified below "
-                                      "(tune.md, certificate.json)."), encoding="utf-8")
-            certificate, table = _verify(path, controllers, dataclasses.replace(effort, horizon=result.horizon),
-                                         args.seed, status)
-            result.record(certificate)
-            (out / "certificate.json").write_text(
-                __import__("json").dumps(result.verification.to_json(), indent=2, ensure_ascii=False),
-                encoding="utf-8")
         write_outputs(result, out, table)
     except OSError as exc:
         raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
@@ -93,6 +91,17 @@ def run(design, args, status) -> int:
           f"of {result.horizon:g} s, seed {args.seed}): "
           f"{verdict} (exit {result.verification.exit_code}); report in {out}/tune.md")
     return result.exit_code
+
+
+def _written(out, name, text):
+    """out/name holding ``text`` (the directory made if need be); OutputError when it cannot be."""
+    path = out / name
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise OutputError("--out", f"cannot write here: {exc.strerror or exc}", str(out)) from None
+    return path
 
 
 def _verify(path, controllers, effort, seed, status):

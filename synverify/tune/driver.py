@@ -184,11 +184,11 @@ def tune(design, space, objective="gap", constraints=(), *, controllers=("hybrid
          budget=None, seed=0, runner=None, front_points=6, sweep_points=24, progress=None) -> TuneResult:
     """Tune ``design`` over ``space`` (see the module docstring); returns a :class:`TuneResult`.
 
-    ``runner`` (:class:`~synverify.tune.sweep.Runner`) runs the simulations and sweeps;
+    ``runner`` (:class:`~synverify.cluster.Runner`) runs the simulations and sweeps;
     ``progress(done, total, what)`` is told how far each stage is.
     """
     from ..search.budget import budget as named_budget
-    from .sweep import INPROCESS, Runner
+    from ..cluster import INPROCESS, Runner
 
     budget = named_budget("quick") if budget is None else budget
     runner = Runner(INPROCESS) if runner is None else runner

@@ -1,0 +1,150 @@
+"""Where work runs: in this process, on a local Dask cluster, or on a remote one.
+
+A :class:`Runner` maps a module-level function over a list of tasks and gives the results back
+in the order of the tasks. ``scheduler`` is :data:`INPROCESS` (every task here, one after the
+other, without Dask), :data:`LOCAL` (a ``LocalCluster`` of ``workers`` processes on this
+machine, one thread each: the tasks are numpy/sympy work that holds the GIL) or the address of
+a running scheduler (``tcp://host:8786``). Every task is deterministic and its result depends on
+its inputs alone, so nothing computed depends on how many workers ran it or which finished
+first.
+
+``shared`` (:meth:`Runner.map`) is an object every task of a map reads (a compiled system): it
+reaches each worker once (Dask's ``scatter`` with ``broadcast``) and each task receives it as
+its first argument; a worker lost mid-run has its tasks run again by Dask elsewhere.
+
+The proof engine reads the runner of the verification in progress (:func:`current`, set by
+:func:`using`): the command line's ``--scheduler`` chooses it, the default is this process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+import os
+
+__all__ = ["Runner", "INPROCESS", "LOCAL", "current", "using"]
+
+INPROCESS = "inprocess"
+LOCAL = "local"
+
+
+class Runner:
+    """Runs task functions here or over Dask; one cluster for a whole run (``close()`` ends it).
+
+    ``scheduler`` None is :data:`LOCAL` (the tuner's default)."""
+
+    def __init__(self, scheduler=INPROCESS, workers=None):
+        self.scheduler = LOCAL if scheduler is None else scheduler
+        self.workers = workers
+        self._client = self._cluster = None
+        self._scattered = {}   # id(shared) → (shared, its future on the cluster)
+
+    @property
+    def distributed(self) -> bool:
+        """True when tasks go to Dask workers (False: they run in this process)."""
+        return self.scheduler != INPROCESS
+
+    def connect(self):
+        """Start the local cluster or reach the scheduler (OSError when nobody answers)."""
+        from dask.distributed import Client, LocalCluster
+
+        if self._client is None:
+            if self.scheduler == LOCAL:
+                n = self.workers or max(1, min(4, os.cpu_count() or 1))
+                self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, silence_logs=40)
+                self._client = Client(self._cluster)
+            else:
+                self._client = Client(self.scheduler, timeout="10s")
+        return self._client
+
+    def map(self, fn, tasks, progress=None, what="tasks", shared=None, stop=None):
+        """[fn(task) for task in tasks], or [fn(shared, task) …] with ``shared``, run where the
+        runner runs; ``progress(done, total, what)`` from 0 (starting) to the total. ``stop()``,
+        asked between tasks, ends the map early when true: the tasks not done then are None."""
+        tasks = list(tasks)
+        if not tasks:
+            return []
+        if progress is not None:
+            progress(0, len(tasks), what)
+        call = fn if shared is None else (lambda task: fn(shared, task))
+        if not self.distributed:
+            out = [None] * len(tasks)
+            for i, task in enumerate(tasks):
+                if stop is not None and stop():
+                    break
+                out[i] = call(task)
+                if progress is not None:
+                    progress(i + 1, len(tasks), what)
+            return out
+        from dask.distributed import as_completed
+
+        client = self.connect()
+        if shared is None:
+            futures = client.map(fn, tasks, pure=False)
+        else:
+            futures = client.map(fn, [self._scatter(shared)] * len(tasks), tasks, pure=False)
+        for done, _ in enumerate(as_completed(futures), start=1):
+            if progress is not None:
+                progress(done, len(tasks), what)
+            if stop is not None and stop():
+                break
+        finished = [f.status == "finished" for f in futures]
+        client.cancel([f for f, ok in zip(futures, finished) if not ok])
+        results = client.gather([f for f, ok in zip(futures, finished) if ok])
+        out = iter(results)
+        return [next(out) if ok else None for ok in finished]
+
+    def _scatter(self, shared):
+        """``shared`` on every worker, sent once per runner (kept referenced, so its id stays its own)."""
+        key = id(shared)
+        if key not in self._scattered:
+            future = self.connect().scatter(shared, broadcast=True, hash=False)
+            self._scattered[key] = (shared, future)
+        return self._scattered[key][1]
+
+    @property
+    def worker_count(self) -> int:
+        """Workers the cluster has now (1 in this process)."""
+        if not self.distributed:
+            return 1
+        return len(self.connect().scheduler_info()["workers"])
+
+    @property
+    def description(self) -> str:
+        if not self.distributed:
+            return "in this process (no Dask)"
+        if self.scheduler != LOCAL:
+            return f"Dask cluster at {self.scheduler}"
+        if self._client is not None:
+            return f"Dask local cluster of {len(self._client.scheduler_info()['workers'])} processes"
+        return "Dask local cluster (not started: no task needed it)"
+
+    def close(self):
+        self._scattered.clear()
+        for part in (self._client, self._cluster):
+            if part is not None:
+                part.close()
+        self._client = self._cluster = None
+
+
+_CURRENT = contextvars.ContextVar("synverify_runner", default=None)
+_HERE = Runner(INPROCESS)
+
+
+def current() -> Runner:
+    """The runner of the work in progress (:func:`using`), this process by default."""
+    return _CURRENT.get() or _HERE
+
+
+@contextlib.contextmanager
+def using(runner: Runner | None):
+    """Within the block, :func:`current` is ``runner`` (None: leave it as it is)."""
+    if runner is None:
+        yield current()
+        return
+    token = _CURRENT.set(runner)
+    try:
+        yield runner
+    finally:
+        _CURRENT.reset(token)
