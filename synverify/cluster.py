@@ -9,8 +9,8 @@ its inputs alone, so nothing computed depends on how many workers ran it or whic
 first.
 
 ``shared`` (:meth:`Runner.map`) is an object every task of a map reads (a compiled system): it
-reaches each worker once (Dask's ``scatter`` with ``broadcast``) and each task receives it as
-its first argument; a worker lost mid-run has its tasks run again by Dask elsewhere.
+reaches each worker once (the result of a task the others depend on) and each task receives it
+as its first argument; a worker lost mid-run has its tasks run again by Dask elsewhere.
 
 The proof engine reads the runner of the verification in progress (:func:`current`, set by
 :func:`using`): the command line's ``--scheduler`` chooses it, the default is this process.
@@ -26,6 +26,8 @@ __all__ = ["Runner", "INPROCESS", "LOCAL", "current", "using"]
 
 INPROCESS = "inprocess"
 LOCAL = "local"
+CONNECT_TIMEOUT = "10s"
+"""How long reaching a scheduler may take before the command says nobody answers."""
 
 
 class Runner:
@@ -55,7 +57,7 @@ class Runner:
                                              dashboard_address=None, silence_logs=40)
                 self._client = Client(self._cluster)
             else:
-                self._client = Client(self.scheduler, timeout="10s")
+                self._client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
         return self._client
 
     def map(self, fn, tasks, progress=None, what="tasks", shared=None, stop=None):
@@ -96,11 +98,12 @@ class Runner:
         return [next(out) if ok else None for ok in finished]
 
     def _scatter(self, shared):
-        """``shared`` on every worker, sent once per runner (kept referenced, so its id stays its own)."""
+        """``shared`` as a task's result on the cluster, sent once per runner (kept referenced, so
+        its id stays its own): a worker fetches it once, and a worker lost with it makes Dask
+        compute it again (data scattered would be lost with it)."""
         key = id(shared)
         if key not in self._scattered:
-            future = self.connect().scatter(shared, broadcast=True, hash=False)
-            self._scattered[key] = (shared, future)
+            self._scattered[key] = (shared, self.connect().submit(_itself, shared, pure=False))
         return self._scattered[key][1]
 
     @property
@@ -126,6 +129,10 @@ class Runner:
             if part is not None:
                 part.close()
         self._client = self._cluster = None
+
+
+def _itself(value):
+    return value
 
 
 _CURRENT = contextvars.ContextVar("synverify_runner", default=None)

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "synverify"
-INSTANCES = ("synverify.navigation", "synverify.circle", "synverify.two_obstacles")
+INSTANCES = ("synverify.navigation", "synverify.circle", "synverify.two_obstacles", "synverify.torus")
 MAY_IMPORT_INSTANCES = ("synverify.registry",)
 """Besides the instances themselves: the registry names the built-in designs."""
 
