@@ -204,21 +204,20 @@ def test_where_the_disk_barrier_acts_there_is_no_critical_point():
     assert max(design("disk-workspace").factors[0][1]) < edge
 
 
-QUICK_FAST = {"quartic", "sextic", "trig-well", "angle", "torus"}
 PROVED_AT_QUICK = {"quartic", "sextic", "trig-well", "angle", "torus", "rotating-drift", "huber-bump",
                    "gaussian-bump"}
 """The designs whose every condition the quick budget proves (docs/zoo.md has the standard's)."""
 
 
-def _quick_case(name):
-    return pytest.param(name, marks=[] if name in QUICK_FAST else [pytest.mark.slow])
-
-
-@pytest.mark.parametrize("name", [_quick_case(n) for n in NAMES])
-def test_synverify_falsifies_no_condition_of_a_correct_design(name):
+@pytest.mark.parametrize("name", NAMES)
+def test_synverify_falsifies_no_condition_of_a_correct_design(name, search_only):
     """No condition of a correct design is falsified, C3 is proved (every design carries its
-    dissipation), and on the designs of PROVED_AT_QUICK every condition is proved."""
-    results = verify_quadruple(design(name).quadruple, budget("quick"), 0)
+    dissipation), and on the designs of PROVED_AT_QUICK every condition is proved at quick. The
+    others run the quick budget's searches without the interval engine: its runs on them take
+    10–40 s each and prove nothing more at quick; what it proves on them at standard, and that it
+    falsifies none, is benchmarks/bench_zoo.py's table (docs/zoo.md)."""
+    effort = budget("quick") if name in PROVED_AT_QUICK else search_only
+    results = verify_quadruple(design(name).quadruple, effort, 0)
     statuses = {c: r.status for c, r in results.items()}
     assert Verdict.FALSIFIED not in statuses.values(), {c: r.message for c, r in results.items()}
     assert results["C3"].status == Verdict.PROVED

@@ -264,7 +264,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     branches breaks.
 
     The boxes go in waves: the :data:`WAVE` × :data:`TASK` largest waiting boxes (the box
-    budget's rest, if less), decided in tasks of :data:`TASK` boxes on the runner of
+    budget's rest, if less), decided in tasks (:data:`TASK`, :data:`MIN_TASK`) on the runner of
     :func:`synverify.cluster.current` (this process, or Dask workers when ``recipe`` says how
     to build the system there, :class:`ZeroSystem`), then their halves queued. A box's fate
     depends on the box alone and the waves on the fates alone, so the result is the same
@@ -279,6 +279,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     system = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
     here, there = cluster.Runner(cluster.INPROCESS), cluster.current()
     there = there if recipe is not None else here
+    workers = there.worker_count
     # the largest box first — by its widest side relative to the search box (a box a contraction
     # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
     # before it goes deep anywhere: the undecided volume falls as it grows
@@ -290,9 +291,10 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             break
         size = min(len(queue), WAVE * TASK, budget.max_boxes - out.boxes)
         taken = [heapq.heappop(queue) for _ in range(size)]
-        tasks = [(np.array([t[2] for t in taken[i:i + TASK]]), np.array([t[3] for t in taken[i:i + TASK]]), scale)
-                 for i in range(0, size, TASK)]
-        runner = there if len(tasks) > 1 else here   # one task: not worth a round trip
+        runner = there if size > TASK else here      # one task: not worth a round trip
+        chunk = TASK if runner is here else max(MIN_TASK, min(TASK, -(-size // (3 * workers))))
+        tasks = [(np.array([t[2] for t in taken[i:i + chunk]]), np.array([t[3] for t in taken[i:i + chunk]]), scale)
+                 for i in range(0, size, chunk)]
         parts = runner.map(_fates, tasks, shared=system, progress=_advance(tasks),
                            stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
         fates = [fate for part, task in zip(parts, tasks)
@@ -337,11 +339,16 @@ def _advance(tasks):
 
 
 TASK = 2048
-"""Boxes of one task (a batch evaluator decides them in one call per form): enough that the
-per-call cost (tens of µs, a Dask task's milliseconds) is shared."""
+"""Boxes of one task in this process (a batch evaluator decides them in one call per form):
+enough that the per-call cost (tens of µs) is shared."""
 
 WAVE = 64
-"""Tasks decided before their boxes' halves are queued: the work one wave offers a cluster."""
+"""A wave is WAVE × TASK boxes at most, decided before their halves are queued: the work one
+wave offers a cluster. The wave, not the task, is what the result depends on."""
+
+MIN_TASK = 256
+"""On a cluster a wave is cut in about three tasks per worker (so that no worker waits for the
+last one long), of MIN_TASK to TASK boxes (a Dask task costs milliseconds)."""
 
 OUTSIDE, ENCLOSED, SPLIT_BOX = "outside", "enclosed", "split"
 """The fates of a box (with :data:`EXCLUDED`): outside the region, no zero, one zero enclosed
