@@ -60,6 +60,50 @@ def transfer(q):
     return len(pickle.dumps(task)), len(pickle.dumps(fates))
 
 
+def waves(q, arithmetic):
+    """The box count of every wave of the paving (in this process)."""
+    sizes, original = [], cluster.Runner.map
+
+    def counting(self, fn, tasks, *args, **kwargs):
+        sizes.append(sum(len(task[0]) for task in tasks))
+        return original(self, fn, tasks, *args, **kwargs)
+
+    cluster.Runner.map = counting
+    try:
+        search(q, arithmetic)
+    finally:
+        cluster.Runner.map = original
+    return sizes
+
+
+def round_trip(runner, repeat=20):
+    """Seconds of a Dask task that does nothing (submit, run, result), best of ``repeat``."""
+    client = runner.connect()
+    best = np.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        client.submit(abs, 1, pure=False).result()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def estimate(sizes, per_box, latency, sent, back, workers, bandwidth=1e9):
+    """Seconds of the paving on ``workers`` workers from the wave sizes, the per-box cost, a
+    task's round trip and the bytes per full task: a wave of one task runs here; a larger one is
+    cut as the engine cuts it and its tasks run ⌈tasks / workers⌉ deep, each paying the round
+    trip and its transfer (``bandwidth`` bytes/s)."""
+    total = 0.0
+    for size in sizes:
+        if size <= krawczyk.TASK:
+            total += size * per_box
+            continue
+        chunk = max(krawczyk.MIN_TASK, min(krawczyk.TASK, -(-size // (3 * workers))))
+        tasks = -(-size // chunk)
+        depth = -(-tasks // workers)
+        total += depth * (chunk * per_box + latency + chunk / krawczyk.TASK * (sent + back) / bandwidth)
+    return total
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="torus-6d")
@@ -67,6 +111,8 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--arithmetic", choices=("crival", "arb"), default="crival",
                         help="crival: the verification's paving; arb: recheck's re-run of it")
+    parser.add_argument("--estimate", type=int, nargs="*", default=[64],
+                        help="worker counts to estimate the paving's time for (default 64)")
     parser.add_argument("--task", type=int, default=krawczyk.TASK, help="boxes per task")
     args = parser.parse_args()
     krawczyk.TASK = args.task
@@ -83,8 +129,22 @@ def main():
         finally:
             runner.close()
         rates[label] = zeros.boxes / seconds
+        if runner.scheduler == cluster.INPROCESS:
+            seconds_here, boxes_here = seconds, zeros.boxes
         print(f"  {label:28s} {zeros.boxes:8d} boxes  {seconds:7.2f} s  {rates[label]:9.0f} boxes/s  "
               f"({zeros.summary()['zeros_enclosed']} zeros, complete: {zeros.complete})")
+    sizes = waves(q, args.arithmetic)
+    per_box = seconds_here / boxes_here
+    runner = cluster.Runner(cluster.LOCAL, workers=1)
+    try:
+        latency = round_trip(runner)
+    finally:
+        runner.close()
+    print(f"  {len(sizes)} waves, the widest {max(sizes)} boxes; {per_box * 1e6:.0f} µs per box here, "
+          f"a task's round trip {latency * 1e3:.1f} ms")
+    for n in [1, 2] + list(args.estimate):
+        guess = estimate(sizes, per_box, latency, sent, back, n)
+        print(f"  estimate, {n:3d} worker(s): {guess:7.2f} s ({boxes_here / guess:9.0f} boxes/s)")
     ones = [r for label, r in rates.items() if "1 worker" in label]
     for label, rate in rates.items():
         if ones and "cluster" in label and "1 worker" not in label:

@@ -108,7 +108,7 @@ def test_bad_file_exits_2_with_one_line(tmp_path, capsys, content, pattern):
 def test_unknown_preset_exits_2(capsys):
     code, out, err = run(capsys, ["verify", "--preset", "moon"])
     assert_usage_error(code, out, err, "--preset")
-    assert "circle, fig2, paper, two-obstacles" in err and "(got 'moon')" in err
+    assert "circle, fig2, paper, torus-6d, two-obstacles" in err and "(got 'moon')" in err
 
 
 def test_backstepping_needs_its_section(tmp_path, capsys):

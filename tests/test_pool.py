@@ -43,7 +43,7 @@ def test_worker_results_equal_and_in_order():
     data = np.linspace(0.0, 1.0, 7)
     with WorkPool({"x": data}, workers=1) as pool:
         tasks = [pool.submit(where_and_what, "x", k) for k in range(7)]
-        time.sleep(0.5)  # let the worker take the first ones
+        tasks[0].future.result(timeout=120)  # the worker took the first one, at any load
         results = WorkPool.results(tasks)
     assert [value for _, value in results] == [float(data[k] ** 2) for k in range(7)]
     pids = {pid for pid, _ in results}

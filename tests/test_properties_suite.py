@@ -212,7 +212,7 @@ def test_a_gap_below_delta_fails_C4(runs, case):
     ("bad design", re.compile(r"ERROR: --synverify-config: design\.module: the design file's Python "
                               r"module does not exist \(got '.*missing\.py'\)")),
     ("bad preset", "ERROR: --synverify-preset: unknown preset 'nope'; choose one of circle, fig2, "
-                   "paper, two-obstacles"),
+                   "paper, torus-6d, two-obstacles"),
 ])
 def test_a_bad_design_is_a_usage_error_with_one_line(runs, case, line):
     run = runs[case]

@@ -12,6 +12,7 @@ from synverify.checks.critical import check_c4, check_critical_set, holds_desire
 from synverify.checks.definition import check_c1, check_c3
 from synverify.checks.result import Verdict
 from synverify.model.quadruple import Quadruple
+from synverify.proof.engine import MAX_DIMENSION
 
 x, th = sp.symbols("x theta", real=True)
 x1, x2 = sp.symbols("x1 x2", real=True)
@@ -64,17 +65,19 @@ def test_a_box_is_desired_only_if_it_holds_a_point_of_A(quick):
     assert box is not None and box[0][0] <= 2e-6 <= box[1][0] and holds_desired(q, *box) is False
 
 
-def five_coordinates():
-    """x ∈ ℝ⁴, V = W(x₁) + ½(x₂² + x₃² + x₄²) + θ²/2, W′(s) = s(s − 1)(s − 2): Ψ ∖ 𝒜 =
-    {(1, 0, 0, 0, 0), (2, 0, 0, 0, 0)} with μ = −½: C4 fails. Beyond the engine's paving limit
-    (five coordinates), so only the search and single enclosures apply."""
-    xs = sp.symbols("x1:5", real=True)
+def seven_coordinates():
+    """x ∈ ℝ⁶, V = W(x₁) + ½(x₂² + … + x₆²) + θ²/2, W′(s) = s(s − 1)(s − 2): Ψ ∖ 𝒜 =
+    {(1, 0, …, 0), (2, 0, …, 0)} with μ = −½: C4 fails. Beyond the engine's paving limit
+    (seven coordinates, MAX_DIMENSION six), so only the search and single enclosures apply."""
+    xs = sp.symbols("x1:7", real=True)
     W = sp.integrate(xs[0] * (xs[0] - 1) * (xs[0] - 2), xs[0])
-    return gradient_design("five", xs, W + sum(s ** 2 for s in xs[1:]) / 2 + th ** 2 / 2, 3)
+    return gradient_design("seven", xs, W + sum(s ** 2 for s in xs[1:]) / 2 + th ** 2 / 2, 3)
 
 
 def test_beyond_the_engine_psi_is_a_lower_bound_and_C4_falsified_at_proved_points(quick):
-    results = run(five_coordinates(), quick, check_c3, check_critical_set, check_c4)
+    q = seven_coordinates()
+    assert len(q.coordinates) > MAX_DIMENSION
+    results = run(q, quick, check_c3, check_critical_set, check_c4)
     assert results["Ψ"].status == Verdict.INCONCLUSIVE
     assert "lower bound" in results["Ψ"].message
     assert results["C4"].status == Verdict.FALSIFIED

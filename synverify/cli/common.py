@@ -30,9 +30,9 @@ def load(args, proofs=True):
 
 @contextlib.contextmanager
 def scheduled(args, default=None):
-    """The runner ``--scheduler`` names (``default`` without it: None is this process), reached
-    before any work (an address nobody answers at is one line, exit 2), as the engine's runner
-    within the block (:func:`synverify.cluster.using`); closed after it."""
+    """The runner ``--scheduler`` names (``default`` without it: None is this process), a
+    scheduler's address reached before any work (nobody answering there is one line, exit 2),
+    as the engine's runner within the block (:func:`synverify.cluster.using`); closed after it."""
     from ..cluster import INPROCESS, LOCAL, Runner, using
 
     scheduler = args.scheduler or default or INPROCESS
@@ -40,7 +40,7 @@ def scheduled(args, default=None):
         raise OptionError("--workers", "sets the size of a local cluster: give --scheduler local too",
                           args.workers)
     runner = Runner(scheduler, args.workers)
-    if runner.distributed:
+    if runner.distributed and scheduler != LOCAL:   # a local cluster starts when a task needs it
         try:
             runner.connect()
         except (OSError, ValueError) as exc:

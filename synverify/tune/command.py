@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import OptionError, OutputError
+from ..errors import OutputError
 
 __all__ = ["run"]
 
@@ -39,37 +39,28 @@ def run(design, args, status) -> int:
     from .driver import tune
     from .output import summary_lines, toml_text, write_outputs
     from .space import parse_constraint, search_space
-    from ..cluster import INPROCESS, Runner, using
+    from ..cli.common import scheduled
+    from ..cluster import LOCAL
 
     constraints = [parse_constraint(text) for text in args.constraint or ()]
     space = search_space(design, args.vary, args.bound or (), args.theta_size)
     controllers = TUNED[args.controller]
     effort = budget(args.budget)
-    runner = Runner(args.scheduler, args.workers)
     out = Path(args.out)
-    if args.scheduler not in (None, INPROCESS):  # an address nobody answers at: before any work
-        try:
-            runner.connect()
-        except (OSError, ValueError) as exc:
-            raise OptionError("--scheduler", f"cannot reach a Dask scheduler there ({exc}); give "
-                              "tcp://HOST:PORT, or leave it out for a local cluster", args.scheduler) from None
-    try:
+    with scheduled(args, default=LOCAL) as runner:   # reached before any work
         result = tune(design, space, args.objective, constraints, controllers=controllers,
                       paper_bounds=args.paper_bounds, budget=effort, seed=args.seed, runner=runner,
                       front_points=args.front_points, sweep_points=args.sweep_points,
                       progress=_progress(status))
         where = runner.description
         table = None
-        if result.status == "optimal":
+        if result.status == "optimal":   # verified with its interval engine on the same runner
             path = _written(out, "recommended.toml", toml_text(
                 result.parameters, "Recommended by synverify tune; verified below (tune.md, certificate.json)."))
-            with using(runner):   # its interval engine on the sweeps' runner
-                certificate, table = _verify(path, controllers, dataclasses.replace(effort, horizon=result.horizon),
-                                             args.seed, status)
+            certificate, table = _verify(path, controllers, dataclasses.replace(effort, horizon=result.horizon),
+                                         args.seed, status)
             result.record(certificate)
             _written(out, "certificate.json", json.dumps(result.verification.to_json(), indent=2, ensure_ascii=False))
-    finally:
-        runner.close()
     try:
         write_outputs(result, out, table)
     except OSError as exc:
