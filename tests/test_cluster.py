@@ -125,3 +125,13 @@ def test_workers_without_a_local_cluster_is_refused(capsys):
     code = main(["verify", "--preset", "torus-6d", "--budget", "quick", "--workers", "2"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "--scheduler local" in err, err
+
+
+def test_the_quick_lower_bound_counts_an_angle_once(here):
+    """torus-6d has 2³ − 1 = 7 undesired critical points (x ∈ {0, π}³ ∖ {0}, θ = 0: the module's
+    docstring). At quick Ψ is the searched lower bound, whose points come from root finders:
+    x₂ = −π and x₂ = 3.1415926535897896 (a float just below π) are one angle, counted once."""
+    points = here["quadruples"]["hybrid"]["critical_set"]["critical_points"]
+    undesired = [p["point"] for p in points if not p["desired"]]
+    assert len(undesired) == 7, undesired
+    assert sorted(round(abs(p[f"x{i}"]) / np.pi) for p in undesired for i in (1, 2, 3)).count(1) == 12

@@ -110,7 +110,8 @@ def _zero_free_outside(q, budget, zeros):
 
 def _one_period(q, Z):
     """The points with each periodic coordinate taken into [−π, π) (the search box's period),
-    duplicates (to 10⁻⁹ relative) dropped: a root finder also converges to 2π-shifted copies."""
+    duplicates (to 10⁻⁹ relative, along a periodic coordinate modulo 2π: −π and a float just
+    below π are one angle) dropped: a root finder also converges to 2π-shifted copies."""
     if not q.periodic or not len(Z):
         return Z
     Z = Z.copy()
@@ -118,9 +119,16 @@ def _one_period(q, Z):
     Z[:, mask] = (Z[:, mask] + np.pi) % (2 * np.pi) - np.pi
     kept = []
     for z in Z:
-        if not any(np.all(np.abs(z - k) <= 1e-9 * (1 + np.abs(k))) for k in kept):
+        if not any(np.all(_periodic_gap(z, k, mask) <= 1e-9 * (1 + np.abs(k))) for k in kept):
             kept.append(z)
     return np.array(kept).reshape(-1, Z.shape[1])
+
+
+def _periodic_gap(z, k, mask):
+    """|z − k| per coordinate, the periodic ones as the distance of two angles (≤ π)."""
+    gap = np.abs(z - k)
+    gap[mask] = np.minimum(gap[mask], 2 * np.pi - gap[mask])
+    return gap
 
 
 def _period_shifts(q) -> np.ndarray:
