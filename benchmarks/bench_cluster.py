@@ -94,10 +94,10 @@ def estimate(sizes, per_box, latency, sent, back, workers, bandwidth=1e9):
     trip and its transfer (``bandwidth`` bytes/s)."""
     total = 0.0
     for size in sizes:
-        if size <= krawczyk.TASK:
+        if size < 2 * krawczyk.MIN_TASK:
             total += size * per_box
             continue
-        chunk = max(krawczyk.MIN_TASK, min(krawczyk.TASK, -(-size // (3 * workers))))
+        chunk = max(krawczyk.MIN_TASK, min(krawczyk.TASK, -(-size // workers)))
         tasks = -(-size // chunk)
         depth = -(-tasks // workers)
         total += depth * (chunk * per_box + latency + chunk / krawczyk.TASK * (sent + back) / bandwidth)

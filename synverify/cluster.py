@@ -99,11 +99,18 @@ class Runner:
 
     def _scatter(self, shared):
         """``shared`` as a task's result on the cluster, sent once per runner (kept referenced, so
-        its id stays its own): a worker fetches it once, and a worker lost with it makes Dask
-        compute it again (data scattered would be lost with it)."""
+        its id stays its own) and copied to every worker — else the scheduler sends every task
+        that needs it to the one worker holding it; a worker lost with it makes Dask compute it
+        again (data scattered would be lost with it)."""
         key = id(shared)
         if key not in self._scattered:
-            self._scattered[key] = (shared, self.connect().submit(_itself, shared, pure=False))
+            from dask.distributed import wait
+
+            client = self.connect()
+            future = client.submit(_itself, shared, pure=False)
+            wait(future)
+            client.replicate([future])   # on every worker: tasks go to any, not to its first holder
+            self._scattered[key] = (shared, future)
         return self._scattered[key][1]
 
     @property

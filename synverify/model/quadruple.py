@@ -432,8 +432,12 @@ class Quadruple:
 
     def __getstate__(self):
         """The fields only: what is derived (``cache``, ∇V, V̇ …) is derived again where the
-        quadruple is unpickled (a Dask worker), never shipped with it."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        quadruple is unpickled (a Dask worker), never shipped with it; so are its analytic
+        arguments (``proofs``: closures over the design that no other process runs — a worker
+        runs the engine, and a design is shipped as its class and parameters instead)."""
+        state = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        state["proofs"] = {}
+        return state
 
     def lift_points(self, Z):
         """Base points (N, n₀ + r) in this quadruple's coordinates (identity without a base)."""

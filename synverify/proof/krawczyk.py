@@ -237,18 +237,42 @@ class ZeroSystem:
         return _rebuilt_system, (self.recipe, self.domain_axes)
 
 
+_BUILT: dict = {}
+"""The systems a worker built, by the bytes of their recipe: a later search of the same design
+(a second verification, a benchmark's repeat) compiles nothing there."""
+
+
 def _rebuilt_system(recipe, domain_axes):
-    fn, args = recipe
-    F, J, where, smooth, evaluator = fn(*args)
-    return ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
+    import hashlib
+    import pickle
+
+    key = hashlib.sha256(pickle.dumps((recipe, domain_axes))).hexdigest()
+    if key not in _BUILT:
+        fn, args = recipe
+        F, J, where, smooth, evaluator = fn(*args)
+        if len(_BUILT) >= 8:
+            _BUILT.pop(next(iter(_BUILT)))
+        _BUILT[key] = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
+    return _BUILT[key]
 
 
 def _fates(system, task):
-    """The fates of one task's boxes (rows of A, B): a work unit of :func:`enclose_zeros`."""
+    """The fates of one task's boxes (rows of A, B), a work unit of :func:`enclose_zeros`, as
+    arrays (a Dask worker sends them back; arrays pickle at memory speed, thousands of small
+    tuples do not): each box's kind (:data:`KINDS`), its enclosure or contracted box (lo, hi;
+    NaN when excluded or outside) and the coordinate to halve (−1 unless split)."""
     A, B, scale = task
     decide = _decide_batch if system.evaluator.batch else _decide_each
     smooth = (lambda box: True) if system.smooth is None else system.smooth
-    return decide(system.F, system.J, A, B, system.where, system.evaluator, smooth, system.domain_axes, scale)
+    fates = decide(system.F, system.J, A, B, system.where, system.evaluator, smooth, system.domain_axes, scale)
+    kinds = np.array([KINDS.index(fate[0]) for fate in fates], np.int8)
+    lo, hi, axis = np.full(A.shape, np.nan), np.full(A.shape, np.nan), np.full(len(A), -1)
+    for row, fate in enumerate(fates):
+        if len(fate) > 1:
+            lo[row], hi[row] = fate[1], fate[2]
+        if len(fate) > 3:
+            axis[row] = fate[3]
+    return kinds, lo, hi, axis
 
 
 def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, domain_axes=None,
@@ -291,33 +315,35 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             break
         size = min(len(queue), WAVE * TASK, budget.max_boxes - out.boxes)
         taken = [heapq.heappop(queue) for _ in range(size)]
-        runner = there if size > TASK else here      # one task: not worth a round trip
-        chunk = TASK if runner is here else max(MIN_TASK, min(TASK, -(-size // (3 * workers))))
+        runner = there if size >= 2 * MIN_TASK else here   # fewer boxes: not worth a round trip
+        chunk = TASK if runner is here else max(MIN_TASK, min(TASK, -(-size // workers)))
         tasks = [(np.array([t[2] for t in taken[i:i + chunk]]), np.array([t[3] for t in taken[i:i + chunk]]), scale)
                  for i in range(0, size, chunk)]
         parts = runner.map(_fates, tasks, shared=system, progress=_advance(tasks),
                            stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
-        fates = [fate for part, task in zip(parts, tasks)
-                 for fate in (part if part is not None else [None] * len(task[0]))]
-        out.boxes += sum(len(task[0]) for part, task in zip(parts, tasks) if part is not None)
-        for (*_, a, b, depth), fate in zip(taken, fates):
-            if fate is None:                  # a task the safety stop left
+        left = [(np.full(len(task[0]), -1, np.int8),) + (None,) * 3 for task in tasks]   # the safety stop's
+        parts = [part if part is not None else gap for part, gap in zip(parts, left)]
+        kinds = np.concatenate([part[0] for part in parts])
+        rows = [(part, i) for part in parts for i in range(len(part[0]))]
+        out.boxes += int(np.count_nonzero(kinds >= 0))
+        for (*_, a, b, depth), kind, (part, i) in zip(taken, kinds, rows):
+            if kind < 0:                      # a task the safety stop left
                 out.undecided.append((a, b))
-            elif fate[0] == OUTSIDE:
+            elif KINDS[kind] == OUTSIDE:
                 out.outside += 1
-            elif fate[0] == EXCLUDED:
+            elif KINDS[kind] == EXCLUDED:
                 out.excluded += 1
-            elif fate[0] == ENCLOSED:
-                out.enclosures.append(fate[1:])
+            elif KINDS[kind] == ENCLOSED:
+                out.enclosures.append((part[1][i], part[2][i]))
             else:
-                _, a, b, k = fate
+                a, b, k = part[1][i], part[2][i], int(part[3][i])
                 if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
                     out.undecided.append((a, b))
                     continue
                 for c, e in split(a, b, k):
                     heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
                     counter += 1
-        if any(part is None for part in parts):   # the safety stop ended the wave
+        if np.any(kinds < 0):   # the safety stop ended the wave
             out.stopped = budget.stop(0, start)
             out.undecided.extend((a, b) for *_, a, b, _ in queue)
             break
@@ -347,12 +373,16 @@ WAVE = 64
 wave offers a cluster. The wave, not the task, is what the result depends on."""
 
 MIN_TASK = 256
-"""On a cluster a wave is cut in about three tasks per worker (so that no worker waits for the
-last one long), of MIN_TASK to TASK boxes (a Dask task costs milliseconds)."""
+"""On a cluster a wave is cut in a task per worker, of MIN_TASK to TASK boxes (a call of the
+forms costs tens of milliseconds whatever its boxes, a Dask task a few more); a wave of fewer
+than 2 × MIN_TASK boxes is decided in this process."""
 
 OUTSIDE, ENCLOSED, SPLIT_BOX = "outside", "enclosed", "split"
 """The fates of a box (with :data:`EXCLUDED`): outside the region, no zero, one zero enclosed
 (then its enclosure), or split (then the box, contracted, and the coordinate to halve)."""
+
+KINDS = (OUTSIDE, EXCLUDED, ENCLOSED, SPLIT_BOX)
+"""The fates by number, as :func:`_fates` sends them."""
 
 
 def _decide_each(F, J, A, B, where, evaluator, smooth, domain_axes, scale):
