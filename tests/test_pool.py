@@ -93,8 +93,11 @@ def test_leaving_on_an_error_stops_the_worker():
     with pytest.raises(KeyError):
         with WorkPool({"x": None}, workers=1) as pool:
             pool.submit(sleeps, "x", 60.0)
-            time.sleep(0.3)
-            processes = multiprocessing.active_children()  # the worker
+            for _ in range(600):  # the worker, started at any load
+                processes = multiprocessing.active_children()
+                if processes:
+                    break
+                time.sleep(0.1)
             assert processes
             raise KeyError("a check failed")
     for process in processes:
