@@ -141,3 +141,10 @@ def test_workers_without_a_local_cluster_is_refused(capsys):
     code = main(["verify", "--preset", "torus-6d", "--budget", "quick", "--workers", "2"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "--scheduler local" in err, err
+
+
+def test_a_scheduler_for_a_report_that_reads_a_certificate_is_refused(tmp_path, capsys):
+    code = main(["report", "--preset", "torus-6d", "--certificate", str(tmp_path / "c.json"),
+                 "--scheduler", "local", "--out", str(tmp_path / "report")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "--scheduler" in err and "drop --scheduler" in err, err
