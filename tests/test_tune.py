@@ -15,8 +15,7 @@ from synverify.registry import load_design, preset_design
 from synverify.tune.lp import InnerLP
 from synverify.tune.search import Scorer, optimize_theta
 from synverify.tune.space import parse_constraint
-from synverify.cluster import INPROCESS, Runner
-from synverify.tune.tasks import design_data, gap_task
+from synverify.cluster import INPROCESS
 
 PAPER_GAP = 0.18561959  # the paper preset's δ_{V,Θ} (README, C4)
 
@@ -183,12 +182,15 @@ def test_constraint_parser():
     assert c.slack(30) == 10
 
 
-def test_dask_sweep_identical_for_any_worker_count(paper):
-    """The same gap tasks in this process and on a cluster of 2 worker processes reached by its
-    address (as --scheduler does): identical numbers, in task order."""
-    from dask.distributed import LocalCluster
+SWEEP_ON_DASK = """
+import numpy as np
+from dask.distributed import LocalCluster
+from synverify.cluster import INPROCESS, Runner
+from synverify.registry import preset_design
+from synverify.tune.tasks import design_data, gap_task
 
-    data = design_data(paper)
+if __name__ == "__main__":
+    data = design_data(preset_design("paper"))
     axis = np.linspace(0.1, 3.0, 5)
     tasks = [{"design": data, "thetas": [[[a], [b]] for b in axis], "gamma": [2.0] * 5} for a in axis]
     here = Runner(INPROCESS).map(gap_task, tasks)
@@ -198,7 +200,21 @@ def test_dask_sweep_identical_for_any_worker_count(paper):
             there = runner.map(gap_task, tasks)
         finally:
             runner.close()
-    assert here == there
+    print("identical", here == there, len(here))
+"""
+
+
+def test_dask_sweep_identical_for_any_worker_count(tmp_path):
+    """The same gap tasks in this process and on a cluster of 2 worker processes reached by its
+    address (as --scheduler does): identical numbers, in task order. In a child process: a Dask
+    client leaves threads behind, beside which synverify.simulation.pool no longer forks."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "sweep.py"
+    script.write_text(SWEEP_ON_DASK, encoding="utf-8")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0 and "identical True 5" in done.stdout, done.stdout + done.stderr[-3000:]
 
 
 def test_smooth_lp_keeps_prop1_and_names_what_binds(model):
