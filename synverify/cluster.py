@@ -69,13 +69,12 @@ class Runner:
             return []
         if progress is not None:
             progress(0, len(tasks), what)
-        call = fn if shared is None else (lambda task: fn(shared, task))
         if not self.distributed:
             out = [None] * len(tasks)
             for i, task in enumerate(tasks):
                 if stop is not None and stop():
                     break
-                out[i] = call(task)
+                out[i] = fn(task) if shared is None else fn(shared, task)
                 if progress is not None:
                     progress(i + 1, len(tasks), what)
             return out
@@ -91,11 +90,12 @@ class Runner:
                 progress(done, len(tasks), what)
             if stop is not None and stop():
                 break
-        finished = [f.status == "finished" for f in futures]
-        client.cancel([f for f, ok in zip(futures, finished) if not ok])
-        results = client.gather([f for f, ok in zip(futures, finished) if ok])
-        out = iter(results)
-        return [next(out) if ok else None for ok in finished]
+        # a task that raised raises here (gather), whether the map was stopped or not: a failure
+        # is never a task "not done"
+        ended = [f.status in ("finished", "error") for f in futures]
+        client.cancel([f for f, over in zip(futures, ended) if not over])
+        results = iter(client.gather([f for f, over in zip(futures, ended) if over]))
+        return [next(results) if over else None for over in ended]
 
     def _scatter(self, shared):
         """``shared`` as a task's result on the cluster, sent once per runner (kept referenced, so

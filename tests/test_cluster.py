@@ -129,6 +129,35 @@ def test_a_worker_killed_mid_run_changes_nothing(tmp_path):
     assert "killed 1 complete True same True" in stdout, stdout
 
 
+FAILING_TASK = textwrap.dedent('''
+    from synverify import cluster
+
+    def fails(shared, task):
+        if task == 2:
+            raise ValueError("task 2 fails")
+        return task
+
+    if __name__ == "__main__":
+        runner = cluster.Runner(cluster.LOCAL, workers=1)
+        try:
+            runner.map(fails, [1, 2, 3], shared="system", stop=lambda: False)
+            print("no error")
+        except ValueError as error:
+            print("raised", error)
+        finally:
+            runner.close()
+''')
+
+
+def test_a_task_that_fails_on_a_worker_raises_and_is_never_a_task_left_undone(tmp_path):
+    """The engine reads a task map returned None as a box the safety stop left undecided; a
+    task that raised on a worker must be the error it is (an internal failure), not that."""
+    script = tmp_path / "fails.py"
+    script.write_text(FAILING_TASK, encoding="utf-8")
+    code, stdout, stderr = python(str(script))
+    assert code == 0 and "raised task 2 fails" in stdout, stdout + stderr[-3000:]
+
+
 def test_a_scheduler_nobody_answers_at_is_one_line():
     code, _, err = python("-c", "import sys; from synverify import cluster; from synverify.cli import main; "
                           "cluster.CONNECT_TIMEOUT = '1s'; sys.exit(main(['verify', '--preset', 'torus-6d', "

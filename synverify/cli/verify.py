@@ -69,7 +69,7 @@ def run(args) -> int:
                                   simulate=not args.no_simulate, claim=args.claim)
         finally:
             progress.close()
-        where = runner.description
+        where = runner.description if runner.distributed else None
     certificate.horizon = args.horizon
     from ..report.table import render_table
 
@@ -77,8 +77,7 @@ def run(args) -> int:
     verdict = VERDICTS[certificate.exit_code]
     horizon = "" if args.horizon is None else f", horizon {args.horizon:g} s"
     print(f"\nresult: {verdict} (exit {certificate.exit_code}); budget {args.budget}{horizon}, seed {args.seed}, "
-          f"{certificate.timings['total']:.1f} s" + ("" if where.startswith("in this process") else
-                                                      f"; the pavings ran on a {where}"))
+          f"{certificate.timings['total']:.1f} s" + ("" if where is None else f"; the pavings ran on a {where}"))
     if args.json is not None:
         from ..certificate import with_design_file
 

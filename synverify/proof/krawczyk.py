@@ -303,7 +303,7 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     system = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
     here, there = cluster.Runner(cluster.INPROCESS), cluster.current()
     there = there if recipe is not None else here
-    workers = there.worker_count
+    workers = max(1, there.worker_count)
     # the largest box first — by its widest side relative to the search box (a box a contraction
     # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
     # before it goes deep anywhere: the undecided volume falls as it grows
@@ -321,12 +321,10 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
                  for i in range(0, size, chunk)]
         parts = runner.map(_fates, tasks, shared=system, progress=_advance(tasks),
                            stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
-        left = [(np.full(len(task[0]), -1, np.int8),) + (None,) * 3 for task in tasks]   # the safety stop's
-        parts = [part if part is not None else gap for part, gap in zip(parts, left)]
-        kinds = np.concatenate([part[0] for part in parts])
-        rows = [(part, i) for part in parts for i in range(len(part[0]))]
+        parts = [part if part is not None else _left(len(task[0]), len(lo)) for part, task in zip(parts, tasks)]
+        kinds, lows, highs, axes = (np.concatenate(column) for column in zip(*parts))
         out.boxes += int(np.count_nonzero(kinds >= 0))
-        for (*_, a, b, depth), kind, (part, i) in zip(taken, kinds, rows):
+        for (*_, a, b, depth), kind, low, high, k in zip(taken, kinds, lows, highs, axes):
             if kind < 0:                      # a task the safety stop left
                 out.undecided.append((a, b))
             elif KINDS[kind] == OUTSIDE:
@@ -334,9 +332,9 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             elif KINDS[kind] == EXCLUDED:
                 out.excluded += 1
             elif KINDS[kind] == ENCLOSED:
-                out.enclosures.append((part[1][i], part[2][i]))
+                out.enclosures.append((low, high))
             else:
-                a, b, k = part[1][i], part[2][i], int(part[3][i])
+                a, b, k = low, high, int(k)
                 if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
                     out.undecided.append((a, b))
                     continue
@@ -352,6 +350,11 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
                             (lambda box: True) if smooth is None else smooth)
     out.seconds = time.perf_counter() - start
     return out
+
+
+def _left(count, d):
+    """The fates of a task the safety stop left undone: kind −1 (undecided) for its boxes."""
+    return np.full(count, -1, np.int8), np.full((count, d), np.nan), np.full((count, d), np.nan), np.full(count, -1)
 
 
 def _advance(tasks):
