@@ -30,7 +30,7 @@ import numpy as np
 
 from .forms import Evaluator
 
-__all__ = ["CRIVAL", "CRIVAL_UNBOUNDED", "Tri", "bounds", "finite_rows", "interval", "take"]
+__all__ = ["CRIVAL", "CRIVAL_UNBOUNDED", "Tri", "bounds", "finite_rows", "interval", "ordered_sum", "take"]
 
 _FALSE, _UNDECIDED, _TRUE = 0, 1, 2
 
@@ -227,6 +227,17 @@ def take(values, rows, count):
     boxes ``rows``."""
     lo, hi = bounds(values, count)
     return [interval(lo[rows, k], hi[rows, k]) for k in range(len(values))]
+
+
+def ordered_sum(terms, axis):
+    """The interval sum of ``terms`` (an ``ival.Interval`` array) along ``axis``, from an exact 0
+    in the order of the index — the rounding of Σₖ tₖ written out term by term, in d calls
+    over every other index at once (a Krawczyk matrix product: 2d calls, not 2d³)."""
+    lo, hi = np.moveaxis(terms.lo, axis, 0), np.moveaxis(terms.hi, axis, 0)
+    total = interval(np.zeros(lo.shape[1:]), np.zeros(lo.shape[1:]))
+    for k in range(len(lo)):
+        total = total + interval(lo[k], hi[k])
+    return total
 
 
 def _ipow_unbounded(v, n):

@@ -499,7 +499,7 @@ def _krawczyk_batch(F, J, A, B, evaluator, centred=False):
     at once: per box, K not formed (F(c) or 𝒟F(X) not finite, 𝒟F's midpoint singular or
     ill-conditioned), the centred form excludes a zero, or K formed (its bounds and the smear).
     Y is each box's float inverse of mid 𝒟F(X); every interval operation is the evaluator's."""
-    from .batch import bounds, finite_rows, take
+    from .batch import bounds, finite_rows, interval, ordered_sum
 
     n, d = A.shape
     status = np.full(n, _NOT_FORMED)
@@ -507,14 +507,13 @@ def _krawczyk_batch(F, J, A, B, evaluator, centred=False):
     if not n:
         return status, K_lo, K_hi, smear
     C = A / 2 + B / 2
-    X, Cx = evaluator.box(A, B), evaluator.box(C, C)
-    FC, JX = F(Cx), J(X)
-    (fl, fh), (jl, jh) = bounds(FC, n), bounds(JX, n)
+    (fl, fh), (jl, jh) = bounds(F(evaluator.box(C, C)), n), bounds(J(evaluator.box(A, B)), n)
     ok = finite_rows(fl, fh) & finite_rows(jl, jh)
-    delta = [x - c for x, c in zip(X, Cx)]
+    FC, JX = interval(fl, fh), interval(jl.reshape(n, d, d), jh.reshape(n, d, d))
+    delta = evaluator.interval(A, B) - evaluator.interval(C, C)   # X − c
     if centred:   # Fᵢ(c) + 𝒟Fᵢ(X)(X − c) excludes 0: the mean value theorem leaves no zero
-        form = [FC[i] + sum((JX[i * d + j] * delta[j] for j in range(d)), start=0) for i in range(d)]
-        c_lo, c_hi = bounds(form, n)
+        form = FC + ordered_sum(JX * _part(delta, np.s_[:, None, :]), axis=2)
+        c_lo, c_hi = form.lo, form.hi
         status[ok & np.any(np.isfinite(c_lo) & np.isfinite(c_hi) & ((c_lo > 0) | (c_hi < 0)), axis=1)] = \
             _CENTRED_EXCLUDES
     rows = np.flatnonzero(ok & (status == _NOT_FORMED))
@@ -526,17 +525,22 @@ def _krawczyk_batch(F, J, A, B, evaluator, centred=False):
     status[rows] = _FORMED
     magnitude = np.maximum(-jl[rows], jh[rows]).reshape(-1, d, d)
     smear[rows] = (B[rows] - A[rows]) * (np.abs(Y) @ magnitude).max(axis=1)
-    FC, JX, delta, Cx = (take(values, rows, n) for values in (FC, JX, delta, Cx))
-    K = []
-    for i in range(d):
-        value = Cx[i] - sum((FC[k] * Y[:, i, k] for k in range(d)), start=0)
-        for j in range(d):
-            M_ij = (1 if i == j else 0) - sum((JX[k * d + j] * Y[:, i, k] for k in range(d)), start=0)
-            value = value + M_ij * delta[j]
-        K.append(value)
-    K_lo[rows], K_hi[rows] = bounds(K, len(rows))
+    FC, JX, delta = (_part(v, rows) for v in (FC, JX, delta))
+    # K(X) = c − Y F(c) + (I − Y 𝒟F(X))(X − c), each sum in the order of its index
+    M = interval(np.eye(d), np.eye(d)) - ordered_sum(_part(JX, np.s_[:, None]) * Y[..., None], axis=2)
+    K = evaluator.interval(C[rows], C[rows]) - ordered_sum(_part(FC, np.s_[:, None]) * Y, axis=2)
+    for j in range(d):
+        K = K + _part(M, np.s_[..., j]) * _part(delta, np.s_[:, j:j + 1])
+    K_lo[rows], K_hi[rows] = K.lo, K.hi
     status[rows[np.any(np.isnan(K_lo[rows]) | np.isnan(K_hi[rows]), axis=1)]] = _NOT_FORMED   # no K there
     return status, K_lo, K_hi, smear
+
+
+def _part(values, index):
+    """The entries ``index`` (a NumPy index) of a batch evaluator's interval array."""
+    from .batch import interval
+
+    return interval(values.lo[index], values.hi[index])
 
 
 def _inverses(Jm):
