@@ -23,6 +23,7 @@ whichever is made.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -166,6 +167,7 @@ def recombine(forms, variables, lo, hi, evaluator=ARB) -> Recombination:
     coefficients, back = _terms(rows)
     columns = sorted({t for row in coefficients for t in row}, key=sp.default_sort_key)
     weight = {t: 1 + sp.count_ops(t.xreplace(back)) for t in columns}
+    hidden = {t for t in columns if t.free_symbols & set(back)}   # terms of a non-polynomial subexpression
     C = sp.Matrix(d, len(columns), lambda i, j: coefficients[i].get(columns[j], 0))
     order = sorted(range(len(columns)), key=lambda j: -weight[columns[j]])  # stable: ties by sort key
     E, T = _echelon(C, order)
@@ -175,6 +177,12 @@ def recombine(forms, variables, lo, hi, evaluator=ARB) -> Recombination:
         row = {columns[j]: E[i, j] for j in range(len(columns)) if E[i, j] != 0}
         if row and T.row(i) not in identity:
             candidates.append((_cost(row, weight), 1, T.row(i), row))
+    for i, j in itertools.combinations(range(d), 2):   # two rows sharing a subexpression: cancel it
+        for t in sorted(set(coefficients[i]) & set(coefficients[j]) & hidden, key=sp.default_sort_key):
+            m = identity[i] - coefficients[i][t] / coefficients[j][t] * identity[j]
+            row = {u: v for u in columns if (v := sum(m[k] * coefficients[k].get(u, 0) for k in (i, j))) != 0}
+            if row:
+                candidates.append((_cost(row, weight), 1, m, row))
     chosen = []
     for _, _, m, row in sorted(candidates, key=lambda c: (c[0], c[1])):
         if len(chosen) < d and sp.Matrix.vstack(*[c[0] for c in chosen], m).rank() == len(chosen) + 1:
