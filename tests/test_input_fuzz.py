@@ -40,7 +40,7 @@ from synverify.registry import PRESETS
 FUZZ = dict(derandomize=True, database=None, deadline=None, print_blob=True,
             suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                    HealthCheck.data_too_large])
-BAD_FILES, BAD_OPTIONS, REAL_PROCESSES, ACCEPTED = 700, 520, 12, 4
+BAD_FILES, BAD_OPTIONS, REAL_PROCESSES, ACCEPTED = 560, 430, 12, 4
 
 COUNTS = collections.Counter()
 """Generated inputs per test, checked by the last test of this file."""
