@@ -72,15 +72,14 @@ def test_verify_paper_hybrid_only_exits_0(tmp_path, capsys):
     assert list(data["quadruples"]) == ["hybrid"] and data["exit_code"] == 0
 
 
-def test_engine_only_leaves_the_analytic_arguments_out_and_says_so(tmp_path, capsys):
-    """--engine-only: no verdict rests on the hand-written §IV arguments, the certificate says
-    so, and a design rebuilt from it (recheck, report) is rebuilt the same way."""
+def test_engine_only_leaves_the_analytic_arguments_out_and_says_so(tmp_path, capsys,
+                                                                 two_obstacles_engine_json):
+    """--engine-only: no verdict rests on the hand-written arguments of the instance, the
+    certificate says so, and a design rebuilt from it (recheck, report) is rebuilt the same way.
+    (The session's two-obstacles certificate, ``verify --engine-only --json``.)"""
     from synverify.certificate import design_of
 
-    path = tmp_path / "cert.json"
-    code, out, err = run(capsys, ["verify", "--preset", "paper", "--budget", "quick", "--controller",
-                                  "hybrid", "--no-simulate", "--engine-only", "--json", path])
-    assert code in (0, 3), err
+    path = two_obstacles_engine_json
     data = json.loads(path.read_text())
     assert data["analytic_arguments"] is False
     conditions = data["quadruples"]["hybrid"]["conditions"]

@@ -8,6 +8,8 @@ Everything that starts Dask runs in a child process: a Dask client leaves thread
 process, beside which synverify.simulation.pool no longer forks (tests/test_pool.py would run on
 this xdist worker without its workers)."""
 
+import contextlib
+import io
 import json
 import subprocess
 import sys
@@ -45,13 +47,21 @@ def python(*args, timeout=600):
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """``synverify verify --preset torus-6d --budget quick --no-simulate --json …`` in this
-    process and on local clusters of 1 and 2 workers: {runner: (data, path, stdout)}."""
+    process (``main``) and on local clusters of 1 and 2 workers (child processes):
+    {runner: (data, path, stdout)}."""
     folder = tmp_path_factory.mktemp("cluster")
     out = {}
     for name, options in RUNNERS.items():
         path = folder / f"{name.replace(' ', '-')}.json"
-        code, stdout, stderr = python("-m", "synverify", "verify", "--preset", "torus-6d", "--budget", "quick",
-                                      "--no-simulate", "--json", str(path), *options)
+        argv = ["verify", "--preset", "torus-6d", "--budget", "quick", "--no-simulate", "--json", str(path),
+                *options]
+        if options:  # Dask only in a child process (the module's docstring)
+            code, stdout, stderr = python("-m", "synverify", *argv)
+        else:
+            printed, err = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(err):
+                code = main(argv)
+            stdout, stderr = printed.getvalue(), err.getvalue()
         assert code == 3, stdout + stderr        # Ψ, C2, C4 inconclusive at quick (proved at standard)
         out[name] = json.loads(path.read_text()), path, stdout
     return out
