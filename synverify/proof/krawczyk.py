@@ -262,9 +262,11 @@ def _fates(system, task):
     tuples do not): each box's kind (:data:`KINDS`), its enclosure or contracted box (lo, hi;
     NaN when excluded or outside) and the coordinate to halve (−1 unless split)."""
     A, B, scale = task
-    decide = _decide_batch if system.evaluator.batch else _decide_each
     smooth = (lambda box: True) if system.smooth is None else system.smooth
-    fates = decide(system.F, system.J, A, B, system.where, system.evaluator, smooth, system.domain_axes, scale)
+    arguments = (system.F, system.J, A, B, system.where, system.evaluator, smooth, system.domain_axes, scale)
+    if system.evaluator.batch:
+        return _decide_batch(*arguments)
+    fates = _decide_each(*arguments)
     kinds = np.array([KINDS.index(fate[0]) for fate in fates], np.int8)
     lo, hi, axis = np.full(A.shape, np.nan), np.full(A.shape, np.nan), np.full(len(A), -1)
     for row, fate in enumerate(fates):
@@ -439,14 +441,15 @@ def _halving(a, b, scale, smear, domain_axes=None):
 
 def _decide_batch(F, J, A, B, where, evaluator, smooth, domain_axes, scale):
     """The fates of the boxes (rows of A, B) from one call of each form over all of them (a
-    batch evaluator): the tests of :func:`_decide`, in its order, each on every box at once."""
+    batch evaluator): the tests of :func:`_decide`, in its order, each on every box at once;
+    as the arrays of :func:`_fates` (the fate codes are :data:`KINDS`' indices)."""
     from .batch import bounds, finite_rows, take
 
     n = len(A)
     X = evaluator.box(A, B)
     region = np.broadcast_to(np.asarray(where(X)), (n,))
     f_lo, f_hi = bounds(F(X), n)
-    fate = np.where(region == "out", 0, -1)                      # 0 outside, 1 excluded, 2 enclosed, 3 split
+    fate = np.where(region == "out", 0, -1)    # KINDS' indices: 0 outside, 1 excluded, 2 enclosed, 3 split
     finite = np.isfinite(f_lo) & np.isfinite(f_hi)
     fate[(fate < 0) & np.any(finite & ((f_lo > 0) | (f_hi < 0)), axis=1)] = 1
     open_rows = np.flatnonzero(fate < 0)
@@ -468,27 +471,22 @@ def _decide_batch(F, J, A, B, where, evaluator, smooth, domain_axes, scale):
     partial_undefined = ((region == "partial") & ~finite_rows(f_lo, f_hi) if domain_axes is not None
                          else np.zeros(n, bool))
     open_formed = fate[formed] < 0
-    enclosures = {}
+    lo, hi = np.full(A.shape, np.nan), np.full(A.shape, np.nan)
     strict = np.flatnonzero(open_formed & inside)
-    for k, row in zip(strict, formed[strict]):
-        fate[row], enclosures[row] = 2, (K_lo[k], K_hi[k])
+    fate[formed[strict]] = 2
+    lo[formed[strict]], hi[formed[strict]] = K_lo[strict], K_hi[strict]
     near = formed[np.flatnonzero(open_formed & ~inside & small)]
-    held, lo, hi = _inflate_batch(F, J, A[near], B[near], evaluator, smooth)
-    for row, found in zip(near[held], zip(lo, hi)):
-        fate[row], enclosures[row] = 2, found
-    out = []
-    for row in range(n):
-        if fate[row] == 0:
-            out.append((OUTSIDE,))
-        elif fate[row] == 1:
-            out.append((EXCLUDED,))
-        elif fate[row] == 2:
-            out.append((ENCLOSED, *enclosures[row]))
-        else:
-            k = (widest(A[row], B[row], scale, domain_axes) if partial_undefined[row] else
-                 int(halving[row]) if halving[row] >= 0 else widest(A[row], B[row], scale))
-            out.append((SPLIT_BOX, A[row], B[row], k))
-    return out
+    held, held_lo, held_hi = _inflate_batch(F, J, A[near], B[near], evaluator, smooth)
+    fate[near[held]] = 2
+    lo[near[held]], hi[near[held]] = held_lo, held_hi
+    split = np.flatnonzero(fate < 0)
+    fate[split] = 3
+    lo[split], hi[split] = A[split], B[split]
+    axis = np.full(n, -1)
+    axis[split] = np.where(partial_undefined[split], -1, halving[split])   # the smear's, where K gave one
+    for row in split[axis[split] < 0]:
+        axis[row] = widest(A[row], B[row], scale, domain_axes if partial_undefined[row] else None)
+    return fate.astype(np.int8), lo, hi, axis
 
 
 _NOT_FORMED, _CENTRED_EXCLUDES, _FORMED = 0, 1, 2
