@@ -9,8 +9,11 @@ its inputs alone, so nothing computed depends on how many workers ran it or whic
 first.
 
 ``shared`` (:meth:`Runner.map`) is an object every task of a map reads (a compiled system): it
-reaches each worker once (the result of a task the others depend on) and each task receives it
-as its first argument; a worker lost mid-run has its tasks run again by Dask elsewhere.
+travels pickled with each task (a system pickles as its recipe: kilobytes) and is unpickled
+once per worker, which keeps it by the hash of its bytes (:func:`_shared`), so a later task or
+map with the same bytes unpickles and compiles nothing. No task depends on data another
+worker holds, so Dask gives each task to whichever worker is free; a worker lost mid-run has
+its tasks run again by Dask elsewhere.
 
 The proof engine reads the runner of the verification in progress (:func:`current`, set by
 :func:`using`): the command line's ``--scheduler`` chooses it, the default is this process.
@@ -20,7 +23,9 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import hashlib
 import os
+import pickle
 
 __all__ = ["Runner", "INPROCESS", "LOCAL", "current", "using"]
 
@@ -39,7 +44,6 @@ class Runner:
         self.scheduler = LOCAL if scheduler is None else scheduler
         self.workers = workers
         self._client = self._cluster = None
-        self._scattered = {}   # id(shared) → (shared, its future on the cluster)
 
     @property
     def distributed(self) -> bool:
@@ -81,10 +85,10 @@ class Runner:
         from dask.distributed import as_completed
 
         client = self.connect()
-        if shared is None:
-            futures = client.map(fn, tasks, pure=False)
-        else:
-            futures = client.map(fn, [self._scatter(shared)] * len(tasks), tasks, pure=False)
+        if shared is not None:
+            blob = pickle.dumps(shared)
+            fn, tasks = _with_shared, [(fn, hashlib.sha256(blob).hexdigest(), blob, task) for task in tasks]
+        futures = client.map(fn, tasks, pure=False)
         for done, _ in enumerate(as_completed(futures), start=1):
             if progress is not None:
                 progress(done, len(tasks), what)
@@ -96,22 +100,6 @@ class Runner:
         client.cancel([f for f, over in zip(futures, ended) if not over])
         results = iter(client.gather([f for f, over in zip(futures, ended) if over]))
         return [next(results) if over else None for over in ended]
-
-    def _scatter(self, shared):
-        """``shared`` as a task's result on the cluster, sent once per runner (kept referenced, so
-        its id stays its own) and copied to every worker — else the scheduler sends every task
-        that needs it to the one worker holding it; a worker lost with it makes Dask compute it
-        again (data scattered would be lost with it)."""
-        key = id(shared)
-        if key not in self._scattered:
-            from dask.distributed import wait
-
-            client = self.connect()
-            future = client.submit(_itself, shared, pure=False)
-            wait(future)
-            client.replicate([future])   # on every worker: tasks go to any, not to its first holder
-            self._scattered[key] = (shared, future)
-        return self._scattered[key][1]
 
     @property
     def worker_count(self) -> int:
@@ -131,15 +119,29 @@ class Runner:
         return "Dask local cluster (not started: no task needed it)"
 
     def close(self):
-        self._scattered.clear()
         for part in (self._client, self._cluster):
             if part is not None:
                 part.close()
         self._client = self._cluster = None
 
 
-def _itself(value):
-    return value
+_SHARED: dict = {}
+"""A worker's shared objects by the hash of their pickled bytes (the last eight)."""
+
+
+def _shared(key, blob):
+    """The object pickled in ``blob``, unpickled once per process (its key: the bytes' hash)."""
+    if key not in _SHARED:
+        if len(_SHARED) >= 8:
+            _SHARED.pop(next(iter(_SHARED)))
+        _SHARED[key] = pickle.loads(blob)
+    return _SHARED[key]
+
+
+def _with_shared(task):
+    """fn(shared, task) on a worker, ``shared`` from its bytes (:func:`_shared`)."""
+    fn, key, blob, task = task
+    return fn(_shared(key, blob), task)
 
 
 _CURRENT = contextvars.ContextVar("synverify_runner", default=None)

@@ -237,23 +237,12 @@ class ZeroSystem:
         return _rebuilt_system, (self.recipe, self.domain_axes)
 
 
-_BUILT: dict = {}
-"""The systems a worker built, by the bytes of their recipe: a later search of the same design
-(a second verification, a benchmark's repeat) compiles nothing there."""
-
-
 def _rebuilt_system(recipe, domain_axes):
-    import hashlib
-    import pickle
-
-    key = hashlib.sha256(pickle.dumps((recipe, domain_axes))).hexdigest()
-    if key not in _BUILT:
-        fn, args = recipe
-        F, J, where, smooth, evaluator = fn(*args)
-        if len(_BUILT) >= 8:
-            _BUILT.pop(next(iter(_BUILT)))
-        _BUILT[key] = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
-    return _BUILT[key]
+    """The system built again from its recipe (a Dask worker does this once per system:
+    :func:`synverify.cluster._shared` keeps it by its pickled bytes)."""
+    fn, args = recipe
+    F, J, where, smooth, evaluator = fn(*args)
+    return ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
 
 
 def _fates(system, task):
@@ -290,11 +279,12 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     branches breaks.
 
     The boxes go in waves: the :data:`WAVE` × :data:`TASK` largest waiting boxes (the box
-    budget's rest, if less), decided in tasks (:data:`TASK`, :data:`MIN_TASK`) on the runner of
+    budget's rest, if less), decided in tasks (:func:`_decided`) on the runner of
     :func:`synverify.cluster.current` (this process, or Dask workers when ``recipe`` says how
-    to build the system there, :class:`ZeroSystem`), then their halves queued. A box's fate
-    depends on the box alone and the waves on the fates alone, so the result is the same
-    wherever the tasks run; a search the budget does not stop visits the same tree in any
+    to build the system there, :class:`ZeroSystem`; a cluster's tasks decide boxes a few levels
+    ahead of the waves, :data:`LOOKAHEAD`), then their halves queued. A box's fate depends on
+    the box alone and the waves on the fates alone, so the result is the same wherever the
+    tasks run and whatever was decided ahead; a search the budget does not stop visits the same tree in any
     order, and its enclosures are merged in the order of their lower corners."""
     from .. import cluster
 
@@ -305,11 +295,12 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     system = ZeroSystem(F, J, where, evaluator, smooth, domain_axes, recipe)
     here, there = cluster.Runner(cluster.INPROCESS), cluster.current()
     there = there if recipe is not None else here
-    workers = max(1, there.worker_count)
     # the largest box first — by its widest side relative to the search box (a box a contraction
     # made flat is no smaller for it), the oldest of equals — so the budget reaches every part
     # before it goes deep anywhere: the undecided volume falls as it grows
     queue, counter = [(-1.0, 0, lo, hi, 0)], 1
+    deepest = budget.max_depth * len(lo)
+    known = {}   # a box's bytes → its fate, from the tasks (a cluster's decide boxes ahead, _descend)
     while queue:
         out.stopped = budget.stop(out.boxes, start)
         if out.stopped:
@@ -317,14 +308,15 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             break
         size = min(len(queue), WAVE * TASK, budget.max_boxes - out.boxes)
         taken = [heapq.heappop(queue) for _ in range(size)]
-        runner = there if size >= 2 * MIN_TASK else here   # fewer boxes: not worth a round trip
-        chunk = TASK if runner is here else max(MIN_TASK, min(TASK, -(-size // workers)))
-        tasks = [(np.array([t[2] for t in taken[i:i + chunk]]), np.array([t[3] for t in taken[i:i + chunk]]), scale)
-                 for i in range(0, size, chunk)]
-        parts = runner.map(_fates, tasks, shared=system, progress=_advance(tasks),
-                           stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
-        parts = [part if part is not None else _left(len(task[0]), len(lo)) for part, task in zip(parts, tasks)]
-        kinds, lows, highs, axes = (np.concatenate(column) for column in zip(*parts))
+        wanted = [t for t in taken if _key(t[2], t[3]) not in known] if known else taken
+        fates = _decided(system, wanted, scale, here, there, deepest, budget.max_boxes - out.boxes, known,
+                         stop=lambda: bool(budget.stop(0, start)))   # the safety stop only
+        if wanted is not taken:   # the rest decided ahead
+            advance(size - len(wanted))
+            given = iter(zip(*fates))
+            fates = [np.array(column) for column in
+                     zip(*(known.pop(_key(t[2], t[3])) if _key(t[2], t[3]) in known else next(given) for t in taken))]
+        kinds, lows, highs, axes = fates
         out.boxes += int(np.count_nonzero(kinds >= 0))
         for (*_, a, b, depth), kind, low, high, k in zip(taken, kinds, lows, highs, axes):
             if kind < 0:                      # a task the safety stop left
@@ -336,11 +328,10 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
             elif KINDS[kind] == ENCLOSED:
                 out.enclosures.append((low, high))
             else:
-                a, b, k = low, high, int(k)
-                if depth >= budget.max_depth * len(a) or np.all(b - a <= 1e-12 * scale):
-                    out.undecided.append((a, b))
+                if _unsplit(low, high, depth, deepest, scale):
+                    out.undecided.append((low, high))
                     continue
-                for c, e in split(a, b, k):
+                for c, e in split(low, high, int(k)):
                     heapq.heappush(queue, (-float(np.max((e - c) / scale)), counter, c, e, depth + 1))
                     counter += 1
         if np.any(kinds < 0):   # the safety stop ended the wave
@@ -354,14 +345,77 @@ def enclose_zeros(F, J, lo, hi, *, where, budget=PavingBudget(), evaluator=ARB, 
     return out
 
 
+def _decided(system, wanted, scale, here, there, deepest, rest, ahead, stop):
+    """The fates of the boxes ``wanted`` (queue entries) as arrays (:func:`_fates`; kind −1
+    where the safety stop left a task undone), and, on a cluster, those of their descendants
+    :data:`LOOKAHEAD` levels down (at most ``rest`` boxes, the budget's rest) put in ``ahead``
+    by box (:func:`_key`). A wave is cut in tasks — here of :data:`TASK` boxes; on a cluster
+    :data:`SHARES` per worker, so a wave of any size is shared and, the subtrees below the
+    boxes differing in size, a free worker takes the next."""
+    if there.distributed:
+        runner, levels, workers = there, LOOKAHEAD, max(1, there.worker_count)
+        chunk = max(1, min(TASK, -(-len(wanted) // (SHARES * workers))))
+    else:
+        runner, levels, chunk = here, 0, TASK
+    tasks = []
+    for i in range(0, len(wanted), chunk):
+        part = wanted[i:i + chunk]
+        cap = max(len(part), -(-rest * len(part) // len(wanted)))
+        tasks.append((np.array([t[2] for t in part]), np.array([t[3] for t in part]), scale,
+                      np.array([t[4] for t in part]), levels, cap, deepest))
+    given = []
+    for task, part in zip(tasks, runner.map(_descend, tasks, shared=system, progress=_advance(tasks), stop=stop)):
+        n = len(task[0])
+        if part is None:
+            given.append(_left(n, len(scale)))
+            continue
+        given.append(tuple(column[:n] for column in part[2:]))
+        for a, b, kind, low, high, k in zip(*(column[n:] for column in part)):
+            ahead[_key(a, b)] = (kind, low, high, k)
+    return [np.concatenate(column) for column in zip(*given)]
+
+
 def _left(count, d):
     """The fates of a task the safety stop left undone: kind −1 (undecided) for its boxes."""
     return np.full(count, -1, np.int8), np.full((count, d), np.nan), np.full((count, d), np.nan), np.full(count, -1)
 
 
+def _descend(system, task):
+    """A task of :func:`enclose_zeros`: the fates of its boxes (:func:`_fates`) and then of
+    their halves, ``levels`` levels down, at most ``cap`` boxes in all — work the search would
+    ask for in its next waves (a box's fate is the box's alone, so deciding it early changes no
+    result, only which waves need a round trip). Arrays of every box decided: A, B, kind, lo,
+    hi, axis."""
+    A, B, scale, depth, levels, cap, deepest = task
+    found = []
+    for level in range(levels + 1):
+        fates = _fates(system, (A, B, scale))
+        found.append((A, B, *fates))
+        cap -= len(A)
+        if level == levels or cap <= 0:
+            break
+        kinds, lo, hi, axis = fates
+        halves = [(c, e, t + 1) for row in np.flatnonzero(kinds == KINDS.index(SPLIT_BOX))
+                  if not _unsplit(lo[row], hi[row], t := depth[row], deepest, scale)
+                  for c, e in split(lo[row], hi[row], int(axis[row]))][:cap]
+        if not halves:
+            break
+        A, B, depth = (np.array(column) for column in zip(*halves))
+    return tuple(np.concatenate(column) for column in zip(*found))
+
+
+def _unsplit(a, b, depth, deepest, scale) -> bool:
+    """A box to split that is left undecided instead: too deep, or too small to halve."""
+    return depth >= deepest or bool(np.all(b - a <= 1e-12 * scale))
+
+
+def _key(a, b) -> bytes:
+    return a.tobytes() + b.tobytes()
+
+
 def _advance(tasks):
     """The progress of a wave: each task's boxes counted as it is done."""
-    sizes = [len(A) for A, _, _ in tasks]
+    sizes = [len(task[0]) for task in tasks]
 
     def progress(done, total, what):
         if done:
@@ -377,10 +431,13 @@ WAVE = 64
 """A wave is WAVE × TASK boxes at most, decided before their halves are queued: the work one
 wave offers a cluster. The wave, not the task, is what the result depends on."""
 
-MIN_TASK = 256
-"""On a cluster a wave is cut in a task per worker, of MIN_TASK to TASK boxes (a call of the
-forms costs tens of milliseconds whatever its boxes, a Dask task a few more); a wave of fewer
-than 2 × MIN_TASK boxes is decided in this process."""
+SHARES = 4
+"""On a cluster a wave is cut in SHARES tasks per worker."""
+
+LOOKAHEAD = 4
+"""On a cluster a task decides its boxes and their halves this many levels down (up to 2⁴ × its
+boxes, within the budget's rest): the next waves then need no round trip, and a narrow wave —
+the first levels of the tree, its last ones — is shared with the others below it."""
 
 OUTSIDE, ENCLOSED, SPLIT_BOX = "outside", "enclosed", "split"
 """The fates of a box (with :data:`EXCLUDED`): outside the region, no zero, one zero enclosed
