@@ -3,9 +3,13 @@ each box of a batch is enclosed as if alone, under the same conventions as arb (
 NaN, an undecided condition the hull of both branches), and the branch and bound decides the
 same boxes whatever the batch size."""
 
+import pickle
+
 import numpy as np
 import pytest
 import sympy as sp
+
+from synverify import cluster
 
 from synverify.proof import krawczyk
 from synverify.proof.batch import CRIVAL, bounds
@@ -76,17 +80,21 @@ def test_pi_and_rationals_are_enclosed_not_rounded():
     assert Fraction(lo[0, 1]) < Fraction(1, 3) < Fraction(hi[0, 1])
 
 
-def _paper_search(q, evaluator, boxes=200_000):
+def _paper_search(q, evaluator, boxes=200_000, runner=None):
+    """Ψ's paving of the paper's box; with a ``runner``, on it (the system sent as its recipe)."""
+    from synverify import cluster
     from synverify.model.domain import domain_axes
     from synverify.proof.krawczyk import enclose_critical_zeros, psi_quadruple
-    from synverify.proof.recombine import critical_forms
+    from synverify.proof.recombine import critical_forms, critical_system
 
     psi = psi_quadruple(q)
     iq = interval_forms(psi, evaluator)
     system = critical_forms(psi, evaluator)
-    return enclose_critical_zeros(psi, system, where=iq.where, budget=PavingBudget(max_boxes=boxes),
-                                  evaluator=evaluator, domain_axes=domain_axes(psi, system[2]),
-                                  smooth=iq.critical_guard)
+    with cluster.using(runner):
+        return enclose_critical_zeros(psi, system, where=iq.where, budget=PavingBudget(max_boxes=boxes),
+                                      evaluator=evaluator, domain_axes=domain_axes(psi, system[2]),
+                                      smooth=iq.critical_guard,
+                                      recipe=None if runner is None else (critical_system, (psi, evaluator.name)))
 
 
 def test_the_batch_search_encloses_the_zeros_the_box_by_box_search_does(paper_design):
@@ -123,6 +131,49 @@ def test_the_boxes_decided_do_not_depend_on_the_batch_size(paper_design, monkeyp
     monkeypatch.setattr(krawczyk, "WAVE", 64)
     fractions = [_paper_search(q, CRIVAL, boxes).summary()["undecided_fraction"] for boxes in (500, 1000, 2000)]
     assert fractions[0] >= fractions[1] >= fractions[2] and fractions[0] > 0
+
+
+class _Rehearsal(cluster.Runner):
+    """A runner that says it is a cluster of ``workers`` but runs every task here, on the system
+    rebuilt from its pickle as a worker rebuilds it; it keeps each map's tasks."""
+
+    distributed = True
+
+    def __init__(self, workers):
+        super().__init__(cluster.INPROCESS)
+        self.count, self.system, self.tasks = workers, None, []
+
+    @property
+    def worker_count(self):
+        return self.count
+
+    def map(self, fn, tasks, progress=None, what="tasks", shared=None, stop=None):
+        self.system = self.system or pickle.loads(pickle.dumps(shared))
+        self.tasks.append(len(tasks))
+        return [fn(self.system, task) for task in tasks]
+
+
+@pytest.mark.parametrize("boxes", [700, 200_000])
+def test_deciding_boxes_ahead_on_a_cluster_changes_nothing(paper_design, boxes):
+    """A cluster's tasks decide their boxes' halves LOOKAHEAD levels ahead of the waves (and
+    with 3 workers in up to 12 tasks a wave): a complete search and one the box budget cuts find the
+    same counts, enclosures and undecided boxes as in this process, and some waves need no
+    round trip."""
+    q = paper_design.hybrid
+    here = _paper_search(q, CRIVAL, boxes)
+    for workers in (1, 3):
+        runner = _Rehearsal(workers)
+        there = _paper_search(q, CRIVAL, boxes, runner)
+        assert _outcome(there) == _outcome(here)
+        assert krawczyk.SHARES * (workers - 1) < max(runner.tasks) <= krawczyk.SHARES * workers
+        assert 0 in runner.tasks   # a wave decided ahead needs no task
+    assert here.complete == (boxes == 200_000) and here.boxes == min(boxes, 8923)
+
+
+def _outcome(found):
+    summary = found.summary()
+    summary.pop("seconds")
+    return summary, [(tuple(a), tuple(b)) for a, b in found.enclosures], [(tuple(a), tuple(b)) for a, b in found.undecided]
 
 
 @pytest.mark.parametrize("budget_boxes", [300, 301])
