@@ -63,6 +63,29 @@ def interval_forms(q, evaluator=ARB) -> "IntervalQuadruple":
     return q.cache[key]
 
 
+def critical_flow(q) -> sp.Matrix:
+    """F = (f + gκ, ϖ) with its x-part multiplied by a matrix P(x) invertible at every point,
+    when that leaves it simpler: the same zeros as F, each unique in a box where the other's is
+    (Ψ's zero system before its rows are recombined). P exists when g is square with a constant
+    determinant ≠ 0 (exact, in sympy): g⁻¹ leaves g⁻¹f + κ, and (g gᵀ)⁻¹ leaves g⁻ᵀ(g⁻¹f + κ) —
+    −∇ₓV for the usual κ = −gᵀ∇ₓV, where g·gᵀ's products would widen every enclosure of F. The
+    candidate with the fewest operations expanded is kept, F itself on a tie; F on a manifold
+    (its system has multipliers). Cached in ``q.cache``."""
+    if "critical_flow" not in q.cache:
+        F = sp.Matrix(q.closed_loop)
+        g = None if q.manifold else sp.Matrix(q.g)
+        n = q.n
+        if g is not None and g.shape == (n, n) and (det := sp.expand(g.det())).is_Number and det != 0:
+            inverse = (g.adjugate() / det).applyfunc(sp.expand)
+            own = (inverse * sp.Matrix(q.f)).applyfunc(sp.expand) + sp.Matrix(q.kappa)
+            candidates = [F[:n, :], own, (inverse.T * own).applyfunc(sp.expand)]
+            size = lambda rows: sum(sp.count_ops(sp.expand(e)) for e in rows)
+            best = min(range(3), key=lambda k: (size(candidates[k]), k))
+            F = candidates[best].col_join(F[n:, :])
+        q.cache["critical_flow"] = F
+    return q.cache["critical_flow"]
+
+
 class IntervalQuadruple:
     """Interval forms of V, V̇, F, 𝒟F, the constraints and the normal speeds of q."""
 
@@ -112,7 +135,7 @@ class IntervalQuadruple:
         if self.evaluator is not ARB:   # sympy expressions: one evaluator computes them for all
             return interval_forms(self.q).critical_expressions
         q = self.q
-        G, variables = sp.Matrix(q.closed_loop), tuple(q.coordinates)
+        G, variables = critical_flow(q), tuple(q.coordinates)
         if q.manifold:
             lam = sp.Matrix(self.multipliers)
             E = sp.Matrix(list(q.manifold))

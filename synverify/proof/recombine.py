@@ -31,7 +31,7 @@ import sympy as sp
 
 from ..model.quadruple import cached_expressions
 from . import factored, forms as forms_module
-from .engine import interval_forms
+from .engine import critical_flow, interval_forms
 from .exterior import exterior_nonzero
 from .paving import PavingBudget
 from .factored import FactoredForm, Intersection, _hide, exact_parameters, regroup
@@ -221,7 +221,7 @@ def critical_recombination(q, evaluator=ARB) -> Recombination:
         forms = [rows]
         if not q.manifold:  # W′(x − θ) kept whole can be far narrower than multiplied out
             values = exact_parameters(q.parameters)
-            forms.append([sp.sympify(e).xreplace(values) for e in q.closed_loop])
+            forms.append([sp.sympify(e).xreplace(values) for e in critical_flow(q)])
         lo, hi = (np.asarray(b, float) for b in q.search_box)
         extra = len(variables) - len(lo)
         lo, hi = np.concatenate([lo, -np.ones(extra)]), np.concatenate([hi, np.ones(extra)])
@@ -269,7 +269,7 @@ def critical_forms(q, evaluator=ARB):
         jac_G = IntervalForm(combined.jacobian, variables, {}, evaluator)
         if not q.manifold:
             M = combined.M
-            F = M * sp.Matrix(q.closed_loop)
+            F = M * critical_flow(q)
             coordinates = sp.Matrix(q.coordinates)
             DF = cached_expressions("jacobian", (F, coordinates), lambda: F.jacobian(coordinates))
             fG = FactoredForm(q, list(F), evaluator=evaluator)
