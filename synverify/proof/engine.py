@@ -66,8 +66,9 @@ def interval_forms(q, evaluator=ARB) -> "IntervalQuadruple":
 def critical_flow(q) -> sp.Matrix:
     """F = (f + gκ, ϖ) with its x-part multiplied by a matrix P(x) invertible at every point,
     when that leaves it simpler: the same zeros as F, each unique in a box where the other's is
-    (Ψ's zero system before its rows are recombined). P exists when g is square with a constant
-    determinant ≠ 0 (exact, in sympy): g⁻¹ leaves g⁻¹f + κ, and (g gᵀ)⁻¹ leaves g⁻ᵀ(g⁻¹f + κ) —
+    (Ψ's zero system before its rows are recombined). P exists when g is square, depends on x
+    and has a constant determinant ≠ 0 (exact, in sympy; a constant g is the recombination's
+    work, :mod:`~synverify.proof.recombine`): g⁻¹ leaves g⁻¹f + κ, and (g gᵀ)⁻¹ leaves g⁻ᵀ(g⁻¹f + κ) —
     −∇ₓV for the usual κ = −gᵀ∇ₓV, where g·gᵀ's products would widen every enclosure of F. The
     candidate with the fewest operations expanded is kept, F itself on a tie; F on a manifold
     (its system has multipliers). Cached in ``q.cache``."""
@@ -75,7 +76,8 @@ def critical_flow(q) -> sp.Matrix:
         F = sp.Matrix(q.closed_loop)
         g = None if q.manifold else sp.Matrix(q.g)
         n = q.n
-        if g is not None and g.shape == (n, n) and (det := sp.expand(g.det())).is_Number and det != 0:
+        if g is not None and g.shape == (n, n) and g.free_symbols and (det := sp.expand(g.det())).is_Number \
+                and det != 0:
             inverse = (g.adjugate() / det).applyfunc(sp.expand)
             own = (inverse * sp.Matrix(q.f)).applyfunc(sp.expand) + sp.Matrix(q.kappa)
             candidates = [F[:n, :], own, (inverse.T * own).applyfunc(sp.expand)]
