@@ -71,21 +71,28 @@ def critical_flow(q) -> sp.Matrix:
     work, :mod:`~synverify.proof.recombine`): g⁻¹ leaves g⁻¹f + κ, and (g gᵀ)⁻¹ leaves g⁻ᵀ(g⁻¹f + κ) —
     −∇ₓV for the usual κ = −gᵀ∇ₓV, where g·gᵀ's products would widen every enclosure of F. The
     candidate with the fewest operations expanded is kept, F itself on a tie; F on a manifold
-    (its system has multipliers). Cached in ``q.cache``."""
+    (its system has multipliers). Cached in ``q.cache`` and in the persistent cache."""
     if "critical_flow" not in q.cache:
         F = sp.Matrix(q.closed_loop)
         g = None if q.manifold else sp.Matrix(q.g)
-        n = q.n
-        if g is not None and g.shape == (n, n) and g.free_symbols and (det := sp.expand(g.det())).is_Number \
-                and det != 0:
-            inverse = (g.adjugate() / det).applyfunc(sp.expand)
-            own = (inverse * sp.Matrix(q.f)).applyfunc(sp.expand) + sp.Matrix(q.kappa)
-            candidates = [F[:n, :], own, (inverse.T * own).applyfunc(sp.expand)]
-            size = lambda rows: sum(sp.count_ops(sp.expand(e)) for e in rows)
-            best = min(range(3), key=lambda k: (size(candidates[k]), k))
-            F = candidates[best].col_join(F[n:, :])
+        if g is not None and g.shape == (q.n, q.n) and g.free_symbols \
+                and (det := sp.expand(g.det())).is_Number and det != 0:
+            F = cached_expressions("critical flow", (F, g, sp.Matrix(q.f), sp.Matrix(q.kappa)),
+                                   lambda: _peeled(F, g, det, sp.Matrix(q.f), sp.Matrix(q.kappa)),
+                                   sources=(__file__,))
         q.cache["critical_flow"] = F
     return q.cache["critical_flow"]
+
+
+def _peeled(F, g, det, f, kappa):
+    """:func:`critical_flow`'s choice among F, (g⁻¹f + κ, ϖ) and (g⁻ᵀ(g⁻¹f + κ), ϖ)."""
+    n = g.shape[0]
+    inverse = (g.adjugate() / det).applyfunc(sp.expand)
+    own = (inverse * f).applyfunc(sp.expand) + kappa
+    candidates = [F[:n, :], own, (inverse.T * own).applyfunc(sp.expand)]
+    size = lambda rows: sum(sp.count_ops(sp.expand(e)) for e in rows)
+    best = min(range(3), key=lambda k: (size(candidates[k]), k))
+    return candidates[best].col_join(F[n:, :])
 
 
 class IntervalQuadruple:
