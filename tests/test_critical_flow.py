@@ -73,3 +73,11 @@ def test_the_input_coupled_design_is_proved_at_standard_with_its_closed_form_gap
     assert {c: r.status for c, r in results.items()} == {c: Verdict.PROVED for c in results}, \
         {c: r.message for c, r in results.items() if r.status != Verdict.PROVED}
     assert results["C4"].details["gap"] == pytest.approx(0.084375, abs=1e-12)
+
+
+def test_an_input_matrix_that_is_not_polynomial_is_never_divided_out():
+    """g = diag(eˣ¹, e⁻ˣ¹) has det 1, but g⁻¹ is not polynomial: F is kept as written."""
+    q = input_coupled().quadruple
+    x1 = q.x[0]
+    other = dataclasses.replace(q, name="exp-g", g=sp.diag(sp.exp(x1), sp.exp(-x1)))
+    assert list(critical_flow(other)) == list(other.closed_loop)
