@@ -1,20 +1,19 @@
 """Ψ's zero system with an input matrix g (proof/engine.critical_flow): F's x-part f + gκ is
 multiplied by a matrix invertible at every point when g is square with a constant determinant,
 so κ = −gᵀ∇ₓV is searched as −∇ₓV; never when g may be singular, where a zero of gκ need not be
-one of κ. Checked against sympy's algebra and mpmath's roots, not against synverify's forms."""
+one of κ. Checked against sympy's algebra and mpmath's roots, not against synverify's forms.
+(That every condition of the input-coupled design is then proved, at quick, is
+tests/test_zoo.py's PROVED_AT_QUICK; docs/zoo.md has the standard budget's run.)"""
 
 import dataclasses
 
 import mpmath
 import numpy as np
-import pytest
 import sympy as sp
 
 from synverify.checks.critical import _zeros_in_box
-from synverify.checks.result import Verdict
 from synverify.proof.engine import critical_flow
 from synverify.search.budget import budget
-from synverify.verify import verify_quadruple
 
 import zoo
 
@@ -66,13 +65,6 @@ def test_the_peeled_search_encloses_every_zero_of_F_where_mpmath_finds_it():
         root = np.array([float(v) for v in root])
         assert np.all(lo - 1e-12 <= root) and np.all(root <= hi + 1e-12)
         assert min(np.max(np.abs(root - p)) for p in expected) < 1e-9
-
-
-def test_the_input_coupled_design_is_proved_at_standard_with_its_closed_form_gap():
-    results = verify_quadruple(input_coupled().quadruple, budget("standard"), 0)
-    assert {c: r.status for c, r in results.items()} == {c: Verdict.PROVED for c in results}, \
-        {c: r.message for c, r in results.items() if r.status != Verdict.PROVED}
-    assert results["C4"].details["gap"] == pytest.approx(0.084375, abs=1e-12)
 
 
 def test_an_input_matrix_that_is_not_polynomial_is_never_divided_out():
