@@ -73,3 +73,14 @@ def test_an_input_matrix_that_is_not_polynomial_is_never_divided_out():
     x1 = q.x[0]
     other = dataclasses.replace(q, name="exp-g", g=sp.diag(sp.exp(x1), sp.exp(-x1)))
     assert list(critical_flow(other)) == list(other.closed_loop)
+
+
+def test_an_input_matrix_undefined_somewhere_is_never_divided_out():
+    """g = [[1, 0], [x₁√(θ − ½), 1]] has det 1 and is polynomial in x, but it is not real for
+    θ < ½, where the listed points lie: divided out, the rows would be −∇ₓV there and Ψ and C4
+    proved on points where F does not exist (found by a review). g must be polynomial in every
+    coordinate."""
+    q = input_coupled().quadruple
+    x1, theta = q.x[0], q.theta[0]
+    other = dataclasses.replace(q, name="sqrt-g", g=sp.Matrix([[1, 0], [x1 * sp.sqrt(theta - sp.Rational(1, 2)), 1]]))
+    assert list(critical_flow(other)) == list(other.closed_loop)

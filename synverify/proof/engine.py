@@ -67,8 +67,9 @@ def critical_flow(q) -> sp.Matrix:
     """F = (f + gκ, ϖ) with its x-part multiplied by a matrix P(x) invertible at every point,
     when that leaves it simpler: the same zeros as F, each unique in a box where the other's is
     (Ψ's zero system before its rows are recombined). P exists when g is square, polynomial in
-    x, not constant, with a constant determinant ≠ 0 (exact, in sympy; so g⁻¹ is polynomial and
-    defined wherever F is; a constant g is the recombination's work,
+    the coordinates (x and θ: no coefficient that is undefined somewhere), not constant, with a
+    constant determinant ≠ 0 (exact, in sympy; so g and g⁻¹ are defined everywhere and P·F
+    exactly where F is; a constant g is the recombination's work,
     :mod:`~synverify.proof.recombine`): g⁻¹ leaves g⁻¹f + κ, and (g gᵀ)⁻¹ leaves g⁻ᵀ(g⁻¹f + κ) —
     −∇ₓV for the usual κ = −gᵀ∇ₓV, where g·gᵀ's products would widen every enclosure of F. The
     candidate with the fewest operations expanded is kept, F itself on a tie; F on a manifold
@@ -76,7 +77,9 @@ def critical_flow(q) -> sp.Matrix:
     if "critical_flow" not in q.cache:
         F = sp.Matrix(q.closed_loop)
         g = None if q.manifold else sp.Matrix(q.g)
-        if g is not None and g.shape == (q.n, q.n) and g.free_symbols and all(e.is_polynomial(*q.x) for e in g) \
+        coordinates = set(q.coordinates)
+        if g is not None and g.shape == (q.n, q.n) and g.free_symbols and g.free_symbols <= coordinates \
+                and all(e.is_polynomial(*q.coordinates) for e in g) \
                 and (det := sp.expand(g.det())).is_Number and det != 0:
             F = cached_expressions("critical flow", (F, g, sp.Matrix(q.f), sp.Matrix(q.kappa)),
                                    lambda: _peeled(F, g, det, sp.Matrix(q.f), sp.Matrix(q.kappa)),
