@@ -176,6 +176,27 @@ def _outcome(found):
     return summary, [(tuple(a), tuple(b)) for a, b in found.enclosures], [(tuple(a), tuple(b)) for a, b in found.undecided]
 
 
+@pytest.mark.parametrize("boxes", [50, 500])
+def test_undecided_share_on_a_manifold_counts_the_searched_box_once(boxes):
+    """On the circle (a manifold: the search adds a multiplier λ) the undecided boxes projected
+    out of λ overlap; the undecided fraction is their share of the (x, θ, λ) box searched, at
+    most 1, not the projections' summed volume (2.0 at 50 boxes, found by a review)."""
+    from synverify.model.domain import domain_axes
+    from synverify.proof.krawczyk import enclose_critical_zeros, psi_quadruple, volume_fraction
+    from synverify.proof.recombine import critical_forms
+    from synverify.registry import preset_design
+
+    q = psi_quadruple(preset_design("circle").hybrid)
+    iq, system = interval_forms(q, ARB), critical_forms(q, ARB)
+    found = enclose_critical_zeros(q, system, where=iq.where, budget=PavingBudget(max_boxes=boxes), evaluator=ARB,
+                                   domain_axes=domain_axes(q, system[2]), smooth=iq.critical_guard)
+    summary = found.summary()
+    assert found.undecided and 0 < summary["undecided_fraction"] <= 1
+    assert volume_fraction(found.undecided, found.root) > summary["undecided_fraction"]   # the overlap
+    lo, hi = found.root
+    assert summary["undecided_volume"] == pytest.approx(summary["undecided_fraction"] * np.prod(hi - lo))
+
+
 @pytest.mark.parametrize("budget_boxes", [300, 301])
 def test_the_last_batch_is_cut_to_the_budget(paper_design, budget_boxes):
     """The box budget counts boxes, not batches: exactly that many are evaluated."""

@@ -82,6 +82,11 @@ class ZeroSearch:
     stopped: str = ""
     root: tuple = ()          # the search box (lo, hi)
     arithmetic: str = "arb"   # the interval library that decided the boxes
+    share: float | None = None
+    """The undecided share of the box searched, when that box had more coordinates than
+    ``root`` (Lagrange multipliers): its undecided boxes, projected to ``root``, overlap, and
+    their summed volume would count some of it twice (the summary's undecided volume is then this
+    share of ``root``'s)."""
 
     @property
     def complete(self) -> bool:
@@ -89,11 +94,12 @@ class ZeroSearch:
         return not self.undecided
 
     def summary(self) -> dict:
-        undecided = float(sum(np.prod(hi - lo) for lo, hi in self.undecided))
+        undecided = (float(sum(np.prod(hi - lo) for lo, hi in self.undecided)) if self.share is None else
+                     self.share * float(np.prod((self.root[1] - self.root[0])[self.root[1] > self.root[0]])))
         return {"zeros_enclosed": len(self.enclosures), "boxes_evaluated": self.boxes,
                 "boxes_excluded": self.excluded, "boxes_outside": self.outside,
                 "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
-                "undecided_fraction": volume_fraction(self.undecided, self.root),
+                "undecided_fraction": volume_fraction(self.undecided, self.root) if self.share is None else self.share,
                 "seconds": round(self.seconds, 3), "arithmetic": self.arithmetic,
                 **({"stopped": self.stopped} if self.stopped else {})}
 
@@ -192,6 +198,7 @@ def enclose_critical_zeros(q, system, *, where, budget, evaluator, domain_axes, 
     zeros = enclose_zeros(G, jac_G, lo, hi, where=where, evaluator=evaluator, budget=budget,
                           domain_axes=domain_axes, smooth=smooth, recipe=recipe)
     if extra:
+        zeros.share = volume_fraction(zeros.undecided, zeros.root)   # disjoint boxes, before projecting
         zeros.enclosures = [(a[:d], b[:d]) for a, b in zeros.enclosures
                             if np.all(a[d:] <= 0) and np.all(b[d:] >= 0)]
         zeros.undecided = [(a[:d], b[:d]) for a, b in zeros.undecided]
