@@ -4,7 +4,7 @@
 1. ``verify``: for every design, :func:`synverify.verify_quadruple` at ``--budget`` (standard by
    default, seed 0) and, per condition, the verdict, the interval engine's boxes (the
    ``interval_boxes`` of its effort, else the ``boxes_evaluated`` of every ``interval_engine*``
-   entry of its details), its seconds, and for every condition not proved the first words of
+   entry of its details, and of its ``separable`` parts), its seconds, and for every condition not proved the first words of
    its message (which argument failed, on which region).
 2. ``psi``: Ψ's zero search over the search box — our engine (``checks.critical._zeros_in_box``,
    stopped by boxes only) against a naive branch and bound written here on ``mpmath.iv``:
@@ -45,10 +45,12 @@ from synverify.verify import verify_quadruple  # noqa: E402
 # ---------------------------------------------------------------- 1. the verdicts
 
 def engine_boxes(result):
-    """The interval engine's boxes for one condition (0 when it did not run)."""
+    """The interval engine's boxes for one condition (0 when it did not run; a V in parts:
+    the parts' boxes for every condition the argument rests on)."""
     if "interval_boxes" in result.effort:
         return int(result.effort["interval_boxes"])
-    return sum(_evaluated(v) for k, v in result.details.items() if k.startswith("interval_engine"))
+    return sum(_evaluated(v) for k, v in result.details.items()
+               if k.startswith("interval_engine") or k == "separable")
 
 
 def _evaluated(entry):

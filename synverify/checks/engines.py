@@ -21,11 +21,12 @@ import numpy as np
 
 from ..model.identity import check_identity
 from ..model.quadruple import discover_dissipation
+from ..model.separable import separable_parts
 from ..proof.forms import NotCompilable
 from ..proof.sos import METHOD as SOS_METHOD, sos_nonincreasing, sos_positive_definite
 from ..search.sampling import domain_points
 from .common import identity_points
-from .kernel import Argument
+from .kernel import Argument, proved
 from .paving import exterior_of_V, far_refutation, not_applicable, pave_condition, prove_positive
 
 __all__ = ["Engine", "ENGINES", "run_engines", "verify_dissipation"]
@@ -171,12 +172,64 @@ def _growth(q, budget, details):
     return None
 
 
+# -- C1 and C2 of a V in parts ---------------------------------------------------------------
+
+def _part_verdicts(q, budget):
+    """C2 and C1 of each part of a separable V (:mod:`synverify.model.separable`), argued by
+    the engines on the part alone, each part with the whole budget: a list of (part, {condition:
+    Argument or None, …}, {condition: details}), computed once per quadruple and budget; None
+    when V does not split."""
+    key = ("separable", budget.name)
+    if key not in q.cache:
+        parts = separable_parts(q)
+        q.cache[key] = None if parts is None else [(part, {}, {}) for part in parts]
+    return q.cache[key]
+
+
+def _by_parts(condition):
+    """An engine's run: ``condition`` (C1 or C2) from the parts' own: C2 needs every part's C2;
+    C1 every part's C1 and C2 (Vᵢ ≥ 0 puts {V ≤ c} inside Π {Vᵢ ≤ c}). The parts' proved
+    results go to ``details["separable"]`` for ``synverify recheck``."""
+    needed = ("C2",) if condition == "C2" else ("C2", "C1")
+
+    def run(q, budget, details):
+        verdicts = _part_verdicts(q, budget)
+        if verdicts is None:
+            return None
+        records = []
+        for part, arguments, part_details in verdicts:
+            record = {"coordinates": [str(c) for c in part.quadruple.coordinates], "conditions": {}}
+            records.append(record)
+            for c in needed:
+                if c not in arguments:
+                    part_details[c] = {}
+                    arguments[c] = run_engines(c, part.quadruple, budget, part_details[c])
+                argument = arguments[c]
+                if argument is None or not argument.holds:
+                    record["conditions"][c] = {"status": "not proved", **part_details[c]}
+                    details["separable"] = {"parts": records}
+                    return None
+                record["conditions"][c] = proved(c, argument, details=part_details[c]).to_json()
+        details["separable"] = {"parts": records}
+        labels = " + ".join(f"V{k + 1}({part.label})" for k, (part, _, _) in enumerate(verdicts))
+        how = "; ".join(f"V{k + 1}: " + ", ".join(f"{c} by {arguments[c].method}" for c in needed)
+                        for k, (_, arguments, _) in enumerate(verdicts))
+        claim = ("so V > 0 off 𝒜 = Π 𝒜ᵢ" if condition == "C2" else
+                 "so {V ≤ c} ⊂ Π {Vᵢ ≤ c} (every Vⱼ ≥ 0) is closed in a product of compact sets: compact")
+        return Argument(True, f"V = {labels} in disjoint coordinates, 𝒳 and 𝒜 the products of the parts' "
+                        f"sets, and {' and '.join(needed)} proved for every part ({how}); {claim}",
+                        "separable", method="V's parts in disjoint coordinates: " + how)
+    return run
+
+
 ENGINES = (
     Engine("dissipation certificate (sympy)", ("C3",), _dissipation, applies=lambda q, budget: True),
     Engine("SOS certificate of V − ε·Π‖z − a‖²", ("C2",), _sos(sos_positive_definite)),
     Engine("SOS certificate of V − ε·Π‖z − a‖² (V ≥ a coercive bound)", ("C1",),
            _sos(sos_positive_definite, _sublevel_sets)),
     Engine("SOS certificate of −V̇", ("C3",), _sos(sos_nonincreasing)),
+    Engine("V's parts in disjoint coordinates", ("C2",), _by_parts("C2"), record="separable"),
+    Engine("V's parts in disjoint coordinates", ("C1",), _by_parts("C1"), record="separable"),
     Engine("interval engine: local Hessian boxes, paving, compactified exterior", ("C2",), _positive),
     Engine("interval paving of −V̇ (refutation only)", ("C3",), _dissipation_refuted),
     Engine("compactified exterior of V", ("C1",), _growth, record="interval_engine_outside_box"),

@@ -26,6 +26,7 @@ ARGUMENT_KINDS = {
     "krawczyk": "Krawczyk interval branch and bound (crival, arb) and the compactified exterior",  # Ψ
     "critical-set": "interval arithmetic (arb) at the proved critical set",  # C4, A1
     "symbolic": "symbolic identity (sympy)",
+    "separable": "V's parts in disjoint coordinates, each proved on its own",  # C1, C2
     "sufficient": "closed forms compared in arb (python-flint)",  # an instance's own bounds
     SEARCH: "search only: no sound argument decided",
 }

@@ -38,8 +38,8 @@ import dataclasses
 import time
 
 from . import critical, definition, tangent
-from .common import (BOOK, BOX_RADIUS, CONSISTENCY, INTEGRITY, PROOF, RERUN, RERUN_OTHER, SHA, SPOT,  # noqa: F401
-                     ClaimRecheck, Session, Step, error, rerun)
+from .common import (BOOK, BOX_RADIUS, CONSISTENCY, EXACT, INTEGRITY, PROOF, RERUN, RERUN_OTHER, SHA,  # noqa: F401
+                     SPOT, ClaimRecheck, Session, Step, error, identity_exact, rerun, table)
 
 __all__ = ["SCHEMA", "Step", "ClaimRecheck", "Recheck", "Session", "ROUTES", "recheck_certificate",
            "recheck_claim", "BOX_RADIUS"]
@@ -47,10 +47,68 @@ __all__ = ["SCHEMA", "Step", "ClaimRecheck", "Recheck", "Session", "ROUTES", "re
 SCHEMA = "synverify-recheck/1"
 ORDER = ("C3", "C1", "C2", "Ψ", "C4", "A1", "T")
 
+
+def by_parts(s, q, name, condition, result, claim):
+    """C1 or C2 proved part by part (:mod:`synverify.model.separable`): the split rebuilt from
+    the design and checked on its own terms — the parts' coordinates disjoint and the stored
+    ones, every part's V in its own coordinates, every constraint of 𝒳 in one part, 𝒜 the
+    product of its projections, V ≡ Σ Vᵢ exactly — then each part's stored C2 (and C1) re-checked
+    by its own route, on the part's quadruple."""
+    import itertools
+
+    from ..certificate import result_from_json
+    from ..model.separable import separable_parts
+
+    key = f"quadruples.{name}.conditions.{condition}.separable.parts"
+    stored = table(result.details.get("separable"), key[:-len(".parts")]).get("parts")
+    parts = separable_parts(q)
+    if parts is None or not isinstance(stored, list) or len(stored) != len(parts):
+        claim.add(CONSISTENCY, BOOK, False, f"{key}: the rebuilt V does not split into the "
+                  f"{len(stored) if isinstance(stored, list) else 'stored'} parts the certificate records")
+        return
+    labels = [[str(c) for c in part.quadruple.coordinates] for part in parts]
+    names = [table(record, f"{key}[{k}]").get("coordinates") for k, record in enumerate(stored)]
+    own = [set(part.quadruple.coordinates) for part in parts]
+    problems = []
+    if names != labels:
+        problems.append(f"the stored parts' coordinates {names} are not the rebuilt {labels}")
+    if sum(map(len, own)) != len(q.coordinates) or set().union(*own) != set(q.coordinates):
+        problems.append("the parts' coordinates do not split the design's")
+    for k, part in enumerate(parts):
+        if not part.quadruple.V.free_symbols & set(q.coordinates) <= own[k]:
+            problems.append(f"V{k + 1} depends on coordinates of another part")
+    for h in q.domain:
+        if not any(h.free_symbols & set(q.coordinates) <= o for o in own):
+            problems.append(f"the constraint {h} ≥ 0 of 𝒳 spans several parts")
+    combined = set()
+    for pieces in itertools.product(*[part.quadruple.desired for part in parts]):
+        point = dict(zip(itertools.chain(*[p.quadruple.coordinates for p in parts]), itertools.chain(*pieces)))
+        combined.add(tuple(float(point[c]) for c in q.coordinates))
+    if combined != {tuple(float(v) for v in a) for a in q.desired}:
+        problems.append("𝒜 is not the product of its projections on the parts")
+    claim.add(CONSISTENCY, EXACT, not problems, "the parts' coordinates split the design's, each Vᵢ, "
+              "each constraint of 𝒳 within one part, 𝒜 the product of the parts' points"
+              if not problems else "; ".join(problems))
+    identity_exact(q, claim, "V ≡ Σ Vᵢ", [q.V], [sum(part.quadruple.V for part in parts)])
+    needed = ("C2",) if condition == "C2" else ("C2", "C1")
+    for k, (part, record) in enumerate(zip(parts, stored)):
+        conditions = table(record.get("conditions"), f"{key}[{k}].conditions")
+        for c in needed:
+            entry = result_from_json(c, table(conditions.get(c), f"{key}[{k}].conditions.{c}"),
+                                     f"{key}[{k}].conditions.{c}")
+            routine = ROUTES.get((c, entry.argument_kind))
+            if entry.status.value != "proved" or routine in (None, by_parts):
+                claim.add(CONSISTENCY, BOOK, False, f"{key}[{k}].conditions.{c} is not a proved part "
+                          "argument that recheck has a route for")
+                continue
+            routine(s, part.quadruple, f"{name}[{part.label}]", c, entry, claim)
+
+
 ROUTES = {
     ("C1", "analytic"): rerun, ("C1", "lifted"): rerun, ("C1", "exterior"): definition.growth, ("C1", "sos"): definition.sos,
     ("C2", "analytic"): rerun, ("C2", "lifted"): rerun, ("C2", "sos"): definition.sos,
-    ("C2", "paving"): definition.positivity,
+    ("C2", "paving"): definition.positivity, ("C1", "separable"): by_parts,
+    ("C2", "separable"): by_parts,
     ("C3", "dissipation"): definition.c3, ("C3", "sos"): definition.sos, ("C3", "analytic"): rerun,
     ("C3", "lifted"): rerun,
     ("Ψ", "analytic"): critical.psi_analytic, ("Ψ", "lifted"): critical.psi_lifted,
@@ -61,6 +119,7 @@ ROUTES = {
 }
 """(condition, argument_kind) → the routine that re-checks a claim proved so:
 ``routine(session, q, name, condition, result, claim)``."""
+
 
 
 @dataclasses.dataclass

@@ -1,0 +1,122 @@
+"""V as a sum of parts in disjoint coordinates: C1 and C2 decided part by part.
+
+When V = V₁(z₁) + … + V_k(z_k) with the coordinates z = (z₁, …, z_k) split into disjoint
+groups, 𝒳 × ℝʳ = Π 𝒳ᵢ (every constraint hⱼ of 𝒳 depends on one group) and 𝒜 = Π 𝒜ᵢ (the
+points of 𝒜 are every combination of their projections), then
+
+- C2 holds for V if it holds for every Vᵢ on 𝒳ᵢ w.r.t. 𝒜ᵢ: off 𝒜 some zᵢ ∉ 𝒜ᵢ, so
+  Vᵢ(zᵢ) > 0 while every other Vⱼ ≥ 0; on 𝒜 every Vᵢ = 0;
+- C1 holds for V if C1 and C2 hold for every Vᵢ: Vⱼ ≥ 0 gives {V ≤ c} ⊂ Π {Vᵢ ≤ c}, a closed
+  subset of a product of compact sets.
+
+:func:`separable_parts` finds the finest such split of V as written (its terms grouped by the
+coordinates they share; nothing is expanded) and writes each part as a :class:`Quadruple` of
+its own (V, 𝒳, 𝒜, the search box and the periodic coordinates projected; no dynamics: only C1
+and C2 are asked of it). A group without a switching coordinate joins the smallest group that
+has one (a quadruple needs r ≥ 1).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import sympy as sp
+
+from .quadruple import Quadruple
+
+__all__ = ["Part", "separable_parts"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Part:
+    """One part Vᵢ(zᵢ) of V: its quadruple and the indices of zᵢ among q's coordinates."""
+
+    quadruple: Quadruple
+    indices: tuple
+
+    @property
+    def label(self) -> str:
+        return ", ".join(map(str, self.quadruple.coordinates))
+
+
+def _groups(q):
+    """The coordinates' indices grouped so that every term of V (and every constraint of 𝒳)
+    lies in one group, in the order of q's coordinates; terms free of every coordinate (a
+    constant) go with the first group."""
+    coordinates = q.coordinates
+    index = {c: i for i, c in enumerate(coordinates)}
+    parent = list(range(len(coordinates)))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for expr in list(sp.Add.make_args(q.V)) + list(q.domain):
+        used = sorted(index[s] for s in sp.sympify(expr).free_symbols if s in index)
+        for a, b in zip(used, used[1:]):
+            parent[root(b)] = root(a)
+    groups = {}
+    for i in range(len(coordinates)):
+        groups.setdefault(root(i), []).append(i)
+    return [tuple(g) for g in sorted(groups.values())]
+
+
+def _with_theta(q, groups):
+    """The groups with a switching coordinate each: one without joins the smallest that has one."""
+    n = q.n
+    switching = [g for g in groups if any(i >= n for i in g)]
+    for g in groups:
+        if not any(i >= n for i in g):
+            smallest = min(range(len(switching)), key=lambda k: len(switching[k]))
+            switching[smallest] = tuple(sorted(switching[smallest] + g))
+    return sorted(switching)
+
+
+def _product(q, groups):
+    """The projections of 𝒜 on each group, if 𝒜 is exactly their product; else None."""
+    desired = {tuple(float(v) for v in a) for a in q.desired}
+    projections = [sorted({tuple(a[i] for i in g) for a in desired}) for g in groups]
+    product = set()
+    for pieces in itertools.product(*projections):
+        point = [0.0] * len(q.coordinates)
+        for g, piece in zip(groups, pieces):
+            for i, v in zip(g, piece):
+                point[i] = v
+        product.add(tuple(point))
+    return projections if product == desired else None
+
+
+def separable_parts(q) -> tuple | None:
+    """V's parts in disjoint coordinates (at least two), each a :class:`Part`, or None when V
+    does not split so (one group, a manifold 𝒳, or 𝒜 not the product of its projections)."""
+    if q.manifold:
+        return None
+    groups = _with_theta(q, _groups(q))
+    if len(groups) < 2:
+        return None
+    projections = _product(q, groups)
+    if projections is None:
+        return None
+    coordinates = q.coordinates
+    terms = sp.Add.make_args(q.V)
+    first = [t for t in terms if not t.free_symbols & set(coordinates)]
+    lo, hi = q.search_box
+    parts = []
+    for k, (g, desired) in enumerate(zip(groups, projections)):
+        own = {coordinates[i] for i in g}
+        V = sp.Add(*[t for t in terms if t.free_symbols & own], *(first if k == 0 else ()))
+        x = tuple(coordinates[i] for i in g if i < q.n)
+        theta = tuple(coordinates[i] for i in g if i >= q.n)
+        domain = tuple(h for h in q.domain if sp.sympify(h).free_symbols & own)
+        part = Quadruple(
+            name=f"{q.name}[{', '.join(map(str, x + theta))}]", x=x, theta=theta,
+            f=sp.zeros(len(x), 1), g=sp.zeros(len(x), 1), V=V, kappa=sp.zeros(1, 1),
+            varpi=sp.zeros(len(theta), 1), Theta=(tuple(0.0 for _ in theta),), delta=q.delta,
+            desired=tuple(desired), domain=domain, parameters=q.parameters,
+            search_box=([lo[i] for i in g], [hi[i] for i in g]),
+            periodic=tuple(c for c in q.periodic if c in own))
+        parts.append(Part(part, g))
+    return tuple(parts)
