@@ -37,6 +37,18 @@ def test_the_planar_valley_with_two_thetas_splits_into_its_two_valleys():
     assert [list(p.quadruple.search_box[0]) for p in parts] == [[-8.0, -8.0], [-8.0, -8.0]]
 
 
+def test_a_constant_is_moved_so_that_every_part_vanishes_on_its_desired_points():
+    """The torus's V = 1 − cos(x₁ − θ₁) + 1 − cos(x₂ − θ₂) + … is written 2 − cos … − cos …:
+    each part is shifted by its value at its 𝒜ᵢ, and the sum stays V exactly."""
+    q = zoo.ZOO["torus"]().quadruple
+    parts = separable_parts(q)
+    assert [p.label for p in parts] == ["x1, theta1", "x2, theta2"]
+    for part in parts:
+        at = part.quadruple.V.xreplace(dict(zip(part.quadruple.coordinates, [0, 0])))
+        assert sp.simplify(at) == 0, part.quadruple.V
+    assert sp.simplify(q.V - sum(p.quadruple.V for p in parts)) == 0
+
+
 def test_a_switching_free_group_joins_a_part_with_a_switching_coordinate():
     """V = W(x₁ − θ) + x₂²/2: the x₂ group has no θ, so it joins (x₁, θ): no split."""
     x1, x2, theta = sp.symbols("x1 x2 theta", real=True)

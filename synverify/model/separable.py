@@ -10,7 +10,8 @@ points of 𝒜 are every combination of their projections), then
   subset of a product of compact sets.
 
 :func:`separable_parts` finds the finest such split of V as written (its terms grouped by the
-coordinates they share; nothing is expanded) and writes each part as a :class:`Quadruple` of
+coordinates they share; nothing is expanded; constants moved so that each part vanishes on its
+𝒜ᵢ when V vanishes on 𝒜) and writes each part as a :class:`Quadruple` of
 its own (V, 𝒳, 𝒜, the search box and the periodic coordinates projected; no dynamics: only C1
 and C2 are asked of it). A group without a switching coordinate joins the smallest group that
 has one (a quadruple needs r ≥ 1).
@@ -23,6 +24,7 @@ import itertools
 
 import sympy as sp
 
+from .identity import as_written
 from .quadruple import Quadruple
 
 __all__ = ["Part", "separable_parts"]
@@ -89,6 +91,23 @@ def _product(q, groups):
     return projections if product == desired else None
 
 
+def _summands(q, groups, projections):
+    """V's terms summed per group, V = Σ Vᵢ exactly: Tᵢ − Tᵢ(aᵢ) for every group but the first
+    (aᵢ its first point of 𝒜ᵢ, read as written), the first taking V's constant terms and every
+    Tᵢ(aᵢ), so that a V with V = 0 on 𝒜 has parts that vanish on their 𝒜ᵢ (1 − cos x₁ + 1 −
+    cos x₂ is written 2 − cos x₁ − cos x₂)."""
+    coordinates = q.coordinates
+    terms = sp.Add.make_args(q.V)
+    constant = sp.Add(*[t for t in terms if not t.free_symbols & set(coordinates)])
+    sums = [sp.Add(*[t for t in terms if t.free_symbols & {coordinates[i] for i in g}]) for g in groups]
+    for k in range(1, len(groups)):
+        at = sums[k].xreplace({coordinates[i]: as_written(v) for i, v in zip(groups[k], projections[k][0])})
+        sums[k] -= at
+        constant += at
+    sums[0] += constant
+    return sums
+
+
 def separable_parts(q) -> tuple | None:
     """V's parts in disjoint coordinates (at least two), each a :class:`Part`, or None when V
     does not split so (one group, a manifold 𝒳, or 𝒜 not the product of its projections)."""
@@ -101,13 +120,10 @@ def separable_parts(q) -> tuple | None:
     if projections is None:
         return None
     coordinates = q.coordinates
-    terms = sp.Add.make_args(q.V)
-    first = [t for t in terms if not t.free_symbols & set(coordinates)]
     lo, hi = q.search_box
     parts = []
-    for k, (g, desired) in enumerate(zip(groups, projections)):
+    for g, desired, V in zip(groups, projections, _summands(q, groups, projections)):
         own = {coordinates[i] for i in g}
-        V = sp.Add(*[t for t in terms if t.free_symbols & own], *(first if k == 0 else ()))
         x = tuple(coordinates[i] for i in g if i < q.n)
         theta = tuple(coordinates[i] for i in g if i >= q.n)
         domain = tuple(h for h in q.domain if sp.sympify(h).free_symbols & own)
