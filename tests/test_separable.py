@@ -1,9 +1,13 @@
-"""C1 and C2 of a V in parts of disjoint coordinates (synverify.model.separable, the engine
-"V's parts in disjoint coordinates"): the split found, refused where it would not be sound,
-proved and re-checked part by part, and broken parts never proved."""
+"""Designs in parts of disjoint coordinates (synverify.model.separable): C1 and C2 of a V in
+parts (the engine "V's parts in disjoint coordinates") and Ψ of a closed loop in independent
+parts (Krawczyk part by part, ZeroSearch.product): the splits found, refused where they would
+not be sound, proved and re-checked part by part, and broken parts never proved."""
 
 import copy
 import functools
+import json
+
+import numpy as np
 
 import pytest
 import sympy as sp
@@ -11,9 +15,13 @@ import sympy as sp
 import zoo
 from synverify.checks.definition import check_c1, check_c2
 from synverify.checks.result import Verdict
-from synverify.model.separable import separable_parts
-from synverify.recheck import Session, recheck_claim
+from synverify.certificate import load_certificate
+from synverify.model.separable import flow_parts, separable_parts
+from synverify.proof.krawczyk import ZeroSearch
+from synverify.recheck import Session, recheck_certificate, recheck_claim
+from synverify.registry import load_design
 from synverify.search.budget import budget
+from synverify.verify import certify
 
 
 @functools.cache
@@ -137,3 +145,88 @@ def test_a_broken_part_is_not_proved(broken):
     assert result.argument_kind != "separable"
     if broken == "negative-well":
         assert result.status == Verdict.FALSIFIED
+
+
+# -- Ψ of a closed loop in independent parts -----------------------------------------------------
+
+def test_the_closed_loop_of_two_bumps_splits_into_its_two_bumps():
+    q = zoo.ZOO["bumps-6d"]().quadruple
+    parts = flow_parts(q)
+    assert [p.label for p in parts] == ["x1, x2, theta1", "x3, x4, theta2"]
+    assert [p.indices for p in parts] == [(0, 1, 4), (2, 3, 5)]
+    F = list(q.closed_loop)
+    for part in parts:
+        rows = list(part.quadruple.closed_loop)
+        assert rows == [F[i] for i in part.indices]
+        assert set().union(*(r.free_symbols for r in rows)) <= set(part.quadruple.coordinates)
+
+
+def test_no_flow_split_where_a_row_couples_the_parts_or_a_part_has_no_theta():
+    q = zoo.ZOO["bumps-6d"]().quadruple
+    x1, x3 = q.coordinates[0], q.coordinates[2]
+    coupled = q.with_changes(varpi=q.varpi + sp.Matrix([x3 / 100, 0]))
+    assert flow_parts(coupled) is None
+    # (x₂, x₃) rotate among themselves but have no θ: they join (x₁, θ), so no split
+    assert flow_parts(zoo.ZOO["rotating-drift"]().quadruple) is None
+    assert flow_parts(zoo.ZOO["sphere"]().quadruple) is None   # a manifold
+
+
+def test_the_product_of_zero_searches_combines_boxes_and_shares():
+    """Part 1 over (z₀, z₂) ∈ [0, 1]²: two zeros; part 2 over z₁ ∈ [0, 4]: one zero and an
+    undecided quarter. The product: 2 × 1 enclosures placed by the parts' coordinates, one
+    undecided cylinder, and the undecided share 1 − (1 − 0)(1 − 1/4)."""
+    one = ZeroSearch(enclosures=[(np.array([0.1, 0.2]), np.array([0.11, 0.21])),
+                                 (np.array([0.5, 0.6]), np.array([0.51, 0.61]))],
+                     boxes=7, root=(np.zeros(2), np.ones(2)))
+    two = ZeroSearch(enclosures=[(np.array([2.0]), np.array([2.01]))], boxes=5,
+                     undecided=[(np.array([3.0]), np.array([4.0]))], root=(np.zeros(1), np.array([4.0])))
+    joined = ZeroSearch.product([one, two], [(0, 2), (1,)], [["a", "c"], ["b"]])
+    assert [(list(a), list(b)) for a, b in joined.enclosures] == [
+        ([0.1, 2.0, 0.2], [0.11, 2.01, 0.21]), ([0.5, 2.0, 0.6], [0.51, 2.01, 0.61])]
+    assert [(list(a), list(b)) for a, b in joined.undecided] == [([0.0, 3.0, 0.0], [1.0, 4.0, 1.0])]
+    assert joined.boxes == 12 and not joined.complete
+    summary = joined.summary()
+    assert summary["undecided_fraction"] == pytest.approx(0.25, abs=1e-15)
+    assert [p["coordinates"] for p in summary["parts"]] == [["a", "c"], ["b"]]
+
+
+BUMPS = """import sys
+sys.path.insert(0, {tests!r})
+import zoo
+
+
+def build(parameters):
+    return zoo.ZOO["bumps-6d"]().quadruple
+"""
+
+
+@pytest.fixture(scope="module")
+def bumps_certificate(tmp_path_factory):
+    """bumps-6d (six coordinates, two independent three-coordinate bumps) verified at quick, and
+    the path of its certificate (≈ 12 s)."""
+    folder = tmp_path_factory.mktemp("bumps")
+    (folder / "bumps.py").write_text(BUMPS.format(tests=str(zoo.__file__.rsplit("/", 1)[0])), encoding="utf-8")
+    (folder / "bumps.toml").write_text('[design]\nmodule = "bumps.py:build"\n', encoding="utf-8")
+    cert = certify(load_design(folder / "bumps.toml"), budget=budget("quick"), simulate=False)
+    path = folder / "bumps.json"
+    path.write_text(json.dumps(cert.to_json()), encoding="utf-8")
+    return path
+
+
+def test_six_coordinates_in_two_independent_parts_are_proved_at_quick_and_recheck(bumps_certificate):
+    data = load_certificate(bumps_certificate)
+    hybrid = data["quadruples"]["hybrid"]
+    assert {c: e["status"] for c, e in hybrid["conditions"].items()} == dict.fromkeys(
+        ("C3", "C1", "C2", "C4", "T"), "proved")
+    psi = hybrid["critical_set"]
+    assert psi["status"] == "proved"
+    assert psi["argument_kind"] == "krawczyk" and "2 independent parts" in psi["message"]
+    assert [p["coordinates"] for p in psi["interval_engine"]["parts"]] == [["x1", "x2", "theta1"],
+                                                                          ["x3", "x4", "theta2"]]
+    assert psi["interval_engine"]["zeros_enclosed"] == 9    # 3 × 3, every pair of the bump's zeros
+    assert sum(p["zeros_enclosed"] for p in psi["interval_engine"]["parts"]) == 6
+    result = recheck_certificate(data, str(bumps_certificate))
+    assert result.exit_code == 0, [c.failure() for c in result.claims if not c.ok]
+    texts = [s.text for c in result.claims if c.condition == "Ψ" for s in c.steps]
+    assert any("F in 2 independent parts" in t for t in texts)
+    assert any("on each of the 2 parts, encloses 9 zero(s)" in t for t in texts)

@@ -206,7 +206,8 @@ def test_where_the_disk_barrier_acts_there_is_no_critical_point():
 
 PROVED_AT_QUICK = {"quartic", "sextic", "trig-well", "angle", "torus", "rotating-drift", "huber-bump",
                    "gaussian-bump", "input-coupled", "planar-valley-2d"}
-"""The designs whose every condition the quick budget proves (docs/zoo.md has the standard's)."""
+"""The designs whose every condition the quick budget proves (docs/zoo.md has the standard's; bumps-6d
+too, which tests/test_separable.py verifies and re-checks)."""
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -9,12 +9,15 @@ from flint import arb
 
 from ..model.domain import domain_axes
 from ..model.identity import check_identity, zero_at
+from ..model.separable import flow_parts
 from ..proof.batch import CRIVAL
 from ..proof.engine import interval_forms, require_engine
 from ..proof.recombine import critical_forms, critical_system, exterior_zero_free
 from ..proof.forms import ARB, IntervalUndecided, NotCompilable
 from .paving import engine_budget, not_applicable
-from ..proof.krawczyk import enclose_critical_zeros, enclose_zero_near, krawczyk_step, psi_box_words, psi_quadruple
+from ..proof.exterior import ExteriorResult
+from ..proof.krawczyk import (ZeroSearch, enclose_critical_zeros, enclose_zero_near, krawczyk_step, psi_box_words,
+                              psi_quadruple)
 from ..search.optimize import find_equilibria
 from ..search.sampling import FAR, domain_points, near_boundary_points, radial_points
 from ..search.worst import box_scale, describe_box
@@ -87,6 +90,10 @@ def _zeros_in_box(q, budget):
     if not budget.proof_boxes:
         return None
     require_engine(q)
+    parts = _flow_parts(q)
+    if parts is not None:
+        return ZeroSearch.product([_zeros_in_box(p.quadruple, budget) for p in parts], [p.indices for p in parts],
+                                  [[str(c) for c in p.quadruple.coordinates] for p in parts])
     psi = psi_quadruple(q)
     for evaluator in (CRIVAL, ARB):
         try:
@@ -105,7 +112,18 @@ def _zero_free_outside(q, budget, zeros):
     """The compactified exterior argument beyond Ψ's box (None unless the box part is complete)."""
     if zeros is None or not zeros.complete:
         return None
+    parts = _flow_parts(q)
+    if parts is not None:  # outside the product box some part's coordinates leave its box
+        return ExteriorResult.joined([exterior_zero_free(psi_quadruple(p.quadruple), engine_budget(budget))
+                                      for p in parts])
     return exterior_zero_free(psi_quadruple(q), engine_budget(budget))
+
+
+def _flow_parts(q):
+    """F's independent parts (:func:`~synverify.model.separable.flow_parts`), kept in ``q.cache``."""
+    if "flow_parts" not in q.cache:
+        q.cache["flow_parts"] = flow_parts(q)
+    return q.cache["flow_parts"]
 
 
 def _one_period(q, Z):
@@ -387,6 +405,10 @@ def check_critical_set(q, budget, seed, context=None):
                     f"({zeros.boxes} boxes, {zeros.arithmetic}), a desired one only where its enclosure holds a "
                     f"point of 𝒜; outside it F ≠ 0 on all {outside.regions} "
                     f"compactified regions ({outside.boxes} boxes, {outside.evaluator})"
+                    + (f"; F in {len(zeros.parts)} independent parts ("
+                       + " | ".join(", ".join(p["coordinates"]) for p in zeros.parts)
+                       + "), each searched and its exterior argued on its own, the enclosures "
+                       "combined" if zeros.parts else "")
                     + (f"; {dropped} root-finder point(s) outside every enclosure, where ‖F‖ is "
                        "only small, left out" if dropped else "")), "krawczyk",
                     method=f"Krawczyk interval branch and bound ({zeros.arithmetic}) over {where}; compactified "

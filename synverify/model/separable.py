@@ -27,7 +27,7 @@ import sympy as sp
 from .identity import as_written
 from .quadruple import Quadruple
 
-__all__ = ["Part", "separable_parts"]
+__all__ = ["Part", "separable_parts", "flow_parts"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,10 +42,9 @@ class Part:
         return ", ".join(map(str, self.quadruple.coordinates))
 
 
-def _groups(q):
-    """The coordinates' indices grouped so that every term of V (and every constraint of 𝒳)
-    lies in one group, in the order of q's coordinates; terms free of every coordinate (a
-    constant) go with the first group."""
+def _groups(q, linked):
+    """The coordinates' indices grouped so that the coordinates of each set in ``linked`` (and
+    of every constraint of 𝒳) lie in one group, in the order of q's coordinates."""
     coordinates = q.coordinates
     index = {c: i for i, c in enumerate(coordinates)}
     parent = list(range(len(coordinates)))
@@ -56,8 +55,8 @@ def _groups(q):
             i = parent[i]
         return i
 
-    for expr in list(sp.Add.make_args(q.V)) + list(q.domain):
-        used = sorted(index[s] for s in sp.sympify(expr).free_symbols if s in index)
+    for used in list(linked) + [sp.sympify(h).free_symbols for h in q.domain]:
+        used = sorted(index[s] for s in used if s in index)
         for a, b in zip(used, used[1:]):
             parent[root(b)] = root(a)
     groups = {}
@@ -108,31 +107,58 @@ def _summands(q, groups, projections):
     return sums
 
 
+def _part(q, g, V, desired, flow=None):
+    """The quadruple of group ``g`` (indices of q's coordinates): V, 𝒜, 𝒳's constraints, the
+    search box and the periodic coordinates of the group; the flow rows of ``flow`` (F's rows
+    of the group as f and ϖ, no input) or none."""
+    coordinates = q.coordinates
+    own = {coordinates[i] for i in g}
+    x = tuple(coordinates[i] for i in g if i < q.n)
+    theta = tuple(coordinates[i] for i in g if i >= q.n)
+    f = sp.zeros(len(x), 1) if flow is None else sp.Matrix([flow[i] for i in g if i < q.n])
+    varpi = sp.zeros(len(theta), 1) if flow is None else sp.Matrix([flow[i] for i in g if i >= q.n])
+    lo, hi = q.search_box
+    return Part(Quadruple(
+        name=f"{q.name}[{', '.join(map(str, x + theta))}]", x=x, theta=theta, f=f, g=sp.zeros(len(x), 1),
+        V=V, kappa=sp.zeros(1, 1), varpi=varpi, Theta=(tuple(0.0 for _ in theta),), delta=q.delta,
+        desired=tuple(desired), domain=tuple(h for h in q.domain if sp.sympify(h).free_symbols & own),
+        parameters=q.parameters, search_box=([lo[i] for i in g], [hi[i] for i in g]),
+        periodic=tuple(c for c in q.periodic if c in own)), g)
+
+
 def separable_parts(q) -> tuple | None:
     """V's parts in disjoint coordinates (at least two), each a :class:`Part`, or None when V
     does not split so (one group, a manifold 𝒳, or 𝒜 not the product of its projections)."""
     if q.manifold:
         return None
-    groups = _with_theta(q, _groups(q))
+    groups = _with_theta(q, _groups(q, [t.free_symbols for t in sp.Add.make_args(q.V)]))
     if len(groups) < 2:
         return None
     projections = _product(q, groups)
     if projections is None:
         return None
+    return tuple(_part(q, g, V, desired) for g, desired, V in zip(groups, projections, _summands(q, groups, projections)))
+
+
+def flow_parts(q) -> tuple | None:
+    """The closed loop's parts in disjoint coordinates (at least two) for Ψ, or None: F's row of
+    each coordinate depends only on its group's coordinates (and every constraint of 𝒳 lies in
+    one group), so the zeros of F in a product box are the products of the parts' zeros, a
+    product of unique-zero boxes is a unique-zero box, and F ≠ 0 wherever one part's F does not
+    vanish. Each part's quadruple carries its rows of F (its V: V's terms in its coordinates
+    alone, only for display; 𝒜 projected). None on a manifold."""
+    if q.manifold:
+        return None
+    flow = list(q.closed_loop)
     coordinates = q.coordinates
-    lo, hi = q.search_box
+    groups = _with_theta(q, _groups(q, [sp.sympify(row).free_symbols | {c} for row, c in zip(flow, coordinates)]))
+    if len(groups) < 2:
+        return None
+    terms = sp.Add.make_args(q.V)
     parts = []
-    for g, desired, V in zip(groups, projections, _summands(q, groups, projections)):
+    for g in groups:
         own = {coordinates[i] for i in g}
-        x = tuple(coordinates[i] for i in g if i < q.n)
-        theta = tuple(coordinates[i] for i in g if i >= q.n)
-        domain = tuple(h for h in q.domain if sp.sympify(h).free_symbols & own)
-        part = Quadruple(
-            name=f"{q.name}[{', '.join(map(str, x + theta))}]", x=x, theta=theta,
-            f=sp.zeros(len(x), 1), g=sp.zeros(len(x), 1), V=V, kappa=sp.zeros(1, 1),
-            varpi=sp.zeros(len(theta), 1), Theta=(tuple(0.0 for _ in theta),), delta=q.delta,
-            desired=tuple(desired), domain=domain, parameters=q.parameters,
-            search_box=([lo[i] for i in g], [hi[i] for i in g]),
-            periodic=tuple(c for c in q.periodic if c in own))
-        parts.append(Part(part, g))
+        V = sp.Add(*[t for t in terms if t.free_symbols & set(coordinates) and t.free_symbols & set(coordinates) <= own])
+        desired = sorted({tuple(float(a[i]) for i in g) for a in q.desired})
+        parts.append(_part(q, g, V, desired, flow))
     return tuple(parts)

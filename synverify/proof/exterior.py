@@ -1017,6 +1017,20 @@ class ExteriorResult:
     floored: dict = dataclasses.field(default_factory=dict)     # term -> [lower bound, regions]
     bounded: dict = dataclasses.field(default_factory=dict)     # factor -> [g, cells, range, regions]
 
+    @classmethod
+    def joined(cls, results) -> "ExteriorResult":
+        """One argument from the parts' (each over its part's coordinates, as for F ≠ 0 outside a
+        product box, where some part's coordinates leave its box): proved when every part's is,
+        else undecided; regions, boxes and times add up."""
+        status = "proved" if all(r.status == "proved" for r in results) else "undecided"
+        return cls(status, {k: v for r in results for k, v in r.k.items()},
+                   sum(r.proved_regions for r in results), sum(r.regions for r in results),
+                   [u for r in results for u in r.undecided], None, min(r.lower_bound for r in results),
+                   sum(r.boxes for r in results), sum(r.seconds for r in results),
+                   "; ".join(dict.fromkeys(r.stopped for r in results if r.stopped)),
+                   " and ".join(dict.fromkeys(r.evaluator for r in results)), sum(r.fallback for r in results),
+                   sum(r.resolved for r in results))
+
     def summary(self) -> dict:
         twin = "mpmath.iv" if self.evaluator.startswith("crival") else "crival, unbounded division,"
         evaluator = self.evaluator + (f" ({twin} on {self.fallback} regions needing infinite endpoints)"

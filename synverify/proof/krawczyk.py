@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import heapq
+import itertools
 import math
 import time
 
@@ -82,6 +83,8 @@ class ZeroSearch:
     stopped: str = ""
     root: tuple = ()          # the search box (lo, hi)
     arithmetic: str = "arb"   # the interval library that decided the boxes
+    parts: list = dataclasses.field(default_factory=list)
+    """For a :meth:`product`: each part's coordinates and summary."""
     share: float | None = None
     """The undecided share of the box searched, when that box had more coordinates than
     ``root`` (Lagrange multipliers): its undecided boxes, projected to ``root``, overlap, and
@@ -93,6 +96,36 @@ class ZeroSearch:
         """True when every box ended enclosed, excluded or outside the region."""
         return not self.undecided
 
+    @classmethod
+    def product(cls, searches, indices, labels) -> "ZeroSearch":
+        """The search of a system whose parts are independent (:func:`~synverify.model.separable.flow_parts`:
+        part k's rows depend only on its coordinates ``indices[k]``): every combination of the parts'
+        enclosures encloses a unique zero (the parts' zeros are unique in theirs), and an
+        undecided box of one part, taken with the other parts' whole boxes, is undecided. Counts add
+        up; the undecided share is that of the union, 1 − Π(1 − share of part k). ``labels``: the
+        parts' coordinates, for the summary."""
+        size = sum(map(len, indices))
+
+        def joined(pieces):
+            lo, hi = np.empty(size), np.empty(size)
+            for (a, b), where in zip(pieces, indices):
+                lo[list(where)], hi[list(where)] = a, b
+            return lo, hi
+
+        roots = [search.root for search in searches]
+        undecided = [joined(roots[:k] + [box] + roots[k + 1:])
+                     for k, search in enumerate(searches) for box in search.undecided]
+        left = 1.0 - math.prod(1.0 - (volume_fraction(s.undecided, s.root) if s.share is None else s.share)
+                               for s in searches)
+        return cls(enclosures=[joined(pieces) for pieces in itertools.product(*(s.enclosures for s in searches))],
+                   undecided=undecided, excluded=sum(s.excluded for s in searches),
+                   outside=sum(s.outside for s in searches), boxes=sum(s.boxes for s in searches),
+                   seconds=sum(s.seconds for s in searches),
+                   stopped="; ".join(dict.fromkeys(s.stopped for s in searches if s.stopped)),
+                   root=joined(roots), arithmetic=" and ".join(dict.fromkeys(s.arithmetic for s in searches)),
+                   parts=[{"coordinates": label, **search.summary()} for label, search in zip(labels, searches)],
+                   share=left if undecided else None)
+
     def summary(self) -> dict:
         undecided = (float(sum(np.prod(hi - lo) for lo, hi in self.undecided)) if self.share is None else
                      self.share * float(np.prod((self.root[1] - self.root[0])[self.root[1] > self.root[0]])))
@@ -101,7 +134,7 @@ class ZeroSearch:
                 "boxes_undecided": len(self.undecided), "undecided_volume": undecided,
                 "undecided_fraction": volume_fraction(self.undecided, self.root) if self.share is None else self.share,
                 "seconds": round(self.seconds, 3), "arithmetic": self.arithmetic,
-                **({"stopped": self.stopped} if self.stopped else {})}
+                **({"stopped": self.stopped} if self.stopped else {}), **({"parts": self.parts} if self.parts else {})}
 
 
 def _as_float_box(box, evaluator=ARB):

@@ -101,6 +101,8 @@ def by_parts(s, q, name, condition, result, claim):
                 claim.add(CONSISTENCY, BOOK, False, f"{key}[{k}].conditions.{c} is not a proved part "
                           "argument that recheck has a route for")
                 continue
+            claim.add(CONSISTENCY, BOOK, True, f"V{k + 1}({part.label}): its {c}, proved by the "
+                      f"{entry.argument_kind!r} argument, re-checked on the part's own quadruple (the steps below)")
             routine(s, part.quadruple, f"{name}[{part.label}]", c, entry, claim)
 
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .common import (BOOK, BOX_RADIUS, CONSISTENCY, FLOAT, IV, PROOF, REL, RERUN, RERUN_OTHER, SAME,
+from .common import (BOOK, BOX_RADIUS, CONSISTENCY, EXACT, FLOAT, IV, PROOF, REL, RERUN, RERUN_OTHER, SAME,
                      RERUN_SLOWDOWN, bounds, error, exterior_evaluator, exterior_kind, identity_exact, iv, named, near,
                      nearest_copy, number, overlap, pair, point, quote, show, stored_against)
 
@@ -246,26 +246,29 @@ def complete_by_engine(s, q, result, points, claim):
     bound over the search box run again in the other arithmetic — arb where the verification
     decided its boxes in crival, mpmath.iv where in arb (every zero enclosed is a stored point,
     every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
-    exterior re-run."""
-    from ..model.domain import domain_axes
-    from ..proof.engine import interval_forms, require_engine
+    exterior re-run. Where F splits into independent parts
+    (:func:`~synverify.model.separable.flow_parts`), the split is checked again (each part's rows
+    of F in its own coordinates, each constraint of 𝒳 in one part) and both run part by part."""
+    from ..model.separable import flow_parts
+    from ..proof.engine import interval_forms
+    from ..proof.exterior import ExteriorResult
     from ..proof.forms import ARB
-    from ..proof.krawczyk import enclose_critical_zeros, psi_box_words, psi_quadruple
-    from ..proof.paving import PavingBudget
-    from ..proof.recombine import critical_forms, critical_system, exterior_zero_free
+    from ..proof.krawczyk import ZeroSearch, psi_box_words, psi_quadruple
 
-    require_engine(q)
-    psi = psi_quadruple(q)
     # the other arithmetic: arb box by box where the verification decided the boxes in crival, else
     # mpmath.iv (the slower evaluator: its safety stop is scaled)
-    ev = ARB if result.details.get("interval_engine", {}).get("arithmetic") == "crival" else iv()
-    safety = s.budget.proof_safety_seconds
-    budget = PavingBudget(max_boxes=s.budget.proof_boxes, seconds=None if safety is None else RERUN_SLOWDOWN * safety)
-    iq = interval_forms(psi, ev)
-    system = critical_forms(psi, ev)
-    zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=ev,
-                                   domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard,
-                                   recipe=(critical_system, (psi, ev.name)))
+    ev = ARB if "crival" in str(result.details.get("interval_engine", {}).get("arithmetic")) else iv()
+    stored = result.details.get("interval_engine_outside_box")
+    parts = flow_parts(q)
+    if parts is None:
+        zeros, outside = _zeros_again(s, q, ev, stored)
+    else:
+        _split_again(q, parts, claim)
+        again = [_zeros_again(s, p.quadruple, ev, stored) for p in parts]
+        zeros = ZeroSearch.product([z for z, _ in again], [p.indices for p in parts],
+                                   [[str(c) for c in p.quadruple.coordinates] for p in parts])
+        outside = ExteriorResult.joined([o for _, o in again])
+    iq = interval_forms(psi_quadruple(q), ev)
     enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(ev.box(a, b)) != "out"]
     Z = np.array(points).reshape(-1, q.n + q.r)
     pad = lambda a, b: 1e-9 * (1 + np.abs(a) + np.abs(b))
@@ -276,15 +279,55 @@ def complete_by_engine(s, q, result, points, claim):
     ok = zeros.complete and not stray and not unenclosed
     label = ev.name.split()[0]
     claim.add(RERUN_OTHER, label, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
-              f"run again in {label}, encloses {len(enclosures)} zero(s) of F in 𝒳"
+              f"run again in {label}" + ("" if parts is None else f" on each of the {len(parts)} parts") +
+              f", encloses {len(enclosures)} zero(s) of F in 𝒳"
               + (", each a stored point, and every stored point in one" if ok else
                  f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
                  f"point, {unenclosed} stored point(s) in none)"))
-    stored = result.details.get("interval_engine_outside_box")
-    outside = exterior_zero_free(psi, s.exterior_budget(stored), evaluator=exterior_evaluator())
     claim.add(*exterior_kind(stored, outside), outside.status == "proved",
               f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
               "compactified regions")
+
+
+def _zeros_again(s, q, ev, stored):
+    """Ψ's Krawczyk branch and bound over q's Ψ box in the evaluator ``ev``, and the zero-free
+    exterior beyond it, both on the verification's box budget (time only a safety cap)."""
+    from ..model.domain import domain_axes
+    from ..proof.engine import interval_forms, require_engine
+    from ..proof.krawczyk import enclose_critical_zeros, psi_quadruple
+    from ..proof.paving import PavingBudget
+    from ..proof.recombine import critical_forms, critical_system, exterior_zero_free
+
+    require_engine(q)
+    psi = psi_quadruple(q)
+    safety = s.budget.proof_safety_seconds
+    budget = PavingBudget(max_boxes=s.budget.proof_boxes, seconds=None if safety is None else RERUN_SLOWDOWN * safety)
+    iq = interval_forms(psi, ev)
+    system = critical_forms(psi, ev)
+    zeros = enclose_critical_zeros(psi, system, where=iq.where, budget=budget, evaluator=ev,
+                                   domain_axes=domain_axes(psi, system[2]), smooth=iq.critical_guard,
+                                   recipe=(critical_system, (psi, ev.name)))
+    return zeros, exterior_zero_free(psi, s.exterior_budget(stored), evaluator=exterior_evaluator())
+
+
+def _split_again(q, parts, claim):
+    """The independent parts of F checked on their own terms: the parts' coordinates split q's,
+    each part's rows of F depend only on its coordinates, each constraint of 𝒳 lies in one part."""
+    coordinates = q.coordinates
+    own = [set(p.quadruple.coordinates) for p in parts]
+    problems = []
+    if sum(map(len, own)) != len(coordinates) or set().union(*own) != set(coordinates):
+        problems.append("the parts' coordinates do not split the design's")
+    for c, row in zip(coordinates, q.closed_loop):
+        if not any(c in o and row.free_symbols & set(coordinates) <= o for o in own):
+            problems.append(f"F's row of {c} depends on coordinates of another part")
+    for h in q.domain:
+        if not any(h.free_symbols & set(coordinates) <= o for o in own):
+            problems.append(f"the constraint {h} ≥ 0 of 𝒳 spans several parts")
+    claim.add(CONSISTENCY, EXACT, not problems, "F in " + str(len(parts)) + " independent parts ("
+              + " | ".join(", ".join(map(str, p.quadruple.coordinates)) for p in parts) + "): each row of F "
+              "and each constraint of 𝒳 within one part (sympy's free symbols)" if not problems
+              else "; ".join(problems))
 
 
 # C4 ------------------------------------------------------------------------------------------
