@@ -354,7 +354,8 @@ def test_a_user_design_proved_by_the_engine_rechecks(capsys, tmp_path, angle_cer
     other = _leaves_checked_in(_c2_engine(angle_certificate)["box"])
     assert any(f"leaves of the stored paving {other}" in t for t in c2), c2
     assert any("Hessian positive definite on the stored box in mpmath.iv" in t for t in c2)
-    assert claims["C1"]["kinds"] == ["re-run, other evaluator"]  # the exterior ran in arb, now mpmath.iv
+    # the sublevel sets closed by structure, then the exterior (it ran in arb, now mpmath.iv)
+    assert claims["C1"]["kinds"] == ["consistency", "re-run, other evaluator"]
     assert claims["C3"]["ok"] and "found automatically" in claims["C3"]["steps"][0]["text"]
 
 

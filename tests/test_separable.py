@@ -17,6 +17,8 @@ from synverify.checks.definition import check_c1, check_c2
 from synverify.checks.result import Verdict
 from synverify.certificate import load_certificate
 from synverify.model.separable import flow_parts, separable_parts
+from synverify.proof.factored import not_closed
+from synverify.registry import preset_design
 from synverify.proof.krawczyk import ZeroSearch
 from synverify.recheck import Session, recheck_certificate, recheck_claim
 from synverify.registry import load_design
@@ -145,6 +147,51 @@ def test_a_broken_part_is_not_proved(broken):
     assert result.argument_kind != "separable"
     if broken == "negative-well":
         assert result.status == Verdict.FALSIFIED
+
+
+def test_no_split_where_a_part_is_undefined_at_its_desired_point():
+    q = valley_2d()
+    x2 = q.coordinates[1]
+    assert separable_parts(q.with_changes(V=q.V + 1 / x2 ** 2)) is None
+
+
+def _W(s):
+    return s ** 2 + sp.sin(s) ** 2
+
+
+@pytest.mark.parametrize("broken", ["jump", "open"])
+def test_C1_is_not_proved_where_a_sublevel_set_is_not_closed(broken):
+    """Found by a review. V = W(x₁ − θ₁) + θ₁² + W(x₂ − θ₂) + θ₂² (+ 5 where x₂ ≥ 1): {V ≤ 2}
+    holds (0, s, 0, 0) for s ∈ [0, 1) but not s = 1 — not closed, so C1 is false; the same V
+    on 𝒳 = {1/(1 − x₂) ≥ 0} = {x₂ < 1}, an open 𝒳. Each part's exterior shows growth, and
+    growth is only boundedness: no C1 engine may run, and recheck refuses such a claim."""
+    x1, x2, t1, t2 = sp.symbols("x1 x2 theta1 theta2", real=True)
+    smooth = _W(x1 - t1) + t1 ** 2 + _W(x2 - t2) + t2 ** 2
+    if broken == "jump":
+        V, domain = smooth + sp.Piecewise((5, x2 >= 1), (0, True)), ()
+    else:
+        V, domain = smooth, (1 / (1 - x2),)
+    q = zoo._quadruple(broken, (x1, x2), (t1, t2), V, Theta=((1.0, 1.0),), delta=0.1, box=4, domain=domain)
+    reason = not_closed(q)
+    assert reason is not None and ("jump" in reason if broken == "jump" else "not shown closed" in reason)
+    result = check_c1(q, budget("quick"), 0)
+    assert result.status == Verdict.INCONCLUSIVE and reason in result.message, result.message
+    closed = zoo._quadruple("closed", (x1, x2), (t1, t2), smooth, Theta=((1.0, 1.0),), delta=0.1, box=4)
+    c1 = check_c1(closed, budget("quick"), 0)
+    assert c1.status == Verdict.PROVED and c1.argument_kind == "separable"   # the same V on ℝ⁴ ...
+    assert recheck_claim(Session(), closed, "closed", "C1", c1).ok
+    assert not recheck_claim(Session(), q, broken, "C1", c1).ok              # ... not on the broken design
+
+
+def test_the_presets_and_the_zoo_have_closed_sublevel_sets_by_structure():
+    """The disk workspace's barrier φ(h) is continuous at h = r_s once its branches are written
+    in the condition's argument; the presets' constraints √(…) − r − ε are continuous on ℝ²."""
+    for make in zoo.ZOO.values():
+        assert not_closed(make().quadruple) is None
+    for name in ("paper", "circle", "two-obstacles", "torus-6d"):
+        design = preset_design(name)
+        for controller in design.controllers:
+            assert not_closed(design.quadruple(controller)) is None, (name, controller)
 
 
 # -- Ψ of a closed loop in independent parts -----------------------------------------------------

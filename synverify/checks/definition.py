@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 
 from ..model.domain import bounded_x_box
+from ..proof.factored import not_closed
 from ..search.convex import fit_growth_bound
 from ..search.sampling import FAR, domain_points, radial_points
 from ..search.worst import box_scale, describe_box, worst_case
@@ -104,7 +105,11 @@ def check_c1(q, budget, seed, context=None):
         if proof is not None and not proof.holds:
             details["argument"] = proof.text
         engine_may_help = "search_growth_bound" in details or "unbounded_level" in details
-        if (proof is None or not proof.holds) and engine_may_help:
+        open_sets = not_closed(q) if engine_may_help else None
+        if open_sets is not None:
+            details["not_closed"] = open_sets
+            message += f", but no engine argues C1 here: {open_sets}"
+        elif (proof is None or not proof.holds) and engine_may_help:
             argument = run_engines("C1", q, budget, details)
             message += _growth_left(details) if argument is None else ""
         margin, witness = alpha if fitted else None, named(q, Z[tight])

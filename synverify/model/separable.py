@@ -94,13 +94,15 @@ def _summands(q, groups, projections):
     """V's terms summed per group, V = Σ Vᵢ exactly: Tᵢ − Tᵢ(aᵢ) for every group but the first
     (aᵢ its first point of 𝒜ᵢ, read as written), the first taking V's constant terms and every
     Tᵢ(aᵢ), so that a V with V = 0 on 𝒜 has parts that vanish on their 𝒜ᵢ (1 − cos x₁ + 1 −
-    cos x₂ is written 2 − cos x₁ − cos x₂)."""
+    cos x₂ is written 2 − cos x₁ − cos x₂); None where some Tᵢ(aᵢ) is not finite."""
     coordinates = q.coordinates
     terms = sp.Add.make_args(q.V)
     constant = sp.Add(*[t for t in terms if not t.free_symbols & set(coordinates)])
     sums = [sp.Add(*[t for t in terms if t.free_symbols & {coordinates[i] for i in g}]) for g in groups]
     for k in range(1, len(groups)):
         at = sums[k].xreplace({coordinates[i]: as_written(v) for i, v in zip(groups[k], projections[k][0])})
+        if not at.is_finite:   # Tᵢ undefined at aᵢ (1/x², nan): no split
+            return None
         sums[k] -= at
         constant += at
     sums[0] += constant
@@ -135,9 +137,10 @@ def separable_parts(q) -> tuple | None:
     if len(groups) < 2:
         return None
     projections = _product(q, groups)
-    if projections is None:
+    summands = None if projections is None else _summands(q, groups, projections)
+    if summands is None:
         return None
-    return tuple(_part(q, g, V, desired) for g, desired, V in zip(groups, projections, _summands(q, groups, projections)))
+    return tuple(_part(q, g, V, desired) for g, desired, V in zip(groups, projections, summands))
 
 
 def flow_parts(q) -> tuple | None:

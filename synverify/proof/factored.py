@@ -282,6 +282,73 @@ def jumps(exprs, coordinates) -> list:
     return list(dict.fromkeys(out))
 
 
+_EVERYWHERE = (sp.exp, sp.sin, sp.cos, sp.atan, sp.tanh, sp.Abs, sp.Max, sp.Min)
+"""Functions defined and continuous on all of ℝ."""
+
+
+def _continuous_piecewise(pw, coordinates) -> bool:
+    """A Piecewise whose conditions and branches are all functions of one g = lhs − rhs of its
+    first condition (rewritten by sympy's algebraic substitution g → s: −g is −s, g + 3 is
+    s + 3) proved continuous in s
+    (:func:`continuous_in_one_argument`)."""
+    relations = [r for _, c in pw.args for r in sp.sympify(c).atoms(sp.core.relational.Relational)]
+    if not relations:
+        return False
+    g, s = relations[0].lhs - relations[0].rhs, _S_REAL
+    f = sp.Piecewise(*[(sp.sympify(e).subs(g, s), sp.sympify(c).subs(g, s)) for e, c in pw.args])
+    return not f.free_symbols & set(coordinates) and continuous_in_one_argument(f, s)
+
+
+def jumps_of(expr, coordinates, parameters) -> list:
+    """:func:`jumps` of ``expr`` (read with the parameters' exact values), less the Piecewise
+    proved continuous once its branches are written in the conditions' argument
+    (:func:`_continuous_piecewise`)."""
+    expr = sp.sympify(expr).xreplace(exact_parameters(parameters))
+    return [e for e in jumps([expr], coordinates)
+            if not (isinstance(e, sp.Piecewise) and _continuous_piecewise(e, coordinates))]
+
+
+def discontinuities(expr, coordinates, parameters) -> list:
+    """The subexpressions of ``expr`` (read with the parameters' exact values) where it may be
+    undefined or jump somewhere on all of ℝⁿ, by its structure: a power other than a
+    nonnegative integer one of a base not known > 0 (a fractional one of a base known ≥ 0, as
+    √(a² + b²), is continuous), a log of an argument not known > 0, any other function
+    but those of :data:`_EVERYWHERE`, and :func:`jumps_of`. Empty: expr is continuous on ℝⁿ."""
+    out = jumps_of(expr, coordinates, parameters)
+    expr = sp.sympify(expr).xreplace(exact_parameters(parameters))
+    moving = set(coordinates)
+    for node in sp.preorder_traversal(expr):
+        if node.is_Atom or not node.free_symbols & moving or isinstance(node, (sp.Add, sp.Mul, sp.Piecewise)):
+            continue
+        if node.is_Pow:
+            base, power = node.args
+            if (power.is_Integer and power >= 0) or base.is_positive or (
+                    power.is_Rational and power > 0 and base.is_nonnegative):
+                continue
+        elif isinstance(node, sp.log) and node.args[0].is_positive:
+            continue
+        elif isinstance(node, _EVERYWHERE) or isinstance(node, (sp.Relational, sp.logic.boolalg.Boolean)):
+            continue
+        out.append(node)
+    return list(dict.fromkeys(out))
+
+
+def not_closed(q) -> str | None:
+    """Why the sublevel sets {V ≤ c} of q may not be closed, or None: the engine arguments for
+    C1 show them bounded and take them closed, which needs 𝒳 closed (each hᵢ and eⱼ continuous
+    on all of ℝⁿ, :func:`discontinuities`) and V without a jump (:func:`jumps_of`). By
+    structure: a design it names may still be fine, but no engine argument says so."""
+    for h in list(q.domain) + list(q.manifold):
+        found = discontinuities(h, q.x, q.parameters)
+        if found:
+            return (f"𝒳 is not shown closed: its constraint {h} may be undefined or jump at {found[0]} "
+                    "(a constraint continuous on all of ℝⁿ makes 𝒳 closed)")
+    found = jumps_of(q.V, q.coordinates, q.parameters)
+    if found:
+        return f"V may jump at {found[0]}, so a sublevel set {{V ≤ c}} may not be closed"
+    return None
+
+
 class FactoredForm:
     """Interval enclosures of ``exprs`` over boxes of ``variables`` (q's coordinates first) with
     each Piecewise of one scalar argument through certified tables (see the module).

@@ -215,6 +215,12 @@ def recheck_claim(s, q, name, condition, result) -> ClaimRecheck:
         claim.add(RERUN, BOOK, False, f"not re-checked: synverify recheck has no route for {condition} "
                   f"proved by the {kind!r} argument")
         return claim
+    if condition == "C1" and kind not in ("analytic", "lifted"):   # the engines' C1 takes {V ≤ c} closed
+        from ..proof.factored import not_closed
+
+        reason = not_closed(q)
+        claim.add(CONSISTENCY, EXACT, reason is None, "the sublevel sets are closed: every constraint of 𝒳 "
+                  "continuous on ℝⁿ and V without a jump (sympy, by structure)" if reason is None else reason)
     try:
         routine(s, q, name, condition, result, claim)
     except NotCompilable as exc:  # e.g. atan: arb encloses it, mpmath.iv does not
