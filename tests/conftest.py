@@ -18,7 +18,7 @@ ONE_WORKER = (
     "test_simulation_paper::evident_runs", "test_sos::certificate",
     "test_tangent_chart::paper_t", "test_report_figures::context", "test_report_figures::paper_runs",
     "test_two_obstacles::preset", "circle_standard_certificate", "circle_quick_json",
-    "two_obstacles_engine_json", "test_certificate_roundtrip::written", "test_separable::parts_proof",
+    "two_obstacles_engine_json", "test_certificate_roundtrip::written", "test_separable::valley_certificate",
 )
 """Fixtures that take seconds to compute (a session's by name, a module's as module::name): the
 tests using one run on one worker, which computes it once, in their order (the first listed

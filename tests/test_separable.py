@@ -15,7 +15,7 @@ import sympy as sp
 import zoo
 from synverify.checks.definition import check_c1, check_c2
 from synverify.checks.result import Verdict
-from synverify.certificate import load_certificate
+from synverify.certificate import Certificate, load_certificate
 from synverify.model.separable import flow_parts, separable_parts
 from synverify.proof.factored import not_closed
 from synverify.registry import preset_design
@@ -87,11 +87,34 @@ def test_a_constraint_of_one_part_goes_with_that_part():
     assert [p.quadruple.domain for p in parts] == [(x1 + 9,), ()]
 
 
+VALLEYS = """import sys
+sys.path.insert(0, {tests!r})
+import zoo
+
+
+def build(parameters):
+    return zoo.ZOO["planar-valley-2d"]().quadruple
+"""
+
+
 @pytest.fixture(scope="module")
-def parts_proof():
-    """planar-valley-2d's C1 and C2 at quick (≈ 2 s)."""
-    q = valley_2d()
-    return q, check_c1(q, budget("quick"), 0), check_c2(q, budget("quick"), 0)
+def valley_certificate(tmp_path_factory):
+    """planar-valley-2d verified at quick as a user's design file would be (≈ 4 s), and the
+    path of its certificate."""
+    folder = tmp_path_factory.mktemp("valleys")
+    (folder / "valleys.py").write_text(VALLEYS.format(tests=str(zoo.__file__.rsplit("/", 1)[0])), encoding="utf-8")
+    (folder / "valleys.toml").write_text('[design]\nmodule = "valleys.py:build"\n', encoding="utf-8")
+    cert = certify(load_design(folder / "valleys.toml"), budget=budget("quick"), simulate=False)
+    path = folder / "valleys.json"
+    path.write_text(json.dumps(cert.to_json()), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def parts_proof(valley_certificate):
+    """planar-valley-2d's C1 and C2 at quick, as the certificate records them."""
+    results = Certificate.from_json(load_certificate(valley_certificate)).results["hybrid"]
+    return valley_2d(), results["C1"], results["C2"]
 
 
 @pytest.mark.parametrize("condition", ["C1", "C2"])
@@ -237,42 +260,21 @@ def test_the_product_of_zero_searches_combines_boxes_and_shares():
     assert [p["coordinates"] for p in summary["parts"]] == [["a", "c"], ["b"]]
 
 
-BUMPS = """import sys
-sys.path.insert(0, {tests!r})
-import zoo
-
-
-def build(parameters):
-    return zoo.ZOO["bumps-6d"]().quadruple
-"""
-
-
-@pytest.fixture(scope="module")
-def bumps_certificate(tmp_path_factory):
-    """bumps-6d (six coordinates, two independent three-coordinate bumps) verified at quick, and
-    the path of its certificate (≈ 12 s)."""
-    folder = tmp_path_factory.mktemp("bumps")
-    (folder / "bumps.py").write_text(BUMPS.format(tests=str(zoo.__file__.rsplit("/", 1)[0])), encoding="utf-8")
-    (folder / "bumps.toml").write_text('[design]\nmodule = "bumps.py:build"\n', encoding="utf-8")
-    cert = certify(load_design(folder / "bumps.toml"), budget=budget("quick"), simulate=False)
-    path = folder / "bumps.json"
-    path.write_text(json.dumps(cert.to_json()), encoding="utf-8")
-    return path
-
-
-def test_six_coordinates_in_two_independent_parts_are_proved_at_quick_and_recheck(bumps_certificate):
-    data = load_certificate(bumps_certificate)
+def test_a_closed_loop_in_two_independent_parts_is_proved_at_quick_and_rechecks(valley_certificate):
+    """planar-valley-2d: Ψ's 3 × 3 critical points from the two parts' 3 each, every condition
+    proved at quick, and the certificate re-checks part by part. (bumps-6d, six coordinates,
+    is proved the same way at quick in ≈ 12 s: benchmarks/bench_zoo.py, docs/zoo.md.)"""
+    data = load_certificate(valley_certificate)
     hybrid = data["quadruples"]["hybrid"]
     assert {c: e["status"] for c, e in hybrid["conditions"].items()} == dict.fromkeys(
         ("C3", "C1", "C2", "C4", "T"), "proved")
     psi = hybrid["critical_set"]
     assert psi["status"] == "proved"
     assert psi["argument_kind"] == "krawczyk" and "2 independent parts" in psi["message"]
-    assert [p["coordinates"] for p in psi["interval_engine"]["parts"]] == [["x1", "x2", "theta1"],
-                                                                          ["x3", "x4", "theta2"]]
-    assert psi["interval_engine"]["zeros_enclosed"] == 9    # 3 × 3, every pair of the bump's zeros
-    assert sum(p["zeros_enclosed"] for p in psi["interval_engine"]["parts"]) == 6
-    result = recheck_certificate(data, str(bumps_certificate))
+    assert [p["coordinates"] for p in psi["interval_engine"]["parts"]] == [["x1", "theta1"], ["x2", "theta2"]]
+    assert psi["interval_engine"]["zeros_enclosed"] == 9    # 3 × 3, every pair of the valleys' zeros
+    assert [p["zeros_enclosed"] for p in psi["interval_engine"]["parts"]] == [3, 3]
+    result = recheck_certificate(data, str(valley_certificate))
     assert result.exit_code == 0, [c.failure() for c in result.claims if not c.ok]
     texts = [s.text for c in result.claims if c.condition == "Ψ" for s in c.steps]
     assert any("F in 2 independent parts" in t for t in texts)
