@@ -233,7 +233,7 @@ def test_the_closed_loop_of_two_bumps_splits_into_its_two_bumps():
 
 def test_no_flow_split_where_a_row_couples_the_parts_or_a_part_has_no_theta():
     q = zoo.ZOO["bumps-6d"]().quadruple
-    x1, x3 = q.coordinates[0], q.coordinates[2]
+    x3 = q.coordinates[2]
     coupled = q.with_changes(varpi=q.varpi + sp.Matrix([x3 / 100, 0]))
     assert flow_parts(coupled) is None
     # (x₂, x₃) rotate among themselves but have no θ: they join (x₁, θ), so no split
