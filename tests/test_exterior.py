@@ -381,3 +381,24 @@ def test_a_gaussian_of_a_sum_of_squares_is_a_gauss_tail():
             a, b = (mpmath.mpf(v) for v in rng.uniform(-1, 1, 2))
             want = t ** comp.k * direct(a / t, b / t)
             assert abs(compact(t, a, b, mpmath.mpf(0)) - want) <= mpmath.mpf(10) ** -30 * (1 + abs(want))
+
+
+def test_a_square_beside_a_trigonometric_term_keeps_its_structure_and_V_grows():
+    """valleys-5d's part W(x₁ − θ) + (x₃ − sin x₁)²/2 + θ²/20, W the bump valley. Where x₁
+    alone leaves the box, t²·W(w/t − θ) multiplied out, (w − tθ)² as w² − 2wtθ + t²θ², is < 0
+    on boxes of the whole t-range: only the structured (w − tθ)² decides them; the sin term,
+    whose squares cancel only multiplied out, is multiplied out beside it. C2's shared exterior
+    (k_min = 0) takes those boxes at k = 0; C1 asks again for growth, and gets it everywhere."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    import zoo
+    from synverify.checks.paving import exterior_of_V, growth_of_V
+    from synverify.model.separable import separable_parts
+    from synverify.search.budget import budget
+
+    part = separable_parts(zoo.ZOO["valleys-5d"]().quadruple)[0].quadruple
+    assert [str(c) for c in part.coordinates] == ["x1", "x3", "theta1"]
+    shared = exterior_of_V(part, budget("quick"))
+    assert shared.status == "proved" and min(shared.k.values()) == 0
+    grown = growth_of_V(part, budget("quick"))
+    assert grown.status == "proved" and grown.regions == 54 and min(grown.k.values()) >= 1
+    assert grown.lower_bound > 0

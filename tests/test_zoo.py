@@ -205,7 +205,7 @@ def test_where_the_disk_barrier_acts_there_is_no_critical_point():
 
 
 PROVED_AT_QUICK = {"quartic", "sextic", "trig-well", "angle", "torus", "rotating-drift", "huber-bump",
-                   "gaussian-bump", "input-coupled", "planar-valley-2d"}
+                   "gaussian-bump", "input-coupled", "planar-valley-2d", "valleys-5d"}
 """The designs whose every condition the quick budget proves (docs/zoo.md has the standard's). bumps-6d
 is proved at quick too (12 s of CPU: benchmarks/bench_zoo.py --budget quick bumps-6d); its arguments
 in parts are tested on planar-valley-2d (tests/test_separable.py), so it runs the searches only here."""

@@ -27,7 +27,7 @@ from ..proof.sos import METHOD as SOS_METHOD, sos_nonincreasing, sos_positive_de
 from ..search.sampling import domain_points
 from .common import identity_points
 from .kernel import Argument, proved
-from .paving import exterior_of_V, far_refutation, not_applicable, pave_condition, prove_positive
+from .paving import far_refutation, growth_of_V, not_applicable, pave_condition, prove_positive
 
 __all__ = ["Engine", "ENGINES", "run_engines", "verify_dissipation"]
 
@@ -161,7 +161,7 @@ def _growth(q, budget, details):
     """C1 by the compactified exterior: tᵏV ≥ α > 0 with k ≥ 1 on every region outside the
     search box means V ≥ α‖z − c‖_∞ᵏ there, so with V continuous on the closed 𝒳 every
     sublevel set is closed and bounded."""
-    outside = exterior_of_V(q, budget)
+    outside = growth_of_V(q, budget)
     details["interval_engine_outside_box"] = outside.summary()
     powers = list(outside.k.values())
     if outside.status == "proved" and powers and min(powers) >= 1 and outside.lower_bound > 0:

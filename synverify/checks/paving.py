@@ -176,6 +176,19 @@ def exterior_of_V(q, budget):
     return q.cache[key]
 
 
+def growth_of_V(q, budget):
+    """C1's compactified exterior: :func:`exterior_of_V` where it shows growth (k ≥ 1 on every
+    region), else run again asking for growth (``k_min`` = 1: a box the first form proves only
+    at k = 0 is split until a form with k ≥ 1 decides it)."""
+    outside = exterior_of_V(q, budget)
+    if outside.status != "proved" or min(outside.k.values(), default=0) >= 1:
+        return outside
+    key = ("exterior_V_growth", budget.name)
+    if key not in q.cache:
+        q.cache[key] = exterior_positive(q, q.V, q.compiled().V, engine_budget(budget, 0.5), k_min=1)
+    return q.cache[key]
+
+
 def _mean_value(expr, q, evaluator):
     """expr's mean value form, or None where expr is not one differentiable branch."""
     try:

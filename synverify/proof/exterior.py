@@ -235,16 +235,18 @@ def _gaussians(expr):
 
 def _regular(expr, k, finite=True, structured=False):
     """tᵏ·expr rewritten without negative powers of t, or None; with ``finite`` False the
-    rewriting as it comes, negative powers and all. Multiplied out, or with ``structured``
-    (and no sin or cos, whose squares cancel only multiplied out) tᵏ carried into expr's
-    structure (:func:`_lifted`)."""
-    if structured and not expr.has(*_TRIG):   # gauss_tail only where a negative power of t multiplies
-        scaled = _lifted(_powers(expr), k, finite)
-        scaled = None if scaled is None else sp.Add(*[_gaussians(term) if _negative_t_power(term) else term
-                                                       for term in sp.Add.make_args(scaled)])
-    else:
-        scaled = _gaussians(_trig_squares(_powers(_T ** k * expr)))
-    return None if scaled is None or (finite and _negative_t_power(scaled)) else scaled
+    rewriting as it comes, negative powers and all. Multiplied out, or with ``structured`` tᵏ
+    carried into the structure (:func:`_lifted`) of expr's terms without sin or cos (whose
+    squares cancel only multiplied out: those terms are multiplied out)."""
+    terms = sp.Add.make_args(expr) if structured else (expr,)
+    plain = sp.Add(*[term for term in terms if structured and not term.has(*_TRIG)])
+    scaled = _gaussians(_trig_squares(_powers(_T ** k * (expr - plain)))) if expr != plain else sp.Integer(0)
+    if plain != 0:   # gauss_tail only where a negative power of t multiplies
+        lifted = _lifted(_powers(plain), k, finite)
+        if lifted is None:
+            return None
+        scaled += sp.Add(*[_gaussians(term) if _negative_t_power(term) else term for term in sp.Add.make_args(lifted)])
+    return None if finite and _negative_t_power(scaled) else scaled
 
 
 @dataclasses.dataclass

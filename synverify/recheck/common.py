@@ -550,6 +550,8 @@ def exterior(s, q, claim, stored, key, *, growth):
     if run not in q.cache:
         q.cache[run] = exterior_positive(q, q.V, q.compiled().V, budget, k_min=0, evaluator=exterior_evaluator())
     outside = q.cache[run]
+    if growth and outside.status == "proved" and min(outside.k.values(), default=0) < 1:   # as C1 asks again
+        outside = exterior_positive(q, q.V, q.compiled().V, budget, k_min=1, evaluator=exterior_evaluator())
     powers = list(outside.k.values())
     holds = outside.status == "proved" and (not growth or (powers and min(powers) >= 1
                                                            and outside.lower_bound > 0))
