@@ -23,7 +23,7 @@ from synverify.proof.krawczyk import ZeroSearch
 from synverify.recheck import Session, recheck_certificate, recheck_claim
 from synverify.registry import load_design
 from synverify.search.budget import budget
-from synverify.verify import certify
+from synverify.verify import certify, verify_quadruple
 
 
 @functools.cache
@@ -279,3 +279,38 @@ def test_a_closed_loop_in_two_independent_parts_is_proved_at_quick_and_rechecks(
     texts = [s.text for c in result.claims if c.condition == "Ψ" for s in c.steps]
     assert any("F in 2 independent parts" in t for t in texts)
     assert any("on each of the 2 parts, encloses 9 zero(s)" in t for t in texts)
+
+
+def test_a_zero_listed_twice_fails_the_recheck(valley_certificate):
+    """Found by a review: a copy of an undesired point 1e-12 away, added to Ψ's list and to C4's,
+    lies in the same unique-zero enclosure; recheck matched enclosures and points only one way,
+    and accepted 9 undesired points for F's 8."""
+    data = copy.deepcopy(load_certificate(valley_certificate))
+    hybrid = data["quadruples"]["hybrid"]
+    point = copy.deepcopy(next(p for p in hybrid["critical_set"]["critical_points"] if not p["desired"]))
+    point["point"]["x1"] += 1e-12
+    hybrid["critical_set"]["critical_points"].append(point)
+    hybrid["conditions"]["C4"]["critical_points"].append(dict(point["point"]))
+    result = recheck_certificate(data, str(valley_certificate))
+    assert result.exit_code == 1
+    psi = next(c for c in result.claims if c.condition == "Ψ")
+    assert not psi.ok and "1 enclosure(s) holding several stored points" in psi.failure()
+
+
+def test_a_part_of_switching_coordinates_alone_is_a_part():
+    """F = (−x₁ + θ₁/2, −θ₁ + x₁/2, θ₂ − θ₂³): the part (θ₂) has no x (its quadruple has n = 0;
+    it crashed when built). Ψ = {x₁ = θ₁ = 0} × {θ₂ ∈ {0, ±1}}, the two undesired points at
+    μ = 1 (V = x₁² + θ₁² + θ₂², Θ = {0})."""
+    x1, t1, t2 = sp.symbols("x1 theta1 theta2", real=True)
+    q = zoo._quadruple("theta-part", (x1,), (t1, t2), x1 ** 2 + t1 ** 2 + t2 ** 2, Theta=((0.0, 0.0),),
+                       delta=0.1, box=2)
+    q = q.with_changes(f=sp.Matrix([-x1 + t1 / 2]), g=sp.zeros(1, 1), kappa=sp.zeros(1, 1),
+                       varpi=sp.Matrix([-t1 + x1 / 2, t2 - t2 ** 3]))
+    parts = flow_parts(q)
+    assert [p.label for p in parts] == ["x1, theta1", "theta2"] and parts[1].quadruple.n == 0
+    results = verify_quadruple(q, budget("quick"), 0)
+    assert results["Ψ"].status == Verdict.PROVED, results["Ψ"].message
+    points = sorted(round(p["point"]["theta2"], 9) for p in results["Ψ"].details["critical_points"])
+    assert points == [-1.0, 0.0, 1.0]
+    assert results["C4"].status == Verdict.PROVED
+    assert results["C4"].details["gap"] == pytest.approx(1.0, abs=1e-12)

@@ -147,3 +147,25 @@ def test_a_periodic_coordinate_is_taken_modulo_its_period(quick):
     assert all(abs(abs(p["point"]["phi"]) - np.pi) < 1e-9 for p in points if not p["desired"])
     assert results["C4"].status == Verdict.PROVED
     assert results["C4"].details["gap"] == pytest.approx(1 - np.pi ** 2 / 40, rel=1e-9)
+
+
+def test_a_zero_at_pi_of_a_periodic_coordinate_is_not_missed(quick):
+    """Found by a review. ẋ₁ = −sin x₁ written as a Piecewise that switches at cos x₁ = −1 (its
+    branches agree there), ẋ₂ = −x₂, θ̇₁ = −(θ₁ − cos x₁), θ̇₂ = −θ₂: F = 0 at (π, 0, −1, 0),
+    undesired with μ = −1 < δ. The box along an angle was [−fl(π), fl(π)], which misses an arc of
+    2.4e-16 at π (fl(π) < π): the engine called the search complete, and a root-finder point
+    there without a unique-zero box (the branch switch) was dropped as a small ‖F‖, so Ψ and C4
+    were proved. The box now holds the whole period; Krawczyk cannot run across the switch, so Ψ
+    and C4 stay inconclusive — never proved."""
+    x1, x2, t1, t2 = sp.symbols("x1 x2 theta1 theta2", real=True)
+    F1 = sp.Piecewise((-sp.sin(x1), sp.cos(x1) > -1), (-sp.sin(x1) * (2 + sp.cos(x1)), True))
+    q = Quadruple(name="pi-face", x=(x1, x2), theta=(t1, t2), f=sp.Matrix([F1, -x2]), g=sp.zeros(2, 1),
+                  V=1 - sp.cos(x1) + x2 ** 2 + (t1 - sp.cos(x1)) ** 2 + t2 ** 2, kappa=sp.zeros(1, 1),
+                  varpi=sp.Matrix([-(t1 - sp.cos(x1)), -t2]), Theta=((0.0, 0.0),), delta=0.1,
+                  desired=((0.0, 0.0, 1.0, 0.0),), domain=(), periodic=(x1,), parameters={},
+                  search_box=(-np.full(4, 3.0), np.full(4, 3.0)))
+    lo, hi = q.search_box
+    assert lo[0] < -np.pi and hi[0] > np.pi and float(sp.N(sp.pi - hi[0], 30)) < 0
+    results = run(q, quick, check_c3, check_critical_set, check_c4)
+    assert results["Ψ"].status == Verdict.INCONCLUSIVE, results["Ψ"].message
+    assert results["C4"].status != Verdict.PROVED, results["C4"].message

@@ -164,6 +164,11 @@ def discover_dissipation(q, sample):
     return Dissipation(w=q.grad_V, Q=Q)
 
 
+PERIOD = (float(np.nextafter(-np.pi, -np.inf)), float(np.nextafter(np.pi, np.inf)))
+"""The search box along a periodic coordinate: the floats just outside ±fl(π), so that the box
+holds the whole period [−π, π] (fl(π) < π by 1.2e-16)."""
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Quadruple:
     """A candidate synergistic feedback quadruple (V, κ, ϖ, Θ) for `eqn:new_affine_system`.
@@ -288,9 +293,9 @@ class Quadruple:
         stray = set(self.periodic) - set(self.coordinates)
         if stray:
             raise ModelError(field("periodic"), "must list coordinates of (x, θ)", sorted(map(str, stray)))
-        if self.periodic:  # one period covers a periodic coordinate
-            mask = self.periodic_mask
-            lo[mask], hi[mask] = -np.pi, np.pi
+        if self.periodic:  # one period covers a periodic coordinate: [−π, π] rounded outward
+            mask = self.periodic_mask   # (the float π is below π: [−fl(π), fl(π)] misses an arc at π)
+            lo[mask], hi[mask] = PERIOD
             object.__setattr__(self, "search_box", (lo, hi))
         self._check_parts(m)
         self._exact_floats()

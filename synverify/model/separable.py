@@ -117,8 +117,8 @@ def _part(q, g, V, desired, flow=None):
     own = {coordinates[i] for i in g}
     x = tuple(coordinates[i] for i in g if i < q.n)
     theta = tuple(coordinates[i] for i in g if i >= q.n)
-    f = sp.zeros(len(x), 1) if flow is None else sp.Matrix([flow[i] for i in g if i < q.n])
-    varpi = sp.zeros(len(theta), 1) if flow is None else sp.Matrix([flow[i] for i in g if i >= q.n])
+    f = sp.zeros(len(x), 1) if flow is None else sp.Matrix(len(x), 1, [flow[i] for i in g if i < q.n])
+    varpi = sp.zeros(len(theta), 1) if flow is None else sp.Matrix(len(theta), 1, [flow[i] for i in g if i >= q.n])
     lo, hi = q.search_box
     return Part(Quadruple(
         name=f"{q.name}[{', '.join(map(str, x + theta))}]", x=x, theta=theta, f=f, g=sp.zeros(len(x), 1),

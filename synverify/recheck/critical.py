@@ -245,7 +245,8 @@ def complete_by_engine(s, q, result, points, claim):
     """That Ψ lists every critical point, as the engine proved it: the Krawczyk branch and
     bound over the search box run again in the other arithmetic — arb where the verification
     decided its boxes in crival, mpmath.iv where in arb (every zero enclosed is a stored point,
-    every stored point enclosed — along a periodic coordinate modulo 2π), then the zero-free
+    every stored point enclosed, no two in one enclosure — along a periodic coordinate modulo
+    2π), then the zero-free
     exterior re-run. Where F splits into independent parts
     (:func:`~synverify.model.separable.flow_parts`), the split is checked again (each part's rows
     of F in its own coordinates, each constraint of 𝒳 in one part) and both run part by part."""
@@ -276,14 +277,17 @@ def complete_by_engine(s, q, result, points, claim):
              for a, b in enclosures for W in [nearest_copy(q, Z, (a + b) / 2)]]
     stray = sum(1 for inside in holds if not inside.any())
     unenclosed = int((~np.any(holds, axis=0)).sum()) if holds else len(Z)
-    ok = zeros.complete and not stray and not unenclosed
+    # one to one: an enclosure's zero is unique, so two stored points in one are one zero listed twice
+    crowded = sum(1 for inside in holds if inside.sum() > 1)
+    ok = zeros.complete and not stray and not unenclosed and not crowded
     label = ev.name.split()[0]
     claim.add(RERUN_OTHER, label, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
               f"run again in {label}" + ("" if parts is None else f" on each of the {len(parts)} parts") +
               f", encloses {len(enclosures)} zero(s) of F in 𝒳"
               + (", each a stored point, and every stored point in one" if ok else
                  f" ({len(zeros.undecided)} box(es) undecided, {stray} enclosure(s) without a stored "
-                 f"point, {unenclosed} stored point(s) in none)"))
+                 f"point, {unenclosed} stored point(s) in none, {crowded} enclosure(s) holding several "
+                 "stored points: one zero listed more than once)"))
     claim.add(*exterior_kind(stored, outside), outside.status == "proved",
               f"outside the search box, re-run: F ≠ 0 on {outside.proved_regions} of {outside.regions} "
               "compactified regions")
