@@ -222,7 +222,10 @@ def test_a_periodic_coordinate_is_searched_over_one_period_and_measured_mod_2pi(
     declared = verify_quadruple(angle(), quick, 0)
     assert declared["C2"].status == Verdict.PROVED, declared["C2"]
     assert declared["C4"].details["gap"] == pytest.approx(1 - 0.2 * np.pi ** 2 / 8, abs=1e-9)
-    assert tuple(angle().search_box[0]) == (-np.pi, -np.pi)
+    from synverify.model.quadruple import PERIOD
+
+    # φ's box is one whole period (rounded outward: fl(π) < π), θ's the design's own
+    assert tuple(angle().search_box[0]) == (PERIOD[0], -np.pi) and PERIOD[0] < -np.pi
     undeclared = check_c2(angle(periodic=False), quick, 0)
     assert undeclared.status == Verdict.FALSIFIED, undeclared
     assert abs(abs(undeclared.witness["phi"]) - 2 * np.pi) < 1e-3
