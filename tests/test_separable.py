@@ -314,3 +314,13 @@ def test_a_part_of_switching_coordinates_alone_is_a_part():
     assert points == [-1.0, 0.0, 1.0]
     assert results["C4"].status == Verdict.PROVED
     assert results["C4"].details["gap"] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_each_part_is_rechecked_in_the_arithmetic_its_own_search_did_not_use(valley_certificate):
+    """A part whose search ran in arb (no crival form) is re-run in mpmath.iv, the others in arb:
+    one arithmetic for all would re-run that part in the arithmetic that proved it."""
+    data = copy.deepcopy(load_certificate(valley_certificate))
+    data["quadruples"]["hybrid"]["critical_set"]["interval_engine"]["parts"][1]["arithmetic"] = "arb"
+    result = recheck_certificate(data, str(valley_certificate))
+    steps = [s for c in result.claims if c.condition == "Ψ" for s in c.steps if s.text.startswith("completeness")]
+    assert len(steps) == 1 and steps[0].evaluator == "arb and mpmath.iv" and steps[0].ok, steps

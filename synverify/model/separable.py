@@ -99,9 +99,10 @@ def _summands(q, groups, projections):
     terms = sp.Add.make_args(q.V)
     constant = sp.Add(*[t for t in terms if not t.free_symbols & set(coordinates)])
     sums = [sp.Add(*[t for t in terms if t.free_symbols & {coordinates[i] for i in g}]) for g in groups]
+    values = {s: as_written(v) for s, v in q.parameters.items()}
     for k in range(1, len(groups)):
         at = sums[k].xreplace({coordinates[i]: as_written(v) for i, v in zip(groups[k], projections[k][0])})
-        if not at.is_finite:   # Tᵢ undefined at aᵢ (1/x², nan): no split
+        if not at.xreplace(values).is_finite:   # Tᵢ undefined at aᵢ (1/x², nan): no split
             return None
         sums[k] -= at
         constant += at
@@ -161,7 +162,7 @@ def flow_parts(q) -> tuple | None:
     parts = []
     for g in groups:
         own = {coordinates[i] for i in g}
-        V = sp.Add(*[t for t in terms if t.free_symbols & set(coordinates) and t.free_symbols & set(coordinates) <= own])
+        V = sp.Add(*[t for t in terms if t.free_symbols & own and t.free_symbols & set(coordinates) <= own])
         desired = sorted({tuple(float(a[i]) for i in g) for a in q.desired})
         parts.append(_part(q, g, V, desired, flow))
     return tuple(parts)

@@ -256,19 +256,29 @@ def complete_by_engine(s, q, result, points, claim):
     from ..proof.forms import ARB
     from ..proof.krawczyk import ZeroSearch, psi_box_words, psi_quadruple
 
-    # the other arithmetic: arb box by box where the verification decided the boxes in crival, else
-    # mpmath.iv (the slower evaluator: its safety stop is scaled)
-    ev = ARB if "crival" in str(result.details.get("interval_engine", {}).get("arithmetic")) else iv()
+    def other(arithmetic):
+        """The other arithmetic: arb box by box where the verification decided the boxes in
+        crival, else mpmath.iv (the slower evaluator: its safety stop is scaled)."""
+        return ARB if arithmetic == "crival" else iv()
+
+    engine = result.details.get("interval_engine", {})
     stored = result.details.get("interval_engine_outside_box")
     parts = flow_parts(q)
     if parts is None:
-        zeros, outside = _zeros_again(s, q, ev, stored)
+        evaluators = [other(engine.get("arithmetic"))]
+        zeros, outside = _zeros_again(s, q, evaluators[0], stored)
     else:
         _split_again(q, parts, claim)
-        again = [_zeros_again(s, p.quadruple, ev, stored) for p in parts]
+        # each part in the arithmetic its own search did not use (a part without a crival form ran in arb)
+        recorded = engine.get("parts")
+        if not (isinstance(recorded, list) and len(recorded) == len(parts) and all(isinstance(p, dict) for p in recorded)):
+            recorded = [{}] * len(parts)
+        evaluators = [other(p.get("arithmetic")) for p in recorded]
+        again = [_zeros_again(s, p.quadruple, ev, stored) for p, ev in zip(parts, evaluators)]
         zeros = ZeroSearch.product([z for z, _ in again], [p.indices for p in parts],
                                    [[str(c) for c in p.quadruple.coordinates] for p in parts])
         outside = ExteriorResult.joined([o for _, o in again])
+    ev = evaluators[0]
     iq = interval_forms(psi_quadruple(q), ev)
     enclosures = [(a, b) for a, b in zeros.enclosures if iq.where(ev.box(a, b)) != "out"]
     Z = np.array(points).reshape(-1, q.n + q.r)
@@ -280,7 +290,7 @@ def complete_by_engine(s, q, result, points, claim):
     # one to one: an enclosure's zero is unique, so two stored points in one are one zero listed twice
     crowded = sum(1 for inside in holds if inside.sum() > 1)
     ok = zeros.complete and not stray and not unenclosed and not crowded
-    label = ev.name.split()[0]
+    label = " and ".join(dict.fromkeys(e.name.split()[0] for e in evaluators))
     claim.add(RERUN_OTHER, label, ok, f"completeness in {psi_box_words(q)}: the Krawczyk branch and bound, "
               f"run again in {label}" + ("" if parts is None else f" on each of the {len(parts)} parts") +
               f", encloses {len(enclosures)} zero(s) of F in 𝒳"
